@@ -1,0 +1,52 @@
+# Convenience wrapper around CMake/CTest. Everything real lives in CMakeLists.txt.
+BUILD_DIR ?= build
+BUILD_TYPE ?= Release
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+# Extra arguments for `cmake` configure (e.g. CMAKE_ARGS="-DNEXTING_NATIVE=ON").
+CMAKE_ARGS ?=
+# Arguments for the demo / benchmarks: make demo ARGS="..." ; make bench BENCH_ARGS="--benchmark_filter=..."
+ARGS ?=
+BENCH_ARGS ?=
+CLANG_FORMAT ?= clang-format
+
+# Steps must run in order (bootstrap before configure, ...); parallelism happens inside cmake/ctest.
+.NOTPARALLEL:
+MAKEFLAGS += --no-print-directory
+
+.PHONY: all bootstrap configure build test demo bench format clean
+
+all: build
+
+bootstrap:
+	@bash scripts/bootstrap.sh
+
+configure:
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) $(CMAKE_ARGS)
+
+build: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+# A later step will append the Python tests here.
+test: bootstrap build
+	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
+
+demo: bootstrap build
+	$(BUILD_DIR)/examples/nexting_demo $(ARGS)
+
+bench: bootstrap build
+	@found=0; \
+	for exe in $(BUILD_DIR)/bench/bench_*; do \
+	  if [ -f "$$exe" ] && [ -x "$$exe" ]; then \
+	    found=1; echo "== $$exe"; "$$exe" $(BENCH_ARGS) || exit $$?; \
+	  fi; \
+	done; \
+	if [ $$found -eq 0 ]; then echo "no benchmarks built (add bench/bench_*.cpp)"; fi
+
+format:
+	@dirs=""; for d in include tests examples bench; do [ -d "$$d" ] && dirs="$$dirs $$d"; done; \
+	if [ -n "$$dirs" ]; then \
+	  find $$dirs -type f \( -name '*.cpp' -o -name '*.hpp' \) -print0 | xargs -0 -r $(CLANG_FORMAT) -i; \
+	fi
+
+clean:
+	rm -rf $(BUILD_DIR)

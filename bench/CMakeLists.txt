@@ -1,0 +1,16 @@
+# One google-benchmark executable per bench/bench_*.cpp (named after the file stem). Not ctest tests:
+# run them with `make bench`. Does nothing while there are no bench sources.
+file(GLOB NEXTING_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
+list(SORT NEXTING_BENCH_SOURCES)
+if(NOT NEXTING_BENCH_SOURCES)
+  return()
+endif()
+
+find_package(benchmark REQUIRED)
+
+foreach(_src IN LISTS NEXTING_BENCH_SOURCES)
+  get_filename_component(_stem "${_src}" NAME_WE)
+  add_executable(${_stem} "${_src}")
+  target_link_libraries(${_stem} PRIVATE nexting::nexting benchmark::benchmark)
+  nexting_setup_target(${_stem})
+endforeach()

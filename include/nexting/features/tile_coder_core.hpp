@@ -1,0 +1,106 @@
+#pragma once
+// The state and the steps that the compile-time and runtime tile coders share: validating and mapping
+// the inputs to [0, 1] (counting clamps), placing each active tile in the exact or hashed layout, and
+// the bias feature. The coders differ only in how they loop over their specifications.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "nexting/core/check.hpp"
+#include "nexting/features/sparse_features.hpp"
+#include "nexting/features/tiling.hpp"
+
+namespace nexting::detail {
+
+class tile_coder_core {
+ public:
+  tile_coder_core(std::vector<input_range> ranges, const std::vector<tiling_spec>& layout,
+                  tile_coder_options options)
+      : ranges_(std::move(ranges)), layout_(layout), options_(options) {
+    require(!ranges_.empty(), "tile coder: at least one input range is needed");
+    for (std::size_t i = 0; i < ranges_.size(); ++i)
+      require(std::isfinite(ranges_[i].lo) && std::isfinite(ranges_[i].hi) && ranges_[i].lo < ranges_[i].hi,
+              "tile coder: input ", i, " has range [", ranges_[i].lo, ", ", ranges_[i].hi,
+              "]; it must be finite with lo < hi");
+    plan_ = make_plan(layout_, ranges_.size(), options_.seed);
+    if (options_.hash_memory > 0) {
+      require(options_.hash_memory >= plan_.active_tiles, "tile coder: hash_memory ", options_.hash_memory,
+              " is smaller than the ", plan_.active_tiles, " active tiles of one observation");
+      require(options_.hash_memory < sparse_features::max_dimension, "tile coder: hash_memory ",
+              options_.hash_memory, " is too large");
+      hash_salt_ = mix64(options_.seed ^ 0x6e657874696e67ULL);
+    }
+    dimension_ = (options_.hash_memory > 0 ? options_.hash_memory : plan_.tile_count) + (options_.bias ? 1 : 0);
+    clamped_.assign(ranges_.size(), 0);
+    unit_.assign(ranges_.size(), 0.0);
+  }
+
+  /// n, the dimension of φ.
+  std::size_t dimension() const noexcept { return dimension_; }
+  /// The number of ones in every φ: one per tiling, plus the bias.
+  std::size_t active_count() const noexcept { return plan_.active_tiles + (options_.bias ? 1 : 0); }
+  /// The number of inputs an observation must have.
+  std::size_t input_count() const noexcept { return ranges_.size(); }
+  const std::vector<input_range>& ranges() const noexcept { return ranges_; }
+  /// The layout as runtime specifications.
+  const std::vector<tiling_spec>& layout() const noexcept { return layout_; }
+  const tile_coder_options& options() const noexcept { return options_; }
+  bool hashed() const noexcept { return options_.hash_memory > 0; }
+  /// How often each input was outside its declared range and clamped, since construction or reset.
+  const std::vector<std::uint64_t>& clamp_counts() const noexcept { return clamped_; }
+  void reset_clamp_counts() noexcept { std::fill(clamped_.begin(), clamped_.end(), 0); }
+
+ protected:
+  /// Checks x (size, finiteness) before touching anything, then maps it to [0, 1] into unit_ and
+  /// counts the clamped inputs; out is cleared and sized to n.
+  void begin(const Eigen::Ref<const Eigen::VectorXd>& x, sparse_features& out) {
+    require(static_cast<std::size_t>(x.size()) == ranges_.size(), "tile coder: the observation has ", x.size(),
+            " inputs, expected ", ranges_.size());
+    for (std::size_t i = 0; i < ranges_.size(); ++i)
+      require(std::isfinite(x[i]), "tile coder: input ", i, " is not finite (", x[i], ")");
+    for (std::size_t i = 0; i < ranges_.size(); ++i) {
+      double u = (x[i] - ranges_[i].lo) / (ranges_[i].hi - ranges_[i].lo);
+      if (u < 0.0 || u > 1.0) {
+        ++clamped_[i];
+        u = u < 0.0 ? 0.0 : 1.0;
+      }
+      unit_[i] = u;
+    }
+    out.reset(dimension_);
+  }
+
+  /// Adds the tile with this exact index to φ. In the hashed layout a tile that lands on an index
+  /// already active in this φ moves to the next free one, so the active count stays exact.
+  void emit(std::size_t exact_index, sparse_features& out) const {
+    if (!hashed()) {
+      out.push_back(exact_index);
+      return;
+    }
+    std::size_t j = mix64(exact_index ^ hash_salt_) % options_.hash_memory;
+    while (out.contains(j)) j = j + 1 == options_.hash_memory ? 0 : j + 1;
+    out.push_back(j);
+  }
+
+  void finish(sparse_features& out) const {
+    if (options_.bias) out.push_back(dimension_ - 1);
+  }
+
+  const double* unit() const noexcept { return unit_.data(); }
+  const tiling_plan& plan() const noexcept { return plan_; }
+
+ private:
+  std::vector<input_range> ranges_;
+  std::vector<tiling_spec> layout_;
+  tile_coder_options options_;
+  tiling_plan plan_;
+  std::uint64_t hash_salt_ = 0;
+  std::size_t dimension_ = 0;
+  std::vector<std::uint64_t> clamped_;
+  std::vector<double> unit_;
+};
+
+}  // namespace nexting::detail

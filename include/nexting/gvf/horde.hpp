@@ -1,0 +1,165 @@
+#pragma once
+// A Horde: a set of GVF questions, composed at compile time from the question types it may hold, e.g.
+//
+//   using sensor_gvf = nexting::gvf<nexting::sensor_cumulant>;
+//   using feature_gvf = nexting::gvf<nexting::feature_cumulant>;
+//   nexting::horde<sensor_gvf, feature_gvf> h(sensor_count, n);
+//   h.add(sensor_gvf{{3}, {0.95}, 0.9});
+//
+// Each step it computes every cumulant r_{t+1} and the γ_{t+1} of every shared trace from the next
+// observation, without virtual calls: questions of one type are kept together and looped over
+// directly. It groups the questions by trace (same γ or γ-function name, same λ) and builds the
+// learner bank that learns them all.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <tuple>
+#include <type_traits>
+#include <vector>
+
+#include "nexting/core/check.hpp"
+#include "nexting/gvf/gamma.hpp"
+#include "nexting/gvf/observation.hpp"
+#include "nexting/gvf/question.hpp"
+#include "nexting/learn/learner_bank.hpp"
+#include "nexting/learn/td_lambda.hpp"
+
+namespace nexting {
+
+namespace detail {
+template <class Q>
+struct is_gvf : std::false_type {};
+template <class C, class G>
+struct is_gvf<gvf<C, G>> : std::true_type {};
+}  // namespace detail
+
+template <class... Questions>
+class horde {
+  static_assert(sizeof...(Questions) > 0, "a horde needs at least one question type");
+  static_assert((detail::is_gvf<Questions>::value && ...), "every parameter of horde must be a nexting::gvf<C, G>");
+
+ public:
+  horde(std::size_t sensor_count, std::size_t feature_dimension)
+      : sensor_count_(sensor_count), feature_dimension_(feature_dimension) {
+    detail::require(sensor_count > 0, "horde: sensor_count must be > 0");
+    detail::require(feature_dimension > 0, "horde: feature_dimension must be > 0");
+  }
+
+  /// Adds a question and returns its GVF index. Throws, leaving the horde unchanged, if the question
+  /// is invalid (γ or λ outside [0, 1], a sensor or feature index out of range).
+  template <class Question>
+  std::size_t add(Question question) {
+    constexpr std::size_t position = index_of<Question>();
+    static_assert(position < sizeof...(Questions), "this question type is not one of the horde's question types");
+    question.validate();
+    detail::validate_if_possible(question.cumulant, sensor_count_, feature_dimension_);
+
+    trace_key key{is_constant_gamma_v<typename Question::gamma_type>, 0.0, {}, question.lambda};
+    if constexpr (is_constant_gamma_v<typename Question::gamma_type>)
+      key.gamma = question.gamma.value;
+    else
+      key.name = question.gamma.name;
+    std::size_t group = 0;
+    while (group < keys_.size() && !(keys_[group] == key)) ++group;
+    const bool new_group = group == keys_.size();
+
+    const std::size_t index = group_of_.size();
+    std::get<position>(questions_).push_back({std::move(question), index, group, new_group});
+    group_of_.push_back(group);
+    if (new_group) {
+      keys_.push_back(key);
+      groups_.push_back(key.constant ? trace_group::constant(key.gamma, key.lambda)
+                                     : trace_group::state_dependent(key.lambda));
+    }
+    return index;
+  }
+
+  /// P, the number of questions.
+  std::size_t size() const noexcept { return group_of_.size(); }
+  std::size_t sensor_count() const noexcept { return sensor_count_; }
+  std::size_t feature_dimension() const noexcept { return feature_dimension_; }
+  /// The distinct traces the questions need, and the trace of each question.
+  const std::vector<trace_group>& trace_groups() const noexcept { return groups_; }
+  const std::vector<std::size_t>& group_of() const noexcept { return group_of_; }
+
+  /// r_{t+1} of every question and γ_{t+1} of every trace group, from the next observation. The
+  /// vectors are resized when needed, so reusing them allocates nothing.
+  template <class Scalar>
+  void evaluate(const observation& next, Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& cumulants,
+                Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& next_gammas) const {
+    detail::require(static_cast<std::size_t>(next.sensors.size()) == sensor_count_, "horde: the observation has ",
+                    next.sensors.size(), " sensors, expected ", sensor_count_);
+    detail::require(next.features.dimension() == feature_dimension_, "horde: the observation's features have dimension ",
+                    next.features.dimension(), ", expected ", feature_dimension_);
+    cumulants.resize(static_cast<Eigen::Index>(size()));
+    next_gammas.resize(static_cast<Eigen::Index>(groups_.size()));
+    for (std::size_t g = 0; g < groups_.size(); ++g)
+      if (groups_[g].constant_gamma) next_gammas[static_cast<Eigen::Index>(g)] = static_cast<Scalar>(*groups_[g].constant_gamma);
+    std::apply([&](const auto&... lists) { (evaluate_list(lists, next, cumulants, next_gammas), ...); }, questions_);
+  }
+
+  /// A learner bank for these questions over n = feature_dimension() features.
+  template <class Scalar>
+  learner_bank<Scalar> make_bank(td_lambda params) const {
+    detail::require(size() > 0, "horde: add questions before making a bank");
+    return learner_bank<Scalar>(feature_dimension_, groups_, group_of_, params);
+  }
+
+ private:
+  struct trace_key {
+    bool constant;
+    double gamma;
+    std::string name;
+    double lambda;
+    bool operator==(const trace_key& o) const {
+      return constant == o.constant && gamma == o.gamma && name == o.name && lambda == o.lambda;
+    }
+  };
+
+  template <class Question>
+  struct entry {
+    Question question;
+    std::size_t index;        // the GVF index
+    std::size_t group;        // its trace group
+    bool evaluates_gamma;     // the first question of its group computes the group's γ_{t+1}
+  };
+
+  template <class Question, std::size_t I = 0>
+  static constexpr std::size_t index_of() {
+    if constexpr (I == sizeof...(Questions))
+      return I;
+    else if constexpr (std::is_same_v<Question, std::tuple_element_t<I, std::tuple<Questions...>>>)
+      return I;
+    else
+      return index_of<Question, I + 1>();
+  }
+
+  template <class List, class Scalar>
+  void evaluate_list(const List& list, const observation& next, Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& cumulants,
+                     Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& next_gammas) const {
+    for (const auto& e : list) {
+      const double r = e.question.cumulant(next);
+      detail::require(std::isfinite(r), "horde: the cumulant of GVF ", e.index, " is not finite (", r, ")");
+      cumulants[static_cast<Eigen::Index>(e.index)] = static_cast<Scalar>(r);
+      using gamma_type = typename std::decay_t<decltype(e.question)>::gamma_type;
+      if constexpr (!is_constant_gamma_v<gamma_type>) {
+        if (e.evaluates_gamma) {
+          const double gamma = e.question.gamma(next);
+          detail::require(std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1.0, "horde: gamma function '",
+                          e.question.gamma.name, "' returned ", gamma, "; it must be in [0, 1]");
+          next_gammas[static_cast<Eigen::Index>(e.group)] = static_cast<Scalar>(gamma);
+        }
+      }
+    }
+  }
+
+  std::size_t sensor_count_, feature_dimension_;
+  std::tuple<std::vector<entry<Questions>>...> questions_;
+  std::vector<trace_key> keys_;
+  std::vector<trace_group> groups_;
+  std::vector<std::size_t> group_of_;
+};
+
+}  // namespace nexting

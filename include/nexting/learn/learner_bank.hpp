@@ -1,0 +1,303 @@
+#pragma once
+// P general value functions learned in parallel by linear TD(λ) (td_lambda.hpp), held as a structure
+// of arrays so that a step costs O(active features × P), not O(n × P).
+//
+// Layout. The weights are an P×n column-major matrix: column j holds the weights of feature j for all
+// P GVFs side by side, so each active feature is one contiguous, vectorisable row operation. The GVFs
+// are stored grouped by trace (internal slots), so a trace group owns a contiguous slice of every column;
+// the public API speaks in the user's GVF order and the bank permutes at its edges.
+//
+// Lazy traces. An accumulating trace is nonzero on every feature seen in the recent past, so updating
+// θ += αδe literally touches far more than the active features. Instead each trace group g keeps
+//   e_t = B_t z_t,           B_t = Π_{k ≤ t} γ_k λ  (a scalar),  z_t = z_{t−1} + φ_t / B_t,
+// and each GVF i of the group keeps D^i_t = Σ_{s ≤ t} δ^i_s B_s. The true weights are then
+//   θ^i(j) = θ̃^i(j) + α z(j) D^i,
+// with θ̃ what is stored. Equation 3's update of every feature becomes D^i += δ^i B_t (O(1) per GVF),
+// and keeping θ unchanged while z(j) grows at the active features costs θ̃^i(j) −= α D^i / B_t there.
+// When B_t would drop below td_lambda::renormalise_below (or γ_t λ = 0), the group folds α z D into θ̃
+// over the features its trace covers, rescales z by B_t and restarts with B = 1, D = 0. This is exact
+// in exact arithmetic; the tests hold it to a textbook dense implementation.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+#include "nexting/core/check.hpp"
+#include "nexting/features/sparse_features.hpp"
+#include "nexting/learn/td_lambda.hpp"
+
+namespace nexting {
+
+template <class Scalar>
+class learner_bank {
+  static_assert(std::is_floating_point_v<Scalar>, "learner_bank's Scalar must be float or double");
+
+ public:
+  using scalar_type = Scalar;
+  using vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+
+  /// P = group_of.size() GVFs over n = feature_dimension features; GVF i uses trace groups[group_of[i]].
+  learner_bank(std::size_t feature_dimension, std::vector<trace_group> groups, const std::vector<std::size_t>& group_of,
+               td_lambda params)
+      : n_(feature_dimension), params_(params) {
+    params_.validate();
+    if (params_.renormalise_below == 0.0) params_.renormalise_below = default_renormalise_below<Scalar>();
+    detail::require(n_ > 0 && n_ <= sparse_features::max_dimension, "learner_bank: feature dimension must be in [1, ",
+                    sparse_features::max_dimension, "], got ", n_);
+    detail::require(!group_of.empty(), "learner_bank: there must be at least one GVF");
+    detail::require(!groups.empty(), "learner_bank: there must be at least one trace group");
+    for (const trace_group& group : groups) group.validate();
+    for (std::size_t i = 0; i < group_of.size(); ++i)
+      detail::require(group_of[i] < groups.size(), "learner_bank: GVF ", i, " names trace group ", group_of[i],
+                      " but there are only ", groups.size());
+
+    // Internal slots: the GVFs of group 0 first, then group 1, ..., each in user order.
+    const std::size_t p = group_of.size();
+    slot_of_.resize(p);
+    user_of_.reserve(p);
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      group_state state;
+      state.spec = groups[g];
+      state.begin = user_of_.size();
+      for (std::size_t i = 0; i < p; ++i)
+        if (group_of[i] == g) {
+          slot_of_[i] = user_of_.size();
+          user_of_.push_back(i);
+        }
+      state.size = user_of_.size() - state.begin;
+      state.z.assign(n_, 0.0);
+      groups_.push_back(std::move(state));
+    }
+    group_of_ = group_of;
+
+    theta_.setZero(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(n_));
+    for (vector* v : {&d_, &w_, &v_, &v_next_, &r_, &delta_, &predictions_, &td_errors_}) v->setZero(p);
+    reset();
+  }
+
+  /// All P GVFs share one trace group.
+  learner_bank(std::size_t feature_dimension, std::size_t gvf_count, trace_group group, td_lambda params)
+      : learner_bank(feature_dimension, {group}, std::vector<std::size_t>(gvf_count, 0), params) {}
+
+  /// Zero weights and traces, as at construction.
+  void reset() {
+    theta_.setZero();
+    d_.setZero();
+    predictions_.setZero();
+    td_errors_.setZero();
+    for (group_state& group : groups_) {
+      for (feature_index j : group.support) group.z[j] = 0.0;
+      group.support.clear();
+      group.scale = 1.0;
+      group.gamma_t = 0.0;  // e_{−1} = 0, so γ_0 never matters
+    }
+    steps_ = 0;
+  }
+
+  /// One step of TD(λ) for every GVF, from φ_t to φ_{t+1} with cumulants r_{t+1} (user order, size P).
+  /// Every trace group must have a constant γ; otherwise pass γ_{t+1} with the four-argument form.
+  void step(const sparse_features& phi, const sparse_features& phi_next, const Eigen::Ref<const vector>& cumulants) {
+    for (std::size_t g = 0; g < groups_.size(); ++g)
+      detail::require(groups_[g].spec.constant_gamma.has_value(), "learner_bank: trace group ", g,
+                      " has a state-dependent gamma; pass gamma_{t+1} for every group to step()");
+    check_step(phi, phi_next, cumulants);
+    for (group_state& group : groups_) group.gamma_next = *group.spec.constant_gamma;
+    step_unchecked(phi, phi_next, cumulants);
+  }
+
+  /// As above, with γ_{t+1} of every trace group (size group_count()). For a group with a constant γ
+  /// the value must equal that constant.
+  void step(const sparse_features& phi, const sparse_features& phi_next, const Eigen::Ref<const vector>& cumulants,
+            const Eigen::Ref<const vector>& next_gammas) {
+    check_step(phi, phi_next, cumulants);
+    detail::require(static_cast<std::size_t>(next_gammas.size()) == groups_.size(), "learner_bank: got ",
+                    next_gammas.size(), " values of gamma_{t+1}, expected one per trace group (", groups_.size(), ")");
+    for (std::size_t g = 0; g < groups_.size(); ++g) {
+      const double gamma = static_cast<double>(next_gammas[static_cast<Eigen::Index>(g)]);
+      detail::require(std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1.0, "learner_bank: gamma_{t+1} of trace group ",
+                      g, " must be a finite number in [0, 1], got ", gamma);
+      const auto& constant = groups_[g].spec.constant_gamma;
+      detail::require(!constant || gamma == static_cast<double>(static_cast<Scalar>(*constant)),
+                      "learner_bank: trace group ", g, " has constant gamma ", constant.value_or(0.0), " but got ", gamma);
+    }
+    for (std::size_t g = 0; g < groups_.size(); ++g)
+      groups_[g].gamma_next = static_cast<double>(next_gammas[static_cast<Eigen::Index>(g)]);
+    step_unchecked(phi, phi_next, cumulants);
+  }
+
+  /// v_{t+1} = φ_{t+1}ᵀθ_{t+1} for every GVF, after the last step (user order).
+  const vector& predictions() const noexcept { return predictions_; }
+  /// δ_t of the last step for every GVF (user order).
+  const vector& td_errors() const noexcept { return td_errors_; }
+
+  /// φᵀθ^i for every GVF i (user order) into out (size P).
+  void predict(const sparse_features& phi, Eigen::Ref<vector> out) const {
+    check_features(phi, "phi");
+    detail::require(static_cast<std::size_t>(out.size()) == size(), "learner_bank: the output has size ", out.size(),
+                    ", expected ", size());
+    vector sums = vector::Zero(static_cast<Eigen::Index>(size()));
+    for (feature_index j : phi) sums += theta_.col(j);
+    for (const group_state& group : groups_) segment(sums, group) += segment(d_, group) * z_sum(group, phi);
+    for (std::size_t k = 0; k < size(); ++k) out[static_cast<Eigen::Index>(user_of_[k])] = sums[static_cast<Eigen::Index>(k)];
+  }
+  vector predict(const sparse_features& phi) const {
+    vector out(static_cast<Eigen::Index>(size()));
+    predict(phi, out);
+    return out;
+  }
+
+  /// θ^i, the n weights of GVF i.
+  vector weights(std::size_t i) const {
+    detail::require(i < size(), "learner_bank: GVF index ", i, " is out of range for ", size(), " GVFs");
+    const std::size_t k = slot_of_[i];
+    const group_state& group = groups_[group_of_[i]];
+    vector theta = theta_.row(static_cast<Eigen::Index>(k)).transpose();
+    const double d = static_cast<double>(d_[static_cast<Eigen::Index>(k)]);
+    for (feature_index j : group.support) theta[j] += static_cast<Scalar>(params_.alpha * group.z[j] * d);
+    return theta;
+  }
+
+  /// P, the number of GVFs.
+  std::size_t size() const noexcept { return user_of_.size(); }
+  /// n, the number of features.
+  std::size_t feature_dimension() const noexcept { return n_; }
+  std::size_t group_count() const noexcept { return groups_.size(); }
+  const trace_group& group(std::size_t g) const { return groups_.at(g).spec; }
+  /// The trace group of GVF i.
+  std::size_t group_of(std::size_t i) const { return group_of_.at(i); }
+  const td_lambda& params() const noexcept { return params_; }
+  /// Steps since construction or reset.
+  std::uint64_t steps() const noexcept { return steps_; }
+  /// Features on which trace group g's trace is currently nonzero.
+  std::size_t trace_support(std::size_t g) const { return groups_.at(g).support.size(); }
+
+ private:
+  struct group_state {
+    trace_group spec;
+    std::size_t begin = 0, size = 0;  // the group's internal slots
+    double scale = 1.0;               // B_t
+    double gamma_t = 0.0;             // γ_t: the γ_{t+1} of the previous step
+    double gamma_next = 0.0;          // γ_{t+1} of the current step
+    std::vector<double> z;            // the scaled trace, e = B z (dense, n)
+    std::vector<feature_index> support;  // the j with z(j) ≠ 0
+  };
+
+  static auto segment(vector& v, const group_state& g) {
+    return v.segment(static_cast<Eigen::Index>(g.begin), static_cast<Eigen::Index>(g.size));
+  }
+  static auto segment(const vector& v, const group_state& g) {
+    return v.segment(static_cast<Eigen::Index>(g.begin), static_cast<Eigen::Index>(g.size));
+  }
+
+  /// α Σ_{j∈φ} z(j): with D^i it gives the lazy part of φᵀθ^i.
+  Scalar z_sum(const group_state& group, const sparse_features& phi) const {
+    double sum = 0.0;
+    for (feature_index j : phi) sum += group.z[j];
+    return static_cast<Scalar>(params_.alpha * sum);
+  }
+
+  void check_features(const sparse_features& phi, const char* name) const {
+    detail::require(phi.dimension() == n_, "learner_bank: ", name, " has dimension ", phi.dimension(),
+                    ", the bank has ", n_, " features");
+  }
+
+  void check_step(const sparse_features& phi, const sparse_features& phi_next,
+                  const Eigen::Ref<const vector>& cumulants) const {
+    check_features(phi, "phi_t");
+    check_features(phi_next, "phi_{t+1}");
+    detail::require(static_cast<std::size_t>(cumulants.size()) == size(), "learner_bank: got ", cumulants.size(),
+                    " cumulants, expected one per GVF (", size(), ")");
+    for (Eigen::Index i = 0; i < cumulants.size(); ++i)
+      detail::require(std::isfinite(cumulants[i]), "learner_bank: the cumulant of GVF ", i, " is not finite (",
+                      cumulants[i], ")");
+  }
+
+  /// Folds α z D into θ̃ over the group's trace, multiplies z by `factor` and restarts B = 1, D = 0.
+  void renormalise(group_state& group, double factor) {
+    auto d = segment(d_, group);
+    const bool pending = (d.array() != Scalar(0)).any();
+    std::size_t kept = 0;
+    for (feature_index j : group.support) {
+      if (pending)
+        theta_.col(j).segment(static_cast<Eigen::Index>(group.begin), static_cast<Eigen::Index>(group.size)) +=
+            static_cast<Scalar>(params_.alpha * group.z[j]) * d;
+      const double z = group.z[j] * factor;
+      if (std::abs(z) > params_.trace_floor) {
+        group.z[j] = z;
+        group.support[kept++] = j;
+      } else {
+        group.z[j] = 0.0;
+      }
+    }
+    group.support.resize(kept);
+    d.setZero();
+    group.scale = 1.0;
+  }
+
+  void step_unchecked(const sparse_features& phi, const sparse_features& phi_next,
+                      const Eigen::Ref<const vector>& cumulants) {
+    for (std::size_t k = 0; k < size(); ++k) r_[static_cast<Eigen::Index>(k)] = cumulants[static_cast<Eigen::Index>(user_of_[k])];
+
+    // Equation 4, e_t = γ_t λ e_{t−1} + φ_t, in the scaled form e = B z.
+    for (group_state& group : groups_) {
+      const double scale = group.scale * group.gamma_t * group.spec.lambda;
+      if (scale < params_.renormalise_below)
+        renormalise(group, scale);
+      else
+        group.scale = scale;
+      segment(w_, group) = static_cast<Scalar>(params_.alpha / group.scale) * segment(d_, group);
+      const double increment = 1.0 / group.scale;
+      for (feature_index j : phi) {
+        if (group.z[j] == 0.0) group.support.push_back(j);
+        group.z[j] += increment;
+      }
+    }
+
+    // θ stays the same while z grows: θ̃ −= α D / B at φ_t. The same pass sums φ_tᵀθ̃.
+    v_.setZero();
+    for (feature_index j : phi) {
+      auto column = theta_.col(j);
+      column -= w_;
+      v_ += column;
+    }
+    v_next_.setZero();
+    for (feature_index j : phi_next) v_next_ += theta_.col(j);
+
+    // Equation 3: δ = r + γ_{t+1} φ_{t+1}ᵀθ − φ_tᵀθ, then θ += αδe, which is D += δ B.
+    for (group_state& group : groups_) {
+      const Scalar z_phi = z_sum(group, phi), z_next = z_sum(group, phi_next);
+      auto d = segment(d_, group);
+      segment(v_, group) += z_phi * d;
+      segment(v_next_, group) += z_next * d;
+      segment(delta_, group) =
+          segment(r_, group) + static_cast<Scalar>(group.gamma_next) * segment(v_next_, group) - segment(v_, group);
+      d += static_cast<Scalar>(group.scale) * segment(delta_, group);
+      // v_{t+1} after the update: φ_{t+1}ᵀθ_{t+1} = φ_{t+1}ᵀθ_t + α δ B Σ_{j∈φ_{t+1}} z(j).
+      segment(v_next_, group) += (static_cast<Scalar>(group.scale) * z_next) * segment(delta_, group);
+      group.gamma_t = group.gamma_next;
+    }
+
+    for (std::size_t k = 0; k < size(); ++k) {
+      const auto i = static_cast<Eigen::Index>(user_of_[k]);
+      predictions_[i] = v_next_[static_cast<Eigen::Index>(k)];
+      td_errors_[i] = delta_[static_cast<Eigen::Index>(k)];
+    }
+    ++steps_;
+  }
+
+  std::size_t n_;
+  td_lambda params_;
+  std::vector<group_state> groups_;
+  std::vector<std::size_t> group_of_;  // user GVF → trace group
+  std::vector<std::size_t> slot_of_;   // user GVF → internal slot
+  std::vector<std::size_t> user_of_;   // internal slot → user GVF
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> theta_;  // θ̃, P×n, column j = feature j
+  vector d_, w_, v_, v_next_, r_, delta_;  // internal order
+  vector predictions_, td_errors_;         // user order
+  std::uint64_t steps_ = 0;
+};
+
+}  // namespace nexting

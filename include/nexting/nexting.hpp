@@ -1,0 +1,17 @@
+#pragma once
+// The whole nexting library: observation → tile coder → φ → learner bank → predictions.
+
+#include "nexting/config.hpp"
+#include "nexting/core/check.hpp"
+#include "nexting/features/runtime_tile_coder.hpp"
+#include "nexting/features/sparse_features.hpp"
+#include "nexting/features/tile_coder.hpp"
+#include "nexting/features/tile_coder_core.hpp"
+#include "nexting/features/tiling.hpp"
+#include "nexting/gvf/cumulant.hpp"
+#include "nexting/gvf/gamma.hpp"
+#include "nexting/gvf/horde.hpp"
+#include "nexting/gvf/observation.hpp"
+#include "nexting/gvf/question.hpp"
+#include "nexting/learn/learner_bank.hpp"
+#include "nexting/learn/td_lambda.hpp"

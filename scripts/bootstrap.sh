@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# Idempotent installer for nexting's build/test dependencies (Debian/Ubuntu).
+# Installs only what is missing; prints nothing when everything is already present.
+set -euo pipefail
+
+APT_PACKAGES=(cmake g++ make libeigen3-dev catch2 libbenchmark-dev python3)
+# Python packages for later steps (bindings / python tests) go here, e.g. (numpy pytest).
+PIP_PACKAGES=()
+
+log() { echo "[bootstrap] $*" >&2; }
+
+# Run a command as root: directly when we are root, via sudo otherwise.
+as_root() {
+  if [[ ${EUID:-$(id -u)} -eq 0 ]]; then
+    "$@"
+  elif command -v sudo >/dev/null 2>&1; then
+    sudo "$@"
+  else
+    log "need root privileges (or sudo) to run: $*"
+    return 1
+  fi
+}
+
+apt_is_installed() {
+  dpkg -s "$1" 2>/dev/null | grep -q '^Status: install ok installed$'
+}
+
+APT_UPDATED=0
+ensure_apt_packages() {
+  local missing=() pkg
+  for pkg in "$@"; do
+    apt_is_installed "$pkg" || missing+=("$pkg")
+  done
+  [[ ${#missing[@]} -eq 0 ]] && return 0
+
+  if ! command -v apt-get >/dev/null 2>&1; then
+    log "missing packages (${missing[*]}) and apt-get is not available; install them manually"
+    return 1
+  fi
+  log "installing: ${missing[*]}"
+  if [[ $APT_UPDATED -eq 0 ]]; then
+    as_root apt-get update
+    APT_UPDATED=1
+  fi
+  as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"
+}
+
+pip_is_installed() {
+  python3 -m pip show --quiet "$1" >/dev/null 2>&1
+}
+
+# ensure_pip_packages NAME... : pip-install the given Python packages that are not installed yet.
+# Extra pip flags can be passed through $PIP_INSTALL_FLAGS (e.g. "--user" or, on Debian 12 outside a
+# virtualenv, "--break-system-packages").
+ensure_pip_packages() {
+  [[ $# -eq 0 ]] && return 0
+  local missing=() pkg
+  if ! python3 -m pip --version >/dev/null 2>&1; then
+    ensure_apt_packages python3-pip
+  fi
+  for pkg in "$@"; do
+    pip_is_installed "$pkg" || missing+=("$pkg")
+  done
+  [[ ${#missing[@]} -eq 0 ]] && return 0
+  log "pip installing: ${missing[*]}"
+  # shellcheck disable=SC2086  # PIP_INSTALL_FLAGS is intentionally word-split
+  python3 -m pip install ${PIP_INSTALL_FLAGS:-} "${missing[@]}"
+}
+
+main() {
+  if ! command -v dpkg >/dev/null 2>&1; then
+    log "dpkg not found (not a Debian-based system?); skipping apt checks"
+  else
+    ensure_apt_packages "${APT_PACKAGES[@]}"
+  fi
+  ensure_pip_packages ${PIP_PACKAGES[@]+"${PIP_PACKAGES[@]}"}
+}
+
+main "$@"

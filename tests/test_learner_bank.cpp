@@ -1,0 +1,289 @@
+#include "nexting/learn/learner_bank.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <type_traits>
+#include <limits>
+#include <vector>
+
+#include "reference_td_lambda.hpp"
+#include "smooth_stream.hpp"
+
+using nexting::learner_bank;
+using nexting::sparse_features;
+using nexting::td_lambda;
+using nexting::trace_group;
+using nexting::testing::reference_td_lambda;
+using nexting::testing::smooth_stream;
+
+namespace {
+
+template <class Scalar>
+struct tolerance;
+template <>
+struct tolerance<double> {
+  static constexpr double relative = 1e-9;
+};
+template <>
+struct tolerance<float> {
+  static constexpr double relative = 1e-4;
+};
+
+// Seven traces: γ = 0; λ = 0; γ near 1 (0.99 with λ = 0.9, 0.999 with λ = 0.5); and two state-dependent γ, one of
+// which is sometimes exactly 0.
+const std::vector<trace_group> mixed_groups = {
+    trace_group::constant(0.0, 0.9),  trace_group::constant(0.5, 0.0),   trace_group::constant(0.9, 0.9),
+    trace_group::constant(0.99, 0.9), trace_group::constant(0.999, 0.5), trace_group::state_dependent(0.9),
+    trace_group::state_dependent(0.9)};
+
+double next_gamma(std::size_t group, const Eigen::VectorXd& next) {
+  const trace_group& g = mixed_groups[group];
+  if (g.constant_gamma) return *g.constant_gamma;
+  if (group == 5) return next[0] > 0.8 ? 0.1 : 0.95;  // like the paper's power GVF
+  return next[1] < 0.25 ? 0.0 : 0.9;
+}
+
+// Three cumulants per group: a sensor, a feature component and a product of sensors.
+double cumulant(std::size_t kind, const Eigen::VectorXd& next, const sparse_features& phi_next) {
+  if (kind == 0) return next[2];
+  if (kind == 1) return phi_next.contains(phi_next.dimension() / 3) ? 1.0 : 0.0;
+  return 4.0 * next[0] * next[3];
+}
+
+struct error_tracker {
+  std::vector<double> max_error, max_reference;
+  explicit error_tracker(std::size_t p) : max_error(p, 0.0), max_reference(p, 0.0) {}
+  void add(std::size_t i, double value, double reference) {
+    max_error[i] = std::max(max_error[i], std::abs(value - reference));
+    max_reference[i] = std::max(max_reference[i], std::abs(reference));
+  }
+  // The largest error of any GVF relative to that GVF's own scale over the run.
+  double worst_relative() const {
+    double worst = 0.0;
+
+    for (std::size_t i = 0; i < max_error.size(); ++i)
+      worst = std::max(worst, max_error[i] / std::max(max_reference[i], 1e-300));
+    return worst;
+  }
+};
+
+struct comparison {
+  double predictions, td_errors, weights;
+  std::size_t renormalised_traces;
+};
+
+template <class Scalar>
+comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint64_t seed) {
+  smooth_stream stream(seed);
+  const std::size_t groups = mixed_groups.size(), p = 3 * groups;
+  std::vector<std::size_t> group_of(p);
+  std::vector<double> lambdas(p);
+  for (std::size_t i = 0; i < p; ++i) {
+    group_of[i] = i % groups;  // interleaved, so the bank's internal regrouping is exercised
+    lambdas[i] = mixed_groups[group_of[i]].lambda;
+  }
+  learner_bank<Scalar> bank(stream.dimension(), mixed_groups, group_of, params);
+  reference_td_lambda reference(stream.dimension(), lambdas, params.alpha);
+
+  using vector = typename learner_bank<Scalar>::vector;
+  vector r(p), gammas(groups);
+  std::vector<double> r_ref(p), gammas_ref(p);
+  error_tracker predictions(p), td_errors(p);
+  sparse_features phi(stream.dimension());
+  for (std::size_t t = 0; t < steps; ++t) {
+    phi = stream.features();
+    stream.advance();
+    const auto& next = stream.sensors();
+    for (std::size_t g = 0; g < groups; ++g) gammas[g] = static_cast<Scalar>(next_gamma(g, next));
+    for (std::size_t i = 0; i < p; ++i) {
+      r[i] = static_cast<Scalar>(cumulant(i / groups, next, stream.features()));
+      r_ref[i] = static_cast<double>(r[i]);
+      gammas_ref[i] = static_cast<double>(gammas[group_of[i]]);
+    }
+    bank.step(phi, stream.features(), r, gammas);
+    reference.step(phi, stream.features(), r_ref, gammas_ref);
+    for (std::size_t i = 0; i < p; ++i) {
+      predictions.add(i, bank.predictions()[i], reference.predictions()[i]);
+      td_errors.add(i, bank.td_errors()[i], reference.td_errors()[i]);
+    }
+  }
+  double weights = 0.0;
+  for (std::size_t i = 0; i < p; ++i) {
+    const auto theta = bank.weights(i);
+    double error = 0.0, scale = 1e-300;
+    for (std::size_t j = 0; j < stream.dimension(); ++j) {
+      error = std::max(error, std::abs(theta[j] - reference.weights(i)[j]));
+      scale = std::max(scale, std::abs(reference.weights(i)[j]));
+    }
+    weights = std::max(weights, error / scale);
+  }
+  return {predictions.worst_relative(), td_errors.worst_relative(), weights, bank.trace_support(3)};
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("learner_bank equals the textbook TD(lambda) over 6000 steps", "[learner_bank][reference]", float,
+                   double) {
+  td_lambda params;
+  params.alpha = 0.1 / 17.0;  // 0.1 / active features, as in the paper
+  const std::uint64_t seed = GENERATE(1u, 2u);
+  const comparison c = compare_with_reference<TestType>(6000, params, seed);
+  INFO("seed " << seed << ": predictions " << c.predictions << ", TD errors " << c.td_errors << ", weights "
+               << c.weights);
+  CHECK(c.predictions <= tolerance<TestType>::relative);
+  CHECK(c.td_errors <= tolerance<TestType>::relative);
+  CHECK(c.weights <= tolerance<TestType>::relative);
+  CHECK(c.renormalised_traces > 0);
+}
+
+TEMPLATE_TEST_CASE("learner_bank stays exact for any renormalisation threshold", "[learner_bank][reference]", float,
+                   double) {
+  td_lambda params;
+  params.alpha = 0.1 / 17.0;
+  // Rounding grows about as 1/renormalise_below; these are the thresholds each precision supports.
+  const std::vector<double> thresholds =
+      std::is_same_v<TestType, float> ? std::vector<double>{0.5, 0.05, 0.01} : std::vector<double>{0.5, 1e-4, 1e-6};
+  for (double threshold : thresholds) {
+    params.renormalise_below = threshold;
+    const comparison c = compare_with_reference<TestType>(2000, params, 7);
+    INFO("renormalise_below " << threshold << ": predictions " << c.predictions << ", weights " << c.weights);
+    CHECK(c.predictions <= tolerance<TestType>::relative);
+    CHECK(c.weights <= tolerance<TestType>::relative);
+  }
+}
+
+TEST_CASE("learner_bank keeps one trace per group, however many GVFs", "[learner_bank]") {
+  learner_bank<float> bank(50, {trace_group::constant(0.9, 0.9), trace_group::constant(0.0, 0.9)},
+                           std::vector<std::size_t>{0, 1, 0, 1, 0, 0}, td_lambda{});
+  CHECK(bank.size() == 6);
+  CHECK(bank.group_count() == 2);
+  CHECK(bank.group_of(1) == 1);
+  CHECK(bank.group_of(4) == 0);
+  const sparse_features phi(50, {1, 2, 3}), phi_next(50, {2, 3, 4});
+  bank.step(phi, phi_next, Eigen::VectorXf::Ones(6));
+  bank.step(phi_next, phi, Eigen::VectorXf::Ones(6));
+  CHECK(bank.trace_support(0) == 4);  // features 1..4 all carry a trace
+  CHECK(bank.trace_support(1) == 3);  // γ = 0: only the last φ_t
+}
+
+TEMPLATE_TEST_CASE("learner_bank API: predictions, weights, predict and reset", "[learner_bank]", float, double) {
+  using vector = typename learner_bank<TestType>::vector;
+  learner_bank<TestType> bank(10, 2, trace_group::constant(0.5, 0.8), td_lambda{0.25});
+  const sparse_features a(10, {0, 1}), b(10, {1, 2});
+  vector r(2);
+  r << 1, 2;
+  bank.step(a, b, r);
+  // First step from θ = 0: δ = r, e = φ_a, so θ = α r φ_a and v(b) = α r (feature 1 is shared).
+  CHECK(bank.td_errors()[0] == Approx(1.0));
+  CHECK(bank.td_errors()[1] == Approx(2.0));
+  CHECK(bank.predictions()[0] == Approx(0.25));
+  CHECK(bank.predictions()[1] == Approx(0.5));
+  const vector w = bank.weights(1);
+  CHECK(w[0] == Approx(0.5));
+  CHECK(w[1] == Approx(0.5));
+  CHECK(w[2] == Approx(0.0).margin(1e-12));
+  CHECK(bank.predict(a)[1] == Approx(1.0));
+  CHECK(bank.predict(b)[1] == Approx(bank.predictions()[1]));
+  CHECK(bank.steps() == 1);
+  bank.reset();
+  CHECK(bank.steps() == 0);
+  CHECK(bank.weights(1).cwiseAbs().maxCoeff() == 0);
+  CHECK(bank.predict(a).cwiseAbs().maxCoeff() == 0);
+}
+
+namespace {
+
+// Two banks that have seen the same stream; a rejected call on one must leave it identical to the other.
+struct twin_banks {
+  static constexpr std::size_t n = 20, p = 3;
+  learner_bank<double> bank, twin;
+  sparse_features phi{n, {0, 5, 9}}, phi_next{n, {1, 5, 10}};
+  Eigen::VectorXd r = Eigen::VectorXd::Constant(p, 0.5), gammas = Eigen::VectorXd::Constant(2, 0.9);
+
+  twin_banks()
+      : bank(n, groups(), {0, 1, 1}, td_lambda{0.1}), twin(n, groups(), {0, 1, 1}, td_lambda{0.1}) {
+    for (int k = 0; k < 3; ++k) {
+      bank.step(phi, phi_next, r, gammas);
+      twin.step(phi, phi_next, r, gammas);
+      std::swap(phi, phi_next);
+    }
+  }
+  static std::vector<trace_group> groups() {
+    return {trace_group::constant(0.9, 0.9), trace_group::state_dependent(0.9)};
+  }
+  void require_identical() {
+    for (std::size_t i = 0; i < p; ++i) REQUIRE(bank.weights(i) == twin.weights(i));
+    REQUIRE(bank.predictions() == twin.predictions());
+    REQUIRE(bank.td_errors() == twin.td_errors());
+    REQUIRE(bank.steps() == twin.steps());
+    // The traces too: the next step must agree bit for bit.
+    bank.step(phi, phi_next, r, gammas);
+    twin.step(phi, phi_next, r, gammas);
+    REQUIRE(bank.predictions() == twin.predictions());
+    for (std::size_t i = 0; i < p; ++i) REQUIRE(bank.weights(i) == twin.weights(i));
+  }
+};
+
+}  // namespace
+
+TEST_CASE("learner_bank rejects bad input and is left unchanged", "[learner_bank][errors]") {
+  twin_banks t;
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+
+  SECTION("a cumulant vector of the wrong size") {
+    const Eigen::VectorXd short_r = Eigen::VectorXd::Zero(2);
+    CHECK_THROWS_WITH(t.bank.step(t.phi, t.phi_next, short_r, t.gammas),
+                      Catch::Contains("got 2 cumulants, expected one per GVF (3)"));
+  }
+  SECTION("a feature vector of the wrong dimension") {
+    const sparse_features wide(t.n + 1, {0, t.n});
+    CHECK_THROWS_WITH(t.bank.step(t.phi, wide, t.r, t.gammas), Catch::Contains("phi_{t+1} has dimension 21"));
+    CHECK_THROWS_WITH(t.bank.predict(wide), Catch::Contains("phi has dimension 21"));
+  }
+  SECTION("a feature index >= n") {
+    CHECK_THROWS_WITH(sparse_features(t.n, {3, 20}), Catch::Contains("feature index 20 at position 1 is out of range"));
+  }
+  SECTION("a non-finite cumulant") {
+    Eigen::VectorXd bad = t.r;
+    bad[2] = nan;
+    CHECK_THROWS_WITH(t.bank.step(t.phi, t.phi_next, bad, t.gammas), Catch::Contains("cumulant of GVF 2 is not finite"));
+    bad[2] = -inf;
+    CHECK_THROWS_WITH(t.bank.step(t.phi, t.phi_next, bad, t.gammas), Catch::Contains("cumulant of GVF 2 is not finite"));
+  }
+  SECTION("a non-finite or out-of-range gamma") {
+    for (double gamma : {nan, inf, -0.1, 1.5}) {
+      Eigen::VectorXd bad = t.gammas;
+      bad[1] = gamma;
+      CHECK_THROWS_WITH(t.bank.step(t.phi, t.phi_next, t.r, bad), Catch::Contains("gamma_{t+1} of trace group 1"));
+    }
+    Eigen::VectorXd wrong_constant = t.gammas;
+    wrong_constant[0] = 0.5;
+    CHECK_THROWS_WITH(t.bank.step(t.phi, t.phi_next, t.r, wrong_constant),
+                      Catch::Contains("trace group 0 has constant gamma 0.9"));
+    CHECK_THROWS_WITH(t.bank.step(t.phi, t.phi_next, t.r), Catch::Contains("trace group 1 has a state-dependent gamma"));
+    CHECK_THROWS_WITH(t.bank.step(t.phi, t.phi_next, t.r, Eigen::VectorXd::Constant(3, 0.9)),
+                      Catch::Contains("got 3 values of gamma_{t+1}"));
+  }
+  t.require_identical();
+}
+
+TEST_CASE("learner_bank rejects impossible parameters", "[learner_bank][errors]") {
+  const auto make = [](double gamma, double lambda, double alpha) {
+    return learner_bank<float>(10, 2, trace_group::constant(gamma, lambda), td_lambda{alpha});
+  };
+  CHECK_NOTHROW(make(1.0, 1.0, 1e-3));
+  CHECK_THROWS_WITH(make(1.01, 0.9, 0.1), Catch::Contains("trace_group: gamma must be a finite number in [0, 1]"));
+  CHECK_THROWS_WITH(make(-0.5, 0.9, 0.1), Catch::Contains("gamma"));
+  CHECK_THROWS_WITH(make(std::nan(""), 0.9, 0.1), Catch::Contains("gamma"));
+  CHECK_THROWS_WITH(make(0.9, 1.5, 0.1), Catch::Contains("trace_group: lambda must be a finite number in [0, 1]"));
+  CHECK_THROWS_WITH(make(0.9, -1.0, 0.1), Catch::Contains("lambda"));
+  CHECK_THROWS_WITH(make(0.9, 0.9, 0.0), Catch::Contains("td_lambda: alpha must be finite and > 0, got 0"));
+  CHECK_THROWS_WITH(make(0.9, 0.9, -0.1), Catch::Contains("alpha"));
+  CHECK_THROWS_WITH(make(0.9, 0.9, std::numeric_limits<double>::infinity()), Catch::Contains("alpha"));
+  CHECK_THROWS_WITH(learner_bank<float>(0, 2, trace_group::constant(0.9, 0.9), td_lambda{}),
+                    Catch::Contains("feature dimension"));
+  CHECK_THROWS_WITH(learner_bank<float>(10, 0, trace_group::constant(0.9, 0.9), td_lambda{}),
+                    Catch::Contains("at least one GVF"));
+  CHECK_THROWS_WITH(learner_bank<float>(10, {trace_group::constant(0.9, 0.9)}, {0, 1}, td_lambda{}),
+                    Catch::Contains("GVF 1 names trace group 1 but there are only 1"));
+}
