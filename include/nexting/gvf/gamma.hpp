@@ -38,7 +38,7 @@ state_gamma<std::decay_t<Function>> make_state_gamma(std::string name, Function&
 
 /// True for constant_gamma: its value is known when the question is made.
 template <class G>
-inline constexpr bool is_constant_gamma_v = std::is_same_v<G, constant_gamma>;
+inline constexpr bool is_constant_gamma_v = std::is_same_v<std::remove_cv_t<G>, constant_gamma>;
 
 template <class G>
 struct is_state_gamma : std::false_type {};
@@ -46,7 +46,7 @@ template <class Function>
 struct is_state_gamma<state_gamma<Function>> : std::true_type {};
 /// True for state_gamma<F>: its value comes from the next observation.
 template <class G>
-inline constexpr bool is_state_gamma_v = is_state_gamma<G>::value;
+inline constexpr bool is_state_gamma_v = is_state_gamma<std::remove_cv_t<G>>::value;
 
 /// True when G can be called on an observation and returns something convertible to double.
 template <class G>
