@@ -23,9 +23,10 @@ class tile_coder_core {
       : ranges_(std::move(ranges)), layout_(layout), options_(options) {
     require(!ranges_.empty(), "tile coder: at least one input range is needed");
     for (std::size_t i = 0; i < ranges_.size(); ++i)
-      require(std::isfinite(ranges_[i].lo) && std::isfinite(ranges_[i].hi) && ranges_[i].lo < ranges_[i].hi,
+      require(std::isfinite(ranges_[i].lo) && std::isfinite(ranges_[i].hi) && ranges_[i].lo < ranges_[i].hi &&
+                  std::isfinite(ranges_[i].hi - ranges_[i].lo),
               "tile coder: input ", i, " has range [", ranges_[i].lo, ", ", ranges_[i].hi,
-              "]; it must be finite with lo < hi");
+              "]; it must be finite with lo < hi (and hi - lo finite)");
     plan_ = make_plan(layout_, ranges_.size(), options_.seed);
     if (options_.hash_memory > 0) {
       require(options_.hash_memory >= plan_.active_tiles, "tile coder: hash_memory ", options_.hash_memory,

@@ -1,0 +1,67 @@
+#include "nexting/core/check.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+
+using nexting::invalid_input;
+using nexting::detail::fail;
+using nexting::detail::require;
+using nexting::detail::require_unit_interval;
+
+TEST_CASE("invalid_input is a std::invalid_argument", "[check]") {
+  STATIC_REQUIRE(std::is_base_of_v<std::invalid_argument, invalid_input>);
+  STATIC_REQUIRE(std::is_base_of_v<std::logic_error, invalid_input>);
+
+  // A generic handler for std::invalid_argument catches what the checks throw, message intact.
+  std::string caught;
+  try {
+    fail("gamma", " is ", 2);
+  } catch (const std::invalid_argument& e) {
+    caught = e.what();
+  }
+  CHECK(caught == "gamma is 2");
+  CHECK_THROWS_AS(require(false, "x"), invalid_input);
+}
+
+TEST_CASE("require throws only when the condition is false, with the parts concatenated", "[check]") {
+  CHECK_NOTHROW(require(true, "never shown"));
+  CHECK_THROWS_WITH(require(false, "spec ", 3, " has ", 0, " tilings"), "spec 3 has 0 tilings");
+  // Doubles are written with 17 significant digits, so the value in a message round-trips.
+  CHECK_THROWS_WITH(fail("got ", 0.1), "got 0.10000000000000001");
+  CHECK_THROWS_WITH(fail("got ", 1e-12), "got 9.9999999999999998e-13");
+}
+
+TEST_CASE("require_unit_interval accepts exactly the finite values from 0 to 1", "[check]") {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+
+  SECTION("accepted") {
+    for (double v :
+         {0.0, -0.0, 1.0, 0.5, std::numeric_limits<double>::denorm_min(), std::nextafter(1.0, 0.0)}) {
+      INFO("value " << v);
+      CHECK_NOTHROW(require_unit_interval(v, "gamma"));
+    }
+  }
+
+  SECTION("rejected, naming the parameter") {
+    for (double v : {nan, inf, -inf, -1e-12, 1.0 + 1e-12, -std::numeric_limits<double>::denorm_min(),
+                     std::nextafter(1.0, 2.0), -1.0, 2.0}) {
+      INFO("value " << v);
+      CHECK_THROWS_AS(require_unit_interval(v, "lambda"), invalid_input);
+      CHECK_THROWS_WITH(require_unit_interval(v, "lambda"),
+                        Catch::StartsWith("lambda") && Catch::Contains("must be a finite number in [0, 1]"));
+    }
+  }
+
+  SECTION("the message shows the rejected value") {
+    CHECK_THROWS_WITH(require_unit_interval(-1e-12, "gamma"), Catch::EndsWith("got -9.9999999999999998e-13"));
+    CHECK_THROWS_WITH(require_unit_interval(1.0 + 1e-12, "gamma"), Catch::EndsWith("got 1.0000000000010001"));
+    CHECK_THROWS_WITH(require_unit_interval(inf, "gamma"), Catch::Contains("got inf"));
+    CHECK_THROWS_WITH(require_unit_interval(-inf, "gamma"), Catch::Contains("got -inf"));
+    CHECK_THROWS_WITH(require_unit_interval(nan, "gamma"), Catch::Contains("nan"));
+  }
+}
