@@ -84,13 +84,13 @@ function(nexting_setup_target target)
 endfunction()
 
 # --- Subdirectories ---------------------------------------------------------------------------------------
+if(NEXTING_BUILD_EXAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt")
+  enable_testing()  # examples are registered as ctest tests (label "example"); before tests, which run the main job
+  add_subdirectory(examples)
+endif()
 if(NEXTING_BUILD_TESTS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt")
   enable_testing()
   add_subdirectory(tests)
-endif()
-if(NEXTING_BUILD_EXAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt")
-  enable_testing()  # examples are registered as ctest tests (label "example")
-  add_subdirectory(examples)
 endif()
 if(NEXTING_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
   add_subdirectory(bench)

@@ -31,7 +31,7 @@ test: bootstrap build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 
 demo: bootstrap build
-	$(BUILD_DIR)/examples/nexting_demo $(ARGS)
+	$(BUILD_DIR)/examples/critterbot_nexting/critterbot_nexting $(ARGS)
 
 bench: bootstrap build
 	@found=0; \

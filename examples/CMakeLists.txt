@@ -15,3 +15,11 @@ foreach(_src IN LISTS NEXTING_EXAMPLE_SOURCES)
     WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
     TIMEOUT 120)
 endforeach()
+
+# Larger programs live in their own folder with a CMakeLists.txt of their own.
+file(GLOB NEXTING_EXAMPLE_DIRS LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
+foreach(_dir IN LISTS NEXTING_EXAMPLE_DIRS)
+  if(IS_DIRECTORY "${_dir}" AND EXISTS "${_dir}/CMakeLists.txt")
+    add_subdirectory("${_dir}")
+  endif()
+endforeach()

@@ -72,3 +72,29 @@ if(NEXTING_INSTALL)
     RESOURCE_LOCK nexting_build_tree
     TIMEOUT 900)
 endif()
+
+# The main job end to end, on the pen simulator and on the shared real log.
+if(TARGET critterbot_nexting)
+  set(_e2e "${CMAKE_CURRENT_SOURCE_DIR}/e2e/run_critterbot_nexting.cmake")
+  add_test(NAME critterbot_nexting_simulator
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:critterbot_nexting> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/e2e-runs
+                   -DNAME=simulator -DSTEPS=600 -P ${_e2e})
+  add_test(NAME critterbot_nexting_log
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:critterbot_nexting> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/e2e-runs
+                   -DNAME=log -DSTEPS=100000 -DEXPECT_STEPS=498
+                   -DLOG=${NEXTING_CRITTERBOT_DATA_DIR}/wandering-first-50s.crtrlog -P ${_e2e})
+  set_tests_properties(critterbot_nexting_simulator critterbot_nexting_log PROPERTIES LABELS e2e TIMEOUT 300)
+  # Bad arguments and bad files: a clear message and a non-zero exit status.
+  add_test(NAME critterbot_nexting_bad_steps COMMAND critterbot_nexting --steps -5)
+  add_test(NAME critterbot_nexting_unknown_flag COMMAND critterbot_nexting --frobnicate)
+  add_test(NAME critterbot_nexting_missing_log COMMAND critterbot_nexting --log /nonexistent.crtrlog --no-progress)
+  add_test(NAME critterbot_nexting_unmappable_log
+           COMMAND critterbot_nexting --log ${NEXTING_CRITTERBOT_DATA_DIR}/unittesting01.crtrlog --no-progress
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/e2e-runs)
+  set_tests_properties(critterbot_nexting_bad_steps PROPERTIES WILL_FAIL ON LABELS e2e)
+  set_tests_properties(critterbot_nexting_unknown_flag PROPERTIES WILL_FAIL ON LABELS e2e)
+  set_tests_properties(critterbot_nexting_missing_log PROPERTIES LABELS e2e
+                       PASS_REGULAR_EXPRESSION "error: cannot open crtrlog file '/nonexistent.crtrlog'")
+  set_tests_properties(critterbot_nexting_unmappable_log PROPERTIES LABELS e2e
+                       PASS_REGULAR_EXPRESSION "error: .*no column 'IRDistance0'")
+endif()

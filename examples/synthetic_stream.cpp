@@ -1,11 +1,11 @@
-// A small nexting demo on a synthetic stream: a robot circles a pen once every 40 s (400 steps of
+// A small nexting example on a synthetic stream: a robot circles a pen once every 40 s (400 steps of
 // 100 ms) past a lamp. It learns to predict its light sensor and a distance sensor at the paper's four
 // timescales, then compares each prediction with the return it was trying to anticipate.
 //
-//   nexting_demo [--steps N] [--seed S]
+//   synthetic_stream [--steps N] [--seed S]
 //
-// The full experiment of the paper (the 53-sensor Critterbot, 2160 GVFs) replaces this program once
-// the pen simulator lands; this one shows the library end to end in a few seconds.
+// The paper's full experiment is examples/critterbot_nexting; this one shows the library end to end in
+// a few seconds.
 
 #include <algorithm>
 #include <chrono>
@@ -30,7 +30,7 @@ struct options {
 };
 
 [[noreturn]] void usage(const char* problem) {
-  std::fprintf(stderr, "nexting_demo: %s\nusage: nexting_demo [--steps N] [--seed S]\n", problem);
+  std::fprintf(stderr, "synthetic_stream: %s\nusage: synthetic_stream [--steps N] [--seed S]\n", problem);
   std::exit(2);
 }
 
@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
   for (std::size_t sensor : {0u, 1u})
     for (double gamma : gammas) questions.add(sensor_gvf{{sensor}, {gamma}, 0.9});
   learner_bank<float> bank = questions.make_bank<float>(td_lambda{0.1 / coder.active_count()});
-  std::printf("nexting %s demo: %zu features (%zu active), %zu GVFs, %ld steps\n", NEXTING_VERSION_STRING,
+  std::printf("nexting %s synthetic stream: %zu features (%zu active), %zu GVFs, %ld steps\n", NEXTING_VERSION_STRING,
               coder.dimension(), coder.active_count(), bank.size(), opt.steps);
 
   circling_robot robot(opt.seed);

@@ -1,0 +1,269 @@
+// critterbot_nexting: the nexting experiment of Modayil, White & Sutton (2012).
+//
+// Each 100 ms step: read the 53 Critterbot sensors (from the pen simulator or a replayed log),
+// normalise them, tile-code them into φ (n = 6065, 457 active), compute the cumulants and γ of the
+// paper's 2160 GVFs plus section 6's power GVF, and take one TD(λ) step of all of them. The run folder
+// it writes holds everything the offline analysis needs (see docs/experiment.md).
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nexting/critterbot/adapter.hpp>
+#include <nexting/critterbot/crtrlog.hpp>
+#include <nexting/critterbot/pen_simulator.hpp>
+#include <nexting/io/npy.hpp>
+#include <nexting/nexting.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli.hpp"
+#include "run_report.hpp"
+
+namespace cb = nexting::critterbot;
+using clock_type = std::chrono::steady_clock;
+
+namespace critterbot_nexting {
+
+/// Where the raw sensor readings come from.
+class source {
+ public:
+  virtual ~source() = default;
+  /// The next 53 raw readings and the action taken to reach them; false when there are no more.
+  virtual bool next(Eigen::VectorXd& raw, Eigen::Vector3d& action) = 0;
+  /// How many more observations there are (after the first), or -1 for no limit.
+  virtual long remaining() const = 0;
+  virtual std::string describe() const = 0;
+};
+
+class simulator_source : public source {
+ public:
+  explicit simulator_source(std::uint64_t seed) : sim_(seed) {}
+  bool next(Eigen::VectorXd& raw, Eigen::Vector3d& action) override {
+    if (started_) sim_.step();
+    started_ = true;
+    raw = sim_.sensors();
+    for (int m = 0; m < 3; ++m) action[m] = sim_.action()[m];
+    return true;
+  }
+  long remaining() const override { return -1; }
+  std::string describe() const override { return "pen simulator"; }
+
+ private:
+  cb::pen_simulator sim_;
+  bool started_ = false;
+};
+
+/// A .crtrlog log resampled to 10 Hz. Samples before every sensor has had a first reading are skipped;
+/// later gaps hold the last reading (the resampler counts them).
+class log_source : public source {
+ public:
+  explicit log_source(const std::string& path) : path_(path) {
+    resampled_ = cb::resample_10hz(cb::to_sensors(cb::read_crtrlog(path)));
+    const Eigen::Index rows = resampled_.values.rows();
+    while (next_ < rows && !resampled_.values.row(next_).allFinite()) ++next_;
+    skipped_ = next_;
+    nexting::detail::require(next_ < rows, path, ": no 100 ms sample has a reading of every sensor");
+  }
+  bool next(Eigen::VectorXd& raw, Eigen::Vector3d& action) override {
+    if (next_ >= resampled_.values.rows()) return false;
+    raw = resampled_.values.row(next_++).transpose();
+    action = raw.segment<3>(cb::index::last_action);  // a log records the last action among its sensors
+    return true;
+  }
+  long remaining() const override { return static_cast<long>(resampled_.values.rows() - next_) - 1; }
+  std::string describe() const override {
+    std::ostringstream s;
+    s << "log " << path_ << " (" << resampled_.values.rows() << " samples at 10 Hz, " << skipped_
+      << " leading samples skipped before every sensor had a reading, " << resampled_.empty_bins << " empty bins)";
+    return s.str();
+  }
+  const cb::resampled_log& log() const { return resampled_; }
+  Eigen::Index skipped() const { return skipped_; }
+
+ private:
+  std::string path_;
+  cb::resampled_log resampled_;
+  Eigen::Index next_ = 0, skipped_ = 0;
+};
+
+/// A progress bar on stderr with steps/s and the time left; plain lines when stderr is not a terminal.
+class progress_bar {
+ public:
+  progress_bar(long total, bool enabled) : total_(total), enabled_(enabled), tty_(isatty(fileno(stderr)) != 0) {}
+  void update(long done) {
+    if (!enabled_) return;
+    const auto now = clock_type::now();
+    if (done < total_ && now - last_ < std::chrono::milliseconds(tty_ ? 200 : 10000)) return;
+    last_ = now;
+    const double seconds = std::chrono::duration<double>(now - start_).count();
+    const double rate = done / std::max(seconds, 1e-9), eta = (total_ - done) / std::max(rate, 1e-9);
+    const int width = 30, filled = static_cast<int>(width * done / total_);
+    std::fprintf(stderr, "%s[%s%s] %3ld%% %ld/%ld steps  %.0f steps/s  ETA %s%s", tty_ ? "\r" : "",
+                 std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), 100 * done / total_, done,
+                 total_, rate, format_duration(eta).c_str(), tty_ ? "" : "\n");
+    if (done == total_ && tty_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  long total_;
+  bool enabled_, tty_;
+  clock_type::time_point start_ = clock_type::now(), last_{};
+};
+
+std::string timestamp_name() {
+  const std::time_t now = std::time(nullptr);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y%m%d-%H%M%S", std::localtime(&now));
+  return text;
+}
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+template <class Scalar>
+int run(const options& opt) {
+  std::unique_ptr<source> input;
+  if (opt.log.empty())
+    input = std::make_unique<simulator_source>(opt.seed);
+  else
+    input = std::make_unique<log_source>(opt.log);
+  long steps = opt.steps;
+  if (input->remaining() >= 0) {
+    if (!opt.steps_given || input->remaining() < steps) steps = input->remaining();
+    nexting::detail::require(steps > 0, opt.log, ": the log has no step to learn from");
+  }
+
+  // The experiment: tile coder, the 2160 + 1 questions and their learner bank.
+  nexting::runtime_tile_coder coder = cb::make_tile_coder(opt.seed);
+  const std::vector<std::size_t> targets = cb::choose_feature_targets(coder.dimension(), opt.seed);
+  const cb::nexting_horde questions = cb::make_paper_horde(targets);
+  nexting::learner_bank<Scalar> bank = questions.template make_bank<Scalar>(cb::paper_td_lambda());
+  const std::vector<std::size_t> recorded = recorded_gvfs();  // all sensor GVFs and the power GVF
+
+  const std::filesystem::path folder = std::filesystem::path(opt.out) / (opt.name.empty() ? timestamp_name() : opt.name);
+  std::filesystem::create_directories(folder);
+  std::printf("critterbot_nexting %s: %s, %ld steps (%s of robot time)%s\n", NEXTING_VERSION_STRING,
+              input->describe().c_str(), steps, format_duration(steps * 0.1).c_str(),
+              opt.realtime ? ", paced at 10 Hz" : "");
+  std::printf("  n = %zu features, %zu active, %zu GVFs in %zu traces, %s; run folder %s\n", coder.dimension(),
+              coder.active_count(), bank.size(), bank.group_count(), opt.use_double ? "double" : "float",
+              folder.string().c_str());
+
+  nexting::io::npy_row_writer<double> sensor_file((folder / "sensors.npy").string(), cb::sensor_count);
+  nexting::io::npy_row_writer<double> action_file((folder / "actions.npy").string(), 3);
+  nexting::io::npy_row_writer<float> prediction_file((folder / "predictions.npy").string(), recorded.size());
+  nexting::io::npy_row_writer<double> power_file((folder / "power.npy").string(), 2);
+
+  cb::normaliser normalise;
+  Eigen::VectorXd raw(cb::sensor_count), unit(cb::sensor_count);
+  Eigen::Vector3d action;
+  nexting::sparse_features phi, phi_next;
+  typename nexting::learner_bank<Scalar>::vector r, gammas;
+  std::vector<float> row(recorded.size(), 0.0f);
+  std::vector<float> step_us;
+  step_us.reserve(static_cast<std::size_t>(steps));
+  light_tracker light(steps);
+
+  input->next(raw, action);
+  normalise.normalise(raw, unit);
+  coder.encode(unit, phi);
+  sensor_file.append(raw.data());
+  prediction_file.append(row.data());  // v_0 = 0: θ starts at zero
+  light.observe(unit, row);
+
+  progress_bar bar(steps, opt.progress);
+  const auto start = clock_type::now();
+  long overruns = 0;
+  for (long t = 0; t < steps; ++t) {
+    if (!input->next(raw, action)) break;
+    const auto before = clock_type::now();
+    normalise.normalise(raw, unit);
+    coder.encode(unit, phi_next);
+    questions.evaluate(nexting::observation{unit, phi_next}, r, gammas);
+    bank.step(phi, phi_next, r, gammas);
+    const auto after = clock_type::now();
+    step_us.push_back(static_cast<float>(std::chrono::duration<double, std::micro>(after - before).count()));
+
+    for (std::size_t k = 0; k < recorded.size(); ++k) row[k] = static_cast<float>(bank.predictions()[recorded[k]]);
+    sensor_file.append(raw.data());
+    action_file.append(action.data());
+    prediction_file.append(row.data());
+    const double power[2] = {static_cast<double>(r[cb::power_gvf]),
+                             static_cast<double>(gammas[bank.group_of(cb::power_gvf)])};
+    power_file.append(power);
+    light.observe(unit, row);
+    std::swap(phi, phi_next);
+    bar.update(t + 1);
+    if (opt.realtime) {
+      const auto deadline = start + std::chrono::milliseconds(100) * (t + 1);
+      if (clock_type::now() > deadline) ++overruns;
+      std::this_thread::sleep_until(deadline);
+    }
+  }
+  const double wall = std::chrono::duration<double>(clock_type::now() - start).count();
+  for (auto* file : {&sensor_file, &action_file, &power_file}) file->finish();
+  prediction_file.finish();
+
+  // Final weights, P × n, float32, one GVF at a time so the bank is not copied whole.
+  {
+    nexting::io::npy_row_writer<float> weight_file((folder / "weights.npy").string(), bank.feature_dimension());
+    std::vector<float> weight_row(bank.feature_dimension());
+    for (std::size_t i = 0; i < bank.size(); ++i) {
+      const auto theta = bank.weights(i);
+      for (std::size_t j = 0; j < bank.feature_dimension(); ++j)
+        weight_row[j] = static_cast<float>(theta[static_cast<Eigen::Index>(j)]);
+      weight_file.append(weight_row.data());
+    }
+    weight_file.finish();
+  }
+  nexting::io::write_npy((folder / "step_times_us.npy").string(), step_us, {step_us.size()});
+
+  run_summary summary;
+  summary.steps = static_cast<long>(step_us.size());
+  summary.wall_seconds = wall;
+  summary.step_us = step_us;
+  summary.peak_rss_mb = peak_rss_mb();
+  summary.realtime = opt.realtime;
+  summary.overruns = overruns;
+  summary.clamped = normalise.clamp_counts();
+  summary.light = light.evaluate();
+  write_manifest(folder, opt, input->describe(), coder, bank, targets, recorded, summary);
+  const std::string text = format_summary(summary, folder);
+  std::fputs(text.c_str(), stdout);
+  std::ofstream(folder / "summary.txt") << text;
+  return 0;
+}
+
+}  // namespace critterbot_nexting
+
+int main(int argc, char** argv) {
+  using namespace critterbot_nexting;
+  options opt;
+  try {
+    opt = parse(argc, argv);
+  } catch (const usage_error& e) {
+    const bool help = std::string(e.what()).empty();
+    if (!help) std::fprintf(stderr, "critterbot_nexting: %s\n\n", e.what());
+    std::fputs(usage_text(), help ? stdout : stderr);
+    return help ? 0 : 2;
+  }
+  try {
+    return opt.use_double ? run<double>(opt) : run<float>(opt);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "\ncritterbot_nexting: error: %s\n", e.what());
+    return 1;
+  }
+}

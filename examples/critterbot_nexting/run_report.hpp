@@ -1,0 +1,246 @@
+#pragma once
+// What critterbot_nexting reports: the manifest of a run folder, the step-time figures and a first
+// look at the light predictions against their returns.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nexting/critterbot/adapter.hpp>
+#include <nexting/nexting.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+
+namespace critterbot_nexting {
+
+namespace cb = nexting::critterbot;
+
+inline std::string format_duration(double seconds) {
+  char text[32];
+  const long s = static_cast<long>(std::lround(std::max(0.0, seconds)));
+  if (s >= 3600)
+    std::snprintf(text, sizeof text, "%ldh%02ldm%02lds", s / 3600, s / 60 % 60, s % 60);
+  else if (s >= 60)
+    std::snprintf(text, sizeof text, "%ldm%02lds", s / 60, s % 60);
+  else
+    std::snprintf(text, sizeof text, "%lds", s);
+  return text;
+}
+
+/// The GVFs whose predictions the run folder keeps: every sensor at every γ, then the power GVF.
+inline std::vector<std::size_t> recorded_gvfs() {
+  std::vector<std::size_t> gvfs;
+  for (std::size_t s = 0; s < cb::sensor_count; ++s)
+    for (std::size_t k = 0; k < cb::paper_gammas.size(); ++k) gvfs.push_back(cb::sensor_gvf(s, k));
+  gvfs.push_back(cb::power_gvf);
+  return gvfs;
+}
+
+/// The name of a recorded prediction column, e.g. "Light0 gamma=0.9875" or "power (state-dependent gamma)".
+inline std::string gvf_name(std::size_t gvf) {
+  if (gvf == cb::power_gvf) return "power (state-dependent gamma)";
+  std::ostringstream name;
+  name << cb::sensors()[gvf / cb::paper_gammas.size()].name << " gamma=" << cb::paper_gammas[gvf % cb::paper_gammas.size()];
+  return name.str();
+}
+
+/// How well one prediction tracked its return.
+struct prediction_error {
+  std::string name;
+  double gamma = 0.0;
+  double normalised_rmse = 0.0;  ///< RMSE × (1 − γ)
+  long from = 0, to = 0;         ///< the steps compared
+};
+
+/// Keeps Light0 and its four predictions (a few MB at most) to compare them with the returns at the end.
+class light_tracker {
+ public:
+  explicit light_tracker(long steps) {
+    light_.reserve(static_cast<std::size_t>(steps) + 1);
+    for (auto& p : predictions_) p.reserve(static_cast<std::size_t>(steps) + 1);
+  }
+  /// unit: the normalised sensors at t; row: the recorded predictions v_t (recorded_gvfs() order).
+  void observe(const Eigen::VectorXd& unit, const std::vector<float>& row) {
+    light_.push_back(unit[cb::index::light]);
+    for (std::size_t k = 0; k < 4; ++k) predictions_[k].push_back(row[cb::sensor_gvf(cb::index::light, k)]);
+  }
+
+  /// Normalised RMSE of v_t against G_t = Σ_k γ^k r_{t+k+1} over the last 30 minutes (or the last fifth of a
+  /// shorter run), leaving out the final steps whose truncated return is not yet within 1e-3 of the range.
+  std::vector<prediction_error> evaluate() const {
+    std::vector<prediction_error> errors;
+    const long length = static_cast<long>(light_.size());
+    for (std::size_t k = 0; k < 4; ++k) {
+      const double gamma = cb::paper_gammas[k];
+      const long tail = gamma == 0.0 ? 1 : static_cast<long>(std::ceil(std::log(1e-3 * (1 - gamma)) / std::log(gamma)));
+      const long to = length - 1 - tail, from = std::max(0L, to - std::min(18000L, length / 5));
+      if (to - from < 10) continue;
+      std::vector<double> ret(static_cast<std::size_t>(length), 0.0);
+      for (long t = length - 2; t >= 0; --t) ret[t] = light_[t + 1] + gamma * ret[t + 1];  // G_t = r_{t+1} + γ G_{t+1}
+      double se = 0.0;
+      for (long t = from; t < to; ++t) se += std::pow(predictions_[k][t] - ret[t], 2);
+      errors.push_back({gvf_name(cb::sensor_gvf(cb::index::light, k)), gamma,
+                        std::sqrt(se / static_cast<double>(to - from)) * (1 - gamma), from, to});
+    }
+    return errors;
+  }
+
+ private:
+  std::vector<double> light_;
+  std::vector<float> predictions_[4];
+};
+
+struct run_summary {
+  long steps = 0;
+  double wall_seconds = 0.0;
+  std::vector<float> step_us;
+  double peak_rss_mb = 0.0;
+  bool realtime = false;
+  long overruns = 0;
+  std::vector<std::uint64_t> clamped;
+  std::vector<prediction_error> light;
+
+  /// The q-quantile of the step times (nearest rank).
+  double step_quantile(double q) const {
+    if (step_us.empty()) return 0.0;
+    std::vector<float> sorted = step_us;
+    const auto k = static_cast<std::size_t>(std::min<double>(sorted.size() - 1, std::floor(q * sorted.size())));
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(k), sorted.end());
+    return sorted[k];
+  }
+  double step_mean() const {
+    double sum = 0.0;
+    for (float us : step_us) sum += us;
+    return step_us.empty() ? 0.0 : sum / static_cast<double>(step_us.size());
+  }
+};
+
+/// The shortest text that reads back as the same double (0.9, not 0.90000000000000002).
+inline std::string json_number(double value) {
+  char text[32];
+  const auto result = std::to_chars(text, text + sizeof text, value);
+  return std::string(text, result.ptr);
+}
+
+inline std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) continue;
+    out += c;
+  }
+  return out + "\"";
+}
+
+template <class Scalar>
+void write_manifest(const std::filesystem::path& folder, const options& opt, const std::string& source,
+                    const nexting::runtime_tile_coder& coder, const nexting::learner_bank<Scalar>& bank,
+                    const std::vector<std::size_t>& targets, const std::vector<std::size_t>& recorded,
+                    const run_summary& summary) {
+  std::ofstream j(folder / "manifest.json");
+  j << "{\n  \"program\": \"critterbot_nexting\",\n  \"nexting_version\": " << json_string(NEXTING_VERSION_STRING)
+    << ",\n  \"eigen_version\": \"" << EIGEN_WORLD_VERSION << '.' << EIGEN_MAJOR_VERSION << '.' << EIGEN_MINOR_VERSION
+    << "\",\n  \"compiler\": " << json_string(__VERSION__) << ",\n  \"source\": " << json_string(source)
+    << ",\n  \"seed\": " << opt.seed << ",\n  \"steps\": " << summary.steps << ",\n  \"step_seconds\": 0.1"
+    << ",\n  \"realtime\": " << (opt.realtime ? "true" : "false") << ",\n  \"scalar\": \""
+    << (sizeof(Scalar) == 4 ? "float32" : "float64") << "\",\n  \"n\": " << coder.dimension()
+    << ",\n  \"active_features\": " << coder.active_count() << ",\n  \"gvf_count\": " << bank.size()
+    << ",\n  \"paper_gvf_count\": " << cb::paper_gvf_count << ",\n  \"power_gvf\": " << cb::power_gvf
+    << ",\n  \"parameters\": {\"alpha\": " << json_number(bank.params().alpha) << ", \"lambda\": " << json_number(cb::paper_lambda)
+    << ", \"gammas\": [0, 0.8, 0.95, 0.9875], \"renormalise_below\": " << bank.params().renormalise_below
+    << ", \"theta0\": 0, \"power_gamma\": \"0.1 when a light sensor is saturated (normalised >= "
+    << json_number(cb::light_saturation_gamma::saturated) << "), else 0.95\"},\n";
+  j << "  \"trace_groups\": [";
+  for (std::size_t g = 0; g < bank.group_count(); ++g) {
+    const auto& group = bank.group(g);
+    j << (g ? ", " : "") << "{\"lambda\": " << json_number(group.lambda) << ", \"gamma\": ";
+    if (group.constant_gamma)
+      j << json_number(*group.constant_gamma);
+    else
+      j << "\"state-dependent\"";
+    j << '}';
+  }
+  j << "],\n  \"sensors\": [";
+  for (std::size_t s = 0; s < cb::sensor_count; ++s) {
+    const auto& info = cb::sensors()[s];
+    j << (s ? ", " : "") << "{\"name\": " << json_string(std::string(info.name)) << ", \"lo\": " << info.lo
+      << ", \"hi\": " << info.hi << ", \"clamped\": " << summary.clamped[s] << '}';
+  }
+  j << "],\n  \"tile_layout\": [";
+  for (std::size_t k = 0; k < coder.layout().size(); ++k) {
+    const auto& spec = coder.layout()[k];
+    j << (k ? ",\n    " : "\n    ") << "{\"type\": \"" << (spec.type == nexting::tiling_spec::kind::strip ? "strip" : "joint")
+      << "\", \"resolution\": " << spec.resolution << ", \"tilings\": " << spec.tilings << ", \"inputs\": [";
+    for (std::size_t i = 0; i < spec.inputs.size(); ++i) j << (i ? ", " : "") << spec.inputs[i];
+    j << "]}";
+  }
+  j << "],\n  \"tile_bias\": true,\n  \"feature_targets\": [";
+  for (std::size_t k = 0; k < targets.size(); ++k) j << (k ? ", " : "") << targets[k];
+  j << "],\n  \"gvf_order\": \"GVF 4*s+k predicts sensor s at gammas[k]; GVF 212+4*f+k predicts feature "
+       "feature_targets[f] at gammas[k]; GVF 2160 is the power GVF\",\n  \"prediction_columns\": [";
+  for (std::size_t k = 0; k < recorded.size(); ++k) j << (k ? ", " : "") << json_string(gvf_name(recorded[k]));
+  j << "],\n  \"prediction_gvfs\": [";
+  for (std::size_t k = 0; k < recorded.size(); ++k) j << (k ? ", " : "") << recorded[k];
+  j << "],\n  \"files\": {\n"
+       "    \"sensors.npy\": \"(steps+1) x 53 float64: raw readings of the observation at each time t, sensors order\",\n"
+       "    \"actions.npy\": \"steps x 3 float64: the wheel commands taken from t to t+1\",\n"
+       "    \"predictions.npy\": \"(steps+1) x 213 float32: v_t = phi_t' theta_t of prediction_gvfs at each t\",\n"
+       "    \"power.npy\": \"steps x 2 float64: the power cumulant r_{t+1} and its gamma_{t+1}\",\n"
+       "    \"weights.npy\": \"gvf_count x n float32: final weights theta\",\n"
+       "    \"step_times_us.npy\": \"steps float32: compute time of each step (normalise, tile-code, cumulants, TD)\"\n"
+       "  },\n";
+  j << "  \"step_time_us\": {\"mean\": " << json_number(summary.step_mean())
+    << ", \"p50\": " << json_number(summary.step_quantile(0.5)) << ", \"p99\": " << json_number(summary.step_quantile(0.99))
+    << ", \"max\": " << json_number(summary.step_quantile(1.0)) << "},\n  \"wall_seconds\": " << json_number(summary.wall_seconds)
+    << ",\n  \"realtime_overruns\": " << summary.overruns << ",\n  \"peak_rss_mb\": " << json_number(summary.peak_rss_mb)
+    << ",\n  \"light0_normalised_rmse\": {";
+  for (std::size_t k = 0; k < summary.light.size(); ++k)
+    j << (k ? ", " : "") << json_string(summary.light[k].name) << ": " << json_number(summary.light[k].normalised_rmse);
+  j << "}\n}\n";
+  nexting::detail::require(static_cast<bool>(j.flush()), "cannot write ", (folder / "manifest.json").string());
+}
+
+inline std::string format_summary(const run_summary& s, const std::filesystem::path& folder) {
+  std::ostringstream out;
+  char line[256];
+  out << "\nSummary\n";
+  std::snprintf(line, sizeof line, "  steps          %ld (%s of robot time) in %s of wall time\n", s.steps,
+                format_duration(s.steps * 0.1).c_str(), format_duration(s.wall_seconds).c_str());
+  out << line;
+  std::snprintf(line, sizeof line, "  step time      mean %.0f us, p50 %.0f us, p99 %.0f us, max %.0f us\n", s.step_mean(),
+                s.step_quantile(0.5), s.step_quantile(0.99), s.step_quantile(1.0));
+  out << line;
+  if (s.realtime) {
+    std::snprintf(line, sizeof line, "  10 Hz budget   p50 uses %.1f%% of the 100 ms cycle, p99 %.1f%%; %ld overruns\n",
+                  s.step_quantile(0.5) / 1000.0, s.step_quantile(0.99) / 1000.0, s.overruns);
+    out << line;
+  }
+  std::snprintf(line, sizeof line, "  peak memory    %.0f MB (resident)\n", s.peak_rss_mb);
+  out << line;
+  std::size_t clamped = 0;
+  for (std::uint64_t c : s.clamped) clamped += c != 0;
+  if (clamped) {
+    out << "  clamped        ";
+    for (std::size_t i = 0; i < s.clamped.size(); ++i)
+      if (s.clamped[i]) out << cb::sensors()[i].name << " " << s.clamped[i] << "  ";
+    out << "\n";
+  }
+  if (!s.light.empty()) {
+    out << "  Light0 predictions against their returns (RMSE x (1-gamma), lower is better):\n";
+    for (const auto& e : s.light) {
+      std::snprintf(line, sizeof line, "    %-22s %.4f   (steps %ld-%ld)\n", e.name.c_str(), e.normalised_rmse, e.from,
+                    e.to);
+      out << line;
+    }
+  }
+  out << "  run folder     " << folder.string() << "\n";
+  return out.str();
+}
+
+}  // namespace critterbot_nexting

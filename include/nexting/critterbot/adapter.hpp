@@ -1,0 +1,186 @@
+#pragma once
+// The paper's Critterbot experiment on top of the library: its sensor normalisation, its tile-coding
+// layout (n = 6065 features, 457 active) and its 2160 + 1 questions.
+//
+// Tile coding. The paper's table is commented out and, read literally, does not give its counts:
+// adjacent-pair (skip) tilings over a chain of sensors give 449 active features, not 457. Two choices
+// make it exact, and both are the smallest that do:
+//   1. the skip(0) and skip(1) pairs wrap around each sensor group (IRDistance9 pairs with IRDistance0,
+//      and so on): the IR, light and motor sensors sit in rings around the robot, so their neighbours
+//      wrap too. That gives 473 active;
+//   2. the thermal strip tilings are (8, 2) instead of (8, 4), which removes 16.
+// With R tiles per dimension (see tiling.hpp) this gives exactly n = 6064 tiles + 1 bias = 6065 and
+// 457 active features, with no hashing and no collisions.
+
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "nexting/core/check.hpp"
+#include "nexting/critterbot/sensors.hpp"
+#include "nexting/features/runtime_tile_coder.hpp"
+#include "nexting/features/tiling.hpp"
+#include "nexting/gvf/cumulant.hpp"
+#include "nexting/gvf/gamma.hpp"
+#include "nexting/gvf/horde.hpp"
+#include "nexting/gvf/question.hpp"
+#include "nexting/learn/td_lambda.hpp"
+
+namespace nexting::critterbot {
+
+inline constexpr std::size_t paper_feature_count = 6065;
+inline constexpr std::size_t paper_active_count = 457;
+/// γ for the timescales 0.1 s, 0.5 s, 2 s and 8 s at 10 Hz.
+inline constexpr std::array<double, 4> paper_gammas = {0.0, 0.8, 0.95, 0.9875};
+inline constexpr double paper_lambda = 0.9;
+inline constexpr std::size_t paper_feature_targets = 487;
+/// 53 sensors × 4 γ + 487 features × 4 γ.
+inline constexpr std::size_t paper_gvf_count = (sensor_count + paper_feature_targets) * paper_gammas.size();
+
+/// α = 0.1 / (number of active features), the same for every GVF.
+inline td_lambda paper_td_lambda() { return td_lambda{0.1 / static_cast<double>(paper_active_count)}; }
+
+namespace adapter_detail {
+/// Pairs of sensors in a group of `size` starting at `first`, `skip` sensors apart, wrapping around.
+inline std::vector<std::array<std::size_t, 2>> ring_pairs(std::size_t first, std::size_t size, std::size_t skip) {
+  std::vector<std::array<std::size_t, 2>> pairs;
+  for (std::size_t k = 0; k < size; ++k) pairs.push_back({first + k, first + (k + 1 + skip) % size});
+  return pairs;
+}
+inline std::vector<std::size_t> group(std::size_t first, std::size_t size) {
+  std::vector<std::size_t> inputs(size);
+  for (std::size_t k = 0; k < size; ++k) inputs[k] = first + k;
+  return inputs;
+}
+}  // namespace adapter_detail
+
+/// The paper's table as runtime tiling specifications over the 53 normalised sensors.
+inline std::vector<tiling_spec> paper_layout() {
+  using adapter_detail::group;
+  using adapter_detail::ring_pairs;
+  using s = tiling_spec;
+  return {
+      s::strip(8, 8, group(index::ir_distance, 10)),       s::strip(2, 4, group(index::ir_distance, 10)),
+      s::joint(4, 4, ring_pairs(index::ir_distance, 10, 0)), s::joint(4, 4, ring_pairs(index::ir_distance, 10, 1)),
+      s::strip(4, 8, group(index::light, 4)),              s::joint(4, 1, ring_pairs(index::light, 4, 0)),
+      s::strip(8, 6, group(index::ir_light, 8)),           s::strip(4, 1, group(index::ir_light, 8)),
+      s::joint(8, 1, ring_pairs(index::ir_light, 8, 0)),   s::joint(8, 1, ring_pairs(index::ir_light, 8, 1)),
+      s::strip(8, 2, group(index::thermal, 8)),  // the table says (8, 4); see the header comment
+      s::strip(8, 8, group(index::rotational_velocity, 1)), s::strip(8, 8, group(index::mag, 3)),
+      s::strip(8, 8, group(index::accel, 3)),              s::strip(8, 4, group(index::motor_speed, 3)),
+      s::joint(8, 8, ring_pairs(index::motor_speed, 3, 0)), s::strip(8, 2, group(index::motor_voltage, 3)),
+      s::strip(8, 2, group(index::motor_current, 3)),      s::strip(4, 4, group(index::motor_temperature, 3)),
+      s::strip(2, 4, group(index::overheating_flag, 1)),   s::strip(6, 4, group(index::last_action, 3)),
+  };
+}
+
+/// The tile coder of the paper: the layout above over inputs in [0, 1], with a bias feature.
+inline runtime_tile_coder make_tile_coder(std::uint64_t seed) {
+  tile_coder_options options;
+  options.seed = seed;
+  options.bias = true;
+  return runtime_tile_coder(std::vector<input_range>(sensor_count, input_range{0.0, 1.0}), paper_layout(), options);
+}
+
+/// Maps raw sensor readings to [0, 1] from each sensor's limits, clamping and counting what falls outside.
+class normaliser {
+ public:
+  normaliser() : clamped_(sensor_count, 0) {}
+
+  /// Writes the normalised readings into unit (size 53). Throws, naming the sensor, if raw has the wrong
+  /// size or a non-finite reading; nothing (neither unit nor the counts) changes then.
+  void normalise(const Eigen::Ref<const Eigen::VectorXd>& raw, Eigen::Ref<Eigen::VectorXd> unit) {
+    nexting::detail::require(static_cast<std::size_t>(raw.size()) == sensor_count && raw.size() == unit.size(),
+                             "critterbot: an observation has ", raw.size(), " sensors, expected ", sensor_count);
+    for (std::size_t i = 0; i < sensor_count; ++i)
+      nexting::detail::require(std::isfinite(raw[static_cast<Eigen::Index>(i)]), "critterbot: sensor ",
+                               sensors()[i].name, " is not finite (", raw[static_cast<Eigen::Index>(i)], ")");
+    for (std::size_t i = 0; i < sensor_count; ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      double u = (raw[k] - sensors()[i].lo) / (sensors()[i].hi - sensors()[i].lo);
+      if (u < 0.0 || u > 1.0) {
+        ++clamped_[i];
+        u = u < 0.0 ? 0.0 : 1.0;
+      }
+      unit[k] = u;
+    }
+  }
+
+  /// Per sensor, how many readings were outside the raw limits and clamped.
+  const std::vector<std::uint64_t>& clamp_counts() const noexcept { return clamped_; }
+
+ private:
+  std::vector<std::uint64_t> clamped_;
+};
+
+/// Section 6's cumulant: the power drawn by the three wheels, Σ_i |MotorVoltage_i| × MotorCurrent_i, in
+/// units of one motor's maximum (|command| 25 × current 255), from the normalised readings. The log
+/// gives the current's magnitude, so the voltage's magnitude is used too.
+struct motor_power {
+  double operator()(const observation& next) const {
+    double power = 0.0;
+    for (std::size_t m = 0; m < 3; ++m)
+      power += std::abs(2.0 * next.sensor(index::motor_voltage + m) - 1.0) * next.sensor(index::motor_current + m);
+    return power;
+  }
+};
+
+/// Section 6's γ: 0.1 when a light sensor is saturated, 0.95 otherwise (about a 2-second horizon).
+struct light_saturation_gamma {
+  /// Normalised light at or above which a sensor counts as saturated (1023 raw is 1.0).
+  static constexpr double saturated = 0.99;
+  double operator()(const observation& next) const {
+    for (std::size_t k = 0; k < 4; ++k)
+      if (next.sensor(index::light + k) >= saturated) return 0.1;
+    return 0.95;
+  }
+};
+
+using sensor_question = gvf<sensor_cumulant>;
+using feature_question = gvf<feature_cumulant>;
+using power_question = gvf<function_cumulant<motor_power>, state_gamma<light_saturation_gamma>>;
+using nexting_horde = horde<sensor_question, feature_question, power_question>;
+
+/// The index of the GVF that predicts sensor s at timescale k (paper_gammas[k]).
+constexpr std::size_t sensor_gvf(std::size_t sensor, std::size_t k) { return sensor * paper_gammas.size() + k; }
+/// The index of the GVF that predicts the f-th chosen feature at timescale k.
+constexpr std::size_t feature_gvf(std::size_t f, std::size_t k) {
+  return sensor_count * paper_gammas.size() + f * paper_gammas.size() + k;
+}
+/// The index of the power GVF, after the paper's 2160.
+inline constexpr std::size_t power_gvf = paper_gvf_count;
+
+/// The 487 feature components the paper predicts, drawn without replacement from the n − 1 non-bias
+/// features with this seed.
+inline std::vector<std::size_t> choose_feature_targets(std::size_t feature_dimension, std::uint64_t seed) {
+  nexting::detail::require(feature_dimension > paper_feature_targets, "critterbot: need more than ",
+                           paper_feature_targets, " features to choose from, got ", feature_dimension);
+  std::vector<std::size_t> all(feature_dimension - 1);
+  for (std::size_t j = 0; j < all.size(); ++j) all[j] = j;
+  std::mt19937_64 rng(seed ^ 0x66656174757265ULL);
+  for (std::size_t k = 0; k < paper_feature_targets; ++k) {  // a partial Fisher-Yates shuffle
+    const std::size_t pick = k + static_cast<std::size_t>(rng() % (all.size() - k));
+    std::swap(all[k], all[pick]);
+  }
+  all.resize(paper_feature_targets);
+  return all;
+}
+
+/// The paper's 2160 questions (53 sensors and 487 features, each at the four γ, λ = 0.9), in the order of
+/// sensor_gvf and feature_gvf, followed by section 6's power question when with_power is set.
+inline nexting_horde make_paper_horde(const std::vector<std::size_t>& feature_targets, bool with_power = true,
+                                      std::size_t feature_dimension = paper_feature_count) {
+  nexting_horde questions(sensor_count, feature_dimension);
+  for (std::size_t s = 0; s < sensor_count; ++s)
+    for (double gamma : paper_gammas) questions.add(sensor_question{{s}, {gamma}, paper_lambda});
+  for (std::size_t feature : feature_targets)
+    for (double gamma : paper_gammas) questions.add(feature_question{{feature}, {gamma}, paper_lambda});
+  if (with_power) questions.add(power_question{{}, {"light-saturated", {}}, paper_lambda});
+  return questions;
+}
+
+}  // namespace nexting::critterbot
