@@ -10,7 +10,8 @@ nexting_setup_target(nexting_tests)
 # The real Critterbot logs live beside the repository in ../shared (see shared/data/critterbot/README.md).
 set(NEXTING_CRITTERBOT_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data/critterbot" CACHE PATH
     "Folder holding the shared Critterbot .crtrlog files used by the tests")
-target_compile_definitions(nexting_tests PRIVATE NEXTING_CRITTERBOT_DATA_DIR="${NEXTING_CRITTERBOT_DATA_DIR}")
+target_compile_definitions(nexting_tests PRIVATE NEXTING_CRITTERBOT_DATA_DIR="${NEXTING_CRITTERBOT_DATA_DIR}"
+                                                NEXTING_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 catch_discover_tests(nexting_tests
   WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
   PROPERTIES LABELS unit)

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+using Catch::Matchers::Contains;
 using nexting::invalid_input;
 using nexting::critterbot::crtrlog;
 using nexting::critterbot::crtrlog_options;
@@ -20,7 +21,6 @@ using nexting::critterbot::sensor_count;
 using nexting::critterbot::sensor_index;
 using nexting::critterbot::sensor_log;
 using nexting::critterbot::to_sensors;
-using Catch::Matchers::Contains;
 
 namespace {
 
@@ -157,12 +157,14 @@ TEST_CASE("crtrlog: the wandering log maps to the 53 sensors, first row missing"
     if (k == nexting::critterbot::index::overheating_flag) continue;
     const std::size_t c = log.column_index(nexting::critterbot::sensors()[k].log_column);
     for (std::size_t r = 1; r < log.rows; ++r)
-      mismatches += s.values(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(k)) == log.at(r, c) ? 0 : 1;
+      mismatches +=
+          s.values(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(k)) == log.at(r, c) ? 0 : 1;
   }
   CHECK(mismatches == 0);
 }
 
-TEST_CASE("crtrlog: the wandering log resamples to 499 samples of 100 ms, last value in each bin", "[crtrlog]") {
+TEST_CASE("crtrlog: the wandering log resamples to 499 samples of 100 ms, last value in each bin",
+          "[crtrlog]") {
   const crtrlog& log = wandering();
   const sensor_log& s = wandering_sensors();
   const resampled_log out = resample_10hz(s);
@@ -261,12 +263,13 @@ TEST_CASE("crtrlog: unittesting01 parses generically but has no sensor columns",
   const crtrlog log = read_crtrlog(unittesting_path);
   CHECK(log.columns == std::vector<std::string>{"Time", "Command1", "Data1", "Command2", "Data2", "Data3"});
   REQUIRE(log.rows == 5);
-  const std::vector<double> expected = {22000, 1, 2, 3, 4, 5, 22010, 2, 2, 3, 4, 5, 22020, 1, 2, 3, 4, 5,
-                                        22030, 2, 2, 3, 4, 5, 22040, 3, 2, 3, 4, 5};
+  const std::vector<double> expected = {22000, 1, 2, 3,     4, 5, 22010, 2, 2, 3,     4, 5, 22020, 1, 2,
+                                        3,     4, 5, 22030, 2, 2, 3,     4, 5, 22040, 3, 2, 3,     4, 5};
   CHECK(log.values == expected);
   CHECK(log.line_numbers == std::vector<std::size_t>{2, 3, 4, 5, 6});
   CHECK_THROWS_AS(to_sensors(log), invalid_input);
-  CHECK_THROWS_WITH(to_sensors(log), Contains("unittesting01.crtrlog") && Contains("no column 'IRDistance0'"));
+  CHECK_THROWS_WITH(to_sensors(log),
+                    Contains("unittesting01.crtrlog") && Contains("no column 'IRDistance0'"));
 }
 
 TEST_CASE("crtrlog: headers with and without '#'", "[crtrlog]") {
@@ -355,7 +358,8 @@ TEST_CASE("crtrlog: malformed inputs throw naming the file and line", "[crtrlog]
   CHECK_THAT(parse_error("\n  \n\r\n"), Contains("test.crtrlog:1:") && Contains("missing header"));
   CHECK_THAT(parse_error("1 2 3\n4 5 6\n"), Contains("test.crtrlog:1:") && Contains("missing header"));
   CHECK_THAT(parse_error("#\n1 2\n"), Contains("test.crtrlog:1:") && Contains("missing header"));
-  CHECK_THAT(parse_error("Time A B A\n"), Contains("test.crtrlog:1:") && Contains("duplicate column name 'A'"));
+  CHECK_THAT(parse_error("Time A B A\n"),
+             Contains("test.crtrlog:1:") && Contains("duplicate column name 'A'"));
   CHECK_THAT(parse_error("Time \x01\x02\n"), Contains("test.crtrlog:1:") && Contains("\\x01\\x02"));
 
   const std::string head = "Time A B\n1 2 3\n";
@@ -370,7 +374,8 @@ TEST_CASE("crtrlog: malformed inputs throw naming the file and line", "[crtrlog]
   CHECK_THAT(parse_error(head + "inf 5 6\n"), Contains("test.crtrlog:3:") && Contains("not finite"));
   CHECK_THAT(parse_error(head + "2 1e999 6\n"), Contains("test.crtrlog:3:") && Contains("out of the range"));
   for (const char* junk : {"1e", "--1", "0x10", "1,5", "1.2.3", ".", "e5", "1e+", "+"})
-    CHECK_THAT(parse_error(head + "2 " + junk + " 6\n"), Contains("test.crtrlog:3:") && Contains("not a number"));
+    CHECK_THAT(parse_error(head + "2 " + junk + " 6\n"),
+               Contains("test.crtrlog:3:") && Contains("not a number"));
   CHECK_THAT(parse_error(head + "2 \x01\xff 6\n"), Contains("test.crtrlog:3:") && Contains("'\\x01\\xff'"));
   CHECK_THAT(parse_error(head + "5 5 6\n4 5 6\n"),
              Contains("test.crtrlog:4: time 4 is not after the previous row's time 5"));
@@ -385,7 +390,8 @@ TEST_CASE("crtrlog: malformed inputs throw naming the file and line", "[crtrlog]
   CHECK_THAT(parse_error(huge), Contains("test.crtrlog:3: line longer than 1048576 bytes"));
   crtrlog_options small;
   small.max_line_length = 8;
-  CHECK_THAT(parse_error(head + "2 5 6\n3 444444 6\n", small), Contains("test.crtrlog:4: line longer than 8"));
+  CHECK_THAT(parse_error(head + "2 5 6\n3 444444 6\n", small),
+             Contains("test.crtrlog:4: line longer than 8"));
   CHECK_THAT(parse_error("Time A B C D\n", small), Contains("test.crtrlog:1: header line longer than 8"));
 
   // A file that cannot be opened names the path.
@@ -397,17 +403,17 @@ TEST_CASE("crtrlog: skip_malformed keeps the good rows and counts the bad lines"
   crtrlog_options skip;
   skip.skip_malformed = true;
   const std::string text =
-      "# Time A B\n"   // 1
-      "10 1 2\n"       // 2 good
-      "20 3\n"         // 3 short
-      "20 3 4\n"       // 4 good
-      "30 x 4\n"       // 5 not a number
-      "\n"             // 6 blank before more data
-      "15 5 6\n"       // 7 decreasing time
-      "20 5 6\n"       // 8 equal to the last kept time
-      "40 NaN 6\n"     // 9 NaN
-      "50 7 8\r\n"     // 10 good
-      "60 9";          // 11 truncated
+      "# Time A B\n"  // 1
+      "10 1 2\n"      // 2 good
+      "20 3\n"        // 3 short
+      "20 3 4\n"      // 4 good
+      "30 x 4\n"      // 5 not a number
+      "\n"            // 6 blank before more data
+      "15 5 6\n"      // 7 decreasing time
+      "20 5 6\n"      // 8 equal to the last kept time
+      "40 NaN 6\n"    // 9 NaN
+      "50 7 8\r\n"    // 10 good
+      "60 9";         // 11 truncated
   const crtrlog log = parse(text, skip);
   REQUIRE(log.rows == 3);
   CHECK(log.values == std::vector<double>{10, 1, 2, 20, 3, 4, 50, 7, 8});
@@ -464,8 +470,10 @@ TEST_CASE("crtrlog: random and mutated bytes parse or throw invalid_input, never
       for (int e = 0; e < edits; ++e) {
         const std::size_t at = std::uniform_int_distribution<std::size_t>(0, text.size() - 1)(rng);
         const int kind = std::uniform_int_distribution<int>(0, 3)(rng);
-        const char c = (byte(rng) & 1) ? static_cast<char>(byte(rng))
-                                       : alphabet[std::uniform_int_distribution<std::size_t>(0, alphabet.size() - 1)(rng)];
+        const char c =
+            (byte(rng) & 1)
+                ? static_cast<char>(byte(rng))
+                : alphabet[std::uniform_int_distribution<std::size_t>(0, alphabet.size() - 1)(rng)];
         if (kind == 0) text[at] = c;
         if (kind == 1) text.insert(text.begin() + static_cast<std::ptrdiff_t>(at), c);
         if (kind == 2) text.erase(at, 1);

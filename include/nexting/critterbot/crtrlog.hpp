@@ -29,13 +29,13 @@
 // holds every sensor in the same way (counted in resampled_log::empty_bins).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <fstream>
 #include <istream>
-#include <algorithm>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -269,7 +269,8 @@ inline bool is_blank(std::string_view line) {
 /// data line with the wrong number of fields, a field that is not a finite decimal number (NaN/Inf text
 /// included), a time stamp not strictly after the previous row's, a line longer than max_line_length, or a
 /// blank line followed by more lines.
-inline crtrlog parse_crtrlog(std::istream& in, std::string_view name_for_errors, const crtrlog_options& options = {}) {
+inline crtrlog parse_crtrlog(std::istream& in, std::string_view name_for_errors,
+                             const crtrlog_options& options = {}) {
   namespace impl = crtrlog_detail;
   crtrlog log;
   log.source = std::string(name_for_errors);
@@ -291,7 +292,8 @@ inline crtrlog parse_crtrlog(std::istream& in, std::string_view name_for_errors,
   // A non-blank line follows blank ones: those were not at the end of the file.
   const auto flush_blank_lines = [&] {
     for (std::size_t i = 0; i < pending_blank; ++i)
-      reject(first_pending_blank + i, "blank line before more lines (only blank lines at the end are allowed)");
+      reject(first_pending_blank + i,
+             "blank line before more lines (only blank lines at the end are allowed)");
     pending_blank = 0;
   };
 
@@ -316,8 +318,8 @@ inline crtrlog parse_crtrlog(std::istream& in, std::string_view name_for_errors,
                     ": missing header: the first line holds numbers, not column names");
     for (std::string_view n : names)
       for (char c : n)
-        detail::require(static_cast<unsigned char>(c) > 0x20 && static_cast<unsigned char>(c) < 0x7f, name, ':',
-                        reader.number(), ": column name ", impl::quote(n),
+        detail::require(static_cast<unsigned char>(c) > 0x20 && static_cast<unsigned char>(c) < 0x7f, name,
+                        ':', reader.number(), ": column name ", impl::quote(n),
                         " is not printable ASCII (is this a .crtrlog file?)");
     std::vector<std::string_view> sorted = names;
     std::sort(sorted.begin(), sorted.end());
@@ -403,8 +405,8 @@ struct sensor_log {
 inline sensor_log to_sensors(const crtrlog& log) {
   const std::size_t width = log.columns.size();
   detail::require(width > 0 && log.values.size() == log.rows * width, log.source,
-                  ": crtrlog is inconsistent: ", log.values.size(), " values for ", log.rows, " rows of ", width,
-                  " columns");
+                  ": crtrlog is inconsistent: ", log.values.size(), " values for ", log.rows, " rows of ",
+                  width, " columns");
   std::array<std::size_t, sensor_count> column{};
   for (std::size_t s = 0; s < sensor_count; ++s) {
     const sensor_info& info = sensors()[s];
@@ -465,7 +467,8 @@ struct resampled_log {
 /// Resamples to a uniform 100 ms grid starting at the first row's time: sample k takes, per sensor, the last
 /// non-missing value in [t0 + 100k, t0 + 100(k+1)), else holds the previous sample's value. The number of
 /// samples is floor((t_last - t0) / 100) + 1 (0 for an empty log). Throws invalid_input if the times are not
-/// strictly increasing and finite, if the shapes disagree, or if there would be more than max_samples samples.
+/// strictly increasing and finite, if the shapes disagree, or if there would be more than max_samples
+/// samples.
 inline resampled_log resample_10hz(const sensor_log& log, std::size_t max_samples = 10'000'000) {
   const Eigen::Index rows = log.times.size();
   const auto width = static_cast<Eigen::Index>(sensor_count);
@@ -481,20 +484,20 @@ inline resampled_log resample_10hz(const sensor_log& log, std::size_t max_sample
     detail::require(std::isfinite(log.times[r]), log.source, ": time ", log.times[r], " of row ", r,
                     " is not finite");
     if (r > 0 && !(log.times[r] > log.times[r - 1]))
-      detail::fail(log.source, ": time ", log.times[r], " of row ", r, " is not after the previous row's time ",
-                   log.times[r - 1]);
+      detail::fail(log.source, ": time ", log.times[r], " of row ", r,
+                   " is not after the previous row's time ", log.times[r - 1]);
   }
   const double t0 = log.times[0];
   const double span = (log.times[rows - 1] - t0) / resample_period_ms;
-  detail::require(std::isfinite(span) && span < static_cast<double>(max_samples), log.source,
-                  ": resampling ", log.times[rows - 1] - t0, " ms at 100 ms would give more than ", max_samples,
-                  " samples");
+  detail::require(std::isfinite(span) && span < static_cast<double>(max_samples), log.source, ": resampling ",
+                  log.times[rows - 1] - t0, " ms at 100 ms would give more than ", max_samples, " samples");
   const auto samples = static_cast<Eigen::Index>(std::floor(span)) + 1;
 
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   out.times.resize(samples);
   out.values.resize(samples, width);
-  Eigen::Matrix<double, 1, Eigen::Dynamic> previous = Eigen::Matrix<double, 1, Eigen::Dynamic>::Constant(width, nan);
+  Eigen::Matrix<double, 1, Eigen::Dynamic> previous =
+      Eigen::Matrix<double, 1, Eigen::Dynamic>::Constant(width, nan);
   std::array<bool, sensor_count> fresh{};
   Eigen::Index r = 0;
   for (Eigen::Index k = 0; k < samples; ++k) {

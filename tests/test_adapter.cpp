@@ -1,0 +1,136 @@
+#include "nexting/critterbot/adapter.hpp"
+
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <set>
+
+using namespace nexting;
+namespace cb = nexting::critterbot;
+
+TEST_CASE("the Critterbot layout gives the paper's n = 6065 and 457 active features", "[adapter]") {
+  runtime_tile_coder coder = cb::make_tile_coder(3);
+  CHECK(coder.dimension() == cb::paper_feature_count);
+  CHECK(coder.active_count() == cb::paper_active_count);
+  CHECK(coder.input_count() == cb::sensor_count);
+  CHECK_FALSE(coder.hashed());
+
+  std::size_t tiles = 0, active = 0;
+  for (const tiling_spec& spec : cb::paper_layout()) {
+    tiles += spec.tile_count();
+    active += spec.active_count();
+  }
+  CHECK(tiles + 1 == 6065);  // + the bias
+  CHECK(active + 1 == 457);
+
+  // Every observation activates exactly 457 features, the bias among them.
+  Eigen::VectorXd unit(cb::sensor_count);
+  for (double level : {0.0, 0.37, 1.0}) {
+    unit.setConstant(level);
+    const sparse_features phi = coder.encode(unit);
+    CHECK(phi.active_count() == 457);
+    CHECK(phi.contains(6064));
+  }
+}
+
+TEST_CASE("skip tilings pair ring neighbours, wrapping around", "[adapter]") {
+  const auto layout = cb::paper_layout();
+  // IRDistance skip(0): (0,1), (1,2), ..., (9,0); skip(1): (0,2), ..., (8,0), (9,1).
+  const tiling_spec& skip0 = layout[2];
+  const tiling_spec& skip1 = layout[3];
+  REQUIRE(skip0.type == tiling_spec::kind::joint);
+  REQUIRE(skip0.units() == 10);
+  CHECK(skip0.inputs[18] == 9);
+  CHECK(skip0.inputs[19] == 0);
+  CHECK(skip1.inputs[0] == 0);
+  CHECK(skip1.inputs[1] == 2);
+  CHECK(skip1.inputs[19] == 1);
+  // Thermal: 8 sensors with (8, 2) strip tilings, the one change from the paper's table.
+  CHECK(layout[10].inputs.front() == cb::index::thermal);
+  CHECK(layout[10].tilings == 2);
+  CHECK(layout[10].resolution == 8);
+}
+
+TEST_CASE("the paper's horde: 2160 GVFs at four timescales plus the power GVF", "[adapter]") {
+  const auto targets = cb::choose_feature_targets(cb::paper_feature_count, 5);
+  REQUIRE(targets.size() == 487);
+  CHECK(std::set<std::size_t>(targets.begin(), targets.end()).size() == 487);  // no repeats
+  CHECK(*std::max_element(targets.begin(), targets.end()) < 6064);              // never the bias
+  CHECK(targets == cb::choose_feature_targets(cb::paper_feature_count, 5));     // deterministic
+  CHECK(targets != cb::choose_feature_targets(cb::paper_feature_count, 6));
+
+  const cb::nexting_horde with_power = cb::make_paper_horde(targets);
+  CHECK(cb::make_paper_horde(targets, false).size() == 2160);
+  CHECK(with_power.size() == 2161);
+  CHECK(cb::paper_gvf_count == 2160);
+  CHECK(with_power.trace_groups().size() == 5);  // four γ and the state-dependent one, all with λ = 0.9
+  for (const trace_group& group : with_power.trace_groups()) CHECK(group.lambda == 0.9);
+
+  // The index helpers agree with what the horde computes.
+  const runtime_tile_coder coder = cb::make_tile_coder(5);
+  Eigen::VectorXd unit = Eigen::VectorXd::LinSpaced(cb::sensor_count, 0.0, 1.0);
+  unit[cb::index::light] = 0.5;  // no light saturated
+  const sparse_features phi = runtime_tile_coder(coder).encode(unit);
+  Eigen::VectorXd r, gammas;
+  with_power.evaluate(observation{unit, phi}, r, gammas);
+  CHECK(r[cb::sensor_gvf(7, 2)] == unit[7]);
+  CHECK(r[cb::feature_gvf(10, 3)] == (phi.contains(targets[10]) ? 1.0 : 0.0));
+  CHECK(gammas[with_power.group_of()[cb::sensor_gvf(7, 3)]] == 0.9875);
+  CHECK(gammas[with_power.group_of()[cb::feature_gvf(3, 1)]] == 0.8);
+  CHECK(gammas[with_power.group_of()[cb::power_gvf]] == 0.95);
+  CHECK(cb::paper_td_lambda().alpha == Approx(0.1 / 457));
+}
+
+TEST_CASE("section 6: motor power and the light-saturation gamma", "[adapter]") {
+  Eigen::VectorXd unit = Eigen::VectorXd::Constant(cb::sensor_count, 0.5);
+  const sparse_features phi(10);
+  // Voltage +25 (unit 1), -25 (unit 0) and 0 (unit 0.5); currents 255, 127.5, 255.
+  unit[cb::index::motor_voltage + 0] = 1.0;
+  unit[cb::index::motor_voltage + 1] = 0.0;
+  unit[cb::index::motor_current + 0] = 1.0;
+  unit[cb::index::motor_current + 1] = 0.5;
+  unit[cb::index::motor_current + 2] = 1.0;
+  CHECK(cb::motor_power{}(observation{unit, phi}) == Approx(1.5));
+  CHECK(cb::light_saturation_gamma{}(observation{unit, phi}) == 0.95);
+  unit[cb::index::light + 2] = 1.0;
+  CHECK(cb::light_saturation_gamma{}(observation{unit, phi}) == 0.1);
+}
+
+TEST_CASE("the normaliser maps raw limits to [0, 1], counts clamps and rejects non-finite readings",
+          "[adapter][errors]") {
+  cb::normaliser normalise;
+  Eigen::VectorXd raw(cb::sensor_count), unit(cb::sensor_count);
+  for (std::size_t s = 0; s < cb::sensor_count; ++s) raw[s] = cb::sensors()[s].lo;
+  raw[cb::index::thermal] = 65535;          // the top of its range
+  raw[cb::index::accel] = 0.0;              // the middle of ±2048
+  raw[cb::index::light] = 2000;             // above 1023: clamped
+  raw[cb::index::motor_voltage] = -30;      // below -25: clamped
+  normalise.normalise(raw, unit);
+  CHECK(unit[0] == 0.0);
+  CHECK(unit[cb::index::thermal] == 1.0);
+  CHECK(unit[cb::index::accel] == Approx(2048.0 / 4095.0));
+  CHECK(unit[cb::index::light] == 1.0);
+  CHECK(unit[cb::index::motor_voltage] == 0.0);
+  CHECK(normalise.clamp_counts()[cb::index::light] == 1);
+  CHECK(normalise.clamp_counts()[cb::index::motor_voltage] == 1);
+  CHECK(normalise.clamp_counts()[cb::index::thermal] == 0);
+
+  const Eigen::VectorXd before = unit;
+  raw[cb::index::mag + 1] = std::nan("");
+  CHECK_THROWS_WITH(normalise.normalise(raw, unit), Catch::Contains("sensor MagY is not finite"));
+  raw[cb::index::mag + 1] = 500;
+  raw[cb::index::rotational_velocity] = -INFINITY;
+  CHECK_THROWS_WITH(normalise.normalise(raw, unit), Catch::Contains("sensor RotationalVelocity is not finite"));
+  CHECK(unit == before);
+  CHECK(normalise.clamp_counts()[cb::index::light] == 1);  // unchanged by the rejected calls
+  CHECK_THROWS_WITH(normalise.normalise(Eigen::VectorXd::Zero(52), unit), Catch::Contains("has 52 sensors, expected 53"));
+}
+
+TEST_CASE("sensor names and log columns", "[adapter]") {
+  CHECK(cb::sensors().size() == 53);
+  CHECK(cb::sensor_index("Light0") == cb::index::light);
+  CHECK(cb::sensor_index("OverheatingFlag") == cb::index::overheating_flag);
+  CHECK(cb::sensors()[cb::index::motor_voltage].log_column == "MotorCommand0");
+  CHECK(cb::sensors()[cb::index::last_action + 2].log_column == "a[2]");
+  CHECK_THROWS_WITH(cb::sensor_index("Sonar"), Catch::Contains("no sensor named 'Sonar'"));
+}
