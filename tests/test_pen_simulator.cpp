@@ -1,9 +1,11 @@
 #include "nexting/critterbot/pen_simulator.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <string>
@@ -45,8 +47,8 @@ bool light_saturated(const Eigen::VectorXd& s) {
 // What a run shows: loops of the pen, light saturations, cooling stops.
 struct run_summary {
   std::size_t steps = 0, moving_steps = 0;
-  double loops = 0;           // net turns of the robot's position around the pen centre (+ = counter-clockwise)
-  double heading_loops = 0;   // net turns of its heading
+  double loops = 0;  // net turns of the robot's position around the pen centre (+ = counter-clockwise)
+  double heading_loops = 0;     // net turns of its heading
   std::size_t saturations = 0;  // rising edges of "some Light sensor reads 1023"
   std::size_t saturated_steps = 0;
   std::vector<std::size_t> cooling_starts, cooling_ends;
@@ -89,7 +91,7 @@ run_summary run(pen_simulator& sim, std::size_t steps,
 
 }  // namespace
 
-TEST_CASE("pen_simulator: the same seed gives bit-identical streams, another seed a different one",
+TEST_CASE("pen_simulator: the same seed gives bit-identical streams and another seed a different one",
           "[pen_simulator]") {
   pen_simulator a(7), b(7), c(8);
   REQUIRE(a.sensors().size() == static_cast<Eigen::Index>(sensor_count));
@@ -113,8 +115,6 @@ TEST_CASE("pen_simulator: a restored state continues bit-identically", "[pen_sim
   pen_simulator sim(11);
   for (int t = 0; t < 1500; ++t) sim.step();
   const std::string state = sim.save_state();
-  const pen_pose_check_t* unused = nullptr;
-  static_cast<void>(unused);
 
   std::vector<Eigen::VectorXd> expected;
   for (int t = 0; t < 1000; ++t) expected.push_back(sim.step());
@@ -138,7 +138,8 @@ TEST_CASE("pen_simulator: a restored state continues bit-identically", "[pen_sim
   CHECK(sim.save_state() != state);  // the state moved on
 }
 
-TEST_CASE("pen_simulator: restore_state rejects bad states and leaves the simulator unchanged", "[pen_simulator]") {
+TEST_CASE("pen_simulator: restore_state rejects bad states and leaves the simulator unchanged",
+          "[pen_simulator]") {
   pen_simulator sim(3);
   for (int t = 0; t < 100; ++t) sim.step();
   const std::string state = sim.save_state();
@@ -159,7 +160,7 @@ TEST_CASE("pen_simulator: restore_state rejects bad states and leaves the simula
   CHECK(sim.step_count() == 100);
 }
 
-TEST_CASE("pen_simulator: every sensor stays within its raw limits, in whole counts", "[pen_simulator]") {
+TEST_CASE("pen_simulator: every sensor stays within its raw limits in whole counts", "[pen_simulator]") {
   pen_simulator sim(5);
   const auto& table = sensors();
   std::vector<double> lo(sensor_count, std::numeric_limits<double>::infinity()), hi(sensor_count, -lo[0]);
@@ -187,7 +188,7 @@ TEST_CASE("pen_simulator: every sensor stays within its raw limits, in whole cou
   CHECK(fractional == 0);
   CHECK(bad_commands == 0);
 
-  // And the readings are alive: each sensor varies except the overheating flag may... vary too.
+  // And every reading is alive: each sensor, the overheating flag included, takes more than one value.
   for (std::size_t i = 0; i < sensor_count; ++i) {
     INFO(table[i].name << " ranged over [" << lo[i] << ", " << hi[i] << "]");
     CHECK(hi[i] > lo[i]);
@@ -202,11 +203,43 @@ TEST_CASE("pen_simulator: every sensor stays within its raw limits, in whole cou
   }
   CHECK(lo[sensor::mag + 0] > 420);
   CHECK(hi[sensor::mag + 0] < 820);
-  CHECK(lo[sensor::motor_temperature + 0] < 65);  // it overheated
+  CHECK(lo[sensor::motor_temperature + 0] < 65);    // it overheated
   CHECK(hi[sensor::motor_temperature + 0] >= 128);  // it started cool
 }
 
-TEST_CASE("pen_simulator: the robot stays inside the pen, near its walls", "[pen_simulator]") {
+TEST_CASE("pen_simulator: other valid options keep the sensors in their limits and the robot in the pen",
+          "[pen_simulator]") {
+  std::vector<pen_options> variants(5);
+  variants[0].pen_size = 0.8;  // a tiny pen, its lamp in the middle of an edge
+  variants[0].lamp_x = 0.4;
+  variants[1].lamp_x = 0;  // the lamp in a corner
+  variants[1].lamp_y = 0;
+  variants[2].random_action_probability = 1;  // a random walk
+  variants[3].initial_heat = 70;              // starts overheated
+  variants[4].light_gain = 5000;              // a blinding lamp, noisy sensors
+  variants[4].ir_distance_noise = 40;
+  variants[4].accel_noise = 3000;
+  const auto& table = sensors();
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    pen_simulator sim(v, variants[v]);
+    const double r = sim.options().robot_radius, side = sim.options().pen_size;
+    std::size_t outside = 0, out_of_pen = 0;
+    run(sim, 5000, [&](const pen_simulator& s) {
+      for (std::size_t i = 0; i < sensor_count; ++i) {
+        const double x = s.sensors()[static_cast<Eigen::Index>(i)];
+        if (!(x >= table[i].lo && x <= table[i].hi)) ++outside;
+      }
+      const auto& p = s.pose();
+      if (!(p.x >= r && p.x <= side - r && p.y >= r && p.y <= side - r)) ++out_of_pen;
+    });
+    INFO("variant " << v);
+    CHECK(outside == 0);
+    CHECK(out_of_pen == 0);
+    if (v == 3) CHECK(sim.step_count() == 5000);
+  }
+}
+
+TEST_CASE("pen_simulator: the robot stays inside the pen and near its walls", "[pen_simulator]") {
   pen_simulator sim(21);
   const double r = sim.options().robot_radius, side = sim.options().pen_size;
   std::size_t outside = 0, near_wall = 0;
@@ -221,8 +254,9 @@ TEST_CASE("pen_simulator: the robot stays inside the pen, near its walls", "[pen
     last_x = p.x;
     last_y = p.y;
   });
+  INFO(near_wall << " of 20000 steps within 30 cm of a wall; path " << total_path << " m");
   CHECK(outside == 0);
-  CHECK(near_wall > 19000);       // it follows the walls (within 30 cm) more than 95% of the time
+  CHECK(near_wall > 19000);        // it follows the walls (within 30 cm) more than 95% of the time
   CHECK(total_path > 0.1 * 2000);  // and keeps moving: 2,000 s at more than 0.1 m/s
 }
 
@@ -231,8 +265,8 @@ TEST_CASE("pen_simulator: the robot loops the pen about every 40 seconds", "[pen
     pen_simulator sim(seed);
     const run_summary r = run(sim, 20000);
     const double period = r.loop_period_s(sim.options().time_step);
-    INFO("seed " << seed << ": " << r.loops << " loops in " << r.moving_steps << " moving steps, period " << period
-                 << " s; heading turned " << r.heading_loops << " times");
+    INFO("seed " << seed << ": " << r.loops << " loops in " << r.moving_steps << " moving steps, period "
+                 << period << " s; heading turned " << r.heading_loops << " times");
     CHECK(period >= 30.0);
     CHECK(period <= 50.0);
     CHECK(std::abs(r.heading_loops - r.loops) < 2.0);  // the heading goes round with it (counter-clockwise)
@@ -242,7 +276,8 @@ TEST_CASE("pen_simulator: the robot loops the pen about every 40 seconds", "[pen
 TEST_CASE("pen_simulator: the light saturates once per loop", "[pen_simulator]") {
   pen_simulator sim(4);
   const run_summary r = run(sim, 20000);
-  INFO(r.saturations << " saturations in " << r.loops << " loops; saturated " << r.saturated_steps << " steps");
+  INFO(r.saturations << " saturations in " << r.loops << " loops; saturated " << r.saturated_steps
+                     << " steps");
   CHECK(static_cast<double>(r.saturations) >= 0.75 * r.loops);
   CHECK(static_cast<double>(r.saturations) <= 1.25 * r.loops);
   // It rises to saturation and falls again: saturated for a few seconds of each ~40 s loop.
@@ -250,7 +285,7 @@ TEST_CASE("pen_simulator: the light saturates once per loop", "[pen_simulator]")
   CHECK(r.saturated_steps < r.steps / 4);
 }
 
-TEST_CASE("pen_simulator: the motors heat up under load, stop to cool, and recover", "[pen_simulator]") {
+TEST_CASE("pen_simulator: the motors heat up under load then stop to cool and recover", "[pen_simulator]") {
   pen_simulator sim(6);
   const double dt = sim.options().time_step;
   std::size_t moved_while_cooling = 0, cooling_steps = 0;
@@ -265,7 +300,8 @@ TEST_CASE("pen_simulator: the motors heat up under load, stop to cool, and recov
       if (s.action() != Eigen::Vector3d::Zero()) ++moved_while_cooling;
     }
     if (!seen_stop)
-      for (std::size_t i = 0; i < 3; ++i) coolest_before = std::min(coolest_before, v[sensor::motor_temperature + i]);
+      for (std::size_t i = 0; i < 3; ++i)
+        coolest_before = std::min(coolest_before, v[sensor::motor_temperature + i]);
     if (seen_stop && !s.cooling() && at_stop_end.empty())
       for (std::size_t i = 0; i < 3; ++i) at_stop_end.push_back(v[sensor::motor_temperature + i]);
   });
@@ -295,16 +331,16 @@ TEST_CASE("pen_simulator: the motors stop to cool about every 14 minutes", "[pen
     const run_summary r = run(sim, 200000);
     REQUIRE(r.cooling_starts.size() >= 3);
     REQUIRE(r.cooling_ends.size() >= r.cooling_starts.size() - 1);
-    const double interval_min = static_cast<double>(r.cooling_starts.back() - r.cooling_starts.front()) * dt / 60 /
-                                static_cast<double>(r.cooling_starts.size() - 1);
+    const double interval_min = static_cast<double>(r.cooling_starts.back() - r.cooling_starts.front()) * dt /
+                                60 / static_cast<double>(r.cooling_starts.size() - 1);
     double stop_s = 0;
     for (std::size_t k = 0; k + 1 < r.cooling_starts.size(); ++k)
       stop_s += static_cast<double>(r.cooling_ends[k] - r.cooling_starts[k]) * dt;
     stop_s /= static_cast<double>(r.cooling_starts.size() - 1);
     INFO("seed " << seed << ": " << r.cooling_starts.size() << " stops, every " << interval_min
-                 << " min on average, lasting " << stop_s << " s; first at " << r.cooling_starts.front() * dt / 60
-                 << " min; loop period " << r.loop_period_s(dt) << " s; " << r.saturations << " saturations in "
-                 << r.loops << " loops");
+                 << " min on average, lasting " << stop_s << " s; first at "
+                 << r.cooling_starts.front() * dt / 60 << " min; loop period " << r.loop_period_s(dt)
+                 << " s; " << r.saturations << " saturations in " << r.loops << " loops");
     CHECK(interval_min >= 11);
     CHECK(interval_min <= 17);
     CHECK(stop_s >= 30);
@@ -389,7 +425,8 @@ TEST_CASE("pen_simulator: a step costs microseconds", "[pen_simulator][.perf]") 
   pen_simulator sim(1);
   const auto start = std::chrono::steady_clock::now();
   for (int t = 0; t < 100000; ++t) sim.step();
-  const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() / 1e5;
+  const double us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() / 1e5;
   INFO(us << " µs per step");
   CHECK(us < 10);
 }

@@ -28,8 +28,8 @@
 //   IRDistance0-9   rays at 36° steps counter-clockwise from forward, cast to the walls from the body's
 //                   edge: ir_gain / (d + ir_offset) - ir_floor, saturating at 255 within ~4 cm.
 //   Light0-3        front, left, back, right: ambient (a slow Ornstein-Uhlenbeck "daylight" level) plus
-//                   light_gain * max(0, cos angle) / (distance² + lamp_height²); saturates at 1023 within
-//                   about 0.5 m of the lamp, i.e. once per loop, as the robot passes it.
+//                   light_gain * ((1 + cos angle) / 2)² / (distance² + lamp_height²); saturates at 1023
+//                   within about 0.4 m of the lamp, i.e. once per loop, as the robot passes it.
 //   IRLight0-7      the lamp in IR, 8 directions 45° apart, weaker (ir_light_gain, a cos² lobe).
 //   Thermal0-7      a forward-looking array (pixels from 35° left to 35° right) around the real log's
 //                   levels (14,690-14,830), with a bump of up to thermal_bump when a pixel faces the lamp.
@@ -50,11 +50,13 @@
 //
 // Determinism. Every random number comes from one std::mt19937_64, converted with this header's own
 // uniform and Box-Muller normal, so the same seed and options give bit-identical streams with any
-// standard library (given the same <cmath> results, i.e. the same platform and compiler flags).
+// standard library (given the same <cmath> results and compiler flags: letting the compiler contract
+// a * b + c into FMAs, e.g. clang with -march=native, changes the last bits of the pose).
 // save_state() / restore_state() checkpoint everything (the generator's state too), so a restored
-// simulator continues bit-identically. step() allocates nothing and costs about a microsecond.
+// simulator continues bit-identically. step() allocates nothing and costs about 1.5 µs.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -76,84 +78,93 @@ namespace nexting::critterbot {
 /// in raw units.
 struct pen_options {
   // --- The pen and the robot ------------------------------------------------------------------------
-  double pen_size = 2.0;          ///< side of the square pen ("approximately two meters on a side")
-  double lamp_x = 1.0;            ///< lamp position: the middle of the edge y = 0
+  double pen_size = 2.0;  ///< side of the square pen ("approximately two meters on a side")
+  double lamp_x = 1.0;    ///< lamp position: the middle of the edge y = 0
   double lamp_y = 0.0;
-  double robot_radius = 0.17;     ///< the Critterbot's body is a disc of about 34 cm
-  double wheel_radius = 0.15;     ///< distance from the centre to each omni-wheel
-  double time_step = 0.1;         ///< one step: 100 ms, as on the robot
+  double robot_radius = 0.17;  ///< the Critterbot's body is a disc of about 34 cm
+  double wheel_radius = 0.15;  ///< distance from the centre to each omni-wheel
+  double time_step = 0.1;      ///< one step: 100 ms, as on the robot
 
   // --- The wall-following policy --------------------------------------------------------------------
   double random_action_probability = 0.05;  ///< the paper's p
-  double side_low = 50;           ///< keep IRDistance8 within [side_low, side_high] (the paper's 50-200)
+  double side_low = 50;  ///< keep IRDistance8 within [side_low, side_high] (the paper's 50-200)
   double side_high = 200;
-  double front_threshold = 60;    ///< IRDistance0 above this (surface ~26 cm from a wall) means a corner
-  /// Tuned: with these speeds a loop takes about 40 s (measured 39-41 s over seeds; the test accepts 30-50).
-  double forward_speed = 0.26;    ///< forward drive, m/s
-  double slide_speed = 0.20;      ///< sideways slide, m/s
-  double backup_speed = 0.08;     ///< reversing speed while turning at a corner, m/s
-  double turn_rate = 1.0;         ///< turn rate while backing up at a corner (and of the turn actions), rad/s
-  double command_speed = 0.01;    ///< wheel surface speed per command unit, m/s (commands are in [-25, 25])
+  double front_threshold = 60;  ///< IRDistance0 above this (surface ~25 cm from a wall) means a corner
+  // Tuned: with these speeds a loop takes about 40 s (measured 40.2-40.9 s over 8 seeds × 30,000 steps,
+  // counting only the steps the motors run). The robot ends up crabbing along each wall with its nose
+  // ~25° in (the corner manoeuvre stops turning as soon as the front sensor clears), so it alternates
+  // forward and slide-left steps near the top of the 50-200 band; corners take ~4 s of backing and turning.
+  double forward_speed = 0.26;  ///< forward drive, m/s
+  double slide_speed = 0.20;    ///< sideways slide, m/s
+  double backup_speed = 0.08;   ///< reversing speed while turning at a corner, m/s
+  double turn_rate = 1.0;       ///< turn rate while backing up at a corner (and of the turn actions), rad/s
+  double command_speed = 0.01;  ///< wheel surface speed per command unit, m/s (commands are in [-25, 25])
 
   // --- Motors ---------------------------------------------------------------------------------------
-  double motor_time_constant = 0.15;   ///< wheel speed follows the command through this lag, s
-  double motor_speed_gain = 1.2;       ///< MotorSpeed counts per command unit (real log: ±20 → up to ~±30)
+  double motor_time_constant = 0.15;  ///< wheel speed follows the command through this lag, s
+  double motor_speed_gain = 1.2;      ///< MotorSpeed counts per command unit (real log: ±20 → up to ~±30)
   double motor_speed_noise = 1.0;
-  double current_per_command = 0.8;    ///< MotorCurrent counts per unit of |command|
-  double current_per_acceleration = 1.5;  ///< counts per unit of |command - wheel speed| (torque to accelerate)
-  double stall_current = 25;           ///< extra current while a driven robot is pushing against a wall
+  double current_per_command = 0.8;  ///< MotorCurrent counts per unit of |command|
+  double current_per_acceleration =
+      1.5;                    ///< counts per unit of |command - wheel speed| (torque to accelerate)
+  double stall_current = 25;  ///< extra current while a driven robot is pushing against a wall
   double motor_current_noise = 2.0;
 
   // --- Motor heating and the overheating protection -------------------------------------------------
   // Each motor's heat h (raw counts below its cool reading) follows dh/dt = heating_gain * I² - h / τ.
-  // Under the policy's load h approaches ~67 counts, just past the 65-count drop that trips the flag,
-  // so the temperatures fall from ~130 to 65 in the first ~25 minutes and then saw-tooth between
-  // overheat_temperature and recover_temperature: the motors stop about every 14 minutes (measured
-  // 12-16 minutes over seeds) for about a minute (measured 50-70 s). The hysteresis is narrower than
-  // 65 → 100 on purpose: with one time constant, cooling from 65 back to 100 would take many minutes.
-  double heating_gain = 6.4e-5;        ///< raw counts per second per (current count)²
-  double cooling_time_constant = 480;  ///< τ, s
-  double overheat_temperature = 65;    ///< the firmware's threshold: flag when any motor reads below this
-  double recover_temperature = 73;     ///< cleared once every motor reads at least this
+  // Motor 0 carries the most load (it works hardest in the corner manoeuvre: RMS current ~45 counts),
+  // and under the policy its reading settles near 64, right at the firmware's threshold, with the
+  // corners' bursts of current and the sensor noise carrying it below 65 now and then. So the robot
+  // starts cool (~130), the first stop comes after about 30 minutes (measured 28-32 min), and then the
+  // reading saw-tooths between overheat_temperature and recover_temperature: the motors stop about every
+  // 14 minutes (measured mean 14.1 min, sd 1.3 min, 12 seeds × 300,000 steps) for about 50 s (42-54 s).
+  // The hysteresis is narrower than 65 → 100 on purpose: with one time constant, cooling from 65 back
+  // to 100 would take τ ln(64/29) ≈ 6 minutes. The interval is sensitive to the load: a 14:1 run/stop
+  // ratio means the running equilibrium sits only a few percent past the threshold (heating_gain
+  // 6.3e-5 gives ~20 min, 6.6e-5 ~9 min; 6.2e-5 rarely overheats at all).
+  double heating_gain = 6.4e-5;          ///< raw counts per second per (current count)²: tuned for ~14 min
+  double cooling_time_constant = 480;    ///< τ, s
+  double overheat_temperature = 65;      ///< the firmware's threshold: flag when any motor reads below this
+  double recover_temperature = 73;       ///< cleared once every motor reads at least this
   double motor_base_temperature0 = 129;  ///< the cool readings of the three motors (real log: 129, 131, 132)
   double motor_base_temperature1 = 131;
   double motor_base_temperature2 = 132;
-  double initial_heat = 0;             ///< heat of every motor at the start, counts (0: a cool robot)
+  double initial_heat = 0;  ///< heat of every motor at the start, counts (0: a cool robot)
   double motor_temperature_noise = 0.4;
 
   // --- Exteroceptive sensors ------------------------------------------------------------------------
-  double ir_gain = 17.35;      ///< IRDistance = ir_gain / (d + ir_offset) - ir_floor: 255 at 4 cm, 50 at 30 cm
+  double ir_gain = 17.35;  ///< IRDistance = ir_gain / (d + ir_offset) - ir_floor: 255 at 4 cm, 50 at 30 cm
   double ir_offset = 0.0272;
   double ir_floor = 3.0;
-  double ir_distance_noise = 1.5;       ///< plus 2% of the reading
-  double light_ambient = 110;           ///< mean ambient (daylight) level of Light0-3
-  double light_ambient_sd = 20;         ///< its stationary standard deviation
+  double ir_distance_noise = 1.5;            ///< plus 2% of the reading
+  double light_ambient = 110;                ///< mean ambient (daylight) level of Light0-3
+  double light_ambient_sd = 20;              ///< its stationary standard deviation
   double light_ambient_time_constant = 120;  ///< its correlation time, s
-  double light_gain = 160;              ///< lamp brightness: counts × m²
-  double lamp_height = 0.1;             ///< softens the 1/d² law near the lamp, m
+  double light_gain = 160;                   ///< lamp brightness: counts × m²
+  double lamp_height = 0.1;                  ///< softens the 1/d² law near the lamp, m
   double light_noise = 3.0;
   double ir_light_ambient = 12;
-  double ir_light_gain = 10;            ///< the lamp in IR: weaker than the visible light
+  double ir_light_gain = 10;  ///< the lamp in IR: weaker than the visible light
   double ir_light_noise = 2.0;
-  double thermal_base = 14730;          ///< mean Thermal level (real log 14,690-14,830)
-  double thermal_bump = 250;            ///< extra counts when a pixel faces the lamp up close
-  double thermal_range = 0.7;           ///< the bump halves at this distance, m
+  double thermal_base = 14730;  ///< mean Thermal level (real log 14,690-14,830)
+  double thermal_bump = 250;    ///< extra counts when a pixel faces the lamp up close
+  double thermal_range = 0.7;   ///< the bump halves at this distance, m
   double thermal_noise = 12;
-  double gyro_gain = 200;               ///< RotationalVelocity counts per rad/s
+  double gyro_gain = 200;  ///< RotationalVelocity counts per rad/s
   double gyro_noise = 3.0;
   double mag_noise = 2.0;
-  double accel_per_mps2 = 102;          ///< Accel counts per m/s² (1 g ≈ 1000 counts, as AccelZ in the log)
-  double accel_noise = 100;             ///< vibration, counts (real log: sd 125-290)
-  double motion_noise = 0.01;           ///< wheel slip: sd of the velocity error, m/s (turn: / wheel_radius)
+  double accel_per_mps2 = 102;  ///< Accel counts per m/s² (1 g ≈ 1000 counts, as AccelZ in the log)
+  double accel_noise = 100;     ///< vibration, counts (real log: sd 125-290)
+  double motion_noise = 0.01;   ///< wheel slip: sd of the velocity error, m/s (turn: / wheel_radius)
 };
 
 /// The actions of the policy: wheel-velocity commands made from a body motion (see pen_simulator).
 enum class pen_action : std::uint8_t {
-  stop,               ///< all commands 0: only while the motors cool
+  stop,  ///< all commands 0: only while the motors cool
   forward,
   slide_left,
   slide_right,
-  backup_turn_left,   ///< the corner manoeuvre: reverse while turning left
+  backup_turn_left,  ///< the corner manoeuvre: reverse while turning left
   backup_turn_right,
   turn_left,
   turn_right,
@@ -166,18 +177,20 @@ struct pen_pose {
 
 class pen_simulator {
  public:
-  static constexpr std::size_t front_sensor = 0;  ///< IRDistance0 looks straight ahead
-  static constexpr std::size_t side_sensor = 8;   ///< IRDistance8 looks 72° to the right
-  static constexpr std::size_t action_count = 8;  ///< number of pen_action values
+  static constexpr std::size_t front_sensor = 0;         ///< IRDistance0 looks straight ahead
+  static constexpr std::size_t side_sensor = 8;          ///< IRDistance8 looks 72° to the right
+  static constexpr std::size_t action_count = 8;         ///< number of pen_action values
   static constexpr std::size_t moving_action_count = 7;  ///< the random actions: every one but stop
 
   /// Throws nexting::invalid_input, naming the option, if an option is bad (non-finite, a non-positive
   /// size or time, a probability outside [0, 1], thresholds out of order, a speed that needs a command
   /// outside [-25, 25], a lamp outside the pen).
   explicit pen_simulator(std::uint64_t seed, const pen_options& options = pen_options{})
-      : options_(validated(options)), rng_(seed), sensors_(sensor_count) {
+      : options_(validated(options)), rng_(seed), sensors_(static_cast<Eigen::Index>(sensor_count)) {
     build_tables();
-    const double margin = options_.robot_radius + 0.1;
+    // A random pose, at least 10 cm clear of the walls (less in a tiny pen); the policy finds a wall.
+    const double margin =
+        options_.robot_radius + std::min(0.1, 0.25 * (options_.pen_size - 2 * options_.robot_radius));
     pose_.x = margin + (options_.pen_size - 2 * margin) * uniform();
     pose_.y = margin + (options_.pen_size - 2 * margin) * uniform();
     pose_.heading = wrap_angle(two_pi * uniform());
@@ -239,12 +252,14 @@ class pen_simulator {
                        options_.current_per_acceleration * std::abs(command_[i] - old_speed[i]);
       if (bumped && command_[i] != 0) current += options_.stall_current;
       current_[i] = current;
-      heat_[i] += dt * (options_.heating_gain * current * current - heat_[i] / options_.cooling_time_constant);
+      heat_[i] +=
+          dt * (options_.heating_gain * current * current - heat_[i] / options_.cooling_time_constant);
     }
 
     // Daylight: an Ornstein-Uhlenbeck process around light_ambient.
     const double a = dt / options_.light_ambient_time_constant;
-    ambient_ += a * (options_.light_ambient - ambient_) + options_.light_ambient_sd * std::sqrt(2.0 * a) * normal();
+    ambient_ +=
+        a * (options_.light_ambient - ambient_) + options_.light_ambient_sd * std::sqrt(2.0 * a) * normal();
 
     measure();
     update_overheating();
@@ -301,7 +316,8 @@ class pen_simulator {
     nexting::detail::require(ok, "pen_simulator::restore_state: malformed state");
     for (double mine : options_values(options_)) {
       double theirs = 0;
-      nexting::detail::require(static_cast<bool>(get(in, theirs)), "pen_simulator::restore_state: malformed state");
+      nexting::detail::require(static_cast<bool>(get(in, theirs)),
+                               "pen_simulator::restore_state: malformed state");
       nexting::detail::require(bits(theirs) == bits(mine),
                                "pen_simulator::restore_state: the state was saved with different options");
     }
@@ -394,10 +410,12 @@ class pen_simulator {
       const double v = o.*(f.member);
       switch (f.check) {
         case rule::positive:
-          require(std::isfinite(v) && v > 0, "pen_simulator: option ", f.name, " must be finite and > 0, got ", v);
+          require(std::isfinite(v) && v > 0, "pen_simulator: option ", f.name,
+                  " must be finite and > 0, got ", v);
           break;
         case rule::nonnegative:
-          require(std::isfinite(v) && v >= 0, "pen_simulator: option ", f.name, " must be finite and >= 0, got ", v);
+          require(std::isfinite(v) && v >= 0, "pen_simulator: option ", f.name,
+                  " must be finite and >= 0, got ", v);
           break;
         case rule::probability:
           nexting::detail::require_unit_interval(v, (std::string("pen_simulator: option ") + f.name).c_str());
@@ -407,10 +425,10 @@ class pen_simulator {
           break;
       }
     }
-    require(o.robot_radius < 0.25 * o.pen_size, "pen_simulator: option robot_radius must be < pen_size / 4, got ",
-            o.robot_radius);
-    require(o.wheel_radius <= o.robot_radius, "pen_simulator: option wheel_radius must be <= robot_radius, got ",
-            o.wheel_radius);
+    require(o.robot_radius < 0.25 * o.pen_size,
+            "pen_simulator: option robot_radius must be < pen_size / 4, got ", o.robot_radius);
+    require(o.wheel_radius <= o.robot_radius,
+            "pen_simulator: option wheel_radius must be <= robot_radius, got ", o.wheel_radius);
     require(o.lamp_x >= 0 && o.lamp_x <= o.pen_size && o.lamp_y >= 0 && o.lamp_y <= o.pen_size,
             "pen_simulator: options lamp_x, lamp_y must lie in the pen [0, pen_size]², got (", o.lamp_x, ", ",
             o.lamp_y, ")");
@@ -423,7 +441,8 @@ class pen_simulator {
                 o.recover_temperature <= 255,
             "pen_simulator: options overheat_temperature < recover_temperature must lie in [0, 255], got ",
             o.overheat_temperature, " and ", o.recover_temperature);
-    require(o.light_ambient <= 1023, "pen_simulator: option light_ambient must be <= 1023, got ", o.light_ambient);
+    require(o.light_ambient <= 1023, "pen_simulator: option light_ambient must be <= 1023, got ",
+            o.light_ambient);
     // Each action's commands must fit the robot's [-25, 25] (checked by building the table).
     check_command("forward_speed", wheel_commands(o, o.forward_speed, 0, 0));
     check_command("slide_speed", wheel_commands(o, 0, o.slide_speed, 0));
@@ -434,7 +453,8 @@ class pen_simulator {
   static void check_command(const char* what, const std::array<double, 3>& c) {
     for (double v : c)
       nexting::detail::require(std::abs(v) <= 25, "pen_simulator: option ", what,
-                               " needs a wheel command outside [-25, 25] (", v, "); lower it or raise command_speed");
+                               " needs a wheel command outside [-25, 25] (", v,
+                               "); lower it or raise command_speed");
   }
 
   /// Wheel commands (rounded to whole units, as the robot takes them) for a body motion.
@@ -452,7 +472,8 @@ class pen_simulator {
     action_table_[static_cast<std::size_t>(pen_action::stop)] = {0, 0, 0};
     action_table_[static_cast<std::size_t>(pen_action::forward)] = wheel_commands(o, o.forward_speed, 0, 0);
     action_table_[static_cast<std::size_t>(pen_action::slide_left)] = wheel_commands(o, 0, o.slide_speed, 0);
-    action_table_[static_cast<std::size_t>(pen_action::slide_right)] = wheel_commands(o, 0, -o.slide_speed, 0);
+    action_table_[static_cast<std::size_t>(pen_action::slide_right)] =
+        wheel_commands(o, 0, -o.slide_speed, 0);
     action_table_[static_cast<std::size_t>(pen_action::backup_turn_left)] =
         wheel_commands(o, -o.backup_speed, 0, o.turn_rate);
     action_table_[static_cast<std::size_t>(pen_action::backup_turn_right)] =
@@ -483,8 +504,8 @@ class pen_simulator {
       const auto pick = static_cast<std::size_t>(uniform() * static_cast<double>(moving_action_count));
       kind = static_cast<pen_action>(1 + (pick < moving_action_count ? pick : moving_action_count - 1));
     } else {
-      const double front = sensors_[index::ir_distance + front_sensor];
-      const double side = sensors_[index::ir_distance + side_sensor];
+      const double front = sensors_.data()[index::ir_distance + front_sensor];
+      const double side = sensors_.data()[index::ir_distance + side_sensor];
       if (front > options_.front_threshold)
         kind = pen_action::backup_turn_left;
       else if (side < options_.side_low)
@@ -500,7 +521,7 @@ class pen_simulator {
   // --- Sensors ----------------------------------------------------------------------------------------
   void measure() {
     const pen_options& o = options_;
-    Eigen::VectorXd& s = sensors_;
+    double* s = sensors_.data();
     const double ch = std::cos(pose_.heading), sh = std::sin(pose_.heading);
     const auto to_world = [&](const vec2& b) { return vec2{b.x * ch - b.y * sh, b.x * sh + b.y * ch}; };
 
@@ -514,13 +535,15 @@ class pen_simulator {
       if (d.y < -1e-12) t = std::min(t, -pose_.y / d.y);
       const double gap = std::max(0.0, t - o.robot_radius);
       const double clean = o.ir_gain / (gap + o.ir_offset) - o.ir_floor;
-      s[index::ir_distance + k] = reading(clean + (o.ir_distance_noise + 0.02 * std::abs(clean)) * normal(), 0, 255);
+      s[index::ir_distance + k] =
+          reading(clean + (o.ir_distance_noise + 0.02 * std::abs(clean)) * normal(), 0, 255);
     }
 
     // Lamp: each sensor sits on the body's edge and sees the lamp through a lobe around its axis.
     const auto lamp = [&](const vec2& body_dir, double& distance2, double& cosine) {
       const vec2 d = to_world(body_dir);
-      const double px = pose_.x + o.robot_radius * d.x - o.lamp_x, py = pose_.y + o.robot_radius * d.y - o.lamp_y;
+      const double px = pose_.x + o.robot_radius * d.x - o.lamp_x,
+                   py = pose_.y + o.robot_radius * d.y - o.lamp_y;
       distance2 = px * px + py * py;
       const double r = std::sqrt(distance2);
       cosine = r > 1e-12 ? -(d.x * px + d.y * py) / r : 1.0;
@@ -580,12 +603,12 @@ class pen_simulator {
       cooling_ = !(t[0] >= options_.recover_temperature && t[1] >= options_.recover_temperature &&
                    t[2] >= options_.recover_temperature);
     }
-    sensors_[index::overheating_flag] = cooling_ ? 1.0 : 0.0;
+    sensors_.data()[index::overheating_flag] = cooling_ ? 1.0 : 0.0;
   }
 
   // --- Random numbers: our own conversions of mt19937_64's raw bits ----------------------------------
   double uniform() { return static_cast<double>(rng_() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double normal() {  // Box-Muller, both values used
+  double normal() {                                                           // Box-Muller, both values used
     if (has_spare_) {
       has_spare_ = false;
       return spare_;
