@@ -1,4 +1,4 @@
-# One executable per examples/*.cpp, named after the file stem (examples/nexting_demo.cpp -> nexting_demo).
+# One executable per examples/*.cpp, named after the file stem (examples/quickstart.cpp -> quickstart).
 # Each is also a ctest test "example_<stem>" (label "example"), run WITHOUT arguments, so the default run of
 # every example must be quick.
 file(GLOB NEXTING_EXAMPLE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")

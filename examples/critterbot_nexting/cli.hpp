@@ -20,6 +20,7 @@ struct options {
   std::string out = "runs";  // the run folder goes below this
   std::string name;          // the run folder's name (default: a time stamp)
   bool use_double = false;
+  bool skip_malformed = false;  // skip (and count) malformed log lines instead of stopping
   bool progress = true;
 };
 
@@ -30,6 +31,7 @@ inline const char* usage_text() {
          "\n"
          "  --steps N       steps of 100 ms to run (default 120000, the paper's 3 h 20 min)\n"
          "  --log FILE      replay a .crtrlog log (resampled to 10 Hz) instead of the simulator\n"
+         "  --skip-malformed  skip and count malformed log lines instead of stopping at the first\n"
          "  --realtime      pace the loop at 10 Hz, as on the robot, and report the cycle-time budget\n"
          "  --seed S        seed of the simulator, the tile offsets and the chosen features (default 1)\n"
          "  --out DIR       where run folders are made (default runs)\n"
@@ -64,6 +66,8 @@ inline options parse(int argc, char** argv) {
       o.steps_given = true;
     } else if (arg == "--log") {
       o.log = value();
+    } else if (arg == "--skip-malformed") {
+      o.skip_malformed = true;
     } else if (arg == "--realtime") {
       o.realtime = true;
     } else if (arg == "--seed") {

@@ -67,8 +67,13 @@ class simulator_source : public source {
 /// later gaps hold the last reading (the resampler counts them).
 class log_source : public source {
  public:
-  explicit log_source(const std::string& path) : path_(path) {
-    resampled_ = cb::resample_10hz(cb::to_sensors(cb::read_crtrlog(path)));
+  log_source(const std::string& path, bool skip_malformed) : path_(path) {
+    cb::crtrlog_options options;
+    options.skip_malformed = skip_malformed;
+    const cb::crtrlog log = cb::read_crtrlog(path, options);
+    skipped_lines_ = log.skipped_lines;
+    for (const std::string& reason : log.skip_reasons) std::fprintf(stderr, "skipped: %s\n", reason.c_str());
+    resampled_ = cb::resample_10hz(cb::to_sensors(log));
     const Eigen::Index rows = resampled_.values.rows();
     while (next_ < rows && !resampled_.values.row(next_).allFinite()) ++next_;
     skipped_ = next_;
@@ -84,7 +89,8 @@ class log_source : public source {
   std::string describe() const override {
     std::ostringstream s;
     s << "log " << path_ << " (" << resampled_.values.rows() << " samples at 10 Hz, " << skipped_
-      << " leading samples skipped before every sensor had a reading, " << resampled_.empty_bins << " empty bins)";
+      << " leading samples skipped before every sensor had a reading, " << resampled_.empty_bins << " empty bins, "
+      << skipped_lines_ << " malformed lines skipped)";
     return s.str();
   }
   const cb::resampled_log& log() const { return resampled_; }
@@ -94,6 +100,7 @@ class log_source : public source {
   std::string path_;
   cb::resampled_log resampled_;
   Eigen::Index next_ = 0, skipped_ = 0;
+  std::size_t skipped_lines_ = 0;
 };
 
 /// A progress bar on stderr with steps/s and the time left; plain lines when stderr is not a terminal.
@@ -139,7 +146,7 @@ int run(const options& opt) {
   if (opt.log.empty())
     input = std::make_unique<simulator_source>(opt.seed);
   else
-    input = std::make_unique<log_source>(opt.log);
+    input = std::make_unique<log_source>(opt.log, opt.skip_malformed);
   long steps = opt.steps;
   if (input->remaining() >= 0) {
     if (!opt.steps_given || input->remaining() < steps) steps = input->remaining();
