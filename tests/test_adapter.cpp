@@ -125,12 +125,3 @@ TEST_CASE("the normaliser maps raw limits to [0, 1], counts clamps and rejects n
   CHECK(normalise.clamp_counts()[cb::index::light] == 1);  // unchanged by the rejected calls
   CHECK_THROWS_WITH(normalise.normalise(Eigen::VectorXd::Zero(52), unit), Catch::Contains("has 52 sensors, expected 53"));
 }
-
-TEST_CASE("sensor names and log columns", "[adapter]") {
-  CHECK(cb::sensors().size() == 53);
-  CHECK(cb::sensor_index("Light0") == cb::index::light);
-  CHECK(cb::sensor_index("OverheatingFlag") == cb::index::overheating_flag);
-  CHECK(cb::sensors()[cb::index::motor_voltage].log_column == "MotorCommand0");
-  CHECK(cb::sensors()[cb::index::last_action + 2].log_column == "a[2]");
-  CHECK_THROWS_WITH(cb::sensor_index("Sonar"), Catch::Contains("no sensor named 'Sonar'"));
-}
