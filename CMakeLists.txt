@@ -64,7 +64,17 @@ target_link_libraries(nexting INTERFACE Eigen3::Eigen)
 
 # Flags for the project's OWN executables/objects (tests, examples, benchmarks, header check).
 # Never applied to the INTERFACE target, so consumers never inherit them.
+# Threads in the learner bank come from OpenMP. The library target does not force it on its users (they
+# opt in with -fopenmp or OpenMP::OpenMP_CXX); the project's own tests, examples and benchmarks use it.
+option(NEXTING_OPENMP "Build the project's own targets with OpenMP, for threaded learner banks" ON)
+if(NEXTING_OPENMP)
+  find_package(OpenMP COMPONENTS CXX)
+endif()
+
 function(nexting_setup_target target)
+  if(NEXTING_OPENMP AND OpenMP_CXX_FOUND)
+    target_link_libraries(${target} PRIVATE OpenMP::OpenMP_CXX)
+  endif()
   set_target_properties(${target} PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
   target_compile_features(${target} PRIVATE cxx_std_17)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

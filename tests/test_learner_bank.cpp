@@ -73,9 +73,10 @@ struct comparison {
 };
 
 template <class Scalar>
-comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint64_t seed) {
+comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint64_t seed, std::size_t threads = 1,
+                                  std::size_t copies = 1) {
   smooth_stream stream(seed);
-  const std::size_t groups = mixed_groups.size(), p = 3 * groups;
+  const std::size_t groups = mixed_groups.size(), p = 3 * groups * copies;
   std::vector<std::size_t> group_of(p);
   std::vector<double> lambdas(p);
   for (std::size_t i = 0; i < p; ++i) {
@@ -83,6 +84,7 @@ comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint
     lambdas[i] = mixed_groups[group_of[i]].lambda;
   }
   learner_bank<Scalar> bank(stream.dimension(), mixed_groups, group_of, params);
+  bank.set_threads(threads);
   reference_td_lambda reference(stream.dimension(), lambdas, params.alpha);
 
   using vector = typename learner_bank<Scalar>::vector;
@@ -96,7 +98,8 @@ comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint
     const auto& next = stream.sensors();
     for (std::size_t g = 0; g < groups; ++g) gammas[g] = static_cast<Scalar>(next_gamma(g, next));
     for (std::size_t i = 0; i < p; ++i) {
-      r[i] = static_cast<Scalar>(cumulant(i / groups, next, stream.features()));
+      const std::size_t kind = i / groups;  // copies of the three cumulants, each scaled differently
+      r[i] = static_cast<Scalar>((1.0 + 0.25 * static_cast<double>(kind / 3)) * cumulant(kind % 3, next, stream.features()));
       r_ref[i] = static_cast<double>(r[i]);
       gammas_ref[i] = static_cast<double>(gammas[group_of[i]]);
     }
@@ -147,6 +150,22 @@ TEMPLATE_TEST_CASE("learner_bank stays exact for any renormalisation threshold",
     params.renormalise_below = threshold;
     const comparison c = compare_with_reference<TestType>(2000, params, 7);
     INFO("renormalise_below " << threshold << ": predictions " << c.predictions << ", weights " << c.weights);
+    CHECK(c.predictions <= tolerance<TestType>::relative);
+    CHECK(c.weights <= tolerance<TestType>::relative);
+  }
+}
+
+TEMPLATE_TEST_CASE("the threaded learner_bank equals the textbook TD(lambda)", "[learner_bank][reference][threads]",
+                   float, double) {
+  if (learner_bank<TestType>::max_threads() == 1) {
+    WARN("this build has no OpenMP: only one thread to test");
+    return;
+  }
+  td_lambda params;
+  params.alpha = 0.1 / 17.0;
+  for (std::size_t threads : {2u, 3u}) {  // 168 GVFs: uneven ranges that cut trace groups
+    const comparison c = compare_with_reference<TestType>(5000, params, 3, threads, 8);
+    INFO(threads << " threads: predictions " << c.predictions << ", weights " << c.weights);
     CHECK(c.predictions <= tolerance<TestType>::relative);
     CHECK(c.weights <= tolerance<TestType>::relative);
   }

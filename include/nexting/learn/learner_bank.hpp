@@ -14,11 +14,19 @@
 //   θ^i(j) = θ̃^i(j) + α z(j) D^i,
 // with θ̃ what is stored. Equation 3's update of every feature becomes D^i += δ^i B_t (O(1) per GVF),
 // and keeping θ unchanged while z(j) grows at the active features costs θ̃^i(j) −= α D^i / B_t there.
-// When B_t would drop below td_lambda::renormalise_below (or γ_t λ = 0), the group folds α z D into θ̃
-// over the features its trace covers, rescales z by B_t and restarts with B = 1, D = 0. This is exact
-// in exact arithmetic; the tests hold it to a textbook dense implementation.
+// When B_t would drop below td_lambda::renormalise_below (or γ_t λ = 0), the group starts a new epoch:
+// z is rescaled by B_t, B = 1 and D = 0, and the old epoch's (z, D) become "pending", to be folded
+// into θ̃ as θ̃(j) += α z_old(j) D_old. A feature of φ_t or φ_{t+1} is folded in the same pass that reads
+// it; the others a few per step, spread so that the old epoch is done before the next one ends, so no
+// step pays for the whole trace at once. This is exact in exact arithmetic; the tests hold it to a
+// textbook dense implementation.
+//
+// One step reads θ̃ once at each feature of φ_t ∪ φ_{t+1} and writes it at φ_t: less traffic than a
+// read pass over φ_{t+1} and an update pass over φ_t. With OpenMP (-fopenmp), set_threads(k) splits
+// the P GVFs into k contiguous ranges, one per thread, for all the P-wide work.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -28,6 +36,10 @@
 #include "nexting/core/check.hpp"
 #include "nexting/features/sparse_features.hpp"
 #include "nexting/learn/td_lambda.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace nexting {
 
@@ -69,11 +81,17 @@ class learner_bank {
         }
       state.size = user_of_.size() - state.begin;
       state.z.assign(n_, 0.0);
+      state.pending_z.assign(n_, 0.0);
+      state.support.reserve(n_);  // so that a step never grows them
+      state.pending.reserve(n_);
+      state.pending_d.setZero(static_cast<Eigen::Index>(state.size));
       groups_.push_back(std::move(state));
     }
     group_of_ = group_of;
 
     theta_.setZero(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(n_));
+    background_folds_.reserve(n_);
+    urgent_.reserve(n_);
     for (vector* v : {&d_, &w_, &v_, &v_next_, &r_, &delta_, &predictions_, &td_errors_}) v->setZero(p);
     reset();
   }
@@ -91,6 +109,9 @@ class learner_bank {
     for (group_state& group : groups_) {
       for (feature_index j : group.support) group.z[j] = 0.0;
       group.support.clear();
+      for (feature_index j : group.pending) group.pending_z[j] = 0.0;
+      group.pending.clear();
+      group.pending_cursor = 0;
       group.scale = 1.0;
       group.gamma_t = 0.0;  // e_{−1} = 0, so γ_0 never matters
     }
@@ -140,7 +161,12 @@ class learner_bank {
                     ", expected ", size());
     vector sums = vector::Zero(static_cast<Eigen::Index>(size()));
     for (feature_index j : phi) sums += theta_.col(j);
-    for (const group_state& group : groups_) segment(sums, group) += segment(d_, group) * z_sum(group, phi);
+    for (const group_state& group : groups_) {
+      segment(sums, group) += segment(d_, group) * z_sum(group, phi);
+      for (feature_index j : phi)
+        if (group.pending_z[j] != 0.0)
+          segment(sums, group) += static_cast<Scalar>(params_.alpha * group.pending_z[j]) * group.pending_d;
+    }
     for (std::size_t k = 0; k < size(); ++k) out[static_cast<Eigen::Index>(user_of_[k])] = sums[static_cast<Eigen::Index>(k)];
   }
   vector predict(const sparse_features& phi) const {
@@ -157,7 +183,27 @@ class learner_bank {
     vector theta = theta_.row(static_cast<Eigen::Index>(k)).transpose();
     const double d = static_cast<double>(d_[static_cast<Eigen::Index>(k)]);
     for (feature_index j : group.support) theta[j] += static_cast<Scalar>(params_.alpha * group.z[j] * d);
+    const double pending_d = static_cast<double>(group.pending_d[static_cast<Eigen::Index>(k - group.begin)]);
+    for (feature_index j : group.pending)
+      theta[j] += static_cast<Scalar>(params_.alpha * group.pending_z[j] * pending_d);
     return theta;
+  }
+
+  /// Threads for the P-wide work of each step. More than 1 needs a build with OpenMP (-fopenmp).
+  void set_threads(std::size_t threads) {
+    detail::require(threads >= 1 && threads <= max_threads(), "learner_bank: threads must be in [1, ", max_threads(),
+                    "], got ", threads, max_threads() == 1 ? " (this build has no OpenMP)" : "");
+    threads_ = threads;
+  }
+  std::size_t threads() const noexcept { return threads_; }
+  /// The most threads set_threads accepts: 256 with OpenMP (more threads than cores only slows a step
+  /// down), 1 without.
+  static std::size_t max_threads() {
+#ifdef _OPENMP
+    return 256;
+#else
+    return 1;
+#endif
   }
 
   /// P, the number of GVFs.
@@ -183,6 +229,19 @@ class learner_bank {
     double gamma_next = 0.0;          // γ_{t+1} of the current step
     std::vector<double> z;            // the scaled trace, e = B z (dense, n)
     std::vector<feature_index> support;  // the j with z(j) ≠ 0
+    // The previous epoch, still being folded: θ(j) also holds α pending_z(j) pending_d.
+    vector pending_d;                    // D at the end of that epoch (size `size`)
+    std::vector<double> pending_z;       // its z where not yet folded, else 0 (dense, n)
+    std::vector<feature_index> pending;  // the j that may still have pending_z(j) ≠ 0
+    std::size_t pending_cursor = 0;      // pending[0, cursor) are folded
+    Scalar z_phi = 0, z_next = 0;        // α Σ z over φ_t and φ_{t+1}, this step
+  };
+
+  /// θ̃(j) += coefficient × pending_d over group g's slice: the fold of one feature's old epoch.
+  struct fold {
+    feature_index j;
+    std::uint32_t group;
+    Scalar coefficient;
   };
 
   static auto segment(vector& v, const group_state& g) {
@@ -215,15 +274,92 @@ class learner_bank {
                       cumulants[i], ")");
   }
 
-  /// Folds α z D into θ̃ over the group's trace, multiplies z by `factor` and restarts B = 1, D = 0.
-  void renormalise(group_state& group, double factor) {
+  /// Runs work(lo, hi) over the internal slots [0, P), split into one contiguous range per thread.
+  template <class Work>
+  void for_each_range(Work&& work) const {
+    const std::size_t p = size();
+#ifdef _OPENMP
+    if (threads_ > 1) {
+#pragma omp parallel num_threads(static_cast<int>(threads_))
+      {
+        const auto k = static_cast<std::size_t>(omp_get_thread_num());
+        const auto count = static_cast<std::size_t>(omp_get_num_threads());
+        // Boundaries on 64-byte lines, so that no two threads write the same cache line.
+        constexpr std::size_t line = 64 / sizeof(Scalar);
+        const auto bound = [&](std::size_t m) { return m == count ? p : std::min(p, p * m / count / line * line); };
+        work(bound(k), bound(k + 1));
+      }
+      return;
+    }
+#endif
+    work(std::size_t{0}, p);
+  }
+
+  /// The part of group g's slice inside [lo, hi), as (first slot, count).
+  static std::pair<Eigen::Index, Eigen::Index> overlap(const group_state& g, std::size_t lo, std::size_t hi) {
+    const std::size_t a = std::max(lo, g.begin), b = std::min(hi, g.begin + g.size);
+    return {static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b > a ? b - a : 0)};
+  }
+
+  void apply_fold(const fold& f, std::size_t lo, std::size_t hi) {
+    const group_state& g = groups_[f.group];
+    const auto [first, count] = overlap(g, lo, hi);
+    if (count == 0) return;
+    theta_.col(f.j).segment(first, count) +=
+        f.coefficient * g.pending_d.segment(first - static_cast<Eigen::Index>(g.begin), count);
+  }
+
+  /// Queues the fold of feature j's old epoch in every group that has one, and marks it done.
+  void take_folds(feature_index j, std::vector<fold>& into) {
+    for (std::size_t g = 0; g < groups_.size(); ++g) {
+      double& pending = groups_[g].pending_z[j];
+      if (pending == 0.0) continue;
+      into.push_back({j, static_cast<std::uint32_t>(g), static_cast<Scalar>(params_.alpha * pending)});
+      pending = 0.0;
+    }
+  }
+
+  /// Queues up to `budget` of group g's remaining folds.
+  void take_background_folds(std::size_t g, std::size_t budget, std::vector<fold>& into) {
+    group_state& group = groups_[g];
+    while (group.pending_cursor < group.pending.size() && budget > 0) {
+      const feature_index j = group.pending[group.pending_cursor++];
+      double& pending = group.pending_z[j];
+      if (pending == 0.0) continue;  // already folded with an active feature
+      into.push_back({j, static_cast<std::uint32_t>(g), static_cast<Scalar>(params_.alpha * pending)});
+      pending = 0.0;
+      --budget;
+    }
+    if (group.pending_cursor == group.pending.size()) {
+      group.pending.clear();
+      group.pending_cursor = 0;
+    }
+  }
+
+  /// A new epoch for the group: the current (z, D) become pending, z is multiplied by `factor` (B_t of the
+  /// old epoch), entries below the trace floor are dropped, and B = 1, D = 0. An unfinished older epoch is
+  /// folded first, all at once (the schedule in step_unchecked makes that rare).
+  void start_epoch(std::size_t g, double factor) {
+    group_state& group = groups_[g];
+    if (!group.pending.empty()) {
+      urgent_.clear();
+      take_background_folds(g, group.pending.size(), urgent_);
+      for_each_range([&](std::size_t lo, std::size_t hi) {
+        for (const fold& f : urgent_) apply_fold(f, lo, hi);
+      });
+    }
     auto d = segment(d_, group);
     const bool pending = (d.array() != Scalar(0)).any();
+    if (pending) {
+      group.pending_d = d;
+      d.setZero();
+    }
     std::size_t kept = 0;
     for (feature_index j : group.support) {
-      if (pending)
-        theta_.col(j).segment(static_cast<Eigen::Index>(group.begin), static_cast<Eigen::Index>(group.size)) +=
-            static_cast<Scalar>(params_.alpha * group.z[j]) * d;
+      if (pending) {
+        group.pending_z[j] = group.z[j];
+        group.pending.push_back(j);
+      }
       const double z = group.z[j] * factor;
       if (std::abs(z) > params_.trace_floor) {
         group.z[j] = z;
@@ -233,7 +369,6 @@ class learner_bank {
       }
     }
     group.support.resize(kept);
-    d.setZero();
     group.scale = 1.0;
   }
 
@@ -241,51 +376,98 @@ class learner_bank {
                       const Eigen::Ref<const vector>& cumulants) {
     for (std::size_t k = 0; k < size(); ++k) r_[static_cast<Eigen::Index>(k)] = cumulants[static_cast<Eigen::Index>(user_of_[k])];
 
-    // Equation 4, e_t = γ_t λ e_{t−1} + φ_t, in the scaled form e = B z.
-    for (group_state& group : groups_) {
+    // Equation 4, e_t = γ_t λ e_{t−1} + φ_t, in the scaled form e = B z: scalars and n-sized arrays only.
+    for (std::size_t g = 0; g < groups_.size(); ++g) {
+      group_state& group = groups_[g];
       const double scale = group.scale * group.gamma_t * group.spec.lambda;
       if (scale < params_.renormalise_below)
-        renormalise(group, scale);
+        start_epoch(g, scale);
       else
         group.scale = scale;
-      segment(w_, group) = static_cast<Scalar>(params_.alpha / group.scale) * segment(d_, group);
       const double increment = 1.0 / group.scale;
       for (feature_index j : phi) {
         if (group.z[j] == 0.0) group.support.push_back(j);
         group.z[j] += increment;
       }
+      group.z_phi = z_sum(group, phi);
+      group.z_next = z_sum(group, phi_next);
     }
 
-    // θ stays the same while z grows: θ̃ −= α D / B at φ_t. The same pass sums φ_tᵀθ̃.
-    v_.setZero();
-    for (feature_index j : phi) {
-      auto column = theta_.col(j);
-      column -= w_;
-      v_ += column;
+    // Which old-epoch folds this step does: those of the features it reads anyway, in the order it reads
+    // them, and enough of the rest that each old epoch is done before its group's next epoch ends.
+    column_folds_.clear();
+    background_folds_.clear();
+    const std::size_t most_column_folds = (phi.active_count() + phi_next.active_count()) * groups_.size();
+    if (column_folds_.capacity() < most_column_folds) column_folds_.reserve(most_column_folds);  // once per size
+    for (feature_index j : phi) take_folds(j, column_folds_);
+    for (feature_index j : phi_next)
+      if (!phi.contains(j)) take_folds(j, column_folds_);
+    for (std::size_t g = 0; g < groups_.size(); ++g) {
+      group_state& group = groups_[g];
+      if (group.pending.empty()) continue;
+      const std::size_t remaining = group.pending.size() - group.pending_cursor;
+      const double beta = group.gamma_next * group.spec.lambda;  // the next decay, if γ stays
+      const double steps_left =
+          beta > 0.0 && beta < 1.0 ? std::floor(std::log(params_.renormalise_below / group.scale) / std::log(beta)) : 0.0;
+      const std::size_t budget =
+          steps_left >= 1.0 ? static_cast<std::size_t>(std::ceil(remaining / std::min(steps_left, 1e9))) : remaining;
+      take_background_folds(g, budget, background_folds_);
     }
-    v_next_.setZero();
-    for (feature_index j : phi_next) v_next_ += theta_.col(j);
 
-    // Equation 3: δ = r + γ_{t+1} φ_{t+1}ᵀθ − φ_tᵀθ, then θ += αδe, which is D += δ B.
-    for (group_state& group : groups_) {
-      const Scalar z_phi = z_sum(group, phi), z_next = z_sum(group, phi_next);
-      auto d = segment(d_, group);
-      segment(v_, group) += z_phi * d;
-      segment(v_next_, group) += z_next * d;
-      segment(delta_, group) =
-          segment(r_, group) + static_cast<Scalar>(group.gamma_next) * segment(v_next_, group) - segment(v_, group);
-      d += static_cast<Scalar>(group.scale) * segment(delta_, group);
-      // v_{t+1} after the update: φ_{t+1}ᵀθ_{t+1} = φ_{t+1}ᵀθ_t + α δ B Σ_{j∈φ_{t+1}} z(j).
-      segment(v_next_, group) += (static_cast<Scalar>(group.scale) * z_next) * segment(delta_, group);
-      group.gamma_t = group.gamma_next;
-    }
+    for_each_range([&](std::size_t lo, std::size_t hi) { step_range(phi, phi_next, lo, hi); });
 
     for (std::size_t k = 0; k < size(); ++k) {
       const auto i = static_cast<Eigen::Index>(user_of_[k]);
       predictions_[i] = v_next_[static_cast<Eigen::Index>(k)];
       td_errors_[i] = delta_[static_cast<Eigen::Index>(k)];
     }
+    for (group_state& group : groups_) group.gamma_t = group.gamma_next;
     ++steps_;
+  }
+
+  /// The P-wide work of a step for internal slots [lo, hi).
+  void step_range(const sparse_features& phi, const sparse_features& phi_next, std::size_t lo, std::size_t hi) {
+    const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
+    if (count <= 0) return;
+    auto w = w_.segment(first, count), v = v_.segment(first, count), v_next = v_next_.segment(first, count);
+    for (const group_state& group : groups_) {
+      const auto [a, m] = overlap(group, lo, hi);
+      if (m) w_.segment(a, m) = static_cast<Scalar>(params_.alpha / group.scale) * d_.segment(a, m);
+    }
+    v.setZero();
+    v_next.setZero();
+    // θ stays the same while z grows: θ̃ −= α D / B at φ_t. The same pass sums φ_tᵀθ̃ and, where φ_{t+1}
+    // shares the feature, φ_{t+1}ᵀθ̃; a second pass reads the rest of φ_{t+1}.
+    std::size_t next_fold = 0;
+    const auto fold_column = [&](feature_index j) {
+      while (next_fold < column_folds_.size() && column_folds_[next_fold].j == j) apply_fold(column_folds_[next_fold++], lo, hi);
+    };
+    for (feature_index j : phi) {
+      fold_column(j);
+      auto column = theta_.col(j).segment(first, count);
+      column -= w;
+      v += column;
+      if (phi_next.contains(j)) v_next += column;
+    }
+    for (feature_index j : phi_next) {
+      if (phi.contains(j)) continue;
+      fold_column(j);
+      v_next += theta_.col(j).segment(first, count);
+    }
+    for (const fold& f : background_folds_) apply_fold(f, lo, hi);
+
+    // Equation 3: δ = r + γ_{t+1} φ_{t+1}ᵀθ − φ_tᵀθ, then θ += αδe, which is D += δ B.
+    for (const group_state& group : groups_) {
+      const auto [a, m] = overlap(group, lo, hi);
+      if (m == 0) continue;
+      auto d = d_.segment(a, m), delta = delta_.segment(a, m), gv = v_.segment(a, m), gv_next = v_next_.segment(a, m);
+      gv += group.z_phi * d;
+      gv_next += group.z_next * d;
+      delta = r_.segment(a, m) + static_cast<Scalar>(group.gamma_next) * gv_next - gv;
+      d += static_cast<Scalar>(group.scale) * delta;
+      // v_{t+1} after the update: φ_{t+1}ᵀθ_{t+1} = φ_{t+1}ᵀθ_t + α δ B Σ_{j∈φ_{t+1}} z(j).
+      gv_next += (static_cast<Scalar>(group.scale) * group.z_next) * delta;
+    }
   }
 
   std::size_t n_;
@@ -297,6 +479,8 @@ class learner_bank {
   Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> theta_;  // θ̃, P×n, column j = feature j
   vector d_, w_, v_, v_next_, r_, delta_;  // internal order
   vector predictions_, td_errors_;         // user order
+  std::vector<fold> column_folds_, background_folds_, urgent_;  // reused each step
+  std::size_t threads_ = 1;
   std::uint64_t steps_ = 0;
 };
 

@@ -1,0 +1,228 @@
+// One TD(λ) step of every GVF at the paper's size (2160 GVFs, n = 6065, 457 active, 4 γ, λ = 0.9),
+// three ways, on the same feature stream:
+//   bank       nexting::learner_bank, the library;
+//   textbook   per-GVF dense weights and traces, equations 3 and 4 literally (the tests' reference);
+//   bound      the least memory traffic an exact step needs: read θ at φ_{t+1}, update it at φ_t.
+// Plus the scale sweeps: P up to 500,000 GVFs, and the active count.
+//
+// The stream is the pen simulator's: 1,024 consecutive φ after 1,000 warm-up steps; from one step to
+// the next 10-20% of the active features change. Each benchmark also reports the per-step median and
+// p99 (p50_us, p99_us), timed step by step. bench/report.py turns the JSON into ratios.
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <nexting/critterbot/adapter.hpp>
+#include <nexting/critterbot/pen_simulator.hpp>
+#include <nexting/nexting.hpp>
+#include <random>
+#include <vector>
+
+#include "../tests/reference_td_lambda.hpp"
+
+namespace cb = nexting::critterbot;
+using nexting::sparse_features;
+
+namespace {
+
+/// 1,024 consecutive feature vectors of the pen simulator with the paper's tile coder.
+const std::vector<sparse_features>& paper_stream() {
+  static const std::vector<sparse_features> stream = [] {
+    cb::pen_simulator sim(1);
+    nexting::runtime_tile_coder coder = cb::make_tile_coder(1);
+    cb::normaliser normalise;
+    Eigen::VectorXd unit(cb::sensor_count);
+    std::vector<sparse_features> phis;
+    for (int t = 0; t < 1000 + 1024; ++t) {
+      normalise.normalise(sim.step(), unit);
+      if (t >= 1000) phis.push_back(coder.encode(unit));
+    }
+    return phis;
+  }();
+  return stream;
+}
+
+/// A synthetic stream with `active` features of n = 6065 (one of them a bias), of which about 15% are
+/// replaced each step, for the active-count sweep.
+std::vector<sparse_features> synthetic_stream(std::size_t active, std::size_t steps) {
+  const std::size_t n = cb::paper_feature_count;
+  std::mt19937_64 rng(7);
+  std::vector<std::uint32_t> current;
+  std::vector<bool> used(n, false);
+  while (current.size() + 1 < active) {
+    const auto j = static_cast<std::uint32_t>(rng() % (n - 1));
+    if (!used[j]) used[j] = true, current.push_back(j);
+  }
+  std::vector<sparse_features> phis;
+  for (std::size_t t = 0; t < steps; ++t) {
+    for (std::size_t k = 0; k < (active * 15 + 99) / 100; ++k) {
+      const std::size_t slot = rng() % current.size();
+      std::uint32_t j;
+      do j = static_cast<std::uint32_t>(rng() % (n - 1));
+      while (used[j]);
+      used[current[slot]] = false;
+      used[j] = true;
+      current[slot] = j;
+    }
+    sparse_features phi(n, current.begin(), current.end());
+    phi.push_back(n - 1);
+    phis.push_back(phi);
+  }
+  return phis;
+}
+
+/// The paper's four timescales; GVF i uses γ_{i mod 4}.
+std::vector<nexting::trace_group> paper_groups() {
+  std::vector<nexting::trace_group> groups;
+  for (double gamma : cb::paper_gammas) groups.push_back(nexting::trace_group::constant(gamma, cb::paper_lambda));
+  return groups;
+}
+std::vector<std::size_t> round_robin(std::size_t p) {
+  std::vector<std::size_t> group_of(p);
+  for (std::size_t i = 0; i < p; ++i) group_of[i] = i % 4;
+  return group_of;
+}
+
+template <class Scalar>
+std::vector<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> cumulant_ring(std::size_t p) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> ring(8, Eigen::Matrix<Scalar, Eigen::Dynamic, 1>(p));
+  for (auto& r : ring)
+    for (Eigen::Index i = 0; i < r.size(); ++i) r[i] = static_cast<Scalar>(unit(rng));
+  return ring;
+}
+
+/// Times each step on its own, so that the median and p99 per step can be reported.
+class step_timer {
+ public:
+  template <class F>
+  void time(F&& step) {
+    const auto start = std::chrono::steady_clock::now();
+    step();
+    us_.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
+  }
+  void report(benchmark::State& state) {
+    if (us_.empty()) return;
+    std::sort(us_.begin(), us_.end());
+    state.counters["p50_us"] = us_[us_.size() / 2];
+    state.counters["p99_us"] = us_[std::min(us_.size() - 1, us_.size() * 99 / 100)];
+    state.counters["max_us"] = us_.back();
+  }
+
+ private:
+  std::vector<double> us_;
+};
+
+template <class Scalar>
+void run_bank(benchmark::State& state, const std::vector<sparse_features>& stream, std::size_t p) {
+  nexting::learner_bank<Scalar> bank(cb::paper_feature_count, paper_groups(), round_robin(p), cb::paper_td_lambda());
+  const auto ring = cumulant_ring<Scalar>(p);
+  for (std::size_t t = 0; t + 1 < std::min<std::size_t>(stream.size(), 200); ++t)  // warm the traces up
+    bank.step(stream[t], stream[t + 1], ring[t % ring.size()]);
+  step_timer timer;
+  std::size_t t = 0;
+  for (auto _ : state) {
+    const std::size_t k = t % (stream.size() - 1);
+    timer.time([&] { bank.step(stream[k], stream[k + 1], ring[t % ring.size()]); });
+    benchmark::DoNotOptimize(bank.predictions().data());
+    ++t;
+  }
+  timer.report(state);
+  state.counters["gvfs"] = static_cast<double>(p);
+  state.counters["active"] = static_cast<double>(stream.front().active_count());
+}
+
+template <class Scalar>
+void bm_bank(benchmark::State& state) {
+  run_bank<Scalar>(state, paper_stream(), static_cast<std::size_t>(state.range(0)));
+}
+
+template <class Scalar>
+void bm_bank_active(benchmark::State& state) {
+  run_bank<Scalar>(state, synthetic_stream(static_cast<std::size_t>(state.range(0)), 257), cb::paper_gvf_count);
+}
+
+template <class Scalar>
+void bm_textbook(benchmark::State& state) {
+  const auto& stream = paper_stream();
+  const std::size_t p = cb::paper_gvf_count;
+  nexting::testing::basic_reference_td_lambda<Scalar> reference(cb::paper_feature_count,
+                                                                std::vector<double>(p, cb::paper_lambda),
+                                                                cb::paper_td_lambda().alpha);
+  std::vector<double> gammas(p), r(p, 0.5);
+  for (std::size_t i = 0; i < p; ++i) gammas[i] = cb::paper_gammas[i % 4];
+  step_timer timer;
+  std::size_t t = 0;
+  for (auto _ : state) {
+    const std::size_t k = t++ % (stream.size() - 1);
+    timer.time([&] { reference.step(stream[k], stream[k + 1], r, gammas); });
+    benchmark::DoNotOptimize(reference.predictions().data());
+  }
+  timer.report(state);
+}
+
+/// The least an exact step must touch: the P weights of each feature of φ_{t+1} are read (for
+/// φ_{t+1}ᵀθ) and those of each feature of φ_t are read and written (θ's change lies there), once.
+template <class Scalar>
+void bm_bound(benchmark::State& state) {
+  const auto& stream = paper_stream();
+  const auto p = static_cast<Eigen::Index>(cb::paper_gvf_count);
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> theta =
+      Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(p, static_cast<Eigen::Index>(cb::paper_feature_count));
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> sums(p), change = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>::Constant(p, 1e-6f);
+  step_timer timer;
+  std::size_t t = 0;
+  for (auto _ : state) {
+    const std::size_t k = t++ % (stream.size() - 1);
+    timer.time([&] {
+      sums.setZero();
+      for (auto j : stream[k + 1]) sums += theta.col(j);
+      for (auto j : stream[k]) theta.col(j) += change;
+      change = sums * Scalar(1e-9);
+    });
+    benchmark::DoNotOptimize(sums.data());
+  }
+  timer.report(state);
+}
+
+/// One Critterbot observation to φ with the paper's tile coder.
+void bm_tile_coder(benchmark::State& state) {
+  cb::pen_simulator sim(1);
+  nexting::runtime_tile_coder coder = cb::make_tile_coder(1);
+  cb::normaliser normalise;
+  std::vector<Eigen::VectorXd> units(256, Eigen::VectorXd(cb::sensor_count));
+  for (auto& unit : units) normalise.normalise(sim.step(), unit);
+  sparse_features phi(coder.dimension());
+  std::size_t t = 0;
+  for (auto _ : state) {
+    coder.encode(units[t++ % units.size()], phi);
+    benchmark::DoNotOptimize(phi.active().data());
+  }
+}
+
+void bm_simulator_step(benchmark::State& state) {
+  cb::pen_simulator sim(1);
+  for (auto _ : state) benchmark::DoNotOptimize(sim.step().data());
+}
+
+}  // namespace
+
+// The paper's size, both precisions, one thread.
+BENCHMARK_TEMPLATE(bm_bank, float)->Name("bank/float")->Arg(2160)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK_TEMPLATE(bm_bank, double)->Name("bank/double")->Arg(2160)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK_TEMPLATE(bm_bound, float)->Name("bound/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK_TEMPLATE(bm_bound, double)->Name("bound/double")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK_TEMPLATE(bm_textbook, float)->Name("textbook/float")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_textbook, double)->Name("textbook/double")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+// Everything else in the step loop.
+BENCHMARK(bm_tile_coder)->Name("tile_coder/critterbot")->Unit(benchmark::kMicrosecond);
+BENCHMARK(bm_simulator_step)->Name("simulator/step")->Unit(benchmark::kMicrosecond);
+// How the cost grows with the active count (P = 2160) and with P (n = 6065, 457 active).
+BENCHMARK_TEMPLATE(bm_bank_active, float)->Name("bank_active/float")->Arg(57)->Arg(114)->Arg(228)->Arg(457)->Arg(914)
+    ->Unit(benchmark::kMicrosecond)->MinTime(0.5);
+BENCHMARK_TEMPLATE(bm_bank, float)->Name("bank_scale/float")->Arg(2160)->Arg(21600)->Arg(100000)->Arg(500000)
+    ->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+BENCHMARK_MAIN();
