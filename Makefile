@@ -33,14 +33,14 @@ test: bootstrap build
 demo: bootstrap build
 	$(BUILD_DIR)/examples/critterbot_nexting/critterbot_nexting $(ARGS)
 
+# The benchmarks (Release build), as JSON in $(BUILD_DIR)/bench/, then the figures, ratios and plot.
+BENCH_REPETITIONS ?= 5
 bench: bootstrap build
-	@found=0; \
-	for exe in $(BUILD_DIR)/bench/bench_*; do \
-	  if [ -f "$$exe" ] && [ -x "$$exe" ]; then \
-	    found=1; echo "== $$exe"; "$$exe" $(BENCH_ARGS) || exit $$?; \
-	  fi; \
-	done; \
-	if [ $$found -eq 0 ]; then echo "no benchmarks built (add bench/bench_*.cpp)"; fi
+	$(BUILD_DIR)/bench/bench_memory --benchmark_out_format=json --benchmark_out=$(BUILD_DIR)/bench/bench_memory.json
+	$(BUILD_DIR)/bench/bench_bank --benchmark_repetitions=$(BENCH_REPETITIONS) --benchmark_report_aggregates_only=true \
+	  --benchmark_out_format=json --benchmark_out=$(BUILD_DIR)/bench/bench_bank.json $(BENCH_ARGS)
+	python3 bench/report.py $(BUILD_DIR)/bench/bench_bank.json $(BUILD_DIR)/bench/bench_memory.json \
+	  --plot $(BUILD_DIR)/bench/scaling.png
 
 format:
 	@dirs=""; for d in include tests examples bench; do [ -d "$$d" ] && dirs="$$dirs $$d"; done; \

@@ -116,10 +116,12 @@ class step_timer {
 };
 
 template <class Scalar>
-void run_bank(benchmark::State& state, const std::vector<sparse_features>& stream, std::size_t p) {
+void run_bank(benchmark::State& state, const std::vector<sparse_features>& stream, std::size_t p, std::size_t threads) {
   nexting::learner_bank<Scalar> bank(cb::paper_feature_count, paper_groups(), round_robin(p), cb::paper_td_lambda());
+  bank.set_threads(threads);
   const auto ring = cumulant_ring<Scalar>(p);
-  for (std::size_t t = 0; t + 1 < std::min<std::size_t>(stream.size(), 200); ++t)  // warm the traces up
+  const std::size_t warm = p > 50000 ? 40 : 200;  // warm the traces up (fewer steps where a step is long)
+  for (std::size_t t = 0; t + 1 < std::min<std::size_t>(stream.size(), warm); ++t)
     bank.step(stream[t], stream[t + 1], ring[t % ring.size()]);
   step_timer timer;
   std::size_t t = 0;
@@ -131,17 +133,18 @@ void run_bank(benchmark::State& state, const std::vector<sparse_features>& strea
   }
   timer.report(state);
   state.counters["gvfs"] = static_cast<double>(p);
+  state.counters["threads"] = static_cast<double>(threads);
   state.counters["active"] = static_cast<double>(stream.front().active_count());
 }
 
 template <class Scalar>
 void bm_bank(benchmark::State& state) {
-  run_bank<Scalar>(state, paper_stream(), static_cast<std::size_t>(state.range(0)));
+  run_bank<Scalar>(state, paper_stream(), static_cast<std::size_t>(state.range(0)), static_cast<std::size_t>(state.range(1)));
 }
 
 template <class Scalar>
 void bm_bank_active(benchmark::State& state) {
-  run_bank<Scalar>(state, synthetic_stream(static_cast<std::size_t>(state.range(0)), 257), cb::paper_gvf_count);
+  run_bank<Scalar>(state, synthetic_stream(static_cast<std::size_t>(state.range(0)), 257), cb::paper_gvf_count, 1);
 }
 
 template <class Scalar>
@@ -202,6 +205,19 @@ void bm_tile_coder(benchmark::State& state) {
   }
 }
 
+/// The machine's memory bandwidth for the bank's access pattern: read one 256 MiB array and
+/// read-modify-write another (bytes_per_second counts every byte read or written).
+void bm_memory_bandwidth(benchmark::State& state) {
+  const std::size_t count = std::size_t{64} << 20;  // floats: 256 MiB per array
+  Eigen::VectorXf read = Eigen::VectorXf::Constant(static_cast<Eigen::Index>(count), 1.0f);
+  Eigen::VectorXf update = Eigen::VectorXf::Zero(static_cast<Eigen::Index>(count));
+  for (auto _ : state) {
+    update += 1e-3f * read;
+    benchmark::DoNotOptimize(update.data());
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(3 * count * sizeof(float)));
+}
+
 void bm_simulator_step(benchmark::State& state) {
   cb::pen_simulator sim(1);
   for (auto _ : state) benchmark::DoNotOptimize(sim.step().data());
@@ -209,9 +225,12 @@ void bm_simulator_step(benchmark::State& state) {
 
 }  // namespace
 
-// The paper's size, both precisions, one thread.
-BENCHMARK_TEMPLATE(bm_bank, float)->Name("bank/float")->Arg(2160)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
-BENCHMARK_TEMPLATE(bm_bank, double)->Name("bank/double")->Arg(2160)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+// The paper's size, both precisions, one thread and two.
+// Arguments: P, threads.
+BENCHMARK_TEMPLATE(bm_bank, float)->Name("bank/float")->Args({2160, 1})->Args({2160, 2})
+    ->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK_TEMPLATE(bm_bank, double)->Name("bank/double")->Args({2160, 1})->Args({2160, 2})
+    ->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK_TEMPLATE(bm_bound, float)->Name("bound/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK_TEMPLATE(bm_bound, double)->Name("bound/double")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK_TEMPLATE(bm_textbook, float)->Name("textbook/float")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
@@ -219,10 +238,11 @@ BENCHMARK_TEMPLATE(bm_textbook, double)->Name("textbook/double")->Unit(benchmark
 // Everything else in the step loop.
 BENCHMARK(bm_tile_coder)->Name("tile_coder/critterbot")->Unit(benchmark::kMicrosecond);
 BENCHMARK(bm_simulator_step)->Name("simulator/step")->Unit(benchmark::kMicrosecond);
+BENCHMARK(bm_memory_bandwidth)->Name("memory/bandwidth")->Unit(benchmark::kMillisecond)->MinTime(1.0);
 // How the cost grows with the active count (P = 2160) and with P (n = 6065, 457 active).
 BENCHMARK_TEMPLATE(bm_bank_active, float)->Name("bank_active/float")->Arg(57)->Arg(114)->Arg(228)->Arg(457)->Arg(914)
     ->Unit(benchmark::kMicrosecond)->MinTime(0.5);
-BENCHMARK_TEMPLATE(bm_bank, float)->Name("bank_scale/float")->Arg(2160)->Arg(21600)->Arg(100000)->Arg(500000)
-    ->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_bank, float)->Name("bank_scale/float")->Args({2160, 2})->Args({21600, 2})->Args({100000, 2})
+    ->Args({500000, 2})->Args({100000, 1})->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 BENCHMARK_MAIN();

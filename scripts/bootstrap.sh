@@ -5,7 +5,7 @@ set -euo pipefail
 
 APT_PACKAGES=(cmake g++ make libeigen3-dev catch2 libbenchmark-dev python3)
 # Python packages for later steps (bindings / python tests) go here, e.g. (numpy pytest).
-PIP_PACKAGES=()
+PIP_PACKAGES=(numpy matplotlib)  # plots of the benchmarks and the evaluation
 
 log() { echo "[bootstrap] $*" >&2; }
 

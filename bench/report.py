@@ -1,0 +1,127 @@
+#!/usr/bin/env python3
+"""Prints the benchmark figures and their ratios from Google Benchmark JSON, and plots time per step
+against the number of GVFs.
+
+    python3 bench/report.py build/bench/bench_bank.json build/bench/bench_memory.json [--plot FILE]
+
+Every figure is the median over the repetitions of one run of the benchmarks (make bench)."""
+import argparse
+import json
+import sys
+
+
+def load(paths):
+    rows, context = {}, None
+    for path in paths:
+        with open(path) as f:
+            data = json.load(f)
+        context = context or data["context"]
+        for b in data["benchmarks"]:
+            if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+                continue
+            rows[b["run_name"]] = b
+    return rows, context
+
+
+def us(b):
+    """Real time per iteration in microseconds."""
+    scale = {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}[b["time_unit"]]
+    return b["real_time"] * scale
+
+
+def find(rows, prefix):
+    return [b for name, b in rows.items() if name.startswith(prefix)]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("json", nargs="+")
+    parser.add_argument("--plot", help="write a PNG of time per step against P")
+    args = parser.parse_args()
+    rows, context = load(args.json)
+
+    print(f"machine: {context.get('num_cpus')} CPUs at {context.get('mhz_per_cpu')} MHz, "
+          f"caches {[c['size'] // 1024 for c in context.get('caches', [])]} KiB; {context.get('date')}")
+    print("\nOne step at the paper's size (2160 GVFs, n = 6065, 457 active), median of the repetitions:")
+    print(f"  {'kernel':34s} {'time/step':>11s} {'p50':>9s} {'p99':>9s}")
+    for name in sorted(rows):
+        if name.split("/")[0] in ("bank", "bound", "textbook"):
+            b = rows[name]
+            print(f"  {name:34s} {us(b):9.0f}us {b.get('p50_us', 0):7.0f}us {b.get('p99_us', 0):7.0f}us")
+
+    def get(name):
+        matches = [b for n, b in rows.items() if n.startswith(name)]
+        return us(matches[0]) if matches else None
+
+    bank, bound, textbook = get("bank/float/2160/1/"), get("bound/float"), get("textbook/float")
+    failed = []
+    if bank and bound and textbook:
+        print("\nTargets (float, one thread):")
+        checks = [(f"bank / lower bound = {bank / bound:.2f} (target <= 1.5)", bank / bound <= 1.5),
+                  (f"textbook / bank = {textbook / bank:.1f}x faster (target >= 25)", textbook / bank >= 25),
+                  (f"step time = {bank:.0f} us (target well under 1000 us)", bank < 1000)]
+        bank_double, textbook_double = get("bank/double/2160/1/"), get("textbook/double")
+        if bank_double and textbook_double:
+            print(f"  (double: {bank_double:.0f} us per step, {textbook_double / bank_double:.1f}x faster than "
+                  f"its textbook)")
+        memory = find(rows, "paper_process")
+        if memory:
+            rss = memory[0]["peak_rss_mb"]
+            checks.append((f"peak RSS of the paper-size process = {rss:.1f} MB (target <= 64)", rss <= 64))
+        for text, ok in checks:
+            print(f"  [{'ok' if ok else 'MISSED'}] {text}")
+            if not ok:
+                failed.append(text)
+
+    scale = sorted(find(rows, "bank_scale/"), key=lambda b: b["gvfs"])
+    if scale:
+        print("\nScale sweep (float, n = 6065, 457 active, two threads):")
+        print(f"  {'GVFs':>8s} {'time/step':>11s} {'p50':>10s} {'p99':>10s} {'p99/p50':>8s}  10 Hz")
+        for b in scale:
+            p50, p99 = b["p50_us"] / 1e3, b["p99_us"] / 1e3
+            print(f"  {int(b['gvfs']):8d} {us(b) / 1e3:9.2f}ms {p50:8.2f}ms {p99:8.2f}ms {p99 / p50:8.2f}  "
+                  f"{'yes' if p99 <= 100 else 'no'}")
+            if int(b["gvfs"]) == 100000:
+                ok = p50 <= 100 and p99 <= 2 * p50
+                print(f"  [{'ok' if ok else 'MISSED'}] 100,000 GVFs: median {p50:.1f} ms <= 100 ms, p99 <= 2x median")
+                if not ok:
+                    failed.append("100,000 GVFs at 10 Hz")
+        if len(scale) > 1:
+            a, b = scale[0], scale[-1]
+            print(f"  cost per GVF per step: {us(a) / a['gvfs'] * 1e3:.2f} ns at {int(a['gvfs'])}, "
+                  f"{us(b) / b['gvfs'] * 1e3:.2f} ns at {int(b['gvfs'])}")
+
+    active = sorted(find(rows, "bank_active/"), key=lambda b: b["active"])
+    if active:
+        print("\nActive-count sweep (float, 2160 GVFs, synthetic stream with 15% of the features changing):")
+        for b in active:
+            print(f"  {int(b['active']):5d} active: {us(b):8.0f} us per step, {us(b) / b['active']:.2f} us per active feature")
+
+    for name in ("tile_coder/critterbot", "simulator/step"):
+        b = rows.get(name)
+        if b:
+            print(f"\n{name}: {us(b):.2f} us" + ("  (target <= 20 us)" if "tile" in name else ""))
+
+    if args.plot and scale:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(6, 4), dpi=120)
+        p = [b["gvfs"] for b in scale]
+        ax.loglog(p, [b["p50_us"] / 1e3 for b in scale], "o-", label="median step")
+        ax.loglog(p, [b["p99_us"] / 1e3 for b in scale], "s--", label="p99 step")
+        ax.axhline(100, color="gray", linestyle=":", label="100 ms (10 Hz)")
+        ax.axhline(55, color="tab:red", linestyle=":", label="paper: 55 ms for 2160 GVFs")
+        ax.set_xlabel("GVFs learned in parallel (P)")
+        ax.set_ylabel("time per step (ms)")
+        ax.set_title("nexting: one TD(λ) step, n = 6065, 457 active, float, 2 threads")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(args.plot)
+        print(f"\nplot: {args.plot}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
