@@ -10,6 +10,11 @@
 #include <utility>
 #include <vector>
 
+#include "tile_test_helpers.hpp"
+
+using nexting::testing::make_options;
+using nexting::testing::vec;
+
 using nexting::input_range;
 using nexting::invalid_input;
 using nexting::runtime_tile_coder;
@@ -26,20 +31,6 @@ class inspectable_coder : public runtime_tile_coder {
   using nexting::detail::tile_coder_core::plan;
   using runtime_tile_coder::runtime_tile_coder;
 };
-
-tile_coder_options make_options(std::uint64_t seed, bool bias = true) {
-  tile_coder_options options;
-  options.seed = seed;
-  options.bias = bias;
-  return options;
-}
-
-Eigen::VectorXd vec(std::initializer_list<double> values) {
-  Eigen::VectorXd x(static_cast<Eigen::Index>(values.size()));
-  Eigen::Index i = 0;
-  for (double v : values) x[i++] = v;
-  return x;
-}
 
 // The [begin, end) block of every active tile, in emit order: per spec, unit and tiling.
 std::vector<std::pair<std::size_t, std::size_t>> blocks(const std::vector<tiling_spec>& layout) {

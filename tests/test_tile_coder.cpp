@@ -10,6 +10,11 @@
 
 #include "nexting/features/runtime_tile_coder.hpp"
 
+#include "tile_test_helpers.hpp"
+
+using nexting::testing::make_options;
+using nexting::testing::vec;
+
 using nexting::input_range;
 using nexting::invalid_input;
 using nexting::joint;
@@ -39,14 +44,6 @@ const strip<16, 8> spec4{{2}};
 
 std::vector<tiling_spec> mixed_layout() {
   return {spec0.spec(), spec1.spec(), spec2.spec(), spec3.spec(), spec4.spec()};
-}
-
-tile_coder_options make_options(std::uint64_t seed, bool bias = true, std::size_t hash_memory = 0) {
-  tile_coder_options options;
-  options.seed = seed;
-  options.bias = bias;
-  options.hash_memory = hash_memory;
-  return options;
 }
 
 mixed_coder make_compile_time(const tile_coder_options& options) {

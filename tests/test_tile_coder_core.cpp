@@ -12,6 +12,11 @@
 
 #include "nexting/features/runtime_tile_coder.hpp"
 
+#include "tile_test_helpers.hpp"
+
+using nexting::testing::make_options;
+using nexting::testing::vec;
+
 using nexting::input_range;
 using nexting::invalid_input;
 using nexting::runtime_tile_coder;
@@ -28,21 +33,6 @@ const std::vector<input_range> three_ranges{{0.0, 1.0}, {-2.0, 2.0}, {10.0, 20.0
 const std::vector<tiling_spec> three_layout{tiling_spec::strip(6, 4, {0, 1, 2}),
                                             tiling_spec::joint(4, 3, {{0, 1}, {1, 2}})};
 constexpr std::size_t three_tiles = 168, three_active = 18;
-
-tile_coder_options make_options(std::uint64_t seed, bool bias = true, std::size_t hash_memory = 0) {
-  tile_coder_options options;
-  options.seed = seed;
-  options.bias = bias;
-  options.hash_memory = hash_memory;
-  return options;
-}
-
-Eigen::VectorXd vec(std::initializer_list<double> values) {
-  Eigen::VectorXd x(static_cast<Eigen::Index>(values.size()));
-  Eigen::Index i = 0;
-  for (double v : values) x[i++] = v;
-  return x;
-}
 
 // An observation with each input drawn from [lo − w/4, hi + w/4]: some are outside their range.
 Eigen::VectorXd random_input(std::mt19937_64& rng, const std::vector<input_range>& ranges) {
