@@ -22,6 +22,7 @@ struct options {
   bool use_double = false;
   bool skip_malformed = false;  // skip (and count) malformed log lines instead of stopping
   bool progress = true;
+  bool analyze = true;  // learning curves, comparison learners, offline optimum, figures and report
 };
 
 inline const char* usage_text() {
@@ -38,6 +39,7 @@ inline const char* usage_text() {
          "  --name NAME     the run folder's name (default: the date and time)\n"
          "  --double        learn in double precision (default float)\n"
          "  --no-progress   no progress bar\n"
+         "  --no-analyze    skip the evaluation (learning curves, offline optimum, figures, report)\n"
          "  --help          this text\n";
 }
 
@@ -80,6 +82,8 @@ inline options parse(int argc, char** argv) {
         throw usage_error("--name needs a folder name without '/'");
     } else if (arg == "--double") {
       o.use_double = true;
+    } else if (arg == "--no-analyze") {
+      o.analyze = false;
     } else if (arg == "--no-progress") {
       o.progress = false;
     } else if (arg == "--help" || arg == "-h") {

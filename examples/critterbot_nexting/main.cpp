@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "analysis.hpp"
 #include "cli.hpp"
 #include "run_report.hpp"
 
@@ -191,6 +192,9 @@ int run(const options& opt) {
   prediction_file.append(row.data());  // v_0 = 0: θ starts at zero
   light.observe(unit, row);
 
+  std::unique_ptr<online_analysis<Scalar>> analysis;
+  if (opt.analyze) analysis = std::make_unique<online_analysis<Scalar>>(bank, coder.dimension());
+
   progress_bar bar(steps, opt.progress);
   const auto start = clock_type::now();
   long overruns = 0;
@@ -200,9 +204,12 @@ int run(const options& opt) {
     normalise.normalise(raw, unit);
     coder.encode(unit, phi_next);
     questions.evaluate(nexting::observation{unit, phi_next}, r, gammas);
+    const auto evaluated = clock_type::now();
+    if (analysis) analysis->before_step(bank, phi, phi_next, r, gammas);  // not part of the step's time
+    const auto learning = clock_type::now();
     bank.step(phi, phi_next, r, gammas);
     const auto after = clock_type::now();
-    step_us.push_back(static_cast<float>(std::chrono::duration<double, std::micro>(after - before).count()));
+    step_us.push_back(static_cast<float>(std::chrono::duration<double, std::micro>((evaluated - before) + (after - learning)).count()));
 
     for (std::size_t k = 0; k < recorded.size(); ++k) row[k] = static_cast<float>(bank.predictions()[recorded[k]]);
     sensor_file.append(raw.data());
@@ -237,6 +244,10 @@ int run(const options& opt) {
     weight_file.finish();
   }
   nexting::io::write_npy((folder / "step_times_us.npy").string(), step_us, {step_us.size()});
+  if (analysis) {
+    std::filesystem::create_directories(folder / "analysis");
+    analysis->write(folder / "analysis");
+  }
 
   run_summary summary;
   summary.steps = static_cast<long>(step_us.size());
