@@ -4,10 +4,17 @@
 // for the 8-second Light0 prediction: TD(0), TD(1) and a bias-only learner.
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
 #include <filesystem>
 #include <nexting/critterbot/adapter.hpp>
 #include <nexting/eval/learning_curve.hpp>
+#include <nexting/eval/offline_optimum.hpp>
+#include <nexting/eval/returns.hpp>
 #include <nexting/io/npy.hpp>
 #include <nexting/nexting.hpp>
 #include <string>
@@ -45,9 +52,17 @@ class online_analysis {
                            nexting::eval::learning_curve_options{curve_window, 1e-3}),
         bias_phi_(1, {0}) {}
 
-  /// Called before bank.step(φ_t, φ_{t+1}, r, γ): the bank's predictions are still v_t.
+  /// The normalised observation at t = 0 (before the first step).
+  void first_observation(const Eigen::VectorXd& unit) { units_.push_back(unit); }
+
+  /// Called before bank.step(φ_t, φ_{t+1}, r, γ), with the normalised observation at t+1: the bank's
+  /// predictions are still v_t.
   void before_step(const nexting::learner_bank<Scalar>& bank, const nexting::sparse_features& phi,
-                   const nexting::sparse_features& phi_next, const vector& r, const vector& gammas) {
+                   const nexting::sparse_features& phi_next, const vector& r, const vector& gammas,
+                   const Eigen::VectorXd& unit_next) {
+    units_.push_back(unit_next);
+    td_light_.push_back(static_cast<double>(bank.predictions()[light_8s]));
+    td_power_.push_back(static_cast<double>(bank.predictions()[cb::power_gvf]));
     curves_.step(bank.predictions(), r, gammas);
     const Eigen::Matrix<Scalar, 1, 1> light(r[light_8s]);
     Eigen::Matrix<Scalar, 3, 1> v;
@@ -59,6 +74,9 @@ class online_analysis {
   }
 
   const nexting::eval::learning_curve<Scalar>& curves() const { return curves_; }
+  const std::vector<Eigen::VectorXd>& units() const { return units_; }
+  const std::vector<double>& td_light() const { return td_light_; }
+  const std::vector<double>& td_power() const { return td_power_; }
   const nexting::eval::learning_curve<Scalar>& comparison_curves() const { return comparison_curves_; }
 
   /// Writes the curves to folder/analysis: curves_tdlambda.npy (windows × 2160 normalised RMSE),
@@ -96,6 +114,242 @@ class online_analysis {
   nexting::learner_bank<Scalar> td0_, td1_, bias_;
   nexting::eval::learning_curve<Scalar> comparison_curves_;
   nexting::sparse_features bias_phi_;
+  std::vector<Eigen::VectorXd> units_;       // the normalised observations, t = 0..T
+  std::vector<double> td_light_, td_power_;  // v_t of the 8-s Light0 and the power GVF, t = 0..T−1
 };
+
+/// The figures of the report, as computed after learning.
+struct evaluation {
+  long steps = 0, fitted_steps = 0;
+  double ridge = 0.0, seconds_returns = 0.0, seconds_optimum = 0.0, seconds_replay = 0.0;
+  double light_td = NAN, light_optimal = NAN, light_td0 = NAN, light_td1 = NAN, light_bias = NAN;
+  double ratio_median = NAN, ratio_p90 = NAN;
+  long ratio_count = 0, diverged = 0, non_finite_weights = 0, growing = 0;
+  double final_span_minutes = 0.0;
+};
+
+inline double quantile(std::vector<double> values, double q) {
+  if (values.empty()) return NAN;
+  std::sort(values.begin(), values.end());
+  return values[std::min(values.size() - 1, static_cast<std::size_t>(q * static_cast<double>(values.size() - 1) + 0.5))];
+}
+
+/// After learning: the returns of every GVF, the offline optimum of equation 5 over the steps where every
+/// return is defined, the optimum's predictions replayed through the same learning-curve verifier, and
+/// the comparison of TD(λ) with it. Writes the series the figures need to folder/analysis.
+template <class Scalar>
+evaluation evaluate_run(const std::filesystem::path& analysis_dir, const online_analysis<Scalar>& online,
+                        nexting::runtime_tile_coder coder, const cb::nexting_horde& questions,
+                        const nexting::learner_bank<Scalar>& bank) {
+  using clock = std::chrono::steady_clock;
+  evaluation e;
+  const auto& units = online.units();
+  const std::size_t steps = units.size() - 1, p = bank.size(), n = coder.dimension();
+  e.steps = static_cast<long>(steps);
+
+  // φ_t and the cumulants r_{t+1} and γ_{t+1} of every GVF, recomputed from the logged observations.
+  auto start = clock::now();
+  std::vector<nexting::sparse_features> phis(units.size());
+  for (std::size_t t = 0; t < units.size(); ++t) coder.encode(units[t], phis[t]);
+  nexting::eval::row_matrix<float> data(static_cast<Eigen::Index>(steps), static_cast<Eigen::Index>(p));
+  Eigen::MatrixXd gammas(static_cast<Eigen::Index>(steps), static_cast<Eigen::Index>(bank.group_count()));
+  Eigen::VectorXd r, g;
+  for (std::size_t t = 0; t < steps; ++t) {
+    questions.evaluate(nexting::observation{units[t + 1], phis[t + 1]}, r, g);
+    data.row(static_cast<Eigen::Index>(t)) = r.transpose().cast<float>();
+    gammas.row(static_cast<Eigen::Index>(t)) = g.transpose();
+  }
+  std::vector<double> power_cumulant(steps), power_gamma(steps);
+  for (std::size_t t = 0; t < steps; ++t) {
+    power_cumulant[t] = data(static_cast<Eigen::Index>(t), cb::power_gvf);
+    power_gamma[t] = gammas(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(bank.group_of(cb::power_gvf)));
+  }
+  const nexting::eval::return_tails tails = nexting::eval::compute_returns_in_place(data, gammas, questions.group_of());
+  e.seconds_returns = std::chrono::duration<double>(clock::now() - start).count();
+
+  // Equation 5 for all P GVFs at once.
+  start = clock::now();
+  nexting::eval::offline_accumulator accumulator(n, p);
+  const std::size_t fitted = nexting::eval::defined_steps(tails);
+  for (std::size_t t = 0; t < fitted; ++t) accumulator.add(phis[t], data.row(static_cast<Eigen::Index>(t)));
+  e.fitted_steps = static_cast<long>(fitted);
+  const nexting::eval::offline_solution<float> optimum = accumulator.template solve<float>();
+  e.ridge = optimum.ridge;
+  e.seconds_optimum = std::chrono::duration<double>(clock::now() - start).count();
+
+  // The optimum's predictions v*_t = φ_tᵀθ*, through the same verifier as TD(λ).
+  start = clock::now();
+  std::vector<nexting::trace_group> groups;
+  for (std::size_t k = 0; k < bank.group_count(); ++k) groups.push_back(bank.group(k));
+  std::vector<std::size_t> group_of(p);
+  for (std::size_t i = 0; i < p; ++i) group_of[i] = bank.group_of(i);
+  nexting::eval::learning_curve<Scalar> optimal_curves(nexting::eval::discounts_for(groups, 0.95), group_of,
+                                                       cumulant_ranges(p),
+                                                       nexting::eval::learning_curve_options{curve_window, 1e-3});
+  const Eigen::MatrixXf theta_t = optimum.weights.transpose();  // P×n: feature j's weights contiguous
+  using vector = typename nexting::learner_bank<Scalar>::vector;
+  vector v(static_cast<Eigen::Index>(p)), cumulants(static_cast<Eigen::Index>(p)), next_gammas;
+  std::vector<double> optimal_light(units.size()), optimal_power(units.size());
+  Eigen::VectorXd r2, g2;
+  for (std::size_t t = 0; t < steps; ++t) {
+    v.setZero();
+    for (auto j : phis[t]) v += theta_t.col(j).template cast<Scalar>();
+    optimal_light[t] = static_cast<double>(v[light_8s]);
+    optimal_power[t] = static_cast<double>(v[cb::power_gvf]);
+    questions.evaluate(nexting::observation{units[t + 1], phis[t + 1]}, r2, g2);
+    cumulants = r2.cast<Scalar>();
+    next_gammas = g2.cast<Scalar>();
+    optimal_curves.step(v, cumulants, next_gammas);
+  }
+  e.seconds_replay = std::chrono::duration<double>(clock::now() - start).count();
+
+  // The report's numbers: the last 30 minutes (or as many whole windows as the run has, but the first).
+  const auto& td_curves = online.curves();
+  const std::size_t windows = std::min(td_curves.window_count(), optimal_curves.window_count());
+  const std::size_t span_windows = std::min<std::size_t>(6, windows > 1 ? windows - 1 : windows);
+  if (span_windows > 0) {
+    const std::uint64_t span = span_windows * curve_window;
+    e.final_span_minutes = static_cast<double>(span) * 0.1 / 60.0;
+    const Eigen::VectorXd td = td_curves.final_normalised_rmse(span), opt = optimal_curves.final_normalised_rmse(span);
+    const Eigen::VectorXd other = online.comparison_curves().final_normalised_rmse(span);
+    e.light_td = td[light_8s];
+    e.light_optimal = opt[light_8s];
+    e.light_td0 = other[0];
+    e.light_td1 = other[1];
+    e.light_bias = other[2];
+    std::vector<double> ratios;
+    for (std::size_t i = 0; i < cb::paper_gvf_count; ++i)
+      if (opt[static_cast<Eigen::Index>(i)] > 1e-6) ratios.push_back(td[static_cast<Eigen::Index>(i)] / opt[static_cast<Eigen::Index>(i)]);
+    e.ratio_count = static_cast<long>(ratios.size());
+    e.ratio_median = quantile(ratios, 0.5);
+    e.ratio_p90 = quantile(ratios, 0.9);
+  }
+  // Divergence: a non-finite weight, or an error that grows through the run (the mean of the last third
+  // of the windows above the mean of the first third by more than 10%).
+  const auto rmse = td_curves.normalised_rmse();
+  for (std::size_t i = 0; i < cb::paper_gvf_count; ++i) {
+    const bool finite = bank.weights(i).allFinite();
+    bool growing = false;
+    if (td_curves.window_count() >= 3) {
+      const Eigen::Index third = static_cast<Eigen::Index>(td_curves.window_count() / 3);
+      const double first = rmse.col(static_cast<Eigen::Index>(i)).head(third).mean();
+      const double last = rmse.col(static_cast<Eigen::Index>(i)).tail(third).mean();
+      growing = last > 1.1 * first + 1e-9;
+    }
+    e.non_finite_weights += !finite;
+    e.growing += growing;
+    e.diverged += !finite || growing;
+  }
+
+  // The series of figures 2-5.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto defined = [&](std::size_t i, std::size_t t) { return t < tails.defined_until[i]; };
+  std::vector<double> light(units.size()), light_returns(units.size() * 2, nan), light_predictions(units.size() * 2, nan),
+      power(units.size() * 5, nan);
+  for (std::size_t t = 0; t < units.size(); ++t) {
+    light[t] = units[t][cb::index::light];
+    if (t < steps) {
+      const auto row = static_cast<Eigen::Index>(t);
+      const std::size_t light_2s = cb::sensor_gvf(cb::index::light, 2);
+      if (defined(light_2s, t)) light_returns[2 * t] = data(row, static_cast<Eigen::Index>(light_2s));
+      if (defined(light_8s, t)) light_returns[2 * t + 1] = data(row, light_8s);
+      light_predictions[2 * t] = online.td_light()[t];
+      light_predictions[2 * t + 1] = optimal_light[t];
+      power[5 * t] = power_cumulant[t];
+      power[5 * t + 1] = power_gamma[t];
+      if (defined(cb::power_gvf, t)) power[5 * t + 2] = data(row, cb::power_gvf);
+      power[5 * t + 3] = online.td_power()[t];
+      power[5 * t + 4] = optimal_power[t];
+    }
+  }
+  const std::size_t rows = units.size();
+  nexting::io::write_npy((analysis_dir / "light0.npy").string(), light, {rows});
+  nexting::io::write_npy((analysis_dir / "light0_returns.npy").string(), light_returns, {rows, 2});
+  nexting::io::write_npy((analysis_dir / "light0_8s_predictions.npy").string(), light_predictions, {rows, 2});
+  nexting::io::write_npy((analysis_dir / "power_series.npy").string(), power, {rows, 5});
+  // Figure 4, left: TD(λ), the optimum, TD(0), TD(1), bias-only, per window.
+  std::vector<double> light_curves(windows * 5);
+  const auto td_rmse = td_curves.normalised_rmse(), opt_rmse = optimal_curves.normalised_rmse();
+  const auto other_rmse = online.comparison_curves().normalised_rmse();
+  for (std::size_t w = 0; w < windows; ++w) {
+    const auto row = static_cast<Eigen::Index>(w);
+    light_curves[5 * w] = td_rmse(row, light_8s);
+    light_curves[5 * w + 1] = opt_rmse(row, light_8s);
+    for (Eigen::Index k = 0; k < 3; ++k) light_curves[5 * w + 2 + static_cast<std::size_t>(k)] = other_rmse(row, k);
+  }
+  nexting::io::write_npy((analysis_dir / "light0_8s_curves.npy").string(), light_curves, {windows, 5});
+  std::ofstream(analysis_dir / "light0_8s_curve_names.json")
+      << "[\"TD(lambda), lambda = 0.9\", \"offline optimum\", \"TD(0)\", \"TD(1)\", \"bias only\"]\n";
+  return e;
+}
+
+}  // namespace critterbot_nexting
+
+namespace critterbot_nexting {
+
+inline std::string format_number(double value, const char* format = "%.4f") {
+  if (!std::isfinite(value)) return "n/a";
+  char text[64];
+  std::snprintf(text, sizeof text, format, value);
+  return text;
+}
+
+/// The evaluation as text: the summary's section and the table of report.md.
+inline std::string format_evaluation(const evaluation& e, bool markdown) {
+  std::string out;
+  const auto line = [&](const std::string& what, const std::string& value) {
+    out += markdown ? "| " + what + " | " + value + " |\n" : "    " + what + ": " + value + "\n";
+  };
+  if (markdown) out += "| measure | value |\n| --- | --- |\n";
+  const std::string span = format_number(e.final_span_minutes, "%.0f") + " min";
+  line("8-s Light0, TD(lambda) normalised RMSE, last " + span, format_number(e.light_td));
+  line("8-s Light0, offline-optimal normalised RMSE, last " + span, format_number(e.light_optimal));
+  line("8-s Light0, TD(lambda) / optimal", format_number(e.light_td / e.light_optimal, "%.3f"));
+  line("8-s Light0, TD(0) / TD(1) / bias-only normalised RMSE",
+       format_number(e.light_td0) + " / " + format_number(e.light_td1) + " / " + format_number(e.light_bias));
+  line("TD(lambda) / optimal over the 2160 GVFs: median (90th percentile)",
+       format_number(e.ratio_median, "%.3f") + " (" + format_number(e.ratio_p90, "%.3f") + "), over " +
+           std::to_string(e.ratio_count) + " GVFs with a nonzero optimal error");
+  line("GVFs that diverge (non-finite weight, or error growing through the run)",
+       std::to_string(e.diverged) + " (" + std::to_string(e.non_finite_weights) + " non-finite, " +
+           std::to_string(e.growing) + " growing)");
+  line("offline optimum: steps fitted, ridge", std::to_string(e.fitted_steps) + " of " + std::to_string(e.steps) +
+                                                  ", ridge " + format_number(e.ridge, "%.3g"));
+  line("evaluation time: returns / optimum / replay", format_number(e.seconds_returns, "%.1f s") + " / " +
+                                                          format_number(e.seconds_optimum, "%.1f s") + " / " +
+                                                          format_number(e.seconds_replay, "%.1f s"));
+  return out;
+}
+
+/// analysis/summary.json: the evaluation's numbers for scripts.
+inline void write_evaluation_json(const std::filesystem::path& path, const evaluation& e) {
+  std::ofstream j(path);
+  const auto num = [](double v) { return std::isfinite(v) ? format_number(v, "%.9g") : std::string("null"); };
+  j << "{\"steps\": " << e.steps << ", \"fitted_steps\": " << e.fitted_steps << ", \"ridge\": " << num(e.ridge)
+    << ", \"final_span_minutes\": " << num(e.final_span_minutes) << ", \"light_8s\": {\"td_lambda\": " << num(e.light_td)
+    << ", \"optimal\": " << num(e.light_optimal) << ", \"td0\": " << num(e.light_td0) << ", \"td1\": " << num(e.light_td1)
+    << ", \"bias\": " << num(e.light_bias) << "}, \"ratio_median\": " << num(e.ratio_median)
+    << ", \"ratio_p90\": " << num(e.ratio_p90) << ", \"ratio_count\": " << e.ratio_count
+    << ", \"diverged\": " << e.diverged << ", \"non_finite_weights\": " << e.non_finite_weights
+    << ", \"growing\": " << e.growing << ", \"seconds\": {\"returns\": " << num(e.seconds_returns)
+    << ", \"optimum\": " << num(e.seconds_optimum) << ", \"replay\": " << num(e.seconds_replay) << "}}\n";
+}
+
+/// report.md in the run folder: the table and the figures.
+inline void write_report(const std::filesystem::path& folder, const evaluation& e, const std::string& run_summary,
+                         bool figures) {
+  std::ofstream md(folder / "report.md");
+  md << "# Nexting run: evaluation\n\n"
+     << "Normalised RMSE is the RMSE of a prediction against its return, times (1 - gamma), over the "
+        "steps where the return is defined to 1e-3 of the signal range. The offline optimum is equation 5 "
+        "fitted to the whole run.\n\n"
+     << format_evaluation(e, true) << "\n";
+  if (figures)
+    md << "![Fig. 2: light returns and 8-s predictions](fig2_light_returns.png)\n\n"
+       << "![Fig. 3: average over loops, aligned on light saturation](fig3_light_onsets.png)\n\n"
+       << "![Fig. 4: learning curves](fig4_learning_curves.png)\n\n"
+       << "![Fig. 5: power prediction with state-dependent gamma](fig5_power.png)\n\n";
+  md << "## Run\n\n```\n" << run_summary << "```\n";
+}
 
 }  // namespace critterbot_nexting

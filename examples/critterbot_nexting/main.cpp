@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -193,7 +194,10 @@ int run(const options& opt) {
   light.observe(unit, row);
 
   std::unique_ptr<online_analysis<Scalar>> analysis;
-  if (opt.analyze) analysis = std::make_unique<online_analysis<Scalar>>(bank, coder.dimension());
+  if (opt.analyze) {
+    analysis = std::make_unique<online_analysis<Scalar>>(bank, coder.dimension());
+    analysis->first_observation(unit);
+  }
 
   progress_bar bar(steps, opt.progress);
   const auto start = clock_type::now();
@@ -205,7 +209,7 @@ int run(const options& opt) {
     coder.encode(unit, phi_next);
     questions.evaluate(nexting::observation{unit, phi_next}, r, gammas);
     const auto evaluated = clock_type::now();
-    if (analysis) analysis->before_step(bank, phi, phi_next, r, gammas);  // not part of the step's time
+    if (analysis) analysis->before_step(bank, phi, phi_next, r, gammas, unit);  // not part of the step's time
     const auto learning = clock_type::now();
     bank.step(phi, phi_next, r, gammas);
     const auto after = clock_type::now();
@@ -244,9 +248,12 @@ int run(const options& opt) {
     weight_file.finish();
   }
   nexting::io::write_npy((folder / "step_times_us.npy").string(), step_us, {step_us.size()});
+  evaluation results;
   if (analysis) {
     std::filesystem::create_directories(folder / "analysis");
     analysis->write(folder / "analysis");
+    if (opt.progress) std::fprintf(stderr, "evaluating: returns, the offline optimum (equation 5), learning curves...\n");
+    results = evaluate_run(folder / "analysis", *analysis, cb::make_tile_coder(opt.seed), questions, bank);
   }
 
   run_summary summary;
@@ -259,7 +266,18 @@ int run(const options& opt) {
   summary.clamped = normalise.clamp_counts();
   summary.light = light.evaluate();
   write_manifest(folder, opt, input->describe(), coder, bank, targets, recorded, summary);
-  const std::string text = format_summary(summary, folder);
+  std::string text = format_summary(summary, folder);
+  if (analysis) {
+    write_evaluation_json(folder / "analysis" / "summary.json", results);
+    text += "  Evaluation (report.md):\n" + format_evaluation(results, false);
+    bool figures = false;
+#ifdef NEXTING_FIGURES_SCRIPT
+    const std::string command = "python3 '" NEXTING_FIGURES_SCRIPT "' '" + folder.string() + "'";
+    figures = std::system(command.c_str()) == 0;
+    if (!figures) std::fprintf(stderr, "critterbot_nexting: the figures were not made (%s failed)\n", command.c_str());
+#endif
+    write_report(folder, results, text, figures);
+  }
   std::fputs(text.c_str(), stdout);
   std::ofstream(folder / "summary.txt") << text;
   return 0;
