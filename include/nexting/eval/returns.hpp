@@ -1,0 +1,305 @@
+#pragma once
+// Returns G_t of many GVFs over a recorded run, for offline evaluation (equation 1 and section 6).
+//
+// Indexing. A run has T steps t = 0, ..., T−1. Row t of the cumulant matrix holds r_{t+1}, the cumulant
+// received on the step from t to t+1, and row t of a γ sequence holds γ_{t+1}, the discount of that
+// same transition (what learner_bank::step takes with φ_t, φ_{t+1}). The return is
+//   G_t = r_{t+1} + γ_{t+1} G_{t+1} = Σ_{k≥0} (Π_{j=1}^{k} γ_{t+j}) r_{t+k+1},
+// the fixed point that TD(λ) (equation 3 with γ_{t+1}) approximates; with a constant γ it is equation 1.
+// (Section 6 writes the product as Π_{j=0}^{k} γ_{t+j}; read literally that would discount r_{t+1} by
+// γ_t, which its own equation 3 does not, so the product here starts at j = 1.)
+//
+// Truncation. The run ends at T, so the backward recursion starts from G_T = 0 and every computed
+// return misses the tail D_t G_T, with D_t = Π_{s=t}^{T−1} γ_{s+1} (the product of the γ rows t..T−1).
+// The tail rule, per GVF i with discount group g:
+//   M_i   = max_t |r^i_{t+1}|                         (the largest cumulant magnitude of the run)
+//   B_i   = M_i / (1 − γmax_g)  (+∞ if γmax_g = 1 and M_i > 0, 0 if M_i = 0)
+//           where γmax_g is the largest γ_{t+1} of the run; B_i bounds |G_T| as long as the cumulants
+//           stay within the run's range and γ ≤ γmax after the run (for a cumulant in [0, c] whose
+//           minimum is 0 this is the signal-range bound (max r − min r)/(1 − γmax));
+//   S_i   = max r^i − min r^i, the signal range, or M_i when the signal is constant (S_i = 0);
+//   the return G^i_t is *defined* iff D_t × B_i ≤ ε S_i, with ε = relative_tolerance (default 1e-3),
+// i.e. iff the neglected tail is at most 0.1% of the signal range. (A GVF whose cumulant is always 0
+// has B_i = 0, so all its returns are defined.) D_t never decreases as t grows, so the defined steps of
+// a GVF are a prefix [0, defined_until[i]); defined_steps() gives the prefix where every GVF is defined.
+// For a constant γ and a cumulant with min 0 and max c > 0, D_t = γ^{T−t}, so the last m − 1 steps are
+// undefined, m the smallest integer with γ^m/(1 − γ) ≤ ε: 897 steps for γ = 0.9875 and ε = 1e-3 (about
+// 90 s at 10 Hz), 193 for 0.95, 38 for 0.8 and none for γ = 0.
+//
+// The recursion runs in double whatever the output type, so a float table loses nothing to the sum.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <type_traits>
+#include <vector>
+
+#include "nexting/core/check.hpp"
+
+namespace nexting::eval {
+
+/// A T×P table: row t holds one value for each of the P GVFs.
+template <class Scalar>
+using row_matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+struct return_options {
+  /// ε of the tail rule: a return is defined when its neglected tail is at most ε × the signal range.
+  double relative_tolerance = 1e-3;
+
+  void validate() const {
+    detail::require(std::isfinite(relative_tolerance) && relative_tolerance > 0.0,
+                    "returns: relative_tolerance must be a finite number > 0, got ", relative_tolerance);
+  }
+};
+
+/// Where the returns of a run are accurate (see the tail rule in the header comment).
+struct return_tails {
+  /// T, the number of steps.
+  std::size_t steps = 0;
+  /// Per GVF: its returns at t < defined_until[i] are defined, those at t ≥ defined_until[i] are not.
+  std::vector<std::size_t> defined_until;
+  /// Per GVF: B_i, the bound on |G| used for the neglected tail (may be +∞).
+  std::vector<double> bound;
+  /// Per GVF: ε S_i, the largest tail error allowed.
+  std::vector<double> tolerance;
+};
+
+/// The number of leading steps at which every GVF's return is defined: min_i defined_until[i] (T if
+/// there are no GVFs). Feed an offline regression the steps t < defined_steps(tails).
+inline std::size_t defined_steps(const return_tails& tails) {
+  std::size_t steps = tails.steps;
+  for (std::size_t until : tails.defined_until) steps = std::min(steps, until);
+  return steps;
+}
+
+/// The same for a subset of the GVFs.
+inline std::size_t defined_steps(const return_tails& tails, const std::vector<std::size_t>& gvfs) {
+  std::size_t steps = tails.steps;
+  for (std::size_t i : gvfs) {
+    detail::require(i < tails.defined_until.size(), "returns: GVF index ", i, " is out of range for ",
+                    tails.defined_until.size(), " GVFs");
+    steps = std::min(steps, tails.defined_until[i]);
+  }
+  return steps;
+}
+
+/// The returns of a run and where they are defined.
+template <class Scalar>
+struct return_table {
+  /// T×P: values(t, i) = G^i_t, truncated at the end of the run.
+  row_matrix<Scalar> values;
+  return_tails tails;
+
+  /// The number of leading steps at which every return is defined.
+  std::size_t defined_steps() const { return eval::defined_steps(tails); }
+};
+
+namespace returns_detail {
+
+template <class Derived>
+void check_cumulants(const Eigen::MatrixBase<Derived>& cumulants) {
+  detail::require(cumulants.rows() > 0, "returns: the cumulants have no steps (0 rows)");
+  detail::require(cumulants.cols() > 0, "returns: the cumulants have no GVFs (0 columns)");
+  for (Eigen::Index t = 0; t < cumulants.rows(); ++t)
+    for (Eigen::Index i = 0; i < cumulants.cols(); ++i)
+      detail::require(std::isfinite(static_cast<double>(cumulants(t, i))), "returns: the cumulant of GVF ", i,
+                      " at step ", t, " is not finite (", cumulants(t, i), ")");
+}
+
+inline void check_gamma(double gamma, const char* what, std::size_t index, Eigen::Index step) {
+  if (std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1.0) return;
+  if (step < 0) detail::fail("returns: gamma of ", what, " ", index, " must be a finite number in [0, 1], got ", gamma);
+  detail::fail("returns: gamma of ", what, " ", index, " at step ", step, " must be a finite number in [0, 1], got ",
+               gamma);
+}
+
+/// The tail rule's B_i and ε S_i from the run's cumulants (column-wise extremes) and γmax of each GVF.
+template <class Derived>
+void tail_bounds(const Eigen::MatrixBase<Derived>& cumulants, const std::vector<double>& gamma_max,
+                 const return_options& options, return_tails& tails) {
+  const auto p = static_cast<std::size_t>(cumulants.cols());
+  std::vector<double> lo(p, std::numeric_limits<double>::infinity()), hi(p, -std::numeric_limits<double>::infinity());
+  for (Eigen::Index t = 0; t < cumulants.rows(); ++t)
+    for (std::size_t i = 0; i < p; ++i) {
+      const double r = static_cast<double>(cumulants(t, static_cast<Eigen::Index>(i)));
+      lo[i] = std::min(lo[i], r);
+      hi[i] = std::max(hi[i], r);
+    }
+  tails.bound.resize(p);
+  tails.tolerance.resize(p);
+  for (std::size_t i = 0; i < p; ++i) {
+    const double magnitude = std::max(std::abs(lo[i]), std::abs(hi[i]));
+    const double range = hi[i] - lo[i] > 0.0 ? hi[i] - lo[i] : magnitude;
+    if (magnitude == 0.0)
+      tails.bound[i] = 0.0;
+    else if (gamma_max[i] >= 1.0)
+      tails.bound[i] = std::numeric_limits<double>::infinity();
+    else
+      tails.bound[i] = magnitude / (1.0 - gamma_max[i]);
+    tails.tolerance[i] = options.relative_tolerance * range;
+  }
+}
+
+/// The backward recursion. gamma_row(t, out) writes γ_{t+1} of each discount group into out (size G);
+/// group_of maps GVF → group. Writes G_t through write(t, i, value) and fills tails.defined_until.
+template <class Derived, class GammaRow, class Write>
+void backward(const Eigen::MatrixBase<Derived>& cumulants, std::size_t group_count, const std::vector<std::size_t>& group_of,
+              GammaRow&& gamma_row, Write&& write, return_tails& tails) {
+  const auto steps = static_cast<std::size_t>(cumulants.rows());
+  const std::size_t p = group_of.size();
+  // Defined iff D_t ≤ tolerance / bound: the threshold on the group's tail product.
+  std::vector<double> threshold(p);
+  for (std::size_t i = 0; i < p; ++i)
+    threshold[i] = tails.bound[i] == 0.0 ? std::numeric_limits<double>::infinity() : tails.tolerance[i] / tails.bound[i];
+  tails.steps = steps;
+  tails.defined_until.assign(p, 0);
+  std::vector<bool> found(p, false);
+  std::vector<double> tail(group_count, 1.0), gamma(group_count), value(p, 0.0);
+  for (std::size_t t = steps; t-- > 0;) {
+    gamma_row(t, gamma);
+    for (std::size_t g = 0; g < group_count; ++g) tail[g] *= gamma[g];  // D_t
+    for (std::size_t i = 0; i < p; ++i) {
+      const std::size_t g = group_of[i];
+      value[i] = static_cast<double>(cumulants(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i))) +
+                 gamma[g] * value[i];
+      write(t, i, value[i]);
+      if (!found[i] && tail[g] <= threshold[i]) {
+        found[i] = true;
+        tails.defined_until[i] = t + 1;
+      }
+    }
+  }
+}
+
+template <class Derived>
+void check_groups(const Eigen::MatrixBase<Derived>& gammas, const std::vector<std::size_t>& group_of,
+                  Eigen::Index steps, Eigen::Index gvfs) {
+  detail::require(static_cast<Eigen::Index>(group_of.size()) == gvfs, "returns: group_of has ", group_of.size(),
+                  " entries, expected one per GVF (", gvfs, ")");
+  detail::require(gammas.rows() == steps, "returns: the gamma sequences have ", gammas.rows(),
+                  " rows, expected one per step (", steps, ")");
+  detail::require(gammas.cols() > 0, "returns: there must be at least one gamma sequence");
+  for (std::size_t i = 0; i < group_of.size(); ++i)
+    detail::require(group_of[i] < static_cast<std::size_t>(gammas.cols()), "returns: GVF ", i, " names gamma sequence ",
+                    group_of[i], " but there are only ", gammas.cols());
+  for (Eigen::Index t = 0; t < gammas.rows(); ++t)
+    for (Eigen::Index g = 0; g < gammas.cols(); ++g)
+      check_gamma(static_cast<double>(gammas(t, g)), "sequence", static_cast<std::size_t>(g), t);
+}
+
+template <class Derived>
+std::vector<double> group_gamma_max(const Eigen::MatrixBase<Derived>& gammas, const std::vector<std::size_t>& group_of) {
+  std::vector<double> per_group(static_cast<std::size_t>(gammas.cols()), 0.0);
+  for (Eigen::Index t = 0; t < gammas.rows(); ++t)
+    for (Eigen::Index g = 0; g < gammas.cols(); ++g)
+      per_group[static_cast<std::size_t>(g)] = std::max(per_group[static_cast<std::size_t>(g)], static_cast<double>(gammas(t, g)));
+  std::vector<double> per_gvf(group_of.size());
+  for (std::size_t i = 0; i < group_of.size(); ++i) per_gvf[i] = per_group[group_of[i]];
+  return per_gvf;
+}
+
+inline std::vector<std::size_t> identity(std::size_t p) {
+  std::vector<std::size_t> group_of(p);
+  for (std::size_t i = 0; i < p; ++i) group_of[i] = i;
+  return group_of;
+}
+
+template <class Derived, class Write>
+return_tails run_constant(const Eigen::MatrixBase<Derived>& cumulants, const std::vector<double>& gammas,
+                          const return_options& options, Write&& write) {
+  options.validate();
+  check_cumulants(cumulants);
+  detail::require(static_cast<Eigen::Index>(gammas.size()) == cumulants.cols(), "returns: got ", gammas.size(),
+                  " constant gammas, expected one per GVF (", cumulants.cols(), ")");
+  for (std::size_t i = 0; i < gammas.size(); ++i) check_gamma(gammas[i], "GVF", i, -1);
+  return_tails tails;
+  tail_bounds(cumulants, gammas, options, tails);
+  backward(cumulants, gammas.size(), identity(gammas.size()),
+           [&](std::size_t, std::vector<double>& out) { std::copy(gammas.begin(), gammas.end(), out.begin()); },
+           write, tails);
+  return tails;
+}
+
+template <class Derived, class GammaDerived, class Write>
+return_tails run_sequences(const Eigen::MatrixBase<Derived>& cumulants, const Eigen::MatrixBase<GammaDerived>& gammas,
+                           const std::vector<std::size_t>& group_of, const return_options& options, Write&& write) {
+  options.validate();
+  check_cumulants(cumulants);
+  check_groups(gammas, group_of, cumulants.rows(), cumulants.cols());
+  return_tails tails;
+  tail_bounds(cumulants, group_gamma_max(gammas, group_of), options, tails);
+  backward(cumulants, static_cast<std::size_t>(gammas.cols()), group_of,
+           [&](std::size_t t, std::vector<double>& out) {
+             for (std::size_t g = 0; g < out.size(); ++g)
+               out[g] = static_cast<double>(gammas(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(g)));
+           },
+           write, tails);
+  return tails;
+}
+
+}  // namespace returns_detail
+
+/// Returns with a constant γ per GVF. cumulants: T×P (row t = r_{t+1}, any storage order, float or
+/// double); gammas: P values in [0, 1]. Throws nexting::invalid_input on empty input, a size mismatch,
+/// a non-finite cumulant or a γ outside [0, 1].
+template <class Scalar = double, class Derived>
+return_table<Scalar> compute_returns(const Eigen::MatrixBase<Derived>& cumulants, const std::vector<double>& gammas,
+                                     const return_options& options = {}) {
+  static_assert(std::is_floating_point_v<Scalar>, "compute_returns: Scalar must be float or double");
+  return_table<Scalar> table;
+  table.values.resize(cumulants.rows(), cumulants.cols());
+  table.tails = returns_detail::run_constant(cumulants, gammas, options, [&](std::size_t t, std::size_t i, double g) {
+    table.values(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
+  });
+  return table;
+}
+
+/// Returns with state-dependent γ (section 6), shared by groups of GVFs as trace groups are: gammas is
+/// T×G (row t holds γ_{t+1} of each of the G sequences) and GVF i uses column group_of[i] (size P; a
+/// horde's group_of() and the next_gammas of horde::evaluate fit directly). A constant-γ group is a
+/// constant column. Throws nexting::invalid_input on a size mismatch, a group index ≥ G, a non-finite
+/// cumulant or a γ outside [0, 1].
+template <class Scalar = double, class Derived, class GammaDerived>
+return_table<Scalar> compute_returns(const Eigen::MatrixBase<Derived>& cumulants, const Eigen::MatrixBase<GammaDerived>& gammas,
+                                     const std::vector<std::size_t>& group_of, const return_options& options = {}) {
+  static_assert(std::is_floating_point_v<Scalar>, "compute_returns: Scalar must be float or double");
+  return_table<Scalar> table;
+  table.values.resize(cumulants.rows(), cumulants.cols());
+  table.tails = returns_detail::run_sequences(cumulants, gammas, group_of, options, [&](std::size_t t, std::size_t i, double g) {
+    table.values(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
+  });
+  return table;
+}
+
+/// One γ sequence per GVF: gammas is T×P.
+template <class Scalar = double, class Derived, class GammaDerived>
+return_table<Scalar> compute_returns_per_gvf(const Eigen::MatrixBase<Derived>& cumulants,
+                                             const Eigen::MatrixBase<GammaDerived>& gammas, const return_options& options = {}) {
+  detail::require(gammas.cols() == cumulants.cols(), "returns: got ", gammas.cols(),
+                  " gamma sequences, expected one per GVF (", cumulants.cols(), ")");
+  return compute_returns<Scalar>(cumulants, gammas, returns_detail::identity(static_cast<std::size_t>(cumulants.cols())),
+                                 options);
+}
+
+/// In place, for runs too large to hold twice (120,000 × 2160 floats is 1 GB): data holds the
+/// cumulants on entry and the returns on exit. Validates everything before writing anything.
+template <class Scalar>
+return_tails compute_returns_in_place(row_matrix<Scalar>& data, const std::vector<double>& gammas,
+                                      const return_options& options = {}) {
+  // Row t is read before it is written and never read again, so the recursion may overwrite it.
+  return returns_detail::run_constant(data, gammas, options, [&](std::size_t t, std::size_t i, double g) {
+    data(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
+  });
+}
+
+template <class Scalar, class GammaDerived>
+return_tails compute_returns_in_place(row_matrix<Scalar>& data, const Eigen::MatrixBase<GammaDerived>& gammas,
+                                      const std::vector<std::size_t>& group_of, const return_options& options = {}) {
+  return returns_detail::run_sequences(data, gammas, group_of, options, [&](std::size_t t, std::size_t i, double g) {
+    data(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
+  });
+}
+
+}  // namespace nexting::eval
