@@ -191,9 +191,20 @@ evaluation evaluate_run(const std::filesystem::path& analysis_dir, const online_
   vector v(static_cast<Eigen::Index>(p)), cumulants(static_cast<Eigen::Index>(p)), next_gammas;
   std::vector<double> optimal_light(units.size()), optimal_power(units.size());
   Eigen::VectorXd r2, g2;
+  Eigen::VectorXd exact(static_cast<Eigen::Index>(p));
   for (std::size_t t = 0; t < steps; ++t) {
-    v.setZero();
-    for (auto j : phis[t]) v += theta_t.col(j).template cast<Scalar>();
+    // φ_tᵀθ* changes only where φ changes (10-20% of the active features a step); recomputed in full
+    // every 1,000 steps so that rounding cannot accumulate.
+    if (t % 1000 == 0) {
+      exact.setZero();
+      for (auto j : phis[t]) exact += theta_t.col(j).template cast<double>();
+    } else {
+      for (auto j : phis[t])
+        if (!phis[t - 1].contains(j)) exact += theta_t.col(j).template cast<double>();
+      for (auto j : phis[t - 1])
+        if (!phis[t].contains(j)) exact -= theta_t.col(j).template cast<double>();
+    }
+    v = exact.cast<Scalar>();
     optimal_light[t] = static_cast<double>(v[light_8s]);
     optimal_power[t] = static_cast<double>(v[cb::power_gvf]);
     questions.evaluate(nexting::observation{units[t + 1], phis[t + 1]}, r2, g2);
