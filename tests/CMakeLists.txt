@@ -84,12 +84,16 @@ if(TARGET critterbot_nexting)
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:critterbot_nexting> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/e2e-runs
                    -DNAME=log -DSTEPS=100000 -DEXPECT_STEPS=498
                    -DLOG=${NEXTING_CRITTERBOT_DATA_DIR}/wandering-first-50s.crtrlog -P ${_e2e})
+  # The evaluation on a short run: returns, the offline optimum, learning curves, report and figures.
+  add_test(NAME critterbot_nexting_evaluation
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:critterbot_nexting> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/e2e-runs
+                   -DNAME=evaluation -DSTEPS=7500 -DEXPECT_REPORT=ON -P ${_e2e})
   add_test(NAME critterbot_nexting_malformed_log
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:critterbot_nexting> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/e2e-runs
                    -DLOG=${NEXTING_CRITTERBOT_DATA_DIR}/wandering-first-50s.crtrlog
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/e2e/malformed_log.cmake)
   set_tests_properties(critterbot_nexting_simulator critterbot_nexting_log critterbot_nexting_malformed_log
-                       PROPERTIES LABELS e2e TIMEOUT 300)
+                       critterbot_nexting_evaluation PROPERTIES LABELS e2e TIMEOUT 600)
   # Bad arguments and bad files: a clear message and a non-zero exit status.
   add_test(NAME critterbot_nexting_bad_steps COMMAND critterbot_nexting --steps -5)
   add_test(NAME critterbot_nexting_unknown_flag COMMAND critterbot_nexting --frobnicate)

@@ -26,6 +26,8 @@ namespace cb = nexting::critterbot;
 
 /// Five minutes of robot time per window of the learning curves.
 inline constexpr std::size_t curve_window = 3000;
+/// The shortest run that the evaluation accepts: two windows, plus the 8-s return's horizon (898 steps).
+inline constexpr long minimum_evaluation_steps = 2 * curve_window + 1000;
 /// The 8-second Light0 GVF, the paper's running example.
 inline constexpr std::size_t light_8s = cb::sensor_gvf(cb::index::light, 3);
 
@@ -235,17 +237,23 @@ evaluation evaluate_run(const std::filesystem::path& analysis_dir, const online_
     e.ratio_median = quantile(ratios, 0.5);
     e.ratio_p90 = quantile(ratios, 0.9);
   }
-  // Divergence: a non-finite weight, or an error that grows through the run (the mean of the last third
-  // of the windows above the mean of the first third by more than 10%).
+  // Divergence: a non-finite weight, or an error that has grown: the median normalised RMSE of the last
+  // third of the windows is more than twice that of the middle third, and above 0.01 (1% of the range).
+  // Medians, because rare events (a cooling stop, a feature first seen late) make single windows spike
+  // and then recover, which is not divergence.
   const auto rmse = td_curves.normalised_rmse();
+  const auto median_of = [](Eigen::VectorXd values) {
+    std::sort(values.data(), values.data() + values.size());
+    return values.size() ? values[values.size() / 2] : 0.0;
+  };
   for (std::size_t i = 0; i < cb::paper_gvf_count; ++i) {
     const bool finite = bank.weights(i).allFinite();
     bool growing = false;
     if (td_curves.window_count() >= 3) {
-      const Eigen::Index third = static_cast<Eigen::Index>(td_curves.window_count() / 3);
-      const double first = rmse.col(static_cast<Eigen::Index>(i)).head(third).mean();
-      const double last = rmse.col(static_cast<Eigen::Index>(i)).tail(third).mean();
-      growing = last > 1.1 * first + 1e-9;
+      const auto third = static_cast<Eigen::Index>(td_curves.window_count() / 3);
+      const Eigen::VectorXd column = rmse.col(static_cast<Eigen::Index>(i));
+      const double middle = median_of(column.segment(third, third)), last = median_of(column.tail(third));
+      growing = last > 2.0 * middle && last > 0.01;
     }
     e.non_finite_weights += !finite;
     e.growing += growing;

@@ -194,7 +194,10 @@ int run(const options& opt) {
   light.observe(unit, row);
 
   std::unique_ptr<online_analysis<Scalar>> analysis;
-  if (opt.analyze) {
+  if (opt.analyze && steps < minimum_evaluation_steps)
+    std::printf("  (no evaluation: it needs at least %ld steps, two 5-minute windows and the 8-s return's horizon)\n",
+                minimum_evaluation_steps);
+  if (opt.analyze && steps >= minimum_evaluation_steps) {
     analysis = std::make_unique<online_analysis<Scalar>>(bank, coder.dimension());
     analysis->first_observation(unit);
   }
