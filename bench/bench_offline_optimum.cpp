@@ -63,7 +63,8 @@ constexpr int warm_up = 1000;
 /// The pen simulator after the warm-up, with the paper's tile coder: next() gives φ_0, φ_1, ...
 class feature_stream {
  public:
-  feature_stream() : sim_(1), coder_(cb::make_tile_coder(1)), unit_(cb::sensor_count), phi_(coder_.dimension()) {
+  feature_stream()
+      : sim_(1), coder_(cb::make_tile_coder(1)), unit_(cb::sensor_count), phi_(coder_.dimension()) {
     for (int t = 0; t < warm_up; ++t) sim_.step();
   }
   const nexting::sparse_features& next() {
@@ -84,7 +85,8 @@ class feature_stream {
 
 void bm_offline(benchmark::State& state) {
   const auto steps = static_cast<Eigen::Index>(state.range(0));
-  const auto threads = std::min<std::size_t>(static_cast<std::size_t>(state.range(1)), ev::offline_accumulator::max_threads());
+  const auto threads =
+      std::min<std::size_t>(static_cast<std::size_t>(state.range(1)), ev::offline_accumulator::max_threads());
   const bool probe = state.range(2) != 0;
   for (auto _ : state) {
     stopwatch clock;
@@ -122,7 +124,8 @@ void bm_offline(benchmark::State& state) {
     accumulator.set_threads(threads);
     {
       feature_stream stream;
-      for (std::size_t t = 0; t < defined; ++t) accumulator.add(stream.next(), table.row(static_cast<Eigen::Index>(t)));
+      for (std::size_t t = 0; t < defined; ++t)
+        accumulator.add(stream.next(), table.row(static_cast<Eigen::Index>(t)));
       accumulator.gram_count(0, 0);  // adds the last batch, so that the time is counted here
     }
     table = ev::row_matrix<float>();  // the 1 GB table is no longer needed
@@ -153,13 +156,16 @@ void bm_offline(benchmark::State& state) {
     // RMSE normalised by 1/(1 − γ) as in the paper's figure 3, over all GVFs.
     Eigen::VectorXd normalised(p);
     for (Eigen::Index i = 0; i < p; ++i)
-      normalised[i] = rmse[i] * (1.0 - *horde.trace_groups()[horde.group_of()[static_cast<std::size_t>(i)]].constant_gamma);
+      normalised[i] =
+          rmse[i] *
+          (1.0 - *horde.trace_groups()[horde.group_of()[static_cast<std::size_t>(i)]].constant_gamma);
     std::sort(normalised.data(), normalised.data() + p);
     state.counters["nrmse_median"] = normalised[p / 2];
     state.counters["nrmse_max"] = normalised[p - 1];
 
     // GVFs whose returns are all 0 (feature targets the robot never saw) fit exactly; the rest:
-    const Eigen::VectorXd return_rms = (accumulator.return_sum_squares() / static_cast<double>(defined)).cwiseSqrt();
+    const Eigen::VectorXd return_rms =
+        (accumulator.return_sum_squares() / static_cast<double>(defined)).cwiseSqrt();
     std::vector<double> nonzero;
     for (Eigen::Index i = 0; i < p; ++i)
       if (return_rms[i] > 0.0) nonzero.push_back(rmse[i] / return_rms[i]);
@@ -181,9 +187,9 @@ void bm_offline(benchmark::State& state) {
           rel_min = std::min(rel_min, (rmse[i] - rmse_small[i]) / rmse_small[i]);
         }
       }
-      state.counters["ridge_rmse_rel_max"] = rel_max;          // (RMSE − RMSE at ε/100) / RMSE at ε/100
+      state.counters["ridge_rmse_rel_max"] = rel_max;  // (RMSE − RMSE at ε/100) / RMSE at ε/100
       state.counters["ridge_rmse_rel_min"] = rel_min;
-      state.counters["ridge_rmse_vs_rms_max"] = scale_max;     // |RMSE − RMSE at ε/100| / RMS of the returns
+      state.counters["ridge_rmse_vs_rms_max"] = scale_max;  // |RMSE − RMSE at ε/100| / RMS of the returns
       state.counters["probe_s"] = clock.lap();
     }
     benchmark::DoNotOptimize(solution.weights.data());

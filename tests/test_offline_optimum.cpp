@@ -22,8 +22,8 @@ using nexting::eval::row_matrix;
 
 namespace {
 
-// A small tile-coded run: three smooth sensors, strip and joint tilings (n = 105 with the bias, 15 active), and five
-// cumulants at γ ∈ {0, 0.5, 0.8, 0.9, 0.95}: three sensors, a feature component and a product.
+// A small tile-coded run: three smooth sensors, strip and joint tilings (n = 105 with the bias, 15 active),
+// and five cumulants at γ ∈ {0, 0.5, 0.8, 0.9, 0.95}: three sensors, a feature component and a product.
 struct run {
   std::vector<sparse_features> phis;  // φ_t, t < T
   row_matrix<double> cumulants;       // row t: r_{t+1}
@@ -34,9 +34,9 @@ struct run {
 run make_run(std::size_t steps, std::uint64_t seed) {
   nexting::tile_coder_options options;
   options.seed = seed;
-  nexting::runtime_tile_coder coder(std::vector<nexting::input_range>(3, nexting::input_range{0.0, 1.0}),
-                                    {nexting::tiling_spec::strip(6, 4, {0, 1, 2}), nexting::tiling_spec::joint(4, 2, {{0, 1}})},
-                                    options);
+  nexting::runtime_tile_coder coder(
+      std::vector<nexting::input_range>(3, nexting::input_range{0.0, 1.0}),
+      {nexting::tiling_spec::strip(6, 4, {0, 1, 2}), nexting::tiling_spec::joint(4, 2, {{0, 1}})}, options);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, 0.02);
   Eigen::VectorXd x(3), walk = Eigen::VectorXd::Zero(3);
@@ -47,7 +47,8 @@ run make_run(std::size_t steps, std::uint64_t seed) {
   for (std::size_t t = 0; t <= steps; ++t) {
     for (Eigen::Index k = 0; k < 3; ++k) {
       walk[k] = 0.97 * walk[k] + noise(rng);
-      x[k] = std::min(1.0, std::max(0.0, 0.5 + 0.4 * std::sin(0.03 * static_cast<double>((k + 1) * t) + k) + walk[k]));
+      x[k] = std::min(
+          1.0, std::max(0.0, 0.5 + 0.4 * std::sin(0.03 * static_cast<double>((k + 1) * t) + k) + walk[k]));
     }
     coder.encode(x, phi);
     if (t > 0) {  // r_t, the cumulant of the step from t − 1 to t
@@ -74,7 +75,8 @@ offline_accumulator accumulate(const run& data, const row_matrix<double>& return
                                offline_layout layout = {}, std::size_t threads = 1) {
   offline_accumulator accumulator(data.dimension, static_cast<std::size_t>(returns.cols()), layout);
   if (threads > 1) accumulator.set_threads(std::min(threads, offline_accumulator::max_threads()));
-  for (std::size_t t = 0; t < steps; ++t) accumulator.add(data.phis[t], returns.row(static_cast<Eigen::Index>(t)));
+  for (std::size_t t = 0; t < steps; ++t)
+    accumulator.add(data.phis[t], returns.row(static_cast<Eigen::Index>(t)));
   return accumulator;
 }
 
@@ -114,7 +116,8 @@ TEST_CASE("offline optimum: the statistics equal the direct sums", "[offline]") 
     const Eigen::MatrixXd direct = p.phi.transpose() * integer.topRows(static_cast<Eigen::Index>(p.steps));
     CHECK(accumulator.gram() == gram);
     CHECK(accumulator.cross() == direct);
-    CHECK(accumulator.return_sums() == integer.topRows(static_cast<Eigen::Index>(p.steps)).colwise().sum().transpose());
+    CHECK(accumulator.return_sums() ==
+          integer.topRows(static_cast<Eigen::Index>(p.steps)).colwise().sum().transpose());
     CHECK(accumulator.steps() == p.steps);
     CHECK(accumulator.gram_count(0, 0) == static_cast<std::uint32_t>(gram(0, 0)));
     CHECK(accumulator.gram_count(104, 3) == static_cast<std::uint32_t>(gram(3, 104)));
@@ -130,9 +133,11 @@ TEST_CASE("offline optimum: the statistics equal the direct sums", "[offline]") 
   SECTION("batches, tiles, panels and threads do not change a bit") {
     const offline_accumulator reference = accumulate(p.data, p.returns.values, p.steps);
     // (Threads only where batches are few: a parallel region per 7-step batch is slow on a busy machine.)
-    const std::vector<std::pair<offline_layout, std::size_t>> variants = {
-        {offline_layout{7, 16, 2}, 1}, {offline_layout{1, 1, 1}, 1}, {offline_layout{64, 50, 3}, 1},
-        {offline_layout{256, 16, 8}, 2}, {offline_layout{}, 2}};
+    const std::vector<std::pair<offline_layout, std::size_t>> variants = {{offline_layout{7, 16, 2}, 1},
+                                                                          {offline_layout{1, 1, 1}, 1},
+                                                                          {offline_layout{64, 50, 3}, 1},
+                                                                          {offline_layout{256, 16, 8}, 2},
+                                                                          {offline_layout{}, 2}};
     for (const auto& [layout, threads] : variants) {
       const offline_accumulator other = accumulate(p.data, p.returns.values, p.steps, layout, threads);
       CHECK(other.gram() == reference.gram());
@@ -146,8 +151,9 @@ TEST_CASE("offline optimum: the statistics equal the direct sums", "[offline]") 
       accumulator.add(p.data.phis[t], p.returns.values.row(static_cast<Eigen::Index>(t)));
       if (t == 250 || t == 1234) {
         const auto head = static_cast<Eigen::Index>(t + 1);
-        CHECK((accumulator.cross() - p.phi.topRows(head).transpose() * p.targets.topRows(head)).cwiseAbs().maxCoeff() <
-              1e-9);
+        CHECK((accumulator.cross() - p.phi.topRows(head).transpose() * p.targets.topRows(head))
+                  .cwiseAbs()
+                  .maxCoeff() < 1e-9);
         CHECK(accumulator.gram() == p.phi.topRows(head).transpose() * p.phi.topRows(head));
       }
     }
@@ -171,7 +177,9 @@ TEST_CASE("offline optimum: equal to the dense least-squares solution", "[offlin
   const Eigen::MatrixXd predictions_ref = p.phi * theta_ref;
   const double scale = p.targets.cwiseAbs().maxCoeff();
   const Eigen::ArrayXd rmse_ref =
-      ((predictions_ref - p.targets).array().square().colwise().sum() / static_cast<double>(p.steps)).sqrt().transpose();
+      ((predictions_ref - p.targets).array().square().colwise().sum() / static_cast<double>(p.steps))
+          .sqrt()
+          .transpose();
 
   SECTION("ridge Cholesky, the default") {
     const offline_solution<double> solution = accumulator.solve();
@@ -189,8 +197,10 @@ TEST_CASE("offline optimum: equal to the dense least-squares solution", "[offlin
     CHECK((solution.weights - theta_ref).cwiseAbs().maxCoeff() <= 1e-3 * theta_ref.cwiseAbs().maxCoeff());
     // Its training RMSE is the direct one, and above the optimum's by a relative 2e-10 (measured).
     const Eigen::VectorXd rmse = accumulator.training_rmse(solution);
-    const Eigen::ArrayXd direct =
-        ((p.phi * solution.weights - p.targets).array().square().colwise().sum() / static_cast<double>(p.steps)).sqrt().transpose();
+    const Eigen::ArrayXd direct = ((p.phi * solution.weights - p.targets).array().square().colwise().sum() /
+                                   static_cast<double>(p.steps))
+                                      .sqrt()
+                                      .transpose();
     CHECK((rmse.array() - direct).abs().maxCoeff() <= 1e-9 * scale);
     CHECK(((rmse.array() - rmse_ref) / rmse_ref).maxCoeff() <= 1e-8);
     CHECK(((rmse.array() - rmse_ref) / rmse_ref).minCoeff() >= -1e-9);
@@ -200,8 +210,10 @@ TEST_CASE("offline optimum: equal to the dense least-squares solution", "[offlin
     offline_options options;
     options.relative_ridge = 1e-8;
     const offline_solution<double> solution = accumulator.solve(options);
-    CHECK((p.phi * solution.weights - predictions_ref).cwiseAbs().maxCoeff() <= 1e-6 * scale);  // measured 2.7e-7
-    CHECK((solution.weights - theta_ref).cwiseAbs().maxCoeff() <= 2e-5 * theta_ref.cwiseAbs().maxCoeff());  // 1.9e-6
+    CHECK((p.phi * solution.weights - predictions_ref).cwiseAbs().maxCoeff() <=
+          1e-6 * scale);  // measured 2.7e-7
+    CHECK((solution.weights - theta_ref).cwiseAbs().maxCoeff() <=
+          2e-5 * theta_ref.cwiseAbs().maxCoeff());  // 1.9e-6
   }
   SECTION("the minimum-norm path") {
     offline_options options;
@@ -218,7 +230,8 @@ TEST_CASE("offline optimum: equal to the dense least-squares solution", "[offlin
     for (double relative : {1e-2, 1e-4, 1e-6, 1e-8}) {
       offline_options options;
       options.relative_ridge = relative;
-      const double error = (p.phi * accumulator.solve(options).weights - predictions_ref).cwiseAbs().maxCoeff();
+      const double error =
+          (p.phi * accumulator.solve(options).weights - predictions_ref).cwiseAbs().maxCoeff();
       CHECK(error < previous);
       previous = error;
     }
@@ -226,7 +239,8 @@ TEST_CASE("offline optimum: equal to the dense least-squares solution", "[offlin
   SECTION("float weights and predictions") {
     const offline_solution<float> single = accumulator.solve<float>();
     const offline_solution<double> twice = accumulator.solve<double>();
-    CHECK((single.weights.cast<double>() - twice.weights).cwiseAbs().maxCoeff() <= 1e-5 * twice.weights.cwiseAbs().maxCoeff());
+    CHECK((single.weights.cast<double>() - twice.weights).cwiseAbs().maxCoeff() <=
+          1e-5 * twice.weights.cwiseAbs().maxCoeff());
     for (std::size_t t : {0, 500, 1800}) {
       const Eigen::VectorXd expected = (p.phi.row(static_cast<Eigen::Index>(t)) * twice.weights).transpose();
       CHECK((twice.predict(p.data.phis[t]) - expected).cwiseAbs().maxCoeff() <= 1e-12 * scale);
@@ -266,13 +280,16 @@ TEST_CASE("offline optimum: bad input is rejected", "[offline]") {
   CHECK_THROWS_WITH(accumulator.solve(), Catch::Contains("no steps"));
   const offline_solution<double> wrong{Eigen::MatrixXd::Zero(5, 3)};
   CHECK_THROWS_AS(accumulator.training_rmse(wrong), invalid_input);
-  CHECK_THROWS_WITH(accumulator.add(sparse_features(6, {1}), Eigen::Vector2d(1, 2)), Catch::Contains("dimension 6"));
-  CHECK_THROWS_WITH(accumulator.add(sparse_features(5, {1}), Eigen::Vector3d(1, 2, 3)), Catch::Contains("expected a vector of 2"));
+  CHECK_THROWS_WITH(accumulator.add(sparse_features(6, {1}), Eigen::Vector2d(1, 2)),
+                    Catch::Contains("dimension 6"));
+  CHECK_THROWS_WITH(accumulator.add(sparse_features(5, {1}), Eigen::Vector3d(1, 2, 3)),
+                    Catch::Contains("expected a vector of 2"));
   CHECK_THROWS_AS(accumulator.add(sparse_features(5, {1}), Eigen::Matrix2d::Identity()), invalid_input);
   CHECK_THROWS_WITH(accumulator.add(sparse_features(5, {1}), Eigen::Vector2d(1, std::nan(""))),
                     Catch::Contains("GVF 1 is not finite"));
-  CHECK_THROWS_AS(accumulator.add(sparse_features(5, {1}), Eigen::Vector2d(std::numeric_limits<double>::infinity(), 0)),
-                  invalid_input);
+  CHECK_THROWS_AS(
+      accumulator.add(sparse_features(5, {1}), Eigen::Vector2d(std::numeric_limits<double>::infinity(), 0)),
+      invalid_input);
   CHECK(accumulator.steps() == 0);  // nothing was added by the rejected calls
   accumulator.add(sparse_features(5, {1, 3}), Eigen::Vector2f(1.0f, 2.0f));
   CHECK(accumulator.steps() == 1);

@@ -16,8 +16,8 @@ using nexting::eval::row_matrix;
 
 namespace {
 
-row_matrix<double> random_cumulants(Eigen::Index steps, Eigen::Index gvfs, std::uint64_t seed, double lo = -1.0,
-                                    double hi = 2.0) {
+row_matrix<double> random_cumulants(Eigen::Index steps, Eigen::Index gvfs, std::uint64_t seed,
+                                    double lo = -1.0, double hi = 2.0) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(lo, hi);
   row_matrix<double> r(steps, gvfs);
@@ -68,7 +68,8 @@ TEST_CASE("returns with constant gammas equal the forward sum", "[returns]") {
   row_matrix<double> expected(r.rows(), r.cols());
   for (Eigen::Index i = 0; i < r.cols(); ++i)
     for (Eigen::Index t = 0; t < r.rows(); ++t)
-      expected(t, i) = forward_return(r, i, t, [&](Eigen::Index) { return gammas[static_cast<std::size_t>(i)]; });
+      expected(t, i) =
+          forward_return(r, i, t, [&](Eigen::Index) { return gammas[static_cast<std::size_t>(i)]; });
   CHECK(max_relative_error(table.values, expected) < 1e-12);
   // γ = 0: the return is the next cumulant.
   CHECK(table.values.col(0) == r.col(0));
@@ -96,10 +97,10 @@ TEST_CASE("returns with state-dependent gammas equal the forward sum", "[returns
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   Eigen::MatrixXd gammas(steps, groups);
   for (Eigen::Index t = 0; t < steps; ++t) {
-    gammas(t, 0) = unit(rng) < 0.1 ? 0.0 : 0.95;     // terminations, γ = 0 exactly
-    gammas(t, 1) = unit(rng) < 0.5 ? 0.1 : 0.95;     // like the paper's power GVF
-    gammas(t, 2) = 0.999 + 0.001 * unit(rng);        // near 1, sometimes 1
-    gammas(t, 3) = unit(rng);                        // anything in [0, 1]
+    gammas(t, 0) = unit(rng) < 0.1 ? 0.0 : 0.95;  // terminations, γ = 0 exactly
+    gammas(t, 1) = unit(rng) < 0.5 ? 0.1 : 0.95;  // like the paper's power GVF
+    gammas(t, 2) = 0.999 + 0.001 * unit(rng);     // near 1, sometimes 1
+    gammas(t, 3) = unit(rng);                     // anything in [0, 1]
   }
   gammas(17, 2) = 1.0;
   const std::vector<std::size_t> group_of = {2, 0, 1, 3, 0, 2, 1};
@@ -108,7 +109,9 @@ TEST_CASE("returns with state-dependent gammas equal the forward sum", "[returns
   row_matrix<double> expected(r.rows(), r.cols());
   for (Eigen::Index i = 0; i < r.cols(); ++i)
     for (Eigen::Index t = 0; t < r.rows(); ++t)
-      expected(t, i) = forward_return(r, i, t, [&](Eigen::Index m) { return gammas(m, static_cast<Eigen::Index>(group_of[static_cast<std::size_t>(i)])); });
+      expected(t, i) = forward_return(r, i, t, [&](Eigen::Index m) {
+        return gammas(m, static_cast<Eigen::Index>(group_of[static_cast<std::size_t>(i)]));
+      });
   CHECK(max_relative_error(table.values, expected) < 1e-12);
 
   SECTION("the tails follow the rule, GVF by GVF") {
@@ -117,18 +120,21 @@ TEST_CASE("returns with state-dependent gammas equal the forward sum", "[returns
       const auto col = r.col(static_cast<Eigen::Index>(i));
       const double magnitude = col.cwiseAbs().maxCoeff(), range = col.maxCoeff() - col.minCoeff();
       const double gamma_max = gammas.col(g).maxCoeff();
-      const double bound = gamma_max < 1.0 ? magnitude / (1.0 - gamma_max) : std::numeric_limits<double>::infinity();
+      const double bound =
+          gamma_max < 1.0 ? magnitude / (1.0 - gamma_max) : std::numeric_limits<double>::infinity();
       CHECK(table.tails.bound[i] == Approx(bound));
       CHECK(table.tails.tolerance[i] == Approx(1e-3 * range));
       CHECK(table.tails.defined_until[i] ==
-            expected_defined(steps, [&](Eigen::Index m) { return gammas(m, g); }, bound, 1e-3 * range));
+            expected_defined(
+                steps, [&](Eigen::Index m) { return gammas(m, g); }, bound, 1e-3 * range));
     }
     // The group with γ = 1 somewhere has an infinite bound, so only steps before a later γ = 0 would count;
     // it has none.
     CHECK(table.tails.defined_until[0] == 0);
     CHECK(defined_steps(table.tails) == 0);
-    CHECK(defined_steps(table.tails, {1, 2, 3}) == std::min({table.tails.defined_until[1], table.tails.defined_until[2],
-                                                             table.tails.defined_until[3]}));
+    CHECK(
+        defined_steps(table.tails, {1, 2, 3}) ==
+        std::min({table.tails.defined_until[1], table.tails.defined_until[2], table.tails.defined_until[3]}));
   }
   SECTION("one sequence per GVF, and in place") {
     Eigen::MatrixXd per_gvf(steps, static_cast<Eigen::Index>(group_of.size()));
@@ -153,7 +159,9 @@ TEST_CASE("returns: the undefined tail of a constant gamma", "[returns]") {
   for (std::size_t i = 0; i < gammas.size(); ++i) {
     const double gamma = gammas[i];
     const std::size_t undefined =
-        gamma == 0.0 ? 0 : static_cast<std::size_t>(std::ceil(std::log(1e-3 * (1.0 - gamma)) / std::log(gamma))) - 1;
+        gamma == 0.0
+            ? 0
+            : static_cast<std::size_t>(std::ceil(std::log(1e-3 * (1.0 - gamma)) / std::log(gamma))) - 1;
     CHECK(table.tails.defined_until[i] == static_cast<std::size_t>(steps) - undefined);
   }
   CHECK(table.tails.defined_until[3] == static_cast<std::size_t>(steps) - 897);  // about 90 s at 10 Hz
@@ -170,8 +178,9 @@ TEST_CASE("returns: the undefined tail of a constant gamma", "[returns]") {
     for (std::size_t i = 0; i < gammas.size(); ++i) {
       double worst = 0.0;
       for (std::size_t t = 0; t < truncated.tails.defined_until[i]; ++t)
-        worst = std::max(worst, std::abs(truncated.values(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) -
-                                         reference.values(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i))));
+        worst = std::max(
+            worst, std::abs(truncated.values(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) -
+                            reference.values(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i))));
       CHECK(worst <= 1e-3);
     }
   }
@@ -225,7 +234,8 @@ TEST_CASE("returns: bad input is rejected", "[returns]") {
   // Sequences.
   CHECK_THROWS_WITH(compute_returns(r, gammas, {0}), Catch::Contains("group_of has 1 entries"));
   CHECK_THROWS_WITH(compute_returns(r, gammas, {0, 1}), Catch::Contains("GVF 1 names gamma sequence 1"));
-  CHECK_THROWS_WITH(compute_returns(r, Eigen::MatrixXd::Constant(9, 1, 0.9), {0, 0}), Catch::Contains("9 rows"));
+  CHECK_THROWS_WITH(compute_returns(r, Eigen::MatrixXd::Constant(9, 1, 0.9), {0, 0}),
+                    Catch::Contains("9 rows"));
   Eigen::MatrixXd bad_gammas = gammas;
   bad_gammas(3, 0) = 1.0 + 1e-12;
   CHECK_THROWS_WITH(compute_returns(r, bad_gammas, {0, 0}), Catch::Contains("sequence 0 at step 3"));

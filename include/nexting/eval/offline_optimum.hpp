@@ -18,22 +18,27 @@
 // paper's size. Instead, with the running prefix sum C_t = Σ_{s<t} G_s (a P-vector in double), a
 // feature active on the steps [a, b) contributes Σ_{s=a}^{b−1} G_s = C_b − C_a. So at step t a feature
 // that switches on does row −= C_t, one that switches off does row += C_t, and the features still on
-// at the end get += C_N when the statistics are read. From one step to the next 10–20% of the
-// features switch, so this costs about a fifth of the direct sum. The batch is processed in column
-// panels of the n×P sums that fit in cache (one thread per panel).
+// at the end get += C_N when the statistics are read. On the pen simulator 50 of the 457 features
+// switch on (and 50 off) per step, so this costs about a fifth of the direct sum. The batch is
+// processed in column panels of the n×P sums that fit in cache; with threads, panels are shared out.
 //
 // Solving. ΦᵀΦ is singular: the indicators of each tiling sum to the bias, and features never seen
 // are zero columns. The default adds a ridge ε I to it, with
 //   ε = relative_ridge × trace(ΦᵀΦ)/n,   relative_ridge = 1e-6 by default,
 // (trace/n is the average number of steps a feature is active), and factors it with Eigen's LLT (in
 // place, blocked); the n×P right-hand side is solved by column blocks, one per thread. Scaling ε with
-// the trace makes the solution independent of the run's length for the same data distribution; as
-// ε → 0 the ridge solution tends to the minimum-norm least-squares solution, and on the tests' problems
-// their predictions agree to ~1e-7 of the returns' scale (tests/test_offline_optimum.cpp). Eigen's
-// LDLT is unblocked and several times slower at n = 6065, so it is not used. offline_method::min_norm
-// is the rank-revealing path: Eigen's CompleteOrthogonalDecomposition of ΦᵀΦ gives (ΦᵀΦ)⁺ΦᵀG = Φ⁺G
-// exactly, but in O(n³) unblocked work: use it for n up to a few thousand.
-// training_rmse() measures a solution's fit on the accumulated steps, from the same statistics.
+// the trace makes the solution independent of the run's length for the same data distribution, and
+// bounds the condition number by about n / relative_ridge (the largest eigenvalue is at most n times
+// trace/n), 6e9 at the paper's size. As ε → 0 the ridge solution tends to the minimum-norm
+// least-squares solution; the ridge shrinks the directions of small eigenvalues λ by ε/λ. Measured
+// effect (tests/test_offline_optimum.cpp, n = 105, T = 2000): predictions within 3e-5 of the returns'
+// scale of the minimum-norm ones, training RMSE higher by 2e-10 (relative); at the paper's size
+// (bench/bench_offline_optimum.cpp) dividing ε by 100 lowers every GVF's training RMSE, by at most
+// 5.5e-5 of itself (4.1e-5 of the RMS of its returns). Eigen's LDLT is unblocked (3.4× slower than
+// LLT at n = 3000 here), so it is not used. offline_method::min_norm is the rank-revealing path:
+// Eigen's CompleteOrthogonalDecomposition of ΦᵀΦ gives (ΦᵀΦ)⁺ΦᵀG = Φ⁺G exactly, but in O(n³)
+// unblocked work: use it for n up to a few thousand. training_rmse() measures a solution's fit on the
+// accumulated steps, from the same statistics.
 //
 // Memory: the counts (4n² bytes), the n×P sums (8nP) and one batch; solve() adds an n×n double matrix
 // and the n×P right-hand side.
@@ -107,10 +112,10 @@ struct offline_solution {
 
   /// φᵀθ*^i for every GVF i into out (size P).
   void predict(const sparse_features& phi, Eigen::Ref<vector> out) const {
-    detail::require(phi.dimension() == feature_dimension(), "offline optimum: phi has dimension ", phi.dimension(),
-                    ", the solution has ", feature_dimension(), " features");
-    detail::require(static_cast<std::size_t>(out.size()) == gvf_count(), "offline optimum: the output has size ",
-                    out.size(), ", expected ", gvf_count());
+    detail::require(phi.dimension() == feature_dimension(), "offline optimum: phi has dimension ",
+                    phi.dimension(), ", the solution has ", feature_dimension(), " features");
+    detail::require(static_cast<std::size_t>(out.size()) == gvf_count(),
+                    "offline optimum: the output has size ", out.size(), ", expected ", gvf_count());
     out.setZero();
     for (feature_index j : phi) out += weights.row(static_cast<Eigen::Index>(j)).transpose();
   }
@@ -133,13 +138,19 @@ struct cache_aligned {
   T* allocate(std::size_t count) { return static_cast<T*>(::operator new(count * sizeof(T), alignment)); }
   void deallocate(T* pointer, std::size_t) noexcept { ::operator delete(pointer, alignment); }
   template <class U>
-  bool operator==(const cache_aligned<U>&) const noexcept { return true; }
+  bool operator==(const cache_aligned<U>&) const noexcept {
+    return true;
+  }
   template <class U>
-  bool operator!=(const cache_aligned<U>&) const noexcept { return false; }
+  bool operator!=(const cache_aligned<U>&) const noexcept {
+    return false;
+  }
 };
 template <class T>
 using aligned_vector = std::vector<T, cache_aligned<T>>;
-constexpr std::size_t round_up(std::size_t value, std::size_t multiple) { return (value + multiple - 1) / multiple * multiple; }
+constexpr std::size_t round_up(std::size_t value, std::size_t multiple) {
+  return (value + multiple - 1) / multiple * multiple;
+}
 }  // namespace offline_detail
 
 /// Optional layout parameters of offline_accumulator: the defaults suit any size; the tests shrink
@@ -162,11 +173,13 @@ class offline_accumulator {
   /// n features, P GVFs.
   offline_accumulator(std::size_t feature_dimension, std::size_t gvf_count, offline_layout layout = {})
       : n_(feature_dimension), p_(gvf_count) {
-    detail::require(n_ > 0 && n_ <= max_feature_dimension, "offline optimum: feature dimension must be in [1, ",
-                    max_feature_dimension, "], got ", n_);
+    detail::require(n_ > 0 && n_ <= max_feature_dimension,
+                    "offline optimum: feature dimension must be in [1, ", max_feature_dimension, "], got ",
+                    n_);
     detail::require(p_ > 0, "offline optimum: there must be at least one GVF");
-    batch_steps_ = layout.batch_steps ? layout.batch_steps
-                                      : std::clamp<std::size_t>((std::size_t{32} << 20) / (sizeof(double) * p_), 64, 4096);
+    batch_steps_ = layout.batch_steps
+                       ? layout.batch_steps
+                       : std::clamp<std::size_t>((std::size_t{32} << 20) / (sizeof(double) * p_), 64, 4096);
     tile_ = layout.count_tile ? layout.count_tile : 512;
     if (layout.panel_width) {
       panel_ = layout.panel_width;
@@ -193,15 +206,17 @@ class offline_accumulator {
   void add(const sparse_features& phi, const Eigen::MatrixBase<Derived>& returns) {
     detail::require(phi.dimension() == n_, "offline optimum: phi has dimension ", phi.dimension(),
                     ", the accumulator has ", n_, " features");
-    detail::require((returns.rows() == 1 || returns.cols() == 1) && static_cast<std::size_t>(returns.size()) == p_,
-                    "offline optimum: got ", returns.rows(), "x", returns.cols(), " returns, expected a vector of ", p_,
-                    " (one per GVF)");
+    detail::require(
+        (returns.rows() == 1 || returns.cols() == 1) && static_cast<std::size_t>(returns.size()) == p_,
+        "offline optimum: got ", returns.rows(), "x", returns.cols(), " returns, expected a vector of ", p_,
+        " (one per GVF)");
     const bool is_row = returns.rows() == 1;
     const auto at = [&](Eigen::Index i) {
       return static_cast<double>(returns.derived().coeff(is_row ? 0 : i, is_row ? i : 0));
     };
     for (Eigen::Index i = 0; i < returns.size(); ++i)
-      detail::require(std::isfinite(at(i)), "offline optimum: the return of GVF ", i, " is not finite (", at(i), ")");
+      detail::require(std::isfinite(at(i)), "offline optimum: the return of GVF ", i, " is not finite (",
+                      at(i), ")");
     detail::require(steps_ < max_steps, "offline optimum: at most ", max_steps, " steps fit the counts");
 
     double* row = &batch_returns_[batch_size_ * stride_];
@@ -237,8 +252,8 @@ class offline_accumulator {
 
   /// (ΦᵀΦ)(i, j): the number of steps at which features i and j were both active.
   count_type gram_count(std::size_t i, std::size_t j) const {
-    detail::require(i < n_ && j < n_, "offline optimum: feature index (", i, ", ", j, ") is out of range for ", n_,
-                    " features");
+    detail::require(i < n_ && j < n_, "offline optimum: feature index (", i, ", ", j,
+                    ") is out of range for ", n_, " features");
     flush();
     return counts_[std::min(i, j) * count_stride_ + std::max(i, j)];
   }
@@ -250,7 +265,8 @@ class offline_accumulator {
     for (std::size_t i = 0; i < n_; ++i)
       for (std::size_t j = i; j < n_; ++j)
         a(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
-            a(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i)) = static_cast<double>(counts_[i * count_stride_ + j]);
+            a(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i)) =
+                static_cast<double>(counts_[i * count_stride_ + j]);
     return a;
   }
 
@@ -300,7 +316,8 @@ class offline_accumulator {
     Eigen::MatrixXd a(n, n);
     parallel_for(n_, [&](std::size_t i) {
       const auto k = static_cast<Eigen::Index>(i);
-      a.col(k).tail(n - k) = Eigen::Map<const Eigen::Matrix<count_type, Eigen::Dynamic, 1>>(&counts_[i * count_stride_ + i], n - k)
+      a.col(k).tail(n - k) = Eigen::Map<const Eigen::Matrix<count_type, Eigen::Dynamic, 1>>(
+                                 &counts_[i * count_stride_ + i], n - k)
                                  .cast<double>();
     });
 
@@ -315,8 +332,9 @@ class offline_accumulator {
     solution.ridge = options.relative_ridge * trace / static_cast<double>(n_);
     a.diagonal().array() += solution.ridge;
     const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(a);
-    detail::require(llt.info() == Eigen::Success, "offline optimum: the Cholesky factorisation of PhiT Phi + ",
-                    solution.ridge, " I failed; use a larger relative_ridge or offline_method::min_norm");
+    detail::require(llt.info() == Eigen::Success,
+                    "offline optimum: the Cholesky factorisation of PhiT Phi + ", solution.ridge,
+                    " I failed; use a larger relative_ridge or offline_method::min_norm");
     const std::size_t blocks = std::min(threads_, p_);
     parallel_for(blocks, [&](std::size_t k) {
       const std::size_t lo = p_ * k / blocks, hi = p_ * (k + 1) / blocks;
@@ -336,8 +354,8 @@ class offline_accumulator {
   Eigen::VectorXd training_rmse(const offline_solution<Scalar>& solution) const {
     detail::require(steps_ > 0, "offline optimum: no steps have been added");
     detail::require(solution.feature_dimension() == n_ && solution.gvf_count() == p_,
-                    "offline optimum: the solution is ", solution.feature_dimension(), "x", solution.gvf_count(),
-                    ", the accumulator is ", n_, "x", p_);
+                    "offline optimum: the solution is ", solution.feature_dimension(), "x",
+                    solution.gvf_count(), ", the accumulator is ", n_, "x", p_);
     flush();
     const auto n = static_cast<Eigen::Index>(n_), p = static_cast<Eigen::Index>(p_);
     // ΦᵀΦ as a full symmetric sparse matrix (tile-coded features co-occur sparsely).
@@ -356,7 +374,8 @@ class offline_accumulator {
     row_matrix<double> product(n, p);
     const std::size_t blocks = std::min(threads_ * 4, n_);
     parallel_for(blocks, [&](std::size_t k) {
-      const auto lo = static_cast<Eigen::Index>(n_ * k / blocks), hi = static_cast<Eigen::Index>(n_ * (k + 1) / blocks);
+      const auto lo = static_cast<Eigen::Index>(n_ * k / blocks),
+                 hi = static_cast<Eigen::Index>(n_ * (k + 1) / blocks);
       product.middleRows(lo, hi - lo).noalias() = full.middleRows(lo, hi - lo) * theta;
     });
     const Eigen::RowVectorXd quadratic = (theta.array() * product.array()).colwise().sum();
@@ -371,8 +390,9 @@ class offline_accumulator {
 
   /// Threads for adding batches and solving. More than 1 needs a build with OpenMP (-fopenmp).
   void set_threads(std::size_t threads) {
-    detail::require(threads >= 1 && threads <= max_threads(), "offline optimum: threads must be in [1, ", max_threads(),
-                    "], got ", threads, max_threads() == 1 ? " (this build has no OpenMP)" : "");
+    detail::require(threads >= 1 && threads <= max_threads(), "offline optimum: threads must be in [1, ",
+                    max_threads(), "], got ", threads,
+                    max_threads() == 1 ? " (this build has no OpenMP)" : "");
     threads_ = threads;
   }
   std::size_t threads() const noexcept { return threads_; }
@@ -395,7 +415,7 @@ class offline_accumulator {
 #ifdef _OPENMP
     if (threads_ > 1 && count > 1) {
       const auto end = static_cast<std::ptrdiff_t>(count);
-#pragma omp parallel for schedule(dynamic) num_threads(static_cast<int>(threads_))
+#pragma omp parallel for schedule(dynamic) num_threads(static_cast <int>(threads_))
       for (std::ptrdiff_t k = 0; k < end; ++k) work(static_cast<std::size_t>(k));
       return;
     }
@@ -423,7 +443,7 @@ class offline_accumulator {
     off_offsets_.assign(1, 0);
     for (std::size_t s = 0; s < steps; ++s) {
       const feature_index *now = active + batch_offsets_[s], *now_end = active + batch_offsets_[s + 1];
-      const feature_index *before = s ? active + batch_offsets_[s - 1] : current_.data();
+      const feature_index* before = s ? active + batch_offsets_[s - 1] : current_.data();
       const feature_index* before_end = s ? now : current_.data() + current_.size();
       while (now != now_end || before != before_end) {
         if (before == before_end || (now != now_end && *now < *before))
@@ -475,7 +495,8 @@ class offline_accumulator {
       const std::size_t row_end = offsets[row_tile + 1], column_end = offsets[column_tile + 1];
       for (std::size_t a = offsets[row_tile]; a < row_end; ++a) {
         count_type* row = counts + static_cast<std::size_t>(active[a]) * count_stride_;
-        for (std::size_t b = row_tile == column_tile ? a : offsets[column_tile]; b < column_end; ++b) ++row[active[b]];
+        for (std::size_t b = row_tile == column_tile ? a : offsets[column_tile]; b < column_end; ++b)
+          ++row[active[b]];
       }
     }
   }
@@ -483,11 +504,16 @@ class offline_accumulator {
   /// GVFs [panel × width, (panel + 1) × width) of the interval sums over the batch, and of the prefix C.
   void sum_panel(std::size_t panel, std::size_t steps) const {
     switch (panel_) {  // the usual widths with a fixed-size kernel
-      case 8: return sum_panel<8>(panel, steps);
-      case 16: return sum_panel<16>(panel, steps);
-      case 32: return sum_panel<32>(panel, steps);
-      case 64: return sum_panel<64>(panel, steps);
-      default: return sum_panel<Eigen::Dynamic>(panel, steps);
+      case 8:
+        return sum_panel<8>(panel, steps);
+      case 16:
+        return sum_panel<16>(panel, steps);
+      case 32:
+        return sum_panel<32>(panel, steps);
+      case 64:
+        return sum_panel<64>(panel, steps);
+      default:
+        return sum_panel<Eigen::Dynamic>(panel, steps);
     }
   }
 
@@ -537,8 +563,8 @@ template <class Scalar>
 std::size_t add_defined(offline_accumulator& accumulator, const std::vector<sparse_features>& phis,
                         const row_matrix<Scalar>& returns, const return_tails& tails) {
   detail::require(static_cast<Eigen::Index>(phis.size()) == returns.rows() && tails.steps == phis.size(),
-                  "offline optimum: got ", phis.size(), " feature vectors, ", returns.rows(), " rows of returns and tails for ",
-                  tails.steps, " steps; they must agree");
+                  "offline optimum: got ", phis.size(), " feature vectors, ", returns.rows(),
+                  " rows of returns and tails for ", tails.steps, " steps; they must agree");
   const std::size_t steps = defined_steps(tails);
   for (std::size_t t = 0; t < steps; ++t) accumulator.add(phis[t], returns.row(static_cast<Eigen::Index>(t)));
   return steps;

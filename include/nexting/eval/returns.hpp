@@ -110,9 +110,10 @@ void check_cumulants(const Eigen::MatrixBase<Derived>& cumulants) {
 
 inline void check_gamma(double gamma, const char* what, std::size_t index, Eigen::Index step) {
   if (std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1.0) return;
-  if (step < 0) detail::fail("returns: gamma of ", what, " ", index, " must be a finite number in [0, 1], got ", gamma);
-  detail::fail("returns: gamma of ", what, " ", index, " at step ", step, " must be a finite number in [0, 1], got ",
-               gamma);
+  if (step < 0)
+    detail::fail("returns: gamma of ", what, " ", index, " must be a finite number in [0, 1], got ", gamma);
+  detail::fail("returns: gamma of ", what, " ", index, " at step ", step,
+               " must be a finite number in [0, 1], got ", gamma);
 }
 
 /// The tail rule's B_i and ε S_i from the run's cumulants (column-wise extremes) and γmax of each GVF.
@@ -120,7 +121,8 @@ template <class Derived>
 void tail_bounds(const Eigen::MatrixBase<Derived>& cumulants, const std::vector<double>& gamma_max,
                  const return_options& options, return_tails& tails) {
   const auto p = static_cast<std::size_t>(cumulants.cols());
-  std::vector<double> lo(p, std::numeric_limits<double>::infinity()), hi(p, -std::numeric_limits<double>::infinity());
+  std::vector<double> lo(p, std::numeric_limits<double>::infinity()),
+      hi(p, -std::numeric_limits<double>::infinity());
   for (Eigen::Index t = 0; t < cumulants.rows(); ++t)
     for (std::size_t i = 0; i < p; ++i) {
       const double r = static_cast<double>(cumulants(t, static_cast<Eigen::Index>(i)));
@@ -145,14 +147,16 @@ void tail_bounds(const Eigen::MatrixBase<Derived>& cumulants, const std::vector<
 /// The backward recursion. gamma_row(t, out) writes γ_{t+1} of each discount group into out (size G);
 /// group_of maps GVF → group. Writes G_t through write(t, i, value) and fills tails.defined_until.
 template <class Derived, class GammaRow, class Write>
-void backward(const Eigen::MatrixBase<Derived>& cumulants, std::size_t group_count, const std::vector<std::size_t>& group_of,
-              GammaRow&& gamma_row, Write&& write, return_tails& tails) {
+void backward(const Eigen::MatrixBase<Derived>& cumulants, std::size_t group_count,
+              const std::vector<std::size_t>& group_of, GammaRow&& gamma_row, Write&& write,
+              return_tails& tails) {
   const auto steps = static_cast<std::size_t>(cumulants.rows());
   const std::size_t p = group_of.size();
   // Defined iff D_t ≤ tolerance / bound: the threshold on the group's tail product.
   std::vector<double> threshold(p);
   for (std::size_t i = 0; i < p; ++i)
-    threshold[i] = tails.bound[i] == 0.0 ? std::numeric_limits<double>::infinity() : tails.tolerance[i] / tails.bound[i];
+    threshold[i] =
+        tails.bound[i] == 0.0 ? std::numeric_limits<double>::infinity() : tails.tolerance[i] / tails.bound[i];
   tails.steps = steps;
   tails.defined_until.assign(p, 0);
   std::vector<bool> found(p, false);
@@ -176,25 +180,27 @@ void backward(const Eigen::MatrixBase<Derived>& cumulants, std::size_t group_cou
 template <class Derived>
 void check_groups(const Eigen::MatrixBase<Derived>& gammas, const std::vector<std::size_t>& group_of,
                   Eigen::Index steps, Eigen::Index gvfs) {
-  detail::require(static_cast<Eigen::Index>(group_of.size()) == gvfs, "returns: group_of has ", group_of.size(),
-                  " entries, expected one per GVF (", gvfs, ")");
+  detail::require(static_cast<Eigen::Index>(group_of.size()) == gvfs, "returns: group_of has ",
+                  group_of.size(), " entries, expected one per GVF (", gvfs, ")");
   detail::require(gammas.rows() == steps, "returns: the gamma sequences have ", gammas.rows(),
                   " rows, expected one per step (", steps, ")");
   detail::require(gammas.cols() > 0, "returns: there must be at least one gamma sequence");
   for (std::size_t i = 0; i < group_of.size(); ++i)
-    detail::require(group_of[i] < static_cast<std::size_t>(gammas.cols()), "returns: GVF ", i, " names gamma sequence ",
-                    group_of[i], " but there are only ", gammas.cols());
+    detail::require(group_of[i] < static_cast<std::size_t>(gammas.cols()), "returns: GVF ", i,
+                    " names gamma sequence ", group_of[i], " but there are only ", gammas.cols());
   for (Eigen::Index t = 0; t < gammas.rows(); ++t)
     for (Eigen::Index g = 0; g < gammas.cols(); ++g)
       check_gamma(static_cast<double>(gammas(t, g)), "sequence", static_cast<std::size_t>(g), t);
 }
 
 template <class Derived>
-std::vector<double> group_gamma_max(const Eigen::MatrixBase<Derived>& gammas, const std::vector<std::size_t>& group_of) {
+std::vector<double> group_gamma_max(const Eigen::MatrixBase<Derived>& gammas,
+                                    const std::vector<std::size_t>& group_of) {
   std::vector<double> per_group(static_cast<std::size_t>(gammas.cols()), 0.0);
   for (Eigen::Index t = 0; t < gammas.rows(); ++t)
     for (Eigen::Index g = 0; g < gammas.cols(); ++g)
-      per_group[static_cast<std::size_t>(g)] = std::max(per_group[static_cast<std::size_t>(g)], static_cast<double>(gammas(t, g)));
+      per_group[static_cast<std::size_t>(g)] =
+          std::max(per_group[static_cast<std::size_t>(g)], static_cast<double>(gammas(t, g)));
   std::vector<double> per_gvf(group_of.size());
   for (std::size_t i = 0; i < group_of.size(); ++i) per_gvf[i] = per_group[group_of[i]];
   return per_gvf;
@@ -211,31 +217,35 @@ return_tails run_constant(const Eigen::MatrixBase<Derived>& cumulants, const std
                           const return_options& options, Write&& write) {
   options.validate();
   check_cumulants(cumulants);
-  detail::require(static_cast<Eigen::Index>(gammas.size()) == cumulants.cols(), "returns: got ", gammas.size(),
-                  " constant gammas, expected one per GVF (", cumulants.cols(), ")");
+  detail::require(static_cast<Eigen::Index>(gammas.size()) == cumulants.cols(), "returns: got ",
+                  gammas.size(), " constant gammas, expected one per GVF (", cumulants.cols(), ")");
   for (std::size_t i = 0; i < gammas.size(); ++i) check_gamma(gammas[i], "GVF", i, -1);
   return_tails tails;
   tail_bounds(cumulants, gammas, options, tails);
-  backward(cumulants, gammas.size(), identity(gammas.size()),
-           [&](std::size_t, std::vector<double>& out) { std::copy(gammas.begin(), gammas.end(), out.begin()); },
-           write, tails);
+  backward(
+      cumulants, gammas.size(), identity(gammas.size()),
+      [&](std::size_t, std::vector<double>& out) { std::copy(gammas.begin(), gammas.end(), out.begin()); },
+      write, tails);
   return tails;
 }
 
 template <class Derived, class GammaDerived, class Write>
-return_tails run_sequences(const Eigen::MatrixBase<Derived>& cumulants, const Eigen::MatrixBase<GammaDerived>& gammas,
-                           const std::vector<std::size_t>& group_of, const return_options& options, Write&& write) {
+return_tails run_sequences(const Eigen::MatrixBase<Derived>& cumulants,
+                           const Eigen::MatrixBase<GammaDerived>& gammas,
+                           const std::vector<std::size_t>& group_of, const return_options& options,
+                           Write&& write) {
   options.validate();
   check_cumulants(cumulants);
   check_groups(gammas, group_of, cumulants.rows(), cumulants.cols());
   return_tails tails;
   tail_bounds(cumulants, group_gamma_max(gammas, group_of), options, tails);
-  backward(cumulants, static_cast<std::size_t>(gammas.cols()), group_of,
-           [&](std::size_t t, std::vector<double>& out) {
-             for (std::size_t g = 0; g < out.size(); ++g)
-               out[g] = static_cast<double>(gammas(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(g)));
-           },
-           write, tails);
+  backward(
+      cumulants, static_cast<std::size_t>(gammas.cols()), group_of,
+      [&](std::size_t t, std::vector<double>& out) {
+        for (std::size_t g = 0; g < out.size(); ++g)
+          out[g] = static_cast<double>(gammas(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(g)));
+      },
+      write, tails);
   return tails;
 }
 
@@ -245,14 +255,15 @@ return_tails run_sequences(const Eigen::MatrixBase<Derived>& cumulants, const Ei
 /// double); gammas: P values in [0, 1]. Throws nexting::invalid_input on empty input, a size mismatch,
 /// a non-finite cumulant or a γ outside [0, 1].
 template <class Scalar = double, class Derived>
-return_table<Scalar> compute_returns(const Eigen::MatrixBase<Derived>& cumulants, const std::vector<double>& gammas,
-                                     const return_options& options = {}) {
+return_table<Scalar> compute_returns(const Eigen::MatrixBase<Derived>& cumulants,
+                                     const std::vector<double>& gammas, const return_options& options = {}) {
   static_assert(std::is_floating_point_v<Scalar>, "compute_returns: Scalar must be float or double");
   return_table<Scalar> table;
   table.values.resize(cumulants.rows(), cumulants.cols());
-  table.tails = returns_detail::run_constant(cumulants, gammas, options, [&](std::size_t t, std::size_t i, double g) {
-    table.values(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
-  });
+  table.tails =
+      returns_detail::run_constant(cumulants, gammas, options, [&](std::size_t t, std::size_t i, double g) {
+        table.values(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
+      });
   return table;
 }
 
@@ -262,25 +273,29 @@ return_table<Scalar> compute_returns(const Eigen::MatrixBase<Derived>& cumulants
 /// constant column. Throws nexting::invalid_input on a size mismatch, a group index ≥ G, a non-finite
 /// cumulant or a γ outside [0, 1].
 template <class Scalar = double, class Derived, class GammaDerived>
-return_table<Scalar> compute_returns(const Eigen::MatrixBase<Derived>& cumulants, const Eigen::MatrixBase<GammaDerived>& gammas,
-                                     const std::vector<std::size_t>& group_of, const return_options& options = {}) {
+return_table<Scalar> compute_returns(const Eigen::MatrixBase<Derived>& cumulants,
+                                     const Eigen::MatrixBase<GammaDerived>& gammas,
+                                     const std::vector<std::size_t>& group_of,
+                                     const return_options& options = {}) {
   static_assert(std::is_floating_point_v<Scalar>, "compute_returns: Scalar must be float or double");
   return_table<Scalar> table;
   table.values.resize(cumulants.rows(), cumulants.cols());
-  table.tails = returns_detail::run_sequences(cumulants, gammas, group_of, options, [&](std::size_t t, std::size_t i, double g) {
-    table.values(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
-  });
+  table.tails = returns_detail::run_sequences(
+      cumulants, gammas, group_of, options, [&](std::size_t t, std::size_t i, double g) {
+        table.values(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
+      });
   return table;
 }
 
 /// One γ sequence per GVF: gammas is T×P.
 template <class Scalar = double, class Derived, class GammaDerived>
 return_table<Scalar> compute_returns_per_gvf(const Eigen::MatrixBase<Derived>& cumulants,
-                                             const Eigen::MatrixBase<GammaDerived>& gammas, const return_options& options = {}) {
+                                             const Eigen::MatrixBase<GammaDerived>& gammas,
+                                             const return_options& options = {}) {
   detail::require(gammas.cols() == cumulants.cols(), "returns: got ", gammas.cols(),
                   " gamma sequences, expected one per GVF (", cumulants.cols(), ")");
-  return compute_returns<Scalar>(cumulants, gammas, returns_detail::identity(static_cast<std::size_t>(cumulants.cols())),
-                                 options);
+  return compute_returns<Scalar>(
+      cumulants, gammas, returns_detail::identity(static_cast<std::size_t>(cumulants.cols())), options);
 }
 
 /// In place, for runs too large to hold twice (120,000 × 2160 floats is 1 GB): data holds the
@@ -296,10 +311,12 @@ return_tails compute_returns_in_place(row_matrix<Scalar>& data, const std::vecto
 
 template <class Scalar, class GammaDerived>
 return_tails compute_returns_in_place(row_matrix<Scalar>& data, const Eigen::MatrixBase<GammaDerived>& gammas,
-                                      const std::vector<std::size_t>& group_of, const return_options& options = {}) {
-  return returns_detail::run_sequences(data, gammas, group_of, options, [&](std::size_t t, std::size_t i, double g) {
-    data(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
-  });
+                                      const std::vector<std::size_t>& group_of,
+                                      const return_options& options = {}) {
+  return returns_detail::run_sequences(
+      data, gammas, group_of, options, [&](std::size_t t, std::size_t i, double g) {
+        data(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
+      });
 }
 
 }  // namespace nexting::eval
