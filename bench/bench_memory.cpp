@@ -5,6 +5,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "peak_memory.hpp"
+
 #include <fstream>
 #include <nexting/critterbot/adapter.hpp>
 #include <nexting/critterbot/pen_simulator.hpp>
@@ -15,12 +17,6 @@ namespace cb = nexting::critterbot;
 
 namespace {
 
-double peak_rss_mb() {
-  std::ifstream status("/proc/self/status");
-  for (std::string line; std::getline(status, line);)
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;  // the value is in kB
-  return 0.0;
-}
 
 template <class Scalar>
 void bm_paper_process(benchmark::State& state) {

@@ -22,6 +22,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "peak_memory.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <fstream>
@@ -38,12 +40,6 @@ namespace ev = nexting::eval;
 
 namespace {
 
-double peak_rss_mb() {
-  std::ifstream status("/proc/self/status");
-  for (std::string line; std::getline(status, line);)
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;  // the value is in kB
-  return 0.0;
-}
 
 class stopwatch {
  public:

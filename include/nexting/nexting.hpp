@@ -3,6 +3,7 @@
 
 #include "nexting/config.hpp"
 #include "nexting/core/check.hpp"
+#include "nexting/core/threads.hpp"
 #include "nexting/features/runtime_tile_coder.hpp"
 #include "nexting/features/sparse_features.hpp"
 #include "nexting/features/tile_coder.hpp"

@@ -57,6 +57,7 @@
 #include <vector>
 
 #include "nexting/core/check.hpp"
+#include "nexting/core/threads.hpp"
 #include "nexting/eval/returns.hpp"
 #include "nexting/features/sparse_features.hpp"
 
@@ -390,19 +391,11 @@ class offline_accumulator {
 
   /// Threads for adding batches and solving. More than 1 needs a build with OpenMP (-fopenmp).
   void set_threads(std::size_t threads) {
-    detail::require(threads >= 1 && threads <= max_threads(), "offline optimum: threads must be in [1, ",
-                    max_threads(), "], got ", threads,
-                    max_threads() == 1 ? " (this build has no OpenMP)" : "");
+    detail::require_threads(threads, "offline optimum");
     threads_ = threads;
   }
   std::size_t threads() const noexcept { return threads_; }
-  static std::size_t max_threads() {
-#ifdef _OPENMP
-    return 256;
-#else
-    return 1;
-#endif
-  }
+  static std::size_t max_threads() { return detail::max_threads(); }
 
   /// Indices are 32-bit and the count array has n² entries.
   static constexpr std::size_t max_feature_dimension = std::size_t{1} << 20;

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "nexting/core/check.hpp"
+#include "nexting/core/threads.hpp"
 #include "nexting/features/sparse_features.hpp"
 #include "nexting/learn/td_lambda.hpp"
 
@@ -191,20 +192,12 @@ class learner_bank {
 
   /// Threads for the P-wide work of each step. More than 1 needs a build with OpenMP (-fopenmp).
   void set_threads(std::size_t threads) {
-    detail::require(threads >= 1 && threads <= max_threads(), "learner_bank: threads must be in [1, ", max_threads(),
-                    "], got ", threads, max_threads() == 1 ? " (this build has no OpenMP)" : "");
+    detail::require_threads(threads, "learner_bank");
     threads_ = threads;
   }
   std::size_t threads() const noexcept { return threads_; }
-  /// The most threads set_threads accepts: 256 with OpenMP (more threads than cores only slows a step
-  /// down), 1 without.
-  static std::size_t max_threads() {
-#ifdef _OPENMP
-    return 256;
-#else
-    return 1;
-#endif
-  }
+  /// The most threads set_threads accepts: 256 with OpenMP, 1 without.
+  static std::size_t max_threads() { return detail::max_threads(); }
 
   /// P, the number of GVFs.
   std::size_t size() const noexcept { return user_of_.size(); }
