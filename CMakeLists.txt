@@ -71,7 +71,16 @@ if(NEXTING_OPENMP)
   find_package(OpenMP COMPONENTS CXX)
 endif()
 
+# Sanitizers for the project's own targets, e.g. -DNEXTING_SANITIZE=address,undefined or =thread
+# (make sanitize). Empty: none.
+set(NEXTING_SANITIZE "" CACHE STRING "Sanitizers for the project's own targets (address,undefined | thread)")
+
 function(nexting_setup_target target)
+  if(NEXTING_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=${NEXTING_SANITIZE} -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=all)
+    target_link_options(${target} PRIVATE -fsanitize=${NEXTING_SANITIZE})
+  endif()
   if(NEXTING_OPENMP AND OpenMP_CXX_FOUND)
     target_link_libraries(${target} PRIVATE OpenMP::OpenMP_CXX)
   endif()

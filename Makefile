@@ -13,7 +13,7 @@ CLANG_FORMAT ?= clang-format
 .NOTPARALLEL:
 MAKEFLAGS += --no-print-directory
 
-.PHONY: all bootstrap configure build test demo bench format clean
+.PHONY: all bootstrap configure build test demo bench sanitize format clean
 
 all: build
 
@@ -42,6 +42,15 @@ bench: bootstrap build
 	python3 bench/report.py $(BUILD_DIR)/bench/bench_bank.json $(BUILD_DIR)/bench/bench_memory.json \
 	  --plot $(BUILD_DIR)/bench/scaling.png
 
+# The C++ tests (unit, examples, end to end) under AddressSanitizer and UndefinedBehaviorSanitizer, in
+# their own build folder. ThreadSanitizer is not wired yet (libgomp is not instrumented).
+SANITIZE_DIR ?= build-asan
+sanitize: bootstrap
+	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_SANITIZE=address,undefined \
+	  -DNEXTING_BUILD_BENCHMARKS=OFF $(CMAKE_ARGS)
+	cmake --build $(SANITIZE_DIR) -j $(JOBS)
+	ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j$(JOBS) -LE install
+
 format:
 	@dirs=""; for d in include tests examples bench; do [ -d "$$d" ] && dirs="$$dirs $$d"; done; \
 	if [ -n "$$dirs" ]; then \
@@ -49,4 +58,4 @@ format:
 	fi
 
 clean:
-	rm -rf $(BUILD_DIR)
+	rm -rf $(BUILD_DIR) $(SANITIZE_DIR)

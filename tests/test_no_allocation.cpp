@@ -6,6 +6,13 @@
 #include <cstdlib>
 #include <new>
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+// The sanitizers replace operator new themselves; a second replacement would mismatch their free().
+TEST_CASE("the allocation tests do not run under a sanitizer", "[allocation]") {
+  WARN("built with a sanitizer: the counting operator new is left out");
+}
+#else
+
 #include "nexting/critterbot/adapter.hpp"
 #include "nexting/critterbot/pen_simulator.hpp"
 #include "nexting/learn/learner_bank.hpp"
@@ -89,3 +96,4 @@ TEST_CASE("the paper's full step loop allocates nothing", "[adapter][allocation]
   for (int t = 0; t < 300; ++t) step();
   CHECK(allocations == before);
 }
+#endif
