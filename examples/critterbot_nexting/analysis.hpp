@@ -39,14 +39,21 @@ inline std::vector<nexting::eval::signal_range> cumulant_ranges(std::size_t gvf_
   return ranges;
 }
 
+/// The learning-curve verifier for every question of the horde, the same for TD(λ) and the optimum.
+template <class Scalar>
+nexting::eval::learning_curve<Scalar> make_gvf_curves(const cb::nexting_horde& questions) {
+  return nexting::eval::learning_curve<Scalar>(nexting::eval::discounts_for(questions.trace_groups(), 0.95),
+                                               questions.group_of(), cumulant_ranges(questions.size()),
+                                               nexting::eval::learning_curve_options{curve_window, 1e-3});
+}
+
 template <class Scalar>
 class online_analysis {
  public:
   using vector = typename nexting::learner_bank<Scalar>::vector;
 
-  online_analysis(const nexting::learner_bank<Scalar>& bank, std::size_t feature_dimension)
-      : curves_(nexting::eval::discounts_for(groups_of(bank), 0.95), group_ids(bank), cumulant_ranges(bank.size()),
-                nexting::eval::learning_curve_options{curve_window, 1e-3}),
+  online_analysis(const cb::nexting_horde& questions, std::size_t feature_dimension)
+      : curves_(make_gvf_curves<Scalar>(questions)),
         td0_(feature_dimension, 1, nexting::trace_group::constant(0.9875, 0.0), cb::paper_td_lambda()),
         td1_(feature_dimension, 1, nexting::trace_group::constant(0.9875, 1.0), cb::paper_td_lambda()),
         bias_(1, 1, nexting::trace_group::constant(0.9875, cb::paper_lambda), nexting::td_lambda{0.1}),
@@ -101,17 +108,6 @@ class online_analysis {
   }
 
  private:
-  static std::vector<nexting::trace_group> groups_of(const nexting::learner_bank<Scalar>& bank) {
-    std::vector<nexting::trace_group> groups;
-    for (std::size_t g = 0; g < bank.group_count(); ++g) groups.push_back(bank.group(g));
-    return groups;
-  }
-  static std::vector<std::size_t> group_ids(const nexting::learner_bank<Scalar>& bank) {
-    std::vector<std::size_t> ids(bank.size());
-    for (std::size_t i = 0; i < bank.size(); ++i) ids[i] = bank.group_of(i);
-    return ids;
-  }
-
   nexting::eval::learning_curve<Scalar> curves_;
   nexting::learner_bank<Scalar> td0_, td1_, bias_;
   nexting::eval::learning_curve<Scalar> comparison_curves_;
@@ -181,13 +177,7 @@ evaluation evaluate_run(const std::filesystem::path& analysis_dir, const online_
 
   // The optimum's predictions v*_t = φ_tᵀθ*, through the same verifier as TD(λ).
   start = clock::now();
-  std::vector<nexting::trace_group> groups;
-  for (std::size_t k = 0; k < bank.group_count(); ++k) groups.push_back(bank.group(k));
-  std::vector<std::size_t> group_of(p);
-  for (std::size_t i = 0; i < p; ++i) group_of[i] = bank.group_of(i);
-  nexting::eval::learning_curve<Scalar> optimal_curves(nexting::eval::discounts_for(groups, 0.95), group_of,
-                                                       cumulant_ranges(p),
-                                                       nexting::eval::learning_curve_options{curve_window, 1e-3});
+  nexting::eval::learning_curve<Scalar> optimal_curves = make_gvf_curves<Scalar>(questions);
   const Eigen::MatrixXf theta_t = optimum.weights.transpose();  // P×n: feature j's weights contiguous
   using vector = typename nexting::learner_bank<Scalar>::vector;
   vector v(static_cast<Eigen::Index>(p)), cumulants(static_cast<Eigen::Index>(p)), next_gammas;

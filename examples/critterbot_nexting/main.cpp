@@ -198,7 +198,7 @@ int run(const options& opt) {
     std::printf("  (no evaluation: it needs at least %ld steps, two 5-minute windows and the 8-s return's horizon)\n",
                 minimum_evaluation_steps);
   if (opt.analyze && steps >= minimum_evaluation_steps) {
-    analysis = std::make_unique<online_analysis<Scalar>>(bank, coder.dimension());
+    analysis = std::make_unique<online_analysis<Scalar>>(questions, coder.dimension());
     analysis->first_observation(unit);
   }
 
@@ -256,7 +256,7 @@ int run(const options& opt) {
     std::filesystem::create_directories(folder / "analysis");
     analysis->write(folder / "analysis");
     if (opt.progress) std::fprintf(stderr, "evaluating: returns, the offline optimum (equation 5), learning curves...\n");
-    results = evaluate_run(folder / "analysis", *analysis, cb::make_tile_coder(opt.seed), questions, bank);
+    results = evaluate_run(folder / "analysis", *analysis, coder, questions, bank);
   }
 
   run_summary summary;

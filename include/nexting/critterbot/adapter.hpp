@@ -101,12 +101,7 @@ class normaliser {
                                sensors()[i].name, " is not finite (", raw[static_cast<Eigen::Index>(i)], ")");
     for (std::size_t i = 0; i < sensor_count; ++i) {
       const auto k = static_cast<Eigen::Index>(i);
-      double u = (raw[k] - sensors()[i].lo) / (sensors()[i].hi - sensors()[i].lo);
-      if (u < 0.0 || u > 1.0) {
-        ++clamped_[i];
-        u = u < 0.0 ? 0.0 : 1.0;
-      }
-      unit[k] = u;
+      unit[k] = nexting::detail::to_unit_interval(raw[k], {sensors()[i].lo, sensors()[i].hi}, clamped_[i]);
     }
   }
 

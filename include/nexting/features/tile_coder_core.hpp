@@ -63,14 +63,7 @@ class tile_coder_core {
             " inputs, expected ", ranges_.size());
     for (std::size_t i = 0; i < ranges_.size(); ++i)
       require(std::isfinite(x[i]), "tile coder: input ", i, " is not finite (", x[i], ")");
-    for (std::size_t i = 0; i < ranges_.size(); ++i) {
-      double u = (x[i] - ranges_[i].lo) / (ranges_[i].hi - ranges_[i].lo);
-      if (u < 0.0 || u > 1.0) {
-        ++clamped_[i];
-        u = u < 0.0 ? 0.0 : 1.0;
-      }
-      unit_[i] = u;
-    }
+    for (std::size_t i = 0; i < ranges_.size(); ++i) unit_[i] = to_unit_interval(x[i], ranges_[i], clamped_[i]);
     out.reset(dimension_);
   }
 

@@ -31,6 +31,16 @@ struct input_range {
   double hi = 1.0;
 };
 
+namespace detail {
+/// x mapped linearly from range to [0, 1], clamped there; a clamp is counted in `clamped`.
+inline double to_unit_interval(double x, const input_range& range, std::uint64_t& clamped) noexcept {
+  const double u = (x - range.lo) / (range.hi - range.lo);
+  if (u >= 0.0 && u <= 1.0) return u;
+  ++clamped;
+  return u < 0.0 ? 0.0 : 1.0;
+}
+}  // namespace detail
+
 /// Options shared by both tile coders.
 struct tile_coder_options {
   /// Seeds the random offsets of every tiling (and the hash). The same seed gives the same features.
