@@ -62,6 +62,7 @@ class basic_reference_td_lambda {
   }
 
   const std::vector<Scalar>& weights(std::size_t i) const { return theta_[i]; }
+  const std::vector<Scalar>& trace(std::size_t i) const { return trace_[i]; }
   const std::vector<double>& predictions() const { return predictions_; }
   const std::vector<double>& td_errors() const { return td_errors_; }
 

@@ -70,11 +70,12 @@ struct error_tracker {
 struct comparison {
   double predictions, td_errors, weights;
   std::size_t renormalised_traces;
+  double synchronised_traces = 0.0;  // the worst relative error of trace(g) after synchronise()
 };
 
 template <class Scalar>
 comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint64_t seed, std::size_t threads = 1,
-                                  std::size_t copies = 1) {
+                                  std::size_t copies = 1, std::size_t synchronise_every = 0) {
   smooth_stream stream(seed);
   const std::size_t groups = mixed_groups.size(), p = 3 * groups * copies;
   std::vector<std::size_t> group_of(p);
@@ -91,6 +92,7 @@ comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint
   vector r(p), gammas(groups);
   std::vector<double> r_ref(p), gammas_ref(p);
   error_tracker predictions(p), td_errors(p);
+  double result_traces = 0.0;
   sparse_features phi(stream.dimension());
   for (std::size_t t = 0; t < steps; ++t) {
     phi = stream.features();
@@ -109,6 +111,24 @@ comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint
       predictions.add(i, bank.predictions()[i], reference.predictions()[i]);
       td_errors.add(i, bank.td_errors()[i], reference.td_errors()[i]);
     }
+    if (synchronise_every > 0 && t % synchronise_every == synchronise_every - 1) {
+      bank.synchronise();
+      for (std::size_t i = 0; i < p; ++i) {
+        // After synchronise() the stored matrix is θ itself, and z is the trace e (of step t + 1's start,
+        // i.e. e_t, before the next decay).
+        const auto theta = bank.weights(i);
+        const auto stored = bank.stored_weights().row(static_cast<Eigen::Index>(bank.storage_slot(i)));
+        for (std::size_t j = 0; j < stream.dimension(); ++j) REQUIRE(stored[j] == theta[j]);
+        const auto& z = bank.trace(group_of[i]);
+        REQUIRE(bank.trace_scale(group_of[i]) == 1.0);
+        double error = 0.0, scale = 1e-300;
+        for (std::size_t j = 0; j < stream.dimension(); ++j) {
+          error = std::max(error, std::abs(z[j] - reference.trace(i)[j]));
+          scale = std::max(scale, std::abs(reference.trace(i)[j]));
+        }
+        result_traces = std::max(result_traces, error / scale);
+      }
+    }
   }
   double weights = 0.0;
   for (std::size_t i = 0; i < p; ++i) {
@@ -120,7 +140,7 @@ comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint
     }
     weights = std::max(weights, error / scale);
   }
-  return {predictions.worst_relative(), td_errors.worst_relative(), weights, bank.trace_support(3)};
+  return {predictions.worst_relative(), td_errors.worst_relative(), weights, bank.trace_support(3), result_traces};
 }
 
 }  // namespace
@@ -169,6 +189,19 @@ TEMPLATE_TEST_CASE("the threaded learner_bank equals the textbook TD(lambda)", "
     CHECK(c.predictions <= tolerance<TestType>::relative);
     CHECK(c.weights <= tolerance<TestType>::relative);
   }
+}
+
+TEMPLATE_TEST_CASE("learner_bank::synchronise makes the stored state the true weights and traces",
+                   "[learner_bank][reference]", float, double) {
+  td_lambda params;
+  params.alpha = 0.1 / 17.0;
+  // Synchronising every 7 steps (and checking the stored matrix and traces each time) changes nothing
+  // beyond rounding: the learning still equals the textbook TD(λ).
+  const comparison c = compare_with_reference<TestType>(1500, params, 11, 1, 1, 7);
+  INFO("predictions " << c.predictions << ", weights " << c.weights << ", traces " << c.synchronised_traces);
+  CHECK(c.predictions <= tolerance<TestType>::relative);
+  CHECK(c.weights <= tolerance<TestType>::relative);
+  CHECK(c.synchronised_traces <= 1e-12);
 }
 
 TEST_CASE("learner_bank keeps one trace per group, however many GVFs", "[learner_bank]") {

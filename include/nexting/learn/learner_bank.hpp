@@ -190,6 +190,32 @@ class learner_bank {
     return theta;
   }
 
+  /// Folds the lazy parts of every trace into the stored state: afterwards stored_weights() holds θ
+  /// exactly (column j: feature j's weights, rows in storage order, see storage_slot) and trace(g) holds
+  /// e exactly, until the next step. The learning itself is unchanged (this is the renormalisation a step
+  /// does when B_t gets small, done now and for every group). Costs O(trace support × P), like a dense step.
+  void synchronise() {
+    for (std::size_t g = 0; g < groups_.size(); ++g) {
+      start_epoch(g, groups_[g].scale);
+      finish_pending(g);
+    }
+  }
+
+  /// θ̃, the stored P×n weights: column j holds feature j, row storage_slot(i) holds GVF i. The true
+  /// weights are θ̃ plus the lazy trace terms (see the header comment): equal to θ̃ after synchronise().
+  /// Adding Δ to an entry adds Δ to that weight at any time; predictions() are updated by the next step.
+  const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& stored_weights() const noexcept { return theta_; }
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& stored_weights() noexcept { return theta_; }
+  /// The row of stored_weights() that holds GVF i (GVFs are stored grouped by trace).
+  std::size_t storage_slot(std::size_t i) const {
+    detail::require(i < size(), "learner_bank: GVF index ", i, " is out of range for ", size(), " GVFs");
+    return slot_of_[i];
+  }
+  /// The stored trace z of group g (n values): the trace is e = trace_scale(g) × z, and z = e after
+  /// synchronise().
+  const std::vector<double>& trace(std::size_t g) const { return groups_.at(g).z; }
+  double trace_scale(std::size_t g) const { return groups_.at(g).scale; }
+
   /// Threads for the P-wide work of each step. More than 1 needs a build with OpenMP (-fopenmp).
   void set_threads(std::size_t threads) {
     detail::require_threads(threads, "learner_bank");
@@ -329,18 +355,22 @@ class learner_bank {
     }
   }
 
+  /// Folds all of group g's unfinished old epoch into θ̃ now.
+  void finish_pending(std::size_t g) {
+    if (groups_[g].pending.empty()) return;
+    urgent_.clear();
+    take_background_folds(g, groups_[g].pending.size(), urgent_);
+    for_each_range([&](std::size_t lo, std::size_t hi) {
+      for (const fold& f : urgent_) apply_fold(f, lo, hi);
+    });
+  }
+
   /// A new epoch for the group: the current (z, D) become pending, z is multiplied by `factor` (B_t of the
   /// old epoch), entries below the trace floor are dropped, and B = 1, D = 0. An unfinished older epoch is
   /// folded first, all at once (the schedule in step_unchecked makes that rare).
   void start_epoch(std::size_t g, double factor) {
     group_state& group = groups_[g];
-    if (!group.pending.empty()) {
-      urgent_.clear();
-      take_background_folds(g, group.pending.size(), urgent_);
-      for_each_range([&](std::size_t lo, std::size_t hi) {
-        for (const fold& f : urgent_) apply_fold(f, lo, hi);
-      });
-    }
+    finish_pending(g);
     auto d = segment(d_, group);
     const bool pending = (d.array() != Scalar(0)).any();
     if (pending) {
