@@ -13,7 +13,7 @@ CLANG_FORMAT ?= clang-format
 .NOTPARALLEL:
 MAKEFLAGS += --no-print-directory
 
-.PHONY: all bootstrap configure build test demo bench sanitize format clean
+.PHONY: all bootstrap configure build python test demo bench sanitize format clean
 
 all: build
 
@@ -26,9 +26,16 @@ configure:
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
-# A later step will append the Python tests here.
-test: bootstrap build
+# The Python package, installed by pip (scikit-build-core, as `pip install .` does) into a folder of the
+# build, not into the user's site-packages; pytest runs against it.
+PYTHON ?= python3
+PY_SITE ?= $(BUILD_DIR)/python-site
+python: bootstrap
+	$(PYTHON) -m pip install --quiet --no-build-isolation --no-deps --upgrade --target $(PY_SITE) .
+
+test: bootstrap build python
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
+	PYTHONPATH=$(abspath $(PY_SITE)) NEXTING_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PYTHON) -m pytest -q python/tests
 
 demo: bootstrap build
 	$(BUILD_DIR)/examples/critterbot_nexting/critterbot_nexting $(ARGS)

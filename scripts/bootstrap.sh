@@ -4,8 +4,9 @@
 set -euo pipefail
 
 APT_PACKAGES=(cmake g++ make libeigen3-dev catch2 libbenchmark-dev python3)
-# Python packages for later steps (bindings / python tests) go here, e.g. (numpy pytest).
-PIP_PACKAGES=(numpy matplotlib)  # plots of the benchmarks and the evaluation
+# numpy and matplotlib: the evaluation and its plots; pybind11, scikit-build-core: building the Python
+# package (pip install .); pytest: its tests.
+PIP_PACKAGES=(numpy matplotlib pybind11 scikit-build-core pytest)
 
 log() { echo "[bootstrap] $*" >&2; }
 

@@ -324,12 +324,8 @@ class pen_simulator {
     *this = std::move(copy);
   }
 
- private:
-  static constexpr double pi = 3.14159265358979323846;
-  static constexpr double two_pi = 2 * pi;
-  static constexpr const char* state_tag = "nexting::critterbot::pen_simulator state v1";
-
   // --- Options ----------------------------------------------------------------------------------------
+  /// Every option by name, with the check validated() applies (for bindings and config files).
   enum class rule { positive, nonnegative, probability, finite };
   struct option_field {
     const char* name;
@@ -397,6 +393,12 @@ class pen_simulator {
     }};
     return fields;
   }
+
+ private:
+  static constexpr double pi = 3.14159265358979323846;
+  static constexpr double two_pi = 2 * pi;
+  static constexpr const char* state_tag = "nexting::critterbot::pen_simulator state v1";
+
   static std::array<double, option_count> options_values(const pen_options& o) {
     std::array<double, option_count> values{};
     const auto& fields = option_fields();

@@ -1,0 +1,29 @@
+# The nexting._nexting extension module. Built by scikit-build-core from the top-level pyproject.toml
+# (pip install .), which sets NEXTING_BUILD_PYTHON=ON; or in a CMake build tree for development.
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.12 CONFIG QUIET)
+if(NOT pybind11_FOUND)
+  # pip's pybind11 knows where its CMake files are.
+  execute_process(COMMAND "${Python_EXECUTABLE}" -m pybind11 --cmakedir OUTPUT_VARIABLE pybind11_DIR
+                  OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE pybind11_status)
+  find_package(pybind11 2.12 CONFIG REQUIRED)
+endif()
+
+pybind11_add_module(_nexting MODULE
+  src/module.cpp src/features.cpp src/learn.cpp src/horde.cpp src/critterbot.cpp src/eval.cpp)
+target_link_libraries(_nexting PRIVATE nexting::nexting)
+nexting_setup_target(_nexting)
+# pybind11 code is full of intentional shadowing and unused-parameter patterns in lambdas; keep -Wall.
+target_compile_options(_nexting PRIVATE -Wno-pedantic)
+
+if(SKBUILD)
+  install(TARGETS _nexting LIBRARY DESTINATION nexting)
+else()
+  # In a build tree: the package next to the module, so PYTHONPATH=<build>/python/site works.
+  set(site "${CMAKE_CURRENT_BINARY_DIR}/site/nexting")
+  set_target_properties(_nexting PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${site}")
+  file(GLOB package_files CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/nexting/*.py" "${CMAKE_CURRENT_SOURCE_DIR}/nexting/*.pyi"
+       "${CMAKE_CURRENT_SOURCE_DIR}/nexting/py.typed")
+  add_custom_command(TARGET _nexting POST_BUILD
+                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${package_files} "${site}")
+endif()

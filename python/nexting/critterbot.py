@@ -1,0 +1,169 @@
+"""The Critterbot robot of the paper: sensors, tile coding, its 2160 questions, logs and the pen simulator.
+
+The names mirror the C++ adapter (include/nexting/critterbot/): ``paper_layout`` and ``tile_coder`` give
+the paper's feature vector (n = 6065, 457 active), ``paper_horde`` its 2160 questions plus section 6's
+power question, with the same GVF indices as the C++ main job (``sensor_gvf``, ``feature_gvf``,
+``power_gvf``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import List, Sequence
+
+import numpy as np
+
+from . import _nexting
+from ._nexting import TileCoder
+from ._nexting.critterbot import (
+    Normaliser,
+    PenSimulator,
+    choose_feature_targets,
+    feature_gvf,
+    light_saturation_gamma,
+    log_columns,
+    motor_power,
+    paper_active_count,
+    paper_alpha,
+    paper_feature_count,
+    paper_feature_targets,
+    paper_gammas,
+    paper_gvf_count,
+    paper_lambda,
+    paper_layout,
+    power_gvf,
+    sensor_count,
+    sensor_gvf,
+    sensor_groups,
+    sensor_index,
+    sensor_limits,
+    sensor_names,
+)
+from .horde import Horde
+
+__all__ = [
+    "CrtrLog", "Normaliser", "PenSimulator", "ResampledLog", "SensorLog", "choose_feature_targets",
+    "feature_gvf", "light_saturation_gamma", "load_log", "log_columns", "motor_power", "normalise", "paper_active_count",
+    "paper_alpha", "paper_feature_count", "paper_feature_targets", "paper_gammas", "paper_gvf_count",
+    "paper_horde", "paper_lambda", "paper_layout", "power_gvf", "read_crtrlog", "resample_10hz",
+    "sensor_count", "sensor_groups", "sensor_gvf", "sensor_index", "sensor_limits", "sensor_names",
+    "tile_coder", "to_sensors",
+]
+
+#: The names of section 6's signal and gamma function in ``paper_horde``.
+POWER_SIGNAL = "power"
+LIGHT_GAMMA = "light-saturated"
+
+
+def tile_coder(seed: int = 0) -> TileCoder:
+    """The paper's tile coder: ``paper_layout()`` over the 53 normalised sensors in [0, 1], with a bias."""
+    return TileCoder([(0.0, 1.0)] * sensor_count, paper_layout(), seed=seed, bias=True)
+
+
+def normalise(raw) -> np.ndarray:
+    """Raw readings (53, or T x 53) mapped to [0, 1] from each sensor's limits and clamped there.
+    Use a :class:`Normaliser` to count the clamps."""
+    return Normaliser().normalise(raw)
+
+
+def paper_horde(feature_targets: Sequence[int], *, with_power: bool = True,
+                feature_dimension: int = paper_feature_count) -> Horde:
+    """The paper's questions over normalised sensors: 53 sensors and the given features (normally
+    ``choose_feature_targets(n, seed)``, 487 of them), each at the four ``paper_gammas`` with lambda 0.9, in
+    the order of ``sensor_gvf`` and ``feature_gvf``; then section 6's power question (``power_gvf``), whose
+    signal and gamma are computed from the sensor rows by ``motor_power`` and ``light_saturation_gamma``."""
+    horde = Horde(
+        sensor_count,
+        feature_dimension,
+        signals={POWER_SIGNAL: motor_power} if with_power else None,
+        gamma_functions={LIGHT_GAMMA: light_saturation_gamma} if with_power else None,
+    )
+    for s in range(sensor_count):
+        for gamma in paper_gammas:
+            horde.add_sensor(s, gamma=gamma, lambda_=paper_lambda)
+    for feature in feature_targets:
+        for gamma in paper_gammas:
+            horde.add_feature(int(feature), gamma=gamma, lambda_=paper_lambda)
+    if with_power:
+        horde.add_signal(POWER_SIGNAL, gamma=LIGHT_GAMMA, lambda_=paper_lambda)
+    return horde
+
+
+@dataclass(frozen=True)
+class CrtrLog:
+    """A parsed ``.crtrlog``: column names (column 0 is the time in ms) and the rows x columns values."""
+
+    source: str
+    columns: List[str]
+    values: np.ndarray
+    line_numbers: np.ndarray
+    skipped_lines: int
+    skip_reasons: List[str]
+
+    @property
+    def rows(self) -> int:
+        return int(self.values.shape[0])
+
+    def column(self, name: str) -> np.ndarray:
+        """The values of one column (a view)."""
+        try:
+            return self.values[:, self.columns.index(name)]
+        except ValueError:
+            raise ValueError(f"{self.source}: no column {name!r}") from None
+
+
+@dataclass(frozen=True)
+class SensorLog:
+    """A log's 53 sensors in raw units, one row per log row; NaN where a reading is missing."""
+
+    source: str
+    times: np.ndarray
+    values: np.ndarray
+    missing: np.ndarray
+
+
+@dataclass(frozen=True)
+class ResampledLog:
+    """Sensors on a uniform 100 ms grid (the last reading in each bin, else the previous sample's)."""
+
+    source: str
+    times: np.ndarray
+    values: np.ndarray
+    held: np.ndarray
+    empty_bins: int
+
+    def complete_rows(self) -> np.ndarray:
+        """The samples from the first one at which every sensor has a reading (as the C++ main job)."""
+        finite = np.isfinite(self.values).all(axis=1)
+        if not finite.any():
+            raise ValueError(f"{self.source}: no 100 ms sample has a reading of every sensor")
+        return self.values[int(np.argmax(finite)):]
+
+
+def read_crtrlog(path, *, skip_malformed: bool = False, max_skip_reasons: int = 20) -> CrtrLog:
+    """Reads an RLPark ``.crtrlog`` file. Raises ValueError naming the file and line of the first malformed
+    line, unless ``skip_malformed`` (then such lines are skipped and counted)."""
+    d = _nexting.critterbot._read_crtrlog(str(path), bool(skip_malformed), int(max_skip_reasons))
+    return CrtrLog(d["source"], list(d["columns"]), d["values"], d["line_numbers"], int(d["skipped_lines"]),
+                   list(d["skip_reasons"]))
+
+
+def to_sensors(log: CrtrLog) -> SensorLog:
+    """The 53 sensors of a log, in ``sensor_names`` order (raw units, NaN where missing)."""
+    d = _nexting.critterbot._to_sensors(log.source, log.columns, log.values, log.line_numbers)
+    return SensorLog(log.source, d["times"], d["values"], d["missing"])
+
+
+def resample_10hz(log) -> ResampledLog:
+    """A SensorLog (or a CrtrLog) resampled to the paper's 10 Hz."""
+    if isinstance(log, CrtrLog):
+        log = to_sensors(log)
+    d = _nexting.critterbot._resample_10hz(log.source, log.times, log.values)
+    return ResampledLog(log.source, d["times"], d["values"], d["held"], int(d["empty_bins"]))
+
+
+def load_log(path, *, skip_malformed: bool = False) -> np.ndarray:
+    """A log's complete 10 Hz samples, T x 53 raw readings: read, map, resample, drop the leading
+    samples before every sensor has a reading. What the C++ main job replays with --log."""
+    return resample_10hz(read_crtrlog(path, skip_malformed=skip_malformed)).complete_rows()
+

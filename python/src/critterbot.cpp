@@ -1,0 +1,326 @@
+// The Critterbot adapter: sensors, normalisation, section 6's power cumulant and light γ (vectorised over
+// a batch), the paper's feature targets, the .crtrlog reader and the pen simulator. The paper's layout and
+// horde are assembled in nexting/critterbot.py from these and the generic classes.
+#include <sstream>
+
+#include "common.hpp"
+#include "nexting/critterbot/adapter.hpp"
+#include "nexting/critterbot/crtrlog.hpp"
+#include "nexting/critterbot/pen_simulator.hpp"
+
+namespace nexting::python {
+
+namespace {
+
+namespace cb = nexting::critterbot;
+
+/// A T x 53 (or 53) float64 array in place, or converted once.
+py::array_t<double, py::array::c_style> sensor_rows(const py::handle& obj, const char* what) {
+  auto a = as_array<double>(obj, what);
+  if (a.ndim() == 1) a = as_array<double>(obj, what, {static_cast<long>(cb::sensor_count)});
+  else a = as_array<double>(obj, what, {-1, static_cast<long>(cb::sensor_count)});
+  return a;
+}
+
+std::size_t row_count(const py::array& a) { return a.ndim() == 1 ? 1 : static_cast<std::size_t>(a.shape(0)); }
+
+/// f(observation of row t) for every row of normalised readings: a float for one row, else a T array.
+template <class F>
+py::object per_row(const py::handle& unit, const char* what, F f) {
+  auto a = sensor_rows(unit, what);
+  const std::size_t rows = row_count(a);
+  require_finite(a.data(), rows, cb::sensor_count, what);
+  const sparse_features none(1);
+  py::array_t<double> out(static_cast<py::ssize_t>(rows));
+  for (std::size_t t = 0; t < rows; ++t) {
+    const Eigen::Map<const Eigen::VectorXd> row(a.data() + t * cb::sensor_count, cb::sensor_count);
+    out.mutable_data()[t] = f(observation{row, none});
+  }
+  if (a.ndim() == 1) return py::float_(out.at(0));
+  return std::move(out);
+}
+
+/// A row-major copy of an Eigen matrix.
+py::array_t<double> rows_of(const Eigen::MatrixXd& m) {
+  py::array_t<double> out({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.mutable_data(), m.rows(),
+                                                                                    m.cols()) = m;
+  return out;
+}
+
+template <class Container>
+py::array_t<std::int64_t> counts_of(const Container& c) {
+  py::array_t<std::int64_t> out(static_cast<py::ssize_t>(c.size()));
+  std::copy(c.begin(), c.end(), out.mutable_data());
+  return out;
+}
+
+py::dict to_dict(const cb::crtrlog& log) {
+  py::dict d;
+  d["source"] = log.source;
+  d["columns"] = log.columns;
+  py::array_t<double> values({static_cast<py::ssize_t>(log.rows), static_cast<py::ssize_t>(log.column_count())});
+  std::copy(log.values.begin(), log.values.end(), values.mutable_data());
+  d["values"] = values;
+  d["line_numbers"] = counts_of(log.line_numbers);
+  d["skipped_lines"] = log.skipped_lines;
+  d["skip_reasons"] = log.skip_reasons;
+  return d;
+}
+
+/// The C++ crtrlog back from the arrays of a Python CrtrLog (checked as the reader would).
+cb::crtrlog from_arrays(const std::string& source, std::vector<std::string> columns, const py::handle& values,
+                        const py::handle& line_numbers) {
+  auto v = as_array<double>(values, "values", {-1, static_cast<long>(columns.size())});
+  cb::crtrlog log;
+  log.source = source;
+  log.columns = std::move(columns);
+  log.rows = static_cast<std::size_t>(v.shape(0));
+  log.values.assign(v.data(), v.data() + v.size());
+  auto lines = as_array<std::int64_t>(line_numbers, "line_numbers", {static_cast<long>(log.rows)});
+  log.line_numbers.assign(lines.data(), lines.data() + lines.size());
+  require_finite(v.data(), log.rows, log.columns.size(), "values");
+  return log;
+}
+
+struct py_simulator {
+  cb::pen_simulator sim;
+  std::mutex busy;
+  py_simulator(std::uint64_t seed, const cb::pen_options& options) : sim(seed, options) {}
+};
+
+py::array_t<double> copy_vector(const Eigen::VectorXd& v) {
+  py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.data(), v.data() + v.size(), out.mutable_data());
+  return out;
+}
+
+}  // namespace
+
+void bind_critterbot(py::module_& m) {
+  m.attr("sensor_count") = cb::sensor_count;
+  py::list names, columns;
+  py::array_t<double> limits({static_cast<py::ssize_t>(cb::sensor_count), py::ssize_t{2}});
+  for (std::size_t i = 0; i < cb::sensor_count; ++i) {
+    names.append(std::string(cb::sensors()[i].name));
+    columns.append(std::string(cb::sensors()[i].log_column));
+    limits.mutable_at(i, 0) = cb::sensors()[i].lo;
+    limits.mutable_at(i, 1) = cb::sensors()[i].hi;
+  }
+  limits.attr("flags").attr("writeable") = false;
+  m.attr("sensor_names") = py::tuple(names);
+  m.attr("log_columns") = py::tuple(columns);
+  m.attr("sensor_limits") = limits;
+  py::dict groups;
+  groups["IRDistance"] = py::make_tuple(cb::index::ir_distance, 10);
+  groups["Light"] = py::make_tuple(cb::index::light, 4);
+  groups["IRLight"] = py::make_tuple(cb::index::ir_light, 8);
+  groups["Thermal"] = py::make_tuple(cb::index::thermal, 8);
+  groups["RotationalVelocity"] = py::make_tuple(cb::index::rotational_velocity, 1);
+  groups["Mag"] = py::make_tuple(cb::index::mag, 3);
+  groups["Accel"] = py::make_tuple(cb::index::accel, 3);
+  groups["MotorSpeed"] = py::make_tuple(cb::index::motor_speed, 3);
+  groups["MotorVoltage"] = py::make_tuple(cb::index::motor_voltage, 3);
+  groups["MotorCurrent"] = py::make_tuple(cb::index::motor_current, 3);
+  groups["MotorTemperature"] = py::make_tuple(cb::index::motor_temperature, 3);
+  groups["OverheatingFlag"] = py::make_tuple(cb::index::overheating_flag, 1);
+  groups["LastAction"] = py::make_tuple(cb::index::last_action, 3);
+  m.attr("sensor_groups") = groups;
+  m.def("sensor_index", [](const std::string& name) { return cb::sensor_index(name); }, py::arg("name"),
+        "The index of the sensor with this name (as in sensor_names).");
+
+  m.attr("paper_feature_count") = cb::paper_feature_count;
+  m.attr("paper_active_count") = cb::paper_active_count;
+  m.attr("paper_gammas") = py::make_tuple(cb::paper_gammas[0], cb::paper_gammas[1], cb::paper_gammas[2], cb::paper_gammas[3]);
+  m.attr("paper_lambda") = cb::paper_lambda;
+  m.attr("paper_feature_targets") = cb::paper_feature_targets;
+  m.attr("paper_gvf_count") = cb::paper_gvf_count;
+  m.attr("paper_alpha") = cb::paper_td_lambda().alpha;
+  m.attr("power_gvf") = cb::power_gvf;
+  m.def("sensor_gvf", &cb::sensor_gvf, py::arg("sensor"), py::arg("timescale"),
+        "The index of the GVF predicting sensor `sensor` at paper_gammas[timescale].");
+  m.def("feature_gvf", &cb::feature_gvf, py::arg("target"), py::arg("timescale"),
+        "The index of the GVF predicting the target-th chosen feature at paper_gammas[timescale].");
+  m.def(
+      "paper_layout", [] { return cb::paper_layout(); },
+      "The paper's tile-coding table as TilingSpec over the 53 normalised sensors (n = 6065, 457 active).");
+  m.def(
+      "choose_feature_targets",
+      [](std::size_t feature_dimension, std::uint64_t seed) { return counts_of(cb::choose_feature_targets(feature_dimension, seed)); },
+      py::arg("feature_dimension"), py::arg("seed"),
+      "The 487 feature components the paper predicts, drawn from the n - 1 non-bias features with this seed.");
+
+  py::class_<cb::normaliser>(m, "Normaliser",
+                             "Maps raw readings to [0, 1] from each sensor's limits, clamping and counting what "
+                             "falls outside.")
+      .def(py::init<>())
+      .def(
+          "normalise",
+          [](cb::normaliser& n, const py::handle& raw) {
+            auto a = sensor_rows(raw, "raw");
+            const std::size_t rows = row_count(a);
+            for (std::size_t t = 0; t < rows; ++t)  // checked first: on error nothing is counted
+              for (std::size_t i = 0; i < cb::sensor_count; ++i)
+                detail::require(std::isfinite(a.data()[t * cb::sensor_count + i]), "critterbot: sensor ",
+                                cb::sensors()[i].name, " is not finite (", a.data()[t * cb::sensor_count + i],
+                                ") at row ", t);
+            py::array_t<double> out(a.request().shape);
+            for (std::size_t t = 0; t < rows; ++t) {
+              Eigen::Map<Eigen::VectorXd> unit(out.mutable_data() + t * cb::sensor_count, cb::sensor_count);
+              n.normalise(Eigen::Map<const Eigen::VectorXd>(a.data() + t * cb::sensor_count, cb::sensor_count), unit);
+            }
+            return out;
+          },
+          py::arg("raw"), "Raw readings (53, or T x 53) to [0, 1]; a new array of the same shape.")
+      .def_property_readonly("clamp_counts", [](const cb::normaliser& n) { return counts_of(n.clamp_counts()); },
+                             "Per sensor, how many readings were outside the raw limits and clamped.");
+
+  m.def(
+      "motor_power", [](const py::handle& unit) { return per_row(unit, "unit", cb::motor_power{}); }, py::arg("unit"),
+      "Section 6's cumulant, the wheels' power sum_i |MotorVoltage_i| x MotorCurrent_i in units of one motor's "
+      "maximum, from normalised readings (53 -> float, T x 53 -> T values).");
+  m.def(
+      "light_saturation_gamma", [](const py::handle& unit) { return per_row(unit, "unit", cb::light_saturation_gamma{}); },
+      py::arg("unit"),
+      "Section 6's gamma: 0.1 when a light sensor is saturated (normalised >= 0.99), else 0.95 (53 -> float, "
+      "T x 53 -> T values).");
+
+  m.def(
+      "_read_crtrlog",
+      [](const std::string& path, bool skip_malformed, std::size_t max_skip_reasons) {
+        cb::crtrlog_options options;
+        options.skip_malformed = skip_malformed;
+        options.max_skip_reasons = max_skip_reasons;
+        cb::crtrlog log;
+        {
+          py::gil_scoped_release release;
+          log = cb::read_crtrlog(path, options);
+        }
+        return to_dict(log);
+      },
+      py::arg("path"), py::arg("skip_malformed"), py::arg("max_skip_reasons"));
+  m.def(
+      "_to_sensors",
+      [](const std::string& source, std::vector<std::string> columns, const py::handle& values,
+         const py::handle& line_numbers) {
+        const cb::sensor_log s = cb::to_sensors(from_arrays(source, std::move(columns), values, line_numbers));
+        py::dict d;
+        d["times"] = copy_vector(s.times);
+        d["values"] = rows_of(s.values);
+        d["missing"] = counts_of(s.missing);
+        return d;
+      },
+      py::arg("source"), py::arg("columns"), py::arg("values"), py::arg("line_numbers"));
+  m.def(
+      "_resample_10hz",
+      [](const std::string& source, const py::handle& times, const py::handle& values) {
+        auto t = as_array<double>(times, "times", {-1});
+        auto v = as_array<double>(values, "values", {t.shape(0), static_cast<long>(cb::sensor_count)});
+        cb::sensor_log log;
+        log.source = source;
+        log.times = Eigen::Map<const Eigen::VectorXd>(t.data(), t.shape(0));
+        log.values = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            v.data(), v.shape(0), v.shape(1));
+        const cb::resampled_log r = cb::resample_10hz(log);
+        py::dict d;
+        d["times"] = copy_vector(r.times);
+        d["values"] = rows_of(r.values);
+        d["held"] = counts_of(r.held);
+        d["empty_bins"] = r.empty_bins;
+        return d;
+      },
+      py::arg("source"), py::arg("times"), py::arg("values"));
+
+  py::class_<py_simulator>(m, "PenSimulator",
+                           "The synthetic pen: a Critterbot following the walls of a 2 m pen with a lamp, under the "
+                           "paper's wall-following policy, giving the 53 raw sensor readings every 100 ms.")
+      .def(py::init([](std::uint64_t seed, const py::dict& options) {
+             cb::pen_options o;
+             for (const auto& item : options) {
+               const std::string name = py::str(item.first);
+               bool found = false;
+               for (const auto& field : cb::pen_simulator::option_fields())
+                 if (name == field.name) {
+                   if (!py::isinstance<py::float_>(item.second) && !py::isinstance<py::int_>(item.second))
+                     throw py::type_error("PenSimulator: option '" + name + "' must be a number");
+                   o.*(field.member) = item.second.cast<double>();
+                   found = true;
+                 }
+               detail::require(found, "PenSimulator: there is no option named '", name, "'");
+             }
+             return std::make_unique<py_simulator>(seed, o);
+           }),
+           py::arg("seed") = 0, py::arg("options") = py::dict(),
+           "seed: the random generator. options: a dict overriding any of PenSimulator.default_options().")
+      .def_static(
+          "default_options",
+          [] {
+            py::dict d;
+            const cb::pen_options o;
+            for (const auto& field : cb::pen_simulator::option_fields()) d[field.name] = o.*(field.member);
+            return d;
+          },
+          "Every option and its default (lengths in m, times in s, sensor values in raw units).")
+      .def_property_readonly("options",
+                             [](const py_simulator& s) {
+                               py::dict d;
+                               for (const auto& field : cb::pen_simulator::option_fields())
+                                 d[field.name] = s.sim.options().*(field.member);
+                               return d;
+                             })
+      .def(
+          "step", [](py_simulator& s) { std::lock_guard<std::mutex> lock(s.busy); return copy_vector(s.sim.step()); },
+          "Advances 100 ms and returns the new raw sensor vector (53 values, a new array).")
+      .def(
+          "run",
+          [](py_simulator& s, std::size_t steps) {
+            py::array_t<double> sensors({static_cast<py::ssize_t>(steps), static_cast<py::ssize_t>(cb::sensor_count)});
+            py::array_t<double> actions({static_cast<py::ssize_t>(steps), py::ssize_t{3}});
+            double* x = sensors.mutable_data();
+            double* a = actions.mutable_data();
+            without_gil(s.busy, [&] {
+              for (std::size_t t = 0; t < steps; ++t) {
+                const Eigen::VectorXd& raw = s.sim.step();
+                std::copy(raw.data(), raw.data() + raw.size(), x + t * cb::sensor_count);
+                const Eigen::Vector3d action = s.sim.action();
+                std::copy(action.data(), action.data() + 3, a + t * 3);
+              }
+            });
+            return py::make_tuple(sensors, actions);
+          },
+          py::arg("steps"),
+          "`steps` steps in C++ without the GIL: (sensors, actions), steps x 53 raw readings after each step and "
+          "steps x 3 wheel commands that led to them.")
+      .def_property_readonly("sensors", [](const py_simulator& s) { return copy_vector(s.sim.sensors()); },
+                             "The latest raw readings (53 values, a copy); before any step, the initial ones.")
+      .def_property_readonly("action", [](const py_simulator& s) { return copy_vector(s.sim.action()); },
+                             "The wheel commands of the latest step (3 values in [-25, 25]).")
+      .def_property_readonly("pose",
+                             [](const py_simulator& s) {
+                               return py::make_tuple(s.sim.pose().x, s.sim.pose().y, s.sim.pose().heading);
+                             },
+                             "The true pose (x m, y m, heading rad).")
+      .def_property_readonly("cooling", [](const py_simulator& s) { return s.sim.cooling(); },
+                             "Whether the motors are stopped to cool.")
+      .def_property_readonly("steps", [](const py_simulator& s) { return s.sim.step_count(); })
+      .def(
+          "save_state", [](const py_simulator& s) { return py::bytes(s.sim.save_state()); },
+          "Everything needed to continue bit-identically (bytes).")
+      .def(
+          "restore_state",
+          [](py_simulator& s, const py::bytes& state) {
+            std::lock_guard<std::mutex> lock(s.busy);
+            s.sim.restore_state(std::string(state));
+          },
+          py::arg("state"),
+          "Restores a save_state(); raises ValueError, leaving the simulator unchanged, for a malformed state or "
+          "one saved with other options.")
+      .def("__repr__", [](const py_simulator& s) {
+        std::ostringstream out;
+        out << "PenSimulator(steps=" << s.sim.step_count() << ", cooling=" << (s.sim.cooling() ? "True" : "False")
+            << ")";
+        return out.str();
+      });
+}
+
+}  // namespace nexting::python

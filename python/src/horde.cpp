@@ -1,0 +1,314 @@
+// GVF questions made at runtime, for Python: a C++ horde whose cumulants and state-dependent γ read
+// columns of one observation row. The row is [sensors (d) | named signals | named gamma values]; the
+// Python Horde class (nexting/horde.py) builds it from arrays or vectorised functions, once per batch,
+// so no Python code runs per GVF or per step.
+#include <sstream>
+#include <variant>
+
+#include "bank.hpp"
+#include "nexting/gvf/horde.hpp"
+
+namespace nexting::python {
+
+namespace {
+
+/// γ_{t+1} read from a column of the observation row.
+struct column_gamma {
+  std::size_t column = 0;
+  double operator()(const observation& next) const { return next.sensor(column); }
+};
+
+using constant_sensor = gvf<sensor_cumulant>;
+using constant_feature = gvf<feature_cumulant>;
+using state_sensor = gvf<sensor_cumulant, state_gamma<column_gamma>>;
+using state_feature = gvf<feature_cumulant, state_gamma<column_gamma>>;
+using runtime_horde = horde<constant_sensor, constant_feature, state_sensor, state_feature>;
+
+struct question_info {
+  std::string kind;  // "sensor", "feature" or "signal"
+  std::size_t target = 0;
+  std::string signal;             // for "signal"
+  std::optional<double> gamma;    // constant γ, or
+  std::string gamma_function;     // the name of a state-dependent γ
+  double lambda = 0.0;
+};
+
+class py_horde {
+ public:
+  py_horde(std::size_t sensor_count, std::size_t feature_dimension, std::vector<std::string> signals,
+           std::vector<std::string> gamma_functions)
+      : sensors_(sensor_count),
+        signals_(std::move(signals)),
+        gamma_functions_(std::move(gamma_functions)),
+        horde_(sensor_count + signals_.size() + gamma_functions_.size(), feature_dimension) {
+    detail::require(sensor_count > 0, "Horde: sensor_count must be > 0");
+    check_names(signals_, "signal");
+    check_names(gamma_functions_, "gamma function");
+  }
+
+  std::size_t add(const std::string& kind, std::size_t target, const std::string& signal, const py::object& gamma,
+                  double lambda) {
+    std::lock_guard<std::mutex> lock(busy_);
+    question_info info{kind, target, signal, std::nullopt, {}, lambda};
+    std::size_t column = target, index = 0;
+    if (kind == "signal") column = sensors_ + find(signals_, signal, "signal");
+    if (kind == "sensor")
+      detail::require(target < sensors_, "Horde: sensor ", target, " is out of range for ", sensors_, " sensors");
+    if (py::isinstance<py::str>(gamma)) {
+      info.gamma_function = gamma.cast<std::string>();
+      const std::size_t gamma_column =
+          sensors_ + signals_.size() + find(gamma_functions_, info.gamma_function, "gamma function");
+      const state_gamma<column_gamma> g{info.gamma_function, {gamma_column}};
+      if (kind == "feature")
+        index = horde_.add(state_feature{{target}, g, lambda});
+      else
+        index = horde_.add(state_sensor{{column}, g, lambda});
+    } else {
+      if (!py::isinstance<py::float_>(gamma) && !py::isinstance<py::int_>(gamma))
+        throw py::type_error("Horde: gamma must be a number in [0, 1] or the name of a gamma function");
+      info.gamma = gamma.cast<double>();
+      if (kind == "feature")
+        index = horde_.add(constant_feature{{target}, {*info.gamma}, lambda});
+      else
+        index = horde_.add(constant_sensor{{column}, {*info.gamma}, lambda});
+    }
+    questions_.push_back(info);
+    return index;
+  }
+
+  template <class Scalar>
+  py::object make_bank(double alpha, double renormalise_below, double trace_floor) const {
+    td_lambda params;
+    params.alpha = alpha;
+    params.renormalise_below = renormalise_below;
+    params.trace_floor = trace_floor;
+    return py::cast(std::make_unique<py_bank<Scalar>>(horde_.make_bank<Scalar>(params)));
+  }
+
+  /// The cumulants r_{t+1} and γ_{t+1} of every trace group for one observation row and φ_{t+1}.
+  py::tuple evaluate(const py::handle& row, const py::handle& phi_next) const {
+    auto x = as_array<double>(row, "observation", {static_cast<long>(width())});
+    index_array next(phi_next, "phi_next");
+    next.require_ndim(1);
+    sparse_features phi(horde_.feature_dimension());
+    next.row(0, phi);
+    require_finite(x.data(), 1, width(), "observation");
+    Eigen::VectorXd r, gammas;
+    horde_.evaluate(observation{Eigen::Map<const Eigen::VectorXd>(x.data(), x.shape(0)), phi}, r, gammas);
+    return py::make_tuple(to_array(r), to_array(gammas));
+  }
+
+  /// evaluate for rows 1..T of a batch: T x P cumulants and T x G gammas.
+  py::tuple evaluate_batch(const py::handle& rows, const py::handle& phis) const {
+    const batch b = check_batch(rows, phis);
+    const std::size_t p = horde_.size(), groups = horde_.trace_groups().size();
+    py::array_t<double> cumulants({static_cast<py::ssize_t>(b.steps), static_cast<py::ssize_t>(p)});
+    py::array_t<double> gammas({static_cast<py::ssize_t>(b.steps), static_cast<py::ssize_t>(groups)});
+    double* c = cumulants.mutable_data();
+    double* g = gammas.mutable_data();
+    {
+      py::gil_scoped_release release;
+      std::lock_guard<std::mutex> lock(busy_);
+      sparse_features phi(horde_.feature_dimension());
+      Eigen::VectorXd r, next_gammas;
+      for (std::size_t t = 0; t < b.steps; ++t) {
+        b.phis.row(t + 1, phi);
+        horde_.evaluate(observation{b.row(t + 1), phi}, r, next_gammas);
+        std::copy(r.data(), r.data() + r.size(), c + t * p);
+        std::copy(next_gammas.data(), next_gammas.data() + next_gammas.size(), g + t * groups);
+      }
+    }
+    return py::make_tuple(cumulants, gammas);
+  }
+
+  template <class Scalar>
+  py::object run(py_bank<Scalar>& bank, const py::handle& rows, const py::handle& phis, const py::object& record,
+                 bool td_errors) const {
+    check_bank(bank.bank);
+    const batch b = check_batch(rows, phis);
+    const std::vector<std::size_t> recorded = record_list(record, horde_.size());
+    const std::size_t m = recorded.size();
+    py::array_t<Scalar> predictions({static_cast<py::ssize_t>(b.steps), static_cast<py::ssize_t>(m)});
+    py::array_t<Scalar> errors({static_cast<py::ssize_t>(td_errors ? b.steps : 0), static_cast<py::ssize_t>(m)});
+    Scalar* out = predictions.mutable_data();
+    Scalar* err = errors.mutable_data();
+    without_gil(bank.busy, [&] {
+      std::lock_guard<std::mutex> lock(busy_);
+      typename py_bank<Scalar>::vector r, gammas;
+      b.phis.row(0, bank.phi_next);
+      for (std::size_t t = 0; t < b.steps; ++t) {
+        std::swap(bank.phi, bank.phi_next);
+        b.phis.row(t + 1, bank.phi_next);
+        horde_.evaluate(observation{b.row(t + 1), bank.phi_next}, r, gammas);
+        bank.bank.step(bank.phi, bank.phi_next, r, gammas);
+        for (std::size_t k = 0; k < m; ++k) {
+          out[t * m + k] = bank.bank.predictions()[static_cast<Eigen::Index>(recorded[k])];
+          if (td_errors) err[t * m + k] = bank.bank.td_errors()[static_cast<Eigen::Index>(recorded[k])];
+        }
+      }
+    });
+    if (td_errors) return py::make_tuple(predictions, errors);
+    return std::move(predictions);
+  }
+
+  std::size_t size() const { return horde_.size(); }
+  std::size_t sensor_count() const { return sensors_; }
+  std::size_t feature_dimension() const { return horde_.feature_dimension(); }
+  std::size_t width() const { return horde_.sensor_count(); }
+  const std::vector<std::string>& signals() const { return signals_; }
+  const std::vector<std::string>& gamma_functions() const { return gamma_functions_; }
+  const std::vector<trace_group>& trace_groups() const { return horde_.trace_groups(); }
+  const std::vector<std::size_t>& group_of() const { return horde_.group_of(); }
+  const std::vector<question_info>& questions() const { return questions_; }
+
+ private:
+  /// A checked batch: rows (T+1) x width, all finite, gamma columns in [0, 1], and valid φ rows.
+  struct batch {
+    py::array_t<double, py::array::c_style> rows;
+    index_array phis;
+    std::size_t steps, width;
+    Eigen::Map<const Eigen::VectorXd> row(std::size_t t) const {
+      return Eigen::Map<const Eigen::VectorXd>(rows.data() + t * width, static_cast<Eigen::Index>(width));
+    }
+  };
+
+  batch check_batch(const py::handle& rows, const py::handle& phis) const {
+    batch b{as_array<double>(rows, "observations", {-1, static_cast<long>(width())}), index_array(phis, "phis"), 0,
+            width()};
+    b.phis.require_ndim(2);
+    detail::require(b.rows.shape(0) >= 1, "observations must have at least one row");
+    detail::require(b.phis.rows() == static_cast<std::size_t>(b.rows.shape(0)), "phis has ", b.phis.rows(),
+                    " rows but observations has ", b.rows.shape(0), "; they must agree (one phi per observation)");
+    b.steps = b.phis.rows() - 1;
+    require_finite(b.rows.data(), b.steps + 1, width(), "observations");
+    const std::size_t first_gamma = sensors_ + signals_.size();
+    for (std::size_t t = 1; t <= b.steps; ++t)
+      for (std::size_t k = 0; k < gamma_functions_.size(); ++k) {
+        const double g = b.rows.data()[t * width() + first_gamma + k];
+        detail::require(g >= 0.0 && g <= 1.0, "gamma function '", gamma_functions_[k], "' is ", g, " at row ", t,
+                        "; it must be in [0, 1]");
+      }
+    sparse_features phi(horde_.feature_dimension());
+    for (std::size_t t = 0; t <= b.steps; ++t) b.phis.row(t, phi);
+    return b;
+  }
+
+  template <class Scalar>
+  void check_bank(const learner_bank<Scalar>& bank) const {
+    bool same = bank.feature_dimension() == horde_.feature_dimension() && bank.size() == horde_.size() &&
+                bank.group_count() == horde_.trace_groups().size();
+    for (std::size_t i = 0; same && i < bank.size(); ++i) same = bank.group_of(i) == horde_.group_of()[i];
+    for (std::size_t g = 0; same && g < bank.group_count(); ++g) same = bank.group(g) == horde_.trace_groups()[g];
+    detail::require(same, "Horde.run: the bank does not fit this horde (", bank.size(), " GVFs, ",
+                    bank.group_count(), " trace groups, ", bank.feature_dimension(), " features; the horde has ",
+                    horde_.size(), ", ", horde_.trace_groups().size(), " and ", horde_.feature_dimension(),
+                    "): make it with this horde's make_bank");
+  }
+
+  static void check_names(const std::vector<std::string>& names, const char* what) {
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      detail::require(!names[k].empty(), "Horde: a ", what, " needs a name");
+      for (std::size_t j = 0; j < k; ++j)
+        detail::require(names[j] != names[k], "Horde: the ", what, " name '", names[k], "' appears twice");
+    }
+  }
+
+  static std::size_t find(const std::vector<std::string>& names, const std::string& name, const char* what) {
+    for (std::size_t k = 0; k < names.size(); ++k)
+      if (names[k] == name) return k;
+    std::ostringstream known;
+    for (std::size_t k = 0; k < names.size(); ++k) known << (k ? ", " : "") << "'" << names[k] << "'";
+    detail::fail("Horde: there is no ", what, " named '", name, "' (declared: ", names.empty() ? "none" : known.str(),
+                 ")");
+  }
+
+  static py::array_t<double> to_array(const Eigen::VectorXd& v) {
+    py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
+    std::copy(v.data(), v.data() + v.size(), out.mutable_data());
+    return out;
+  }
+
+  std::size_t sensors_;
+  std::vector<std::string> signals_, gamma_functions_;
+  runtime_horde horde_;
+  std::vector<question_info> questions_;
+  mutable std::mutex busy_;
+};
+
+template <class Scalar>
+py_bank<Scalar>* as_bank(const py::object& bank) {
+  if (py::isinstance<py_bank<Scalar>>(bank)) return &bank.cast<py_bank<Scalar>&>();
+  return nullptr;
+}
+
+}  // namespace
+
+void bind_horde(py::module_& m) {
+  py::class_<py_horde>(m, "_Horde", "The C++ part of nexting.Horde; use that class.")
+      .def(py::init<std::size_t, std::size_t, std::vector<std::string>, std::vector<std::string>>(),
+           py::arg("sensor_count"), py::arg("feature_dimension"), py::arg("signals"), py::arg("gamma_functions"))
+      .def("_add", &py_horde::add, py::arg("kind"), py::arg("target"), py::arg("signal"), py::arg("gamma"),
+           py::arg("lambda_"))
+      .def("make_bank",
+           [](const py_horde& h, const py::object& dtype, double alpha, double renormalise_below, double trace_floor) {
+             const py::dtype d = py::dtype::from_args(dtype);
+             if (d.kind() == 'f' && d.itemsize() == 4) return h.make_bank<float>(alpha, renormalise_below, trace_floor);
+             if (d.kind() == 'f' && d.itemsize() == 8) return h.make_bank<double>(alpha, renormalise_below, trace_floor);
+             throw py::type_error("make_bank: dtype must be float32 or float64, got " + py::str(d).cast<std::string>());
+           },
+           py::arg("dtype") = py::dtype::of<float>(), py::kw_only(), py::arg("alpha"),
+           py::arg("renormalise_below") = 0.0, py::arg("trace_floor") = 1e-20,
+           "A learner bank for these questions (float32 or float64), with step size alpha.")
+      .def("_evaluate", &py_horde::evaluate, py::arg("row"), py::arg("phi_next"))
+      .def("_evaluate_batch", &py_horde::evaluate_batch, py::arg("rows"), py::arg("phis"))
+      .def(
+          "_run",
+          [](const py_horde& h, const py::object& bank, const py::handle& rows, const py::handle& phis,
+             const py::object& record, bool td_errors) {
+            if (auto* b = as_bank<float>(bank)) return h.run(*b, rows, phis, record, td_errors);
+            if (auto* b = as_bank<double>(bank)) return h.run(*b, rows, phis, record, td_errors);
+            throw py::type_error("Horde.run: bank must be a LearnerBankFloat32 or LearnerBankFloat64");
+          },
+          py::arg("bank"), py::arg("rows"), py::arg("phis"), py::arg("record"), py::arg("td_errors"))
+      .def("__len__", &py_horde::size)
+      .def_property_readonly("size", &py_horde::size, "P, the number of questions.")
+      .def_property_readonly("sensor_count", &py_horde::sensor_count, "d, the sensors of an observation.")
+      .def_property_readonly("feature_dimension", &py_horde::feature_dimension, "n, the dimension of phi.")
+      .def_property_readonly("signals", &py_horde::signals, "The names of the extra cumulant signals.")
+      .def_property_readonly("gamma_functions", &py_horde::gamma_functions,
+                             "The names of the state-dependent gammas.")
+      .def_property_readonly("trace_groups", &py_horde::trace_groups,
+                             "The distinct traces the questions need (TraceGroup list).")
+      .def_property_readonly(
+          "group_of",
+          [](const py_horde& h) {
+            py::array_t<std::int64_t> out(static_cast<py::ssize_t>(h.size()));
+            for (std::size_t i = 0; i < h.size(); ++i) out.mutable_data()[i] = static_cast<std::int64_t>(h.group_of()[i]);
+            return out;
+          },
+          "The trace group of each question.")
+      .def_property_readonly(
+          "questions",
+          [](const py_horde& h) {
+            py::list out;
+            for (const question_info& q : h.questions()) {
+              py::dict d;
+              d["kind"] = q.kind;
+              if (q.kind == "signal")
+                d["target"] = q.signal;
+              else
+                d["target"] = q.target;
+              if (q.gamma)
+                d["gamma"] = *q.gamma;
+              else
+                d["gamma"] = q.gamma_function;
+              d["lambda_"] = q.lambda;
+              out.append(d);
+            }
+            return out;
+          },
+          "Every question as a dict: kind ('sensor', 'feature' or 'signal'), target, gamma (a number or a "
+          "gamma function's name) and lambda_.");
+}
+
+}  // namespace nexting::python

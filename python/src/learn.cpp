@@ -1,0 +1,300 @@
+// TD(λ) parameters, trace groups and the learner bank in float32 and float64.
+#include <sstream>
+
+#include "bank.hpp"
+
+namespace nexting::python {
+
+namespace {
+
+/// A numpy array over memory the object `owner` holds; it keeps owner alive while it exists.
+template <class T>
+py::array view(const py::object& owner, const T* data, std::vector<py::ssize_t> shape,
+               std::vector<py::ssize_t> strides, bool writable) {
+  py::array out(py::dtype::of<T>(), std::move(shape), std::move(strides), data, owner);
+  if (!writable) out.attr("flags").attr("writeable") = false;
+  return out;
+}
+
+std::string describe(const trace_group& g) {
+  std::ostringstream out;
+  out << "TraceGroup(lambda_=" << g.lambda << ", gamma=";
+  if (g.constant_gamma)
+    out << *g.constant_gamma;
+  else
+    out << "None";
+  out << ")";
+  return out.str();
+}
+
+template <class Scalar>
+void bind_bank(py::module_& m, const char* name) {
+  using bank_type = py_bank<Scalar>;
+  using vector = typename bank_type::vector;
+  const std::size_t item = sizeof(Scalar);
+
+  py::class_<bank_type>(m, name,
+                        ("P GVFs learned in parallel by linear TD(lambda) over n binary features, in " +
+                         std::string(sizeof(Scalar) == 4 ? "float32" : "float64") +
+                         ". Make one with nexting.LearnerBank or Horde.make_bank. A step costs O(active "
+                         "features x P).")
+                            .c_str())
+      .def(py::init([](std::size_t n, std::vector<trace_group> groups, std::vector<std::size_t> group_of, double alpha,
+                       double renormalise_below, double trace_floor) {
+             td_lambda params;
+             params.alpha = alpha;
+             params.renormalise_below = renormalise_below;
+             params.trace_floor = trace_floor;
+             return std::make_unique<bank_type>(learner_bank<Scalar>(n, std::move(groups), group_of, params));
+           }),
+           py::arg("feature_dimension"), py::arg("groups"), py::arg("group_of"), py::kw_only(), py::arg("alpha"),
+           py::arg("renormalise_below") = 0.0, py::arg("trace_floor") = 1e-20)
+      .def(
+          "step",
+          [](bank_type& b, const py::handle& phi, const py::handle& phi_next, const py::handle& cumulants,
+             const py::object& gammas) {
+            index_array current(phi, "phi"), next(phi_next, "phi_next");
+            current.require_ndim(1);
+            next.require_ndim(1);
+            auto r = as_array<Scalar>(cumulants, "cumulants", {static_cast<long>(b.bank.size())});
+            const bool has_gammas = !gammas.is_none();
+            py::array_t<Scalar, py::array::c_style> g;
+            if (has_gammas) g = as_array<Scalar>(gammas, "gammas", {static_cast<long>(b.bank.group_count())});
+            without_gil(b.busy, [&] {
+              // φ buffers are checked and filled first; on error the bank is untouched.
+              current.row(0, b.phi);
+              next.row(0, b.phi_next);
+              const Eigen::Map<const vector> rv(r.data(), r.shape(0));
+              if (has_gammas)
+                b.bank.step(b.phi, b.phi_next, rv, Eigen::Map<const vector>(g.data(), g.shape(0)));
+              else
+                b.bank.step(b.phi, b.phi_next, rv);
+            });
+          },
+          py::arg("phi"), py::arg("phi_next"), py::arg("cumulants"), py::arg("gammas") = py::none(),
+          "One TD(lambda) step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants "
+          "r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a "
+          "group has a state-dependent gamma. Raises ValueError, leaving the bank unchanged, on bad input. "
+          "Runs without the GIL.")
+      .def(
+          "run",
+          [](bank_type& b, const py::handle& phis, const py::handle& cumulants, const py::object& gammas,
+             const py::object& record, bool td_errors) -> py::object {
+            index_array rows(phis, "phis");
+            rows.require_ndim(2);
+            detail::require(rows.rows() >= 1, "phis must have at least one row (phi_0)");
+            const std::size_t steps = rows.rows() - 1, p = b.bank.size(), groups = b.bank.group_count();
+            auto r = as_array<Scalar>(cumulants, "cumulants", {static_cast<long>(steps), static_cast<long>(p)});
+            const bool has_gammas = !gammas.is_none();
+            py::array_t<Scalar, py::array::c_style> g;
+            if (has_gammas)
+              g = as_array<Scalar>(gammas, "gammas", {static_cast<long>(steps), static_cast<long>(groups)});
+            else
+              detail::require(!b.needs_gammas(), "gammas: the bank has a trace group with a state-dependent gamma; "
+                                                 "pass gamma_{t+1} of every group (a T x group_count array)");
+            const std::vector<std::size_t> recorded = record_list(record, p);
+            const auto m = static_cast<py::ssize_t>(recorded.size());
+            py::array_t<Scalar> predictions({static_cast<py::ssize_t>(steps), m});
+            py::array_t<Scalar> errors({static_cast<py::ssize_t>(td_errors ? steps : 0), m});
+            Scalar* out = predictions.mutable_data();
+            Scalar* err = errors.mutable_data();
+            without_gil(b.busy, [&] {
+              // Everything is checked before the first step, so a batch runs whole or not at all.
+              for (std::size_t t = 0; t <= steps; ++t) rows.row(t, b.phi);
+              for (std::size_t t = 0; t < steps; ++t)
+                for (std::size_t i = 0; i < p; ++i)
+                  detail::require(std::isfinite(r.data()[t * p + i]), "cumulants: the cumulant of GVF ", i,
+                                  " at step ", t, " is not finite (", r.data()[t * p + i], ")");
+              if (has_gammas) b.check_gamma_table(g.data(), steps);
+              rows.row(0, b.phi_next);
+              for (std::size_t t = 0; t < steps; ++t) {
+                std::swap(b.phi, b.phi_next);
+                rows.row(t + 1, b.phi_next);
+                const Eigen::Map<const vector> rv(r.data() + t * p, static_cast<Eigen::Index>(p));
+                if (has_gammas)
+                  b.bank.step(b.phi, b.phi_next, rv,
+                              Eigen::Map<const vector>(g.data() + t * groups, static_cast<Eigen::Index>(groups)));
+                else
+                  b.bank.step(b.phi, b.phi_next, rv);
+                for (std::size_t k = 0; k < recorded.size(); ++k) {
+                  out[t * recorded.size() + k] = b.bank.predictions()[static_cast<Eigen::Index>(recorded[k])];
+                  if (td_errors) err[t * recorded.size() + k] = b.bank.td_errors()[static_cast<Eigen::Index>(recorded[k])];
+                }
+              }
+            });
+            if (td_errors) return py::make_tuple(predictions, errors);
+            return std::move(predictions);
+          },
+          py::arg("phis"), py::arg("cumulants"), py::arg("gammas") = py::none(), py::kw_only(),
+          py::arg("record") = py::none(), py::arg("td_errors") = false,
+          "T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); "
+          "cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a "
+          "state-dependent gamma. Returns the predictions after each step, T x len(record) (row t is "
+          "v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also "
+          "the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked "
+          "before the first step: on error nothing has changed.")
+      .def(
+          "predict",
+          [](bank_type& b, const py::handle& phi) {
+            index_array active(phi, "phi");
+            active.require_ndim(1);
+            sparse_features features(b.bank.feature_dimension());
+            active.row(0, features);
+            vector out(static_cast<Eigen::Index>(b.bank.size()));
+            without_gil(b.busy, [&] { b.bank.predict(features, out); });
+            py::array_t<Scalar> result(static_cast<py::ssize_t>(b.bank.size()));
+            std::copy(out.data(), out.data() + out.size(), result.mutable_data());
+            return result;
+          },
+          py::arg("phi"), "phi' theta^i of every GVF for one feature vector (a new array of P values).")
+      .def_property_readonly(
+          "predictions",
+          [item](py::object self) {
+            auto& b = self.cast<bank_type&>();
+            return view(self, b.bank.predictions().data(), {static_cast<py::ssize_t>(b.bank.size())},
+                        {static_cast<py::ssize_t>(item)}, false);
+          },
+          "v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's "
+          "memory, updated in place by every step (copy it to keep a value).")
+      .def_property_readonly(
+          "td_errors",
+          [item](py::object self) {
+            auto& b = self.cast<bank_type&>();
+            return view(self, b.bank.td_errors().data(), {static_cast<py::ssize_t>(b.bank.size())},
+                        {static_cast<py::ssize_t>(item)}, false);
+          },
+          "delta_t of every GVF in the last step: a read-only view, updated in place by every step.")
+      .def(
+          "weights",
+          [](bank_type& b, const py::object& gvf) -> py::array {
+            const std::size_t n = b.bank.feature_dimension(), p = b.bank.size();
+            std::lock_guard<std::mutex> lock(b.busy);
+            if (!gvf.is_none()) {
+              const auto i = gvf.cast<long long>();
+              detail::require(i >= 0 && static_cast<std::size_t>(i) < p, "weights: GVF index ", i,
+                              " is out of range for ", p, " GVFs");
+              const vector theta = b.bank.weights(static_cast<std::size_t>(i));
+              py::array_t<Scalar> out(static_cast<py::ssize_t>(n));
+              std::copy(theta.data(), theta.data() + theta.size(), out.mutable_data());
+              return std::move(out);
+            }
+            py::array_t<Scalar> out({static_cast<py::ssize_t>(p), static_cast<py::ssize_t>(n)});
+            for (std::size_t i = 0; i < p; ++i) {
+              const vector theta = b.bank.weights(i);
+              std::copy(theta.data(), theta.data() + theta.size(), out.mutable_data() + i * n);
+            }
+            return std::move(out);
+          },
+          py::arg("gvf") = py::none(),
+          "theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.")
+      .def(
+          "synchronise",
+          [](bank_type& b) { without_gil(b.busy, [&] { b.bank.synchronise(); }); },
+          "Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and "
+          "trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.")
+      .def_property_readonly(
+          "stored_weights",
+          [item](py::object self) {
+            auto& b = self.cast<bank_type&>();
+            const auto p = static_cast<py::ssize_t>(b.bank.size());
+            const auto n = static_cast<py::ssize_t>(b.bank.feature_dimension());
+            return view(self, b.bank.stored_weights().data(), {p, n},
+                        {static_cast<py::ssize_t>(item), static_cast<py::ssize_t>(item) * p}, true);
+          },
+          "A writable P x n view of the stored weight matrix (Fortran order: each feature's column is "
+          "contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later "
+          "steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.")
+      .def_property_readonly(
+          "storage_slots",
+          [](const bank_type& b) {
+            py::array_t<std::int64_t> out(static_cast<py::ssize_t>(b.bank.size()));
+            for (std::size_t i = 0; i < b.bank.size(); ++i) out.mutable_data()[i] = static_cast<std::int64_t>(b.bank.storage_slot(i));
+            return out;
+          },
+          "The row of stored_weights that holds each GVF (GVFs are stored grouped by trace).")
+      .def(
+          "trace",
+          [](py::object self, std::size_t g) {
+            auto& b = self.cast<bank_type&>();
+            detail::require(g < b.bank.group_count(), "trace: group ", g, " is out of range for ",
+                            b.bank.group_count(), " trace groups");
+            return view(self, b.bank.trace(g).data(), {static_cast<py::ssize_t>(b.bank.feature_dimension())},
+                        {static_cast<py::ssize_t>(sizeof(double))}, false);
+          },
+          py::arg("group"),
+          "A read-only float64 view of trace group g's stored trace z: the eligibility trace is "
+          "trace_scale(g) * z, and z is e itself right after synchronise().")
+      .def(
+          "trace_scale",
+          [](const bank_type& b, std::size_t g) {
+            detail::require(g < b.bank.group_count(), "trace_scale: group ", g, " is out of range for ",
+                            b.bank.group_count(), " trace groups");
+            return b.bank.trace_scale(g);
+          },
+          py::arg("group"))
+      .def("reset", [](bank_type& b) { without_gil(b.busy, [&] { b.bank.reset(); }); },
+           "Zero weights and traces, as at construction.")
+      .def_property(
+          "threads", [](const bank_type& b) { return b.bank.threads(); },
+          [](bank_type& b, std::size_t threads) {
+            std::lock_guard<std::mutex> lock(b.busy);
+            b.bank.set_threads(threads);
+          },
+          "Threads for the P-wide work of each step (1 to max_threads).")
+      .def_property_readonly_static("max_threads", [](const py::object&) { return learner_bank<Scalar>::max_threads(); })
+      .def_property_readonly_static("dtype", [](const py::object&) { return dtype_of<Scalar>(); })
+      .def_property_readonly("size", [](const bank_type& b) { return b.bank.size(); }, "P, the number of GVFs.")
+      .def("__len__", [](const bank_type& b) { return b.bank.size(); })
+      .def_property_readonly("feature_dimension", [](const bank_type& b) { return b.bank.feature_dimension(); })
+      .def_property_readonly("group_count", [](const bank_type& b) { return b.bank.group_count(); })
+      .def_property_readonly("groups",
+                             [](const bank_type& b) {
+                               std::vector<trace_group> out;
+                               for (std::size_t g = 0; g < b.bank.group_count(); ++g) out.push_back(b.bank.group(g));
+                               return out;
+                             })
+      .def_property_readonly("group_of",
+                             [](const bank_type& b) {
+                               py::array_t<std::int64_t> out(static_cast<py::ssize_t>(b.bank.size()));
+                               for (std::size_t i = 0; i < b.bank.size(); ++i)
+                                 out.mutable_data()[i] = static_cast<std::int64_t>(b.bank.group_of(i));
+                               return out;
+                             },
+                             "The trace group of each GVF.")
+      .def_property_readonly("alpha", [](const bank_type& b) { return b.bank.params().alpha; })
+      .def_property_readonly("renormalise_below", [](const bank_type& b) { return b.bank.params().renormalise_below; })
+      .def_property_readonly("trace_floor", [](const bank_type& b) { return b.bank.params().trace_floor; })
+      .def_property_readonly("steps", [](const bank_type& b) { return b.bank.steps(); },
+                             "Steps since construction or reset.")
+      .def("__repr__", [](const bank_type& b) {
+        std::ostringstream out;
+        out << "LearnerBank(dtype=" << (sizeof(Scalar) == 4 ? "float32" : "float64") << ", gvfs=" << b.bank.size()
+            << ", features=" << b.bank.feature_dimension() << ", trace_groups=" << b.bank.group_count()
+            << ", alpha=" << b.bank.params().alpha << ", steps=" << b.bank.steps() << ")";
+        return out.str();
+      });
+}
+
+}  // namespace
+
+void bind_learn(py::module_& m) {
+  py::class_<trace_group>(m, "TraceGroup",
+                          "One eligibility trace, shared by the GVFs with the same lambda and the same gamma: a "
+                          "constant, or (gamma=None) a state-dependent gamma whose values gamma_{t+1} are passed "
+                          "to every step.")
+      .def(py::init([](double lambda, std::optional<double> gamma) {
+             trace_group g{lambda, gamma};
+             g.validate();
+             return g;
+           }),
+           py::arg("lambda_"), py::arg("gamma") = py::none())
+      .def_readonly("lambda_", &trace_group::lambda)
+      .def_readonly("gamma", &trace_group::constant_gamma, "The constant gamma, or None if state-dependent.")
+      .def("__eq__", [](const trace_group& a, const trace_group& b) { return a == b; })
+      .def("__repr__", &describe);
+
+  bind_bank<float>(m, "LearnerBankFloat32");
+  bind_bank<double>(m, "LearnerBankFloat64");
+}
+
+}  // namespace nexting::python

@@ -1,0 +1,28 @@
+// The nexting._nexting extension module: numpy in and out over the header-only C++ library.
+#include "common.hpp"
+
+#include "nexting/config.hpp"
+
+PYBIND11_MODULE(_nexting, m) {
+  namespace py = pybind11;
+  m.doc() = "C++ core of nexting: tile coders, GVF questions, the TD(lambda) learner bank, the Critterbot "
+            "adapter and the evaluation tools. Import `nexting`, not this module.";
+  m.attr("__version__") = NEXTING_VERSION_STRING;
+  // nexting::invalid_input is a std::invalid_argument, which pybind11 already raises as ValueError; say so
+  // explicitly so that no later change of pybind11 can turn bad input into a RuntimeError.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const nexting::invalid_input& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+  nexting::python::bind_features(m);
+  nexting::python::bind_learn(m);
+  nexting::python::bind_horde(m);
+  auto critterbot = m.def_submodule("critterbot", "The Critterbot robot of the paper: its sensors, tile coding, "
+                                                  "questions, .crtrlog logs and the pen simulator.");
+  nexting::python::bind_critterbot(critterbot);
+  auto eval = m.def_submodule("eval", "Offline evaluation: returns, the least-squares optimum, learning curves.");
+  nexting::python::bind_eval(eval);
+}
