@@ -30,9 +30,11 @@ TEST_CASE("invalid_input is a std::invalid_argument", "[check]") {
 TEST_CASE("require throws only when the condition is false, with the parts concatenated", "[check]") {
   CHECK_NOTHROW(require(true, "never shown"));
   CHECK_THROWS_WITH(require(false, "spec ", 3, " has ", 0, " tilings"), "spec 3 has 0 tilings");
-  // Doubles are written with 17 significant digits, so the value in a message round-trips.
-  CHECK_THROWS_WITH(fail("got ", 0.1), "got 0.10000000000000001");
-  CHECK_THROWS_WITH(fail("got ", 1e-12), "got 9.9999999999999998e-13");
+  // Numbers in the shortest form that reads back exactly: distinct values never print the same.
+  CHECK_THROWS_WITH(fail("got ", 0.1), "got 0.1");
+  CHECK_THROWS_WITH(fail("got ", 1e-12), "got 1e-12");
+  CHECK_THROWS_WITH(fail("got ", 0.95f), "got 0.949999988079071");
+  CHECK_THROWS_WITH(fail("got ", 0.1 + 0.2), "got 0.30000000000000004");
 }
 
 TEST_CASE("require_unit_interval accepts exactly the finite values from 0 to 1", "[check]") {
@@ -58,8 +60,8 @@ TEST_CASE("require_unit_interval accepts exactly the finite values from 0 to 1",
   }
 
   SECTION("the message shows the rejected value") {
-    CHECK_THROWS_WITH(require_unit_interval(-1e-12, "gamma"), Catch::EndsWith("got -9.9999999999999998e-13"));
-    CHECK_THROWS_WITH(require_unit_interval(1.0 + 1e-12, "gamma"), Catch::EndsWith("got 1.0000000000010001"));
+    CHECK_THROWS_WITH(require_unit_interval(-1e-12, "gamma"), Catch::EndsWith("got -1e-12"));
+    CHECK_THROWS_WITH(require_unit_interval(1.0 + 1e-12, "gamma"), Catch::EndsWith("got 1.000000000001"));
     CHECK_THROWS_WITH(require_unit_interval(inf, "gamma"), Catch::Contains("got inf"));
     CHECK_THROWS_WITH(require_unit_interval(-inf, "gamma"), Catch::Contains("got -inf"));
     CHECK_THROWS_WITH(require_unit_interval(nan, "gamma"), Catch::Contains("nan"));

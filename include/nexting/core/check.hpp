@@ -3,10 +3,12 @@
 // Every public entry point validates all of its input before it changes any state, so a
 // rejected call leaves the object exactly as it was.
 
+#include <charconv>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace nexting {
 
@@ -19,11 +21,23 @@ class invalid_input : public std::invalid_argument {
 
 namespace detail {
 
+/// Writes one part of a message; a number in the shortest form that reads back exactly (0.95, not
+/// 0.94999999999999996), so two different values never print the same.
+template <class Part>
+void put(std::ostringstream& out, const Part& part) {
+  if constexpr (std::is_floating_point_v<Part>) {
+    char text[64];
+    const auto result = std::to_chars(text, text + sizeof text, static_cast<double>(part));
+    out.write(text, result.ptr - text);
+  } else {
+    out << part;
+  }
+}
+
 template <class... Parts>
 [[noreturn]] void fail(const Parts&... parts) {
   std::ostringstream message;
-  message.precision(17);
-  (message << ... << parts);
+  (put(message, parts), ...);
   throw invalid_input(message.str());
 }
 

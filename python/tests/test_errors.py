@@ -1,0 +1,260 @@
+"""Every bad input raises ValueError or TypeError with a clear message, and changes nothing."""
+
+import numpy as np
+import pytest
+
+import nexting as nx
+from streams import GROUPS, coder, problem
+
+
+def snapshot(bank):
+    return bank.weights().copy(), bank.predictions.copy(), bank.td_errors.copy(), bank.steps
+
+
+def assert_unchanged(bank, before):
+    weights, predictions, errors, steps = before
+    np.testing.assert_array_equal(bank.weights(), weights)
+    np.testing.assert_array_equal(bank.predictions, predictions)
+    np.testing.assert_array_equal(bank.td_errors, errors)
+    assert bank.steps == steps
+
+
+@pytest.fixture
+def trained():
+    phis, cumulants, gammas, group_of, n = problem(60, seed=9)
+    bank = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02)
+    bank.run(phis[:51], cumulants[:50], gammas[:50])
+    return bank, phis[50:], cumulants[50:], gammas[50:]
+
+
+def bad_steps(phis, cumulants, gammas, n):
+    p, g = cumulants.shape[1], gammas.shape[1]
+    duplicate = phis[0].copy()
+    duplicate[1] = duplicate[0]
+    nan_r = cumulants[0].copy()
+    nan_r[3] = np.nan
+    big_gamma = gammas[0].copy()
+    big_gamma[4] = 1.5
+    wrong_constant = gammas[0].copy()
+    wrong_constant[1] = 0.5
+    return [
+        ((phis[0].astype(float), phis[1], cumulants[0], gammas[0]), TypeError, "integer feature indices"),
+        ((np.append(phis[0][:-1], n), phis[1], cumulants[0], gammas[0]), ValueError, f"{n} at position"),
+        ((np.append(phis[0][:-1], -1).astype(np.int64), phis[1], cumulants[0], gammas[0]), ValueError, "-1"),
+        ((duplicate, phis[1], cumulants[0], gammas[0]), ValueError, "more than once"),
+        ((phis[:2], phis[1], cumulants[0], gammas[0]), ValueError, "dimension"),
+        ((phis[0], phis[1], cumulants[0][:-1], gammas[0]), ValueError, f"expected {p}"),
+        ((phis[0], phis[1], nan_r, gammas[0]), ValueError, "GVF 3 is not finite"),
+        ((phis[0], phis[1], cumulants[0], gammas[0][:-1]), ValueError, f"expected {g}"),
+        ((phis[0], phis[1], cumulants[0], big_gamma), ValueError, "trace group 4"),
+        ((phis[0], phis[1], cumulants[0], wrong_constant), ValueError, "constant gamma 0.95"),
+        ((phis[0], phis[1], cumulants[0], None), ValueError, "state-dependent gamma"),
+        ((phis[0], phis[1], ["a"] * p, gammas[0]), TypeError, "numeric"),
+    ]
+
+
+def test_bad_steps_raise_and_change_nothing(trained):
+    bank, phis, cumulants, gammas = trained
+    before = snapshot(bank)
+    for args, error, message in bad_steps(phis, cumulants, gammas, bank.feature_dimension):
+        with pytest.raises(error, match=message):
+            bank.step(*args)
+        assert_unchanged(bank, before)
+    bank.step(phis[0], phis[1], cumulants[0], gammas[0])  # and it still works
+    assert bank.steps == before[3] + 1
+
+
+def test_a_bad_last_row_stops_the_whole_batch(trained):
+    bank, phis, cumulants, gammas = trained
+    before = snapshot(bank)
+    bad_phis = phis.copy()
+    bad_phis[-1, 0] = bank.feature_dimension + 7
+    bad_r = cumulants.copy()
+    bad_r[-1, 0] = np.inf
+    bad_g = gammas.copy()
+    bad_g[-1, 5] = -0.1
+    for args, message in [((bad_phis, cumulants, gammas), "out of range"),
+                          ((phis, bad_r, gammas), "step 9 is not finite"),
+                          ((phis, cumulants, bad_g), "step 9"),
+                          ((phis, cumulants[:-1], gammas), "size 9 in dimension 0, expected 10"),
+                          ((phis, cumulants, None), "state-dependent")]:
+        with pytest.raises(ValueError, match=message):
+            bank.run(*args)
+        assert_unchanged(bank, before)
+    with pytest.raises(ValueError, match="record: GVF index 99"):
+        bank.run(phis, cumulants, gammas, record=[0, 99])
+    assert_unchanged(bank, before)
+
+
+def test_bad_bank_parameters(trained):
+    bank = trained[0]
+    n = bank.feature_dimension
+    for kwargs, message in [(dict(alpha=0.0), "alpha"), (dict(alpha=np.nan), "alpha"),
+                            (dict(alpha=0.1, renormalise_below=1.0), "renormalise_below"),
+                            (dict(alpha=0.1, trace_floor=-1.0), "trace_floor")]:
+        with pytest.raises(ValueError, match=message):
+            nx.LearnerBank(n, GROUPS, [0, 1], **kwargs)
+    with pytest.raises(ValueError, match="names trace group 7"):
+        nx.LearnerBank(n, GROUPS, [0, 7], alpha=0.1)
+    with pytest.raises(ValueError, match="dimension must be"):
+        nx.LearnerBank(0, GROUPS, [0], alpha=0.1)
+    with pytest.raises(TypeError, match="float32 or float64"):
+        nx.LearnerBank(n, GROUPS, [0], alpha=0.1, dtype=np.int32)
+    with pytest.raises(ValueError, match="lambda"):
+        nx.TraceGroup(1.5)
+    with pytest.raises(ValueError, match="gamma"):
+        nx.TraceGroup(0.9, -0.2)
+    with pytest.raises(ValueError, match="out of range"):
+        bank.weights(len(bank))
+    with pytest.raises(ValueError, match="group 99"):
+        bank.trace(99)
+    with pytest.raises(ValueError, match="threads"):
+        bank.threads = 0
+    assert bank.threads == 1
+
+
+def test_tile_coder_rejects_bad_input():
+    with pytest.raises(ValueError, match="lo < hi"):
+        nx.TileCoder([(1.0, 0.0)], [nx.strip(4, 1, [0])])
+    with pytest.raises(ValueError, match="names input 3"):
+        nx.TileCoder([(0.0, 1.0)] * 2, [nx.strip(4, 1, [3])])
+    with pytest.raises(ValueError, match="with itself"):
+        nx.TileCoder([(0.0, 1.0)] * 2, [nx.joint(4, 1, [(1, 1)])])
+    with pytest.raises(ValueError, match="smaller than"):
+        nx.TileCoder([(0.0, 1.0)] * 2, [nx.strip(4, 8, [0, 1])], hash_memory=3)
+    c = coder()
+    c.encode_batch(np.array([[2.0, 0.5, 0.5]]))
+    counts = c.clamp_counts.copy()
+    assert counts[0] == 1
+    with pytest.raises(ValueError, match="x has size 2 in dimension 0, expected 3"):
+        c.encode([0.5, 0.5])
+    with pytest.raises(ValueError, match="input 1 is not finite"):
+        c.encode([0.5, np.nan, 0.5])
+    with pytest.raises(ValueError, match="row 1, column 2"):
+        c.encode_batch(np.array([[5.0, 0.5, 0.5], [0.5, 0.5, np.inf]]))
+    with pytest.raises(TypeError, match="numeric"):
+        c.encode(np.array(["a", "b", "c"]))
+    np.testing.assert_array_equal(c.clamp_counts, counts)  # nothing was counted by the failed calls
+
+
+def test_horde_rejects_bad_questions_and_batches():
+    c = coder()
+    h = nx.Horde(3, c.dimension, gamma_functions=["g"])
+    with pytest.raises(ValueError, match="sensor 3 is out of range"):
+        h.add_sensor(3, gamma=0.9, lambda_=0.9)
+    with pytest.raises(ValueError, match="no gamma function named 'h'"):
+        h.add_sensor(0, gamma="h", lambda_=0.9)
+    with pytest.raises(ValueError, match="constant_gamma"):
+        h.add_sensor(0, gamma=2.0, lambda_=0.9)
+    with pytest.raises(ValueError, match="lambda"):
+        h.add_feature(1, gamma=0.5, lambda_=-1.0)
+    with pytest.raises(ValueError, match="feature 99999 is out of range"):
+        h.add_feature(99999, gamma=0.5, lambda_=0.5)
+    with pytest.raises(TypeError, match="integer"):
+        h.add_sensor(1.5, gamma=0.5, lambda_=0.5)
+    with pytest.raises(ValueError, match="no signal named 'power'"):
+        h.add_signal("power", gamma=0.5, lambda_=0.5)
+    assert len(h) == 0
+    with pytest.raises(ValueError, match="add questions"):
+        h.make_bank(alpha=0.1)
+    h.add_sensor(0, gamma="g", lambda_=0.9)
+    h.add_feature(4, gamma=0.8, lambda_=0.9)
+    bank = h.make_bank(alpha=0.05)
+    x = np.random.default_rng(0).uniform(size=(21, 3))
+    phis = c.encode_batch(x)
+    g = np.full(21, 0.9)
+    h.run(bank, x[:11], phis[:11], gammas={"g": g[:11]})
+    before = snapshot(bank)
+    bad_g = g.copy()
+    bad_g[-1] = 1.2
+    bad_x = x.copy()
+    bad_x[-1, 2] = np.nan
+    for kwargs, error, message in [(dict(gammas={"g": bad_g}), ValueError, "'g' is 1.2 at row 20"),
+                                   (dict(gammas={"g": g[:-1]}), ValueError, "20 values"),
+                                   (dict(), ValueError, "'g' has no values"),
+                                   (dict(gammas={"g": g, "z": g}), ValueError, "no gamma function named")]:
+        with pytest.raises(error, match=message):
+            h.run(bank, x, phis, **kwargs)
+        assert_unchanged(bank, before)
+    with pytest.raises(ValueError, match="observations is not finite at row 20"):
+        h.run(bank, bad_x, phis, gammas={"g": g})
+    with pytest.raises(ValueError, match="phis has 20 rows"):
+        h.run(bank, x, phis[:-1], gammas={"g": g})
+    other = nx.LearnerBank(c.dimension, [nx.TraceGroup(0.9, 0.5)], [0, 0], alpha=0.1)
+    with pytest.raises(ValueError, match="does not fit this horde"):
+        h.run(other, x, phis, gammas={"g": g})
+    with pytest.raises(TypeError, match="LearnerBankFloat32"):
+        h.run("bank", x, phis, gammas={"g": g})
+    assert_unchanged(bank, before)
+
+
+def test_critterbot_inputs(tmp_path, critterbot_log):
+    cb = nx.critterbot
+    normaliser = cb.Normaliser()
+    raw = np.full((2, 53), 10.0)
+    normaliser.normalise(raw)
+    counts = normaliser.clamp_counts.copy()
+    raw[1, 10] = np.nan
+    with pytest.raises(ValueError, match="sensor Light0 is not finite"):
+        normaliser.normalise(raw)
+    np.testing.assert_array_equal(normaliser.clamp_counts, counts)
+    with pytest.raises(ValueError, match="size 52"):
+        normaliser.normalise(np.zeros(52))
+
+    text = critterbot_log.read_text().splitlines(keepends=True)
+    broken = tmp_path / "broken.crtrlog"
+    broken.write_text("".join(text[:40] + ["12 not-a-number\n"] + text[40:60]))
+    with pytest.raises(ValueError, match=r"broken\.crtrlog:41"):
+        cb.read_crtrlog(broken)
+    log = cb.read_crtrlog(broken, skip_malformed=True)
+    assert log.skipped_lines == 1 and "broken.crtrlog:41" in log.skip_reasons[0]
+    with pytest.raises(ValueError, match="cannot open|no such|No such"):
+        cb.read_crtrlog(tmp_path / "missing.crtrlog")
+    (tmp_path / "empty.crtrlog").write_text("")
+    with pytest.raises(ValueError, match="empty"):
+        cb.read_crtrlog(tmp_path / "empty.crtrlog")
+
+    with pytest.raises(ValueError, match="no option named 'pen_sise'"):
+        cb.PenSimulator(1, {"pen_sise": 3.0})
+    with pytest.raises(ValueError, match="pen_size"):
+        cb.PenSimulator(1, {"pen_size": -1.0})
+    with pytest.raises(TypeError, match="must be a number"):
+        cb.PenSimulator(1, {"pen_size": "big"})
+    sim = cb.PenSimulator(1)
+    sim.run(10)
+    state = sim.save_state()
+    with pytest.raises(ValueError, match="not a pen_simulator state"):
+        sim.restore_state(b"garbage")
+    with pytest.raises(ValueError, match="malformed"):
+        sim.restore_state(state[: len(state) // 2])
+    assert sim.save_state() == state
+
+
+def test_eval_inputs():
+    ev = nx.eval
+    r = np.ones((10, 2))
+    with pytest.raises(ValueError, match="not finite"):
+        ev.returns(np.array([[1.0, np.nan]]), [0.5, 0.5])
+    with pytest.raises(ValueError, match="gamma"):
+        ev.returns(r, [0.5, 1.5])
+    with pytest.raises(ValueError, match="expected one per GVF"):
+        ev.returns(r, [0.5])
+    opt = ev.OfflineOptimum(20, 2)
+    with pytest.raises(ValueError, match="not finite"):
+        opt.add(np.array([[1, 2], [3, 4]]), np.array([[1.0, 2.0], [np.nan, 1.0]]))
+    with pytest.raises(ValueError, match="out of range"):
+        opt.add(np.array([[1, 2], [3, 40]]), np.ones((2, 2)))
+    assert opt.steps == 0
+    with pytest.raises(ValueError, match="before any step|no steps|at least one"):
+        opt.solve()
+    with pytest.raises(ValueError, match="method"):
+        opt.solve(method="magic")
+    curve = ev.LearningCurve([ev.Discount.constant(0.5)], [0, 0], window=5)
+    curve.run(np.zeros((3, 2)), np.full((3, 2), 0.5))
+    bad = np.full((4, 2), 0.5)
+    bad[-1, 1] = 3.0
+    with pytest.raises(ValueError, match="outside its declared range"):
+        curve.run(np.zeros((4, 2)), bad)
+    assert curve.steps == 3
+    with pytest.raises(ValueError, match="constant gamma must be"):
+        ev.Discount.constant(1.0)
