@@ -1,0 +1,127 @@
+"""The Critterbot adapter from Python, down to bit-identity with the C++ main job."""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+import nexting as nx
+
+cb = nx.critterbot
+
+
+def test_the_paper_layout_and_questions():
+    coder = cb.tile_coder(seed=1)
+    assert (coder.dimension, coder.active_count) == (cb.paper_feature_count, cb.paper_active_count) == (6065, 457)
+    assert len(cb.paper_layout()) == 21 and sum(s.active_count for s in cb.paper_layout()) == 456
+    targets = cb.choose_feature_targets(coder.dimension, 1)
+    assert len(targets) == 487 == len(set(targets.tolist())) and targets.max() < coder.dimension - 1
+    horde = cb.paper_horde(targets)
+    assert len(horde) == cb.paper_gvf_count + 1 == 2161
+    assert len(horde.trace_groups) == 5  # four constant gammas and the light-saturated one
+    q = horde.questions
+    assert q[cb.sensor_gvf(10, 3)] == {"kind": "sensor", "target": 10, "gamma": 0.9875, "lambda_": 0.9}
+    assert q[cb.feature_gvf(2, 1)] == {"kind": "feature", "target": int(targets[2]), "gamma": 0.8, "lambda_": 0.9}
+    assert q[cb.power_gvf] == {"kind": "signal", "target": "power", "gamma": "light-saturated", "lambda_": 0.9}
+    assert cb.sensor_names[cb.sensor_index("Light0")] == "Light0" and cb.sensor_groups["Light"] == (10, 4)
+    assert cb.sensor_limits.shape == (53, 2) and not cb.sensor_limits.flags.writeable
+
+
+def test_section_6_power_and_gamma_match_their_definitions():
+    rng = np.random.default_rng(2)
+    unit = rng.uniform(size=(200, 53))
+    unit[::7, 12] = 0.995  # some saturated light readings
+    power = sum(np.abs(2 * unit[:, 40 + m] - 1) * unit[:, 43 + m] for m in range(3))
+    np.testing.assert_allclose(cb.motor_power(unit), power, rtol=1e-15)
+    gamma = np.where((unit[:, 10:14] >= 0.99).any(axis=1), 0.1, 0.95)
+    np.testing.assert_array_equal(cb.light_saturation_gamma(unit), gamma)
+    assert isinstance(cb.motor_power(unit[0]), float)
+
+
+def test_normaliser_maps_limits_to_the_unit_interval_and_counts_clamps():
+    lo, hi = cb.sensor_limits[:, 0], cb.sensor_limits[:, 1]
+    raw = np.vstack([lo, hi, (lo + hi) / 2, hi + 1])
+    n = cb.Normaliser()
+    unit = n.normalise(raw)
+    np.testing.assert_array_equal(unit[0], 0.0)
+    np.testing.assert_array_equal(unit[1], 1.0)
+    np.testing.assert_allclose(unit[2], 0.5)
+    np.testing.assert_array_equal(unit[3], 1.0)
+    np.testing.assert_array_equal(n.clamp_counts, 1)
+
+
+def test_the_simulator_is_deterministic_and_resumes_bit_identically():
+    a, b = cb.PenSimulator(4), cb.PenSimulator(4)
+    xa, ua = a.run(500)
+    state = a.save_state()
+    rest_a, _ = a.run(300)
+    xb, ub = b.run(500)
+    np.testing.assert_array_equal(xa, xb)
+    np.testing.assert_array_equal(ua, ub)
+    c = cb.PenSimulator(4)
+    c.restore_state(state)
+    np.testing.assert_array_equal(c.run(300)[0], rest_a)
+    assert a.steps == 800 and xa.shape == (500, 53)
+    assert ((xa >= cb.sensor_limits[:, 0]) & (xa <= cb.sensor_limits[:, 1])).all()
+    other = cb.PenSimulator(4, {"pen_size": 3.0})
+    assert other.options["pen_size"] == 3.0 and cb.PenSimulator.default_options()["pen_size"] == 2.0
+    with pytest.raises(ValueError, match="different options"):
+        other.restore_state(state)
+
+
+def test_reading_the_shared_log(critterbot_log):
+    log = cb.read_crtrlog(critterbot_log)
+    assert "time" in log.columns[0].lower()  # the time column (LocalTime in RLPark logs)
+    assert log.values.shape == (log.rows, len(log.columns)) and log.skipped_lines == 0
+    assert "Light0" in log.columns and np.all(np.diff(log.values[:, 0]) > 0)
+    sensors = cb.to_sensors(log)
+    assert sensors.values.shape == (log.rows, 53) and sensors.missing.shape == (53,)
+    np.testing.assert_array_equal(sensors.values[:, cb.sensor_index("Light0")], log.column("Light0"))
+    resampled = cb.resample_10hz(sensors)
+    assert np.all(np.diff(resampled.times) == 100.0)
+    complete = cb.load_log(critterbot_log)
+    assert complete.shape[1] == 53 and np.isfinite(complete).all() and len(complete) > 400
+
+
+def run_main_job(build_dir, tmp_path, *args):
+    program = build_dir / "examples" / "critterbot_nexting" / "critterbot_nexting"
+    if not program.exists():
+        pytest.skip(f"the C++ main job is not built at {program}")
+    subprocess.run([str(program), "--no-analyze", "--no-progress", "--out", str(tmp_path), "--name", "run", *args],
+                   check=True, capture_output=True)
+    folder = tmp_path / "run"
+    return folder, json.loads((folder / "manifest.json").read_text())
+
+
+def python_run(raw, seed):
+    unit = cb.normalise(raw)
+    coder = cb.tile_coder(seed)
+    horde = cb.paper_horde(cb.choose_feature_targets(coder.dimension, seed))
+    bank = horde.make_bank(alpha=cb.paper_alpha)  # float32, as the main job's default
+    return horde, bank, horde.run(bank, unit, coder.encode_batch(unit))
+
+
+def test_python_gives_the_cpp_main_jobs_predictions_bit_for_bit(build_dir, tmp_path):
+    steps, seed = 250, 3
+    folder, manifest = run_main_job(build_dir, tmp_path, "--steps", str(steps), "--seed", str(seed))
+    sim = cb.PenSimulator(seed)
+    first = sim.sensors
+    raw = np.vstack([first, sim.run(steps)[0]])
+    np.testing.assert_array_equal(raw, np.load(folder / "sensors.npy"))
+    horde, bank, predictions = python_run(raw, seed)
+    assert manifest["gvf_count"] == len(horde)
+    recorded = manifest["prediction_gvfs"]
+    expected = np.load(folder / "predictions.npy")  # row 0 is v_0 = 0, row t + 1 is v_{t+1}
+    np.testing.assert_array_equal(predictions[:, recorded], expected[1:])
+    weights = np.load(folder / "weights.npy", mmap_mode="r")
+    for i in (0, cb.sensor_gvf(10, 3), cb.feature_gvf(100, 2), cb.power_gvf):
+        np.testing.assert_array_equal(bank.weights(i), weights[i])
+
+
+def test_python_replays_a_log_as_the_main_job_does(build_dir, tmp_path, critterbot_log):
+    folder, manifest = run_main_job(build_dir, tmp_path, "--log", str(critterbot_log), "--seed", "2")
+    raw = cb.load_log(critterbot_log)
+    np.testing.assert_array_equal(raw, np.load(folder / "sensors.npy"))
+    _, _, predictions = python_run(raw, 2)
+    np.testing.assert_array_equal(predictions[:, manifest["prediction_gvfs"]], np.load(folder / "predictions.npy")[1:])
