@@ -77,7 +77,9 @@ def test_reading_the_shared_log(critterbot_log):
     assert "Light0" in log.columns and np.all(np.diff(log.values[:, 0]) > 0)
     sensors = cb.to_sensors(log)
     assert sensors.values.shape == (log.rows, 53) and sensors.missing.shape == (53,)
-    np.testing.assert_array_equal(sensors.values[:, cb.sensor_index("Light0")], log.column("Light0"))
+    light = sensors.values[:, cb.sensor_index("Light0")]
+    np.testing.assert_array_equal(np.nan_to_num(light, nan=-1.0), log.column("Light0"))  # -1: missing
+    assert np.isnan(light).sum() == sensors.missing[cb.sensor_index("Light0")] > 0
     resampled = cb.resample_10hz(sensors)
     assert np.all(np.diff(resampled.times) == 100.0)
     complete = cb.load_log(critterbot_log)
