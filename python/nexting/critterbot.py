@@ -102,6 +102,7 @@ class CrtrLog:
 
     @property
     def rows(self) -> int:
+        """The number of rows kept."""
         return int(self.values.shape[0])
 
     def column(self, name: str) -> np.ndarray:

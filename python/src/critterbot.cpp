@@ -267,7 +267,8 @@ void bind_critterbot(py::module_& m) {
                                for (const auto& field : cb::pen_simulator::option_fields())
                                  d[field.name] = s.sim.options().*(field.member);
                                return d;
-                             })
+                             },
+                             "This simulator's options (a new dict).")
       .def(
           "step", [](py_simulator& s) { std::lock_guard<std::mutex> lock(s.busy); return copy_vector(s.sim.step()); },
           "Advances 100 ms and returns the new raw sensor vector (53 values, a new array).")
@@ -302,7 +303,7 @@ void bind_critterbot(py::module_& m) {
                              "The true pose (x m, y m, heading rad).")
       .def_property_readonly("cooling", [](const py_simulator& s) { return s.sim.cooling(); },
                              "Whether the motors are stopped to cool.")
-      .def_property_readonly("steps", [](const py_simulator& s) { return s.sim.step_count(); })
+      .def_property_readonly("steps", [](const py_simulator& s) { return s.sim.step_count(); }, "Steps taken so far.")
       .def(
           "save_state", [](const py_simulator& s) { return py::bytes(s.sim.save_state()); },
           "Everything needed to continue bit-identically (bytes).")

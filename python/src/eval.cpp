@@ -110,9 +110,9 @@ void bind_eval(py::module_& m) {
           "n x P read-only view: column i is theta*^i.")
       .def_property_readonly("method", [](const solution& s) {
         return s.method == eval::offline_method::min_norm ? "min_norm" : "ridge_cholesky";
-      })
+      }, "'ridge_cholesky' or 'min_norm'.")
       .def_readonly("ridge", &solution::ridge, "epsilon, the ridge added to the diagonal of Phi'Phi (0 for min_norm).")
-      .def_readonly("rank", &solution::rank)
+      .def_readonly("rank", &solution::rank, "The numerical rank found by min_norm; n for ridge_cholesky.")
       .def_readonly("steps", &solution::steps, "N, the steps fitted.")
       .def(
           "predict",
@@ -188,14 +188,20 @@ void bind_eval(py::module_& m) {
           [](py_optimum& o, std::size_t t) {
             std::lock_guard<std::mutex> lock(o.busy);
             o.accumulator.set_threads(t);
-          })
-      .def_property_readonly("steps", [](const py_optimum& o) { return o.accumulator.steps(); })
-      .def_property_readonly("feature_dimension", [](const py_optimum& o) { return o.accumulator.feature_dimension(); })
-      .def_property_readonly("gvf_count", [](const py_optimum& o) { return o.accumulator.gvf_count(); })
-      .def("reset", [](py_optimum& o) {
-        std::lock_guard<std::mutex> lock(o.busy);
-        o.accumulator.reset();
-      })
+          },
+          "Threads for adding batches and solving (1 to 256 with OpenMP).")
+      .def_property_readonly("steps", [](const py_optimum& o) { return o.accumulator.steps(); }, "N, the steps added.")
+      .def_property_readonly("feature_dimension", [](const py_optimum& o) { return o.accumulator.feature_dimension(); },
+                             "n, the number of features.")
+      .def_property_readonly("gvf_count", [](const py_optimum& o) { return o.accumulator.gvf_count(); },
+                             "P, the number of GVFs.")
+      .def(
+          "reset",
+          [](py_optimum& o) {
+            std::lock_guard<std::mutex> lock(o.busy);
+            o.accumulator.reset();
+          },
+          "Empties the statistics, as at construction.")
       .def("__repr__", [](const py_optimum& o) {
         std::ostringstream out;
         out << "OfflineOptimum(features=" << o.accumulator.feature_dimension() << ", gvfs=" << o.accumulator.gvf_count()
@@ -211,7 +217,7 @@ void bind_eval(py::module_& m) {
       .def_static("state_dependent", [](double bound) { auto d = eval::discount::state_dependent(bound); d.validate(); return d; },
                   py::arg("bound"))
       .def_readonly("gamma", &eval::discount::constant_gamma, "The constant gamma, or None.")
-      .def_readonly("bound", &eval::discount::bound)
+      .def_readonly("bound", &eval::discount::bound, "The largest value gamma takes (the constant itself if constant).")
       .def("__eq__", [](const eval::discount& a, const eval::discount& b) { return a == b; })
       .def("__repr__", [](const eval::discount& d) {
         std::ostringstream out;
@@ -279,14 +285,15 @@ void bind_eval(py::module_& m) {
           "One step (P predictions v_t, P cumulants r_{t+1}, and gamma_{t+1} per discount when any is "
           "state-dependent) or T steps as T x P, T x P and T x D tables. With a bank: v_t is the bank's "
           "predictions before its step t.")
-      .def_property_readonly("window_count", [](const py_curve& c) { return c.curve.window_count(); })
+      .def_property_readonly("window_count", [](const py_curve& c) { return c.curve.window_count(); }, "Finished windows.")
       .def_property_readonly("window_ends", [](const py_curve& c) { return vector_array(c.curve.window_ends()); },
                              "(k+1) x window for each finished window k.")
       .def_property_readonly("rmse", [](const py_curve& c) { return view_rows(c.curve.rmse()); },
                              "RMSE per finished window and GVF (windows x P, a copy).")
       .def_property_readonly("normalised_rmse", [](const py_curve& c) { return view_rows(c.curve.normalised_rmse()); },
                              "RMSE x (1 - mean gamma) per finished window and GVF (windows x P, a copy).")
-      .def_property_readonly("mean_gamma", [](const py_curve& c) { return view_rows(c.curve.mean_gamma()); })
+      .def_property_readonly("mean_gamma", [](const py_curve& c) { return view_rows(c.curve.mean_gamma()); },
+                             "The mean of gamma_{t+1} over each window's predictions, per GVF (windows x P, a copy).")
       .def(
           "final_rmse",
           [](const py_curve& c, std::uint64_t span) {
@@ -300,7 +307,7 @@ void bind_eval(py::module_& m) {
             const Eigen::VectorXd e = c.curve.final_normalised_rmse(span);
             return vector_array(std::vector<double>(e.data(), e.data() + e.size()));
           },
-          py::arg("span"))
+          py::arg("span"), "final_rmse(span) x (1 - the mean gamma_{t+1} over the span), per GVF.")
       .def_property_readonly("horizons",
                              [](const py_curve& c) {
                                std::vector<std::size_t> h(c.curve.size());
@@ -308,13 +315,16 @@ void bind_eval(py::module_& m) {
                                return vector_array(h);
                              },
                              "H_i, the cumulants each GVF's prediction waits for.")
-      .def_property_readonly("steps", [](const py_curve& c) { return c.curve.steps(); })
-      .def_property_readonly("size", [](const py_curve& c) { return c.curve.size(); })
+      .def_property_readonly("steps", [](const py_curve& c) { return c.curve.steps(); }, "Steps since construction or reset.")
+      .def_property_readonly("size", [](const py_curve& c) { return c.curve.size(); }, "P, the number of GVFs.")
       .def("__len__", [](const py_curve& c) { return c.curve.size(); })
-      .def("reset", [](py_curve& c) {
-        std::lock_guard<std::mutex> lock(c.busy);
-        c.curve.reset();
-      })
+      .def(
+          "reset",
+          [](py_curve& c) {
+            std::lock_guard<std::mutex> lock(c.busy);
+            c.curve.reset();
+          },
+          "Forgets every step and every finished window.")
       .def("__repr__", [](const py_curve& c) {
         std::ostringstream out;
         out << "LearningCurve(gvfs=" << c.curve.size() << ", window=" << c.curve.options().window

@@ -118,9 +118,12 @@ void bind_features(py::module_& m) {
             return out;
           },
           "The declared (lo, hi) range of each input, as a d x 2 array (a copy).")
-      .def_property_readonly("seed", [](const py_tile_coder& c) { return c.coder.options().seed; })
-      .def_property_readonly("bias", [](const py_tile_coder& c) { return c.coder.options().bias; })
-      .def_property_readonly("hash_memory", [](const py_tile_coder& c) { return c.coder.options().hash_memory; })
+      .def_property_readonly("seed", [](const py_tile_coder& c) { return c.coder.options().seed; },
+                             "The seed of the random tiling offsets.")
+      .def_property_readonly("bias", [](const py_tile_coder& c) { return c.coder.options().bias; },
+                             "Whether the last feature, n - 1, is an always-active bias.")
+      .def_property_readonly("hash_memory", [](const py_tile_coder& c) { return c.coder.options().hash_memory; },
+                             "0 for the exact layout, else the number of hashed features.")
       .def_property_readonly(
           "clamp_counts",
           [](const py_tile_coder& c) {
@@ -131,7 +134,7 @@ void bind_features(py::module_& m) {
           },
           "How often each input was outside its range and clamped, since construction or reset_clamp_counts() "
           "(a copy).")
-      .def("reset_clamp_counts", [](py_tile_coder& c) { c.coder.reset_clamp_counts(); })
+      .def("reset_clamp_counts", [](py_tile_coder& c) { c.coder.reset_clamp_counts(); }, "Sets every clamp count to 0.")
       .def(
           "encode",
           [](py_tile_coder& c, const py::handle& x) {

@@ -231,7 +231,7 @@ void bind_bank(py::module_& m, const char* name) {
                             b.bank.group_count(), " trace groups");
             return b.bank.trace_scale(g);
           },
-          py::arg("group"))
+          py::arg("group"), "B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).")
       .def("reset", [](bank_type& b) { without_gil(b.busy, [&] { b.bank.reset(); }); },
            "Zero weights and traces, as at construction.")
       .def_property(
@@ -241,18 +241,23 @@ void bind_bank(py::module_& m, const char* name) {
             b.bank.set_threads(threads);
           },
           "Threads for the P-wide work of each step (1 to max_threads).")
-      .def_property_readonly_static("max_threads", [](const py::object&) { return learner_bank<Scalar>::max_threads(); })
-      .def_property_readonly_static("dtype", [](const py::object&) { return dtype_of<Scalar>(); })
+      .def_static("max_threads", &learner_bank<Scalar>::max_threads,
+                  "The most threads a bank accepts: 256 in a build with OpenMP, else 1.")
+      .def_property_readonly("dtype", [](const bank_type&) { return dtype_of<Scalar>(); },
+                             "The numpy dtype of the weights, predictions and TD errors.")
       .def_property_readonly("size", [](const bank_type& b) { return b.bank.size(); }, "P, the number of GVFs.")
       .def("__len__", [](const bank_type& b) { return b.bank.size(); })
-      .def_property_readonly("feature_dimension", [](const bank_type& b) { return b.bank.feature_dimension(); })
-      .def_property_readonly("group_count", [](const bank_type& b) { return b.bank.group_count(); })
+      .def_property_readonly("feature_dimension", [](const bank_type& b) { return b.bank.feature_dimension(); },
+                             "n, the number of features.")
+      .def_property_readonly("group_count", [](const bank_type& b) { return b.bank.group_count(); },
+                             "The number of trace groups (distinct traces).")
       .def_property_readonly("groups",
                              [](const bank_type& b) {
                                std::vector<trace_group> out;
                                for (std::size_t g = 0; g < b.bank.group_count(); ++g) out.push_back(b.bank.group(g));
                                return out;
-                             })
+                             },
+                             "The trace groups (TraceGroup list).")
       .def_property_readonly("group_of",
                              [](const bank_type& b) {
                                py::array_t<std::int64_t> out(static_cast<py::ssize_t>(b.bank.size()));
@@ -261,9 +266,12 @@ void bind_bank(py::module_& m, const char* name) {
                                return out;
                              },
                              "The trace group of each GVF.")
-      .def_property_readonly("alpha", [](const bank_type& b) { return b.bank.params().alpha; })
-      .def_property_readonly("renormalise_below", [](const bank_type& b) { return b.bank.params().renormalise_below; })
-      .def_property_readonly("trace_floor", [](const bank_type& b) { return b.bank.params().trace_floor; })
+      .def_property_readonly("alpha", [](const bank_type& b) { return b.bank.params().alpha; }, "The step size.")
+      .def_property_readonly("renormalise_below", [](const bank_type& b) { return b.bank.params().renormalise_below; },
+                             "The trace scale below which a trace is folded back into the weights (see the C++ "
+                             "td_lambda).")
+      .def_property_readonly("trace_floor", [](const bank_type& b) { return b.bank.params().trace_floor; },
+                             "Trace entries below this magnitude are dropped when a trace is renormalised.")
       .def_property_readonly("steps", [](const bank_type& b) { return b.bank.steps(); },
                              "Steps since construction or reset.")
       .def("__repr__", [](const bank_type& b) {
@@ -288,7 +296,7 @@ void bind_learn(py::module_& m) {
              return g;
            }),
            py::arg("lambda_"), py::arg("gamma") = py::none())
-      .def_readonly("lambda_", &trace_group::lambda)
+      .def_readonly("lambda_", &trace_group::lambda, "lambda, the trace decay.")
       .def_readonly("gamma", &trace_group::constant_gamma, "The constant gamma, or None if state-dependent.")
       .def("__eq__", [](const trace_group& a, const trace_group& b) { return a == b; })
       .def("__repr__", &describe);

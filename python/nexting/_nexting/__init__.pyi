@@ -1,0 +1,457 @@
+"""
+C++ core of nexting: tile coders, GVF questions, the TD(lambda) learner bank, the Critterbot adapter and the evaluation tools. Import `nexting`, not this module.
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import typing
+from . import critterbot
+from . import eval
+__all__: list[str] = ['LearnerBankFloat32', 'LearnerBankFloat64', 'TileCoder', 'TilingSpec', 'TraceGroup', 'critterbot', 'eval', 'joint', 'strip']
+class TilingSpec:
+    """
+    One tiling specification: R intervals per dimension and T tilings for each listed input (strip) or pair of inputs (joint). Make one with nexting.strip or nexting.joint.
+    """
+    __hash__: typing.ClassVar[None] = None
+    def __eq__(self, arg0: TilingSpec) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def active_count(self) -> int:
+        """
+        Active features this spec adds to every phi.
+        """
+    @property
+    def inputs(self) -> list:
+        """
+        The tiled inputs (strip) or pairs of inputs (joint).
+        """
+    @property
+    def kind(self) -> str:
+        """
+        'strip' or 'joint'.
+        """
+    @property
+    def resolution(self) -> int:
+        """
+        R, intervals per dimension.
+        """
+    @property
+    def tile_count(self) -> int:
+        """
+        Features this spec owns in the exact layout.
+        """
+    @property
+    def tilings(self) -> int:
+        """
+        T, tilings per input or pair.
+        """
+class TileCoder:
+    """
+    A tile coder built from a runtime layout (a list of TilingSpec). Maps an observation x (d values, each linearly mapped from its range to [0, 1] and clamped there) to the active indices of a binary feature vector phi of dimension n.
+    """
+    def __init__(self, ranges: numpy.typing.ArrayLike, layout: collections.abc.Sequence[TilingSpec], *, seed: typing.SupportsInt | typing.SupportsIndex = 0, bias: bool = True, hash_memory: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        """
+        ranges: d (lo, hi) pairs, one per input. layout: TilingSpec list. seed: the random tiling offsets (the same seed gives the same features). bias: add one always-active feature, the last index. hash_memory: 0 for the exact layout, else hash the tiles into this many features.
+        """
+    def __repr__(self) -> str:
+        ...
+    def encode(self, x: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.uint32]:
+        """
+        phi(x): the active feature indices (uint32, active_count of them). Raises ValueError, changing nothing, if x has the wrong size or a non-finite value.
+        """
+    def encode_batch(self, observations: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.uint32]:
+        """
+        phi of every row of a T x d array, as a T x active_count uint32 array. Runs in C++ without the GIL.
+        """
+    def reset_clamp_counts(self) -> None:
+        """
+        Sets every clamp count to 0.
+        """
+    @property
+    def active_count(self) -> int:
+        """
+        The number of active features in every phi (one per tiling, plus the bias).
+        """
+    @property
+    def bias(self) -> bool:
+        """
+        Whether the last feature, n - 1, is an always-active bias.
+        """
+    @property
+    def clamp_counts(self) -> numpy.typing.NDArray[numpy.uint64]:
+        """
+        How often each input was outside its range and clamped, since construction or reset_clamp_counts() (a copy).
+        """
+    @property
+    def dimension(self) -> int:
+        """
+        n, the dimension of phi.
+        """
+    @property
+    def hash_memory(self) -> int:
+        """
+        0 for the exact layout, else the number of hashed features.
+        """
+    @property
+    def input_count(self) -> int:
+        """
+        d, the number of inputs of an observation.
+        """
+    @property
+    def layout(self) -> list[TilingSpec]:
+        """
+        The TilingSpec list.
+        """
+    @property
+    def ranges(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The declared (lo, hi) range of each input, as a d x 2 array (a copy).
+        """
+    @property
+    def seed(self) -> int:
+        """
+        The seed of the random tiling offsets.
+        """
+class TraceGroup:
+    """
+    One eligibility trace, shared by the GVFs with the same lambda and the same gamma: a constant, or (gamma=None) a state-dependent gamma whose values gamma_{t+1} are passed to every step.
+    """
+    __hash__: typing.ClassVar[None] = None
+    def __eq__(self, arg0: TraceGroup) -> bool:
+        ...
+    def __init__(self, lambda_: typing.SupportsFloat | typing.SupportsIndex, gamma: typing.SupportsFloat | typing.SupportsIndex | None = None) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def gamma(self) -> float | None:
+        """
+        The constant gamma, or None if state-dependent.
+        """
+    @property
+    def lambda_(self) -> float:
+        """
+        lambda, the trace decay.
+        """
+class LearnerBankFloat32:
+    """
+    P GVFs learned in parallel by linear TD(lambda) over n binary features, in float32. Make one with nexting.LearnerBank or Horde.make_bank. A step costs O(active features x P).
+    """
+    @staticmethod
+    def max_threads() -> int:
+        """
+        The most threads a bank accepts: 256 in a build with OpenMP, else 1.
+        """
+    def __init__(self, feature_dimension: typing.SupportsInt | typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], *, alpha: typing.SupportsFloat | typing.SupportsIndex, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        """
+    def reset(self) -> None:
+        """
+        Zero weights and traces, as at construction.
+        """
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+        """
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None) -> None:
+        """
+        One TD(lambda) step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
+        """
+    def synchronise(self) -> None:
+        """
+        Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.
+        """
+    def trace(self, group: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A read-only float64 view of trace group g's stored trace z: the eligibility trace is trace_scale(g) * z, and z is e itself right after synchronise().
+        """
+    def trace_scale(self, group: typing.SupportsInt | typing.SupportsIndex) -> float:
+        """
+        B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).
+        """
+    def weights(self, gvf: typing.Any = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.
+        """
+    @property
+    def alpha(self) -> float:
+        """
+        The step size.
+        """
+    @property
+    def dtype(self) -> numpy.dtype[typing.Any]:
+        """
+        The numpy dtype of the weights, predictions and TD errors.
+        """
+    @property
+    def feature_dimension(self) -> int:
+        """
+        n, the number of features.
+        """
+    @property
+    def group_count(self) -> int:
+        """
+        The number of trace groups (distinct traces).
+        """
+    @property
+    def group_of(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The trace group of each GVF.
+        """
+    @property
+    def groups(self) -> list[TraceGroup]:
+        """
+        The trace groups (TraceGroup list).
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def renormalise_below(self) -> float:
+        """
+        The trace scale below which a trace is folded back into the weights (see the C++ td_lambda).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def steps(self) -> int:
+        """
+        Steps since construction or reset.
+        """
+    @property
+    def storage_slots(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The row of stored_weights that holds each GVF (GVFs are stored grouped by trace).
+        """
+    @property
+    def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        delta_t of every GVF in the last step: a read-only view, updated in place by every step.
+        """
+    @property
+    def threads(self) -> int:
+        """
+        Threads for the P-wide work of each step (1 to max_threads).
+        """
+    @threads.setter
+    def threads(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def trace_floor(self) -> float:
+        """
+        Trace entries below this magnitude are dropped when a trace is renormalised.
+        """
+class LearnerBankFloat64:
+    """
+    P GVFs learned in parallel by linear TD(lambda) over n binary features, in float64. Make one with nexting.LearnerBank or Horde.make_bank. A step costs O(active features x P).
+    """
+    @staticmethod
+    def max_threads() -> int:
+        """
+        The most threads a bank accepts: 256 in a build with OpenMP, else 1.
+        """
+    def __init__(self, feature_dimension: typing.SupportsInt | typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], *, alpha: typing.SupportsFloat | typing.SupportsIndex, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        """
+    def reset(self) -> None:
+        """
+        Zero weights and traces, as at construction.
+        """
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+        """
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None) -> None:
+        """
+        One TD(lambda) step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
+        """
+    def synchronise(self) -> None:
+        """
+        Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.
+        """
+    def trace(self, group: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A read-only float64 view of trace group g's stored trace z: the eligibility trace is trace_scale(g) * z, and z is e itself right after synchronise().
+        """
+    def trace_scale(self, group: typing.SupportsInt | typing.SupportsIndex) -> float:
+        """
+        B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).
+        """
+    def weights(self, gvf: typing.Any = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.
+        """
+    @property
+    def alpha(self) -> float:
+        """
+        The step size.
+        """
+    @property
+    def dtype(self) -> numpy.dtype[typing.Any]:
+        """
+        The numpy dtype of the weights, predictions and TD errors.
+        """
+    @property
+    def feature_dimension(self) -> int:
+        """
+        n, the number of features.
+        """
+    @property
+    def group_count(self) -> int:
+        """
+        The number of trace groups (distinct traces).
+        """
+    @property
+    def group_of(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The trace group of each GVF.
+        """
+    @property
+    def groups(self) -> list[TraceGroup]:
+        """
+        The trace groups (TraceGroup list).
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def renormalise_below(self) -> float:
+        """
+        The trace scale below which a trace is folded back into the weights (see the C++ td_lambda).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def steps(self) -> int:
+        """
+        Steps since construction or reset.
+        """
+    @property
+    def storage_slots(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The row of stored_weights that holds each GVF (GVFs are stored grouped by trace).
+        """
+    @property
+    def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        delta_t of every GVF in the last step: a read-only view, updated in place by every step.
+        """
+    @property
+    def threads(self) -> int:
+        """
+        Threads for the P-wide work of each step (1 to max_threads).
+        """
+    @threads.setter
+    def threads(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def trace_floor(self) -> float:
+        """
+        Trace entries below this magnitude are dropped when a trace is renormalised.
+        """
+class _Horde:
+    """
+    The C++ part of nexting.Horde; use that class.
+    """
+    def __init__(self, sensor_count: typing.SupportsInt | typing.SupportsIndex, feature_dimension: typing.SupportsInt | typing.SupportsIndex, signals: collections.abc.Sequence[str], gamma_functions: collections.abc.Sequence[str]) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def _add(self, kind: str, target: typing.SupportsInt | typing.SupportsIndex, signal: str, gamma: typing.Any, lambda_: typing.SupportsFloat | typing.SupportsIndex) -> int:
+        ...
+    def _evaluate(self, row: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike) -> tuple:
+        ...
+    def _evaluate_batch(self, rows: numpy.typing.ArrayLike, phis: numpy.typing.ArrayLike) -> tuple:
+        ...
+    def _run(self, bank: typing.Any, rows: numpy.typing.ArrayLike, phis: numpy.typing.ArrayLike, record: numpy.typing.ArrayLike, td_errors: bool) -> typing.Any:
+        ...
+    def make_bank(self, dtype: typing.Any = ..., *, alpha: typing.SupportsFloat | typing.SupportsIndex, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> LearnerBankFloat32 | LearnerBankFloat64:
+        """
+        A learner bank for these questions (float32 or float64), with step size alpha.
+        """
+    @property
+    def feature_dimension(self) -> int:
+        """
+        n, the dimension of phi.
+        """
+    @property
+    def gamma_functions(self) -> list[str]:
+        """
+        The names of the state-dependent gammas.
+        """
+    @property
+    def group_of(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The trace group of each question.
+        """
+    @property
+    def questions(self) -> list:
+        """
+        Every question as a dict: kind ('sensor', 'feature' or 'signal'), target, gamma (a number or a gamma function's name) and lambda_.
+        """
+    @property
+    def sensor_count(self) -> int:
+        """
+        d, the sensors of an observation.
+        """
+    @property
+    def signals(self) -> list[str]:
+        """
+        The names of the extra cumulant signals.
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of questions.
+        """
+    @property
+    def trace_groups(self) -> list[TraceGroup]:
+        """
+        The distinct traces the questions need (TraceGroup list).
+        """
+def joint(resolution: typing.SupportsInt | typing.SupportsIndex, tilings: typing.SupportsInt | typing.SupportsIndex, pairs: collections.abc.Sequence[typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(2)"]]) -> TilingSpec:
+    """
+    Joint tilings: each listed pair of inputs gets `tilings` tilings of a resolution x resolution grid.
+    """
+def strip(resolution: typing.SupportsInt | typing.SupportsIndex, tilings: typing.SupportsInt | typing.SupportsIndex, inputs: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> TilingSpec:
+    """
+    Strip tilings: each listed input gets `tilings` tilings of `resolution` intervals over its range.
+    """
+__version__: str = '0.1.0'

@@ -1,0 +1,133 @@
+"""
+The Critterbot robot of the paper: its sensors, tile coding, questions, .crtrlog logs and the pen simulator.
+"""
+from __future__ import annotations
+import collections.abc
+import nexting._nexting
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['Normaliser', 'PenSimulator', 'choose_feature_targets', 'feature_gvf', 'light_saturation_gamma', 'log_columns', 'motor_power', 'paper_active_count', 'paper_alpha', 'paper_feature_count', 'paper_feature_targets', 'paper_gammas', 'paper_gvf_count', 'paper_lambda', 'paper_layout', 'power_gvf', 'sensor_count', 'sensor_groups', 'sensor_gvf', 'sensor_index', 'sensor_limits', 'sensor_names']
+class Normaliser:
+    """
+    Maps raw readings to [0, 1] from each sensor's limits, clamping and counting what falls outside.
+    """
+    def __init__(self) -> None:
+        ...
+    def normalise(self, raw: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Raw readings (53, or T x 53) to [0, 1]; a new array of the same shape.
+        """
+    @property
+    def clamp_counts(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        Per sensor, how many readings were outside the raw limits and clamped.
+        """
+class PenSimulator:
+    """
+    The synthetic pen: a Critterbot following the walls of a 2 m pen with a lamp, under the paper's wall-following policy, giving the 53 raw sensor readings every 100 ms.
+    """
+    @staticmethod
+    def default_options() -> dict:
+        """
+        Every option and its default (lengths in m, times in s, sensor values in raw units).
+        """
+    def __init__(self, seed: typing.SupportsInt | typing.SupportsIndex = 0, options: dict = {}) -> None:
+        """
+        seed: the random generator. options: a dict overriding any of PenSimulator.default_options().
+        """
+    def __repr__(self) -> str:
+        ...
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state(); raises ValueError, leaving the simulator unchanged, for a malformed state or one saved with other options.
+        """
+    def run(self, steps: typing.SupportsInt | typing.SupportsIndex) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+        """
+        `steps` steps in C++ without the GIL: (sensors, actions), steps x 53 raw readings after each step and steps x 3 wheel commands that led to them.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything needed to continue bit-identically (bytes).
+        """
+    def step(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Advances 100 ms and returns the new raw sensor vector (53 values, a new array).
+        """
+    @property
+    def action(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The wheel commands of the latest step (3 values in [-25, 25]).
+        """
+    @property
+    def cooling(self) -> bool:
+        """
+        Whether the motors are stopped to cool.
+        """
+    @property
+    def options(self) -> dict:
+        """
+        This simulator's options (a new dict).
+        """
+    @property
+    def pose(self) -> tuple[float, float, float]:
+        """
+        The true pose (x m, y m, heading rad).
+        """
+    @property
+    def sensors(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The latest raw readings (53 values, a copy); before any step, the initial ones.
+        """
+    @property
+    def steps(self) -> int:
+        """
+        Steps taken so far.
+        """
+def _read_crtrlog(path: str, skip_malformed: bool, max_skip_reasons: typing.SupportsInt | typing.SupportsIndex) -> dict:
+    ...
+def _resample_10hz(source: str, times: numpy.typing.ArrayLike, values: numpy.typing.ArrayLike) -> dict:
+    ...
+def _to_sensors(source: str, columns: collections.abc.Sequence[str], values: numpy.typing.ArrayLike, line_numbers: numpy.typing.ArrayLike) -> dict:
+    ...
+def choose_feature_targets(feature_dimension: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.int64]:
+    """
+    The 487 feature components the paper predicts, drawn from the n - 1 non-bias features with this seed.
+    """
+def feature_gvf(target: typing.SupportsInt | typing.SupportsIndex, timescale: typing.SupportsInt | typing.SupportsIndex) -> int:
+    """
+    The index of the GVF predicting the target-th chosen feature at paper_gammas[timescale].
+    """
+def light_saturation_gamma(unit: numpy.typing.ArrayLike) -> typing.Any:
+    """
+    Section 6's gamma: 0.1 when a light sensor is saturated (normalised >= 0.99), else 0.95 (53 -> float, T x 53 -> T values).
+    """
+def motor_power(unit: numpy.typing.ArrayLike) -> typing.Any:
+    """
+    Section 6's cumulant, the wheels' power sum_i |MotorVoltage_i| x MotorCurrent_i in units of one motor's maximum, from normalised readings (53 -> float, T x 53 -> T values).
+    """
+def paper_layout() -> list[nexting._nexting.TilingSpec]:
+    """
+    The paper's tile-coding table as TilingSpec over the 53 normalised sensors (n = 6065, 457 active).
+    """
+def sensor_gvf(sensor: typing.SupportsInt | typing.SupportsIndex, timescale: typing.SupportsInt | typing.SupportsIndex) -> int:
+    """
+    The index of the GVF predicting sensor `sensor` at paper_gammas[timescale].
+    """
+def sensor_index(name: str) -> int:
+    """
+    The index of the sensor with this name (as in sensor_names).
+    """
+log_columns: tuple = ('IRDistance0', 'IRDistance1', 'IRDistance2', 'IRDistance3', 'IRDistance4', 'IRDistance5', 'IRDistance6', 'IRDistance7', 'IRDistance8', 'IRDistance9', 'Light0', 'Light1', 'Light2', 'Light3', 'IRLight0', 'IRLight1', 'IRLight2', 'IRLight3', 'IRLight4', 'IRLight5', 'IRLight6', 'IRLight7', 'Thermal0', 'Thermal1', 'Thermal2', 'Thermal3', 'Thermal4', 'Thermal5', 'Thermal6', 'Thermal7', 'RotationVel', 'MagX', 'MagY', 'MagZ', 'AccelX', 'AccelY', 'AccelZ', 'MotorSpeed0', 'MotorSpeed1', 'MotorSpeed2', 'MotorCommand0', 'MotorCommand1', 'MotorCommand2', 'MotorCurrent0', 'MotorCurrent1', 'MotorCurrent2', 'MotorTemperature0', 'MotorTemperature1', 'MotorTemperature2', 'MonitorState', 'a[0]', 'a[1]', 'a[2]')
+paper_active_count: int = 457
+paper_alpha: float = 0.0002188183807439825
+paper_feature_count: int = 6065
+paper_feature_targets: int = 487
+paper_gammas: tuple = (0.0, 0.8, 0.95, 0.9875)
+paper_gvf_count: int = 2160
+paper_lambda: float = 0.9
+power_gvf: int = 2160
+sensor_count: int = 53
+sensor_groups: dict = {'IRDistance': (0, 10), 'Light': (10, 4), 'IRLight': (14, 8), 'Thermal': (22, 8), 'RotationalVelocity': (30, 1), 'Mag': (31, 3), 'Accel': (34, 3), 'MotorSpeed': (37, 3), 'MotorVoltage': (40, 3), 'MotorCurrent': (43, 3), 'MotorTemperature': (46, 3), 'OverheatingFlag': (49, 1), 'LastAction': (50, 3)}
+sensor_limits: numpy.ndarray
+sensor_names: tuple = ('IRDistance0', 'IRDistance1', 'IRDistance2', 'IRDistance3', 'IRDistance4', 'IRDistance5', 'IRDistance6', 'IRDistance7', 'IRDistance8', 'IRDistance9', 'Light0', 'Light1', 'Light2', 'Light3', 'IRLight0', 'IRLight1', 'IRLight2', 'IRLight3', 'IRLight4', 'IRLight5', 'IRLight6', 'IRLight7', 'Thermal0', 'Thermal1', 'Thermal2', 'Thermal3', 'Thermal4', 'Thermal5', 'Thermal6', 'Thermal7', 'RotationalVelocity', 'MagX', 'MagY', 'MagZ', 'AccelX', 'AccelY', 'AccelZ', 'MotorSpeed0', 'MotorSpeed1', 'MotorSpeed2', 'MotorVoltage0', 'MotorVoltage1', 'MotorVoltage2', 'MotorCurrent0', 'MotorCurrent1', 'MotorCurrent2', 'MotorTemperature0', 'MotorTemperature1', 'MotorTemperature2', 'OverheatingFlag', 'LastAction0', 'LastAction1', 'LastAction2')
