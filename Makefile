@@ -13,7 +13,7 @@ CLANG_FORMAT ?= clang-format
 .NOTPARALLEL:
 MAKEFLAGS += --no-print-directory
 
-.PHONY: all bootstrap configure build python test demo bench sanitize format clean
+.PHONY: all bootstrap configure build python test demo bench bench-python sanitize format clean
 
 all: build
 
@@ -48,6 +48,11 @@ bench: bootstrap build
 	  --benchmark_out_format=json --benchmark_out=$(BUILD_DIR)/bench/bench_bank.json $(BENCH_ARGS)
 	python3 bench/report.py $(BUILD_DIR)/bench/bench_bank.json $(BUILD_DIR)/bench/bench_memory.json \
 	  --plot $(BUILD_DIR)/bench/scaling.png
+	$(MAKE) bench-python
+
+# What driving the bank from Python costs, against the C++ bank in the same run.
+bench-python: build python
+	PYTHONPATH=$(abspath $(PY_SITE)) $(PYTHON) bench/python_bench.py --cpp $(BUILD_DIR)/bench/bench_bank
 
 # The C++ tests (unit, examples, end to end) under AddressSanitizer and UndefinedBehaviorSanitizer, in
 # their own build folder. ThreadSanitizer is not wired yet (libgomp is not instrumented).
