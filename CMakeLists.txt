@@ -43,7 +43,7 @@ endif()
 option(NEXTING_BUILD_TESTS "Build the nexting unit tests" ${NEXTING_IS_TOP_LEVEL})
 option(NEXTING_BUILD_BENCHMARKS "Build the nexting benchmarks (needs google benchmark)" ${NEXTING_IS_TOP_LEVEL})
 option(NEXTING_BUILD_EXAMPLES "Build the nexting examples" ${NEXTING_IS_TOP_LEVEL})
-# Python bindings are OFF by default even at top level: they will be built via pip / scikit-build
+# Python bindings are OFF by default even at top level: pip install . builds them with scikit-build-core
 # (which sets -DNEXTING_BUILD_PYTHON=ON itself). Switch on manually only for development.
 option(NEXTING_BUILD_PYTHON "Build the nexting Python bindings (normally done via pip/scikit-build)" OFF)
 option(NEXTING_NATIVE "Compile the project's own targets with -march=native" OFF)
