@@ -33,6 +33,8 @@ py::dict compute(const py::handle& cumulants, const py::handle& gammas, const py
   auto g = as_array<double>(gammas, "gammas");
   eval::return_options options;
   options.relative_tolerance = tolerance;
+  std::vector<std::size_t> groups;
+  if (!group_of.is_none()) groups = group_of.cast<std::vector<std::size_t>>();
   eval::return_table<double> table;
   {
     py::gil_scoped_release release;
@@ -43,14 +45,10 @@ py::dict compute(const py::handle& cumulants, const py::handle& gammas, const py
       detail::require(g.ndim() == 2, "returns: gammas must be P constants or a T x G table, got ", g.ndim(),
                       " dimensions");
       const row_map gt(g.data(), g.shape(0), g.shape(1));
-      if (group_of.is_none()) {
+      if (group_of.is_none())
         table = eval::compute_returns_per_gvf<double>(r, gt, options);
-      } else {
-        py::gil_scoped_acquire acquire;
-        const auto groups = group_of.cast<std::vector<std::size_t>>();
-        py::gil_scoped_release again;
+      else
         table = eval::compute_returns<double>(r, gt, groups, options);
-      }
     }
   }
   py::dict d;

@@ -170,7 +170,9 @@ void bind_bank(py::module_& m, const char* name) {
             const std::size_t n = b.bank.feature_dimension(), p = b.bank.size();
             std::lock_guard<std::mutex> lock(b.busy);
             if (!gvf.is_none()) {
-              const auto i = gvf.cast<long long>();
+              if (!py::isinstance<py::int_>(gvf) && !py::hasattr(gvf, "__index__"))
+                throw py::type_error("weights: gvf must be an integer GVF index");
+              const auto i = py::int_(gvf).cast<long long>();
               detail::require(i >= 0 && static_cast<std::size_t>(i) < p, "weights: GVF index ", i,
                               " is out of range for ", p, " GVFs");
               const vector theta = b.bank.weights(static_cast<std::size_t>(i));

@@ -15,6 +15,9 @@ PYBIND11_MODULE(_nexting, m) {
       if (p) std::rethrow_exception(p);
     } catch (const nexting::invalid_input& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const py::cast_error& e) {
+      // A Python object of the wrong type for an argument (pybind11 would raise RuntimeError).
+      PyErr_SetString(PyExc_TypeError, e.what());
     }
   });
   nexting::python::bind_features(m);

@@ -258,3 +258,59 @@ def test_eval_inputs():
     assert curve.steps == 3
     with pytest.raises(ValueError, match="constant gamma must be"):
         ev.Discount.constant(1.0)
+
+
+GARBAGE = [None, "abc", 3.5, [], [[1, 2], [3]], np.zeros((2, 2, 2)), np.array([1 + 2j]), np.array([object()]),
+           np.zeros(0), np.array([True, False])]
+
+
+def test_garbage_never_crashes():
+    """Arbitrary objects in every array argument raise ValueError or TypeError (or are valid), never crash."""
+    phis, cumulants, gammas, group_of, n = problem(5, seed=1)
+    bank = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02)
+    c = coder()
+    h = nx.Horde(3, n)
+    h.add_sensor(0, gamma=0.5, lambda_=0.5)
+    hbank = h.make_bank(alpha=0.1)
+    opt = nx.eval.OfflineOptimum(n, 2)
+    calls = [
+        lambda g: bank.step(g, phis[1], cumulants[0], gammas[0]),
+        lambda g: bank.step(phis[0], phis[1], g, gammas[0]),
+        lambda g: bank.step(phis[0], phis[1], cumulants[0], g),
+        lambda g: bank.run(g, cumulants, gammas),
+        lambda g: bank.run(phis, g, gammas),
+        lambda g: bank.run(phis, cumulants, g),
+        lambda g: bank.run(phis, cumulants, gammas, record=g),
+        lambda g: bank.predict(g),
+        lambda g: bank.weights(g),
+        lambda g: c.encode(g),
+        lambda g: c.encode_batch(g),
+        lambda g: nx.TileCoder(g, [nx.strip(2, 1, [0])]),
+        lambda g: h.run(hbank, g, phis[:2]),
+        lambda g: h.run(hbank, np.zeros((2, 3)), g),
+        lambda g: nx.critterbot.normalise(g),
+        lambda g: nx.critterbot.motor_power(g),
+        lambda g: nx.eval.returns(g, [0.5]),
+        lambda g: nx.eval.returns(np.ones((3, 1)), g),
+        lambda g: opt.add(g, np.ones(2)),
+        lambda g: opt.add(phis[0], g),
+    ]
+    for k, call in enumerate(calls):
+        for g in GARBAGE:
+            try:
+                call(g)
+            except (ValueError, TypeError):
+                pass
+            except Exception as e:  # noqa: BLE001
+                pytest.fail(f"call {k} with {g!r} raised {type(e).__name__}: {e}")
+    assert bank.steps <= 5  # and the interpreter is still here
+
+
+def test_negative_and_mistyped_indices_have_clear_messages():
+    with pytest.raises(ValueError, match="group_of must hold trace group indices >= 0, got -1"):
+        nx.LearnerBank(10, GROUPS, [0, -1], alpha=0.1)
+    with pytest.raises(ValueError, match="group_of must hold indices >= 0"):
+        nx.eval.returns(np.ones((3, 2)), np.ones((3, 1)) * 0.5, [0, -2])
+    bank = nx.LearnerBank(10, GROUPS, [0, 1], alpha=0.1)
+    with pytest.raises(TypeError, match="integer GVF index"):
+        bank.weights("first")
