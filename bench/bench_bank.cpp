@@ -116,8 +116,11 @@ class step_timer {
 };
 
 template <class Scalar>
-void run_bank(benchmark::State& state, const std::vector<sparse_features>& stream, std::size_t p, std::size_t threads) {
-  nexting::learner_bank<Scalar> bank(cb::paper_feature_count, paper_groups(), round_robin(p), cb::paper_td_lambda());
+void run_bank(benchmark::State& state, const std::vector<sparse_features>& stream, std::size_t p, std::size_t threads,
+              bool divergence_guard = true) {
+  nexting::td_lambda params = cb::paper_td_lambda();
+  params.check_divergence = divergence_guard;
+  nexting::learner_bank<Scalar> bank(cb::paper_feature_count, paper_groups(), round_robin(p), params);
   bank.set_threads(threads);
   const auto ring = cumulant_ring<Scalar>(p);
   const std::size_t warm = p > 50000 ? 40 : 200;  // warm the traces up (fewer steps where a step is long)
@@ -140,6 +143,13 @@ void run_bank(benchmark::State& state, const std::vector<sparse_features>& strea
 template <class Scalar>
 void bm_bank(benchmark::State& state) {
   run_bank<Scalar>(state, paper_stream(), static_cast<std::size_t>(state.range(0)), static_cast<std::size_t>(state.range(1)));
+}
+
+// The same with the divergence guard off: the difference is what the guard costs.
+template <class Scalar>
+void bm_bank_unguarded(benchmark::State& state) {
+  run_bank<Scalar>(state, paper_stream(), static_cast<std::size_t>(state.range(0)), static_cast<std::size_t>(state.range(1)),
+                   false);
 }
 
 template <class Scalar>
@@ -230,6 +240,8 @@ void bm_simulator_step(benchmark::State& state) {
 BENCHMARK_TEMPLATE(bm_bank, float)->Name("bank/float")->Args({2160, 1})->Args({2160, 2})
     ->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK_TEMPLATE(bm_bank, double)->Name("bank/double")->Args({2160, 1})->Args({2160, 2})
+    ->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK_TEMPLATE(bm_bank_unguarded, float)->Name("bank_unguarded/float")->Args({2160, 1})
     ->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK_TEMPLATE(bm_bound, float)->Name("bound/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK_TEMPLATE(bm_bound, double)->Name("bound/double")->Unit(benchmark::kMicrosecond)->MinTime(1.0);

@@ -339,3 +339,45 @@ TEST_CASE("learner_bank rejects impossible parameters", "[learner_bank][errors]"
   CHECK_THROWS_WITH(learner_bank<float>(10, {trace_group::constant(0.9, 0.9)}, {0, 1}, td_lambda{}),
                     Catch::Contains("GVF 1 names trace group 1 but there are only 1"));
 }
+
+TEMPLATE_TEST_CASE("the divergence guard reports the first GVF that stops being finite", "[learner_bank][errors]",
+                   float, double) {
+  // α |φ|² = 1.5 × 10 ≫ 2: TD(0) on GVF 1 (cumulant 1) grows by about ×14 a step until it overflows;
+  // GVF 0's cumulant is 0, so its weights stay 0.
+  const std::size_t n = 40;
+  td_lambda params;
+  params.alpha = 1.5;
+  sparse_features phi(n), phi_next(n);
+  typename learner_bank<TestType>::vector r(2);
+  r << 0, 1;
+  const auto run = [&](learner_bank<TestType>& bank, std::size_t steps) {
+    for (std::size_t t = 0; t < steps; ++t) {
+      phi.clear();
+      phi_next.clear();
+      for (std::size_t j = 0; j < 10; ++j) {
+        phi.push_back((t + j) % n);
+        phi_next.push_back((t + 1 + j) % n);
+      }
+      bank.step(phi, phi_next, r);
+    }
+  };
+  learner_bank<TestType> guarded(n, 2, trace_group::constant(0.9, 0.0), params);
+  bool thrown = false;
+  try {
+    run(guarded, 2000);
+  } catch (const nexting::divergence_error& e) {
+    thrown = true;
+    CHECK(e.gvf() == 1);
+    CHECK(e.step() == guarded.steps() - 1);
+    CHECK_THAT(e.what(), Catch::Contains("GVF 1 diverged at step " + std::to_string(e.step())));
+    CHECK(guarded.steps() < 2000);
+    CHECK(std::isfinite(guarded.predictions()[0]));
+    CHECK_FALSE((std::isfinite(guarded.predictions()[1]) && std::isfinite(guarded.td_errors()[1])));
+  }
+  CHECK(thrown);
+
+  params.check_divergence = false;  // without the guard the same run goes on silently with inf or NaN
+  learner_bank<TestType> unguarded(n, 2, trace_group::constant(0.9, 0.0), params);
+  CHECK_NOTHROW(run(unguarded, 2000));
+  CHECK_FALSE(std::isfinite(unguarded.predictions()[1]));
+}

@@ -2,6 +2,7 @@
 #include "common.hpp"
 
 #include "nexting/config.hpp"
+#include "nexting/learn/learner_bank.hpp"
 
 PYBIND11_MODULE(_nexting, m) {
   namespace py = pybind11;
@@ -15,6 +16,9 @@ PYBIND11_MODULE(_nexting, m) {
       if (p) std::rethrow_exception(p);
     } catch (const nexting::invalid_input& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const nexting::divergence_error& e) {
+      // A prediction stopped being finite (the bank's guard); Python's name for a numeric failure.
+      PyErr_SetString(PyExc_FloatingPointError, e.what());
     } catch (const py::cast_error& e) {
       // A Python object of the wrong type for an argument (pybind11 would raise RuntimeError).
       PyErr_SetString(PyExc_TypeError, e.what());

@@ -314,3 +314,14 @@ def test_negative_and_mistyped_indices_have_clear_messages():
     bank = nx.LearnerBank(10, GROUPS, [0, 1], alpha=0.1)
     with pytest.raises(TypeError, match="integer GVF index"):
         bank.weights("first")
+
+
+def test_divergence_is_reported_with_the_gvf_index():
+    """alpha |phi|^2 far above 2: GVF 1 (cumulant 1) blows up; GVF 0 (cumulant 0) stays at 0."""
+    n, k = 40, 10
+    bank = nx.LearnerBank(n, [nx.TraceGroup(0.0, 0.9)], [0, 0], alpha=1.5, dtype=np.float32)
+    phis = np.array([[(t + j) % n for j in range(k)] for t in range(2001)])
+    cumulants = np.tile([0.0, 1.0], (2000, 1))
+    with pytest.raises(FloatingPointError, match=r"GVF 1 diverged at step \d+"):
+        bank.run(phis, cumulants)
+    assert 0 < bank.steps < 2000 and bank.predictions[0] == 0.0

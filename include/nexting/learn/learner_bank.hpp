@@ -30,6 +30,9 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <sstream>
+#include <stdexcept>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -43,6 +46,23 @@
 #endif
 
 namespace nexting {
+
+/// Thrown by learner_bank::step when a GVF's prediction or TD error stops being finite (a step size too
+/// large for its cumulant's scale, or an overflow). The step has been taken: the bank holds the diverged
+/// values, so reset() it or restore a checkpoint before going on.
+class divergence_error : public std::runtime_error {
+ public:
+  divergence_error(const std::string& message, std::size_t gvf, std::uint64_t step)
+      : std::runtime_error(message), gvf_(gvf), step_(step) {}
+  /// The first GVF (user order) found non-finite.
+  std::size_t gvf() const noexcept { return gvf_; }
+  /// The step that diverged, counted from 0 (steps() − 1 afterwards).
+  std::uint64_t step() const noexcept { return step_; }
+
+ private:
+  std::size_t gvf_;
+  std::uint64_t step_;
+};
 
 template <class Scalar>
 class learner_bank {
@@ -446,6 +466,22 @@ class learner_bank {
     }
     for (group_state& group : groups_) group.gamma_t = group.gamma_next;
     ++steps_;
+    if (params_.check_divergence && !(predictions_.allFinite() && td_errors_.allFinite() && d_.allFinite()))
+      report_divergence();
+  }
+
+  /// Names the first non-finite GVF: its prediction, TD error or D (the lazy trace's accumulated δ B).
+  [[noreturn]] void report_divergence() const {
+    for (std::size_t i = 0; i < size(); ++i) {
+      const auto k = static_cast<Eigen::Index>(i), slot = static_cast<Eigen::Index>(slot_of_[i]);
+      if (std::isfinite(predictions_[k]) && std::isfinite(td_errors_[k]) && std::isfinite(d_[slot])) continue;
+      std::ostringstream message;
+      message << "learner_bank: GVF " << i << " diverged at step " << steps_ - 1 << ": prediction "
+              << predictions_[k] << ", TD error " << td_errors_[k]
+              << " (a step size too large for the cumulant's scale?); reset the bank or restore a checkpoint";
+      throw divergence_error(message.str(), i, steps_ - 1);
+    }
+    throw divergence_error("learner_bank: a GVF diverged", 0, steps_ - 1);  // unreachable
   }
 
   /// The P-wide work of a step for internal slots [lo, hi).

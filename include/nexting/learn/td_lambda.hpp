@@ -33,6 +33,11 @@ struct td_lambda {
   /// weight by at most α·|δ|·trace_floor. 0 keeps every entry until it underflows.
   double trace_floor = 1e-20;
 
+  /// After every step, check that every prediction, TD error and accumulated D is finite, and throw
+  /// nexting::divergence_error naming the first GVF that is not (see learner_bank). About 3P compares
+  /// a step; docs/reliability.md gives the measured cost.
+  bool check_divergence = true;
+
   void validate() const {
     detail::require(std::isfinite(alpha) && alpha > 0.0, "td_lambda: alpha must be finite and > 0, got ", alpha);
     detail::require(std::isfinite(renormalise_below) && renormalise_below >= 0.0 && renormalise_below < 1.0,
