@@ -39,6 +39,7 @@
 #include "nexting/core/check.hpp"
 #include "nexting/core/threads.hpp"
 #include "nexting/features/sparse_features.hpp"
+#include "nexting/io/binary.hpp"
 #include "nexting/learn/td_lambda.hpp"
 
 #ifdef _OPENMP
@@ -235,6 +236,66 @@ class learner_bank {
   /// synchronise().
   const std::vector<double>& trace(std::size_t g) const { return groups_.at(g).z; }
   double trace_scale(std::size_t g) const { return groups_.at(g).scale; }
+
+  /// Everything a step depends on, as bytes: the configuration (to check on restore), the stored weights,
+  /// the lazy traces with their scales and unfinished folds, and the step counter. Restoring it into a bank
+  /// of the same configuration continues bit for bit as this bank would. (Threads are not saved.)
+  std::string save_state() const {
+    io::byte_writer configuration, out;
+    write_configuration(configuration);
+    out.put_string(configuration.bytes());
+    out.put<std::uint64_t>(steps_);
+    out.put_array(theta_.data(), static_cast<std::size_t>(theta_.size()));
+    for (const vector* v : {&d_, &predictions_, &td_errors_}) out.put_array(v->data(), static_cast<std::size_t>(v->size()));
+    for (const group_state& g : groups_) {
+      out.put(g.scale);
+      out.put(g.gamma_t);
+      out.put_vector(g.z);
+      out.put_vector(g.support);
+      out.put_array(g.pending_d.data(), static_cast<std::size_t>(g.pending_d.size()));
+      out.put_vector(g.pending_z);
+      out.put_vector(g.pending);
+      out.put<std::uint64_t>(g.pending_cursor);
+    }
+    return std::move(out.bytes());
+  }
+
+  /// Restores a save_state() of a bank with the same features, GVFs, trace groups and parameters. Throws
+  /// invalid_input, leaving this bank unchanged, if the bytes are truncated, inconsistent or come from a
+  /// bank of another configuration.
+  void restore_state(const std::string& bytes) {
+    io::byte_reader in(bytes, "learner_bank state");
+    io::byte_writer mine;
+    write_configuration(mine);
+    const std::string theirs = in.get_string(mine.bytes().size(), "the configuration");
+    detail::require(theirs == mine.bytes(), "learner_bank state: it was saved by a bank with other features, GVFs, "
+                                           "trace groups or parameters");
+    learner_bank copy(*this);  // filled, then swapped in: on error this bank is untouched
+    copy.steps_ = in.get<std::uint64_t>("the step counter");
+    in.get_array(copy.theta_.data(), static_cast<std::size_t>(copy.theta_.size()), "the weights");
+    for (vector* v : {&copy.d_, &copy.predictions_, &copy.td_errors_})
+      in.get_array(v->data(), static_cast<std::size_t>(v->size()), "a per-GVF vector");
+    for (group_state& g : copy.groups_) {
+      g.scale = in.get<double>("a trace scale");
+      g.gamma_t = in.get<double>("a trace's gamma_t");
+      detail::require(std::isfinite(g.scale) && g.scale > 0.0 && g.scale <= 1.0 && g.gamma_t >= 0.0 && g.gamma_t <= 1.0,
+                      "learner_bank state: a trace scale or gamma is out of range");
+      in.get_array(g.z.data(), n_, "a trace");
+      g.support = in.get_vector<feature_index>(n_, "a trace's support");
+      in.get_array(g.pending_d.data(), static_cast<std::size_t>(g.pending_d.size()), "a pending D");
+      in.get_array(g.pending_z.data(), n_, "a pending trace");
+      g.pending = in.get_vector<feature_index>(n_, "the pending features");
+      g.pending_cursor = static_cast<std::size_t>(in.get<std::uint64_t>("the pending cursor"));
+      detail::require(g.pending_cursor <= g.pending.size(), "learner_bank state: the pending cursor is out of range");
+      for (feature_index j : g.support) detail::require(j < n_, "learner_bank state: a trace index is out of range");
+      for (feature_index j : g.pending) detail::require(j < n_, "learner_bank state: a pending index is out of range");
+      g.support.reserve(n_);
+      g.pending.reserve(n_);
+    }
+    in.finish();
+    copy.threads_ = threads_;
+    *this = std::move(copy);
+  }
 
   /// Threads for the P-wide work of each step. More than 1 needs a build with OpenMP (-fopenmp).
   void set_threads(std::size_t threads) {
@@ -468,6 +529,23 @@ class learner_bank {
     ++steps_;
     if (params_.check_divergence && !(predictions_.allFinite() && td_errors_.allFinite() && d_.allFinite()))
       report_divergence();
+  }
+
+  /// The configuration a state belongs to: n, the GVFs' groups, the groups and the parameters.
+  void write_configuration(io::byte_writer& out) const {
+    out.put<std::uint64_t>(sizeof(Scalar));
+    out.put<std::uint64_t>(n_);
+    out.put<std::uint64_t>(groups_.size());
+    for (const group_state& g : groups_) {
+      out.put(g.spec.lambda);
+      out.put<std::uint8_t>(g.spec.constant_gamma.has_value());
+      out.put(g.spec.constant_gamma.value_or(0.0));
+    }
+    std::vector<std::uint64_t> group_of(group_of_.begin(), group_of_.end());
+    out.put_vector(group_of);
+    out.put(params_.alpha);
+    out.put(params_.renormalise_below);
+    out.put(params_.trace_floor);
   }
 
   /// Names the first non-finite GVF: its prediction, TD error or D (the lazy trace's accumulated δ B).

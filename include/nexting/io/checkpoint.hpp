@@ -1,0 +1,197 @@
+#pragma once
+// Checkpoint files: a versioned binary container of named sections (a learner bank's state, a
+// simulator's state, a run's progress), saved atomically and checked on load.
+//
+// Format, little-endian:
+//   header   "NEXTCKPT"  magic, 8 bytes
+//            u32         format version (checkpoint_format_version)
+//            u32         scalar bytes of the bank (4 float, 8 double; 0 for none)
+//            u64 u64     P (GVFs) and n (features)
+//            u64         layout hash: FNV-1a of the configuration text (the questions, the tile-coder
+//                        layout and seed), so a checkpoint is never loaded into another experiment
+//            u64 u64     payload size, and the FNV-1a checksum of the header before it and the payload
+//   payload  sections, each: u64 name length, name, u64 size, bytes
+//
+// Saving writes path + ".tmp", flushes and fsyncs it, renames it over path and fsyncs the folder: a crash
+// or kill at any moment leaves either the old checkpoint or the new one, whole (POSIX rename is atomic).
+// Loading reads the whole file, checks the magic, version, sizes and checksum, and the caller's expected
+// header, before any section is used; every failure is an invalid_input naming the file and the reason.
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <string>
+
+#include "nexting/core/check.hpp"
+#include "nexting/io/binary.hpp"
+
+namespace nexting::io {
+
+inline constexpr std::uint32_t checkpoint_format_version = 1;
+inline constexpr char checkpoint_magic[8] = {'N', 'E', 'X', 'T', 'C', 'K', 'P', 'T'};
+inline constexpr std::size_t checkpoint_header_size = 8 + 4 + 4 + 8 * 5;
+
+/// What a checkpoint is for: it must match on load.
+struct checkpoint_header {
+  std::uint32_t version = checkpoint_format_version;
+  std::uint32_t scalar_bytes = 0;
+  std::uint64_t gvf_count = 0;
+  std::uint64_t feature_dimension = 0;
+  std::uint64_t layout_hash = 0;
+
+  friend bool operator==(const checkpoint_header& a, const checkpoint_header& b) {
+    return a.version == b.version && a.scalar_bytes == b.scalar_bytes && a.gvf_count == b.gvf_count &&
+           a.feature_dimension == b.feature_dimension && a.layout_hash == b.layout_hash;
+  }
+};
+
+/// A checkpoint in memory: its header and its named sections.
+class checkpoint {
+ public:
+  checkpoint() = default;
+  explicit checkpoint(checkpoint_header header) : header_(header) {}
+
+  const checkpoint_header& header() const noexcept { return header_; }
+  void set(const std::string& name, std::string bytes) { sections_[name] = std::move(bytes); }
+  bool has(const std::string& name) const { return sections_.count(name) > 0; }
+  /// The bytes of a section; throws naming it when it is missing.
+  const std::string& section(const std::string& name) const {
+    const auto found = sections_.find(name);
+    detail::require(found != sections_.end(), source_, ": the checkpoint has no section '", name, "'");
+    return found->second;
+  }
+  const std::string& source() const noexcept { return source_; }
+
+  /// The whole file as bytes.
+  std::string serialise() const {
+    byte_writer payload;
+    for (const auto& [name, bytes] : sections_) {
+      payload.put_string(name);
+      payload.put_string(bytes);
+    }
+    byte_writer out;
+    out.bytes().append(checkpoint_magic, sizeof checkpoint_magic);
+    out.put(header_.version);
+    out.put(header_.scalar_bytes);
+    out.put(header_.gvf_count);
+    out.put(header_.feature_dimension);
+    out.put(header_.layout_hash);
+    out.put<std::uint64_t>(payload.bytes().size());
+    out.put(fnv1a(payload.bytes().data(), payload.bytes().size(), fnv1a(out.bytes())));
+    out.bytes() += payload.bytes();
+    return std::move(out.bytes());
+  }
+
+  /// Parses and checks a whole file's bytes; `source` names it in errors. With `expected`, the header
+  /// must equal it (the same format version, scalar type, P, n and layout).
+  static checkpoint parse(const std::string& bytes, const std::string& source,
+                          const checkpoint_header* expected = nullptr) {
+    detail::require(bytes.size() >= checkpoint_header_size, source, ": not a nexting checkpoint (", bytes.size(),
+                    " bytes, shorter than the ", checkpoint_header_size, "-byte header)");
+    detail::require(std::memcmp(bytes.data(), checkpoint_magic, sizeof checkpoint_magic) == 0, source,
+                    ": not a nexting checkpoint (wrong magic)");
+    byte_reader in(bytes.data() + sizeof checkpoint_magic, bytes.size() - sizeof checkpoint_magic, source);
+    checkpoint result;
+    result.source_ = source;
+    checkpoint_header& h = result.header_;
+    h.version = in.get<std::uint32_t>("the format version");
+    detail::require(h.version == checkpoint_format_version, source, ": checkpoint format version ", h.version,
+                    "; this build reads version ", checkpoint_format_version);
+    h.scalar_bytes = in.get<std::uint32_t>("the scalar size");
+    h.gvf_count = in.get<std::uint64_t>("P");
+    h.feature_dimension = in.get<std::uint64_t>("n");
+    h.layout_hash = in.get<std::uint64_t>("the layout hash");
+    const auto size = in.get<std::uint64_t>("the payload size");
+    const auto checksum = in.get<std::uint64_t>("the checksum");
+    detail::require(size == in.remaining(), source, ": the checkpoint is truncated or has trailing bytes (payload ",
+                    in.remaining(), " bytes, the header says ", size, ")");
+    const char* payload = bytes.data() + checkpoint_header_size;
+    const std::uint64_t header_hash = fnv1a(bytes.data(), checkpoint_header_size - sizeof(std::uint64_t));
+    detail::require(fnv1a(payload, size, header_hash) == checksum, source,
+                    ": the checkpoint is corrupt (checksum mismatch)");
+    if (expected) {
+      const checkpoint_header& e = *expected;
+      detail::require(h.scalar_bytes == e.scalar_bytes, source, ": the checkpoint holds ",
+                      scalar_name(h.scalar_bytes), " weights, this run uses ", scalar_name(e.scalar_bytes));
+      detail::require(h.gvf_count == e.gvf_count && h.feature_dimension == e.feature_dimension, source,
+                      ": the checkpoint is for ", h.gvf_count, " GVFs over ", h.feature_dimension,
+                      " features, this run has ", e.gvf_count, " over ", e.feature_dimension);
+      detail::require(h.layout_hash == e.layout_hash, source,
+                      ": the checkpoint was made with other questions or another tile-coder layout or seed");
+    }
+    byte_reader sections(payload, size, source);
+    while (sections.remaining() > 0) {
+      std::string name = sections.get_string(256, "a section name");
+      detail::require(!result.has(name), source, ": section '", name, "' appears twice");
+      result.sections_[name] = sections.get_string(size, "a section");
+    }
+    return result;
+  }
+
+  /// Saves atomically: the previous file at path survives any crash before the rename completes.
+  void save(const std::string& path) const {
+    const std::string bytes = serialise();
+    const std::string temporary = path + ".tmp";
+    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    detail::require(fd >= 0, temporary, ": cannot create (", std::strerror(errno), ")");
+    std::size_t written = 0;
+    while (written < bytes.size()) {
+      const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        const int error = errno;
+        ::close(fd);
+        ::unlink(temporary.c_str());
+        detail::fail(temporary, ": write failed (", std::strerror(error), ")");
+      }
+      written += static_cast<std::size_t>(n);
+    }
+    const bool synced = ::fsync(fd) == 0;
+    const bool closed = ::close(fd) == 0;
+    if (!synced || !closed) {
+      ::unlink(temporary.c_str());
+      detail::fail(temporary, ": could not be flushed to disk");
+    }
+    detail::require(std::rename(temporary.c_str(), path.c_str()) == 0, path, ": rename failed (",
+                    std::strerror(errno), ")");
+    sync_folder(path);
+  }
+
+  /// Reads and checks a checkpoint file (see parse).
+  static checkpoint load(const std::string& path, const checkpoint_header* expected = nullptr) {
+    std::ifstream file(path, std::ios::binary);
+    detail::require(static_cast<bool>(file), path, ": cannot open the checkpoint");
+    const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    detail::require(!file.bad(), path, ": read error");
+    return parse(bytes, path, expected);
+  }
+
+ private:
+  static const char* scalar_name(std::uint32_t bytes) {
+    return bytes == 4 ? "float32" : bytes == 8 ? "float64" : bytes == 0 ? "no" : "unknown";
+  }
+
+  /// fsync the folder holding path, so that the rename itself is on disk.
+  static void sync_folder(const std::string& path) {
+    const auto slash = path.find_last_of('/');
+    const std::string folder = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+    const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd >= 0) {
+      ::fsync(fd);
+      ::close(fd);
+    }
+  }
+
+  checkpoint_header header_;
+  std::map<std::string, std::string> sections_;
+  std::string source_ = "checkpoint";
+};
+
+}  // namespace nexting::io
