@@ -23,6 +23,8 @@ struct options {
   bool skip_malformed = false;  // skip (and count) malformed log lines instead of stopping
   bool progress = true;
   bool analyze = true;  // learning curves, comparison learners, offline optimum, figures and report
+  long checkpoint_every = 0;  // 0: no checkpoints
+  std::string resume;         // a run folder to continue from its checkpoint
 };
 
 inline const char* usage_text() {
@@ -40,6 +42,9 @@ inline const char* usage_text() {
          "  --double        learn in double precision (default float)\n"
          "  --no-progress   no progress bar\n"
          "  --no-analyze    skip the evaluation (learning curves, offline optimum, figures, report)\n"
+         "  --checkpoint-every N  save RUN/checkpoint.ckpt every N steps and at the end (atomically)\n"
+         "  --resume RUN    continue the run folder RUN from its checkpoint, with its seed, source and\n"
+         "                  precision, up to --steps in all (default: the run's own); not evaluated\n"
          "  --help          this text\n";
 }
 
@@ -86,6 +91,10 @@ inline options parse(int argc, char** argv) {
       o.analyze = false;
     } else if (arg == "--no-progress") {
       o.progress = false;
+    } else if (arg == "--checkpoint-every") {
+      o.checkpoint_every = parse_count(value(), arg);
+    } else if (arg == "--resume") {
+      o.resume = value();
     } else if (arg == "--help" || arg == "-h") {
       throw usage_error("");
     } else {

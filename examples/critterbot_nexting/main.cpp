@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "analysis.hpp"
+#include "checkpointing.hpp"
 #include "cli.hpp"
 #include "run_report.hpp"
 
@@ -45,6 +46,9 @@ class source {
   /// How many more observations there are (after the first), or -1 for no limit.
   virtual long remaining() const = 0;
   virtual std::string describe() const = 0;
+  /// Where the source is, for a checkpoint, and going back there.
+  virtual std::string save_state() const = 0;
+  virtual void restore_state(const std::string& state) = 0;
 };
 
 class simulator_source : public source {
@@ -59,6 +63,11 @@ class simulator_source : public source {
   }
   long remaining() const override { return -1; }
   std::string describe() const override { return "pen simulator"; }
+  std::string save_state() const override { return sim_.save_state(); }
+  void restore_state(const std::string& state) override {
+    sim_.restore_state(state);
+    started_ = true;
+  }
 
  private:
   cb::pen_simulator sim_;
@@ -94,6 +103,13 @@ class log_source : public source {
       << " leading samples skipped before every sensor had a reading, " << resampled_.empty_bins << " empty bins, "
       << skipped_lines_ << " malformed lines skipped)";
     return s.str();
+  }
+  std::string save_state() const override { return std::to_string(next_); }
+  void restore_state(const std::string& state) override {
+    const long long next = std::stoll(state);
+    nexting::detail::require(next > skipped_ && next <= resampled_.values.rows(), path_,
+                             ": the checkpoint's log position ", next, " is outside the log");
+    next_ = static_cast<Eigen::Index>(next);
   }
   const cb::resampled_log& log() const { return resampled_; }
   Eigen::Index skipped() const { return skipped_; }
@@ -143,7 +159,7 @@ double peak_rss_mb() {
 }
 
 template <class Scalar>
-int run(const options& opt) {
+int run(const options& opt, const nexting::io::checkpoint* resume) {
   std::unique_ptr<source> input;
   if (opt.log.empty())
     input = std::make_unique<simulator_source>(opt.seed);
@@ -161,8 +177,20 @@ int run(const options& opt) {
   const cb::nexting_horde questions = cb::make_paper_horde(targets);
   nexting::learner_bank<Scalar> bank = questions.template make_bank<Scalar>(cb::paper_td_lambda());
   const std::vector<std::size_t> recorded = recorded_gvfs();  // all sensor GVFs and the power GVF
+  const nexting::io::checkpoint_header identity{
+      nexting::io::checkpoint_format_version, sizeof(Scalar), bank.size(), bank.feature_dimension(),
+      nexting::io::fnv1a(experiment_identity(opt, coder, targets, bank.size()))};
+  run_state resumed;
+  if (resume) {
+    resume->require_header(identity);
+    resumed = run_state::decode(resume->section("run"));
+    nexting::detail::require(static_cast<long>(resumed.steps_done) < steps, "--resume: the run has done ",
+                             resumed.steps_done, " steps already; ask for more with --steps");
+  }
 
-  const std::filesystem::path folder = std::filesystem::path(opt.out) / (opt.name.empty() ? timestamp_name() : opt.name);
+  const std::filesystem::path folder =
+      resume ? std::filesystem::path(opt.resume)
+             : std::filesystem::path(opt.out) / (opt.name.empty() ? timestamp_name() : opt.name);
   std::filesystem::create_directories(folder);
   std::printf("critterbot_nexting %s: %s, %ld steps (%s of robot time)%s\n", NEXTING_VERSION_STRING,
               input->describe().c_str(), steps, format_duration(steps * 0.1).c_str(),
@@ -171,10 +199,19 @@ int run(const options& opt) {
               coder.active_count(), bank.size(), bank.group_count(), opt.use_double ? "double" : "float",
               folder.string().c_str());
 
-  nexting::io::npy_row_writer<double> sensor_file((folder / "sensors.npy").string(), cb::sensor_count);
-  nexting::io::npy_row_writer<double> action_file((folder / "actions.npy").string(), 3);
-  nexting::io::npy_row_writer<float> prediction_file((folder / "predictions.npy").string(), recorded.size());
-  nexting::io::npy_row_writer<double> power_file((folder / "power.npy").string(), 2);
+  // Fresh files, or a resumed run's cut back to the rows of its checkpoint.
+  const auto open = [&](const char* name, std::size_t width, std::size_t rows_done) {
+    const std::string path = (folder / name).string();
+    return resume ? nexting::io::npy_row_writer<double>(path, width, rows_done)
+                  : nexting::io::npy_row_writer<double>(path, width);
+  };
+  const std::size_t done = resumed.steps_done;
+  nexting::io::npy_row_writer<double> sensor_file = open("sensors.npy", cb::sensor_count, done + 1);
+  nexting::io::npy_row_writer<double> action_file = open("actions.npy", 3, done);
+  nexting::io::npy_row_writer<float> prediction_file =
+      resume ? nexting::io::npy_row_writer<float>((folder / "predictions.npy").string(), recorded.size(), done + 1)
+             : nexting::io::npy_row_writer<float>((folder / "predictions.npy").string(), recorded.size());
+  nexting::io::npy_row_writer<double> power_file = open("power.npy", 2, done);
 
   cb::normaliser normalise;
   Eigen::VectorXd raw(cb::sensor_count), unit(cb::sensor_count);
@@ -186,26 +223,58 @@ int run(const options& opt) {
   step_us.reserve(static_cast<std::size_t>(steps));
   light_tracker light(steps);
 
-  input->next(raw, action);
-  normalise.normalise(raw, unit);
-  coder.encode(unit, phi);
-  sensor_file.append(raw.data());
-  prediction_file.append(row.data());  // v_0 = 0: θ starts at zero
-  light.observe(unit, row);
+  if (resume) {
+    bank.restore_state(resume->section("bank"));
+    input->restore_state(resume->section("source"));
+    normalise.restore_clamp_counts(resumed.clamped);
+    phi.reset(coder.dimension());
+    phi.assign(resumed.phi.begin(), resumed.phi.end());
+    step_us = resumed.step_us;
+    light.restore(std::move(resumed.light), resumed.light_predictions);
+    std::printf("  resumed from %s after %llu steps\n", (folder / checkpoint_file_name).string().c_str(),
+                static_cast<unsigned long long>(done));
+  } else {
+    input->next(raw, action);
+    normalise.normalise(raw, unit);
+    coder.encode(unit, phi);
+    sensor_file.append(raw.data());
+    prediction_file.append(row.data());  // v_0 = 0: θ starts at zero
+    light.observe(unit, row);
+  }
+  const auto save_checkpoint = [&](long steps_done, long overruns_so_far) {
+    for (auto* file : {&sensor_file, &action_file, &power_file}) file->flush();
+    prediction_file.flush();  // the files hold every row the checkpoint names before it is renamed in
+    run_state state;
+    state.steps_done = static_cast<std::uint64_t>(steps_done);
+    state.phi.assign(phi.begin(), phi.end());
+    state.clamped = normalise.clamp_counts();
+    state.overruns = static_cast<std::uint64_t>(overruns_so_far);
+    state.step_us = step_us;
+    state.light = light.light();
+    for (std::size_t k = 0; k < 4; ++k) state.light_predictions[k] = light.predictions(k);
+    nexting::io::checkpoint c(identity);
+    c.set("options", encode_options(opt));
+    c.set("bank", bank.save_state());
+    c.set("source", input->save_state());
+    c.set("run", state.encode());
+    c.save((folder / checkpoint_file_name).string());
+  };
 
   std::unique_ptr<online_analysis<Scalar>> analysis;
-  if (opt.analyze && steps < minimum_evaluation_steps)
+  if (resume && opt.analyze)
+    std::printf("  (no evaluation: it needs the whole run in one process; a resumed run is not evaluated)\n");
+  if (opt.analyze && !resume && steps < minimum_evaluation_steps)
     std::printf("  (no evaluation: it needs at least %ld steps, two 5-minute windows and the 8-s return's horizon)\n",
                 minimum_evaluation_steps);
-  if (opt.analyze && steps >= minimum_evaluation_steps) {
+  if (opt.analyze && !resume && steps >= minimum_evaluation_steps) {
     analysis = std::make_unique<online_analysis<Scalar>>(questions, coder.dimension());
     analysis->first_observation(unit);
   }
 
   progress_bar bar(steps, opt.progress);
   const auto start = clock_type::now();
-  long overruns = 0;
-  for (long t = 0; t < steps; ++t) {
+  long overruns = static_cast<long>(resumed.overruns);
+  for (long t = static_cast<long>(done); t < steps; ++t) {
     if (!input->next(raw, action)) break;
     const auto before = clock_type::now();
     normalise.normalise(raw, unit);
@@ -228,6 +297,8 @@ int run(const options& opt) {
     light.observe(unit, row);
     std::swap(phi, phi_next);
     bar.update(t + 1);
+    if (opt.checkpoint_every > 0 && ((t + 1) % opt.checkpoint_every == 0 || t + 1 == steps))
+      save_checkpoint(t + 1, overruns);
     if (opt.realtime) {
       const auto deadline = start + std::chrono::milliseconds(100) * (t + 1);
       if (clock_type::now() > deadline) ++overruns;
@@ -300,7 +371,12 @@ int main(int argc, char** argv) {
     return help ? 0 : 2;
   }
   try {
-    return opt.use_double ? run<double>(opt) : run<float>(opt);
+    if (!opt.resume.empty()) {
+      const nexting::io::checkpoint resume = read_run_checkpoint(opt.resume);
+      opt = resumed_options(opt, resume);
+      return opt.use_double ? run<double>(opt, &resume) : run<float>(opt, &resume);
+    }
+    return opt.use_double ? run<double>(opt, nullptr) : run<float>(opt, nullptr);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\ncritterbot_nexting: error: %s\n", e.what());
     return 1;

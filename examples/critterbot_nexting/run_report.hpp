@@ -71,6 +71,14 @@ class light_tracker {
     for (std::size_t k = 0; k < 4; ++k) predictions_[k].push_back(row[cb::sensor_gvf(cb::index::light, k)]);
   }
 
+  /// The series so far (for checkpoints), and restoring them.
+  const std::vector<double>& light() const noexcept { return light_; }
+  const std::vector<float>& predictions(std::size_t k) const { return predictions_[k]; }
+  void restore(std::vector<double> light, const std::vector<float> (&predictions)[4]) {
+    light_ = std::move(light);
+    for (std::size_t k = 0; k < 4; ++k) predictions_[k] = predictions[k];
+  }
+
   /// Normalised RMSE of v_t against G_t = Σ_k γ^k r_{t+k+1} over the last 30 minutes (or the last fifth of a
   /// shorter run), leaving out the final steps whose truncated return is not yet within 1e-3 of the range.
   std::vector<prediction_error> evaluate() const {

@@ -107,6 +107,12 @@ class normaliser {
 
   /// Per sensor, how many readings were outside the raw limits and clamped.
   const std::vector<std::uint64_t>& clamp_counts() const noexcept { return clamped_; }
+  /// Sets the counts, as a run restored from a checkpoint continues them.
+  void restore_clamp_counts(const std::vector<std::uint64_t>& counts) {
+    nexting::detail::require(counts.size() == sensor_count, "critterbot: got ", counts.size(),
+                             " clamp counts, expected one per sensor (", sensor_count, ")");
+    clamped_ = counts;
+  }
 
  private:
   std::vector<std::uint64_t> clamped_;

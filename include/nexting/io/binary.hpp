@@ -72,7 +72,7 @@ class byte_reader {
   template <class T>
   void get_array(T* out, std::size_t expected, const char* field) {
     const auto count = get<std::uint64_t>(field);
-    detail::require(count == expected, what_, ": ", field, " has ", count, " values, expected ", expected);
+    nexting::detail::require(count == expected, what_, ": ", field, " has ", count, " values, expected ", expected);
     need(count * sizeof(T), field);
     std::memcpy(out, data_ + position_, count * sizeof(T));
     position_ += count * sizeof(T);
@@ -81,7 +81,7 @@ class byte_reader {
   template <class T>
   std::vector<T> get_vector(std::size_t most, const char* field) {
     const auto count = get<std::uint64_t>(field);
-    detail::require(count <= most, what_, ": ", field, " has ", count, " values, at most ", most, " fit");
+    nexting::detail::require(count <= most, what_, ": ", field, " has ", count, " values, at most ", most, " fit");
     need(count * sizeof(T), field);
     std::vector<T> v(static_cast<std::size_t>(count));
     if (count) std::memcpy(v.data(), data_ + position_, count * sizeof(T));
@@ -95,13 +95,13 @@ class byte_reader {
   std::size_t remaining() const noexcept { return size_ - position_; }
   /// Throws unless every byte was read.
   void finish() const {
-    detail::require(position_ == size_, what_, ": ", size_ - position_, " unexpected bytes at the end");
+    nexting::detail::require(position_ == size_, what_, ": ", size_ - position_, " unexpected bytes at the end");
   }
   const std::string& what() const noexcept { return what_; }
 
  private:
   void need(std::size_t bytes, const char* field) const {
-    detail::require(bytes <= size_ - position_, what_, " is truncated: ", field, " needs ", bytes, " bytes, ",
+    nexting::detail::require(bytes <= size_ - position_, what_, " is truncated: ", field, " needs ", bytes, " bytes, ",
                     size_ - position_, " are left");
   }
   const char* data_;

@@ -64,10 +64,22 @@ class checkpoint {
   /// The bytes of a section; throws naming it when it is missing.
   const std::string& section(const std::string& name) const {
     const auto found = sections_.find(name);
-    detail::require(found != sections_.end(), source_, ": the checkpoint has no section '", name, "'");
+    nexting::detail::require(found != sections_.end(), source_, ": the checkpoint has no section '", name, "'");
     return found->second;
   }
   const std::string& source() const noexcept { return source_; }
+
+  /// Throws, naming the difference, unless the header is `expected` (scalar type, P, n and layout).
+  void require_header(const checkpoint_header& e) const {
+    const checkpoint_header& h = header_;
+    nexting::detail::require(h.scalar_bytes == e.scalar_bytes, source_, ": the checkpoint holds ", scalar_name(h.scalar_bytes),
+                    " weights, this run uses ", scalar_name(e.scalar_bytes));
+    nexting::detail::require(h.gvf_count == e.gvf_count && h.feature_dimension == e.feature_dimension, source_,
+                    ": the checkpoint is for ", h.gvf_count, " GVFs over ", h.feature_dimension,
+                    " features, this run has ", e.gvf_count, " over ", e.feature_dimension);
+    nexting::detail::require(h.layout_hash == e.layout_hash, source_,
+                    ": the checkpoint was made with other questions or another tile-coder layout or seed");
+  }
 
   /// The whole file as bytes.
   std::string serialise() const {
@@ -93,16 +105,16 @@ class checkpoint {
   /// must equal it (the same format version, scalar type, P, n and layout).
   static checkpoint parse(const std::string& bytes, const std::string& source,
                           const checkpoint_header* expected = nullptr) {
-    detail::require(bytes.size() >= checkpoint_header_size, source, ": not a nexting checkpoint (", bytes.size(),
+    nexting::detail::require(bytes.size() >= checkpoint_header_size, source, ": not a nexting checkpoint (", bytes.size(),
                     " bytes, shorter than the ", checkpoint_header_size, "-byte header)");
-    detail::require(std::memcmp(bytes.data(), checkpoint_magic, sizeof checkpoint_magic) == 0, source,
+    nexting::detail::require(std::memcmp(bytes.data(), checkpoint_magic, sizeof checkpoint_magic) == 0, source,
                     ": not a nexting checkpoint (wrong magic)");
     byte_reader in(bytes.data() + sizeof checkpoint_magic, bytes.size() - sizeof checkpoint_magic, source);
     checkpoint result;
     result.source_ = source;
     checkpoint_header& h = result.header_;
     h.version = in.get<std::uint32_t>("the format version");
-    detail::require(h.version == checkpoint_format_version, source, ": checkpoint format version ", h.version,
+    nexting::detail::require(h.version == checkpoint_format_version, source, ": checkpoint format version ", h.version,
                     "; this build reads version ", checkpoint_format_version);
     h.scalar_bytes = in.get<std::uint32_t>("the scalar size");
     h.gvf_count = in.get<std::uint64_t>("P");
@@ -110,26 +122,17 @@ class checkpoint {
     h.layout_hash = in.get<std::uint64_t>("the layout hash");
     const auto size = in.get<std::uint64_t>("the payload size");
     const auto checksum = in.get<std::uint64_t>("the checksum");
-    detail::require(size == in.remaining(), source, ": the checkpoint is truncated or has trailing bytes (payload ",
+    nexting::detail::require(size == in.remaining(), source, ": the checkpoint is truncated or has trailing bytes (payload ",
                     in.remaining(), " bytes, the header says ", size, ")");
     const char* payload = bytes.data() + checkpoint_header_size;
     const std::uint64_t header_hash = fnv1a(bytes.data(), checkpoint_header_size - sizeof(std::uint64_t));
-    detail::require(fnv1a(payload, size, header_hash) == checksum, source,
+    nexting::detail::require(fnv1a(payload, size, header_hash) == checksum, source,
                     ": the checkpoint is corrupt (checksum mismatch)");
-    if (expected) {
-      const checkpoint_header& e = *expected;
-      detail::require(h.scalar_bytes == e.scalar_bytes, source, ": the checkpoint holds ",
-                      scalar_name(h.scalar_bytes), " weights, this run uses ", scalar_name(e.scalar_bytes));
-      detail::require(h.gvf_count == e.gvf_count && h.feature_dimension == e.feature_dimension, source,
-                      ": the checkpoint is for ", h.gvf_count, " GVFs over ", h.feature_dimension,
-                      " features, this run has ", e.gvf_count, " over ", e.feature_dimension);
-      detail::require(h.layout_hash == e.layout_hash, source,
-                      ": the checkpoint was made with other questions or another tile-coder layout or seed");
-    }
+    if (expected) result.require_header(*expected);
     byte_reader sections(payload, size, source);
     while (sections.remaining() > 0) {
       std::string name = sections.get_string(256, "a section name");
-      detail::require(!result.has(name), source, ": section '", name, "' appears twice");
+      nexting::detail::require(!result.has(name), source, ": section '", name, "' appears twice");
       result.sections_[name] = sections.get_string(size, "a section");
     }
     return result;
@@ -140,7 +143,7 @@ class checkpoint {
     const std::string bytes = serialise();
     const std::string temporary = path + ".tmp";
     const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    detail::require(fd >= 0, temporary, ": cannot create (", std::strerror(errno), ")");
+    nexting::detail::require(fd >= 0, temporary, ": cannot create (", std::strerror(errno), ")");
     std::size_t written = 0;
     while (written < bytes.size()) {
       const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
@@ -149,7 +152,7 @@ class checkpoint {
         const int error = errno;
         ::close(fd);
         ::unlink(temporary.c_str());
-        detail::fail(temporary, ": write failed (", std::strerror(error), ")");
+        nexting::detail::fail(temporary, ": write failed (", std::strerror(error), ")");
       }
       written += static_cast<std::size_t>(n);
     }
@@ -157,9 +160,9 @@ class checkpoint {
     const bool closed = ::close(fd) == 0;
     if (!synced || !closed) {
       ::unlink(temporary.c_str());
-      detail::fail(temporary, ": could not be flushed to disk");
+      nexting::detail::fail(temporary, ": could not be flushed to disk");
     }
-    detail::require(std::rename(temporary.c_str(), path.c_str()) == 0, path, ": rename failed (",
+    nexting::detail::require(std::rename(temporary.c_str(), path.c_str()) == 0, path, ": rename failed (",
                     std::strerror(errno), ")");
     sync_folder(path);
   }
@@ -167,9 +170,9 @@ class checkpoint {
   /// Reads and checks a checkpoint file (see parse).
   static checkpoint load(const std::string& path, const checkpoint_header* expected = nullptr) {
     std::ifstream file(path, std::ios::binary);
-    detail::require(static_cast<bool>(file), path, ": cannot open the checkpoint");
+    nexting::detail::require(static_cast<bool>(file), path, ": cannot open the checkpoint");
     const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-    detail::require(!file.bad(), path, ": read error");
+    nexting::detail::require(!file.bad(), path, ": read error");
     return parse(bytes, path, expected);
   }
 

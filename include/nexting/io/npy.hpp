@@ -4,6 +4,7 @@
 // ships with Debian, and the format is a short text header followed by the raw little-endian data.
 
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <type_traits>
@@ -67,6 +68,32 @@ class npy_row_writer {
     nexting::detail::require(static_cast<bool>(out_), "npy_row_writer: cannot open '", path, "' for writing");
     write_header();
   }
+  /// Continues a file this class wrote, keeping its first `rows` rows and dropping any after them (rows
+  /// written after a checkpoint, before a crash). Throws if the file is not such a file or is shorter.
+  npy_row_writer(const std::string& path, std::size_t row_width, std::size_t rows) : path_(path), width_(row_width) {
+    const std::size_t keep = header_bytes + rows * row_width * sizeof(T);
+    std::error_code error;
+    const auto size = std::filesystem::file_size(path, error);
+    nexting::detail::require(!error, "npy_row_writer: cannot continue '", path, "': ", error.message());
+    nexting::detail::require(size >= keep, "npy_row_writer: '", path, "' has ", size, " bytes, fewer than the ", keep,
+                             " of its first ", rows, " rows");
+    {
+      std::ifstream in(path, std::ios::binary);
+      std::string header(header_bytes, '\0');
+      in.read(header.data(), static_cast<std::streamsize>(header_bytes));
+      const std::string expected_start = detail::npy_header(detail::npy_descr<T>(), {0, row_width}, header_bytes);
+      const auto descr_end = expected_start.find("'shape'");
+      nexting::detail::require(in && header.compare(0, descr_end, expected_start, 0, descr_end) == 0 &&
+                                   header.find(", " + std::to_string(row_width) + "),") != std::string::npos,
+                               "npy_row_writer: '", path, "' is not a ", detail::npy_descr<T>(), " file of width ",
+                               row_width);
+    }
+    std::filesystem::resize_file(path, keep);
+    out_.open(path, std::ios::binary | std::ios::in | std::ios::out);
+    nexting::detail::require(static_cast<bool>(out_), "npy_row_writer: cannot open '", path, "' for writing");
+    rows_ = rows;
+    out_.seekp(0, std::ios::end);
+  }
   npy_row_writer(const npy_row_writer&) = delete;
   npy_row_writer& operator=(const npy_row_writer&) = delete;
   npy_row_writer(npy_row_writer&&) = default;
@@ -84,6 +111,13 @@ class npy_row_writer {
     ++rows_;
   }
   std::size_t rows() const noexcept { return rows_; }
+
+  /// Writes the rows so far through to the file (header included), e.g. before a checkpoint names them.
+  void flush() {
+    write_header();
+    out_.flush();
+    nexting::detail::require(!out_.fail(), "npy_row_writer: writing '", path_, "' failed");
+  }
 
   /// Writes the final header and closes the file.
   void finish() {
