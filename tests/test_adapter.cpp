@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <set>
 
 using namespace nexting;
@@ -124,4 +125,35 @@ TEST_CASE("the normaliser maps raw limits to [0, 1], counts clamps and rejects n
   CHECK(unit == before);
   CHECK(normalise.clamp_counts()[cb::index::light] == 1);  // unchanged by the rejected calls
   CHECK_THROWS_WITH(normalise.normalise(Eigen::VectorXd::Zero(52), unit), Catch::Contains("has 52 sensors, expected 53"));
+}
+
+TEST_CASE("missing sensor readings: an error naming the sensor and step, or held and counted",
+          "[critterbot][errors]") {
+  namespace cb = nexting::critterbot;
+  Eigen::VectorXd raw = Eigen::VectorXd::Constant(cb::sensor_count, 5.0);
+  cb::missing_values strict;
+  strict.apply(raw, 0);
+  raw[cb::index::light + 2] = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(strict.apply(raw, 17), Catch::Contains("sensor Light2 is not finite (nan) at step 17"));
+  CHECK(std::isnan(raw[cb::index::light + 2]));  // nothing changed
+
+  cb::missing_values hold(cb::missing_policy::hold);
+  Eigen::VectorXd first = Eigen::VectorXd::Constant(cb::sensor_count, 5.0);
+  first[0] = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(hold.apply(first, 0), Catch::Contains("IRDistance0 is not finite (inf) at step 0 and has no earlier"));
+  first[0] = 7.0;
+  hold.apply(first, 0);
+  Eigen::VectorXd next = Eigen::VectorXd::Constant(cb::sensor_count, 6.0);
+  next[0] = std::numeric_limits<double>::quiet_NaN();
+  hold.apply(next, 1);
+  CHECK(next[0] == 7.0);
+  CHECK(next[1] == 6.0);
+  CHECK(hold.held_counts()[0] == 1);
+  CHECK(hold.held_counts()[1] == 0);
+  cb::missing_values copy(cb::missing_policy::hold);
+  copy.restore(hold.last(), hold.held_counts());
+  next[0] = std::numeric_limits<double>::quiet_NaN();
+  copy.apply(next, 2);
+  CHECK(next[0] == 7.0);
+  CHECK(copy.held_counts()[0] == 2);
 }

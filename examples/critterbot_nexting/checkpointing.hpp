@@ -51,6 +51,8 @@ struct run_state {
   std::vector<float> step_us;
   std::vector<double> light;                // the light tracker's series
   std::vector<float> light_predictions[4];
+  std::vector<double> last_reading;         // the missing-value policy's held readings
+  std::vector<std::uint64_t> held;
 
   std::string encode() const {
     nexting::io::byte_writer out;
@@ -61,6 +63,8 @@ struct run_state {
     out.put_vector(step_us);
     out.put_vector(light);
     for (const auto& p : light_predictions) out.put_vector(p);
+    out.put_vector(last_reading);
+    out.put_vector(held);
     return std::move(out.bytes());
   }
   static run_state decode(const std::string& bytes) {
@@ -74,6 +78,8 @@ struct run_state {
     s.step_us = in.get_vector<float>(most, "the step times");
     s.light = in.get_vector<double>(most, "the light series");
     for (auto& p : s.light_predictions) p = in.get_vector<float>(most, "the light predictions");
+    s.last_reading = in.get_vector<double>(nexting::critterbot::sensor_count, "the last readings");
+    s.held = in.get_vector<std::uint64_t>(nexting::critterbot::sensor_count, "the held counts");
     in.finish();
     nexting::detail::require(s.step_us.size() == s.steps_done && s.light.size() == s.steps_done + 1,
                              "checkpoint section 'run' is inconsistent: ", s.steps_done, " steps but ",
@@ -91,6 +97,7 @@ inline std::string encode_options(const options& opt) {
   out.put<std::uint8_t>(opt.skip_malformed);
   out.put<std::int64_t>(opt.steps);
   out.put<std::uint8_t>(opt.realtime);
+  out.put<std::uint8_t>(opt.hold_missing);
   return std::move(out.bytes());
 }
 
@@ -104,6 +111,7 @@ inline options resumed_options(const options& given, const nexting::io::checkpoi
   o.skip_malformed = in.get<std::uint8_t>("skip_malformed") != 0;
   const auto steps = in.get<std::int64_t>("the steps");
   const bool realtime = in.get<std::uint8_t>("realtime") != 0;
+  o.hold_missing = in.get<std::uint8_t>("the missing-value policy") != 0;
   in.finish();
   if (!given.steps_given) o.steps = static_cast<long>(steps);
   o.realtime = given.realtime || realtime;

@@ -24,6 +24,7 @@ struct options {
   bool progress = true;
   bool analyze = true;  // learning curves, comparison learners, offline optimum, figures and report
   long checkpoint_every = 0;  // 0: no checkpoints
+  bool hold_missing = false;  // --missing hold: keep a sensor's last reading when one is NaN or infinite
   std::string resume;         // a run folder to continue from its checkpoint
 };
 
@@ -42,6 +43,8 @@ inline const char* usage_text() {
          "  --double        learn in double precision (default float)\n"
          "  --no-progress   no progress bar\n"
          "  --no-analyze    skip the evaluation (learning curves, offline optimum, figures, report)\n"
+         "  --missing error|hold  a NaN or infinite reading stops the run naming the sensor and step\n"
+         "                  (error, the default), or the sensor's last reading is kept and counted (hold)\n"
          "  --checkpoint-every N  save RUN/checkpoint.ckpt every N steps and at the end (atomically)\n"
          "  --resume RUN    continue the run folder RUN from its checkpoint, with its seed, source and\n"
          "                  precision, up to --steps in all (default: the run's own); not evaluated\n"
@@ -91,6 +94,10 @@ inline options parse(int argc, char** argv) {
       o.analyze = false;
     } else if (arg == "--no-progress") {
       o.progress = false;
+    } else if (arg == "--missing") {
+      const std::string policy = value();
+      if (policy != "error" && policy != "hold") throw usage_error("--missing needs 'error' or 'hold', got '" + policy + "'");
+      o.hold_missing = policy == "hold";
     } else if (arg == "--checkpoint-every") {
       o.checkpoint_every = parse_count(value(), arg);
     } else if (arg == "--resume") {

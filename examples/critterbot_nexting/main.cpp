@@ -214,6 +214,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
   nexting::io::npy_row_writer<double> power_file = open("power.npy", 2, done);
 
   cb::normaliser normalise;
+  cb::missing_values missing(opt.hold_missing ? cb::missing_policy::hold : cb::missing_policy::error);
   Eigen::VectorXd raw(cb::sensor_count), unit(cb::sensor_count);
   Eigen::Vector3d action;
   nexting::sparse_features phi, phi_next;
@@ -227,6 +228,9 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
     bank.restore_state(resume->section("bank"));
     input->restore_state(resume->section("source"));
     normalise.restore_clamp_counts(resumed.clamped);
+    missing.restore(Eigen::Map<const Eigen::VectorXd>(resumed.last_reading.data(),
+                                                      static_cast<Eigen::Index>(resumed.last_reading.size())),
+                    resumed.held);
     phi.reset(coder.dimension());
     phi.assign(resumed.phi.begin(), resumed.phi.end());
     step_us = resumed.step_us;
@@ -235,6 +239,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
                 static_cast<unsigned long long>(done));
   } else {
     input->next(raw, action);
+    missing.apply(raw, 0);
     normalise.normalise(raw, unit);
     coder.encode(unit, phi);
     sensor_file.append(raw.data());
@@ -248,6 +253,8 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
     state.steps_done = static_cast<std::uint64_t>(steps_done);
     state.phi.assign(phi.begin(), phi.end());
     state.clamped = normalise.clamp_counts();
+    state.last_reading.assign(missing.last().data(), missing.last().data() + missing.last().size());
+    state.held = missing.held_counts();
     state.overruns = static_cast<std::uint64_t>(overruns_so_far);
     state.step_us = step_us;
     state.light = light.light();
@@ -277,6 +284,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
   for (long t = static_cast<long>(done); t < steps; ++t) {
     if (!input->next(raw, action)) break;
     const auto before = clock_type::now();
+    missing.apply(raw, static_cast<std::uint64_t>(t + 1));
     normalise.normalise(raw, unit);
     coder.encode(unit, phi_next);
     questions.evaluate(nexting::observation{unit, phi_next}, r, gammas);
@@ -338,6 +346,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
   summary.realtime = opt.realtime;
   summary.overruns = overruns;
   summary.clamped = normalise.clamp_counts();
+  summary.held = missing.held_counts();
   summary.light = light.evaluate();
   write_manifest(folder, opt, input->describe(), coder, bank, targets, recorded, summary);
   std::string text = format_summary(summary, folder);

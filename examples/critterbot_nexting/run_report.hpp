@@ -112,6 +112,7 @@ struct run_summary {
   bool realtime = false;
   long overruns = 0;
   std::vector<std::uint64_t> clamped;
+  std::vector<std::uint64_t> held;  // readings that were NaN or infinite and held (--missing hold)
   std::vector<prediction_error> light;
 
   /// The q-quantile of the step times (nearest rank).
@@ -237,6 +238,14 @@ inline std::string format_summary(const run_summary& s, const std::filesystem::p
     out << "  clamped        ";
     for (std::size_t i = 0; i < s.clamped.size(); ++i)
       if (s.clamped[i]) out << cb::sensors()[i].name << " " << s.clamped[i] << "  ";
+    out << "\n";
+  }
+  std::size_t held = 0;
+  for (std::uint64_t c : s.held) held += c != 0;
+  if (held) {
+    out << "  missing, held  ";
+    for (std::size_t i = 0; i < s.held.size(); ++i)
+      if (s.held[i]) out << cb::sensors()[i].name << " " << s.held[i] << "  ";
     out << "\n";
   }
   if (!s.light.empty()) {

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -116,6 +117,63 @@ class normaliser {
 
  private:
   std::vector<std::uint64_t> clamped_;
+};
+
+/// What to do with a reading that is NaN or infinite (a sensor glitch, a dropped value).
+enum class missing_policy {
+  error,  ///< stop with an error naming the sensor and the step (the default)
+  hold,   ///< keep the sensor's last finite reading, and count it
+};
+
+/// Applies a missing_policy to each raw observation before it is normalised.
+class missing_values {
+ public:
+  explicit missing_values(missing_policy policy = missing_policy::error)
+      : policy_(policy),
+        last_(Eigen::VectorXd::Constant(sensor_count, std::numeric_limits<double>::quiet_NaN())),
+        held_(sensor_count, 0) {}
+
+  /// Checks the 53 readings of step `step`. With `error`, throws invalid_input naming the first non-finite
+  /// sensor and the step; with `hold`, replaces each by the sensor's last finite reading (an error if the
+  /// sensor has had none yet). On error nothing changes.
+  void apply(Eigen::Ref<Eigen::VectorXd> raw, std::uint64_t step) {
+    nexting::detail::require(static_cast<std::size_t>(raw.size()) == sensor_count, "critterbot: an observation has ",
+                             raw.size(), " sensors, expected ", sensor_count);
+    for (std::size_t i = 0; i < sensor_count; ++i) {
+      const double v = raw[static_cast<Eigen::Index>(i)];
+      if (std::isfinite(v)) continue;
+      nexting::detail::require(policy_ == missing_policy::hold, "critterbot: sensor ", sensors()[i].name,
+                               " is not finite (", v, ") at step ", step,
+                               " (--missing hold keeps the last reading instead)");
+      nexting::detail::require(std::isfinite(last_[static_cast<Eigen::Index>(i)]), "critterbot: sensor ", sensors()[i].name, " is not finite (", v,
+                               ") at step ", step, " and has no earlier reading to hold");
+    }
+    for (std::size_t i = 0; i < sensor_count; ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      if (std::isfinite(raw[k])) {
+        last_[k] = raw[k];
+      } else {
+        raw[k] = last_[k];
+        ++held_[i];
+      }
+    }
+  }
+  missing_policy policy() const noexcept { return policy_; }
+  /// Per sensor, how many readings were held.
+  const std::vector<std::uint64_t>& held_counts() const noexcept { return held_; }
+  /// The last finite readings, NaN before a sensor's first (for checkpoints), and restoring them.
+  const Eigen::VectorXd& last() const noexcept { return last_; }
+  void restore(const Eigen::VectorXd& last, const std::vector<std::uint64_t>& held) {
+    nexting::detail::require(static_cast<std::size_t>(last.size()) == sensor_count && held.size() == sensor_count,
+                             "critterbot: missing_values::restore needs one value and count per sensor");
+    last_ = last;
+    held_ = held;
+  }
+
+ private:
+  missing_policy policy_;
+  Eigen::VectorXd last_;
+  std::vector<std::uint64_t> held_;
 };
 
 /// Section 6's cumulant: the power drawn by the three wheels, Σ_i |MotorVoltage_i| × MotorCurrent_i, in
