@@ -13,7 +13,7 @@ CLANG_FORMAT ?= clang-format
 .NOTPARALLEL:
 MAKEFLAGS += --no-print-directory
 
-.PHONY: all bootstrap configure build python test demo bench bench-python sanitize format clean
+.PHONY: all bootstrap configure build python test demo bench bench-python sanitize fuzz format clean
 
 all: build
 
@@ -63,6 +63,25 @@ sanitize: bootstrap
 	cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j$(JOBS) -LE install
 
+# Bounded libFuzzer runs of tests/fuzz (the .crtrlog reader, the checkpoint loader, the tile coder's input
+# mapping), FUZZ_SECONDS each, from the committed seed corpora; new inputs go to $(FUZZ_DIR)/corpus.
+FUZZ_DIR ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS = crtrlog checkpoint tile_coder
+fuzz:
+	@bash scripts/bootstrap.sh clang libclang-rt-14-dev
+	CXX=clang++ cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_FUZZ=ON -DNEXTING_OPENMP=OFF \
+	  -DNEXTING_BUILD_TESTS=OFF -DNEXTING_BUILD_EXAMPLES=OFF -DNEXTING_BUILD_BENCHMARKS=OFF -DNEXTING_INSTALL=OFF
+	cmake --build $(FUZZ_DIR) -j $(JOBS)
+	@for f in $(FUZZ_TARGETS); do \
+	  mkdir -p $(FUZZ_DIR)/corpus/$$f; \
+	  echo "fuzz_$$f: $(FUZZ_SECONDS) s"; \
+	  $(FUZZ_DIR)/tests/fuzz/fuzz_$$f -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_DIR)/ $(FUZZ_DIR)/corpus/$$f tests/fuzz/corpus/$$f 2> $(FUZZ_DIR)/fuzz_$$f.log \
+	    || { tail -40 $(FUZZ_DIR)/fuzz_$$f.log; exit 1; }; \
+	  grep -E 'stat::number_of_executed_units|stat::peak_rss_mb' $(FUZZ_DIR)/fuzz_$$f.log; \
+	done
+
 format:
 	@dirs=""; for d in include tests examples bench; do [ -d "$$d" ] && dirs="$$dirs $$d"; done; \
 	if [ -n "$$dirs" ]; then \
@@ -70,4 +89,4 @@ format:
 	fi
 
 clean:
-	rm -rf $(BUILD_DIR) $(SANITIZE_DIR)
+	rm -rf $(BUILD_DIR) $(SANITIZE_DIR) $(FUZZ_DIR)

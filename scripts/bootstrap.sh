@@ -72,7 +72,7 @@ main() {
   if ! command -v dpkg >/dev/null 2>&1; then
     log "dpkg not found (not a Debian-based system?); skipping apt checks"
   else
-    ensure_apt_packages "${APT_PACKAGES[@]}"
+    ensure_apt_packages "${APT_PACKAGES[@]}" "$@"  # extra packages a target needs (make fuzz: clang)
   fi
   ensure_pip_packages ${PIP_PACKAGES[@]+"${PIP_PACKAGES[@]}"}
 }

@@ -104,7 +104,7 @@ TEST_CASE("offline optimum: the problem is as intended", "[offline]") {
   CHECK(Eigen::FullPivLU<Eigen::MatrixXd>(p.phi.transpose() * p.phi).rank() < 105);
 }
 
-TEST_CASE("offline optimum: the statistics equal the direct sums", "[offline]") {
+TEST_CASE("offline optimum: the statistics equal the direct sums", "[offline][threads]") {
   const problem& p = shared_problem();
   const Eigen::MatrixXd gram = p.phi.transpose() * p.phi;
 
@@ -165,7 +165,7 @@ TEST_CASE("offline optimum: the statistics equal the direct sums", "[offline]") 
   }
 }
 
-TEST_CASE("offline optimum: equal to the dense least-squares solution", "[offline]") {
+TEST_CASE("offline optimum: equal to the dense least-squares solution", "[offline][threads]") {
   const problem& p = shared_problem();
   offline_accumulator accumulator(p.data.dimension, 5);
   CHECK(nexting::eval::add_defined(accumulator, p.data.phis, p.returns) == p.steps);
