@@ -13,7 +13,7 @@ CLANG_FORMAT ?= clang-format
 .NOTPARALLEL:
 MAKEFLAGS += --no-print-directory
 
-.PHONY: all bootstrap configure build python test demo bench bench-python sanitize fuzz format clean
+.PHONY: all bootstrap configure build python test demo bench bench-python soak sanitize fuzz format clean
 
 all: build
 
@@ -49,6 +49,11 @@ bench: bootstrap build
 	python3 bench/report.py $(BUILD_DIR)/bench/bench_bank.json $(BUILD_DIR)/bench/bench_memory.json \
 	  --plot $(BUILD_DIR)/bench/scaling.png
 	$(MAKE) bench-python
+
+# The soak run of docs/reliability.md: SOAK_STEPS steps (about 11 minutes for 1,000,000 here).
+SOAK_STEPS ?= 1000000
+soak: bootstrap build
+	$(BUILD_DIR)/bench/soak --steps $(SOAK_STEPS) --json $(BUILD_DIR)/bench/soak.json
 
 # What driving the bank from Python costs, against the C++ bank in the same run.
 bench-python: build python

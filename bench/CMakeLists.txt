@@ -14,3 +14,8 @@ foreach(_src IN LISTS NEXTING_BENCH_SOURCES)
   target_link_libraries(${_stem} PRIVATE nexting::nexting benchmark::benchmark)
   nexting_setup_target(${_stem})
 endforeach()
+
+# The soak run (make soak): not a benchmark, a long check of memory, finiteness and step-time stability.
+add_executable(soak soak.cpp)
+target_link_libraries(soak PRIVATE nexting::nexting)
+nexting_setup_target(soak)
