@@ -13,7 +13,7 @@ CLANG_FORMAT ?= clang-format
 .NOTPARALLEL:
 MAKEFLAGS += --no-print-directory
 
-.PHONY: all bootstrap configure build python test demo bench bench-python soak sanitize fuzz format clean
+.PHONY: all bootstrap configure build python test demo bench bench-python soak sanitize sanitize-address sanitize-thread fuzz format clean
 
 all: build
 
@@ -59,14 +59,26 @@ soak: bootstrap build
 bench-python: build python
 	PYTHONPATH=$(abspath $(PY_SITE)) $(PYTHON) bench/python_bench.py --cpp $(BUILD_DIR)/bench/bench_bank
 
-# The C++ tests (unit, examples, end to end) under AddressSanitizer and UndefinedBehaviorSanitizer, in
-# their own build folder. ThreadSanitizer is not wired yet (libgomp is not instrumented).
+# The C++ tests (unit, examples, end to end) under AddressSanitizer and UndefinedBehaviorSanitizer (g++, in
+# build-asan), then the threaded tests ([threads]: the learner bank and the offline optimum with several
+# OpenMP threads) under ThreadSanitizer (clang with LLVM's libomp and its Archer tool, in build-tsan).
 SANITIZE_DIR ?= build-asan
-sanitize: bootstrap
+TSAN_DIR ?= build-tsan
+sanitize: bootstrap sanitize-address sanitize-thread
+
+sanitize-address: bootstrap
 	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_SANITIZE=address,undefined \
 	  -DNEXTING_BUILD_BENCHMARKS=OFF $(CMAKE_ARGS)
 	cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j$(JOBS) -LE install
+
+sanitize-thread:
+	@bash scripts/bootstrap.sh clang libomp-14-dev
+	CXX=clang++ cmake -S . -B $(TSAN_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_SANITIZE=thread \
+	  -DNEXTING_BUILD_BENCHMARKS=OFF $(CMAKE_ARGS)
+	cmake --build $(TSAN_DIR) -j $(JOBS) --target nexting_tests
+	OMP_TOOL_LIBRARIES=$$(dirname $$(readlink -f $$(command -v clang++)))/../lib/libarcher.so \
+	  TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp halt_on_error=1" $(TSAN_DIR)/tests/nexting_tests "[threads]"
 
 # Bounded libFuzzer runs of tests/fuzz (the .crtrlog reader, the checkpoint loader, the tile coder's input
 # mapping), FUZZ_SECONDS each, from the committed seed corpora; new inputs go to $(FUZZ_DIR)/corpus.
@@ -94,4 +106,4 @@ format:
 	fi
 
 clean:
-	rm -rf $(BUILD_DIR) $(SANITIZE_DIR) $(FUZZ_DIR)
+	rm -rf $(BUILD_DIR) $(SANITIZE_DIR) $(TSAN_DIR) $(FUZZ_DIR)

@@ -6,7 +6,15 @@
 #include <cstdlib>
 #include <new>
 
+// gcc says __SANITIZE_ADDRESS__ / __SANITIZE_THREAD__; clang says __has_feature(...).
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define NEXTING_UNDER_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define NEXTING_UNDER_SANITIZER 1
+#endif
+#endif
+#ifdef NEXTING_UNDER_SANITIZER
 // The sanitizers replace operator new themselves; a second replacement would mismatch their free().
 TEST_CASE("the allocation tests do not run under a sanitizer", "[allocation]") {
   WARN("built with a sanitizer: the counting operator new is left out");

@@ -16,6 +16,7 @@ import numpy as np
 from . import _nexting
 from ._nexting import TileCoder
 from ._nexting.critterbot import (
+    MissingValues,
     Normaliser,
     PenSimulator,
     choose_feature_targets,
@@ -42,7 +43,7 @@ from ._nexting.critterbot import (
 from .horde import Horde
 
 __all__ = [
-    "CrtrLog", "Normaliser", "PenSimulator", "ResampledLog", "SensorLog", "choose_feature_targets",
+    "CrtrLog", "MissingValues", "Normaliser", "PenSimulator", "ResampledLog", "SensorLog", "choose_feature_targets",
     "feature_gvf", "light_saturation_gamma", "load_log", "log_columns", "motor_power", "normalise", "paper_active_count",
     "paper_alpha", "paper_feature_count", "paper_feature_targets", "paper_gammas", "paper_gvf_count",
     "paper_horde", "paper_lambda", "paper_layout", "power_gvf", "read_crtrlog", "resample_10hz",

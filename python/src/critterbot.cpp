@@ -175,6 +175,37 @@ void bind_critterbot(py::module_& m) {
       .def_property_readonly("clamp_counts", [](const cb::normaliser& n) { return counts_of(n.clamp_counts()); },
                              "Per sensor, how many readings were outside the raw limits and clamped.");
 
+  py::class_<cb::missing_values>(m, "MissingValues",
+                                 "What to do with NaN or infinite raw readings: policy 'error' (raise, naming the "
+                                 "sensor and the step) or 'hold' (keep the sensor's last finite reading, and count it).")
+      .def(py::init([](const std::string& policy) {
+             detail::require(policy == "error" || policy == "hold", "MissingValues: policy must be 'error' or 'hold', got '",
+                             policy, "'");
+             return cb::missing_values(policy == "hold" ? cb::missing_policy::hold : cb::missing_policy::error);
+           }),
+           py::arg("policy") = "error")
+      .def(
+          "apply",
+          [](cb::missing_values& mv, const py::handle& raw, std::uint64_t first_step) {
+            auto a = sensor_rows(raw, "raw");
+            const std::size_t rows = row_count(a);
+            py::array_t<double> out(a.request().shape);
+            std::copy(a.data(), a.data() + a.size(), out.mutable_data());
+            cb::missing_values work = mv;  // on a copy: a bad row anywhere leaves the counts unchanged
+            for (std::size_t t = 0; t < rows; ++t)
+              work.apply(Eigen::Map<Eigen::VectorXd>(out.mutable_data() + t * cb::sensor_count, cb::sensor_count),
+                         first_step + t);
+            mv = std::move(work);
+            return out;
+          },
+          py::arg("raw"), py::arg("first_step") = 0,
+          "The readings (53, or T x 53, row t being step first_step + t) with the policy applied: a new array.")
+      .def_property_readonly("held_counts", [](const cb::missing_values& mv) { return counts_of(mv.held_counts()); },
+                             "Per sensor, how many readings were held.")
+      .def_property_readonly("policy", [](const cb::missing_values& mv) {
+        return mv.policy() == cb::missing_policy::hold ? "hold" : "error";
+      }, "'error' or 'hold'.");
+
   m.def(
       "motor_power", [](const py::handle& unit) { return per_row(unit, "unit", cb::motor_power{}); }, py::arg("unit"),
       "Section 6's cumulant, the wheels' power sum_i |MotorVoltage_i| x MotorCurrent_i in units of one motor's "

@@ -325,3 +325,20 @@ def test_divergence_is_reported_with_the_gvf_index():
     with pytest.raises(FloatingPointError, match=r"GVF 1 diverged at step \d+"):
         bank.run(phis, cumulants)
     assert 0 < bank.steps < 2000 and bank.predictions[0] == 0.0
+
+
+def test_missing_readings_policy():
+    raw = np.full((4, 53), 5.0)
+    raw[2, 12] = np.nan
+    strict = nx.critterbot.MissingValues()
+    with pytest.raises(ValueError, match="sensor Light2 is not finite \\(nan\\) at step 12"):
+        strict.apply(raw, first_step=10)
+    hold = nx.critterbot.MissingValues("hold")
+    raw[1, 12] = 7.0
+    fixed = hold.apply(raw)
+    assert fixed[2, 12] == 7.0 and np.isnan(raw[2, 12]) and hold.held_counts[12] == 1
+    first = np.full((1, 53), np.inf)
+    with pytest.raises(ValueError, match="no earlier reading"):
+        nx.critterbot.MissingValues("hold").apply(first)
+    with pytest.raises(ValueError, match="'error' or 'hold'"):
+        nx.critterbot.MissingValues("sometimes")

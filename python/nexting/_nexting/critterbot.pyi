@@ -7,7 +7,7 @@ import nexting._nexting
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Normaliser', 'PenSimulator', 'choose_feature_targets', 'feature_gvf', 'light_saturation_gamma', 'log_columns', 'motor_power', 'paper_active_count', 'paper_alpha', 'paper_feature_count', 'paper_feature_targets', 'paper_gammas', 'paper_gvf_count', 'paper_lambda', 'paper_layout', 'power_gvf', 'sensor_count', 'sensor_groups', 'sensor_gvf', 'sensor_index', 'sensor_limits', 'sensor_names']
+__all__: list[str] = ['MissingValues', 'Normaliser', 'PenSimulator', 'choose_feature_targets', 'feature_gvf', 'light_saturation_gamma', 'log_columns', 'motor_power', 'paper_active_count', 'paper_alpha', 'paper_feature_count', 'paper_feature_targets', 'paper_gammas', 'paper_gvf_count', 'paper_lambda', 'paper_layout', 'power_gvf', 'sensor_count', 'sensor_groups', 'sensor_gvf', 'sensor_index', 'sensor_limits', 'sensor_names']
 class Normaliser:
     """
     Maps raw readings to [0, 1] from each sensor's limits, clamping and counting what falls outside.
@@ -22,6 +22,26 @@ class Normaliser:
     def clamp_counts(self) -> numpy.typing.NDArray[numpy.int64]:
         """
         Per sensor, how many readings were outside the raw limits and clamped.
+        """
+class MissingValues:
+    """
+    What to do with NaN or infinite raw readings: policy 'error' (raise, naming the sensor and the step) or 'hold' (keep the sensor's last finite reading, and count it).
+    """
+    def __init__(self, policy: str = 'error') -> None:
+        ...
+    def apply(self, raw: numpy.typing.ArrayLike, first_step: typing.SupportsInt | typing.SupportsIndex = 0) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The readings (53, or T x 53, row t being step first_step + t) with the policy applied: a new array.
+        """
+    @property
+    def held_counts(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        Per sensor, how many readings were held.
+        """
+    @property
+    def policy(self) -> str:
+        """
+        'error' or 'hold'.
         """
 class PenSimulator:
     """
