@@ -31,7 +31,8 @@ double resident_mib() {
   return static_cast<double>(pages_resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
 }
 
-double quantile(std::vector<float> v, double q) {
+/// The q-quantile of v, reordering v in place (no copy: the soak itself must not allocate as it goes).
+double quantile(std::vector<float>& v, double q) {
   if (v.empty()) return 0.0;
   const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());

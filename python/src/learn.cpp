@@ -234,6 +234,24 @@ void bind_bank(py::module_& m, const char* name) {
             return b.bank.trace_scale(g);
           },
           py::arg("group"), "B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).")
+      .def(
+          "save_state",
+          [](bank_type& b) {
+            std::string state;
+            without_gil(b.busy, [&] { state = b.bank.save_state(); });
+            return py::bytes(state);
+          },
+          "Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the "
+          "configuration): restore_state on a bank of the same configuration continues bit for bit.")
+      .def(
+          "restore_state",
+          [](bank_type& b, const py::bytes& state) {
+            std::string bytes = state;
+            without_gil(b.busy, [&] { b.bank.restore_state(bytes); });
+          },
+          py::arg("state"),
+          "Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, "
+          "inconsistent or from a bank of another configuration.")
       .def("reset", [](bank_type& b) { without_gil(b.busy, [&] { b.bank.reset(); }); },
            "Zero weights and traces, as at construction.")
       .def_property(

@@ -114,3 +114,22 @@ def test_synchronise_makes_the_stored_views_exact():
         assert relative(bank.trace(g), reference.trace[i]) <= 1e-9
         assert bank.trace_scale(g) == 1.0
     np.testing.assert_array_equal(bank.predictions, before)  # synchronising changes no prediction
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_save_and_restore_state_continue_bit_for_bit(dtype):
+    phis, cumulants, gammas, group_of, n = problem(600, seed=12)
+    whole = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02, dtype=dtype)
+    expected = whole.run(phis, cumulants, gammas)
+    first = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02, dtype=dtype)
+    first.run(phis[:301], cumulants[:300], gammas[:300])
+    state = first.save_state()
+    second = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02, dtype=dtype)
+    second.restore_state(state)
+    assert second.steps == 300
+    np.testing.assert_array_equal(second.run(phis[300:], cumulants[300:], gammas[300:]), expected[300:])
+    with pytest.raises(ValueError, match="truncated"):
+        second.restore_state(state[:-5])
+    other = nx.LearnerBank(n, GROUPS, group_of, alpha=0.03, dtype=dtype)
+    with pytest.raises(ValueError, match="other features, GVFs"):
+        other.restore_state(state)

@@ -159,9 +159,17 @@ class LearnerBankFloat32:
         """
         Zero weights and traces, as at construction.
         """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        """
     def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
         """
         T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
         """
     def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None) -> None:
         """
@@ -284,9 +292,17 @@ class LearnerBankFloat64:
         """
         Zero weights and traces, as at construction.
         """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        """
     def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
         """
         T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
         """
     def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None) -> None:
         """
