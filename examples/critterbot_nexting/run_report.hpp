@@ -232,22 +232,16 @@ inline std::string format_summary(const run_summary& s, const std::filesystem::p
   }
   std::snprintf(line, sizeof line, "  peak memory    %.0f MB (resident)\n", s.peak_rss_mb);
   out << line;
-  std::size_t clamped = 0;
-  for (std::uint64_t c : s.clamped) clamped += c != 0;
-  if (clamped) {
-    out << "  clamped        ";
-    for (std::size_t i = 0; i < s.clamped.size(); ++i)
-      if (s.clamped[i]) out << cb::sensors()[i].name << " " << s.clamped[i] << "  ";
+  // Per-sensor counts, on one line, when any is nonzero.
+  const auto counts = [&](const char* label, const std::vector<std::uint64_t>& per_sensor) {
+    if (std::none_of(per_sensor.begin(), per_sensor.end(), [](std::uint64_t c) { return c != 0; })) return;
+    out << label;
+    for (std::size_t i = 0; i < per_sensor.size(); ++i)
+      if (per_sensor[i]) out << cb::sensors()[i].name << " " << per_sensor[i] << "  ";
     out << "\n";
-  }
-  std::size_t held = 0;
-  for (std::uint64_t c : s.held) held += c != 0;
-  if (held) {
-    out << "  missing, held  ";
-    for (std::size_t i = 0; i < s.held.size(); ++i)
-      if (s.held[i]) out << cb::sensors()[i].name << " " << s.held[i] << "  ";
-    out << "\n";
-  }
+  };
+  counts("  clamped        ", s.clamped);
+  counts("  missing, held  ", s.held);
   if (!s.light.empty()) {
     out << "  Light0 predictions against their returns (RMSE x (1-gamma), lower is better):\n";
     for (const auto& e : s.light) {
