@@ -200,18 +200,16 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
               folder.string().c_str());
 
   // Fresh files, or a resumed run's cut back to the rows of its checkpoint.
-  const auto open = [&](const char* name, std::size_t width, std::size_t rows_done) {
+  const auto open = [&](auto element, const char* name, std::size_t width, std::size_t rows_done) {
+    using writer = nexting::io::npy_row_writer<decltype(element)>;
     const std::string path = (folder / name).string();
-    return resume ? nexting::io::npy_row_writer<double>(path, width, rows_done)
-                  : nexting::io::npy_row_writer<double>(path, width);
+    return resume ? writer(path, width, rows_done) : writer(path, width);
   };
   const std::size_t done = resumed.steps_done;
-  nexting::io::npy_row_writer<double> sensor_file = open("sensors.npy", cb::sensor_count, done + 1);
-  nexting::io::npy_row_writer<double> action_file = open("actions.npy", 3, done);
-  nexting::io::npy_row_writer<float> prediction_file =
-      resume ? nexting::io::npy_row_writer<float>((folder / "predictions.npy").string(), recorded.size(), done + 1)
-             : nexting::io::npy_row_writer<float>((folder / "predictions.npy").string(), recorded.size());
-  nexting::io::npy_row_writer<double> power_file = open("power.npy", 2, done);
+  auto sensor_file = open(double{}, "sensors.npy", cb::sensor_count, done + 1);
+  auto action_file = open(double{}, "actions.npy", 3, done);
+  auto prediction_file = open(float{}, "predictions.npy", recorded.size(), done + 1);
+  auto power_file = open(double{}, "power.npy", 2, done);
 
   cb::normaliser normalise;
   cb::missing_values missing(opt.hold_missing ? cb::missing_policy::hold : cb::missing_policy::error);

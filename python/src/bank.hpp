@@ -27,37 +27,80 @@ struct py_bank {
   /// Checks γ_{t+1} of every group over a T×G table as the bank's step() would, before any step is
   /// taken, so that a batch either runs whole or not at all.
   void check_gamma_table(const Scalar* gammas, std::size_t steps) const {
-    const std::size_t groups = bank.group_count();
-    for (std::size_t t = 0; t < steps; ++t)
-      for (std::size_t g = 0; g < groups; ++g) {
-        const double gamma = static_cast<double>(gammas[t * groups + g]);
-        detail::require(std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1.0, "gammas: gamma_{t+1} of trace group ", g,
-                        " at step ", t, " must be a finite number in [0, 1], got ", gamma);
-        const auto& constant = bank.group(g).constant_gamma;
-        detail::require(!constant || gamma == static_cast<double>(static_cast<Scalar>(*constant)), "gammas: trace group ",
-                        g, " has constant gamma ", constant.value_or(0.0), " but step ", t, " gives ", gamma);
+    const auto groups = static_cast<Eigen::Index>(bank.group_count());
+    for (std::size_t t = 0; t < steps; ++t) {
+      try {
+        bank.check_next_gammas(Eigen::Map<const vector>(gammas + t * static_cast<std::size_t>(groups), groups));
+      } catch (const invalid_input& e) {
+        detail::fail("gammas at step ", t, ": ", e.what());
       }
+    }
   }
 };
 
-/// GVF indices to record (default: all), checked against P.
-inline std::vector<std::size_t> record_list(const py::object& record, std::size_t p) {
-  std::vector<std::size_t> out;
-  if (record.is_none()) {
-    out.resize(p);
-    for (std::size_t i = 0; i < p; ++i) out[i] = i;
-    return out;
+/// What a batched run returns: the predictions (and, if asked, the TD errors) of the recorded GVFs
+/// after each step, as T x len(record) arrays made before the GIL is released.
+template <class Scalar>
+class run_record {
+ public:
+  /// record: the GVF indices to keep (None: all), checked against P.
+  run_record(const py::object& record, std::size_t gvfs, std::size_t steps, bool td_errors) : td_errors_(td_errors) {
+    if (record.is_none()) {
+      for (std::size_t i = 0; i < gvfs; ++i) recorded_.push_back(i);
+    } else {
+      index_array indices(record, "record");
+      indices.require_ndim(1);
+      auto values = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(indices.array());
+      for (py::ssize_t k = 0; k < values.shape(0); ++k) {
+        const std::int64_t i = values.at(k);
+        detail::require(i >= 0 && static_cast<std::size_t>(i) < gvfs, "record: GVF index ", i, " at position ", k,
+                        " is out of range for ", gvfs, " GVFs");
+        recorded_.push_back(static_cast<std::size_t>(i));
+      }
+    }
+    const auto m = static_cast<py::ssize_t>(recorded_.size());
+    predictions_ = py::array_t<Scalar>({static_cast<py::ssize_t>(steps), m});
+    errors_ = py::array_t<Scalar>({static_cast<py::ssize_t>(td_errors ? steps : 0), m});
+    out_ = predictions_.mutable_data();
+    err_ = errors_.mutable_data();
   }
-  index_array indices(record, "record");
-  indices.require_ndim(1);
-  auto values = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(indices.array());
-  for (py::ssize_t k = 0; k < values.shape(0); ++k) {
-    const std::int64_t i = values.at(k);
-    detail::require(i >= 0 && static_cast<std::size_t>(i) < p, "record: GVF index ", i, " at position ", k,
-                    " is out of range for ", p, " GVFs");
-    out.push_back(static_cast<std::size_t>(i));
+
+  /// Keeps step t's values (runs without the GIL).
+  void store(std::size_t t, const learner_bank<Scalar>& bank) {
+    const std::size_t m = recorded_.size();
+    for (std::size_t k = 0; k < m; ++k) {
+      const auto i = static_cast<Eigen::Index>(recorded_[k]);
+      out_[t * m + k] = bank.predictions()[i];
+      if (td_errors_) err_[t * m + k] = bank.td_errors()[i];
+    }
   }
-  return out;
+
+  /// The predictions, or (predictions, TD errors).
+  py::object result() const {
+    if (td_errors_) return py::make_tuple(predictions_, errors_);
+    return predictions_;
+  }
+
+ private:
+  bool td_errors_;
+  std::vector<std::size_t> recorded_;
+  py::array_t<Scalar> predictions_, errors_;
+  Scalar* out_ = nullptr;
+  Scalar* err_ = nullptr;
+};
+
+/// The step loop of a batch: for t = 0 ... steps - 1, φ_t and φ_{t+1} from rows t and t + 1 of phis (the
+/// buffers swap, so each row is read once), then step(t) takes the bank's step and `record` keeps it.
+/// Call without the GIL, with the bank's lock held, after every row has been checked.
+template <class Scalar, class Step>
+void run_steps(py_bank<Scalar>& b, const index_array& phis, std::size_t steps, run_record<Scalar>& record, Step&& step) {
+  phis.row(0, b.phi_next);
+  for (std::size_t t = 0; t < steps; ++t) {
+    std::swap(b.phi, b.phi_next);
+    phis.row(t + 1, b.phi_next);
+    step(t);
+    record.store(t, b.bank);
+  }
 }
 
 }  // namespace nexting::python

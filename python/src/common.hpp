@@ -3,10 +3,12 @@
 // right dtype and C layout (and convert it once otherwise), feature-index arrays as sparse_features, and
 // the registration functions of each part of the module.
 
+#include <Eigen/Core>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -46,10 +48,9 @@ py::array_t<T, py::array::c_style> as_array(const py::handle& obj, const char* w
   return out;
 }
 
-/// As as_array, and requires ndim dimensions; a size of -1 in `shape` accepts any size.
-template <class T>
-py::array_t<T, py::array::c_style> as_array(const py::handle& obj, const char* what, std::initializer_list<long> shape) {
-  auto a = as_array<T>(obj, what);
+/// Requires a to have shape.size() dimensions of these sizes; a size of -1 accepts any size.
+template <class Array>
+const Array& require_shape(const Array& a, const char* what, std::initializer_list<long> shape) {
   if (static_cast<std::size_t>(a.ndim()) != shape.size())
     throw py::value_error(std::string(what) + " must have " + std::to_string(shape.size()) + " dimension(s), got " +
                           std::to_string(a.ndim()));
@@ -60,6 +61,14 @@ py::array_t<T, py::array::c_style> as_array(const py::handle& obj, const char* w
                             " in dimension " + std::to_string(d) + ", expected " + std::to_string(expected));
     ++d;
   }
+  return a;
+}
+
+/// As as_array, with require_shape.
+template <class T>
+py::array_t<T, py::array::c_style> as_array(const py::handle& obj, const char* what, std::initializer_list<long> shape) {
+  auto a = as_array<T>(obj, what);
+  require_shape(a, what, shape);
   return a;
 }
 
@@ -121,10 +130,32 @@ class index_array {
   void (index_array::*reader_)(std::size_t, sparse_features&) const = nullptr;
 };
 
-/// A 1-D array of the active indices of phi (a new uint32 array).
-inline py::array_t<std::uint32_t> to_numpy(const sparse_features& phi) {
-  py::array_t<std::uint32_t> out(static_cast<py::ssize_t>(phi.active_count()));
-  std::copy(phi.begin(), phi.end(), out.mutable_data());
+/// A new 1-D array holding the values of a contiguous container (std::vector, std::array, an Eigen
+/// vector), as Out (default: the container's own value type).
+template <class Out = void, class Container>
+auto array_of(const Container& values) {
+  using value = std::decay_t<decltype(*values.data())>;
+  using out_type = std::conditional_t<std::is_void_v<Out>, value, Out>;
+  py::array_t<out_type> out(static_cast<py::ssize_t>(values.size()));
+  std::copy(values.data(), values.data() + values.size(), out.mutable_data());
+  return out;
+}
+
+/// A new row-major 2-D float64 array holding an Eigen matrix (any storage order).
+template <class Derived>
+py::array_t<double> rows_of(const Eigen::MatrixBase<Derived>& m) {
+  py::array_t<double> out({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.mutable_data(), m.rows(),
+                                                                                    m.cols()) = m.template cast<double>();
+  return out;
+}
+
+/// A numpy array over memory the object `owner` holds; it keeps owner alive while it exists.
+template <class T>
+py::array view_of(const py::object& owner, const T* data, std::vector<py::ssize_t> shape,
+                  std::vector<py::ssize_t> strides, bool writable) {
+  py::array out(py::dtype::of<T>(), std::move(shape), std::move(strides), data, owner);
+  if (!writable) out.attr("flags").attr("writeable") = false;
   return out;
 }
 

@@ -16,9 +16,11 @@ namespace cb = nexting::critterbot;
 
 /// A T x 53 (or 53) float64 array in place, or converted once.
 py::array_t<double, py::array::c_style> sensor_rows(const py::handle& obj, const char* what) {
-  auto a = as_array<double>(obj, what);
-  if (a.ndim() == 1) a = as_array<double>(obj, what, {static_cast<long>(cb::sensor_count)});
-  else a = as_array<double>(obj, what, {-1, static_cast<long>(cb::sensor_count)});
+  auto a = as_array<double>(obj, what);  // converted once; the shape is checked on the result
+  if (a.ndim() == 1)
+    require_shape(a, what, {static_cast<long>(cb::sensor_count)});
+  else
+    require_shape(a, what, {-1, static_cast<long>(cb::sensor_count)});
   return a;
 }
 
@@ -40,21 +42,6 @@ py::object per_row(const py::handle& unit, const char* what, F f) {
   return std::move(out);
 }
 
-/// A row-major copy of an Eigen matrix.
-py::array_t<double> rows_of(const Eigen::MatrixXd& m) {
-  py::array_t<double> out({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
-  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.mutable_data(), m.rows(),
-                                                                                    m.cols()) = m;
-  return out;
-}
-
-template <class Container>
-py::array_t<std::int64_t> counts_of(const Container& c) {
-  py::array_t<std::int64_t> out(static_cast<py::ssize_t>(c.size()));
-  std::copy(c.begin(), c.end(), out.mutable_data());
-  return out;
-}
-
 py::dict to_dict(const cb::crtrlog& log) {
   py::dict d;
   d["source"] = log.source;
@@ -62,7 +49,7 @@ py::dict to_dict(const cb::crtrlog& log) {
   py::array_t<double> values({static_cast<py::ssize_t>(log.rows), static_cast<py::ssize_t>(log.column_count())});
   std::copy(log.values.begin(), log.values.end(), values.mutable_data());
   d["values"] = values;
-  d["line_numbers"] = counts_of(log.line_numbers);
+  d["line_numbers"] = array_of<std::int64_t>(log.line_numbers);
   d["skipped_lines"] = log.skipped_lines;
   d["skip_reasons"] = log.skip_reasons;
   return d;
@@ -83,17 +70,18 @@ cb::crtrlog from_arrays(const std::string& source, std::vector<std::string> colu
   return log;
 }
 
+/// Every pen option by name.
+py::dict options_dict(const cb::pen_options& options) {
+  py::dict d;
+  for (const auto& field : cb::pen_simulator::option_fields()) d[field.name] = options.*(field.member);
+  return d;
+}
+
 struct py_simulator {
   cb::pen_simulator sim;
   std::mutex busy;
   py_simulator(std::uint64_t seed, const cb::pen_options& options) : sim(seed, options) {}
 };
-
-py::array_t<double> copy_vector(const Eigen::VectorXd& v) {
-  py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
-  std::copy(v.data(), v.data() + v.size(), out.mutable_data());
-  return out;
-}
 
 }  // namespace
 
@@ -146,7 +134,7 @@ void bind_critterbot(py::module_& m) {
       "The paper's tile-coding table as TilingSpec over the 53 normalised sensors (n = 6065, 457 active).");
   m.def(
       "choose_feature_targets",
-      [](std::size_t feature_dimension, std::uint64_t seed) { return counts_of(cb::choose_feature_targets(feature_dimension, seed)); },
+      [](std::size_t feature_dimension, std::uint64_t seed) { return array_of<std::int64_t>(cb::choose_feature_targets(feature_dimension, seed)); },
       py::arg("feature_dimension"), py::arg("seed"),
       "The 487 feature components the paper predicts, drawn from the n - 1 non-bias features with this seed.");
 
@@ -172,7 +160,7 @@ void bind_critterbot(py::module_& m) {
             return out;
           },
           py::arg("raw"), "Raw readings (53, or T x 53) to [0, 1]; a new array of the same shape.")
-      .def_property_readonly("clamp_counts", [](const cb::normaliser& n) { return counts_of(n.clamp_counts()); },
+      .def_property_readonly("clamp_counts", [](const cb::normaliser& n) { return array_of<std::int64_t>(n.clamp_counts()); },
                              "Per sensor, how many readings were outside the raw limits and clamped.");
 
   py::class_<cb::missing_values>(m, "MissingValues",
@@ -200,7 +188,7 @@ void bind_critterbot(py::module_& m) {
           },
           py::arg("raw"), py::arg("first_step") = 0,
           "The readings (53, or T x 53, row t being step first_step + t) with the policy applied: a new array.")
-      .def_property_readonly("held_counts", [](const cb::missing_values& mv) { return counts_of(mv.held_counts()); },
+      .def_property_readonly("held_counts", [](const cb::missing_values& mv) { return array_of<std::int64_t>(mv.held_counts()); },
                              "Per sensor, how many readings were held.")
       .def_property_readonly("policy", [](const cb::missing_values& mv) {
         return mv.policy() == cb::missing_policy::hold ? "hold" : "error";
@@ -236,9 +224,9 @@ void bind_critterbot(py::module_& m) {
          const py::handle& line_numbers) {
         const cb::sensor_log s = cb::to_sensors(from_arrays(source, std::move(columns), values, line_numbers));
         py::dict d;
-        d["times"] = copy_vector(s.times);
+        d["times"] = array_of(s.times);
         d["values"] = rows_of(s.values);
-        d["missing"] = counts_of(s.missing);
+        d["missing"] = array_of<std::int64_t>(s.missing);
         return d;
       },
       py::arg("source"), py::arg("columns"), py::arg("values"), py::arg("line_numbers"));
@@ -254,9 +242,9 @@ void bind_critterbot(py::module_& m) {
             v.data(), v.shape(0), v.shape(1));
         const cb::resampled_log r = cb::resample_10hz(log);
         py::dict d;
-        d["times"] = copy_vector(r.times);
+        d["times"] = array_of(r.times);
         d["values"] = rows_of(r.values);
-        d["held"] = counts_of(r.held);
+        d["held"] = array_of<std::int64_t>(r.held);
         d["empty_bins"] = r.empty_bins;
         return d;
       },
@@ -285,23 +273,13 @@ void bind_critterbot(py::module_& m) {
            "seed: the random generator. options: a dict overriding any of PenSimulator.default_options().")
       .def_static(
           "default_options",
-          [] {
-            py::dict d;
-            const cb::pen_options o;
-            for (const auto& field : cb::pen_simulator::option_fields()) d[field.name] = o.*(field.member);
-            return d;
-          },
+          [] { return options_dict(cb::pen_options{}); },
           "Every option and its default (lengths in m, times in s, sensor values in raw units).")
       .def_property_readonly("options",
-                             [](const py_simulator& s) {
-                               py::dict d;
-                               for (const auto& field : cb::pen_simulator::option_fields())
-                                 d[field.name] = s.sim.options().*(field.member);
-                               return d;
-                             },
+                             [](const py_simulator& s) { return options_dict(s.sim.options()); },
                              "This simulator's options (a new dict).")
       .def(
-          "step", [](py_simulator& s) { std::lock_guard<std::mutex> lock(s.busy); return copy_vector(s.sim.step()); },
+          "step", [](py_simulator& s) { std::lock_guard<std::mutex> lock(s.busy); return array_of(s.sim.step()); },
           "Advances 100 ms and returns the new raw sensor vector (53 values, a new array).")
       .def(
           "run",
@@ -323,9 +301,9 @@ void bind_critterbot(py::module_& m) {
           py::arg("steps"),
           "`steps` steps in C++ without the GIL: (sensors, actions), steps x 53 raw readings after each step and "
           "steps x 3 wheel commands that led to them.")
-      .def_property_readonly("sensors", [](const py_simulator& s) { return copy_vector(s.sim.sensors()); },
+      .def_property_readonly("sensors", [](const py_simulator& s) { return array_of(s.sim.sensors()); },
                              "The latest raw readings (53 values, a copy); before any step, the initial ones.")
-      .def_property_readonly("action", [](const py_simulator& s) { return copy_vector(s.sim.action()); },
+      .def_property_readonly("action", [](const py_simulator& s) { return array_of(s.sim.action()); },
                              "The wheel commands of the latest step (3 values in [-25, 25]).")
       .def_property_readonly("pose",
                              [](const py_simulator& s) {

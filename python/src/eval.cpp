@@ -13,20 +13,6 @@ namespace {
 
 using row_map = Eigen::Map<const eval::row_matrix<double>>;
 
-template <class T>
-py::array_t<T> vector_array(const std::vector<T>& v) {
-  py::array_t<T> out(static_cast<py::ssize_t>(v.size()));
-  std::copy(v.begin(), v.end(), out.mutable_data());
-  return out;
-}
-
-template <class Derived>
-py::array_t<double> matrix_rows(const Eigen::MatrixBase<Derived>& m) {
-  py::array_t<double> out({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
-  Eigen::Map<eval::row_matrix<double>>(out.mutable_data(), m.rows(), m.cols()) = m.template cast<double>();
-  return out;
-}
-
 py::dict compute(const py::handle& cumulants, const py::handle& gammas, const py::object& group_of, double tolerance) {
   auto c = as_array<double>(cumulants, "cumulants", {-1, -1});
   const row_map r(c.data(), c.shape(0), c.shape(1));
@@ -52,12 +38,10 @@ py::dict compute(const py::handle& cumulants, const py::handle& gammas, const py
     }
   }
   py::dict d;
-  py::array_t<double> values({static_cast<py::ssize_t>(table.values.rows()), static_cast<py::ssize_t>(table.values.cols())});
-  std::copy(table.values.data(), table.values.data() + table.values.size(), values.mutable_data());
-  d["values"] = values;
-  d["defined_until"] = vector_array(table.tails.defined_until);
-  d["bound"] = vector_array(table.tails.bound);
-  d["tolerance"] = vector_array(table.tails.tolerance);
+  d["values"] = rows_of(table.values);
+  d["defined_until"] = array_of(table.tails.defined_until);
+  d["bound"] = array_of(table.tails.bound);
+  d["tolerance"] = array_of(table.tails.tolerance);
   d["defined_steps"] = eval::defined_steps(table.tails);
   return d;
 }
@@ -84,10 +68,6 @@ struct py_curve {
   explicit py_curve(eval::learning_curve<double> c) : curve(std::move(c)) {}
 };
 
-py::array_t<double> view_rows(const eval::learning_curve<double>::matrix_view& v) {
-  return matrix_rows(v);
-}
-
 }  // namespace
 
 void bind_eval(py::module_& m) {
@@ -99,11 +79,9 @@ void bind_eval(py::module_& m) {
           [](py::object self) {
             const solution& s = self.cast<const solution&>();
             // n x P, column-major in C++: a Fortran-ordered view, kept alive by the solution.
-            py::array out(py::dtype::of<double>(), {s.weights.rows(), s.weights.cols()},
-                          {static_cast<py::ssize_t>(sizeof(double)), static_cast<py::ssize_t>(sizeof(double) * s.weights.rows())},
-                          s.weights.data(), self);
-            out.attr("flags").attr("writeable") = false;
-            return out;
+            return view_of(self, s.weights.data(), {s.weights.rows(), s.weights.cols()},
+                           {static_cast<py::ssize_t>(sizeof(double)), static_cast<py::ssize_t>(sizeof(double) * s.weights.rows())},
+                           false);
           },
           "n x P read-only view: column i is theta*^i.")
       .def_property_readonly("method", [](const solution& s) {
@@ -145,12 +123,11 @@ void bind_eval(py::module_& m) {
           [](py_optimum& o, const py::handle& phis, const py::handle& returns) {
             index_array rows(phis, "phis");
             const std::size_t p = o.accumulator.gvf_count();
-            auto g = as_array<double>(returns, "returns");
-            const bool batch = rows.ndim() == 2;
-            if (batch)
-              g = as_array<double>(returns, "returns", {static_cast<long>(rows.rows()), static_cast<long>(p)});
+            const auto g = as_array<double>(returns, "returns");
+            if (rows.ndim() == 2)
+              require_shape(g, "returns", {static_cast<long>(rows.rows()), static_cast<long>(p)});
             else
-              g = as_array<double>(returns, "returns", {static_cast<long>(p)});
+              require_shape(g, "returns", {static_cast<long>(p)});
             require_finite(g.data(), rows.rows(), p, "returns");
             without_gil(o.busy, [&] {
               for (std::size_t t = 0; t < rows.rows(); ++t) rows.row(t, o.phi);  // all checked first
@@ -178,7 +155,7 @@ void bind_eval(py::module_& m) {
           "training_rmse",
           [](py_optimum& o, const solution& s) {
             const Eigen::VectorXd e = without_gil(o.busy, [&] { return o.accumulator.training_rmse(s); });
-            return vector_array(std::vector<double>(e.data(), e.data() + e.size()));
+            return array_of(e);
           },
           py::arg("solution"), "sqrt(sum_t (phi_t' theta^i - G^i_t)^2 / N) of every GVF, from the statistics.")
       .def_property(
@@ -252,11 +229,13 @@ void bind_eval(py::module_& m) {
           "run",
           [](py_curve& c, const py::handle& predictions, const py::handle& cumulants, const py::object& gammas) {
             const std::size_t p = c.curve.size(), d = c.curve.discount_count();
-            auto v = as_array<double>(predictions, "predictions");
+            const auto v = as_array<double>(predictions, "predictions");
             const bool batch = v.ndim() == 2;
             const long rows = batch ? static_cast<long>(v.shape(0)) : -2;
-            v = batch ? as_array<double>(predictions, "predictions", {rows, static_cast<long>(p)})
-                      : as_array<double>(predictions, "predictions", {static_cast<long>(p)});
+            if (batch)
+              require_shape(v, "predictions", {rows, static_cast<long>(p)});
+            else
+              require_shape(v, "predictions", {static_cast<long>(p)});
             auto r = batch ? as_array<double>(cumulants, "cumulants", {rows, static_cast<long>(p)})
                            : as_array<double>(cumulants, "cumulants", {static_cast<long>(p)});
             const bool has_gammas = !gammas.is_none();
@@ -284,33 +263,33 @@ void bind_eval(py::module_& m) {
           "state-dependent) or T steps as T x P, T x P and T x D tables. With a bank: v_t is the bank's "
           "predictions before its step t.")
       .def_property_readonly("window_count", [](const py_curve& c) { return c.curve.window_count(); }, "Finished windows.")
-      .def_property_readonly("window_ends", [](const py_curve& c) { return vector_array(c.curve.window_ends()); },
+      .def_property_readonly("window_ends", [](const py_curve& c) { return array_of(c.curve.window_ends()); },
                              "(k+1) x window for each finished window k.")
-      .def_property_readonly("rmse", [](const py_curve& c) { return view_rows(c.curve.rmse()); },
+      .def_property_readonly("rmse", [](const py_curve& c) { return rows_of(c.curve.rmse()); },
                              "RMSE per finished window and GVF (windows x P, a copy).")
-      .def_property_readonly("normalised_rmse", [](const py_curve& c) { return view_rows(c.curve.normalised_rmse()); },
+      .def_property_readonly("normalised_rmse", [](const py_curve& c) { return rows_of(c.curve.normalised_rmse()); },
                              "RMSE x (1 - mean gamma) per finished window and GVF (windows x P, a copy).")
-      .def_property_readonly("mean_gamma", [](const py_curve& c) { return view_rows(c.curve.mean_gamma()); },
+      .def_property_readonly("mean_gamma", [](const py_curve& c) { return rows_of(c.curve.mean_gamma()); },
                              "The mean of gamma_{t+1} over each window's predictions, per GVF (windows x P, a copy).")
       .def(
           "final_rmse",
           [](const py_curve& c, std::uint64_t span) {
             const Eigen::VectorXd e = c.curve.final_rmse(span);
-            return vector_array(std::vector<double>(e.data(), e.data() + e.size()));
+            return array_of(e);
           },
           py::arg("span"), "The RMSE of each GVF over the last `span` steps of finished windows (a multiple of window).")
       .def(
           "final_normalised_rmse",
           [](const py_curve& c, std::uint64_t span) {
             const Eigen::VectorXd e = c.curve.final_normalised_rmse(span);
-            return vector_array(std::vector<double>(e.data(), e.data() + e.size()));
+            return array_of(e);
           },
           py::arg("span"), "final_rmse(span) x (1 - the mean gamma_{t+1} over the span), per GVF.")
       .def_property_readonly("horizons",
                              [](const py_curve& c) {
                                std::vector<std::size_t> h(c.curve.size());
                                for (std::size_t i = 0; i < h.size(); ++i) h[i] = c.curve.horizon(i);
-                               return vector_array(h);
+                               return array_of(h);
                              },
                              "H_i, the cumulants each GVF's prediction waits for.")
       .def_property_readonly("steps", [](const py_curve& c) { return c.curve.steps(); }, "Steps since construction or reset.")

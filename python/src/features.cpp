@@ -126,12 +126,7 @@ void bind_features(py::module_& m) {
                              "0 for the exact layout, else the number of hashed features.")
       .def_property_readonly(
           "clamp_counts",
-          [](const py_tile_coder& c) {
-            const auto& counts = c.coder.clamp_counts();
-            py::array_t<std::uint64_t> out(static_cast<py::ssize_t>(counts.size()));
-            std::copy(counts.begin(), counts.end(), out.mutable_data());
-            return out;
-          },
+          [](const py_tile_coder& c) { return array_of(c.coder.clamp_counts()); },
           "How often each input was outside its range and clamped, since construction or reset_clamp_counts() "
           "(a copy).")
       .def("reset_clamp_counts", [](py_tile_coder& c) { c.coder.reset_clamp_counts(); }, "Sets every clamp count to 0.")
@@ -142,7 +137,7 @@ void bind_features(py::module_& m) {
             Eigen::Map<const Eigen::VectorXd> values(a.data(), a.shape(0));
             std::lock_guard<std::mutex> lock(c.busy);
             c.coder.encode(values, c.phi);
-            return to_numpy(c.phi);
+            return array_of(c.phi.active());
           },
           py::arg("x"),
           "phi(x): the active feature indices (uint32, active_count of them). Raises ValueError, changing "

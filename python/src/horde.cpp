@@ -95,7 +95,7 @@ class py_horde {
     require_finite(x.data(), 1, width(), "observation");
     Eigen::VectorXd r, gammas;
     horde_.evaluate(observation{Eigen::Map<const Eigen::VectorXd>(x.data(), x.shape(0)), phi}, r, gammas);
-    return py::make_tuple(to_array(r), to_array(gammas));
+    return py::make_tuple(array_of(r), array_of(gammas));
   }
 
   /// evaluate for rows 1..T of a batch: T x P cumulants and T x G gammas.
@@ -126,29 +126,16 @@ class py_horde {
                  bool td_errors) const {
     check_bank(bank.bank);
     const batch b = check_batch(rows, phis);
-    const std::vector<std::size_t> recorded = record_list(record, horde_.size());
-    const std::size_t m = recorded.size();
-    py::array_t<Scalar> predictions({static_cast<py::ssize_t>(b.steps), static_cast<py::ssize_t>(m)});
-    py::array_t<Scalar> errors({static_cast<py::ssize_t>(td_errors ? b.steps : 0), static_cast<py::ssize_t>(m)});
-    Scalar* out = predictions.mutable_data();
-    Scalar* err = errors.mutable_data();
+    run_record<Scalar> result(record, horde_.size(), b.steps, td_errors);
     without_gil(bank.busy, [&] {
       std::lock_guard<std::mutex> lock(busy_);
       typename py_bank<Scalar>::vector r, gammas;
-      b.phis.row(0, bank.phi_next);
-      for (std::size_t t = 0; t < b.steps; ++t) {
-        std::swap(bank.phi, bank.phi_next);
-        b.phis.row(t + 1, bank.phi_next);
+      run_steps(bank, b.phis, b.steps, result, [&](std::size_t t) {
         horde_.evaluate(observation{b.row(t + 1), bank.phi_next}, r, gammas);
         bank.bank.step(bank.phi, bank.phi_next, r, gammas);
-        for (std::size_t k = 0; k < m; ++k) {
-          out[t * m + k] = bank.bank.predictions()[static_cast<Eigen::Index>(recorded[k])];
-          if (td_errors) err[t * m + k] = bank.bank.td_errors()[static_cast<Eigen::Index>(recorded[k])];
-        }
-      }
+      });
     });
-    if (td_errors) return py::make_tuple(predictions, errors);
-    return std::move(predictions);
+    return result.result();
   }
 
   std::size_t size() const { return horde_.size(); }
@@ -222,12 +209,6 @@ class py_horde {
                  ")");
   }
 
-  static py::array_t<double> to_array(const Eigen::VectorXd& v) {
-    py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
-    std::copy(v.data(), v.data() + v.size(), out.mutable_data());
-    return out;
-  }
-
   std::size_t sensors_;
   std::vector<std::string> signals_, gamma_functions_;
   runtime_horde horde_;
@@ -281,11 +262,7 @@ void bind_horde(py::module_& m) {
                              "The distinct traces the questions need (TraceGroup list).")
       .def_property_readonly(
           "group_of",
-          [](const py_horde& h) {
-            py::array_t<std::int64_t> out(static_cast<py::ssize_t>(h.size()));
-            for (std::size_t i = 0; i < h.size(); ++i) out.mutable_data()[i] = static_cast<std::int64_t>(h.group_of()[i]);
-            return out;
-          },
+          [](const py_horde& h) { return array_of<std::int64_t>(h.group_of()); },
           "The trace group of each question.")
       .def_property_readonly(
           "questions",

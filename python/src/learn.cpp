@@ -7,15 +7,6 @@ namespace nexting::python {
 
 namespace {
 
-/// A numpy array over memory the object `owner` holds; it keeps owner alive while it exists.
-template <class T>
-py::array view(const py::object& owner, const T* data, std::vector<py::ssize_t> shape,
-               std::vector<py::ssize_t> strides, bool writable) {
-  py::array out(py::dtype::of<T>(), std::move(shape), std::move(strides), data, owner);
-  if (!writable) out.attr("flags").attr("writeable") = false;
-  return out;
-}
-
 std::string describe(const trace_group& g) {
   std::ostringstream out;
   out << "TraceGroup(lambda_=" << g.lambda << ", gamma=";
@@ -92,12 +83,7 @@ void bind_bank(py::module_& m, const char* name) {
             else
               detail::require(!b.needs_gammas(), "gammas: the bank has a trace group with a state-dependent gamma; "
                                                  "pass gamma_{t+1} of every group (a T x group_count array)");
-            const std::vector<std::size_t> recorded = record_list(record, p);
-            const auto m = static_cast<py::ssize_t>(recorded.size());
-            py::array_t<Scalar> predictions({static_cast<py::ssize_t>(steps), m});
-            py::array_t<Scalar> errors({static_cast<py::ssize_t>(td_errors ? steps : 0), m});
-            Scalar* out = predictions.mutable_data();
-            Scalar* err = errors.mutable_data();
+            run_record<Scalar> result(record, p, steps, td_errors);
             without_gil(b.busy, [&] {
               // Everything is checked before the first step, so a batch runs whole or not at all.
               for (std::size_t t = 0; t <= steps; ++t) rows.row(t, b.phi);
@@ -106,24 +92,16 @@ void bind_bank(py::module_& m, const char* name) {
                   detail::require(std::isfinite(r.data()[t * p + i]), "cumulants: the cumulant of GVF ", i,
                                   " at step ", t, " is not finite (", r.data()[t * p + i], ")");
               if (has_gammas) b.check_gamma_table(g.data(), steps);
-              rows.row(0, b.phi_next);
-              for (std::size_t t = 0; t < steps; ++t) {
-                std::swap(b.phi, b.phi_next);
-                rows.row(t + 1, b.phi_next);
+              run_steps(b, rows, steps, result, [&](std::size_t t) {
                 const Eigen::Map<const vector> rv(r.data() + t * p, static_cast<Eigen::Index>(p));
                 if (has_gammas)
                   b.bank.step(b.phi, b.phi_next, rv,
                               Eigen::Map<const vector>(g.data() + t * groups, static_cast<Eigen::Index>(groups)));
                 else
                   b.bank.step(b.phi, b.phi_next, rv);
-                for (std::size_t k = 0; k < recorded.size(); ++k) {
-                  out[t * recorded.size() + k] = b.bank.predictions()[static_cast<Eigen::Index>(recorded[k])];
-                  if (td_errors) err[t * recorded.size() + k] = b.bank.td_errors()[static_cast<Eigen::Index>(recorded[k])];
-                }
-              }
+              });
             });
-            if (td_errors) return py::make_tuple(predictions, errors);
-            return std::move(predictions);
+            return result.result();
           },
           py::arg("phis"), py::arg("cumulants"), py::arg("gammas") = py::none(), py::kw_only(),
           py::arg("record") = py::none(), py::arg("td_errors") = false,
@@ -142,16 +120,14 @@ void bind_bank(py::module_& m, const char* name) {
             active.row(0, features);
             vector out(static_cast<Eigen::Index>(b.bank.size()));
             without_gil(b.busy, [&] { b.bank.predict(features, out); });
-            py::array_t<Scalar> result(static_cast<py::ssize_t>(b.bank.size()));
-            std::copy(out.data(), out.data() + out.size(), result.mutable_data());
-            return result;
+            return array_of(out);
           },
           py::arg("phi"), "phi' theta^i of every GVF for one feature vector (a new array of P values).")
       .def_property_readonly(
           "predictions",
           [item](py::object self) {
             auto& b = self.cast<bank_type&>();
-            return view(self, b.bank.predictions().data(), {static_cast<py::ssize_t>(b.bank.size())},
+            return view_of(self, b.bank.predictions().data(), {static_cast<py::ssize_t>(b.bank.size())},
                         {static_cast<py::ssize_t>(item)}, false);
           },
           "v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's "
@@ -160,7 +136,7 @@ void bind_bank(py::module_& m, const char* name) {
           "td_errors",
           [item](py::object self) {
             auto& b = self.cast<bank_type&>();
-            return view(self, b.bank.td_errors().data(), {static_cast<py::ssize_t>(b.bank.size())},
+            return view_of(self, b.bank.td_errors().data(), {static_cast<py::ssize_t>(b.bank.size())},
                         {static_cast<py::ssize_t>(item)}, false);
           },
           "delta_t of every GVF in the last step: a read-only view, updated in place by every step.")
@@ -175,10 +151,7 @@ void bind_bank(py::module_& m, const char* name) {
               const auto i = py::int_(gvf).cast<long long>();
               detail::require(i >= 0 && static_cast<std::size_t>(i) < p, "weights: GVF index ", i,
                               " is out of range for ", p, " GVFs");
-              const vector theta = b.bank.weights(static_cast<std::size_t>(i));
-              py::array_t<Scalar> out(static_cast<py::ssize_t>(n));
-              std::copy(theta.data(), theta.data() + theta.size(), out.mutable_data());
-              return std::move(out);
+              return array_of(b.bank.weights(static_cast<std::size_t>(i)));
             }
             py::array_t<Scalar> out({static_cast<py::ssize_t>(p), static_cast<py::ssize_t>(n)});
             for (std::size_t i = 0; i < p; ++i) {
@@ -200,7 +173,7 @@ void bind_bank(py::module_& m, const char* name) {
             auto& b = self.cast<bank_type&>();
             const auto p = static_cast<py::ssize_t>(b.bank.size());
             const auto n = static_cast<py::ssize_t>(b.bank.feature_dimension());
-            return view(self, b.bank.stored_weights().data(), {p, n},
+            return view_of(self, b.bank.stored_weights().data(), {p, n},
                         {static_cast<py::ssize_t>(item), static_cast<py::ssize_t>(item) * p}, true);
           },
           "A writable P x n view of the stored weight matrix (Fortran order: each feature's column is "
@@ -220,7 +193,7 @@ void bind_bank(py::module_& m, const char* name) {
             auto& b = self.cast<bank_type&>();
             detail::require(g < b.bank.group_count(), "trace: group ", g, " is out of range for ",
                             b.bank.group_count(), " trace groups");
-            return view(self, b.bank.trace(g).data(), {static_cast<py::ssize_t>(b.bank.feature_dimension())},
+            return view_of(self, b.bank.trace(g).data(), {static_cast<py::ssize_t>(b.bank.feature_dimension())},
                         {static_cast<py::ssize_t>(sizeof(double))}, false);
           },
           py::arg("group"),

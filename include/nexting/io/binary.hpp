@@ -80,17 +80,16 @@ class byte_reader {
   /// A count (at most `most`), then the values.
   template <class T>
   std::vector<T> get_vector(std::size_t most, const char* field) {
-    const auto count = get<std::uint64_t>(field);
-    nexting::detail::require(count <= most, what_, ": ", field, " has ", count, " values, at most ", most, " fit");
-    need(count * sizeof(T), field);
-    std::vector<T> v(static_cast<std::size_t>(count));
-    if (count) std::memcpy(v.data(), data_ + position_, count * sizeof(T));
-    position_ += count * sizeof(T);
+    std::vector<T> v(take<T>(most, field));
+    if (!v.empty()) std::memcpy(v.data(), data_ + position_, v.size() * sizeof(T));
+    position_ += v.size() * sizeof(T);
     return v;
   }
   std::string get_string(std::size_t most, const char* field) {
-    const std::vector<char> chars = get_vector<char>(most, field);
-    return std::string(chars.begin(), chars.end());
+    const std::size_t count = take<char>(most, field);
+    std::string s(data_ + position_, count);  // one copy, straight from the input
+    position_ += count;
+    return s;
   }
   std::size_t remaining() const noexcept { return size_ - position_; }
   /// Throws unless every byte was read.
@@ -100,6 +99,14 @@ class byte_reader {
   const std::string& what() const noexcept { return what_; }
 
  private:
+  /// Reads a count (at most `most`) and checks that that many T follow.
+  template <class T>
+  std::size_t take(std::size_t most, const char* field) {
+    const auto count = get<std::uint64_t>(field);
+    nexting::detail::require(count <= most, what_, ": ", field, " has ", count, " values, at most ", most, " fit");
+    need(count * sizeof(T), field);
+    return static_cast<std::size_t>(count);
+  }
   void need(std::size_t bytes, const char* field) const {
     nexting::detail::require(bytes <= size_ - position_, what_, " is truncated: ", field, " needs ", bytes, " bytes, ",
                     size_ - position_, " are left");

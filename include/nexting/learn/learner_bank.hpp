@@ -156,6 +156,16 @@ class learner_bank {
   void step(const sparse_features& phi, const sparse_features& phi_next, const Eigen::Ref<const vector>& cumulants,
             const Eigen::Ref<const vector>& next_gammas) {
     check_step(phi, phi_next, cumulants);
+    check_next_gammas(next_gammas);
+    for (std::size_t g = 0; g < groups_.size(); ++g)
+      groups_[g].gamma_next = static_cast<double>(next_gammas[static_cast<Eigen::Index>(g)]);
+    step_unchecked(phi, phi_next, cumulants);
+  }
+
+  /// Throws, as step() would, unless next_gammas holds a valid γ_{t+1} for every trace group: one per
+  /// group, each finite and in [0, 1], and equal to the group's γ where that is constant. (For callers
+  /// that check a whole batch before its first step.)
+  void check_next_gammas(const Eigen::Ref<const vector>& next_gammas) const {
     detail::require(static_cast<std::size_t>(next_gammas.size()) == groups_.size(), "learner_bank: got ",
                     next_gammas.size(), " values of gamma_{t+1}, expected one per trace group (", groups_.size(), ")");
     for (std::size_t g = 0; g < groups_.size(); ++g) {
@@ -166,9 +176,6 @@ class learner_bank {
       detail::require(!constant || gamma == static_cast<double>(static_cast<Scalar>(*constant)),
                       "learner_bank: trace group ", g, " has constant gamma ", constant.value_or(0.0), " but got ", gamma);
     }
-    for (std::size_t g = 0; g < groups_.size(); ++g)
-      groups_[g].gamma_next = static_cast<double>(next_gammas[static_cast<Eigen::Index>(g)]);
-    step_unchecked(phi, phi_next, cumulants);
   }
 
   /// v_{t+1} = φ_{t+1}ᵀθ_{t+1} for every GVF, after the last step (user order).
