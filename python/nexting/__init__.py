@@ -72,9 +72,7 @@ def LearnerBank(
         cls = LearnerBankFloat64
     else:
         raise TypeError(f"LearnerBank: dtype must be float32 or float64, got {dt}")
-    group_of = [int(g) for g in np.asarray(group_of).reshape(-1)]
-    if any(g < 0 for g in group_of):
-        raise ValueError(f"LearnerBank: group_of must hold trace group indices >= 0, got {min(group_of)}")
+    # group_of goes to C++ as given: it checks each index there (never truncating a float).
     return cls(
         feature_dimension,
         list(groups),

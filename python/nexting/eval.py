@@ -38,13 +38,6 @@ def returns(cumulants, gammas, group_of: Optional[Sequence[int]] = None, *,
     with ``group_of`` naming each GVF's column (a Horde's ``group_of`` and the gammas of
     ``Horde.cumulants`` fit directly), or a T x P table (one sequence per GVF) without ``group_of``.
     """
-    groups = None if group_of is None else _indices(group_of, "group_of")
-    d = _nexting.eval._returns(cumulants, gammas, groups, float(relative_tolerance))
+    d = _nexting.eval._returns(cumulants, gammas, group_of, float(relative_tolerance))
     return ReturnTable(d["values"], d["defined_until"], d["bound"], d["tolerance"], int(d["defined_steps"]))
 
-
-def _indices(values, what: str) -> list:
-    out = [int(v) for v in np.asarray(values).reshape(-1)]
-    if any(v < 0 for v in out):
-        raise ValueError(f"{what} must hold indices >= 0, got {min(out)}")
-    return out

@@ -46,7 +46,8 @@ class Horde(_Horde):
         self._signal_sources = _sources(signals)
         self._gamma_sources = _sources(gamma_functions)
         super().__init__(
-            int(sensor_count), int(feature_dimension), list(self._signal_sources), list(self._gamma_sources)
+            _count(sensor_count, "sensor_count"), _count(feature_dimension, "feature_dimension"),
+            list(self._signal_sources), list(self._gamma_sources)
         )
 
     # --- questions -----------------------------------------------------------------------------------
@@ -149,9 +150,22 @@ def _sources(declared) -> dict:
     return {str(name): None for name in declared}
 
 
-def _index(value, what: str) -> int:
+def _integer(value, what: str) -> int:
+    # A float is never truncated to an integer, and a bool is not a count or an index.
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{what} must be an integer index, got {type(value).__name__}")
+        raise TypeError(f"Horde: {what} must be an integer, got {type(value).__name__} {value!r}")
+    return int(value)
+
+
+def _index(value, what: str) -> int:
+    value = _integer(value, f"{what} index")
     if value < 0:
         raise ValueError(f"Horde: {what} index must be >= 0, got {value}")
-    return int(value)
+    return value
+
+
+def _count(value, what: str) -> int:
+    value = _integer(value, what)
+    if value < 0:
+        raise ValueError(f"Horde: {what} must be >= 0, got {value}")
+    return value

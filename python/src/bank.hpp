@@ -48,15 +48,7 @@ class run_record {
     if (record.is_none()) {
       for (std::size_t i = 0; i < gvfs; ++i) recorded_.push_back(i);
     } else {
-      index_array indices(record, "record");
-      indices.require_ndim(1);
-      auto values = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(indices.array());
-      for (py::ssize_t k = 0; k < values.shape(0); ++k) {
-        const std::int64_t i = values.at(k);
-        detail::require(i >= 0 && static_cast<std::size_t>(i) < gvfs, "record: GVF index ", i, " at position ", k,
-                        " is out of range for ", gvfs, " GVFs");
-        recorded_.push_back(static_cast<std::size_t>(i));
-      }
+      recorded_ = indices_from(record, "record", gvfs, "GVFs");
     }
     const auto m = static_cast<py::ssize_t>(recorded_.size());
     predictions_ = py::array_t<Scalar>({static_cast<py::ssize_t>(steps), m});

@@ -13,8 +13,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "nexting/core/check.hpp"
 #include "nexting/features/sparse_features.hpp"
@@ -22,6 +24,14 @@
 namespace nexting::python {
 
 namespace py = pybind11;
+
+/// A non-negative integer argument (a size, a count, a seed). Its caster takes int, numpy integers and
+/// anything else with __index__, and refuses a float (never truncated: 0.7 is not 0), a bool, and an
+/// integer outside [0, 2^64) with TypeError, as pybind11 does for any argument of the wrong type.
+struct count {
+  std::uint64_t value = 0;
+  operator std::uint64_t() const noexcept { return value; }
+};
 
 void bind_features(py::module_& m);
 void bind_learn(py::module_& m);
@@ -48,6 +58,15 @@ py::array_t<T, py::array::c_style> as_array(const py::handle& obj, const char* w
   return out;
 }
 
+/// a itself when no Python code can reach its memory (a conversion made for this call), else a copy: for
+/// input that is checked whole and then read again without the GIL, while another thread could write it.
+template <class Array>
+Array private_copy(const py::handle& given, Array a) {
+  if (a.ptr() != given.ptr() && a.owndata()) return a;
+  std::vector<py::ssize_t> shape(a.shape(), a.shape() + a.ndim());
+  return py::reinterpret_steal<Array>(py::array(a.dtype(), shape, a.data()).release());
+}
+
 /// Requires a to have shape.size() dimensions of these sizes; a size of -1 accepts any size.
 template <class Array>
 const Array& require_shape(const Array& a, const char* what, std::initializer_list<long> shape) {
@@ -72,6 +91,13 @@ py::array_t<T, py::array::c_style> as_array(const py::handle& obj, const char* w
   return a;
 }
 
+/// As as_array with a shape, never sharing memory with the caller (private_copy).
+template <class T>
+py::array_t<T, py::array::c_style> as_private_array(const py::handle& obj, const char* what,
+                                                    std::initializer_list<long> shape) {
+  return private_copy(obj, as_array<T>(obj, what, shape));
+}
+
 /// Every value of a float array finite, else ValueError naming the first bad one (row, column).
 inline void require_finite(const double* data, std::size_t rows, std::size_t cols, const char* what) {
   for (std::size_t r = 0; r < rows; ++r)
@@ -80,29 +106,37 @@ inline void require_finite(const double* data, std::size_t rows, std::size_t col
         detail::fail(what, " is not finite at row ", r, ", column ", c, " (", data[r * cols + c], ")");
 }
 
-/// Feature indices: a C-contiguous array of one integer dtype, read with its own type so that a
-/// negative index is reported as such. Floating-point, bool and other dtypes are a TypeError.
+/// Calls f(T{}) with the C++ type of an integer array's dtype (int8 ... uint64).
+template <class F>
+void with_integer_type(const py::array& a, F&& f) {
+  const bool is_unsigned = a.dtype().kind() == 'u';
+  switch (a.itemsize()) {
+    case 1: return is_unsigned ? f(std::uint8_t{}) : f(std::int8_t{});
+    case 2: return is_unsigned ? f(std::uint16_t{}) : f(std::int16_t{});
+    case 4: return is_unsigned ? f(std::uint32_t{}) : f(std::int32_t{});
+    default: return is_unsigned ? f(std::uint64_t{}) : f(std::int64_t{});
+  }
+}
+
+/// Feature indices: a C-contiguous 1-D array (one φ) or 2-D array (one φ per row) of one integer dtype,
+/// read with its own type so that a negative index is reported as such. Floating-point, bool and other
+/// dtypes are a TypeError; other numbers of dimensions a ValueError. private_copy: never share the
+/// caller's memory (for batches checked whole and then read again without the GIL).
 class index_array {
  public:
-  index_array(const py::handle& obj, const char* what) : what_(what) {
+  index_array(const py::handle& obj, const char* what, bool private_copy = false) : what_(what) {
     py::array any = py::array::ensure(obj);
     if (!any) throw py::type_error(std::string(what) + " must be an array of feature indices");
     const char kind = any.dtype().kind();
     if (kind != 'i' && kind != 'u')
       throw py::type_error(std::string(what) + " must hold integer feature indices, got dtype " +
                            py::str(any.dtype()).cast<std::string>());
+    if (any.ndim() != 1 && any.ndim() != 2)
+      throw py::value_error(std::string(what) + " must have 1 dimension (the active indices of one phi) or 2 (one "
+                            "phi per row), got " + std::to_string(any.ndim()));
     array_ = py::array::ensure(any, py::array::c_style);
-    if (array_.dtype().kind() == 'u') {
-      if (array_.itemsize() == 4) reader_ = &index_array::read<std::uint32_t>;
-      else if (array_.itemsize() == 8) reader_ = &index_array::read<std::uint64_t>;
-      else if (array_.itemsize() == 2) reader_ = &index_array::read<std::uint16_t>;
-      else reader_ = &index_array::read<std::uint8_t>;
-    } else {
-      if (array_.itemsize() == 8) reader_ = &index_array::read<std::int64_t>;
-      else if (array_.itemsize() == 4) reader_ = &index_array::read<std::int32_t>;
-      else if (array_.itemsize() == 2) reader_ = &index_array::read<std::int16_t>;
-      else reader_ = &index_array::read<std::int8_t>;
-    }
+    if (private_copy) array_ = python::private_copy(obj, array_);
+    with_integer_type(array_, [&](auto type) { reader_ = &index_array::read<decltype(type)>; });
   }
   int ndim() const { return static_cast<int>(array_.ndim()); }
   /// Rows of a 2-D array (1 for a 1-D array).
@@ -129,6 +163,72 @@ class index_array {
   py::array array_;
   void (index_array::*reader_)(std::size_t, sparse_features&) const = nullptr;
 };
+
+/// An index from a Python integer (int, a numpy integer, anything with __index__): TypeError for anything
+/// else (a float is never truncated, a bool is not an index), ValueError naming it when it is negative or
+/// not below `limit` (`things` names what it counts: "GVFs"). With a position, it is element k of a list.
+inline std::size_t index_from(const py::handle& obj, const std::string& what, std::size_t limit, const char* things,
+                              std::optional<std::size_t> position = std::nullopt) {
+  const auto wrong_type = [&](const std::string& got) {
+    if (position) return py::type_error(what + " must hold integer indices, got " + got + " at position " +
+                                        std::to_string(*position));
+    return py::type_error(what + " must be an integer, got " + got);
+  };
+  if (PyBool_Check(obj.ptr()) || py::isinstance(obj, py::module_::import("numpy").attr("bool_")))
+    throw wrong_type("a bool");
+  PyObject* index = PyNumber_Index(obj.ptr());
+  if (index == nullptr) {
+    PyErr_Clear();
+    throw wrong_type(py::str(py::type::handle_of(obj).attr("__name__")).cast<std::string>() + " " +
+                     py::repr(obj).cast<std::string>());
+  }
+  const auto value = py::reinterpret_steal<py::int_>(index);
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
+  if (overflow == 0 && v >= 0 && static_cast<unsigned long long>(v) < limit) return static_cast<std::size_t>(v);
+  const std::string text = py::str(value).cast<std::string>();
+  if (position) detail::fail(what, ": index ", text, " at position ", *position, " is out of range for ", limit, " ", things);
+  detail::fail(what, " ", text, " is out of range for ", limit, " ", things);
+}
+
+/// A list of indices: a 1-D numpy integer array (each read in its own dtype) or a sequence of integers,
+/// each checked as index_from checks one ("what[k]" in messages).
+inline std::vector<std::size_t> indices_from(const py::handle& obj, const std::string& what, std::size_t limit,
+                                             const char* things) {
+  std::vector<std::size_t> out;
+  const auto check = [&](auto value, std::size_t k) {
+    bool negative = false;
+    if constexpr (std::is_signed_v<decltype(value)>) negative = value < 0;
+    if (negative || static_cast<std::uint64_t>(value) >= limit)
+      detail::fail(what, ": index ", value, " at position ", k, " is out of range for ", limit, " ", things);
+    out.push_back(static_cast<std::size_t>(value));
+  };
+  if (py::isinstance<py::array>(obj)) {
+    const auto a = py::reinterpret_borrow<py::array>(obj);
+    if (a.ndim() != 1)
+      throw py::value_error(what + " must be a 1-D list of indices, got " + std::to_string(a.ndim()) + " dimensions");
+    const char kind = a.dtype().kind();
+    if (kind == 'i' || kind == 'u') {
+      const py::array c = py::array::ensure(a, py::array::c_style);
+      with_integer_type(c, [&](auto type) {
+        const auto* values = static_cast<const decltype(type)*>(c.data());
+        for (py::ssize_t k = 0; k < c.shape(0); ++k) check(values[k], static_cast<std::size_t>(k));
+      });
+      return out;
+    }
+    if (kind != 'O')
+      throw py::type_error(what + " must hold integer indices, got dtype " + py::str(a.dtype()).cast<std::string>());
+  } else if (!py::isinstance<py::sequence>(obj) || py::isinstance<py::str>(obj) || py::isinstance<py::bytes>(obj)) {
+    throw py::type_error(what + " must be a list or 1-D array of integer indices, got " +
+                         py::str(py::type::handle_of(obj).attr("__name__")).cast<std::string>());
+  }
+  std::size_t k = 0;
+  for (const py::handle item : py::iter(obj)) {
+    out.push_back(index_from(item, what, limit, things, k));
+    ++k;
+  }
+  return out;
+}
 
 /// A new 1-D array holding the values of a contiguous container (std::vector, std::array, an Eigen
 /// vector), as Out (default: the container's own value type).
@@ -175,3 +275,32 @@ auto without_gil(std::mutex& mutex, F&& f) {
 }
 
 }  // namespace nexting::python
+
+namespace pybind11::detail {
+
+template <>
+struct type_caster<nexting::python::count> {
+  PYBIND11_TYPE_CASTER(nexting::python::count, const_name("int"));
+
+  bool load(handle source, bool) {
+    if (PyBool_Check(source.ptr()) || PyFloat_Check(source.ptr()) || !PyIndex_Check(source.ptr())) return false;
+    const auto index = reinterpret_steal<object>(PyNumber_Index(source.ptr()));
+    if (!index) {
+      PyErr_Clear();
+      return false;
+    }
+    const unsigned long long v = PyLong_AsUnsignedLongLong(index.ptr());
+    if (PyErr_Occurred()) {  // negative or at least 2^64
+      PyErr_Clear();
+      return false;
+    }
+    value.value = v;
+    return true;
+  }
+
+  static handle cast(const nexting::python::count& c, return_value_policy, handle) {
+    return PyLong_FromUnsignedLongLong(c.value);
+  }
+};
+
+}  // namespace pybind11::detail

@@ -14,13 +14,17 @@ namespace {
 using row_map = Eigen::Map<const eval::row_matrix<double>>;
 
 py::dict compute(const py::handle& cumulants, const py::handle& gammas, const py::object& group_of, double tolerance) {
-  auto c = as_array<double>(cumulants, "cumulants", {-1, -1});
+  // Private copies: checked, then read again without the GIL.
+  auto c = as_private_array<double>(cumulants, "cumulants", {-1, -1});
   const row_map r(c.data(), c.shape(0), c.shape(1));
-  auto g = as_array<double>(gammas, "gammas");
+  auto g = private_copy(gammas, as_array<double>(gammas, "gammas"));
   eval::return_options options;
   options.relative_tolerance = tolerance;
   std::vector<std::size_t> groups;
-  if (!group_of.is_none()) groups = group_of.cast<std::vector<std::size_t>>();
+  if (!group_of.is_none()) {
+    const std::size_t sequences = g.ndim() == 2 ? static_cast<std::size_t>(g.shape(1)) : 0;
+    groups = indices_from(group_of, "returns: group_of", sequences, "gamma sequences (columns of gammas)");
+  }
   eval::return_table<double> table;
   {
     py::gil_scoped_release release;
@@ -61,11 +65,18 @@ eval::offline_method method_of(const std::string& name) {
   detail::fail("offline optimum: method must be 'ridge_cholesky' or 'min_norm', got '", name, "'");
 }
 
+using curve_type = eval::learning_curve<double>;
+
 /// learning_curve<double> and a lock.
 struct py_curve {
-  eval::learning_curve<double> curve;
+  curve_type curve;
   std::mutex busy;
-  explicit py_curve(eval::learning_curve<double> c) : curve(std::move(c)) {}
+  explicit py_curve(curve_type c) : curve(std::move(c)) {}
+
+  /// A copy of one windows x P result, taken under the lock.
+  Eigen::MatrixXd copy_of(curve_type::matrix_view (curve_type::*result)() const) {
+    return without_gil(busy, [&] { return Eigen::MatrixXd((curve.*result)()); });
+  }
 };
 
 }  // namespace
@@ -117,13 +128,15 @@ void bind_eval(py::module_& m) {
   py::class_<py_optimum>(m, "OfflineOptimum",
                          "Accumulates Phi'Phi and Phi'G over a recorded run, step by step, and solves for the "
                          "least-squares weights theta* = argmin sum_t (phi_t' theta - G_t)^2 of every GVF.")
-      .def(py::init<std::size_t, std::size_t>(), py::arg("feature_dimension"), py::arg("gvf_count"))
+      .def(py::init([](count n, count p) { return std::make_unique<py_optimum>(n, p); }), py::arg("feature_dimension"),
+           py::arg("gvf_count"))
       .def(
           "add",
           [](py_optimum& o, const py::handle& phis, const py::handle& returns) {
-            index_array rows(phis, "phis");
+            // Private copies: checked whole, then read again without the GIL.
+            index_array rows(phis, "phis", true);
             const std::size_t p = o.accumulator.gvf_count();
-            const auto g = as_array<double>(returns, "returns");
+            const auto g = private_copy(returns, as_array<double>(returns, "returns"));
             if (rows.ndim() == 2)
               require_shape(g, "returns", {static_cast<long>(rows.rows()), static_cast<long>(p)});
             else
@@ -159,28 +172,24 @@ void bind_eval(py::module_& m) {
           },
           py::arg("solution"), "sqrt(sum_t (phi_t' theta^i - G^i_t)^2 / N) of every GVF, from the statistics.")
       .def_property(
-          "threads", [](const py_optimum& o) { return o.accumulator.threads(); },
-          [](py_optimum& o, std::size_t t) {
-            std::lock_guard<std::mutex> lock(o.busy);
-            o.accumulator.set_threads(t);
-          },
+          "threads", [](py_optimum& o) { return without_gil(o.busy, [&] { return o.accumulator.threads(); }); },
+          py::cpp_function([](py_optimum& o, count t) { without_gil(o.busy, [&] { o.accumulator.set_threads(t); }); },
+                           py::arg("self"), py::arg("threads")),
           "Threads for adding batches and solving (1 to 256 with OpenMP).")
-      .def_property_readonly("steps", [](const py_optimum& o) { return o.accumulator.steps(); }, "N, the steps added.")
+      .def_property_readonly("steps", [](py_optimum& o) { return without_gil(o.busy, [&] { return o.accumulator.steps(); }); },
+                             "N, the steps added.")
       .def_property_readonly("feature_dimension", [](const py_optimum& o) { return o.accumulator.feature_dimension(); },
                              "n, the number of features.")
       .def_property_readonly("gvf_count", [](const py_optimum& o) { return o.accumulator.gvf_count(); },
                              "P, the number of GVFs.")
       .def(
           "reset",
-          [](py_optimum& o) {
-            std::lock_guard<std::mutex> lock(o.busy);
-            o.accumulator.reset();
-          },
+          [](py_optimum& o) { without_gil(o.busy, [&] { o.accumulator.reset(); }); },
           "Empties the statistics, as at construction.")
-      .def("__repr__", [](const py_optimum& o) {
+      .def("__repr__", [](py_optimum& o) {
         std::ostringstream out;
         out << "OfflineOptimum(features=" << o.accumulator.feature_dimension() << ", gvfs=" << o.accumulator.gvf_count()
-            << ", steps=" << o.accumulator.steps() << ")";
+            << ", steps=" << without_gil(o.busy, [&] { return o.accumulator.steps(); }) << ")";
         return out.str();
       });
 
@@ -193,7 +202,7 @@ void bind_eval(py::module_& m) {
                   py::arg("bound"))
       .def_readonly("gamma", &eval::discount::constant_gamma, "The constant gamma, or None.")
       .def_readonly("bound", &eval::discount::bound, "The largest value gamma takes (the constant itself if constant).")
-      .def("__eq__", [](const eval::discount& a, const eval::discount& b) { return a == b; })
+      .def("__eq__", [](const eval::discount& a, const eval::discount& b) { return a == b; }, py::is_operator())
       .def("__repr__", [](const eval::discount& d) {
         std::ostringstream out;
         if (d.constant_gamma)
@@ -209,8 +218,10 @@ void bind_eval(py::module_& m) {
                        "Online learning curves, as Horde's verifier computes them: each prediction v_t waits until "
                        "its return is known to within tolerance x the cumulant's range, then its squared error is "
                        "summed per window of `window` steps. Nothing of size T x P is stored.")
-      .def(py::init([](std::vector<eval::discount> discounts, std::vector<std::size_t> discount_of,
-                       const py::object& ranges, std::size_t window, double tolerance) {
+      .def(py::init([](std::vector<eval::discount> discounts, const py::object& discount_indices,
+                       const py::object& ranges, count window, double tolerance) {
+             const std::vector<std::size_t> discount_of =
+                 indices_from(discount_indices, "LearningCurve: discount_of", discounts.size(), "discounts");
              std::vector<eval::signal_range> r;
              if (!ranges.is_none()) {
                auto a = as_array<double>(ranges, "ranges", {static_cast<long>(discount_of.size()), 2});
@@ -229,60 +240,73 @@ void bind_eval(py::module_& m) {
           "run",
           [](py_curve& c, const py::handle& predictions, const py::handle& cumulants, const py::object& gammas) {
             const std::size_t p = c.curve.size(), d = c.curve.discount_count();
-            const auto v = as_array<double>(predictions, "predictions");
+            // Private copies: checked whole, then read again without the GIL.
+            const auto v = private_copy(predictions, as_array<double>(predictions, "predictions"));
             const bool batch = v.ndim() == 2;
             const long rows = batch ? static_cast<long>(v.shape(0)) : -2;
             if (batch)
               require_shape(v, "predictions", {rows, static_cast<long>(p)});
             else
               require_shape(v, "predictions", {static_cast<long>(p)});
-            auto r = batch ? as_array<double>(cumulants, "cumulants", {rows, static_cast<long>(p)})
-                           : as_array<double>(cumulants, "cumulants", {static_cast<long>(p)});
+            auto r = batch ? as_private_array<double>(cumulants, "cumulants", {rows, static_cast<long>(p)})
+                           : as_private_array<double>(cumulants, "cumulants", {static_cast<long>(p)});
             const bool has_gammas = !gammas.is_none();
             py::array_t<double, py::array::c_style> g;
             if (has_gammas)
-              g = batch ? as_array<double>(gammas, "gammas", {rows, static_cast<long>(d)})
-                        : as_array<double>(gammas, "gammas", {static_cast<long>(d)});
+              g = batch ? as_private_array<double>(gammas, "gammas", {rows, static_cast<long>(d)})
+                        : as_private_array<double>(gammas, "gammas", {static_cast<long>(d)});
             const std::size_t steps = batch ? static_cast<std::size_t>(rows) : 1;
+            using map = Eigen::Map<const Eigen::VectorXd>;
+            const auto at = [](const double* data, std::size_t t, std::size_t width) {
+              return map(data + t * width, static_cast<Eigen::Index>(width));
+            };
             without_gil(c.busy, [&] {
-              // On a copy, swapped in at the end: a bad row anywhere leaves the curve unchanged.
-              eval::learning_curve<double> work = c.curve;
+              // Every row is checked before the first step, so a bad row anywhere leaves the curve unchanged.
               for (std::size_t t = 0; t < steps; ++t) {
-                const Eigen::Map<const Eigen::VectorXd> vt(v.data() + t * p, static_cast<Eigen::Index>(p));
-                const Eigen::Map<const Eigen::VectorXd> rt(r.data() + t * p, static_cast<Eigen::Index>(p));
-                if (has_gammas)
-                  work.step(vt, rt, Eigen::Map<const Eigen::VectorXd>(g.data() + t * d, static_cast<Eigen::Index>(d)));
-                else
-                  work.step(vt, rt);
+                try {
+                  if (has_gammas)
+                    c.curve.check(at(v.data(), t, p), at(r.data(), t, p), at(g.data(), t, d));
+                  else
+                    c.curve.check(at(v.data(), t, p), at(r.data(), t, p));
+                } catch (const invalid_input& e) {
+                  if (!batch) throw;
+                  detail::fail("step ", t, ": ", e.what());
+                }
               }
-              c.curve = std::move(work);
+              for (std::size_t t = 0; t < steps; ++t) {
+                if (has_gammas)
+                  c.curve.step(at(v.data(), t, p), at(r.data(), t, p), at(g.data(), t, d));
+                else
+                  c.curve.step(at(v.data(), t, p), at(r.data(), t, p));
+              }
             });
           },
           py::arg("predictions"), py::arg("cumulants"), py::arg("gammas") = py::none(),
           "One step (P predictions v_t, P cumulants r_{t+1}, and gamma_{t+1} per discount when any is "
           "state-dependent) or T steps as T x P, T x P and T x D tables. With a bank: v_t is the bank's "
           "predictions before its step t.")
-      .def_property_readonly("window_count", [](const py_curve& c) { return c.curve.window_count(); }, "Finished windows.")
-      .def_property_readonly("window_ends", [](const py_curve& c) { return array_of(c.curve.window_ends()); },
+      // Every accessor of mutable state takes the lock (after releasing the GIL): run() changes the curve
+      // without the GIL, and a reader must never see its buffers mid-change.
+      .def_property_readonly("window_count", [](py_curve& c) { return without_gil(c.busy, [&] { return c.curve.window_count(); }); },
+                             "Finished windows.")
+      .def_property_readonly("window_ends", [](py_curve& c) { return array_of(without_gil(c.busy, [&] { return c.curve.window_ends(); })); },
                              "(k+1) x window for each finished window k.")
-      .def_property_readonly("rmse", [](const py_curve& c) { return rows_of(c.curve.rmse()); },
+      .def_property_readonly("rmse", [](py_curve& c) { return rows_of(c.copy_of(&curve_type::rmse)); },
                              "RMSE per finished window and GVF (windows x P, a copy).")
-      .def_property_readonly("normalised_rmse", [](const py_curve& c) { return rows_of(c.curve.normalised_rmse()); },
+      .def_property_readonly("normalised_rmse", [](py_curve& c) { return rows_of(c.copy_of(&curve_type::normalised_rmse)); },
                              "RMSE x (1 - mean gamma) per finished window and GVF (windows x P, a copy).")
-      .def_property_readonly("mean_gamma", [](const py_curve& c) { return rows_of(c.curve.mean_gamma()); },
+      .def_property_readonly("mean_gamma", [](py_curve& c) { return rows_of(c.copy_of(&curve_type::mean_gamma)); },
                              "The mean of gamma_{t+1} over each window's predictions, per GVF (windows x P, a copy).")
       .def(
           "final_rmse",
-          [](const py_curve& c, std::uint64_t span) {
-            const Eigen::VectorXd e = c.curve.final_rmse(span);
-            return array_of(e);
+          [](py_curve& c, count span) {
+            return array_of(without_gil(c.busy, [&] { return c.curve.final_rmse(span); }));
           },
           py::arg("span"), "The RMSE of each GVF over the last `span` steps of finished windows (a multiple of window).")
       .def(
           "final_normalised_rmse",
-          [](const py_curve& c, std::uint64_t span) {
-            const Eigen::VectorXd e = c.curve.final_normalised_rmse(span);
-            return array_of(e);
+          [](py_curve& c, count span) {
+            return array_of(without_gil(c.busy, [&] { return c.curve.final_normalised_rmse(span); }));
           },
           py::arg("span"), "final_rmse(span) x (1 - the mean gamma_{t+1} over the span), per GVF.")
       .def_property_readonly("horizons",
@@ -292,21 +316,21 @@ void bind_eval(py::module_& m) {
                                return array_of(h);
                              },
                              "H_i, the cumulants each GVF's prediction waits for.")
-      .def_property_readonly("steps", [](const py_curve& c) { return c.curve.steps(); }, "Steps since construction or reset.")
+      .def_property_readonly("steps", [](py_curve& c) { return without_gil(c.busy, [&] { return c.curve.steps(); }); },
+                             "Steps since construction or reset.")
       .def_property_readonly("size", [](const py_curve& c) { return c.curve.size(); }, "P, the number of GVFs.")
       .def("__len__", [](const py_curve& c) { return c.curve.size(); })
       .def(
           "reset",
-          [](py_curve& c) {
-            std::lock_guard<std::mutex> lock(c.busy);
-            c.curve.reset();
-          },
+          [](py_curve& c) { without_gil(c.busy, [&] { c.curve.reset(); }); },
           "Forgets every step and every finished window.")
-      .def("__repr__", [](const py_curve& c) {
-        std::ostringstream out;
-        out << "LearningCurve(gvfs=" << c.curve.size() << ", window=" << c.curve.options().window
-            << ", steps=" << c.curve.steps() << ", windows=" << c.curve.window_count() << ")";
-        return out.str();
+      .def("__repr__", [](py_curve& c) {
+        return without_gil(c.busy, [&] {
+          std::ostringstream out;
+          out << "LearningCurve(gvfs=" << c.curve.size() << ", window=" << c.curve.options().window
+              << ", steps=" << c.curve.steps() << ", windows=" << c.curve.window_count() << ")";
+          return out.str();
+        });
       });
 }
 

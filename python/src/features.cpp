@@ -65,20 +65,22 @@ void bind_features(py::module_& m) {
           "The tiled inputs (strip) or pairs of inputs (joint).")
       .def_property_readonly("active_count", &tiling_spec::active_count, "Active features this spec adds to every phi.")
       .def_property_readonly("tile_count", &tiling_spec::tile_count, "Features this spec owns in the exact layout.")
-      .def("__eq__", [](const tiling_spec& a, const tiling_spec& b) { return a == b; })
+      .def("__eq__", [](const tiling_spec& a, const tiling_spec& b) { return a == b; }, py::is_operator())
       .def("__repr__", &describe);
 
   m.def(
       "strip",
-      [](std::size_t resolution, std::size_t tilings, std::vector<std::size_t> inputs) {
-        return tiling_spec::strip(resolution, tilings, std::move(inputs));
+      [](count resolution, count tilings, const std::vector<count>& inputs) {
+        return tiling_spec::strip(resolution, tilings, std::vector<std::size_t>(inputs.begin(), inputs.end()));
       },
       py::arg("resolution"), py::arg("tilings"), py::arg("inputs"),
       "Strip tilings: each listed input gets `tilings` tilings of `resolution` intervals over its range.");
   m.def(
       "joint",
-      [](std::size_t resolution, std::size_t tilings, const std::vector<std::array<std::size_t, 2>>& pairs) {
-        return tiling_spec::joint(resolution, tilings, pairs);
+      [](count resolution, count tilings, const std::vector<std::array<count, 2>>& pairs) {
+        std::vector<std::array<std::size_t, 2>> indices;
+        for (const auto& pair : pairs) indices.push_back({pair[0], pair[1]});
+        return tiling_spec::joint(resolution, tilings, indices);
       },
       py::arg("resolution"), py::arg("tilings"), py::arg("pairs"),
       "Joint tilings: each listed pair of inputs gets `tilings` tilings of a resolution x resolution grid.");
@@ -87,8 +89,8 @@ void bind_features(py::module_& m) {
                             "A tile coder built from a runtime layout (a list of TilingSpec). Maps an observation "
                             "x (d values, each linearly mapped from its range to [0, 1] and clamped there) to the "
                             "active indices of a binary feature vector phi of dimension n.")
-      .def(py::init([](const py::handle& ranges, std::vector<tiling_spec> layout, std::uint64_t seed, bool bias,
-                       std::size_t hash_memory) {
+      .def(py::init([](const py::handle& ranges, std::vector<tiling_spec> layout, count seed, bool bias,
+                       count hash_memory) {
              tile_coder_options options;
              options.seed = seed;
              options.bias = bias;
@@ -126,18 +128,21 @@ void bind_features(py::module_& m) {
                              "0 for the exact layout, else the number of hashed features.")
       .def_property_readonly(
           "clamp_counts",
-          [](const py_tile_coder& c) { return array_of(c.coder.clamp_counts()); },
+          [](py_tile_coder& c) { return array_of(without_gil(c.busy, [&] { return c.coder.clamp_counts(); })); },
           "How often each input was outside its range and clamped, since construction or reset_clamp_counts() "
           "(a copy).")
-      .def("reset_clamp_counts", [](py_tile_coder& c) { c.coder.reset_clamp_counts(); }, "Sets every clamp count to 0.")
+      .def("reset_clamp_counts", [](py_tile_coder& c) { without_gil(c.busy, [&] { c.coder.reset_clamp_counts(); }); },
+           "Sets every clamp count to 0.")
       .def(
           "encode",
           [](py_tile_coder& c, const py::handle& x) {
-            auto a = as_array<double>(x, "x", {static_cast<long>(c.coder.input_count())});
+            auto a = as_private_array<double>(x, "x", {static_cast<long>(c.coder.input_count())});
             Eigen::Map<const Eigen::VectorXd> values(a.data(), a.shape(0));
-            std::lock_guard<std::mutex> lock(c.busy);
-            c.coder.encode(values, c.phi);
-            return array_of(c.phi.active());
+            const auto active = without_gil(c.busy, [&] {
+              c.coder.encode(values, c.phi);
+              return c.phi.active();
+            });
+            return array_of(active);
           },
           py::arg("x"),
           "phi(x): the active feature indices (uint32, active_count of them). Raises ValueError, changing "
@@ -145,7 +150,8 @@ void bind_features(py::module_& m) {
       .def(
           "encode_batch",
           [](py_tile_coder& c, const py::handle& xs) {
-            auto a = as_array<double>(xs, "observations", {-1, static_cast<long>(c.coder.input_count())});
+            // A private copy: checked whole, then read again without the GIL.
+            auto a = as_private_array<double>(xs, "observations", {-1, static_cast<long>(c.coder.input_count())});
             const std::size_t rows = static_cast<std::size_t>(a.shape(0)), d = c.coder.input_count(),
                               k = c.coder.active_count();
             require_finite(a.data(), rows, d, "observations");  // checked first: on error nothing is counted

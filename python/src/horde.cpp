@@ -48,14 +48,25 @@ class py_horde {
 
   std::size_t add(const std::string& kind, std::size_t target, const std::string& signal, const py::object& gamma,
                   double lambda) {
-    std::lock_guard<std::mutex> lock(busy_);
+    // Python values are read with the GIL; the lock is then taken without it, so that a batch running
+    // in another thread never stalls the interpreter.
+    const bool named_gamma = py::isinstance<py::str>(gamma);
+    if (!named_gamma && (PyBool_Check(gamma.ptr()) || (!py::isinstance<py::float_>(gamma) && !py::isinstance<py::int_>(gamma))))
+      throw py::type_error("Horde: gamma must be a number in [0, 1] or the name of a gamma function");
+    const std::string gamma_name = named_gamma ? gamma.cast<std::string>() : std::string();
+    const double gamma_value = named_gamma ? 0.0 : gamma.cast<double>();
+    return without_gil(busy_, [&] { return add_locked(kind, target, signal, named_gamma, gamma_name, gamma_value, lambda); });
+  }
+
+  std::size_t add_locked(const std::string& kind, std::size_t target, const std::string& signal, bool named_gamma,
+                         const std::string& gamma_name, double gamma_value, double lambda) {
     question_info info{kind, target, signal, std::nullopt, {}, lambda};
     std::size_t column = target, index = 0;
     if (kind == "signal") column = sensors_ + find(signals_, signal, "signal");
     if (kind == "sensor")
       detail::require(target < sensors_, "Horde: sensor ", target, " is out of range for ", sensors_, " sensors");
-    if (py::isinstance<py::str>(gamma)) {
-      info.gamma_function = gamma.cast<std::string>();
+    if (named_gamma) {
+      info.gamma_function = gamma_name;
       const std::size_t gamma_column =
           sensors_ + signals_.size() + find(gamma_functions_, info.gamma_function, "gamma function");
       const state_gamma<column_gamma> g{info.gamma_function, {gamma_column}};
@@ -64,9 +75,7 @@ class py_horde {
       else
         index = horde_.add(state_sensor{{column}, g, lambda});
     } else {
-      if (!py::isinstance<py::float_>(gamma) && !py::isinstance<py::int_>(gamma))
-        throw py::type_error("Horde: gamma must be a number in [0, 1] or the name of a gamma function");
-      info.gamma = gamma.cast<double>();
+      info.gamma = gamma_value;
       if (kind == "feature")
         index = horde_.add(constant_feature{{target}, {*info.gamma}, lambda});
       else
@@ -92,7 +101,7 @@ class py_horde {
     next.require_ndim(1);
     sparse_features phi(horde_.feature_dimension());
     next.row(0, phi);
-    require_finite(x.data(), 1, width(), "observation");
+    check_rows(x.data(), 1, 0);
     Eigen::VectorXd r, gammas;
     horde_.evaluate(observation{Eigen::Map<const Eigen::VectorXd>(x.data(), x.shape(0)), phi}, r, gammas);
     return py::make_tuple(array_of(r), array_of(gammas));
@@ -159,37 +168,68 @@ class py_horde {
     }
   };
 
+  /// Private copies of the batch (checked here, read again without the GIL) and every value checked.
   batch check_batch(const py::handle& rows, const py::handle& phis) const {
-    batch b{as_array<double>(rows, "observations", {-1, static_cast<long>(width())}), index_array(phis, "phis"), 0,
-            width()};
+    batch b{as_private_array<double>(rows, "observations", {-1, static_cast<long>(width())}),
+            index_array(phis, "phis", true), 0, width()};
     b.phis.require_ndim(2);
     detail::require(b.rows.shape(0) >= 1, "observations must have at least one row");
     detail::require(b.phis.rows() == static_cast<std::size_t>(b.rows.shape(0)), "phis has ", b.phis.rows(),
                     " rows but observations has ", b.rows.shape(0), "; they must agree (one phi per observation)");
     b.steps = b.phis.rows() - 1;
-    require_finite(b.rows.data(), b.steps + 1, width(), "observations");
-    const std::size_t first_gamma = sensors_ + signals_.size();
-    for (std::size_t t = 1; t <= b.steps; ++t)
-      for (std::size_t k = 0; k < gamma_functions_.size(); ++k) {
-        const double g = b.rows.data()[t * width() + first_gamma + k];
-        detail::require(g >= 0.0 && g <= 1.0, "gamma function '", gamma_functions_[k], "' is ", g, " at row ", t,
-                        "; it must be in [0, 1]");
-      }
+    check_rows(b.rows.data(), b.steps + 1, 1);
     sparse_features phi(horde_.feature_dimension());
     for (std::size_t t = 0; t <= b.steps; ++t) b.phis.row(t, phi);
     return b;
   }
 
+  /// The name of column c of an observation row, for messages.
+  std::string column_name(std::size_t c) const {
+    if (c < sensors_) return "sensor " + std::to_string(c);
+    if (c < sensors_ + signals_.size()) return "signal '" + signals_[c - sensors_] + "'";
+    return "gamma function '" + gamma_functions_[c - sensors_ - signals_.size()] + "'";
+  }
+
+  /// Every value finite and every gamma value in [0, 1] (gammas only from row first_gamma_row on: row 0's
+  /// γ is never used), else ValueError naming the row and the sensor, signal or gamma function.
+  void check_rows(const double* rows, std::size_t count, std::size_t first_gamma_row) const {
+    const std::size_t first_gamma = sensors_ + signals_.size();
+    for (std::size_t t = 0; t < count; ++t)
+      for (std::size_t c = 0; c < width(); ++c) {
+        const double x = rows[t * width() + c];
+        detail::require(std::isfinite(x), column_name(c), " is not finite at row ", t, " (", x, ")");
+        if (c >= first_gamma && t >= first_gamma_row)
+          detail::require(x >= 0.0 && x <= 1.0, column_name(c), " is ", x, " at row ", t, "; it must be in [0, 1]");
+      }
+  }
+
+  /// Names the first thing that differs between the bank and the bank this horde would make.
   template <class Scalar>
   void check_bank(const learner_bank<Scalar>& bank) const {
-    bool same = bank.feature_dimension() == horde_.feature_dimension() && bank.size() == horde_.size() &&
-                bank.group_count() == horde_.trace_groups().size();
-    for (std::size_t i = 0; same && i < bank.size(); ++i) same = bank.group_of(i) == horde_.group_of()[i];
-    for (std::size_t g = 0; same && g < bank.group_count(); ++g) same = bank.group(g) == horde_.trace_groups()[g];
-    detail::require(same, "Horde.run: the bank does not fit this horde (", bank.size(), " GVFs, ",
-                    bank.group_count(), " trace groups, ", bank.feature_dimension(), " features; the horde has ",
-                    horde_.size(), ", ", horde_.trace_groups().size(), " and ", horde_.feature_dimension(),
-                    "): make it with this horde's make_bank");
+    const auto differs = [](const char* what, auto in_bank, auto in_horde) {
+      detail::require(in_bank == in_horde, "Horde.run: the bank does not fit this horde: it has ", in_bank, " ", what,
+                      ", the horde ", in_horde, "; make the bank with this horde's make_bank");
+    };
+    differs("features", bank.feature_dimension(), horde_.feature_dimension());
+    differs("GVFs", bank.size(), horde_.size());
+    differs("trace groups", bank.group_count(), horde_.trace_groups().size());
+    for (std::size_t g = 0; g < bank.group_count(); ++g) {
+      const trace_group &mine = bank.group(g), &theirs = horde_.trace_groups()[g];
+      detail::require(mine == theirs, "Horde.run: the bank does not fit this horde: its trace group ", g,
+                      " has lambda ", mine.lambda, " and gamma ", describe_gamma(mine), ", the horde's lambda ",
+                      theirs.lambda, " and gamma ", describe_gamma(theirs), "; make the bank with this horde's make_bank");
+    }
+    for (std::size_t i = 0; i < bank.size(); ++i)
+      detail::require(bank.group_of(i) == horde_.group_of()[i], "Horde.run: the bank does not fit this horde: its GVF ",
+                      i, " uses trace group ", bank.group_of(i), ", the horde's ", horde_.group_of()[i],
+                      "; make the bank with this horde's make_bank");
+  }
+
+  static std::string describe_gamma(const trace_group& g) {
+    if (!g.constant_gamma) return "state-dependent";
+    std::ostringstream out;
+    detail::put(out, *g.constant_gamma);
+    return out.str();
   }
 
   static void check_names(const std::vector<std::string>& names, const char* what) {
@@ -226,8 +266,12 @@ py_bank<Scalar>* as_bank(const py::object& bank) {
 
 void bind_horde(py::module_& m) {
   py::class_<py_horde>(m, "_Horde", "The C++ part of nexting.Horde; use that class.")
-      .def(py::init<std::size_t, std::size_t, std::vector<std::string>, std::vector<std::string>>(),
-           py::arg("sensor_count"), py::arg("feature_dimension"), py::arg("signals"), py::arg("gamma_functions"))
+      .def(py::init([](count sensors, count features, std::vector<std::string> signals,
+                       std::vector<std::string> gamma_functions) {
+             return std::make_unique<py_horde>(sensors, features, std::move(signals), std::move(gamma_functions));
+           }),
+           py::arg("sensor_count"), py::arg("feature_dimension"), py::arg("signals"),
+           py::arg("gamma_functions"))
       .def("_add", &py_horde::add, py::arg("kind"), py::arg("target"), py::arg("signal"), py::arg("gamma"),
            py::arg("lambda_"))
       .def("make_bank",

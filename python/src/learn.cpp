@@ -30,13 +30,15 @@ void bind_bank(py::module_& m, const char* name) {
                          ". Make one with nexting.LearnerBank or Horde.make_bank. A step costs O(active "
                          "features x P).")
                             .c_str())
-      .def(py::init([](std::size_t n, std::vector<trace_group> groups, std::vector<std::size_t> group_of, double alpha,
+      .def(py::init([](count n, std::vector<trace_group> groups, const py::object& group_of, double alpha,
                        double renormalise_below, double trace_floor) {
+             const std::vector<std::size_t> group_indices =
+                 indices_from(group_of, "LearnerBank: group_of", groups.size(), "trace groups");
              td_lambda params;
              params.alpha = alpha;
              params.renormalise_below = renormalise_below;
              params.trace_floor = trace_floor;
-             return std::make_unique<bank_type>(learner_bank<Scalar>(n, std::move(groups), group_of, params));
+             return std::make_unique<bank_type>(learner_bank<Scalar>(n, std::move(groups), group_indices, params));
            }),
            py::arg("feature_dimension"), py::arg("groups"), py::arg("group_of"), py::kw_only(), py::arg("alpha"),
            py::arg("renormalise_below") = 0.0, py::arg("trace_floor") = 1e-20)
@@ -47,10 +49,11 @@ void bind_bank(py::module_& m, const char* name) {
             index_array current(phi, "phi"), next(phi_next, "phi_next");
             current.require_ndim(1);
             next.require_ndim(1);
-            auto r = as_array<Scalar>(cumulants, "cumulants", {static_cast<long>(b.bank.size())});
+            // Private copies: the bank checks them, then reads them again, with the GIL released.
+            auto r = as_private_array<Scalar>(cumulants, "cumulants", {static_cast<long>(b.bank.size())});
             const bool has_gammas = !gammas.is_none();
             py::array_t<Scalar, py::array::c_style> g;
-            if (has_gammas) g = as_array<Scalar>(gammas, "gammas", {static_cast<long>(b.bank.group_count())});
+            if (has_gammas) g = as_private_array<Scalar>(gammas, "gammas", {static_cast<long>(b.bank.group_count())});
             without_gil(b.busy, [&] {
               // φ buffers are checked and filled first; on error the bank is untouched.
               current.row(0, b.phi);
@@ -71,15 +74,17 @@ void bind_bank(py::module_& m, const char* name) {
           "run",
           [](bank_type& b, const py::handle& phis, const py::handle& cumulants, const py::object& gammas,
              const py::object& record, bool td_errors) -> py::object {
-            index_array rows(phis, "phis");
+            // Private copies of the inputs: checked whole, then read without the GIL, they cannot change
+            // in between (another thread writing them would make a batch fail or apply in part).
+            index_array rows(phis, "phis", true);
             rows.require_ndim(2);
             detail::require(rows.rows() >= 1, "phis must have at least one row (phi_0)");
             const std::size_t steps = rows.rows() - 1, p = b.bank.size(), groups = b.bank.group_count();
-            auto r = as_array<Scalar>(cumulants, "cumulants", {static_cast<long>(steps), static_cast<long>(p)});
+            auto r = as_private_array<Scalar>(cumulants, "cumulants", {static_cast<long>(steps), static_cast<long>(p)});
             const bool has_gammas = !gammas.is_none();
             py::array_t<Scalar, py::array::c_style> g;
             if (has_gammas)
-              g = as_array<Scalar>(gammas, "gammas", {static_cast<long>(steps), static_cast<long>(groups)});
+              g = as_private_array<Scalar>(gammas, "gammas", {static_cast<long>(steps), static_cast<long>(groups)});
             else
               detail::require(!b.needs_gammas(), "gammas: the bank has a trace group with a state-dependent gamma; "
                                                  "pass gamma_{t+1} of every group (a T x group_count array)");
@@ -144,20 +149,18 @@ void bind_bank(py::module_& m, const char* name) {
           "weights",
           [](bank_type& b, const py::object& gvf) -> py::array {
             const std::size_t n = b.bank.feature_dimension(), p = b.bank.size();
-            std::lock_guard<std::mutex> lock(b.busy);
             if (!gvf.is_none()) {
-              if (!py::isinstance<py::int_>(gvf) && !py::hasattr(gvf, "__index__"))
-                throw py::type_error("weights: gvf must be an integer GVF index");
-              const auto i = py::int_(gvf).cast<long long>();
-              detail::require(i >= 0 && static_cast<std::size_t>(i) < p, "weights: GVF index ", i,
-                              " is out of range for ", p, " GVFs");
-              return array_of(b.bank.weights(static_cast<std::size_t>(i)));
+              const std::size_t i = index_from(gvf, "weights: GVF index", p, "GVFs");
+              return array_of(without_gil(b.busy, [&] { return b.bank.weights(i); }));
             }
             py::array_t<Scalar> out({static_cast<py::ssize_t>(p), static_cast<py::ssize_t>(n)});
-            for (std::size_t i = 0; i < p; ++i) {
-              const vector theta = b.bank.weights(i);
-              std::copy(theta.data(), theta.data() + theta.size(), out.mutable_data() + i * n);
-            }
+            Scalar* rows = out.mutable_data();
+            without_gil(b.busy, [&] {
+              for (std::size_t i = 0; i < p; ++i) {
+                const vector theta = b.bank.weights(i);
+                std::copy(theta.data(), theta.data() + theta.size(), rows + i * n);
+              }
+            });
             return std::move(out);
           },
           py::arg("gvf") = py::none(),
@@ -189,10 +192,9 @@ void bind_bank(py::module_& m, const char* name) {
           "The row of stored_weights that holds each GVF (GVFs are stored grouped by trace).")
       .def(
           "trace",
-          [](py::object self, std::size_t g) {
+          [](py::object self, const py::object& group) {
             auto& b = self.cast<bank_type&>();
-            detail::require(g < b.bank.group_count(), "trace: group ", g, " is out of range for ",
-                            b.bank.group_count(), " trace groups");
+            const std::size_t g = index_from(group, "trace: group", b.bank.group_count(), "trace groups");
             return view_of(self, b.bank.trace(g).data(), {static_cast<py::ssize_t>(b.bank.feature_dimension())},
                         {static_cast<py::ssize_t>(sizeof(double))}, false);
           },
@@ -201,10 +203,9 @@ void bind_bank(py::module_& m, const char* name) {
           "trace_scale(g) * z, and z is e itself right after synchronise().")
       .def(
           "trace_scale",
-          [](const bank_type& b, std::size_t g) {
-            detail::require(g < b.bank.group_count(), "trace_scale: group ", g, " is out of range for ",
-                            b.bank.group_count(), " trace groups");
-            return b.bank.trace_scale(g);
+          [](bank_type& b, const py::object& group) {
+            const std::size_t g = index_from(group, "trace_scale: group", b.bank.group_count(), "trace groups");
+            return without_gil(b.busy, [&] { return b.bank.trace_scale(g); });
           },
           py::arg("group"), "B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).")
       .def(
@@ -228,11 +229,9 @@ void bind_bank(py::module_& m, const char* name) {
       .def("reset", [](bank_type& b) { without_gil(b.busy, [&] { b.bank.reset(); }); },
            "Zero weights and traces, as at construction.")
       .def_property(
-          "threads", [](const bank_type& b) { return b.bank.threads(); },
-          [](bank_type& b, std::size_t threads) {
-            std::lock_guard<std::mutex> lock(b.busy);
-            b.bank.set_threads(threads);
-          },
+          "threads", [](bank_type& b) { return without_gil(b.busy, [&] { return b.bank.threads(); }); },
+          py::cpp_function([](bank_type& b, count threads) { without_gil(b.busy, [&] { b.bank.set_threads(threads); }); },
+                           py::arg("self"), py::arg("threads")),
           "Threads for the P-wide work of each step (1 to max_threads).")
       .def_static("max_threads", &learner_bank<Scalar>::max_threads,
                   "The most threads a bank accepts: 256 in a build with OpenMP, else 1.")
@@ -265,13 +264,14 @@ void bind_bank(py::module_& m, const char* name) {
                              "td_lambda).")
       .def_property_readonly("trace_floor", [](const bank_type& b) { return b.bank.params().trace_floor; },
                              "Trace entries below this magnitude are dropped when a trace is renormalised.")
-      .def_property_readonly("steps", [](const bank_type& b) { return b.bank.steps(); },
+      .def_property_readonly("steps", [](bank_type& b) { return without_gil(b.busy, [&] { return b.bank.steps(); }); },
                              "Steps since construction or reset.")
-      .def("__repr__", [](const bank_type& b) {
+      .def("__repr__", [](bank_type& b) {
         std::ostringstream out;
         out << "LearnerBank(dtype=" << (sizeof(Scalar) == 4 ? "float32" : "float64") << ", gvfs=" << b.bank.size()
             << ", features=" << b.bank.feature_dimension() << ", trace_groups=" << b.bank.group_count()
-            << ", alpha=" << b.bank.params().alpha << ", steps=" << b.bank.steps() << ")";
+            << ", alpha=" << b.bank.params().alpha << ", steps=" << without_gil(b.busy, [&] { return b.bank.steps(); })
+            << ")";
         return out.str();
       });
 }
@@ -291,7 +291,8 @@ void bind_learn(py::module_& m) {
            py::arg("lambda_"), py::arg("gamma") = py::none())
       .def_readonly("lambda_", &trace_group::lambda, "lambda, the trace decay.")
       .def_readonly("gamma", &trace_group::constant_gamma, "The constant gamma, or None if state-dependent.")
-      .def("__eq__", [](const trace_group& a, const trace_group& b) { return a == b; })
+      // is_operator: against another type Python gets NotImplemented (so `g in [None]` is False), not TypeError.
+      .def("__eq__", [](const trace_group& a, const trace_group& b) { return a == b; }, py::is_operator())
       .def("__repr__", &describe);
 
   bind_bank<float>(m, "LearnerBankFloat32");

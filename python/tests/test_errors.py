@@ -81,7 +81,7 @@ def test_a_bad_last_row_stops_the_whole_batch(trained):
         with pytest.raises(ValueError, match=message):
             bank.run(*args)
         assert_unchanged(bank, before)
-    with pytest.raises(ValueError, match="record: GVF index 99"):
+    with pytest.raises(ValueError, match="record: index 99 at position 1 is out of range for 36 GVFs"):
         bank.run(phis, cumulants, gammas, record=[0, 99])
     assert_unchanged(bank, before)
 
@@ -94,7 +94,7 @@ def test_bad_bank_parameters(trained):
                             (dict(alpha=0.1, trace_floor=-1.0), "trace_floor")]:
         with pytest.raises(ValueError, match=message):
             nx.LearnerBank(n, GROUPS, [0, 1], **kwargs)
-    with pytest.raises(ValueError, match="names trace group 7"):
+    with pytest.raises(ValueError, match="group_of: index 7 at position 1 is out of range for 6 trace groups"):
         nx.LearnerBank(n, GROUPS, [0, 7], alpha=0.1)
     with pytest.raises(ValueError, match="dimension must be"):
         nx.LearnerBank(0, GROUPS, [0], alpha=0.1)
@@ -176,7 +176,7 @@ def test_horde_rejects_bad_questions_and_batches():
         with pytest.raises(error, match=message):
             h.run(bank, x, phis, **kwargs)
         assert_unchanged(bank, before)
-    with pytest.raises(ValueError, match="observations is not finite at row 20"):
+    with pytest.raises(ValueError, match="sensor 2 is not finite at row 20"):
         h.run(bank, bad_x, phis, gammas={"g": g})
     with pytest.raises(ValueError, match="phis has 20 rows"):
         h.run(bank, x, phis[:-1], gammas={"g": g})
@@ -303,16 +303,16 @@ def test_garbage_never_crashes():
                 pass
             except Exception as e:  # noqa: BLE001
                 pytest.fail(f"call {k} with {g!r} raised {type(e).__name__}: {e}")
-    assert bank.steps <= 5  # and the interpreter is still here
+    assert bank.steps <= 10  # record=None and record=[] are valid; and the interpreter is still here
 
 
 def test_negative_and_mistyped_indices_have_clear_messages():
-    with pytest.raises(ValueError, match="group_of must hold trace group indices >= 0, got -1"):
+    with pytest.raises(ValueError, match="group_of: index -1 at position 1 is out of range for 6 trace groups"):
         nx.LearnerBank(10, GROUPS, [0, -1], alpha=0.1)
-    with pytest.raises(ValueError, match="group_of must hold indices >= 0"):
+    with pytest.raises(ValueError, match="group_of: index -2 at position 1 is out of range"):
         nx.eval.returns(np.ones((3, 2)), np.ones((3, 1)) * 0.5, [0, -2])
     bank = nx.LearnerBank(10, GROUPS, [0, 1], alpha=0.1)
-    with pytest.raises(TypeError, match="integer GVF index"):
+    with pytest.raises(TypeError, match="GVF index must be an integer, got str"):
         bank.weights("first")
 
 

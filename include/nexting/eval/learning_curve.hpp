@@ -235,6 +235,8 @@ class learning_curve {
       found->members.push_back(i);
     }
     for (horizon_class& c : classes_) {
+      detail::checked_bytes("learning_curve: the predictions awaiting their returns", sizeof(Scalar),
+                            {c.members.size(), c.horizon});
       const Eigen::Index n = idx(c.members.size()), ring = idx(2 * c.block);
       c.predictions.setZero(n, idx(c.horizon));
       c.cumulants.setZero(n, ring);
@@ -281,10 +283,7 @@ class learning_curve {
   /// One step: v_t, the P predictions made at time t (of G_t), and the cumulants r_{t+1} that followed
   /// (user order, size P). Every discount must be constant; otherwise use the three-argument form.
   void step(const Eigen::Ref<const vector>& predictions, const Eigen::Ref<const vector>& cumulants) {
-    for (std::size_t d = 0; d < discounts_.size(); ++d)
-      detail::require(discounts_[d].constant_gamma.has_value(), "learning_curve: discount ", d,
-                      " is state-dependent; pass gamma_{t+1} for every discount to step()");
-    check_step(predictions, cumulants);
+    check(predictions, cumulants);
     for (std::size_t d = 0; d < discounts_.size(); ++d) gammas_next_[d] = *discounts_[d].constant_gamma;
     step_unchecked(predictions, cumulants);
   }
@@ -293,6 +292,24 @@ class learning_curve {
   /// discounts come from discounts_for). A constant discount's value must equal the constant (as Scalar).
   void step(const Eigen::Ref<const vector>& predictions, const Eigen::Ref<const vector>& cumulants,
             const Eigen::Ref<const vector>& next_gammas) {
+    check(predictions, cumulants, next_gammas);
+    for (std::size_t d = 0; d < discounts_.size(); ++d) {
+      const discount& spec = discounts_[d];
+      gammas_next_[d] = spec.constant_gamma ? *spec.constant_gamma : static_cast<double>(next_gammas[idx(d)]);
+    }
+    step_unchecked(predictions, cumulants);
+  }
+
+  /// Throws, as step() would, unless these are a valid step; changes nothing. (For callers that check a
+  /// whole batch before its first step.)
+  void check(const Eigen::Ref<const vector>& predictions, const Eigen::Ref<const vector>& cumulants) const {
+    for (std::size_t d = 0; d < discounts_.size(); ++d)
+      detail::require(discounts_[d].constant_gamma.has_value(), "learning_curve: discount ", d,
+                      " is state-dependent; pass gamma_{t+1} for every discount to step()");
+    check_step(predictions, cumulants);
+  }
+  void check(const Eigen::Ref<const vector>& predictions, const Eigen::Ref<const vector>& cumulants,
+             const Eigen::Ref<const vector>& next_gammas) const {
     check_step(predictions, cumulants);
     detail::require(static_cast<std::size_t>(next_gammas.size()) == discounts_.size(), "learning_curve: got ",
                     next_gammas.size(), " values of gamma_{t+1}, expected one per discount (",
@@ -310,11 +327,6 @@ class learning_curve {
                         spec.bound, "] (its bound), got ", gamma);
       }
     }
-    for (std::size_t d = 0; d < discounts_.size(); ++d) {
-      const discount& spec = discounts_[d];
-      gammas_next_[d] = spec.constant_gamma ? *spec.constant_gamma : static_cast<double>(next_gammas[idx(d)]);
-    }
-    step_unchecked(predictions, cumulants);
   }
 
   /// The truncated return G_t^(H) of the prediction evaluated in the last step, per GVF (user order): the
@@ -352,18 +364,19 @@ class learning_curve {
   }
 
   /// H_i, the steps of cumulants GVF i's prediction waits for.
-  std::size_t horizon(std::size_t i) const {
-    detail::require(i < size(), "learning_curve: GVF index ", i, " is out of range for ", size(), " GVFs");
-    return horizon_[i];
-  }
+  std::size_t horizon(std::size_t i) const { return horizon_[checked_gvf(i)]; }
   /// H_max: window k is finished after (k+1)·W + H_max − 1 steps.
   std::size_t max_horizon() const noexcept { return max_horizon_; }
   /// P, the number of GVFs.
   std::size_t size() const noexcept { return discount_of_.size(); }
   std::size_t discount_count() const noexcept { return discounts_.size(); }
-  const discount& discount_at(std::size_t d) const { return discounts_.at(d); }
-  std::size_t discount_of(std::size_t i) const { return discount_of_.at(i); }
-  const signal_range& range(std::size_t i) const { return ranges_.at(i); }
+  const discount& discount_at(std::size_t d) const {
+    detail::require(d < discount_count(), "learning_curve: discount ", d, " is out of range for ", discount_count(),
+                    " discounts");
+    return discounts_[d];
+  }
+  std::size_t discount_of(std::size_t i) const { return discount_of_[checked_gvf(i)]; }
+  const signal_range& range(std::size_t i) const { return ranges_[checked_gvf(i)]; }
   const learning_curve_options& options() const noexcept { return options_; }
   /// Calls of step() since construction or reset.
   std::uint64_t steps() const noexcept { return steps_; }
@@ -388,6 +401,11 @@ class learning_curve {
   };
 
   static Eigen::Index idx(std::size_t i) { return static_cast<Eigen::Index>(i); }
+
+  std::size_t checked_gvf(std::size_t i) const {
+    detail::require(i < size(), "learning_curve: GVF index ", i, " is out of range for ", size(), " GVFs");
+    return i;
+  }
 
   matrix_view view(const std::vector<double>& rows) const {
     return matrix_view(rows.data(), idx(window_count()), idx(size()));

@@ -178,6 +178,9 @@ class offline_accumulator {
                     "offline optimum: feature dimension must be in [1, ", max_feature_dimension, "], got ",
                     n_);
     detail::require(p_ > 0, "offline optimum: there must be at least one GVF");
+    // Every size product below must fit before it is formed (2^61 GVFs once wrapped sizeof(double) x P to 0).
+    detail::checked_bytes("offline optimum: Phi'G (features x GVFs)", sizeof(double), {n_, p_});
+    detail::checked_bytes("offline optimum: Phi'Phi (features x features)", sizeof(count_type), {n_, n_});
     batch_steps_ = layout.batch_steps
                        ? layout.batch_steps
                        : std::clamp<std::size_t>((std::size_t{32} << 20) / (sizeof(double) * p_), 64, 4096);
@@ -384,6 +387,10 @@ class offline_accumulator {
     Eigen::VectorXd rmse(p);
     for (Eigen::Index i = 0; i < p; ++i) {
       const double sse = quadratic[i] - 2.0 * linear[i] + sum_squares_[static_cast<std::size_t>(i)];
+      // Not max(0, NaN) = 0: an overflow (returns near 1e154 square to inf) must not read as a perfect fit.
+      detail::require(std::isfinite(sse), "offline optimum: the training error of GVF ", i,
+                      " overflowed (sum of squared returns ", sum_squares_[static_cast<std::size_t>(i)],
+                      ", fit terms ", quadratic[i], " and ", linear[i], "); scale its returns down");
       rmse[i] = std::sqrt(std::max(0.0, sse) / static_cast<double>(steps_));
     }
     return rmse;

@@ -177,6 +177,29 @@ void backward(const Eigen::MatrixBase<Derived>& cumulants, std::size_t group_cou
   }
 }
 
+/// Fails, before any return is written, if a return would be beyond `largest` (the largest finite value of
+/// the output type): |G^i_t| ≤ min(Σ_t |r^i_t|, bound_i), so only when that exceeds `largest` is the
+/// recursion run once more, dry, to find the first return that overflows.
+template <class Derived, class GammaRow>
+void check_no_overflow(const Eigen::MatrixBase<Derived>& cumulants, std::size_t group_count,
+                       const std::vector<std::size_t>& group_of, GammaRow&& gamma_row, const return_tails& tails,
+                       double largest, const char* type) {
+  const std::size_t p = group_of.size();
+  std::vector<double> sums(p, 0.0);
+  for (Eigen::Index t = 0; t < cumulants.rows(); ++t)
+    for (std::size_t i = 0; i < p; ++i) sums[i] += std::abs(static_cast<double>(cumulants(t, static_cast<Eigen::Index>(i))));
+  bool possible = false;
+  for (std::size_t i = 0; i < p; ++i) possible = possible || std::min(sums[i], tails.bound[i]) > largest;
+  if (!possible) return;
+  return_tails scratch = tails;
+  backward(cumulants, group_count, group_of, gamma_row,
+           [&](std::size_t t, std::size_t i, double g) {
+             detail::require(std::abs(g) <= largest, "returns: the return of GVF ", i, " at step ", t, " is ", g,
+                             ", beyond the largest ", type, "; scale its cumulants down");
+           },
+           scratch);
+}
+
 template <class Derived>
 void check_groups(const Eigen::MatrixBase<Derived>& gammas, const std::vector<std::size_t>& group_of,
                   Eigen::Index steps, Eigen::Index gvfs) {
@@ -212,9 +235,17 @@ inline std::vector<std::size_t> identity(std::size_t p) {
   return group_of;
 }
 
-template <class Derived, class Write>
+/// Output as Scalar: a return beyond its largest value is an error, not an inf.
+template <class Scalar>
+constexpr double largest_of = static_cast<double>(std::numeric_limits<Scalar>::max());
+template <class Scalar>
+constexpr const char* type_name = sizeof(Scalar) == 4 ? "float" : "double";
+
+template <class Scalar, class Derived, class Write>
 return_tails run_constant(const Eigen::MatrixBase<Derived>& cumulants, const std::vector<double>& gammas,
                           const return_options& options, Write&& write) {
+  constexpr double largest = largest_of<Scalar>;
+  constexpr const char* type = type_name<Scalar>;
   options.validate();
   check_cumulants(cumulants);
   detail::require(static_cast<Eigen::Index>(gammas.size()) == cumulants.cols(), "returns: got ",
@@ -222,30 +253,31 @@ return_tails run_constant(const Eigen::MatrixBase<Derived>& cumulants, const std
   for (std::size_t i = 0; i < gammas.size(); ++i) check_gamma(gammas[i], "GVF", i, -1);
   return_tails tails;
   tail_bounds(cumulants, gammas, options, tails);
-  backward(
-      cumulants, gammas.size(), identity(gammas.size()),
-      [&](std::size_t, std::vector<double>& out) { std::copy(gammas.begin(), gammas.end(), out.begin()); },
-      write, tails);
+  const auto gamma_row = [&](std::size_t, std::vector<double>& out) { std::copy(gammas.begin(), gammas.end(), out.begin()); };
+  check_no_overflow(cumulants, gammas.size(), identity(gammas.size()), gamma_row, tails, largest, type);
+  backward(cumulants, gammas.size(), identity(gammas.size()), gamma_row, write, tails);
   return tails;
 }
 
-template <class Derived, class GammaDerived, class Write>
+template <class Scalar, class Derived, class GammaDerived, class Write>
 return_tails run_sequences(const Eigen::MatrixBase<Derived>& cumulants,
                            const Eigen::MatrixBase<GammaDerived>& gammas,
                            const std::vector<std::size_t>& group_of, const return_options& options,
                            Write&& write) {
+  constexpr double largest = largest_of<Scalar>;
+  constexpr const char* type = type_name<Scalar>;
   options.validate();
   check_cumulants(cumulants);
   check_groups(gammas, group_of, cumulants.rows(), cumulants.cols());
   return_tails tails;
   tail_bounds(cumulants, group_gamma_max(gammas, group_of), options, tails);
-  backward(
-      cumulants, static_cast<std::size_t>(gammas.cols()), group_of,
-      [&](std::size_t t, std::vector<double>& out) {
-        for (std::size_t g = 0; g < out.size(); ++g)
-          out[g] = static_cast<double>(gammas(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(g)));
-      },
-      write, tails);
+  const auto gamma_row = [&](std::size_t t, std::vector<double>& out) {
+    for (std::size_t g = 0; g < out.size(); ++g)
+      out[g] = static_cast<double>(gammas(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(g)));
+  };
+  const auto groups = static_cast<std::size_t>(gammas.cols());
+  check_no_overflow(cumulants, groups, group_of, gamma_row, tails, largest, type);
+  backward(cumulants, groups, group_of, gamma_row, write, tails);
   return tails;
 }
 
@@ -261,7 +293,7 @@ return_table<Scalar> compute_returns(const Eigen::MatrixBase<Derived>& cumulants
   return_table<Scalar> table;
   table.values.resize(cumulants.rows(), cumulants.cols());
   table.tails =
-      returns_detail::run_constant(cumulants, gammas, options, [&](std::size_t t, std::size_t i, double g) {
+      returns_detail::run_constant<Scalar>(cumulants, gammas, options, [&](std::size_t t, std::size_t i, double g) {
         table.values(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
       });
   return table;
@@ -280,7 +312,7 @@ return_table<Scalar> compute_returns(const Eigen::MatrixBase<Derived>& cumulants
   static_assert(std::is_floating_point_v<Scalar>, "compute_returns: Scalar must be float or double");
   return_table<Scalar> table;
   table.values.resize(cumulants.rows(), cumulants.cols());
-  table.tails = returns_detail::run_sequences(
+  table.tails = returns_detail::run_sequences<Scalar>(
       cumulants, gammas, group_of, options, [&](std::size_t t, std::size_t i, double g) {
         table.values(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
       });
@@ -304,7 +336,7 @@ template <class Scalar>
 return_tails compute_returns_in_place(row_matrix<Scalar>& data, const std::vector<double>& gammas,
                                       const return_options& options = {}) {
   // Row t is read before it is written and never read again, so the recursion may overwrite it.
-  return returns_detail::run_constant(data, gammas, options, [&](std::size_t t, std::size_t i, double g) {
+  return returns_detail::run_constant<Scalar>(data, gammas, options, [&](std::size_t t, std::size_t i, double g) {
     data(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
   });
 }
@@ -313,7 +345,7 @@ template <class Scalar, class GammaDerived>
 return_tails compute_returns_in_place(row_matrix<Scalar>& data, const Eigen::MatrixBase<GammaDerived>& gammas,
                                       const std::vector<std::size_t>& group_of,
                                       const return_options& options = {}) {
-  return returns_detail::run_sequences(
+  return returns_detail::run_sequences<Scalar>(
       data, gammas, group_of, options, [&](std::size_t t, std::size_t i, double g) {
         data(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
       });

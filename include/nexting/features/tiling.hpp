@@ -151,14 +151,23 @@ inline tiling_plan make_plan(const std::vector<tiling_spec>& layout, std::size_t
         require(spec.inputs[k] != spec.inputs[k + 1], "tile coder: spec ", s, " pairs input ", spec.inputs[k],
                 " with itself");
 
+    // The sizes are checked before any offset is drawn, so an absurd layout fails at once and allocates
+    // nothing. Each term is bounded by max_dimension before it is added, so no sum or product wraps.
+    const std::size_t limit = sparse_features::max_dimension;
+    require(spec.inputs.size() / spec.dimensions() <= limit / spec.tilings &&
+                spec.active_count() <= limit / spec.tiles_per_tiling(),
+            "tile coder: spec ", s, " (", name, ") has ", spec.inputs.size() / spec.dimensions(), " x ", spec.tilings,
+            " tilings of ", spec.tiles_per_tiling(), " tiles: more than ", limit, " features");
     plan.spec_base.push_back(plan.tile_count);
+    plan.tile_count += spec.tile_count();
+    plan.active_tiles += spec.active_count();
+    require(plan.tile_count < limit, "tile coder: the layout has ", plan.tile_count, " tiles up to spec ", s,
+            ", more than ", limit - 1);
+  }
+  for (const tiling_spec& spec : layout) {
     plan.offset_begin.push_back(plan.offsets.size());
     const std::size_t draws = spec.active_count() * spec.dimensions();
     for (std::size_t k = 0; k < draws; ++k) plan.offsets.push_back(unit_uniform(rng));
-    plan.tile_count += spec.tile_count();
-    plan.active_tiles += spec.active_count();
-    require(plan.tile_count < sparse_features::max_dimension, "tile coder: the layout has more than ",
-            sparse_features::max_dimension, " tiles");
   }
   return plan;
 }

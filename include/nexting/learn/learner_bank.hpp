@@ -90,6 +90,8 @@ class learner_bank {
 
     // Internal slots: the GVFs of group 0 first, then group 1, ..., each in user order.
     const std::size_t p = group_of.size();
+    detail::checked_bytes("learner_bank: the weights", sizeof(Scalar), {p, n_});
+    detail::checked_bytes("learner_bank: the traces", sizeof(double), {groups.size(), n_, 2});
     slot_of_.resize(p);
     user_of_.reserve(p);
     for (std::size_t g = 0; g < groups.size(); ++g) {
@@ -206,8 +208,7 @@ class learner_bank {
 
   /// θ^i, the n weights of GVF i.
   vector weights(std::size_t i) const {
-    detail::require(i < size(), "learner_bank: GVF index ", i, " is out of range for ", size(), " GVFs");
-    const std::size_t k = slot_of_[i];
+    const std::size_t k = slot_of_[checked_gvf(i)];
     const group_state& group = groups_[group_of_[i]];
     vector theta = theta_.row(static_cast<Eigen::Index>(k)).transpose();
     const double d = static_cast<double>(d_[static_cast<Eigen::Index>(k)]);
@@ -236,13 +237,12 @@ class learner_bank {
   Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& stored_weights() noexcept { return theta_; }
   /// The row of stored_weights() that holds GVF i (GVFs are stored grouped by trace).
   std::size_t storage_slot(std::size_t i) const {
-    detail::require(i < size(), "learner_bank: GVF index ", i, " is out of range for ", size(), " GVFs");
-    return slot_of_[i];
+    return slot_of_[checked_gvf(i)];
   }
   /// The stored trace z of group g (n values): the trace is e = trace_scale(g) × z, and z = e after
   /// synchronise().
-  const std::vector<double>& trace(std::size_t g) const { return groups_.at(g).z; }
-  double trace_scale(std::size_t g) const { return groups_.at(g).scale; }
+  const std::vector<double>& trace(std::size_t g) const { return groups_[checked_group(g)].z; }
+  double trace_scale(std::size_t g) const { return groups_[checked_group(g)].scale; }
 
   /// Everything a step depends on, as bytes: the configuration (to check on restore), the stored weights,
   /// the lazy traces with their scales and unfinished folds, and the step counter. Restoring it into a bank
@@ -300,8 +300,7 @@ class learner_bank {
       g.pending.reserve(n_);
     }
     in.finish();
-    copy.threads_ = threads_;
-    *this = std::move(copy);
+    take_state(copy);
   }
 
   /// Threads for the P-wide work of each step. More than 1 needs a build with OpenMP (-fopenmp).
@@ -318,14 +317,14 @@ class learner_bank {
   /// n, the number of features.
   std::size_t feature_dimension() const noexcept { return n_; }
   std::size_t group_count() const noexcept { return groups_.size(); }
-  const trace_group& group(std::size_t g) const { return groups_.at(g).spec; }
+  const trace_group& group(std::size_t g) const { return groups_[checked_group(g)].spec; }
   /// The trace group of GVF i.
-  std::size_t group_of(std::size_t i) const { return group_of_.at(i); }
+  std::size_t group_of(std::size_t i) const { return group_of_[checked_gvf(i)]; }
   const td_lambda& params() const noexcept { return params_; }
   /// Steps since construction or reset.
   std::uint64_t steps() const noexcept { return steps_; }
   /// Features on which trace group g's trace is currently nonzero.
-  std::size_t trace_support(std::size_t g) const { return groups_.at(g).support.size(); }
+  std::size_t trace_support(std::size_t g) const { return groups_[checked_group(g)].support.size(); }
 
  private:
   struct group_state {
@@ -350,6 +349,16 @@ class learner_bank {
     std::uint32_t group;
     Scalar coefficient;
   };
+
+  std::size_t checked_gvf(std::size_t i) const {
+    detail::require(i < size(), "learner_bank: GVF index ", i, " is out of range for ", size(), " GVFs");
+    return i;
+  }
+  std::size_t checked_group(std::size_t g) const {
+    detail::require(g < groups_.size(), "learner_bank: trace group ", g, " is out of range for ", groups_.size(),
+                    " trace groups");
+    return g;
+  }
 
   static auto segment(vector& v, const group_state& g) {
     return v.segment(static_cast<Eigen::Index>(g.begin), static_cast<Eigen::Index>(g.size));
@@ -536,6 +545,31 @@ class learner_bank {
     ++steps_;
     if (params_.check_divergence && !(predictions_.allFinite() && td_errors_.allFinite() && d_.allFinite()))
       report_divergence();
+  }
+
+  /// Copies the learning state of `from`, a bank of the same configuration, into this bank's own buffers.
+  /// No buffer is reallocated, so what points into them (the numpy views of the Python bindings) stays valid.
+  void take_state(const learner_bank& from) {
+    const auto copy_into = [](const auto& source, auto& target) {
+      std::copy(source.data(), source.data() + source.size(), target.data());
+    };
+    steps_ = from.steps_;
+    copy_into(from.theta_, theta_);
+    copy_into(from.d_, d_);
+    copy_into(from.predictions_, predictions_);
+    copy_into(from.td_errors_, td_errors_);
+    for (std::size_t g = 0; g < groups_.size(); ++g) {
+      const group_state& source = from.groups_[g];
+      group_state& target = groups_[g];
+      target.scale = source.scale;
+      target.gamma_t = source.gamma_t;
+      copy_into(source.z, target.z);
+      target.support.assign(source.support.begin(), source.support.end());  // within the reserved n
+      copy_into(source.pending_d, target.pending_d);
+      copy_into(source.pending_z, target.pending_z);
+      target.pending.assign(source.pending.begin(), source.pending.end());
+      target.pending_cursor = source.pending_cursor;
+    }
   }
 
   /// The configuration a state belongs to: n, the GVFs' groups, the groups and the parameters.
