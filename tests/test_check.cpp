@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -66,4 +67,21 @@ TEST_CASE("require_unit_interval accepts exactly the finite values from 0 to 1",
     CHECK_THROWS_WITH(require_unit_interval(-inf, "gamma"), Catch::Contains("got -inf"));
     CHECK_THROWS_WITH(require_unit_interval(nan, "gamma"), Catch::Contains("nan"));
   }
+}
+
+TEST_CASE("messages print int8_t and uint8_t as numbers, not characters", "[check]") {
+  CHECK_THROWS_WITH(fail("index ", std::uint8_t{200}, " and ", std::int8_t{-3}), "index 200 and -3");
+  CHECK_THROWS_WITH(fail("a char stays a char: ", 'x'), "a char stays a char: x");
+}
+
+TEST_CASE("checked_bytes refuses a size product that does not fit, naming it", "[check]") {
+  using nexting::detail::checked_bytes;
+  CHECK(checked_bytes("w", 8, {3, 5}) == 120);
+  CHECK(checked_bytes("w", 8, {0, std::size_t{1} << 62}) == 0);  // empty: nothing to overflow
+  // 8 x 2^61 wraps to 0 in size_t arithmetic: it must be an error, not an empty array.
+  CHECK_THROWS_WITH(checked_bytes("the weights", 8, {1, std::size_t{1} << 61}),
+                    "the weights: 1 x 2305843009213693952 values of 8 bytes are more than one array can hold "
+                    "(9223372036854775807 bytes)");
+  CHECK_THROWS_AS(checked_bytes("w", 1, {std::size_t{1} << 32, std::size_t{1} << 32}), invalid_input);
+  CHECK_THROWS_AS(checked_bytes("w", 8, {std::size_t{1} << 60}), invalid_input);
 }

@@ -381,3 +381,50 @@ TEMPLATE_TEST_CASE("the divergence guard reports the first GVF that stops being 
   CHECK_NOTHROW(run(unguarded, 2000));
   CHECK_FALSE(std::isfinite(unguarded.predictions()[1]));
 }
+
+TEMPLATE_TEST_CASE("restore_state copies into the bank's own buffers: their addresses never change",
+                   "[learner_bank][checkpoint]", float, double) {
+  // Python's numpy views point into these buffers; a restore that reallocated them left the views on
+  // freed memory (issue 11, defect 1).
+  smooth_stream stream(5);
+  learner_bank<TestType> bank(stream.dimension(), {trace_group::constant(0.9, 0.9), trace_group::constant(0.0, 0.5)},
+                              {0, 1, 0}, td_lambda{0.05});
+  using vector = typename learner_bank<TestType>::vector;
+  const vector r = vector::Constant(3, 0.5);
+  const auto run = [&](int steps) {
+    for (int t = 0; t < steps; ++t) {
+      const sparse_features phi = stream.features();
+      stream.advance();
+      bank.step(phi, stream.features(), r);
+    }
+  };
+  run(30);
+  const std::string state = bank.save_state();
+  const vector predictions = bank.predictions();
+  const auto weights = bank.stored_weights();
+  const std::vector<double> trace = bank.trace(0);
+  const void* addresses[] = {bank.stored_weights().data(), bank.predictions().data(), bank.td_errors().data(),
+                             bank.trace(0).data(), bank.trace(1).data()};
+  run(30);
+  bank.restore_state(state);
+  const void* after[] = {bank.stored_weights().data(), bank.predictions().data(), bank.td_errors().data(),
+                         bank.trace(0).data(), bank.trace(1).data()};
+  for (int k = 0; k < 5; ++k) CHECK(after[k] == addresses[k]);
+  CHECK(bank.predictions() == predictions);
+  CHECK(bank.stored_weights() == weights);
+  CHECK(bank.trace(0) == trace);
+  CHECK(bank.steps() == 30);
+  bank.reset();
+  CHECK(bank.stored_weights().data() == addresses[0]);
+}
+
+TEST_CASE("learner_bank accessors name an out-of-range index with invalid_input", "[learner_bank][errors]") {
+  learner_bank<float> bank(10, {trace_group::constant(0.9, 0.9)}, {0, 0}, td_lambda{0.1});
+  CHECK_THROWS_MATCHES(bank.trace(1), nexting::invalid_input, Catch::Message("learner_bank: trace group 1 is out of range for 1 trace groups"));
+  CHECK_THROWS_AS(bank.trace_scale(1), nexting::invalid_input);
+  CHECK_THROWS_AS(bank.group(1), nexting::invalid_input);
+  CHECK_THROWS_AS(bank.trace_support(7), nexting::invalid_input);
+  CHECK_THROWS_MATCHES(bank.group_of(2), nexting::invalid_input, Catch::Message("learner_bank: GVF index 2 is out of range for 2 GVFs"));
+  CHECK_THROWS_AS(bank.weights(2), nexting::invalid_input);
+  CHECK_THROWS_AS(bank.storage_slot(2), nexting::invalid_input);
+}

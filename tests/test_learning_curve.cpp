@@ -423,3 +423,24 @@ TEST_CASE("learning_curve follows a learner bank with the same gamma vector",
     CHECK(curve_rows(curve_rows.rows() - 1, i) < curve_rows(0, i));  // it learns
   }
 }
+
+TEST_CASE("learning_curve accessors name an out-of-range index with invalid_input", "[learning_curve][errors]") {
+  learning_curve<double> curve({discount::constant(0.5)}, {0, 0});
+  CHECK_THROWS_MATCHES(curve.discount_at(1), invalid_input,
+                       Catch::Message("learning_curve: discount 1 is out of range for 1 discounts"));
+  CHECK_THROWS_MATCHES(curve.discount_of(2), invalid_input,
+                       Catch::Message("learning_curve: GVF index 2 is out of range for 2 GVFs"));
+  CHECK_THROWS_AS(curve.range(2), invalid_input);
+  CHECK_THROWS_AS(curve.horizon(2), invalid_input);
+}
+
+TEST_CASE("learning_curve::check validates a step without taking it", "[learning_curve][errors]") {
+  learning_curve<double> curve({discount::constant(0.5), discount::state_dependent(0.9)}, {0, 1});
+  const Eigen::Vector2d v(0.1, 0.2), r(0.5, 0.5), good(0.5, 0.8), bad(0.5, 0.95);
+  CHECK_NOTHROW(curve.check(v, r, good));
+  CHECK_THROWS_WITH(curve.check(v, r, bad), Catch::Contains("discount 1 must be a finite number in [0, 0.9]"));
+  CHECK_THROWS_WITH(curve.check(v, r), Catch::Contains("discount 1 is state-dependent"));
+  CHECK(curve.steps() == 0);
+  curve.step(v, r, good);
+  CHECK(curve.steps() == 1);
+}

@@ -22,12 +22,14 @@ TEST_CASE("the allocation tests do not run under a sanitizer", "[allocation]") {
 #else
 
 #include "nexting/critterbot/adapter.hpp"
+#include "nexting/features/runtime_tile_coder.hpp"
 #include "nexting/critterbot/pen_simulator.hpp"
 #include "nexting/learn/learner_bank.hpp"
 #include "smooth_stream.hpp"
 
 namespace {
 thread_local long allocations = 0;
+thread_local std::size_t allocated_bytes = 0;
 }
 
 // GCC cannot see that both replacements below use malloc/free and warns of a mismatch.
@@ -37,6 +39,7 @@ thread_local long allocations = 0;
 
 void* operator new(std::size_t size) {
   ++allocations;
+  allocated_bytes += size;
   if (void* p = std::malloc(size ? size : 1)) return p;
   throw std::bad_alloc();
 }
@@ -104,4 +107,13 @@ TEST_CASE("the paper's full step loop allocates nothing", "[adapter][allocation]
   for (int t = 0; t < 300; ++t) step();
   CHECK(allocations == before);
 }
+TEST_CASE("an oversized tile layout fails before it allocates its random offsets", "[tiling][allocation]") {
+  // 2000 inputs x 65536 tilings: 131M offsets (1 GB) were drawn before the size check (issue 11, defect 17).
+  const std::size_t before = allocated_bytes;
+  CHECK_THROWS_AS(runtime_tile_coder({input_range{0.0, 1.0}},
+                                     {tiling_spec::strip(65536, 65536, std::vector<std::size_t>(2000, 0))}),
+                  invalid_input);
+  CHECK(allocated_bytes - before < (std::size_t{1} << 20));
+}
+
 #endif

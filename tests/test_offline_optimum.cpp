@@ -317,3 +317,20 @@ TEST_CASE("offline optimum: bad input is rejected", "[offline]") {
   CHECK_THROWS_AS(nexting::eval::add_defined(small, short_phis, returns), invalid_input);
   CHECK(small.steps() == 0);
 }
+
+TEST_CASE("offline_accumulator checks its sizes before it allocates or divides by them", "[offline][errors]") {
+  // sizeof(double) x 2^61 wraps to 0, which the batch size once divided by (SIGFPE).
+  CHECK_THROWS_AS(offline_accumulator(1, std::size_t{1} << 61), invalid_input);
+  CHECK_THROWS_WITH(offline_accumulator(1, std::size_t{1} << 61), Catch::Contains("Phi'G (features x GVFs): 1 x 2305843009213693952 values"));
+  CHECK_THROWS_AS(offline_accumulator(1, std::size_t{1} << 60), invalid_input);
+  CHECK_THROWS_AS(offline_accumulator(std::size_t{1} << 20, std::size_t{1} << 43), invalid_input);
+}
+
+TEST_CASE("training_rmse reports an overflow instead of a perfect fit", "[offline][errors]") {
+  offline_accumulator acc(4, 1);
+  for (std::uint32_t j = 0; j < 3; ++j)
+    acc.add(sparse_features(4, {j, j + 1}), Eigen::VectorXd::Constant(1, 1e160));  // G^2 = inf
+  const auto solution = acc.solve<double>({});
+  CHECK_THROWS_AS(acc.training_rmse(solution), invalid_input);
+  CHECK_THROWS_WITH(acc.training_rmse(solution), Catch::Contains("the training error of GVF 0 overflowed"));
+}

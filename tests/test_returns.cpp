@@ -252,3 +252,21 @@ TEST_CASE("returns: bad input is rejected", "[returns]") {
   CHECK(data.topRows(9) == before.topRows(9));
   CHECK(std::isnan(data(9, 0)));
 }
+
+TEST_CASE("returns: a return beyond the output type is an error, before anything is written", "[returns][errors]") {
+  const double big = std::numeric_limits<double>::max() / 2;
+  row_matrix<double> r = row_matrix<double>::Constant(4, 2, 1.0);
+  r.col(1).setConstant(big);  // G_2 = big + 0.9 big is still finite, G_1 is not
+  CHECK_THROWS_AS(compute_returns(r, {0.9, 0.9}), invalid_input);
+  CHECK_THROWS_WITH(compute_returns(r, {0.9, 0.9}), Catch::Contains("the return of GVF 1 at step 1 is inf, beyond the largest double"));
+  CHECK_THROWS_WITH(compute_returns(r, Eigen::MatrixXd::Constant(4, 1, 0.9), {0, 0}), Catch::Contains("GVF 1 at step 1"));
+  const row_matrix<double> before = r;
+  CHECK_THROWS_AS(compute_returns_in_place(r, {0.9, 0.9}), invalid_input);
+  CHECK(r == before);
+  // In float, a return above FLT_MAX is the overflow, though it is finite in double.
+  const row_matrix<float> f = row_matrix<float>::Constant(3, 1, 3e38f);
+  CHECK_THROWS_WITH(compute_returns<float>(f, {0.5}), Catch::Contains("beyond the largest float"));
+  CHECK_NOTHROW(compute_returns<double>(f, {0.5}));
+  // Large but within range: computed as before.
+  CHECK_NOTHROW(compute_returns(row_matrix<double>::Constant(3, 1, 1e300), {0.9}));
+}

@@ -186,7 +186,7 @@ TEST_CASE("make_plan: invalid layouts are rejected, naming the spec", "[tiling]"
 
   // 65536² tiles per tiling do not fit the 31-bit feature space.
   CHECK_THAT(message({tiling_spec::joint(65536, 1, {{0, 1}})}, 3),
-             Catch::Contains("more than 2147483648 tiles"));
+             Catch::Contains("more than 2147483648 features"));
 
   // The bounds themselves are accepted.
   CHECK_NOTHROW(make_plan({tiling_spec::strip(65536, 1, {0}), tiling_spec::strip(1, 65536, {2})}, 3, 0));
