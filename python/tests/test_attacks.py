@@ -98,7 +98,8 @@ def test_absurd_offline_sizes_are_clear_errors(gvfs):
 
 # 14. Waiting for an object's lock never holds the GIL: the interpreter keeps running meanwhile.
 def _ticks_while(blocked_call, busy_call):
-    """Ticks of a third thread while blocked_call waits for the lock that busy_call holds."""
+    """(The longest time without a tick of a third thread, the time waited) while blocked_call waits for
+    the lock that busy_call holds. A call that waits holding the GIL freezes the ticker for all its wait."""
     started, failure = threading.Event(), []
 
     def busy():
@@ -122,7 +123,8 @@ def _ticks_while(blocked_call, busy_call):
     ticker.join()
     worker.join()
     assert not failure, failure
-    return sum(begin < t < end for t in ticks), end - begin
+    inside = [begin] + [t for t in ticks if begin < t < end] + [end]
+    return max(b - a for a, b in zip(inside, inside[1:])), end - begin
 
 
 def test_waiting_for_a_busy_object_does_not_freeze_python():
@@ -146,18 +148,18 @@ def test_waiting_for_a_busy_object_does_not_freeze_python():
     ]
     waits = 0
     for name, blocked, busy in cases:
-        ticks, waited = _ticks_while(blocked, busy)
-        if waited > 0.05:  # it did wait for the batch: the ticker must have run meanwhile
+        gap, waited = _ticks_while(blocked, busy)
+        if waited > 0.06:  # it did wait for the batch: the ticker must have run meanwhile
             waits += 1
-            assert ticks > 50, f"{name}: {ticks} ticks of another thread in {waited:.3f} s of waiting"
+            assert gap < waited / 2, f"{name}: Python stood still for {gap:.3f} s of a {waited:.3f} s wait"
     assert waits >= len(cases) // 2, "too few calls had to wait for a batch: the test proved nothing"
     # Horde.add waits for the horde's lock, which Horde.run holds
     hbank = h.make_bank(alpha=0.1)
     x = np.random.default_rng(2).random((200_001, 3))
     hphis = np.tile(np.arange(3), (200_001, 1))
-    ticks, waited = _ticks_while(lambda: h.add_sensor(1, gamma=0.5, lambda_=0.5), lambda: h.run(hbank, x, hphis))
-    if waited > 0.05:
-        assert ticks > 50, f"Horde.add: {ticks} ticks in {waited:.3f} s"
+    gap, waited = _ticks_while(lambda: h.add_sensor(1, gamma=0.5, lambda_=0.5), lambda: h.run(hbank, x, hphis))
+    if waited > 0.06:
+        assert gap < waited / 2, f"Horde.add: Python stood still for {gap:.3f} s of a {waited:.3f} s wait"
 
 
 # 15. Inputs written by another thread during a batch: the batch works on what it was given.

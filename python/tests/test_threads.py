@@ -67,3 +67,87 @@ def test_one_bank_used_from_two_threads_stays_consistent():
     serial.run(phis, cumulants, gammas)
     assert shared.steps == 400
     np.testing.assert_array_equal(shared.weights(), serial.weights())
+
+
+def _read_while(batch, readers, rounds=3):
+    """Calls every reader over and over while another thread runs batch() `rounds` times; any exception
+    in either thread fails the test. (Under ASan, in make sanitize, a reader that touched freed or
+    half-written memory is reported too.)"""
+    failures, done = [], threading.Event()
+
+    def work():
+        try:
+            for _ in range(rounds):
+                batch()
+        except Exception as e:  # noqa: BLE001  (reported in the test's thread)
+            failures.append(e)
+        finally:
+            done.set()
+
+    worker = threading.Thread(target=work)
+    worker.start()
+    reads = 0
+    while not done.is_set():
+        for read in readers:
+            read()
+            reads += 1
+    worker.join()
+    assert not failures, failures
+    return reads
+
+
+def test_every_bank_accessor_is_safe_while_a_batch_runs():
+    phis, cumulants, gammas, group_of, n = problem(3000, seed=12, copies=20)
+    bank = nx.LearnerBank(n, GROUPS, group_of, alpha=0.01, dtype=np.float64)
+    state = bank.save_state()
+    readers = [lambda: bank.steps, lambda: bank.threads, lambda: bank.weights(3), lambda: bank.predict(phis[0]),
+               lambda: bank.trace_scale(1), lambda: bank.trace(1).sum(), lambda: bank.stored_weights.sum(),
+               lambda: bank.predictions.sum(), lambda: bank.td_errors.sum(), lambda: repr(bank), bank.save_state]
+    assert _read_while(lambda: bank.run(phis, cumulants, gammas), readers) > 0
+    # restore_state and reset from another thread while the views are read: the buffers stay put
+    views = [bank.stored_weights, bank.predictions, bank.trace(0)]
+    _read_while(lambda: [bank.restore_state(state), bank.reset()], [lambda: [v.sum() for v in views]], rounds=50)
+    bank.run(phis, cumulants, gammas)
+    np.testing.assert_array_equal(views[1], bank.predictions)
+
+
+def test_every_evaluation_accessor_is_safe_while_a_batch_runs():
+    rng = np.random.default_rng(13)
+    # Many short batches: each one used to end by moving a whole new curve in under the readers' feet.
+    curve = nx.eval.LearningCurve([nx.eval.Discount.constant(0.9)], [0] * 20000, window=2)
+    v, r = rng.random((4, 20000)), rng.random((4, 20000))
+    readers = [lambda: curve.rmse, lambda: curve.normalised_rmse, lambda: curve.mean_gamma, lambda: curve.steps,
+               lambda: curve.window_count, lambda: curve.window_ends, lambda: repr(curve),
+               lambda: curve.final_rmse(2) if curve.window_count else None]
+    assert _read_while(lambda: curve.run(v, r), readers, rounds=80) > 0
+    assert curve.steps == 320
+
+    optimum = nx.eval.OfflineOptimum(600, 50)
+    rows = np.arange(20) * 30 + rng.integers(0, 30, (5000, 1))
+    returns = rng.random((5000, 50))
+    solution = [None]
+
+    def add_and_solve():
+        optimum.add(rows, returns)
+        solution[0] = optimum.solve()
+
+    readers = [lambda: optimum.steps, lambda: optimum.threads, lambda: repr(optimum),
+               lambda: optimum.training_rmse(solution[0]) if solution[0] is not None else None]
+    assert _read_while(add_and_solve, readers) > 0
+    assert optimum.steps == 15000
+
+
+def test_every_coder_and_horde_accessor_is_safe_while_a_batch_runs():
+    coder = nx.TileCoder([(0, 1)] * 4, [nx.strip(8, 8, [0, 1, 2, 3])])
+    x = np.random.default_rng(14).random((100_000, 4)) * 1.2  # some clamps
+    readers = [lambda: coder.clamp_counts, lambda: coder.encode(np.full(4, 0.5)), lambda: repr(coder)]
+    assert _read_while(lambda: coder.encode_batch(x), readers) > 0
+    h = nx.Horde(4, coder.dimension)
+    for sensor in range(4):
+        h.add_sensor(sensor, gamma=0.9, lambda_=0.5)
+    hbank = h.make_bank(alpha=0.01)
+    phis = coder.encode_batch(x[:20_001])
+    readers = [lambda: h.group_of, lambda: h.questions, lambda: h.trace_groups, lambda: len(h),
+               lambda: h.cumulants(x[:3], phis[:3]), lambda: hbank.steps]
+    assert _read_while(lambda: h.run(hbank, x[:20_001], phis), readers) > 0
+    assert hbank.steps == 60_000
