@@ -71,7 +71,7 @@ class Horde(_Horde):
         ``sensors`` is used in place when it is already a C-contiguous float64 array and the horde has no
         signals or gamma functions; otherwise it is copied once.
         """
-        x = np.asarray(sensors)
+        x = _numbers(sensors, "sensors")
         if x.ndim == 1:
             x = x[np.newaxis, :]
         if x.ndim != 2 or x.shape[1] != self.sensor_count:
@@ -93,7 +93,7 @@ class Horde(_Horde):
                     raise ValueError(f"{kind} {name!r} has no values: pass it in signals=/gammas= "
                                      "(an array, one value per row, or a function of the sensor rows)")
                 values = source(x) if callable(source) else source
-                values = np.asarray(values, dtype=np.float64).reshape(-1)
+                values = _numbers(values, f"{kind} {name!r}").astype(np.float64).reshape(-1)
                 if values.shape[0] != x.shape[0]:
                     raise ValueError(f"{kind} {name!r} has {values.shape[0]} values, expected one per "
                                      f"observation row ({x.shape[0]})")
@@ -148,6 +148,15 @@ def _sources(declared) -> dict:
             out[str(name)] = source
         return out
     return {str(name): None for name in declared}
+
+
+def _numbers(values, what: str) -> np.ndarray:
+    """values as an array of real numbers: a complex, text or object array is a TypeError (a complex
+    number is never cut to its real part)."""
+    a = np.asarray(values)
+    if a.dtype.kind not in "iufb":
+        raise TypeError(f"{what} must be real numbers, got dtype {a.dtype}")
+    return a
 
 
 def _integer(value, what: str) -> int:
