@@ -75,12 +75,32 @@ def main():
         for t in range(steps):
             bank.step(phis[t], phis[t + 1], cumulants[t], gammas[t])
 
+    # Learning curves of the 2161 GVFs, batched and one step per call (the paper's 3000-step window).
+    predictions = horde.run(fresh(), unit, phis).astype(np.float64)
+    curve_cumulants, curve_gammas = horde.cumulants(unit, phis)
+    discounts = nx.eval.discounts_for(horde.trace_groups, 0.9875)
+    low, high = curve_cumulants.min(axis=0), curve_cumulants.max(axis=0)
+    ranges = np.stack([low, np.where(high > low, high, low + 1.0)], axis=1)
+
+    def new_curve():
+        return nx.eval.LearningCurve(discounts, horde.group_of, ranges=ranges)
+
+    def curve_batched():
+        new_curve().run(predictions, curve_cumulants, curve_gammas)
+
+    def curve_stepped():
+        c = new_curve()
+        for t in range(steps):
+            c.run(predictions[t], curve_cumulants[t], curve_gammas[t])
+
     rows = [
         ("Horde.run (cumulants, gammas and TD(lambda) in C++)", median_us_per_step(horde_run, steps, args.repeats)),
         ("LearnerBank.run (precomputed T x P cumulants)", median_us_per_step(bank_run, steps, args.repeats)),
         ("Python loop of LearnerBank.step", median_us_per_step(python_loop, steps, args.repeats)),
         ("TileCoder.encode_batch", median_us_per_step(lambda: coder.encode_batch(unit[1:]), steps, args.repeats)),
         ("PenSimulator.run", median_us_per_step(lambda: cb.PenSimulator(2).run(steps), steps, args.repeats)),
+        ("LearningCurve.run, T steps in one call", median_us_per_step(curve_batched, steps, args.repeats)),
+        ("LearningCurve.run, one step per call", median_us_per_step(curve_stepped, steps, args.repeats)),
     ]
     cpp = cpp_bank_us(args.cpp)
     print(f"{horde!r}, {steps} steps, median of {args.repeats}")

@@ -91,7 +91,8 @@ class py_horde {
     params.alpha = alpha;
     params.renormalise_below = renormalise_below;
     params.trace_floor = trace_floor;
-    return py::cast(std::make_unique<py_bank<Scalar>>(horde_.make_bank<Scalar>(params)));
+    auto bank = without_gil(busy_, [&] { return horde_.make_bank<Scalar>(params); });
+    return py::cast(std::make_unique<py_bank<Scalar>>(std::move(bank)));
   }
 
   /// The cumulants r_{t+1} and γ_{t+1} of every trace group for one observation row and φ_{t+1}.
@@ -103,14 +104,16 @@ class py_horde {
     next.row(0, phi);
     check_rows(x.data(), 1, 0);
     Eigen::VectorXd r, gammas;
-    horde_.evaluate(observation{Eigen::Map<const Eigen::VectorXd>(x.data(), x.shape(0)), phi}, r, gammas);
+    without_gil(busy_, [&] {
+      horde_.evaluate(observation{Eigen::Map<const Eigen::VectorXd>(x.data(), x.shape(0)), phi}, r, gammas);
+    });
     return py::make_tuple(array_of(r), array_of(gammas));
   }
 
   /// evaluate for rows 1..T of a batch: T x P cumulants and T x G gammas.
   py::tuple evaluate_batch(const py::handle& rows, const py::handle& phis) const {
     const batch b = check_batch(rows, phis);
-    const std::size_t p = horde_.size(), groups = horde_.trace_groups().size();
+    const auto [p, groups] = without_gil(busy_, [&] { return std::pair{horde_.size(), horde_.trace_groups().size()}; });
     py::array_t<double> cumulants({static_cast<py::ssize_t>(b.steps), static_cast<py::ssize_t>(p)});
     py::array_t<double> gammas({static_cast<py::ssize_t>(b.steps), static_cast<py::ssize_t>(groups)});
     double* c = cumulants.mutable_data();
@@ -118,6 +121,7 @@ class py_horde {
     {
       py::gil_scoped_release release;
       std::lock_guard<std::mutex> lock(busy_);
+      require_unchanged(p, groups);
       sparse_features phi(horde_.feature_dimension());
       Eigen::VectorXd r, next_gammas;
       for (std::size_t t = 0; t < b.steps; ++t) {
@@ -133,11 +137,15 @@ class py_horde {
   template <class Scalar>
   py::object run(py_bank<Scalar>& bank, const py::handle& rows, const py::handle& phis, const py::object& record,
                  bool td_errors) const {
-    check_bank(bank.bank);
+    const std::size_t p = without_gil(busy_, [&] {
+      check_bank(bank.bank);  // the bank's configuration never changes; the horde's may, by add
+      return horde_.size();
+    });
     const batch b = check_batch(rows, phis);
-    run_record<Scalar> result(record, horde_.size(), b.steps, td_errors);
+    run_record<Scalar> result(record, p, b.steps, td_errors);
     without_gil(bank.busy, [&] {
       std::lock_guard<std::mutex> lock(busy_);
+      require_unchanged(p, bank.bank.group_count());
       typename py_bank<Scalar>::vector r, gammas;
       run_steps(bank, b.phis, b.steps, result, [&](std::size_t t) {
         horde_.evaluate(observation{b.row(t + 1), bank.phi_next}, r, gammas);
@@ -147,17 +155,26 @@ class py_horde {
     return result.result();
   }
 
-  std::size_t size() const { return horde_.size(); }
+  // What add() changes is read under the lock, as copies: add runs without the GIL.
+  std::size_t size() const { return without_gil(busy_, [&] { return horde_.size(); }); }
+  std::vector<trace_group> trace_groups() const { return without_gil(busy_, [&] { return horde_.trace_groups(); }); }
+  std::vector<std::size_t> group_of() const { return without_gil(busy_, [&] { return horde_.group_of(); }); }
+  std::vector<question_info> questions() const { return without_gil(busy_, [&] { return questions_; }); }
+  // Fixed at construction.
   std::size_t sensor_count() const { return sensors_; }
   std::size_t feature_dimension() const { return horde_.feature_dimension(); }
   std::size_t width() const { return horde_.sensor_count(); }
   const std::vector<std::string>& signals() const { return signals_; }
   const std::vector<std::string>& gamma_functions() const { return gamma_functions_; }
-  const std::vector<trace_group>& trace_groups() const { return horde_.trace_groups(); }
-  const std::vector<std::size_t>& group_of() const { return horde_.group_of(); }
-  const std::vector<question_info>& questions() const { return questions_; }
 
  private:
+  /// Under the lock, before the first step: a question added by another thread since the call began
+  /// (and sized its output) stops the call here, with nothing changed.
+  void require_unchanged(std::size_t questions, std::size_t groups) const {
+    detail::require(horde_.size() == questions && horde_.trace_groups().size() == groups,
+                    "Horde: questions were added by another thread during this call; nothing was changed");
+  }
+
   /// A checked batch: rows (T+1) x width, all finite, gamma columns in [0, 1], and valid φ rows.
   struct batch {
     py::array_t<double, py::array::c_style> rows;

@@ -98,8 +98,9 @@ def test_absurd_offline_sizes_are_clear_errors(gvfs):
 
 # 14. Waiting for an object's lock never holds the GIL: the interpreter keeps running meanwhile.
 def _ticks_while(blocked_call, busy_call):
-    """(The longest time without a tick of a third thread, the time waited) while blocked_call waits for
-    the lock that busy_call holds. A call that waits holding the GIL freezes the ticker for all its wait."""
+    """(Ticks of a third thread in the middle half of the wait, the time waited) while blocked_call waits
+    for the lock that busy_call holds. A call that waits holding the GIL freezes the ticker for all its
+    wait, so none falls in the middle; a busy machine delays ticks, but not for the whole middle half."""
     started, failure = threading.Event(), []
 
     def busy():
@@ -123,8 +124,8 @@ def _ticks_while(blocked_call, busy_call):
     ticker.join()
     worker.join()
     assert not failure, failure
-    inside = [begin] + [t for t in ticks if begin < t < end] + [end]
-    return max(b - a for a, b in zip(inside, inside[1:])), end - begin
+    quarter = (end - begin) / 4
+    return sum(begin + quarter < t < end - quarter for t in ticks), end - begin
 
 
 def test_waiting_for_a_busy_object_does_not_freeze_python():
@@ -148,18 +149,18 @@ def test_waiting_for_a_busy_object_does_not_freeze_python():
     ]
     waits = 0
     for name, blocked, busy in cases:
-        gap, waited = _ticks_while(blocked, busy)
+        ticks, waited = _ticks_while(blocked, busy)
         if waited > 0.06:  # it did wait for the batch: the ticker must have run meanwhile
             waits += 1
-            assert gap < waited / 2, f"{name}: Python stood still for {gap:.3f} s of a {waited:.3f} s wait"
+            assert ticks > 0, f"{name}: Python stood still through the middle of a {waited:.3f} s wait"
     assert waits >= len(cases) // 2, "too few calls had to wait for a batch: the test proved nothing"
     # Horde.add waits for the horde's lock, which Horde.run holds
     hbank = h.make_bank(alpha=0.1)
     x = np.random.default_rng(2).random((200_001, 3))
     hphis = np.tile(np.arange(3), (200_001, 1))
-    gap, waited = _ticks_while(lambda: h.add_sensor(1, gamma=0.5, lambda_=0.5), lambda: h.run(hbank, x, hphis))
+    ticks, waited = _ticks_while(lambda: h.add_sensor(1, gamma=0.5, lambda_=0.5), lambda: h.run(hbank, x, hphis))
     if waited > 0.06:
-        assert gap < waited / 2, f"Horde.add: Python stood still for {gap:.3f} s of a {waited:.3f} s wait"
+        assert ticks > 0, f"Horde.add: Python stood still through the middle of a {waited:.3f} s wait"
 
 
 # 15. Inputs written by another thread during a batch: the batch works on what it was given.

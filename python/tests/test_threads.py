@@ -151,3 +151,9 @@ def test_every_coder_and_horde_accessor_is_safe_while_a_batch_runs():
                lambda: h.cumulants(x[:3], phis[:3]), lambda: hbank.steps]
     assert _read_while(lambda: h.run(hbank, x[:20_001], phis), readers) > 0
     assert hbank.steps == 60_000
+    # add() runs without the GIL too: the question lists are read under the horde's lock, as copies
+    grow = nx.Horde(4, coder.dimension)
+    readers = [lambda: grow.questions, lambda: grow.group_of, lambda: grow.trace_groups, lambda: len(grow)]
+    _read_while(lambda: [grow.add_feature(j % 200, gamma=0.5 + j / 4000, lambda_=0.5) for j in range(2000)], readers,
+                rounds=1)
+    assert len(grow) == 2000 and len(grow.trace_groups) == 2000
