@@ -101,6 +101,9 @@ def _ticks_while(blocked_call, busy_call):
     """(Ticks of a third thread in the middle half of the wait, the time waited) while blocked_call waits
     for the lock that busy_call holds. A call that waits holding the GIL freezes the ticker for all its
     wait, so none falls in the middle; a busy machine delays ticks, but not for the whole middle half."""
+    begin = time.perf_counter()
+    busy_call()  # once alone: how long it holds the lock
+    length = time.perf_counter() - begin
     started, failure = threading.Event(), []
 
     def busy():
@@ -115,7 +118,7 @@ def _ticks_while(blocked_call, busy_call):
     ticker = threading.Thread(target=lambda: [ticks.append(time.perf_counter()) for _ in iter(stop.is_set, True)])
     worker.start()
     started.wait()
-    time.sleep(0.02)  # the batch has taken the lock
+    time.sleep(length / 3)  # the batch has taken the lock (its input was copied, with the GIL, first)
     ticker.start()
     begin = time.perf_counter()
     blocked_call()
@@ -125,7 +128,7 @@ def _ticks_while(blocked_call, busy_call):
     worker.join()
     assert not failure, failure
     quarter = (end - begin) / 4
-    return sum(begin + quarter < t < end - quarter for t in ticks), end - begin
+    return sum(begin + quarter < t < end - quarter for t in ticks), end - begin, length
 
 
 def test_waiting_for_a_busy_object_does_not_freeze_python():
@@ -137,20 +140,23 @@ def test_waiting_for_a_busy_object_does_not_freeze_python():
     curve = nx.eval.LearningCurve([nx.eval.Discount.constant(0.5)], [0] * 4000, window=10)
     optimum = nx.eval.OfflineOptimum(2000, 400)
     rows = np.arange(60) * 33 + np.random.default_rng(0).integers(0, 33, (3000, 1))  # distinct in each row
+    returns = np.ones((3000, 400))
+    observations = np.random.default_rng(1).random((400_000, 4))
+    values = np.zeros((3000, 4000))
     cases = [
         ("bank.weights", lambda: bank.weights(0), lambda: bank.run(phis, cumulants, gammas)),
         ("bank.threads", lambda: setattr(bank, "threads", 1), lambda: bank.run(phis, cumulants, gammas)),
         ("bank.reset", bank.reset, lambda: bank.run(phis, cumulants, gammas)),
         ("TileCoder.encode", lambda: coder.encode(np.full(4, 0.5)),
-         lambda: coder.encode_batch(np.random.default_rng(1).random((400_000, 4)))),
+         lambda: coder.encode_batch(observations)),
         ("LearningCurve.reset", curve.reset,
-         lambda: curve.run(np.zeros((3000, 4000)), np.zeros((3000, 4000)))),
-        ("OfflineOptimum.reset", optimum.reset, lambda: optimum.add(rows, np.ones((3000, 400)))),
+         lambda: curve.run(values, values)),
+        ("OfflineOptimum.reset", optimum.reset, lambda: optimum.add(rows, returns)),
     ]
     waits = 0
     for name, blocked, busy in cases:
-        ticks, waited = _ticks_while(blocked, busy)
-        if waited > 0.06:  # it did wait for the batch: the ticker must have run meanwhile
+        ticks, waited, length = _ticks_while(blocked, busy)
+        if waited > length / 4:  # it did wait for the batch: the ticker must have run meanwhile
             waits += 1
             assert ticks > 0, f"{name}: Python stood still through the middle of a {waited:.3f} s wait"
     assert waits >= len(cases) // 2, "too few calls had to wait for a batch: the test proved nothing"
@@ -158,8 +164,9 @@ def test_waiting_for_a_busy_object_does_not_freeze_python():
     hbank = h.make_bank(alpha=0.1)
     x = np.random.default_rng(2).random((200_001, 3))
     hphis = np.tile(np.arange(3), (200_001, 1))
-    ticks, waited = _ticks_while(lambda: h.add_sensor(1, gamma=0.5, lambda_=0.5), lambda: h.run(hbank, x, hphis))
-    if waited > 0.06:
+    ticks, waited, length = _ticks_while(lambda: h.add_sensor(1, gamma=0.5, lambda_=0.5),
+                                         lambda: h.run(hbank, x, hphis))
+    if waited > length / 4:
         assert ticks > 0, f"Horde.add: Python stood still through the middle of a {waited:.3f} s wait"
 
 
