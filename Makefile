@@ -8,12 +8,14 @@ CMAKE_ARGS ?=
 ARGS ?=
 BENCH_ARGS ?=
 CLANG_FORMAT ?= clang-format
+# The compiler of the ASan build, whose sanitizer runtimes python3 preloads for the Python suite.
+CXX_FOR_SANITIZE ?= g++
 
 # Steps must run in order (bootstrap before configure, ...); parallelism happens inside cmake/ctest.
 .NOTPARALLEL:
 MAKEFLAGS += --no-print-directory
 
-.PHONY: all bootstrap configure build python test demo bench bench-python soak sanitize sanitize-address sanitize-thread fuzz format clean
+.PHONY: all bootstrap configure build python test demo bench bench-python soak sanitize sanitize-address sanitize-python sanitize-thread fuzz format clean
 
 all: build
 
@@ -59,18 +61,29 @@ soak: bootstrap build
 bench-python: build python
 	PYTHONPATH=$(abspath $(PY_SITE)) $(PYTHON) bench/python_bench.py --cpp $(BUILD_DIR)/bench/bench_bank
 
-# The C++ tests (unit, examples, end to end) under AddressSanitizer and UndefinedBehaviorSanitizer (g++, in
-# build-asan), then the threaded tests ([threads]: the learner bank and the offline optimum with several
-# OpenMP threads) under ThreadSanitizer (clang with LLVM's libomp and its Archer tool, in build-tsan).
+# The C++ tests (unit, examples, end to end) and the Python suite under AddressSanitizer and
+# UndefinedBehaviorSanitizer (g++, in build-asan: the extension module is built there too, and python3 runs
+# with the sanitizer runtimes preloaded), then the threaded tests ([threads]: the learner bank and the
+# offline optimum with several OpenMP threads) under ThreadSanitizer (clang with LLVM's libomp and its
+# Archer tool, in build-tsan).
 SANITIZE_DIR ?= build-asan
 TSAN_DIR ?= build-tsan
 sanitize: bootstrap sanitize-address sanitize-thread
 
 sanitize-address: bootstrap
 	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_SANITIZE=address,undefined \
-	  -DNEXTING_BUILD_BENCHMARKS=OFF $(CMAKE_ARGS)
+	  -DNEXTING_BUILD_BENCHMARKS=OFF -DNEXTING_BUILD_PYTHON=ON $(CMAKE_ARGS)
 	cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j$(JOBS) -LE install
+	$(MAKE) sanitize-python
+
+# Python's own allocations are not instrumented and the interpreter keeps some memory to its exit, so leak
+# checking is off; every other report (use after free, overflow, undefined behaviour) fails the run.
+sanitize-python:
+	LD_PRELOAD="$$($(CXX_FOR_SANITIZE) -print-file-name=libasan.so) $$($(CXX_FOR_SANITIZE) -print-file-name=libubsan.so)" \
+	  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+	  PYTHONPATH=$(abspath $(SANITIZE_DIR))/python/site NEXTING_BUILD_DIR=$(abspath $(SANITIZE_DIR)) \
+	  $(PYTHON) -m pytest -q -p no:cacheprovider python/tests
 
 sanitize-thread:
 	@bash scripts/bootstrap.sh clang libomp-14-dev
