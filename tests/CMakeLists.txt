@@ -84,10 +84,11 @@ if(TARGET critterbot_nexting)
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:critterbot_nexting> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/e2e-runs
                    -DNAME=log -DSTEPS=100000 -DEXPECT_STEPS=498
                    -DLOG=${NEXTING_CRITTERBOT_DATA_DIR}/wandering-first-50s.crtrlog -P ${_e2e})
-  # The evaluation on a short run: returns, the offline optimum, learning curves, report and figures.
+  # The evaluation on a short run: returns, the offline optimum, learning curves, report and figures. The
+  # folder's name holds a quote and a space: the figures script must get it as one argument, not via a shell.
   add_test(NAME critterbot_nexting_evaluation
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:critterbot_nexting> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/e2e-runs
-                   -DNAME=evaluation -DSTEPS=7500 -DEXPECT_REPORT=ON -P ${_e2e})
+                   "-DNAME=the evaluation's run" -DSTEPS=7500 -DEXPECT_REPORT=ON -P ${_e2e})
   add_test(NAME critterbot_nexting_malformed_log
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:critterbot_nexting> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/e2e-runs
                    -DLOG=${NEXTING_CRITTERBOT_DATA_DIR}/wandering-first-50s.crtrlog

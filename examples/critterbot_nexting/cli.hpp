@@ -86,8 +86,10 @@ inline options parse(int argc, char** argv) {
       o.out = value();
     } else if (arg == "--name") {
       o.name = value();
-      if (o.name.empty() || o.name.find('/') != std::string::npos)
-        throw usage_error("--name needs a folder name without '/'");
+      // One plain folder name, so the run stays inside --out.
+      if (o.name.empty() || o.name == "." || o.name == ".." || o.name.find('/') != std::string::npos)
+        throw usage_error("--name needs one folder name (not empty, '.' or '..', and without '/'), got '" +
+                          o.name + "'");
     } else if (arg == "--double") {
       o.use_double = true;
     } else if (arg == "--no-analyze") {

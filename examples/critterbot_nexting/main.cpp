@@ -5,10 +5,13 @@
 // paper's 2160 GVFs plus section 6's power GVF, and take one TD(λ) step of all of them. The run folder
 // it writes holds everything the offline analysis needs (see docs/experiment.md).
 
+#include <spawn.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -150,6 +153,20 @@ std::string timestamp_name() {
   char text[32];
   std::strftime(text, sizeof text, "%Y%m%d-%H%M%S", std::localtime(&now));
   return text;
+}
+
+/// Runs a program with these arguments, without a shell (a folder name may hold quotes or spaces); true
+/// when it exits with 0.
+bool run_program(std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return false;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return false;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
 double peak_rss_mb() {
@@ -353,9 +370,10 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
     text += "  Evaluation (report.md):\n" + format_evaluation(results, false);
     bool figures = false;
 #ifdef NEXTING_FIGURES_SCRIPT
-    const std::string command = "python3 '" NEXTING_FIGURES_SCRIPT "' '" + folder.string() + "'";
-    figures = std::system(command.c_str()) == 0;
-    if (!figures) std::fprintf(stderr, "critterbot_nexting: the figures were not made (%s failed)\n", command.c_str());
+    figures = run_program({"python3", NEXTING_FIGURES_SCRIPT, folder.string()});
+    if (!figures)
+      std::fprintf(stderr, "critterbot_nexting: the figures were not made (python3 %s '%s' failed)\n",
+                   NEXTING_FIGURES_SCRIPT, folder.string().c_str());
 #endif
     write_report(folder, results, text, figures);
   }
