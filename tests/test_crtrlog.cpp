@@ -397,6 +397,47 @@ TEST_CASE("crtrlog: malformed inputs throw naming the file and line", "[crtrlog]
   // A file that cannot be opened names the path.
   const std::string missing = data_dir + "/no-such-file.crtrlog";
   CHECK_THROWS_WITH(read_crtrlog(missing), Contains(missing) && Contains("cannot open"));
+  // A folder opens but cannot be read: an invalid_input naming it.
+  CHECK_THROWS_AS(read_crtrlog(data_dir), invalid_input);
+  CHECK_THROWS_WITH(read_crtrlog(data_dir), Contains(data_dir) && Contains("read error"));
+}
+
+namespace {
+// An endless input (like /dev/zero): `fill` bytes forever after `prefix`; counts what the parser took.
+class endless_buffer : public std::streambuf {
+ public:
+  endless_buffer(std::string prefix, char fill) : prefix_(std::move(prefix)), chunk_(4096, fill) {}
+  std::size_t taken() const { return taken_; }
+
+ protected:
+  int_type underflow() override {
+    if (taken_ > (std::size_t{64} << 20)) return traits_type::eof();  // a bound for the test itself
+    std::string& next = taken_ < prefix_.size() ? prefix_ : chunk_;
+    setg(next.data(), next.data(), next.data() + next.size());
+    taken_ += next.size();
+    return traits_type::to_int_type(next[0]);
+  }
+
+ private:
+  std::string prefix_, chunk_;
+  std::size_t taken_ = 0;
+};
+}  // namespace
+
+TEST_CASE("crtrlog: a line without an end stops at the length bound, naming the line", "[crtrlog]") {
+  for (const bool skip_malformed : {false, true}) {
+    crtrlog_options options;
+    options.skip_malformed = skip_malformed;
+    endless_buffer zeros("", '\0');
+    std::istream header(&zeros);
+    CHECK_THROWS_WITH(parse_crtrlog(header, "zero", options),
+                      Contains("zero:1: header line longer than 1048576 bytes"));
+    CHECK(zeros.taken() < (std::size_t{2} << 20));
+    endless_buffer digits("Time A\n1 2\n", '7');
+    std::istream row(&digits);
+    CHECK_THROWS_WITH(parse_crtrlog(row, "digits", options), Contains("digits:3: line longer than 1048576 bytes"));
+    CHECK(digits.taken() < (std::size_t{2} << 20));
+  }
 }
 
 TEST_CASE("crtrlog: skip_malformed keeps the good rows and counts the bad lines", "[crtrlog]") {

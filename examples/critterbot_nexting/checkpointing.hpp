@@ -123,6 +123,9 @@ inline nexting::io::checkpoint read_run_checkpoint(const std::string& folder) {
   const std::filesystem::path path = std::filesystem::path(folder) / checkpoint_file_name;
   nexting::detail::require(std::filesystem::exists(path), "--resume: ", path.string(),
                            " does not exist (run with --checkpoint-every N to make one)");
+  // A device or a FIFO (/dev/zero) would be read without end.
+  nexting::detail::require(std::filesystem::is_regular_file(path), "--resume: ", path.string(),
+                           " is not a regular file");
   return nexting::io::checkpoint::load(path.string());
 }
 

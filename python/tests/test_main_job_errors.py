@@ -27,3 +27,25 @@ def test_name_must_be_one_plain_folder_name(program, tmp_path, name):
     assert result.returncode == 2, result.stdout
     assert "--name" in result.stderr and repr(name)[1:-1] in result.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["runs"] and not any(out.iterdir())
+
+
+def test_a_log_without_newlines_fails_at_the_line_bound(program, tmp_path):
+    for skip in ([], ["--skip-malformed"]):
+        result = main_job(program, "--out", str(tmp_path), "--name", "zero", "--log", "/dev/zero", *skip, timeout=20)
+        assert result.returncode == 1
+        assert "/dev/zero:1: header line longer than 1048576 bytes" in result.stderr
+    assert not (tmp_path / "zero").exists()
+
+
+def limit_memory():
+    import resource
+    resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))  # a failing test must not eat the machine
+
+
+def test_resume_refuses_a_checkpoint_that_is_not_a_file(program, tmp_path):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "checkpoint.ckpt").symlink_to("/dev/zero")
+    result = main_job(program, "--resume", str(run), timeout=20, preexec_fn=limit_memory)
+    assert result.returncode == 1
+    assert "checkpoint.ckpt is not a regular file" in result.stderr

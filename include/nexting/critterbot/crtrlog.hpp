@@ -65,12 +65,12 @@ namespace nexting::critterbot {
 struct crtrlog_options {
   /// false (default): the first malformed line throws invalid_input. true: malformed data lines (and blank
   /// lines followed by more data) are skipped and counted in crtrlog::skipped_lines. Errors in the header, an
-  /// empty file and read errors always throw.
+  /// empty file, a line longer than max_line_length and read errors always throw.
   bool skip_malformed = false;
   /// How many skip reasons (full "NAME:LINE: ..." messages) crtrlog::skip_reasons keeps.
   std::size_t max_skip_reasons = 8;
-  /// Lines longer than this many bytes are malformed (a real row is about 500 bytes); this bounds the memory
-  /// used on binary junk without newlines.
+  /// A line longer than this many bytes stops the parse, even with skip_malformed (a real row is about 500
+  /// bytes); this bounds the memory and the time spent on an input without newlines, such as /dev/zero.
   std::size_t max_line_length = std::size_t{1} << 20;
 };
 
@@ -231,10 +231,11 @@ class line_reader {
         newline_ = true;
         break;
       }
-      if (line.size() < max_length_)
-        line.push_back(ch);
-      else
+      if (line.size() == max_length_) {  // stop here: an input without newlines (/dev/zero) never ends
         too_long_ = true;
+        break;
+      }
+      line.push_back(ch);
     }
     if (!any) return false;
     ++number_;
@@ -242,7 +243,8 @@ class line_reader {
   }
   /// The 1-based number of the line last read.
   std::size_t number() const { return number_; }
-  /// Whether the line last read was longer than the limit (it was cut).
+  /// Whether the line last read was longer than the limit: reading stopped there, and the rest of the input
+  /// is not read (the parser stops).
   bool too_long() const { return too_long_; }
   /// Whether the line last read ended with '\n' (false for a last line without one).
   bool had_newline() const { return newline_; }
@@ -267,8 +269,8 @@ inline bool is_blank(std::string_view line) {
 /// Throws invalid_input for: an empty input or one with only blank lines (no header), a header whose first
 /// line holds numbers instead of names, an empty or duplicated column name, and (unless skip_malformed) a
 /// data line with the wrong number of fields, a field that is not a finite decimal number (NaN/Inf text
-/// included), a time stamp not strictly after the previous row's, a line longer than max_line_length, or a
-/// blank line followed by more lines.
+/// included), a time stamp not strictly after the previous row's, or a blank line followed by more lines.
+/// A line longer than max_line_length always throws: its end is never read.
 inline crtrlog parse_crtrlog(std::istream& in, std::string_view name_for_errors,
                              const crtrlog_options& options = {}) {
   namespace impl = crtrlog_detail;
@@ -343,10 +345,9 @@ inline crtrlog parse_crtrlog(std::istream& in, std::string_view name_for_errors,
       continue;
     }
     flush_blank_lines();
-    if (reader.too_long()) {
-      reject(number, "line longer than ", options.max_line_length, " bytes");
-      continue;
-    }
+    // Not skippable: the line's end was not read, so there is no next line to go on with.
+    detail::require(!reader.too_long(), name, ':', number, ": line longer than ", options.max_line_length,
+                    " bytes (no line end within the bound; is this a .crtrlog file?)");
     const std::vector<std::string_view> fields = impl::split(line);
     if (fields.size() != width) {
       const bool truncated = fields.size() < width && !reader.had_newline();
@@ -381,9 +382,13 @@ inline crtrlog parse_crtrlog(std::istream& in, std::string_view name_for_errors,
 inline crtrlog read_crtrlog(const std::string& path, const crtrlog_options& options = {}) {
   std::ifstream file(path, std::ios::binary);
   detail::require(file.is_open(), "cannot open crtrlog file '", path, "'");
-  crtrlog log = parse_crtrlog(file, path, options);
-  detail::require(!file.bad(), path, ": read error");
-  return log;
+  try {
+    crtrlog log = parse_crtrlog(file, path, options);
+    detail::require(!file.bad(), path, ": read error");
+    return log;
+  } catch (const std::ios_base::failure& e) {  // libstdc++ throws this for a folder (EISDIR)
+    detail::fail(path, ": read error (", e.code().message(), ")");
+  }
 }
 
 /// The 53 sensors of a log in raw units, one row per log row.
