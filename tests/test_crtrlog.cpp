@@ -450,7 +450,7 @@ TEST_CASE("crtrlog: skip_malformed keeps the good rows and counts the bad lines"
       "20 3 4\n"      // 4 good
       "30 x 4\n"      // 5 not a number
       "\n"            // 6 blank before more data
-      "15 5 6\n"      // 7 decreasing time
+      "5 5 6\n"       // 7 decreasing time (before the rows around it)
       "20 5 6\n"      // 8 equal to the last kept time
       "40 NaN 6\n"    // 9 NaN
       "50 7 8\r\n"    // 10 good
@@ -464,7 +464,7 @@ TEST_CASE("crtrlog: skip_malformed keeps the good rows and counts the bad lines"
   CHECK_THAT(log.skip_reasons[0], Contains("test.crtrlog:3: expected 3 values, got 2"));
   CHECK_THAT(log.skip_reasons[1], Contains("test.crtrlog:5:") && Contains("not a number"));
   CHECK_THAT(log.skip_reasons[2], Contains("test.crtrlog:6: blank line"));
-  CHECK_THAT(log.skip_reasons[3], Contains("test.crtrlog:7: time 15 is not after"));
+  CHECK_THAT(log.skip_reasons[3], Contains("test.crtrlog:7: time 5 is not after"));
   CHECK_THAT(log.skip_reasons[4], Contains("test.crtrlog:8: time 20 is not after"));
   CHECK_THAT(log.skip_reasons[5], Contains("test.crtrlog:9:") && Contains("not finite"));
   CHECK_THAT(log.skip_reasons[6], Contains("test.crtrlog:11:") && Contains("truncated"));
@@ -480,6 +480,63 @@ TEST_CASE("crtrlog: skip_malformed keeps the good rows and counts the bad lines"
   CHECK_THAT(parse_error("1 2\n3 4\n", skip), Contains("missing header"));
   // Without skipping, the same text stops at its first bad line.
   CHECK_THAT(parse_error(text), Contains("test.crtrlog:3:"));
+}
+
+TEST_CASE("crtrlog: a time-stamp outlier is the one line skipped or reported", "[crtrlog]") {
+  crtrlog_options skip;
+  skip.skip_malformed = true;
+  // Rows at these times, lines 2, 3, ... after the header.
+  const auto text = [](std::vector<double> times) {
+    std::ostringstream out;
+    out.precision(17);
+    out << "Time A\n";
+    for (double t : times) out << t << " 1\n";
+    return out.str();
+  };
+  const auto times = [](const crtrlog& log) {
+    std::vector<double> t;
+    for (std::size_t r = 0; r < log.rows; ++r) t.push_back(log.time(r));
+    return t;
+  };
+
+  SECTION("a row far ahead, then the sequence goes on: that row is the outlier") {
+    const std::string log = text({10, 20, 1000020, 30, 40, 50});
+    CHECK_THAT(parse_error(log), Contains("test.crtrlog:4: time 1000020 is out of line"));
+    const crtrlog kept = parse(log, skip);
+    CHECK(times(kept) == std::vector<double>{10, 20, 30, 40, 50});
+    CHECK(kept.line_numbers == std::vector<std::size_t>{2, 3, 5, 6, 7});
+    REQUIRE(kept.skipped_lines == 1);
+    CHECK_THAT(kept.skip_reasons[0], Contains("test.crtrlog:4:"));
+  }
+  SECTION("the first row far ahead") {
+    const crtrlog kept = parse(text({1000000, 10, 20, 30}), skip);
+    CHECK(times(kept) == std::vector<double>{10, 20, 30});
+    CHECK(kept.skipped_lines == 1);
+    CHECK_THAT(parse_error(text({1000000, 10, 20, 30})), Contains("test.crtrlog:2:"));
+  }
+  SECTION("a row that goes back is the outlier when the next row goes on after the one before it") {
+    CHECK(times(parse(text({10, 20, 30, 5, 40}), skip)) == std::vector<double>{10, 20, 30, 40});
+    CHECK_THAT(parse_error(text({10, 20, 30, 5, 40})), Contains("test.crtrlog:5: time 5 is not after"));
+    // 25 fits between 20 and 30: dropping 25 leaves the more regular steps (10, 10) than dropping 30 (5, 15).
+    CHECK(times(parse(text({10, 20, 30, 25, 40, 50}), skip)) == std::vector<double>{10, 20, 30, 40, 50});
+    CHECK_THAT(parse_error(text({10, 20, 30, 25, 40, 50})), Contains("test.crtrlog:5: time 25 is not after"));
+    // A repeated time: the second row is dropped. At the end of the file the last row is the one dropped.
+    CHECK(times(parse(text({10, 20, 20, 30}), skip)) == std::vector<double>{10, 20, 30});
+    CHECK(times(parse(text({10, 20, 30, 25}), skip)) == std::vector<double>{10, 20, 30});
+  }
+  SECTION("two bad rows are two lines") {
+    const crtrlog kept = parse(text({10, 20, 1000020, 15, 30, 40}), skip);
+    CHECK(times(kept) == std::vector<double>{10, 20, 30, 40});
+    CHECK(kept.skipped_lines == 2);
+  }
+  SECTION("a clock that goes back for good is an error, not lines to skip") {
+    std::vector<double> t{100000, 100010, 100020};
+    for (int k = 0; k < 150; ++k) t.push_back(10.0 * k);
+    CHECK_THAT(parse_error(text(t), skip),
+               Contains("test.crtrlog:5: the time goes back") && Contains("100 rows later"));
+    skip.max_out_of_order_rows = 1000;
+    CHECK(parse(text(t), skip).rows == 3);
+  }
 }
 
 TEST_CASE("crtrlog: random and mutated bytes parse or throw invalid_input, never crash", "[crtrlog]") {

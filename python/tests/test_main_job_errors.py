@@ -49,3 +49,18 @@ def test_resume_refuses_a_checkpoint_that_is_not_a_file(program, tmp_path):
     result = main_job(program, "--resume", str(run), timeout=20, preexec_fn=limit_memory)
     assert result.returncode == 1
     assert "checkpoint.ckpt is not a regular file" in result.stderr
+
+
+def test_one_time_stamp_outlier_is_one_bad_line(program, tmp_path, critterbot_log):
+    lines = critterbot_log.read_text().splitlines()
+    fields = lines[100].split(" ")
+    fields[0] = str(int(fields[0]) + 1_000_000)  # line 101 jumps 1000 s ahead; line 102 goes on as before
+    lines[100] = " ".join(fields)
+    log = tmp_path / "outlier.crtrlog"
+    log.write_text("\n".join(lines) + "\n")
+    strict = main_job(program, "--out", str(tmp_path), "--name", "strict", "--log", str(log))
+    assert strict.returncode == 1 and "outlier.crtrlog:101: time" in strict.stderr, strict.stderr
+    skipped = main_job(program, "--out", str(tmp_path), "--name", "skip", "--log", str(log), "--skip-malformed")
+    assert skipped.returncode == 0, skipped.stderr
+    assert skipped.stderr.count("skipped: ") == 1 and "outlier.crtrlog:101:" in skipped.stderr
+    assert "498 steps" in skipped.stdout and "0 empty bins, 1 malformed lines skipped" in skipped.stdout

@@ -67,6 +67,9 @@ struct crtrlog_options {
   /// lines followed by more data) are skipped and counted in crtrlog::skipped_lines. Errors in the header, an
   /// empty file, a line longer than max_line_length and read errors always throw.
   bool skip_malformed = false;
+  /// With skip_malformed, this many rows in a row dropped for a time before the last kept row's stop the parse:
+  /// the clock was set back, and skipping would drop the rest of the log (100: 1 s at 100 Hz).
+  std::size_t max_out_of_order_rows = 100;
   /// How many skip reasons (full "NAME:LINE: ..." messages) crtrlog::skip_reasons keeps.
   std::size_t max_skip_reasons = 8;
   /// A line longer than this many bytes stops the parse, even with skip_malformed (a real row is about 500
@@ -334,23 +337,89 @@ inline crtrlog parse_crtrlog(std::istream& in, std::string_view name_for_errors,
   detail::require(have_header, name, ":1: missing header: the file is empty or blank");
 
   // --- rows
+  // Time order. Say the kept rows end with q, p and row r is not after p. If r is not after q, or r == p,
+  // r is the bad line. If q < r < p, either p jumped ahead (an outlier) or r went back, and the next good
+  // row n decides: drop p if only that leaves the times increasing (n <= p), drop r if only that does
+  // (n <= r), and if both do, the one whose dropping leaves the smaller largest step. With no next row, r is
+  // dropped. So one bad time stamp costs one line, not the rest of the log.
   const std::size_t width = log.columns.size();
-  std::vector<double> row(width);
+  std::vector<double> row(width), pending(width);
+  std::size_t pending_line = 0;  // the line of r while q < r < p waits for the next row; 0: none
+  std::size_t behind = 0, behind_line = 0;  // rows dropped for their time since the last kept row
+  double behind_time = 0.0;
   std::string why;
-  double last_time = 0.0;
+  const auto last = [&](std::size_t back) { return log.time(log.rows - 1 - back); };
+  const auto keep = [&](const std::vector<double>& values, std::size_t number) {
+    log.values.insert(log.values.end(), values.begin(), values.end());
+    log.line_numbers.push_back(number);
+    ++log.rows;
+    behind = 0;
+  };
+  const auto drop_behind = [&](std::size_t number, double time) {
+    reject(number, "time ", time, " is not after the previous row's time ", last(0), " (line ",
+           log.line_numbers.back(), "; time stamps must increase strictly)");
+    if (behind++ == 0) {
+      behind_line = number;
+      behind_time = time;
+    }
+    // A clock set back for good is not a bad line: skipping would silently drop the rest of the log.
+    detail::require(behind < options.max_out_of_order_rows, name, ':', behind_line, ": the time goes back to ",
+                    behind_time, " after ", last(0), " (line ", log.line_numbers.back(), ") and is still behind it ",
+                    behind, " rows later: the clock jumped back, which is not a bad line to skip");
+  };
+  const auto drop_last_kept = [&](double next_time, std::size_t next_line) {
+    std::ostringstream around;
+    around.precision(17);
+    if (log.rows >= 2) around << "line " << log.line_numbers[log.rows - 2] << " has " << last(1) << ", ";
+    around << "line " << next_line << " has " << next_time;
+    const std::size_t number = log.line_numbers.back();
+    const double time = last(0);
+    log.values.resize(log.values.size() - width);
+    log.line_numbers.pop_back();
+    --log.rows;
+    reject(number, "time ", time, " is out of line with the rows around it (", around.str(),
+           "): a time stamp that jumped ahead");
+  };
+  // Decides a waiting row r against p, given the next good row's time (nullptr: none).
+  const auto resolve = [&](const double* next_time) {
+    if (pending_line == 0) return;
+    const std::size_t r_line = pending_line;
+    pending_line = 0;
+    const double r = pending[0], p = last(0);
+    const bool drop_r_works = next_time && *next_time > p, drop_p_works = next_time && *next_time > r;
+    bool drop_p = drop_p_works;
+    if (drop_p_works && drop_r_works) {
+      const double q = log.rows >= 2 ? last(1) : r;  // no row before p: no step from it
+      drop_p = std::max(r - q, *next_time - r) < std::max(log.rows >= 2 ? p - q : 0.0, *next_time - p);
+    }
+    if (drop_p) {
+      drop_last_kept(r, r_line);
+      keep(pending, r_line);
+    } else {
+      drop_behind(r_line, r);
+    }
+  };
+  // Strict mode reports the first bad line: a waiting row is decided before a later line's error.
+  const auto settle = [&] {
+    if (!options.skip_malformed) resolve(nullptr);
+  };
+
   while (reader.next(line)) {
     const std::size_t number = reader.number();
     if (impl::is_blank(line) && !reader.too_long()) {
       if (pending_blank++ == 0) first_pending_blank = number;
       continue;
     }
+    if (pending_blank > 0) settle();
     flush_blank_lines();
     // Not skippable: the line's end was not read, so there is no next line to go on with.
+    if (reader.too_long()) settle();
     detail::require(!reader.too_long(), name, ':', number, ": line longer than ", options.max_line_length,
                     " bytes (no line end within the bound; is this a .crtrlog file?)");
     const std::vector<std::string_view> fields = impl::split(line);
     if (fields.size() != width) {
       const bool truncated = fields.size() < width && !reader.had_newline();
+      settle();
       reject(number, "expected ", width, " values, got ", fields.size(),
              truncated ? " (truncated last line: no newline at the end)" : "");
       continue;
@@ -358,21 +427,23 @@ inline crtrlog parse_crtrlog(std::istream& in, std::string_view name_for_errors,
     bool good = true;
     for (std::size_t c = 0; c < width && good; ++c) {
       if (!impl::parse_number(fields[c], row[c], why)) {
+        settle();
         reject(number, "field ", c + 1, " (", log.columns[c], ") ", impl::quote(fields[c]), ' ', why);
         good = false;
       }
     }
     if (!good) continue;
-    if (log.rows > 0 && !(row[0] > last_time)) {
-      reject(number, "time ", row[0], " is not after the previous row's time ", last_time,
-             " (time stamps must increase strictly)");
-      continue;
+    resolve(&row[0]);
+    if (log.rows == 0 || row[0] > last(0)) {
+      keep(row, number);
+    } else if (row[0] == last(0) || (log.rows >= 2 && row[0] <= last(1))) {
+      drop_behind(number, row[0]);
+    } else {
+      pending.swap(row);  // q < r < p: the next row decides
+      pending_line = number;
     }
-    last_time = row[0];
-    log.values.insert(log.values.end(), row.begin(), row.end());
-    log.line_numbers.push_back(number);
-    ++log.rows;
   }
+  resolve(nullptr);
   // Blank lines still pending are at the end of the file: allowed.
   return log;
 }
