@@ -15,7 +15,9 @@ using nexting::critterbot::crtrlog;
 using nexting::critterbot::crtrlog_options;
 using nexting::critterbot::parse_crtrlog;
 using nexting::critterbot::read_crtrlog;
+using nexting::critterbot::long_gap_policy;
 using nexting::critterbot::resample_10hz;
+using nexting::critterbot::resample_options;
 using nexting::critterbot::resampled_log;
 using nexting::critterbot::sensor_count;
 using nexting::critterbot::sensor_index;
@@ -250,13 +252,52 @@ TEST_CASE("crtrlog: resampling holds values through empty bins and missing readi
     CHECK_THROWS_WITH(resample_10hz(bad), Contains("not after"));
     bad = s;
     bad.times[5] = 1e15;
-    CHECK_THROWS_WITH(resample_10hz(bad), Contains("more than 10000000 samples"));
+    CHECK_THROWS_WITH(resample_10hz(bad), Contains("gap of"));
     CHECK_THROWS_AS(resample_10hz(s, 4), invalid_input);
     CHECK(resample_10hz(s, 5).times.size() == 5);
     bad = s;
     bad.values.resize(6, 3);
     CHECK_THROWS_AS(resample_10hz(bad), invalid_input);
   }
+}
+
+TEST_CASE("crtrlog: a long gap is an error naming its line, or held and cut short", "[crtrlog]") {
+  sensor_log s;
+  s.source = "gap.crtrlog";
+  s.times.resize(6);
+  s.times << 1000, 1100, 1200, 999001200, 999001300, 999001400;  // a gap of 999,000,000 ms after the third row
+  s.values = Eigen::MatrixXd::Zero(6, static_cast<Eigen::Index>(sensor_count));
+  s.values.col(0) << 1, 2, 3, 4, 5, 6;
+  s.line_numbers = {2, 3, 4, 6, 7, 8};
+  CHECK_THROWS_WITH(resample_10hz(s), Contains("gap.crtrlog:6: a gap of 999000000 ms after line 4") &&
+                                          Contains("longer than 1000 ms") && Contains("hold"));
+  s.line_numbers.clear();  // without line numbers, the row is named
+  CHECK_THROWS_WITH(resample_10hz(s), Contains("gap.crtrlog: row 3: a gap of 999000000 ms after row 2"));
+
+  resample_options hold;
+  hold.long_gaps = long_gap_policy::hold;
+  const resampled_log out = resample_10hz(s, hold);
+  // The gap is cut to 1000 ms: nine held samples between 1200 and the row after the gap, not ten million.
+  REQUIRE(out.times.size() == 15);
+  CHECK(out.long_gaps == 1);
+  CHECK(out.cut_ms == 999000000.0 - 1000.0);
+  CHECK(out.empty_bins == 9);
+  CHECK(out.times[2] == 1200.0);
+  CHECK(out.times[3] == 1300.0);
+  CHECK(out.times[12] == 999001200.0);  // true times after the gap
+  CHECK(out.times[14] - out.times[12] == 200.0);
+  Eigen::VectorXd expected(15);
+  expected << 1, 2, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 4, 5, 6;
+  CHECK(out.values.col(0) == expected);
+
+  // A gap of exactly the limit is an ordinary gap, and the limit can be set.
+  s.times << 1000, 1100, 1200, 2200, 2300, 2400;
+  CHECK(resample_10hz(s).long_gaps == 0);
+  resample_options tight;
+  tight.max_gap_ms = 500;
+  CHECK_THROWS_WITH(resample_10hz(s, tight), Contains("longer than 500 ms"));
+  tight.max_gap_ms = 50;
+  CHECK_THROWS_WITH(resample_10hz(s, tight), Contains("max_gap_ms"));
 }
 
 TEST_CASE("crtrlog: unittesting01 parses generically but has no sensor columns", "[crtrlog]") {

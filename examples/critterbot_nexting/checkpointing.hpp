@@ -30,7 +30,8 @@ inline std::string experiment_identity(const options& opt, const nexting::runtim
                                        const std::vector<std::size_t>& targets, std::size_t gvfs) {
   std::ostringstream text;
   text << "critterbot_nexting seed " << opt.seed << " scalar " << (opt.use_double ? "float64" : "float32")
-       << " source " << (opt.log.empty() ? std::string("simulator") : "log " + opt.log) << " gvfs " << gvfs
+       << " source " << (opt.log.empty() ? std::string("simulator") : "log " + opt.log)
+       << (opt.hold_long_gaps ? " long gaps held" : "") << " gvfs " << gvfs
        << " n " << coder.dimension() << " layout";
   for (const auto& spec : coder.layout()) {
     text << " " << (spec.type == nexting::tiling_spec::kind::strip ? 's' : 'j') << spec.resolution << "x"
@@ -98,6 +99,7 @@ inline std::string encode_options(const options& opt) {
   out.put<std::int64_t>(opt.steps);
   out.put<std::uint8_t>(opt.realtime);
   out.put<std::uint8_t>(opt.hold_missing);
+  out.put<std::uint8_t>(opt.hold_long_gaps);
   return std::move(out.bytes());
 }
 
@@ -112,6 +114,7 @@ inline options resumed_options(const options& given, const nexting::io::checkpoi
   const auto steps = in.get<std::int64_t>("the steps");
   const bool realtime = in.get<std::uint8_t>("realtime") != 0;
   o.hold_missing = in.get<std::uint8_t>("the missing-value policy") != 0;
+  o.hold_long_gaps = in.get<std::uint8_t>("the long-gap policy") != 0;
   in.finish();
   if (!given.steps_given) o.steps = static_cast<long>(steps);
   o.realtime = given.realtime || realtime;

@@ -25,6 +25,7 @@ struct options {
   bool analyze = true;  // learning curves, comparison learners, offline optimum, figures and report
   long checkpoint_every = 0;  // 0: no checkpoints
   bool hold_missing = false;  // --missing hold: keep a sensor's last reading when one is NaN or infinite
+  bool hold_long_gaps = false;  // --long-gaps hold: hold a log's readings across a gap over 1 s, cut to 1 s
   std::string resume;         // a run folder to continue from its checkpoint
 };
 
@@ -36,6 +37,8 @@ inline const char* usage_text() {
          "  --steps N       steps of 100 ms to run (default 120000, the paper's 3 h 20 min)\n"
          "  --log FILE      replay a .crtrlog log (resampled to 10 Hz) instead of the simulator\n"
          "  --skip-malformed  skip and count malformed log lines instead of stopping at the first\n"
+         "  --long-gaps error|hold  a gap of over 1 s between two log rows stops the run naming the line\n"
+         "                  (error, the default), or the readings are held across it, cut to 1 s (hold)\n"
          "  --realtime      pace the loop at 10 Hz, as on the robot, and report the cycle-time budget\n"
          "  --seed S        seed of the simulator, the tile offsets and the chosen features (default 1)\n"
          "  --out DIR       where run folders are made (default runs)\n"
@@ -100,6 +103,11 @@ inline options parse(int argc, char** argv) {
       const std::string policy = value();
       if (policy != "error" && policy != "hold") throw usage_error("--missing needs 'error' or 'hold', got '" + policy + "'");
       o.hold_missing = policy == "hold";
+    } else if (arg == "--long-gaps") {
+      const std::string policy = value();
+      if (policy != "error" && policy != "hold")
+        throw usage_error("--long-gaps needs 'error' or 'hold', got '" + policy + "'");
+      o.hold_long_gaps = policy == "hold";
     } else if (arg == "--checkpoint-every") {
       o.checkpoint_every = parse_count(value(), arg);
     } else if (arg == "--resume") {

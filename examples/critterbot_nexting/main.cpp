@@ -78,16 +78,19 @@ class simulator_source : public source {
 };
 
 /// A .crtrlog log resampled to 10 Hz. Samples before every sensor has had a first reading are skipped;
-/// later gaps hold the last reading (the resampler counts them).
+/// later gaps hold the last reading (the resampler counts them). A gap over 1 s is an error, or with
+/// hold_long_gaps is held cut to 1 s.
 class log_source : public source {
  public:
-  log_source(const std::string& path, bool skip_malformed) : path_(path) {
+  log_source(const std::string& path, bool skip_malformed, bool hold_long_gaps) : path_(path) {
     cb::crtrlog_options options;
     options.skip_malformed = skip_malformed;
     const cb::crtrlog log = cb::read_crtrlog(path, options);
     skipped_lines_ = log.skipped_lines;
     for (const std::string& reason : log.skip_reasons) std::fprintf(stderr, "skipped: %s\n", reason.c_str());
-    resampled_ = cb::resample_10hz(cb::to_sensors(log));
+    cb::resample_options resampling;
+    if (hold_long_gaps) resampling.long_gaps = cb::long_gap_policy::hold;
+    resampled_ = cb::resample_10hz(cb::to_sensors(log), resampling);
     const Eigen::Index rows = resampled_.values.rows();
     while (next_ < rows && !resampled_.values.row(next_).allFinite()) ++next_;
     skipped_ = next_;
@@ -104,7 +107,11 @@ class log_source : public source {
     std::ostringstream s;
     s << "log " << path_ << " (" << resampled_.values.rows() << " samples at 10 Hz, " << skipped_
       << " leading samples skipped before every sensor had a reading, " << resampled_.empty_bins << " empty bins, "
-      << skipped_lines_ << " malformed lines skipped)";
+      << skipped_lines_ << " malformed lines skipped";
+    if (resampled_.long_gaps > 0)
+      s << ", " << resampled_.long_gaps << " long gap" << (resampled_.long_gaps == 1 ? "" : "s") << " cut to 1000 ms ("
+        << static_cast<long long>(resampled_.cut_ms) << " ms left out)";
+    s << ")";
     return s.str();
   }
   std::string save_state() const override { return std::to_string(next_); }
@@ -181,7 +188,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
   if (opt.log.empty())
     input = std::make_unique<simulator_source>(opt.seed);
   else
-    input = std::make_unique<log_source>(opt.log, opt.skip_malformed);
+    input = std::make_unique<log_source>(opt.log, opt.skip_malformed, opt.hold_long_gaps);
   long steps = opt.steps;
   if (input->remaining() >= 0) {
     if (!opt.steps_given || input->remaining() < steps) steps = input->remaining();

@@ -8,7 +8,7 @@ power question, with the same GVF indices as the C++ main job (``sensor_gvf``, `
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import List, Sequence
 
 import numpy as np
@@ -122,17 +122,23 @@ class SensorLog:
     times: np.ndarray
     values: np.ndarray
     missing: np.ndarray
+    #: The file line of each row, for messages (empty: rows are named by index).
+    line_numbers: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
 
 
 @dataclass(frozen=True)
 class ResampledLog:
-    """Sensors on a uniform 100 ms grid (the last reading in each bin, else the previous sample's)."""
+    """Sensors on a uniform 100 ms grid (the last reading in each bin, else the previous sample's). ``times``
+    jumps at each gap over ``max_gap_ms`` held with ``long_gaps="hold"``: ``long_gaps`` counts those gaps and
+    ``cut_ms`` is the time cut out of them."""
 
     source: str
     times: np.ndarray
     values: np.ndarray
     held: np.ndarray
     empty_bins: int
+    long_gaps: int = 0
+    cut_ms: float = 0.0
 
     def complete_rows(self) -> np.ndarray:
         """The samples from the first one at which every sensor has a reading (as the C++ main job)."""
@@ -153,19 +159,24 @@ def read_crtrlog(path, *, skip_malformed: bool = False, max_skip_reasons: int = 
 def to_sensors(log: CrtrLog) -> SensorLog:
     """The 53 sensors of a log, in ``sensor_names`` order (raw units, NaN where missing)."""
     d = _nexting.critterbot._to_sensors(log.source, log.columns, log.values, log.line_numbers)
-    return SensorLog(log.source, d["times"], d["values"], d["missing"])
+    return SensorLog(log.source, d["times"], d["values"], d["missing"], d["line_numbers"])
 
 
-def resample_10hz(log) -> ResampledLog:
-    """A SensorLog (or a CrtrLog) resampled to the paper's 10 Hz."""
+def resample_10hz(log, *, long_gaps: str = "error", max_gap_ms: float = 1000.0) -> ResampledLog:
+    """A SensorLog (or a CrtrLog) resampled to the paper's 10 Hz. A gap between two rows longer than
+    ``max_gap_ms`` raises ValueError naming the line after it, or with ``long_gaps="hold"`` the readings are
+    held across it cut to ``max_gap_ms`` (so a gap of days costs ten samples, not millions)."""
     if isinstance(log, CrtrLog):
         log = to_sensors(log)
-    d = _nexting.critterbot._resample_10hz(log.source, log.times, log.values)
-    return ResampledLog(log.source, d["times"], d["values"], d["held"], int(d["empty_bins"]))
+    d = _nexting.critterbot._resample_10hz(log.source, log.times, log.values, log.line_numbers, str(long_gaps),
+                                           float(max_gap_ms))
+    return ResampledLog(log.source, d["times"], d["values"], d["held"], int(d["empty_bins"]), int(d["long_gaps"]),
+                        float(d["cut_ms"]))
 
 
-def load_log(path, *, skip_malformed: bool = False) -> np.ndarray:
+def load_log(path, *, skip_malformed: bool = False, long_gaps: str = "error") -> np.ndarray:
     """A log's complete 10 Hz samples, T x 53 raw readings: read, map, resample, drop the leading
-    samples before every sensor has a reading. What the C++ main job replays with --log."""
-    return resample_10hz(read_crtrlog(path, skip_malformed=skip_malformed)).complete_rows()
+    samples before every sensor has a reading. What the C++ main job replays with --log (and
+    ``long_gaps="hold"`` with --long-gaps hold)."""
+    return resample_10hz(read_crtrlog(path, skip_malformed=skip_malformed), long_gaps=long_gaps).complete_rows()
 

@@ -227,12 +227,16 @@ void bind_critterbot(py::module_& m) {
         d["times"] = array_of(s.times);
         d["values"] = rows_of(s.values);
         d["missing"] = array_of<std::int64_t>(s.missing);
+        d["line_numbers"] = array_of<std::int64_t>(s.line_numbers);
         return d;
       },
       py::arg("source"), py::arg("columns"), py::arg("values"), py::arg("line_numbers"));
   m.def(
       "_resample_10hz",
-      [](const std::string& source, const py::handle& times, const py::handle& values) {
+      [](const std::string& source, const py::handle& times, const py::handle& values, const py::handle& line_numbers,
+         const std::string& long_gaps, double max_gap_ms) {
+        detail::require(long_gaps == "error" || long_gaps == "hold", "resample_10hz: long_gaps must be 'error' or 'hold', got '",
+                        long_gaps, "'");
         auto t = as_array<double>(times, "times", {-1});
         auto v = as_array<double>(values, "values", {t.shape(0), static_cast<long>(cb::sensor_count)});
         cb::sensor_log log;
@@ -240,15 +244,25 @@ void bind_critterbot(py::module_& m) {
         log.times = Eigen::Map<const Eigen::VectorXd>(t.data(), t.shape(0));
         log.values = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
             v.data(), v.shape(0), v.shape(1));
-        const cb::resampled_log r = cb::resample_10hz(log);
+        if (!line_numbers.is_none() && py::len(line_numbers) > 0) {  // none or empty: rows are named by index
+          auto lines = as_array<std::int64_t>(line_numbers, "line_numbers", {t.shape(0)});
+          log.line_numbers.assign(lines.data(), lines.data() + lines.size());
+        }
+        cb::resample_options options;
+        options.long_gaps = long_gaps == "hold" ? cb::long_gap_policy::hold : cb::long_gap_policy::error;
+        options.max_gap_ms = max_gap_ms;
+        const cb::resampled_log r = cb::resample_10hz(log, options);
         py::dict d;
         d["times"] = array_of(r.times);
         d["values"] = rows_of(r.values);
         d["held"] = array_of<std::int64_t>(r.held);
         d["empty_bins"] = r.empty_bins;
+        d["long_gaps"] = r.long_gaps;
+        d["cut_ms"] = r.cut_ms;
         return d;
       },
-      py::arg("source"), py::arg("times"), py::arg("values"));
+      py::arg("source"), py::arg("times"), py::arg("values"), py::arg("line_numbers") = py::none(),
+      py::arg("long_gaps") = "error", py::arg("max_gap_ms") = 1000.0);
 
   py::class_<py_simulator>(m, "PenSimulator",
                            "The synthetic pen: a Critterbot following the walls of a 2 m pen with a lamp, under the "

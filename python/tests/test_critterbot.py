@@ -2,6 +2,7 @@
 
 import json
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -127,3 +128,31 @@ def test_python_replays_a_log_as_the_main_job_does(build_dir, tmp_path, critterb
     np.testing.assert_array_equal(raw, np.load(folder / "sensors.npy"))
     _, _, predictions = python_run(raw, 2)
     np.testing.assert_array_equal(predictions[:, manifest["prediction_gvfs"]], np.load(folder / "predictions.npy")[1:])
+
+
+def test_a_long_gap_in_a_log_is_an_error_or_held_in_little_memory(tmp_path, critterbot_log):
+    lines = critterbot_log.read_text().splitlines()
+    for i in range(2500, len(lines)):
+        fields = lines[i].split(" ")
+        fields[0] = str(int(fields[0]) + 999_000_000)
+        lines[i] = " ".join(fields)
+    log = tmp_path / "gap.crtrlog"
+    log.write_text("\n".join(lines) + "\n")
+    # In a child limited to 2 GiB, so that resampling into millions of frozen samples cannot eat the machine.
+    script = f"""
+import resource, sys
+resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
+import nexting as nx
+cb = nx.critterbot
+try:
+    cb.load_log({str(log)!r})
+    sys.exit("no error for the gap")
+except ValueError as e:
+    assert "gap.crtrlog:2501: a gap of 999000010 ms after line 2500" in str(e), e
+held = cb.load_log({str(log)!r}, long_gaps="hold")
+assert held.shape[1] == 53 and 490 < len(held) < 520, held.shape
+r = cb.resample_10hz(cb.read_crtrlog({str(log)!r}), long_gaps="hold", max_gap_ms=500)
+assert r.long_gaps == 1 and r.cut_ms > 998e6 and r.times[-1] > 1e12 and (np.diff(r.times) > 0).all()
+"""
+    result = subprocess.run([sys.executable, "-c", "import numpy as np\n" + script], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr + result.stdout

@@ -1,6 +1,7 @@
 """The C++ main job on bad arguments and bad input: a clear error naming what was wrong, and nothing
 written where it should not be."""
 
+import json
 import subprocess
 
 import pytest
@@ -64,3 +65,29 @@ def test_one_time_stamp_outlier_is_one_bad_line(program, tmp_path, critterbot_lo
     assert skipped.returncode == 0, skipped.stderr
     assert skipped.stderr.count("skipped: ") == 1 and "outlier.crtrlog:101:" in skipped.stderr
     assert "498 steps" in skipped.stdout and "0 empty bins, 1 malformed lines skipped" in skipped.stdout
+
+
+def gap_log(critterbot_log, tmp_path):
+    """The shared log with every row from line 2501 on 999,000,000 ms later: one gap of 11.6 days."""
+    lines = critterbot_log.read_text().splitlines()
+    for i in range(2500, len(lines)):
+        fields = lines[i].split(" ")
+        fields[0] = str(int(fields[0]) + 999_000_000)
+        lines[i] = " ".join(fields)
+    log = tmp_path / "gap.crtrlog"
+    log.write_text("\n".join(lines) + "\n")
+    return log
+
+
+def test_a_long_gap_is_an_error_or_held_in_little_memory(program, tmp_path, critterbot_log):
+    log = gap_log(critterbot_log, tmp_path)
+    result = main_job(program, "--out", str(tmp_path), "--name", "gap", "--log", str(log), preexec_fn=limit_memory)
+    assert result.returncode == 1, result.stdout
+    assert "gap.crtrlog:2501: a gap of 999000010 ms after line 2500" in result.stderr
+    assert "--long-gaps hold" in result.stderr and not (tmp_path / "gap").exists()
+    held = main_job(program, "--out", str(tmp_path), "--name", "gap", "--log", str(log), "--long-gaps", "hold",
+                    preexec_fn=limit_memory)
+    assert held.returncode == 0, held.stderr
+    assert "1 long gap cut to 1000 ms" in held.stdout
+    manifest = json.loads((tmp_path / "gap" / "manifest.json").read_text())
+    assert manifest["steps"] < 520 and manifest["peak_rss_mb"] < 300

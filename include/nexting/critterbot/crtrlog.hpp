@@ -472,6 +472,8 @@ struct sensor_log {
   Eigen::MatrixXd values;
   /// Per sensor, how many rows have it missing (NaN).
   std::array<std::size_t, sensor_count> missing{};
+  /// The 1-based file line of each row (crtrlog::line_numbers), for messages; may be empty.
+  std::vector<std::size_t> line_numbers;
 };
 
 /// Maps a log's columns to the 53 sensors, using each sensor's log_column; the OverheatingFlag is bit 0x1 of
@@ -494,6 +496,7 @@ inline sensor_log to_sensors(const crtrlog& log) {
   const auto rows = static_cast<Eigen::Index>(log.rows);
   sensor_log out;
   out.source = log.source;
+  out.line_numbers = log.line_numbers;
   out.times.resize(rows);
   out.values.resize(rows, static_cast<Eigen::Index>(sensor_count));
   for (Eigen::Index r = 0; r < rows; ++r) out.times[r] = log.time(static_cast<std::size_t>(r));
@@ -527,9 +530,24 @@ inline sensor_log to_sensors(const crtrlog& log) {
 /// The paper's time step in ms (10 Hz).
 inline constexpr double resample_period_ms = 100.0;
 
+/// What resample_10hz does with a gap between two rows longer than resample_options::max_gap_ms.
+enum class long_gap_policy {
+  error,  ///< throw invalid_input naming the line after the gap and its length (the default)
+  hold,   ///< hold the readings over the gap cut to max_gap_ms: the rows after it are moved earlier
+};
+
+struct resample_options {
+  /// The longest gap between two rows that is resampled as it is (held over its empty bins); at least 100.
+  double max_gap_ms = 1000.0;
+  long_gap_policy long_gaps = long_gap_policy::error;
+  /// More samples than this is an error (10,000,000 samples of 53 doubles are 4.2 GB).
+  std::size_t max_samples = 10'000'000;
+};
+
 /// A sensor_log resampled to 10 Hz (see the header comment for the rule).
 struct resampled_log {
-  /// Sample k's time t0 + 100k in ms: the start of its bin [t0 + 100k, t0 + 100(k+1)).
+  /// Sample k's time in ms: the start of its 100 ms bin, t0 + 100k plus the time cut out of long gaps before
+  /// it (so uniform, except for a jump at each long gap held with long_gap_policy::hold).
   Eigen::VectorXd times;
   /// K×53 samples in the order of critterbot::sensors(), raw units; NaN until a sensor's first value.
   Eigen::MatrixXd values;
@@ -538,35 +556,73 @@ struct resampled_log {
   std::array<std::size_t, sensor_count> held{};
   /// How many bins contained no row at all (gaps longer than 100 ms).
   std::size_t empty_bins = 0;
+  /// How many gaps longer than max_gap_ms were cut to it (long_gap_policy::hold), and the ms cut out.
+  std::size_t long_gaps = 0;
+  double cut_ms = 0.0;
 };
 
 /// Resamples to a uniform 100 ms grid starting at the first row's time: sample k takes, per sensor, the last
-/// non-missing value in [t0 + 100k, t0 + 100(k+1)), else holds the previous sample's value. The number of
-/// samples is floor((t_last - t0) / 100) + 1 (0 for an empty log). Throws invalid_input if the times are not
-/// strictly increasing and finite, if the shapes disagree, or if there would be more than max_samples
-/// samples.
-inline resampled_log resample_10hz(const sensor_log& log, std::size_t max_samples = 10'000'000) {
+/// non-missing value in its bin, else holds the previous sample's value. A gap between rows longer than
+/// options.max_gap_ms throws invalid_input naming the line after it, or (long_gap_policy::hold) is cut to
+/// max_gap_ms, so the samples held over it, and the memory, stay bounded whatever its length. Without long
+/// gaps the number of samples is floor((t_last - t0) / 100) + 1 (0 for an empty log). Throws invalid_input
+/// if the times are not strictly increasing and finite, if the shapes disagree, or if there would be more
+/// than options.max_samples samples.
+inline resampled_log resample_10hz(const sensor_log& log, const resample_options& options) {
   const Eigen::Index rows = log.times.size();
   const auto width = static_cast<Eigen::Index>(sensor_count);
   detail::require(log.values.rows() == rows && log.values.cols() == width, log.source,
                   ": sensor_log is inconsistent: ", log.times.size(), " times for a ", log.values.rows(), "x",
                   log.values.cols(), " matrix (expected ", sensor_count, " columns)");
+  detail::require(log.line_numbers.empty() || log.line_numbers.size() == static_cast<std::size_t>(rows),
+                  log.source, ": sensor_log has ", log.line_numbers.size(), " line numbers for ", rows, " rows");
+  detail::require(options.max_gap_ms >= resample_period_ms && std::isfinite(options.max_gap_ms), log.source,
+                  ": resample_options::max_gap_ms must be at least ", resample_period_ms, ", got ",
+                  options.max_gap_ms);
+  // "NAME:LINE" or "NAME: row R" (0-based), for messages about one row.
+  const auto where = [&](Eigen::Index r) {
+    std::ostringstream text;
+    if (log.line_numbers.empty())
+      text << log.source << ": row " << r;
+    else
+      text << log.source << ':' << log.line_numbers[static_cast<std::size_t>(r)];
+    return text.str();
+  };
+  const auto which = [&](Eigen::Index r) {
+    return log.line_numbers.empty() ? "row " + std::to_string(r)
+                                    : "line " + std::to_string(log.line_numbers[static_cast<std::size_t>(r)]);
+  };
   resampled_log out;
   if (rows == 0) {
     out.values.resize(0, width);
     return out;
   }
+  // First pass: check the times and gaps, and find the span once long gaps are cut.
+  double cut = 0.0;
   for (Eigen::Index r = 0; r < rows; ++r) {
-    detail::require(std::isfinite(log.times[r]), log.source, ": time ", log.times[r], " of row ", r,
-                    " is not finite");
-    if (r > 0 && !(log.times[r] > log.times[r - 1]))
-      detail::fail(log.source, ": time ", log.times[r], " of row ", r,
-                   " is not after the previous row's time ", log.times[r - 1]);
+    detail::require(std::isfinite(log.times[r]), where(r), ": time ", log.times[r], " is not finite");
+    if (r == 0) continue;
+    const double gap = log.times[r] - log.times[r - 1];
+    if (!(gap > 0.0))
+      detail::fail(where(r), ": time ", log.times[r], " is not after the previous row's time ", log.times[r - 1]);
+    if (gap > options.max_gap_ms) {
+      std::ostringstream text;
+      text.precision(17);
+      text << where(r) << ": a gap of " << gap << " ms after " << which(r - 1) << " (time " << log.times[r - 1]
+           << "): longer than " << options.max_gap_ms
+           << " ms; to hold the readings across it, cut to that length: --long-gaps hold (critterbot_nexting), "
+              "long_gaps=\"hold\" (Python), long_gap_policy::hold (C++)";
+      if (options.long_gaps == long_gap_policy::error) throw invalid_input(text.str());
+      cut += gap - options.max_gap_ms;
+      ++out.long_gaps;
+    }
   }
+  out.cut_ms = cut;
   const double t0 = log.times[0];
-  const double span = (log.times[rows - 1] - t0) / resample_period_ms;
-  detail::require(std::isfinite(span) && span < static_cast<double>(max_samples), log.source, ": resampling ",
-                  log.times[rows - 1] - t0, " ms at 100 ms would give more than ", max_samples, " samples");
+  const double span = (log.times[rows - 1] - cut - t0) / resample_period_ms;
+  detail::require(std::isfinite(span) && span < static_cast<double>(options.max_samples), log.source,
+                  ": resampling ", log.times[rows - 1] - cut - t0, " ms at 100 ms would give more than ",
+                  options.max_samples, " samples");
   const auto samples = static_cast<Eigen::Index>(std::floor(span)) + 1;
 
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
@@ -576,12 +632,16 @@ inline resampled_log resample_10hz(const sensor_log& log, std::size_t max_sample
       Eigen::Matrix<double, 1, Eigen::Dynamic>::Constant(width, nan);
   std::array<bool, sensor_count> fresh{};
   Eigen::Index r = 0;
+  double shift = 0.0;  // the time cut out of the long gaps up to the last row taken
   for (Eigen::Index k = 0; k < samples; ++k) {
-    out.times[k] = t0 + resample_period_ms * static_cast<double>(k);
     fresh.fill(false);
     bool any_row = false;
-    // Row r belongs to bin floor((t_r - t0) / 100); the bins are visited in order.
-    while (r < rows && std::floor((log.times[r] - t0) / resample_period_ms) <= static_cast<double>(k)) {
+    // Row r belongs to bin floor((t_r - the time cut before it - t0) / 100); the bins are visited in order.
+    while (r < rows) {
+      const double gap = r > 0 ? log.times[r] - log.times[r - 1] : 0.0;
+      const double row_shift = gap > options.max_gap_ms ? shift + (gap - options.max_gap_ms) : shift;
+      if (std::floor((log.times[r] - row_shift - t0) / resample_period_ms) > static_cast<double>(k)) break;
+      shift = row_shift;
       any_row = true;
       for (Eigen::Index s = 0; s < width; ++s) {
         const double v = log.values(r, s);
@@ -592,12 +652,20 @@ inline resampled_log resample_10hz(const sensor_log& log, std::size_t max_sample
       }
       ++r;
     }
+    out.times[k] = t0 + resample_period_ms * static_cast<double>(k) + shift;
     if (!any_row) ++out.empty_bins;
     for (std::size_t s = 0; s < sensor_count; ++s)
       if (!fresh[s]) ++out.held[s];
     out.values.row(k) = previous;
   }
   return out;
+}
+
+/// resample_10hz with the default options, and at most max_samples samples.
+inline resampled_log resample_10hz(const sensor_log& log, std::size_t max_samples = 10'000'000) {
+  resample_options options;
+  options.max_samples = max_samples;
+  return resample_10hz(log, options);
 }
 
 /// Convenience: resample_10hz(to_sensors(log)).
