@@ -17,8 +17,11 @@
 #include <nexting/eval/returns.hpp>
 #include <nexting/io/npy.hpp>
 #include <nexting/nexting.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
+
+#include "files.hpp"
 
 namespace critterbot_nexting {
 
@@ -287,8 +290,8 @@ evaluation evaluate_run(const std::filesystem::path& analysis_dir, const online_
     for (Eigen::Index k = 0; k < 3; ++k) light_curves[5 * w + 2 + static_cast<std::size_t>(k)] = other_rmse(row, k);
   }
   nexting::io::write_npy((analysis_dir / "light0_8s_curves.npy").string(), light_curves, {windows, 5});
-  std::ofstream(analysis_dir / "light0_8s_curve_names.json")
-      << "[\"TD(lambda), lambda = 0.9\", \"offline optimum\", \"TD(0)\", \"TD(1)\", \"bias only\"]\n";
+  write_file_atomically(analysis_dir / "light0_8s_curve_names.json",
+                        "[\"TD(lambda), lambda = 0.9\", \"offline optimum\", \"TD(0)\", \"TD(1)\", \"bias only\"]\n");
   return e;
 }
 
@@ -332,7 +335,7 @@ inline std::string format_evaluation(const evaluation& e, bool markdown) {
 
 /// analysis/summary.json: the evaluation's numbers for scripts.
 inline void write_evaluation_json(const std::filesystem::path& path, const evaluation& e) {
-  std::ofstream j(path);
+  std::ostringstream j;
   const auto num = [](double v) { return std::isfinite(v) ? format_number(v, "%.9g") : std::string("null"); };
   j << "{\"steps\": " << e.steps << ", \"fitted_steps\": " << e.fitted_steps << ", \"ridge\": " << num(e.ridge)
     << ", \"final_span_minutes\": " << num(e.final_span_minutes) << ", \"light_8s\": {\"td_lambda\": " << num(e.light_td)
@@ -342,12 +345,13 @@ inline void write_evaluation_json(const std::filesystem::path& path, const evalu
     << ", \"diverged\": " << e.diverged << ", \"non_finite_weights\": " << e.non_finite_weights
     << ", \"growing\": " << e.growing << ", \"seconds\": {\"returns\": " << num(e.seconds_returns)
     << ", \"optimum\": " << num(e.seconds_optimum) << ", \"replay\": " << num(e.seconds_replay) << "}}\n";
+  write_file_atomically(path, j.str());
 }
 
 /// report.md in the run folder: the table and the figures.
 inline void write_report(const std::filesystem::path& folder, const evaluation& e, const std::string& run_summary,
                          bool figures) {
-  std::ofstream md(folder / "report.md");
+  std::ostringstream md;
   md << "# Nexting run: evaluation\n\n"
      << "Normalised RMSE is the RMSE of a prediction against its return, times (1 - gamma), over the "
         "steps where the return is defined to 1e-3 of the signal range. The offline optimum is equation 5 "
@@ -359,6 +363,7 @@ inline void write_report(const std::filesystem::path& folder, const evaluation& 
        << "![Fig. 4: learning curves](fig4_learning_curves.png)\n\n"
        << "![Fig. 5: power prediction with state-dependent gamma](fig5_power.png)\n\n";
   md << "## Run\n\n```\n" << run_summary << "```\n";
+  write_file_atomically(folder / "report.md", md.str());
 }
 
 }  // namespace critterbot_nexting

@@ -370,7 +370,6 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
   summary.clamped = normalise.clamp_counts();
   summary.held = missing.held_counts();
   summary.light = light.evaluate();
-  write_manifest(folder, opt, input->describe(), coder, bank, targets, recorded, summary);
   std::string text = format_summary(summary, folder);
   if (analysis) {
     write_evaluation_json(folder / "analysis" / "summary.json", results);
@@ -384,8 +383,9 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
 #endif
     write_report(folder, results, text, figures);
   }
+  write_file_atomically(folder / "summary.txt", text);
+  write_manifest(folder, opt, input->describe(), coder, bank, targets, recorded, summary);  // last: complete
   std::fputs(text.c_str(), stdout);
-  std::ofstream(folder / "summary.txt") << text;
   return 0;
 }
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "files.hpp"
 
 namespace critterbot_nexting {
 
@@ -147,12 +148,13 @@ inline std::string json_string(const std::string& text) {
   return out + "\"";
 }
 
+/// Writes manifest.json atomically: it says the run is complete, so the job writes it last.
 template <class Scalar>
 void write_manifest(const std::filesystem::path& folder, const options& opt, const std::string& source,
                     const nexting::runtime_tile_coder& coder, const nexting::learner_bank<Scalar>& bank,
                     const std::vector<std::size_t>& targets, const std::vector<std::size_t>& recorded,
                     const run_summary& summary) {
-  std::ofstream j(folder / "manifest.json");
+  std::ostringstream j;
   j << "{\n  \"program\": \"critterbot_nexting\",\n  \"nexting_version\": " << json_string(NEXTING_VERSION_STRING)
     << ",\n  \"eigen_version\": \"" << EIGEN_WORLD_VERSION << '.' << EIGEN_MAJOR_VERSION << '.' << EIGEN_MINOR_VERSION
     << "\",\n  \"compiler\": " << json_string(__VERSION__) << ",\n  \"source\": " << json_string(source)
@@ -212,7 +214,7 @@ void write_manifest(const std::filesystem::path& folder, const options& opt, con
   for (std::size_t k = 0; k < summary.light.size(); ++k)
     j << (k ? ", " : "") << json_string(summary.light[k].name) << ": " << json_number(summary.light[k].normalised_rmse);
   j << "}\n}\n";
-  nexting::detail::require(static_cast<bool>(j.flush()), "cannot write ", (folder / "manifest.json").string());
+  write_file_atomically(folder / "manifest.json", j.str());
 }
 
 inline std::string format_summary(const run_summary& s, const std::filesystem::path& folder) {

@@ -91,3 +91,49 @@ def test_a_long_gap_is_an_error_or_held_in_little_memory(program, tmp_path, crit
     assert "1 long gap cut to 1000 ms" in held.stdout
     manifest = json.loads((tmp_path / "gap" / "manifest.json").read_text())
     assert manifest["steps"] < 520 and manifest["peak_rss_mb"] < 300
+
+
+@pytest.mark.parametrize("target", ["sensors.npy", "weights.npy", "step_times_us.npy", "summary.txt.tmp",
+                                    "manifest.json.tmp"])
+def test_a_failed_write_stops_the_run_naming_the_file_and_the_reason(program, tmp_path, target):
+    run = tmp_path / "full"
+    run.mkdir()
+    (run / target).symlink_to("/dev/full")  # every write to it fails with ENOSPC
+    result = main_job(program, "--out", str(tmp_path), "--name", "full", "--steps", "20")
+    assert result.returncode == 1, result.stderr
+    assert target.replace(".tmp", "") in result.stderr and "No space left on device" in result.stderr, result.stderr
+    assert not (run / "manifest.json").exists()  # the file that says the run is complete comes last
+    assert not (run / "summary.txt.tmp").exists() or target == "summary.txt.tmp"
+
+
+def limit_file_size():
+    import resource
+    import signal
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails with EFBIG instead
+    resource.setrlimit(resource.RLIMIT_FSIZE, (1 << 20, 1 << 20))
+
+
+def test_a_write_that_fails_mid_run_stops_it_at_that_step(program, tmp_path):
+    result = main_job(program, "--out", str(tmp_path), "--name", "big", "--steps", "3000", preexec_fn=limit_file_size)
+    assert result.returncode == 1
+    # predictions.npy (852 bytes a row) is the first file to reach 1 MiB, about step 1230.
+    assert "predictions.npy" in result.stderr and "File too large" in result.stderr, result.stderr
+    row = int(result.stderr.split("at row ")[1].split()[0])
+    assert 1000 < row < 1300
+    assert not (tmp_path / "big" / "manifest.json").exists()
+
+
+def test_a_full_disk_stops_the_run_naming_the_file_and_the_reason(program, tmp_path):
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=16m", "tmpfs", str(disk)], capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip("cannot mount a small tmpfs here (needs root)")
+    try:
+        result = main_job(program, "--out", str(disk), "--name", "run", "--steps", "300")
+        assert result.returncode == 1
+        # The row files fit; weights.npy (2161 x 6065 float32, 52 MB) does not.
+        assert "weights.npy" in result.stderr and "No space left on device" in result.stderr, result.stderr
+        assert not (disk / "run" / "manifest.json").exists()
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)

@@ -157,13 +157,18 @@ class checkpoint {
       written += static_cast<std::size_t>(n);
     }
     const bool synced = ::fsync(fd) == 0;
+    const int sync_error = errno;
     const bool closed = ::close(fd) == 0;
     if (!synced || !closed) {
+      const int error = synced ? errno : sync_error;
       ::unlink(temporary.c_str());
-      nexting::detail::fail(temporary, ": could not be flushed to disk");
+      nexting::detail::fail(temporary, ": could not be flushed to disk (", std::strerror(error), ")");
     }
-    nexting::detail::require(std::rename(temporary.c_str(), path.c_str()) == 0, path, ": rename failed (",
-                    std::strerror(errno), ")");
+    if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+      const int error = errno;
+      ::unlink(temporary.c_str());
+      nexting::detail::fail(path, ": rename failed (", std::strerror(error), ")");
+    }
     sync_folder(path);
   }
 

@@ -3,7 +3,12 @@
 // folders of the experiment use it for sensor logs, predictions and weights. No C++ library for this
 // ships with Debian, and the format is a short text header followed by the raw little-endian data.
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -40,33 +45,59 @@ inline std::string npy_header(const char* descr, const std::vector<std::size_t>&
   header += static_cast<char>((dict.size() >> 8) & 0xff);
   return header + dict;
 }
+
+/// Writes all `size` bytes at `offset`, or at the file position when offset < 0; false with errno set
+/// on a failure (a full disk, a file-size limit, an I/O error).
+inline bool write_all(int fd, const char* data, std::size_t size, off_t offset = -1) {
+  while (size > 0) {
+    const ssize_t n = offset < 0 ? ::write(fd, data, size) : ::pwrite(fd, data, size, offset);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = EIO;
+      return false;
+    }
+    data += n;
+    size -= static_cast<std::size_t>(n);
+    if (offset >= 0) offset += n;
+  }
+  return true;
+}
+
+/// fdatasync, except that a special file (a pipe, /dev/null) has nothing to sync.
+inline bool sync_data(int fd) { return ::fdatasync(fd) == 0 || errno == EINVAL; }
 }  // namespace detail
 
-/// Writes the row-major array `data` of the given shape to path. x86 and ARM are little-endian, as the
-/// header declares.
+/// Writes the row-major array `data` of the given shape to path, its data synced to disk. Throws naming the
+/// file and the reason (strerror) at the write that fails. x86 and ARM are little-endian, as the header
+/// declares.
 template <class T>
 void write_npy(const std::string& path, const T* data, const std::vector<std::size_t>& shape) {
   std::size_t count = 1;
   for (std::size_t extent : shape) count *= extent;
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  nexting::detail::require(static_cast<bool>(out), "write_npy: cannot open '", path, "' for writing");
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  nexting::detail::require(fd >= 0, "write_npy: cannot open '", path, "' for writing (", std::strerror(errno), ")");
   const std::string header = detail::npy_header(detail::npy_descr<T>(), shape);
-  out.write(header.data(), static_cast<std::streamsize>(header.size()));
-  out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(count * sizeof(T)));
-  nexting::detail::require(static_cast<bool>(out.flush()), "write_npy: writing '", path, "' failed");
+  const bool ok = detail::write_all(fd, header.data(), header.size()) &&
+                  detail::write_all(fd, reinterpret_cast<const char*>(data), count * sizeof(T)) && detail::sync_data(fd);
+  const int error = errno;
+  if (::close(fd) != 0 || !ok)
+    nexting::detail::fail("write_npy: writing '", path, "' failed (", std::strerror(ok ? errno : error), ")");
 }
 
 /// Streams the rows of a 2-D array to a .npy file, so a long run need not hold them in memory. The
-/// header is rewritten with the true row count by finish() (or the destructor), so a run that stops
-/// early still leaves a valid file.
+/// header is rewritten with the true row count by flush() and finish() (or the destructor), so a run that
+/// stops early still leaves a valid file. Every write is checked where it happens: a failure throws
+/// naming the file, the row and the reason (strerror).
 template <class T>
 class npy_row_writer {
  public:
   npy_row_writer() = default;
   npy_row_writer(const std::string& path, std::size_t row_width) : path_(path), width_(row_width) {
-    out_.open(path, std::ios::binary | std::ios::trunc);
-    nexting::detail::require(static_cast<bool>(out_), "npy_row_writer: cannot open '", path, "' for writing");
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    nexting::detail::require(fd_ >= 0, "npy_row_writer: cannot open '", path, "' for writing (", std::strerror(errno),
+                             ")");
     write_header();
+    if (::lseek(fd_, static_cast<off_t>(header_bytes), SEEK_SET) < 0) fail("seeking in");
   }
   /// Continues a file this class wrote, keeping its first `rows` rows and dropping any after them (rows
   /// written after a checkpoint, before a crash). Throws if the file is not such a file or is shorter.
@@ -88,58 +119,92 @@ class npy_row_writer {
                                "npy_row_writer: '", path, "' is not a ", detail::npy_descr<T>(), " file of width ",
                                row_width);
     }
-    std::filesystem::resize_file(path, keep);
-    out_.open(path, std::ios::binary | std::ios::in | std::ios::out);
-    nexting::detail::require(static_cast<bool>(out_), "npy_row_writer: cannot open '", path, "' for writing");
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    nexting::detail::require(fd_ >= 0, "npy_row_writer: cannot open '", path, "' for writing (", std::strerror(errno),
+                             ")");
+    if (::ftruncate(fd_, static_cast<off_t>(keep)) != 0 || ::lseek(fd_, 0, SEEK_END) < 0) {
+      const int e = errno;
+      close_quietly();
+      nexting::detail::fail("npy_row_writer: cannot cut '", path, "' back to ", rows, " rows (", std::strerror(e), ")");
+    }
     rows_ = rows;
-    out_.seekp(0, std::ios::end);
   }
   npy_row_writer(const npy_row_writer&) = delete;
   npy_row_writer& operator=(const npy_row_writer&) = delete;
-  npy_row_writer(npy_row_writer&&) = default;
-  npy_row_writer& operator=(npy_row_writer&&) = default;
+  npy_row_writer(npy_row_writer&& other) noexcept { swap(other); }
+  npy_row_writer& operator=(npy_row_writer&& other) noexcept {
+    if (this != &other) {
+      close_quietly();
+      swap(other);
+    }
+    return *this;
+  }
   ~npy_row_writer() {
     try {
       finish();
     } catch (...) {  // a destructor must not throw; finish() reports errors when called directly
     }
+    close_quietly();
   }
 
-  /// Appends one row of row_width values.
+  /// Appends one row of row_width values (buffered; a full buffer is written here, and checked).
   void append(const T* row) {
-    out_.write(reinterpret_cast<const char*>(row), static_cast<std::streamsize>(width_ * sizeof(T)));
+    const char* bytes = reinterpret_cast<const char*>(row);
+    buffer_.insert(buffer_.end(), bytes, bytes + width_ * sizeof(T));
     ++rows_;
+    if (buffer_.size() >= buffer_bytes) drain();
   }
   std::size_t rows() const noexcept { return rows_; }
 
-  /// Writes the rows so far through to the file (header included), e.g. before a checkpoint names them.
+  /// Writes the rows so far through to the disk (header included, synced), e.g. before a checkpoint names
+  /// them.
   void flush() {
+    drain();
     write_header();
-    out_.flush();
-    nexting::detail::require(!out_.fail(), "npy_row_writer: writing '", path_, "' failed");
+    if (!detail::sync_data(fd_)) fail("syncing");
   }
 
-  /// Writes the final header and closes the file.
+  /// Writes the final header, syncs and closes the file.
   void finish() {
-    if (!out_.is_open()) return;
-    write_header();
-    out_.close();
-    nexting::detail::require(!out_.fail(), "npy_row_writer: writing '", path_, "' failed");
+    if (fd_ < 0) return;
+    flush();
+    const int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0) fail("closing");
   }
 
  private:
   static constexpr std::size_t header_bytes = 128;  // room for any 2-D shape
-  void write_header() {
-    const auto end = out_.tellp();
-    out_.seekp(0);
+  static constexpr std::size_t buffer_bytes = 1 << 16;
+
+  [[noreturn]] void fail(const char* what) const {
+    nexting::detail::fail("npy_row_writer: ", what, " '", path_, "' failed at row ", rows_, " (", std::strerror(errno),
+                          ")");
+  }
+  void drain() {
+    if (!buffer_.empty() && !detail::write_all(fd_, buffer_.data(), buffer_.size())) fail("writing");
+    buffer_.clear();
+  }
+  void write_header() {  // with pwrite: the file position stays at the end of the rows
     const std::string header = detail::npy_header(detail::npy_descr<T>(), {rows_, width_}, header_bytes);
-    out_.write(header.data(), static_cast<std::streamsize>(header.size()));
-    if (rows_ > 0) out_.seekp(end);
+    if (!detail::write_all(fd_, header.data(), header.size(), 0)) fail("writing the header of");
+  }
+  void close_quietly() noexcept {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+  void swap(npy_row_writer& other) noexcept {
+    std::swap(path_, other.path_);
+    std::swap(width_, other.width_);
+    std::swap(rows_, other.rows_);
+    std::swap(fd_, other.fd_);
+    std::swap(buffer_, other.buffer_);
   }
 
   std::string path_;
   std::size_t width_ = 0, rows_ = 0;
-  std::ofstream out_;
+  int fd_ = -1;
+  std::vector<char> buffer_;
 };
 
 template <class T>
