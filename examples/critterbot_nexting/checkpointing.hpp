@@ -9,12 +9,18 @@
 // checkpoint names, so rows written after it (before a crash) are dropped and written again.
 
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli.hpp"
+#include "files.hpp"
 #include "nexting/critterbot/adapter.hpp"
 #include "nexting/features/runtime_tile_coder.hpp"
 #include "nexting/io/binary.hpp"
@@ -119,6 +125,140 @@ inline options resumed_options(const options& given, const nexting::io::checkpoi
   if (!given.steps_given) o.steps = static_cast<long>(steps);
   o.realtime = given.realtime || realtime;
   return o;
+}
+
+// --- What ties a run folder, its checkpoint and its manifest together ---------------------------------
+
+inline const char* identity_file_name = "run.json";
+
+/// A run's identity: a random id made when it starts, and what it learns from. Written to RUN/run.json
+/// before any other file, into each checkpoint, and into the manifest; --resume refuses a checkpoint whose
+/// identity is not the folder's, and a log whose bytes changed.
+struct run_identity {
+  std::string run_id;       // 32 hex digits
+  std::uint64_t seed = 0;
+  bool use_double = false;
+  std::string log;          // empty: the pen simulator
+  std::string log_fnv1a;    // FNV-1a of the log's bytes, 16 hex digits; empty for the simulator
+
+  std::string source() const { return log.empty() ? std::string("simulator") : "log " + log; }
+  std::string precision() const { return use_double ? "float64" : "float32"; }
+
+  std::string encode() const {
+    nexting::io::byte_writer out;
+    out.put_string(run_id);
+    out.put(seed);
+    out.put<std::uint8_t>(use_double);
+    out.put_string(log);
+    out.put_string(log_fnv1a);
+    return std::move(out.bytes());
+  }
+  static run_identity decode(const std::string& bytes) {
+    nexting::io::byte_reader in(bytes, "checkpoint section 'identity'");
+    run_identity id;
+    id.run_id = in.get_string(64, "the run id");
+    id.seed = in.get<std::uint64_t>("the seed");
+    id.use_double = in.get<std::uint8_t>("the precision") != 0;
+    id.log = in.get_string(4096, "the log path");
+    id.log_fnv1a = in.get_string(64, "the log hash");
+    in.finish();
+    return id;
+  }
+  std::string json() const {
+    return "{\n  \"run_id\": " + json_string(run_id) + ",\n  \"seed\": " + std::to_string(seed) +
+           ",\n  \"scalar\": " + json_string(precision()) + ",\n  \"log\": " + (log.empty() ? "null" : json_string(log)) +
+           ",\n  \"log_fnv1a\": " + (log.empty() ? "null" : json_string(log_fnv1a)) + "\n}\n";
+  }
+};
+
+/// FNV-1a of a file's bytes, as 16 hex digits.
+inline std::string file_fnv1a(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  nexting::detail::require(static_cast<bool>(in), "cannot open '", path, "' to hash it");
+  std::uint64_t hash = nexting::io::fnv1a(nullptr, 0);
+  std::string chunk(1 << 16, '\0');
+  while (in.read(chunk.data(), static_cast<std::streamsize>(chunk.size())) || in.gcount() > 0)
+    hash = nexting::io::fnv1a(chunk.data(), static_cast<std::size_t>(in.gcount()), hash);
+  nexting::detail::require(!in.bad(), path, ": read error");
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash));
+  return text;
+}
+
+/// A new run's identity, with a random id.
+inline run_identity new_run_identity(const options& opt) {
+  run_identity id;
+  std::random_device random;  // /dev/urandom on Linux
+  char text[9];
+  for (int k = 0; k < 4; ++k) {
+    std::snprintf(text, sizeof text, "%08x", static_cast<unsigned>(random()));
+    id.run_id += text;
+  }
+  id.seed = opt.seed;
+  id.use_double = opt.use_double;
+  id.log = opt.log;
+  if (!opt.log.empty()) id.log_fnv1a = file_fnv1a(opt.log);
+  return id;
+}
+
+/// Reads RUN/run.json as run_identity::json() writes it.
+inline run_identity read_run_identity(const std::filesystem::path& folder) {
+  const std::filesystem::path path = folder / identity_file_name;
+  std::ifstream in(path, std::ios::binary);
+  nexting::detail::require(static_cast<bool>(in), "--resume: ", path.string(),
+                           " is missing: the folder holds no run of this program (or one made before run ids)");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The value of "key": a JSON string (only \" and \\ escaped, as json_string writes them), a number or null.
+  const auto value = [&](const char* key) -> std::string {
+    const std::string tag = std::string("\"") + key + "\": ";
+    const auto at = text.find(tag);
+    nexting::detail::require(at != std::string::npos, path.string(), ": no \"", key, "\"");
+    std::size_t i = at + tag.size();
+    std::string out;
+    if (i < text.size() && text[i] == '"') {
+      for (++i; i < text.size() && text[i] != '"'; ++i) {
+        if (text[i] == '\\') ++i;
+        if (i < text.size()) out += text[i];
+      }
+      nexting::detail::require(i < text.size(), path.string(), ": \"", key, "\" is not a whole string");
+      return out;
+    }
+    while (i < text.size() && text[i] != ',' && text[i] != '\n' && text[i] != '}') out += text[i++];
+    return out == "null" ? std::string() : out;
+  };
+  run_identity id;
+  id.run_id = value("run_id");
+  const std::string seed = value("seed");
+  id.seed = std::strtoull(seed.c_str(), nullptr, 10);
+  id.use_double = value("scalar") == "float64";
+  id.log = value("log");
+  id.log_fnv1a = value("log_fnv1a");
+  nexting::detail::require(id.run_id.size() == 32 && !seed.empty(), path.string(), ": not a run identity");
+  return id;
+}
+
+/// Throws, naming every difference, unless the checkpoint's identity is the folder's, and unless the log
+/// still has the bytes it had when the run started.
+inline void require_same_run(const run_identity& folder, const run_identity& checkpoint,
+                             const std::filesystem::path& run) {
+  std::string differs;
+  const auto compare = [&](const char* what, const std::string& theirs, const std::string& ours) {
+    if (theirs != ours) differs += std::string(differs.empty() ? "" : "; ") + what + ": " + theirs +
+                                   " in the checkpoint, " + ours + " in the run folder";
+  };
+  compare("seed", std::to_string(checkpoint.seed), std::to_string(folder.seed));
+  compare("precision", checkpoint.precision(), folder.precision());
+  compare("source", checkpoint.source(), folder.source());
+  if (checkpoint.log == folder.log) compare("log content (FNV-1a)", checkpoint.log_fnv1a, folder.log_fnv1a);
+  compare("run id", checkpoint.run_id, folder.run_id);
+  nexting::detail::require(differs.empty(), "--resume: ", (run / checkpoint_file_name).string(),
+                           " does not belong to the run in ", run.string(), " (", identity_file_name, "): ", differs);
+  if (!folder.log.empty()) {
+    const std::string now = file_fnv1a(folder.log);
+    nexting::detail::require(now == folder.log_fnv1a, "--resume: the log ", folder.log,
+                             " has changed since the run started (FNV-1a ", folder.log_fnv1a, " then, ", now,
+                             " now); resuming would splice two different logs");
+  }
 }
 
 /// Reads a run folder's checkpoint, to learn its options before anything is built.

@@ -182,8 +182,12 @@ double peak_rss_mb() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
+/// The four row files a checkpoint covers, in the order of its section "files"; sensors and predictions
+/// have a row more than the steps (t = 0), and predictions are float32.
+inline const char* const row_file_names[4] = {"sensors.npy", "actions.npy", "predictions.npy", "power.npy"};
+
 template <class Scalar>
-int run(const options& opt, const nexting::io::checkpoint* resume) {
+int run(const options& opt, const nexting::io::checkpoint* resume, const run_identity& identity) {
   std::unique_ptr<source> input;
   if (opt.log.empty())
     input = std::make_unique<simulator_source>(opt.seed);
@@ -201,12 +205,12 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
   const cb::nexting_horde questions = cb::make_paper_horde(targets);
   nexting::learner_bank<Scalar> bank = questions.template make_bank<Scalar>(cb::paper_td_lambda());
   const std::vector<std::size_t> recorded = recorded_gvfs();  // all sensor GVFs and the power GVF
-  const nexting::io::checkpoint_header identity{
+  const nexting::io::checkpoint_header layout{
       nexting::io::checkpoint_format_version, sizeof(Scalar), bank.size(), bank.feature_dimension(),
       nexting::io::fnv1a(experiment_identity(opt, coder, targets, bank.size()))};
   run_state resumed;
   if (resume) {
-    resume->require_header(identity);
+    resume->require_header(layout);
     resumed = run_state::decode(resume->section("run"));
     nexting::detail::require(static_cast<long>(resumed.steps_done) < steps, "--resume: the run has done ",
                              resumed.steps_done, " steps already; ask for more with --steps");
@@ -215,7 +219,32 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
   const std::filesystem::path folder =
       resume ? std::filesystem::path(opt.resume)
              : std::filesystem::path(opt.out) / (opt.name.empty() ? timestamp_name() : opt.name);
+  if (resume) {
+    // The row files must hold the rows this checkpoint was saved with, checked before any is cut back.
+    nexting::io::byte_reader in(resume->section("files"), "checkpoint section 'files'");
+    const std::size_t widths[4] = {cb::sensor_count, 3, recorded.size(), 2}, extra_rows[4] = {1, 0, 1, 0};
+    for (std::size_t k = 0; k < 4; ++k) {
+      const std::string name = in.get_string(64, "a file name");
+      const auto rows = in.get<std::uint64_t>("the rows"), hash = in.get<std::uint64_t>("the rows' hash");
+      const std::string path = (folder / row_file_names[k]).string();
+      nexting::detail::require(name == row_file_names[k] && rows == resumed.steps_done + extra_rows[k],
+                               "checkpoint section 'files' is inconsistent at ", row_file_names[k]);
+      const std::uint64_t found = k == 2 ? nexting::io::npy_row_writer<float>::prefix_hash(path, widths[k], rows)
+                                         : nexting::io::npy_row_writer<double>::prefix_hash(path, widths[k], rows);
+      nexting::detail::require(found == hash, "--resume: ", path, ": its first ", rows,
+                               " rows are not the rows this checkpoint was saved with (a file of another run, or "
+                               "edited); nothing was changed");
+    }
+    in.finish();
+  } else {
+    // A fresh run never mixes its files with an earlier run's.
+    for (const char* held : {identity_file_name, "manifest.json", checkpoint_file_name})
+      nexting::detail::require(!std::filesystem::exists(folder / held), folder.string(), " already holds a run (",
+                               held, "): continue it with --resume ", folder.string(),
+                               ", or choose another --name");
+  }
   std::filesystem::create_directories(folder);
+  if (!resume) write_file_atomically(folder / identity_file_name, identity.json());
   std::printf("critterbot_nexting %s: %s, %ld steps (%s of robot time)%s\n", NEXTING_VERSION_STRING,
               input->describe().c_str(), steps, format_duration(steps * 0.1).c_str(),
               opt.realtime ? ", paced at 10 Hz" : "");
@@ -281,7 +310,19 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
     state.step_us = step_us;
     state.light = light.light();
     for (std::size_t k = 0; k < 4; ++k) state.light_predictions[k] = light.predictions(k);
-    nexting::io::checkpoint c(identity);
+    nexting::io::byte_writer files;
+    const auto record = [&](const char* name, const auto& file) {
+      files.put_string(name);
+      files.put<std::uint64_t>(file.rows());
+      files.put<std::uint64_t>(file.content_hash());
+    };
+    record(row_file_names[0], sensor_file);
+    record(row_file_names[1], action_file);
+    record(row_file_names[2], prediction_file);
+    record(row_file_names[3], power_file);
+    nexting::io::checkpoint c(layout);
+    c.set("identity", identity.encode());
+    c.set("files", std::move(files.bytes()));
     c.set("options", encode_options(opt));
     c.set("bank", bank.save_state());
     c.set("source", input->save_state());
@@ -384,7 +425,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
     write_report(folder, results, text, figures);
   }
   write_file_atomically(folder / "summary.txt", text);
-  write_manifest(folder, opt, input->describe(), coder, bank, targets, recorded, summary);  // last: complete
+  write_manifest(folder, opt, identity, input->describe(), coder, bank, targets, recorded, summary);  // last
   std::fputs(text.c_str(), stdout);
   return 0;
 }
@@ -406,9 +447,12 @@ int main(int argc, char** argv) {
     if (!opt.resume.empty()) {
       const nexting::io::checkpoint resume = read_run_checkpoint(opt.resume);
       opt = resumed_options(opt, resume);
-      return opt.use_double ? run<double>(opt, &resume) : run<float>(opt, &resume);
+      const run_identity identity = read_run_identity(opt.resume);
+      require_same_run(identity, run_identity::decode(resume.section("identity")), opt.resume);
+      return opt.use_double ? run<double>(opt, &resume, identity) : run<float>(opt, &resume, identity);
     }
-    return opt.use_double ? run<double>(opt, nullptr) : run<float>(opt, nullptr);
+    const run_identity identity = new_run_identity(opt);
+    return opt.use_double ? run<double>(opt, nullptr, identity) : run<float>(opt, nullptr, identity);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\ncritterbot_nexting: error: %s\n", e.what());
     return 1;

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "checkpointing.hpp"
 #include "cli.hpp"
 #include "files.hpp"
 
@@ -138,26 +139,21 @@ inline std::string json_number(double value) {
   return std::string(text, result.ptr);
 }
 
-inline std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    out += c;
-  }
-  return out + "\"";
-}
 
 /// Writes manifest.json atomically: it says the run is complete, so the job writes it last.
 template <class Scalar>
-void write_manifest(const std::filesystem::path& folder, const options& opt, const std::string& source,
+void write_manifest(const std::filesystem::path& folder, const options& opt, const run_identity& identity,
+                    const std::string& source,
                     const nexting::runtime_tile_coder& coder, const nexting::learner_bank<Scalar>& bank,
                     const std::vector<std::size_t>& targets, const std::vector<std::size_t>& recorded,
                     const run_summary& summary) {
   std::ostringstream j;
   j << "{\n  \"program\": \"critterbot_nexting\",\n  \"nexting_version\": " << json_string(NEXTING_VERSION_STRING)
     << ",\n  \"eigen_version\": \"" << EIGEN_WORLD_VERSION << '.' << EIGEN_MAJOR_VERSION << '.' << EIGEN_MINOR_VERSION
-    << "\",\n  \"compiler\": " << json_string(__VERSION__) << ",\n  \"source\": " << json_string(source)
+    << "\",\n  \"compiler\": " << json_string(__VERSION__) << ",\n  \"run_id\": " << json_string(identity.run_id)
+    << ",\n  \"source\": " << json_string(source);
+  if (!identity.log.empty()) j << ",\n  \"log_fnv1a\": " << json_string(identity.log_fnv1a);
+  j
     << ",\n  \"seed\": " << opt.seed << ",\n  \"steps\": " << summary.steps << ",\n  \"step_seconds\": 0.1"
     << ",\n  \"realtime\": " << (opt.realtime ? "true" : "false") << ",\n  \"scalar\": \""
     << (sizeof(Scalar) == 4 ? "float32" : "float64") << "\",\n  \"n\": " << coder.dimension()

@@ -2,6 +2,7 @@
 interrupted, bit for bit; a damaged checkpoint is refused."""
 
 import os
+import shutil
 import signal
 import subprocess
 import time
@@ -60,3 +61,61 @@ def test_resume_refuses_a_damaged_or_missing_checkpoint(program, tmp_path):
     assert result.returncode == 1 and "does not exist" in result.stderr
     result = main_job(program, tmp_path, "--name", "x", "--checkpoint-every", "0")
     assert result.returncode == 2 and "--checkpoint-every needs a whole number" in result.stderr
+
+
+def file_bytes(folder):
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.suffix == ".npy"}
+
+
+@pytest.fixture
+def seed_1_run(program, tmp_path):
+    """A seed-1 run of 120 steps with its checkpoint, to be resumed up to 200."""
+    assert main_job(program, tmp_path, "--name", "seed1", "--steps", "120", "--checkpoint-every", "50").returncode == 0
+    return tmp_path / "seed1"
+
+
+@pytest.mark.parametrize("other, differs", [
+    (["--seed", "2"], "seed: 2 in the checkpoint, 1 in the run folder"),
+    (["--double"], "precision: float64 in the checkpoint, float32 in the run folder"),
+    (["--log", "LOG"], "source: log LOG in the checkpoint, simulator in the run folder"),
+    ([], "run id"),  # the same options, another run
+])
+def test_resume_refuses_another_runs_checkpoint(program, tmp_path, seed_1_run, critterbot_log, other, differs):
+    other = [str(critterbot_log) if a == "LOG" else a for a in other]
+    differs = differs.replace("LOG", str(critterbot_log))
+    assert main_job(program, tmp_path, "--name", "other", "--steps", "120", "--checkpoint-every", "50",
+                    *other).returncode == 0
+    shutil.copy(tmp_path / "other" / "checkpoint.ckpt", seed_1_run / "checkpoint.ckpt")
+    before = file_bytes(seed_1_run)
+    result = main_job(program, tmp_path, "--resume", str(seed_1_run), "--steps", "200")
+    assert result.returncode == 1, result.stdout
+    assert "does not belong to the run in" in result.stderr and differs in result.stderr, result.stderr
+    assert file_bytes(seed_1_run) == before  # nothing changed
+
+
+def test_resume_refuses_another_runs_npy_file(program, tmp_path, seed_1_run):
+    assert main_job(program, tmp_path, "--name", "seed2", "--steps", "120", "--seed", "2").returncode == 0
+    shutil.copy(tmp_path / "seed2" / "predictions.npy", seed_1_run / "predictions.npy")
+    result = main_job(program, tmp_path, "--resume", str(seed_1_run), "--steps", "200")
+    assert result.returncode == 1, result.stdout
+    assert "predictions.npy" in result.stderr and "not the rows this checkpoint was saved with" in result.stderr
+
+
+def test_resume_refuses_a_log_edited_since_the_run_started(program, tmp_path, critterbot_log):
+    log = tmp_path / "copy.crtrlog"
+    shutil.copy(critterbot_log, log)
+    assert main_job(program, tmp_path, "--name", "log", "--log", str(log), "--steps", "120",
+                    "--checkpoint-every", "50").returncode == 0
+    text = log.read_text().splitlines()
+    text[300] = text[300].replace(" 14", " 15", 1)  # one reading changed, same path, same size
+    log.write_text("\n".join(text) + "\n")
+    result = main_job(program, tmp_path, "--resume", str(tmp_path / "log"), "--steps", "200")
+    assert result.returncode == 1, result.stdout
+    assert f"the log {log} has changed since the run started" in result.stderr, result.stderr
+
+
+def test_a_fresh_run_refuses_a_folder_holding_a_run(program, tmp_path, seed_1_run):
+    before = file_bytes(seed_1_run)
+    result = main_job(program, tmp_path, "--name", "seed1", "--steps", "50")
+    assert result.returncode == 1 and "already holds a run" in result.stderr and "--resume" in result.stderr
+    assert file_bytes(seed_1_run) == before

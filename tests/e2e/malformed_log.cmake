@@ -4,6 +4,7 @@
 file(STRINGS "${LOG}" lines LIMIT_COUNT 400)
 list(SUBLIST lines 0 200 head)
 list(SUBLIST lines 200 200 tail)
+file(REMOVE_RECURSE "${OUT}/malformed")  # a fresh run refuses a folder holding an earlier run
 set(bad "${OUT}/malformed.crtrlog")
 string(REPLACE ";" "\n" head_text "${head}")
 string(REPLACE ";" "\n" tail_text "${tail}")

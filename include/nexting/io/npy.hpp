@@ -6,6 +6,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "nexting/core/check.hpp"
+#include "nexting/io/binary.hpp"
 
 namespace nexting::io {
 
@@ -103,22 +105,7 @@ class npy_row_writer {
   /// written after a checkpoint, before a crash). Throws if the file is not such a file or is shorter.
   npy_row_writer(const std::string& path, std::size_t row_width, std::size_t rows) : path_(path), width_(row_width) {
     const std::size_t keep = header_bytes + rows * row_width * sizeof(T);
-    std::error_code error;
-    const auto size = std::filesystem::file_size(path, error);
-    nexting::detail::require(!error, "npy_row_writer: cannot continue '", path, "': ", error.message());
-    nexting::detail::require(size >= keep, "npy_row_writer: '", path, "' has ", size, " bytes, fewer than the ", keep,
-                             " of its first ", rows, " rows");
-    {
-      std::ifstream in(path, std::ios::binary);
-      std::string header(header_bytes, '\0');
-      in.read(header.data(), static_cast<std::streamsize>(header_bytes));
-      const std::string expected_start = detail::npy_header(detail::npy_descr<T>(), {0, row_width}, header_bytes);
-      const auto descr_end = expected_start.find("'shape'");
-      nexting::detail::require(in && header.compare(0, descr_end, expected_start, 0, descr_end) == 0 &&
-                                   header.find(", " + std::to_string(row_width) + "),") != std::string::npos,
-                               "npy_row_writer: '", path, "' is not a ", detail::npy_descr<T>(), " file of width ",
-                               row_width);
-    }
+    hash_ = prefix_hash(path, row_width, rows);
     fd_ = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
     nexting::detail::require(fd_ >= 0, "npy_row_writer: cannot open '", path, "' for writing (", std::strerror(errno),
                              ")");
@@ -151,10 +138,44 @@ class npy_row_writer {
   void append(const T* row) {
     const char* bytes = reinterpret_cast<const char*>(row);
     buffer_.insert(buffer_.end(), bytes, bytes + width_ * sizeof(T));
+    hash_ = fnv1a(bytes, width_ * sizeof(T), hash_);
     ++rows_;
     if (buffer_.size() >= buffer_bytes) drain();
   }
   std::size_t rows() const noexcept { return rows_; }
+  /// The FNV-1a of the bytes of every row so far (the header left out): what a checkpoint records, so that
+  /// a resumed run can tell its own rows from another run's.
+  std::uint64_t content_hash() const noexcept { return hash_; }
+
+  /// Checks that path is a file of this class, type and width with at least `rows` rows, and returns the
+  /// content_hash() of those rows. Reads, changes nothing; throws naming the file otherwise.
+  static std::uint64_t prefix_hash(const std::string& path, std::size_t row_width, std::size_t rows) {
+    const std::size_t keep = header_bytes + rows * row_width * sizeof(T);
+    std::error_code error;
+    const auto size = std::filesystem::file_size(path, error);
+    nexting::detail::require(!error, "npy_row_writer: cannot continue '", path, "': ", error.message());
+    nexting::detail::require(size >= keep, "npy_row_writer: '", path, "' has ", size, " bytes, fewer than the ", keep,
+                             " of its first ", rows, " rows");
+    std::ifstream in(path, std::ios::binary);
+    std::string chunk(header_bytes, '\0');
+    in.read(chunk.data(), static_cast<std::streamsize>(header_bytes));
+    const std::string expected_start = detail::npy_header(detail::npy_descr<T>(), {0, row_width}, header_bytes);
+    const auto descr_end = expected_start.find("'shape'");
+    nexting::detail::require(in && chunk.compare(0, descr_end, expected_start, 0, descr_end) == 0 &&
+                                 chunk.find(", " + std::to_string(row_width) + "),") != std::string::npos,
+                             "npy_row_writer: '", path, "' is not a ", detail::npy_descr<T>(), " file of width ",
+                             row_width);
+    std::uint64_t hash = fnv1a(nullptr, 0);
+    chunk.resize(buffer_bytes);
+    for (std::size_t left = keep - header_bytes; left > 0;) {
+      const std::size_t n = std::min(left, chunk.size());
+      in.read(chunk.data(), static_cast<std::streamsize>(n));
+      nexting::detail::require(static_cast<bool>(in), "npy_row_writer: cannot read '", path, "'");
+      hash = fnv1a(chunk.data(), n, hash);
+      left -= n;
+    }
+    return hash;
+  }
 
   /// Writes the rows so far through to the disk (header included, synced), e.g. before a checkpoint names
   /// them.
@@ -199,12 +220,14 @@ class npy_row_writer {
     std::swap(rows_, other.rows_);
     std::swap(fd_, other.fd_);
     std::swap(buffer_, other.buffer_);
+    std::swap(hash_, other.hash_);
   }
 
   std::string path_;
   std::size_t width_ = 0, rows_ = 0;
   int fd_ = -1;
   std::vector<char> buffer_;
+  std::uint64_t hash_ = fnv1a(nullptr, 0);
 };
 
 template <class T>
