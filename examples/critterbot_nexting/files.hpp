@@ -57,4 +57,16 @@ inline void write_file_atomically(const std::filesystem::path& path, const std::
   }
 }
 
+/// Removes the temporaries that a kill in the middle of an atomic write leaves in a run folder (only the
+/// job's own names). Throws naming one that cannot be removed.
+inline void remove_temporaries(const std::filesystem::path& folder) {
+  for (const char* name : {"checkpoint.ckpt", "manifest.json", "summary.txt", "report.md", "run.json",
+                           "analysis/summary.json", "analysis/light0_8s_curve_names.json"}) {
+    const std::filesystem::path temporary = temporary_of(folder / name);
+    std::error_code error;
+    std::filesystem::remove(temporary, error);
+    nexting::detail::require(!error, "cannot remove the stale ", temporary.string(), " (", error.message(), ")");
+  }
+}
+
 }  // namespace critterbot_nexting

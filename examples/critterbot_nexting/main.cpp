@@ -212,8 +212,9 @@ int run(const options& opt, const nexting::io::checkpoint* resume, const run_ide
   if (resume) {
     resume->require_header(layout);
     resumed = run_state::decode(resume->section("run"));
-    nexting::detail::require(static_cast<long>(resumed.steps_done) < steps, "--resume: the run has done ",
-                             resumed.steps_done, " steps already; ask for more with --steps");
+    // steps_done == steps: killed after its last checkpoint; the loop is skipped and the files are finished.
+    nexting::detail::require(static_cast<long>(resumed.steps_done) <= steps, "--resume: the run has done ",
+                             resumed.steps_done, " steps already, more than --steps ", steps);
   }
 
   const std::filesystem::path folder =
@@ -245,6 +246,13 @@ int run(const options& opt, const nexting::io::checkpoint* resume, const run_ide
   }
   std::filesystem::create_directories(folder);
   if (!resume) write_file_atomically(folder / identity_file_name, identity.json());
+  if (resume) {
+    remove_temporaries(folder);  // left by a kill during a save
+    // The run is not complete again until it ends: an old manifest would not match the files meanwhile.
+    std::error_code error;
+    std::filesystem::remove(folder / "manifest.json", error);
+    nexting::detail::require(!error, "cannot remove ", (folder / "manifest.json").string(), " (", error.message(), ")");
+  }
   std::printf("critterbot_nexting %s: %s, %ld steps (%s of robot time)%s\n", NEXTING_VERSION_STRING,
               input->describe().c_str(), steps, format_duration(steps * 0.1).c_str(),
               opt.realtime ? ", paced at 10 Hz" : "");
@@ -288,6 +296,8 @@ int run(const options& opt, const nexting::io::checkpoint* resume, const run_ide
     light.restore(std::move(resumed.light), resumed.light_predictions);
     std::printf("  resumed from %s after %llu steps\n", (folder / checkpoint_file_name).string().c_str(),
                 static_cast<unsigned long long>(done));
+    if (static_cast<long>(done) == steps)
+      std::printf("  the run had done all its steps: writing the files that follow them and the manifest\n");
   } else {
     input->next(raw, action);
     missing.apply(raw, 0);

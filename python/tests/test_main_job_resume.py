@@ -1,6 +1,7 @@
 """The C++ main job's checkpoints: a run killed with SIGKILL and resumed gives the files of a run never
 interrupted, bit for bit; a damaged checkpoint is refused."""
 
+import json
 import os
 import shutil
 import signal
@@ -119,3 +120,37 @@ def test_a_fresh_run_refuses_a_folder_holding_a_run(program, tmp_path, seed_1_ru
     result = main_job(program, tmp_path, "--name", "seed1", "--steps", "50")
     assert result.returncode == 1 and "already holds a run" in result.stderr and "--resume" in result.stderr
     assert file_bytes(seed_1_run) == before
+
+
+def test_a_run_killed_after_its_last_checkpoint_is_finished_by_resume(program, tmp_path):
+    steps = 300
+    assert main_job(program, tmp_path, "--name", "full", "--steps", str(steps), "--seed", "5").returncode == 0
+    # A real kill just after the last checkpoint appears, while the weights are written (best effort: the
+    # manifest may already be there), ...
+    killed = tmp_path / "killed"
+    child = subprocess.Popen([program, "--no-analyze", "--no-progress", "--out", str(tmp_path), "--name", "killed",
+                              "--steps", str(steps), "--seed", "5", "--checkpoint-every", str(steps)],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    while not (killed / "checkpoint.ckpt").exists() and child.poll() is None:
+        time.sleep(0.002)
+    child.send_signal(signal.SIGKILL)
+    child.wait()
+    # ... and, to be sure of the case, everything after the checkpoint removed, as a kill before it would.
+    for name in ("manifest.json", "summary.txt", "weights.npy", "step_times_us.npy"):
+        (killed / name).unlink(missing_ok=True)
+    (killed / "checkpoint.ckpt.tmp").write_bytes(b"\0" * 4096)  # a save cut short by a kill
+    (killed / "manifest.json.tmp").write_text("{\"trunc")
+    resumed = main_job(program, tmp_path, "--resume", str(killed))
+    assert resumed.returncode == 0, resumed.stderr
+    assert "all its steps" in resumed.stdout
+    for name in FILES + ["step_times_us.npy"]:
+        assert (killed / name).exists(), name
+    for name in FILES:
+        np.testing.assert_array_equal(np.load(killed / name), np.load(tmp_path / "full" / name), err_msg=name)
+    manifest = json.loads((killed / "manifest.json").read_text())
+    assert manifest["steps"] == steps
+    assert sorted(p.name for p in killed.iterdir() if p.name.endswith(".tmp")) == []
+    # Resuming a finished run again is harmless, and asking for fewer steps than done is an error.
+    assert main_job(program, tmp_path, "--resume", str(killed)).returncode == 0
+    fewer = main_job(program, tmp_path, "--resume", str(killed), "--steps", "100")
+    assert fewer.returncode == 1 and "has done 300 steps already" in fewer.stderr
