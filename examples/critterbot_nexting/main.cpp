@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -162,6 +163,44 @@ std::string timestamp_name() {
   return text;
 }
 
+// --- Ctrl-C and SIGTERM: the loop stops at a step boundary and the run folder is left whole -----------
+
+/// The signal that asked the run to stop (SIGINT or SIGTERM), 0 while none has; only the handler sets it.
+volatile std::sig_atomic_t stop_signal = 0;
+
+extern "C" void on_stop_signal(int signal) {
+  if (stop_signal != 0) {  // a second one: stop at once (signal and raise are async-signal-safe)
+    std::signal(signal, SIG_DFL);
+    std::raise(signal);
+    return;
+  }
+  stop_signal = signal;
+}
+
+/// While the loop runs, SIGINT and SIGTERM only set stop_signal (a signal ignored at start stays ignored).
+class stop_signals {
+ public:
+  stop_signals() {
+    struct sigaction action {};
+    action.sa_handler = on_stop_signal;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESTART;
+    for (int k = 0; k < 2; ++k) {
+      sigaction(signals_[k], nullptr, &previous_[k]);
+      if (previous_[k].sa_handler != SIG_IGN) sigaction(signals_[k], &action, nullptr);
+    }
+  }
+  /// From here on a signal ends the program at once, as before the loop.
+  void restore() {
+    for (int k = 0; k < 2; ++k) sigaction(signals_[k], &previous_[k], nullptr);
+  }
+  ~stop_signals() { restore(); }
+
+ private:
+  int signals_[2] = {SIGINT, SIGTERM};
+  struct sigaction previous_[2] {};
+};
+
 /// Runs a program with these arguments, without a shell (a folder name may hold quotes or spaces); true
 /// when it exits with 0.
 bool run_program(std::vector<std::string> args) {
@@ -188,6 +227,7 @@ inline const char* const row_file_names[4] = {"sensors.npy", "actions.npy", "pre
 
 template <class Scalar>
 int run(const options& opt, const nexting::io::checkpoint* resume, const run_identity& identity) {
+  stop_signals signals;
   std::unique_ptr<source> input;
   if (opt.log.empty())
     input = std::make_unique<simulator_source>(opt.seed);
@@ -355,7 +395,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, const run_ide
   const auto start = clock_type::now();
   long overruns = static_cast<long>(resumed.overruns);
   for (long t = static_cast<long>(done); t < steps; ++t) {
-    if (!input->next(raw, action)) break;
+    if (stop_signal != 0 || !input->next(raw, action)) break;
     const auto before = clock_type::now();
     missing.apply(raw, static_cast<std::uint64_t>(t + 1));
     normalise.normalise(raw, unit);
@@ -387,6 +427,10 @@ int run(const options& opt, const nexting::io::checkpoint* resume, const run_ide
     }
   }
   const double wall = std::chrono::duration<double>(clock_type::now() - start).count();
+  signals.restore();
+  const int stopped_by = stop_signal;  // a signal from here on ends the program at once
+  const long reached = static_cast<long>(step_us.size());
+  if (stopped_by != 0) save_checkpoint(reached, overruns);  // so that --resume can go on from here
   for (auto* file : {&sensor_file, &action_file, &power_file}) file->finish();
   prediction_file.finish();
 
@@ -404,6 +448,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, const run_ide
   }
   nexting::io::write_npy((folder / "step_times_us.npy").string(), step_us, {step_us.size()});
   evaluation results;
+  if (stopped_by != 0) analysis.reset();  // it needs the whole run
   if (analysis) {
     std::filesystem::create_directories(folder / "analysis");
     analysis->write(folder / "analysis");
@@ -421,6 +466,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, const run_ide
   summary.clamped = normalise.clamp_counts();
   summary.held = missing.held_counts();
   summary.light = light.evaluate();
+  if (stopped_by != 0) summary.interrupted_by = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
   std::string text = format_summary(summary, folder);
   if (analysis) {
     write_evaluation_json(folder / "analysis" / "summary.json", results);
@@ -437,7 +483,12 @@ int run(const options& opt, const nexting::io::checkpoint* resume, const run_ide
   write_file_atomically(folder / "summary.txt", text);
   write_manifest(folder, opt, identity, input->describe(), coder, bank, targets, recorded, summary);  // last
   std::fputs(text.c_str(), stdout);
-  return 0;
+  if (stopped_by == 0) return 0;
+  std::fprintf(stderr,
+               "\ncritterbot_nexting: stopped by %s after %ld of %ld steps; the run folder is whole and its "
+               "manifest says 'interrupted'.\nTo go on: critterbot_nexting --resume %s\n",
+               summary.interrupted_by.c_str(), reached, steps, folder.string().c_str());
+  return 128 + stopped_by;  // as a shell reports a program ended by the signal
 }
 
 }  // namespace critterbot_nexting

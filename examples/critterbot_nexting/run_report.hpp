@@ -116,6 +116,7 @@ struct run_summary {
   std::vector<std::uint64_t> clamped;
   std::vector<std::uint64_t> held;  // readings that were NaN or infinite and held (--missing hold)
   std::vector<prediction_error> light;
+  std::string interrupted_by;  // "SIGINT" or "SIGTERM" when a signal stopped the run before its last step
 
   /// The q-quantile of the step times (nearest rank).
   double step_quantile(double q) const {
@@ -153,6 +154,8 @@ void write_manifest(const std::filesystem::path& folder, const options& opt, con
     << "\",\n  \"compiler\": " << json_string(__VERSION__) << ",\n  \"run_id\": " << json_string(identity.run_id)
     << ",\n  \"source\": " << json_string(source);
   if (!identity.log.empty()) j << ",\n  \"log_fnv1a\": " << json_string(identity.log_fnv1a);
+  j << ",\n  \"status\": " << (summary.interrupted_by.empty() ? "\"complete\"" : "\"interrupted\"");
+  if (!summary.interrupted_by.empty()) j << ",\n  \"interrupted_by\": " << json_string(summary.interrupted_by);
   j
     << ",\n  \"seed\": " << opt.seed << ",\n  \"steps\": " << summary.steps << ",\n  \"step_seconds\": 0.1"
     << ",\n  \"realtime\": " << (opt.realtime ? "true" : "false") << ",\n  \"scalar\": \""
@@ -248,6 +251,7 @@ inline std::string format_summary(const run_summary& s, const std::filesystem::p
       out << line;
     }
   }
+  if (!s.interrupted_by.empty()) out << "  interrupted    by " << s.interrupted_by << ": resume with --resume\n";
   out << "  run folder     " << folder.string() << "\n";
   return out.str();
 }

@@ -154,3 +154,34 @@ def test_a_run_killed_after_its_last_checkpoint_is_finished_by_resume(program, t
     assert main_job(program, tmp_path, "--resume", str(killed)).returncode == 0
     fewer = main_job(program, tmp_path, "--resume", str(killed), "--steps", "100")
     assert fewer.returncode == 1 and "has done 300 steps already" in fewer.stderr
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_stops_the_run_cleanly_and_it_resumes_bit_for_bit(program, tmp_path, sig, code):
+    steps = 2000
+    assert main_job(program, tmp_path, "--name", "full", "--steps", str(steps), "--seed", "6").returncode == 0
+    stopped = tmp_path / "stopped"
+    child = subprocess.Popen([program, "--no-analyze", "--no-progress", "--out", str(tmp_path), "--name", "stopped",
+                              "--steps", "1000000", "--seed", "6"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    predictions = stopped / "predictions.npy"
+    deadline = time.time() + 60
+    while time.time() < deadline and child.poll() is None and (
+            not predictions.exists() or predictions.stat().st_size < 128 + 100 * 213 * 4):
+        time.sleep(0.005)  # until some rows are written, in the middle of a buffer
+    child.send_signal(sig)
+    out, err = child.communicate(timeout=60)
+    assert child.returncode == code, err
+    manifest = json.loads((stopped / "manifest.json").read_text())
+    reached = manifest["steps"]
+    assert manifest["status"] == "interrupted" and manifest["interrupted_by"] == signal.Signals(sig).name
+    assert 0 < reached < steps
+    for name, rows in [("sensors.npy", reached + 1), ("predictions.npy", reached + 1), ("actions.npy", reached),
+                       ("power.npy", reached), ("step_times_us.npy", reached)]:
+        assert np.load(stopped / name).shape[0] == rows, name  # headers fixed: every row loads
+    assert f"--resume {stopped}" in err
+    resumed = main_job(program, tmp_path, "--resume", str(stopped), "--steps", str(steps))
+    assert resumed.returncode == 0, resumed.stderr
+    for name in FILES:
+        np.testing.assert_array_equal(np.load(stopped / name), np.load(tmp_path / "full" / name), err_msg=name)
+    assert json.loads((stopped / "manifest.json").read_text())["status"] == "complete"
