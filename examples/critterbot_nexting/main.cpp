@@ -226,13 +226,14 @@ double peak_rss_mb() {
 inline const char* const row_file_names[4] = {"sensors.npy", "actions.npy", "predictions.npy", "power.npy"};
 
 template <class Scalar>
-int run(const options& opt, const nexting::io::checkpoint* resume, const run_identity& identity) {
+int run(const options& opt, const nexting::io::checkpoint* resume, run_identity identity) {
   stop_signals signals;
   std::unique_ptr<source> input;
   if (opt.log.empty())
     input = std::make_unique<simulator_source>(opt.seed);
   else
     input = std::make_unique<log_source>(opt.log, opt.skip_malformed, opt.hold_long_gaps);
+  if (!resume) identity = new_run_identity(opt);  // after the log is read: its errors name it first
   long steps = opt.steps;
   if (input->remaining() >= 0) {
     if (!opt.steps_given || input->remaining() < steps) steps = input->remaining();
@@ -512,8 +513,7 @@ int main(int argc, char** argv) {
       require_same_run(identity, run_identity::decode(resume.section("identity")), opt.resume);
       return opt.use_double ? run<double>(opt, &resume, identity) : run<float>(opt, &resume, identity);
     }
-    const run_identity identity = new_run_identity(opt);
-    return opt.use_double ? run<double>(opt, nullptr, identity) : run<float>(opt, nullptr, identity);
+    return opt.use_double ? run<double>(opt, nullptr, {}) : run<float>(opt, nullptr, {});
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\ncritterbot_nexting: error: %s\n", e.what());
     return 1;
