@@ -13,8 +13,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -221,8 +221,7 @@ double peak_rss_mb() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
-/// The four row files a checkpoint covers, in the order of its section "files"; sensors and predictions
-/// have a row more than the steps (t = 0), and predictions are float32.
+/// The four row files a checkpoint covers, in the order of its section "files".
 inline const char* const row_file_names[4] = {"sensors.npy", "actions.npy", "predictions.npy", "power.npy"};
 
 template <class Scalar>

@@ -15,6 +15,10 @@
 //      with missing readings (RLPark's -1 "not received yet") as NaN.
 //   3. resample_10hz: sensor_log → the paper's 10 Hz time step, on a uniform 100 ms grid.
 //
+// Time stamps. A row whose time is not after the previous one is one bad line: parse_crtrlog tells a row
+// that jumped ahead from one that went back by the rows around them (see the rows loop), so one outlier
+// costs one line, not the rest of the log.
+//
 // Missing values. RLPark writes -1 for a reading it has not received yet (the first row of a real log is all
 // -1 apart from its time). In each column the leading run of exact -1 values is missing; in a column whose
 // raw range cannot be negative (sensor_info::lo >= 0) every exact -1 is missing. Elsewhere -1 is a real value
@@ -26,7 +30,10 @@
 // mean would blur step changes and invent values the robot never reported, e.g. for the overheating flag
 // and the last action). A sensor with no value in a bin holds its previous sample's value (counted in
 // resampled_log::held), NaN while it has never had one. A bin without any row (a gap longer than 100 ms)
-// holds every sensor in the same way (counted in resampled_log::empty_bins).
+// holds every sensor in the same way (counted in resampled_log::empty_bins). A gap between two rows longer
+// than resample_options::max_gap_ms (1 s) is an error naming the line after it, or with long_gap_policy::hold
+// is cut to max_gap_ms: the rows after it are treated as that much earlier, so the held samples, and the
+// memory, do not grow with the gap (times keeps the true times and jumps there).
 
 #include <Eigen/Core>
 #include <algorithm>

@@ -98,8 +98,13 @@ class npy_row_writer {
     fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     nexting::detail::require(fd_ >= 0, "npy_row_writer: cannot open '", path, "' for writing (", std::strerror(errno),
                              ")");
-    write_header();
-    if (::lseek(fd_, static_cast<off_t>(header_bytes), SEEK_SET) < 0) fail("seeking in");
+    try {
+      write_header();
+      if (::lseek(fd_, static_cast<off_t>(header_bytes), SEEK_SET) < 0) fail("seeking in");
+    } catch (...) {  // no destructor runs for a constructor that throws
+      close_quietly();
+      throw;
+    }
   }
   /// Continues a file this class wrote, keeping its first `rows` rows and dropping any after them (rows
   /// written after a checkpoint, before a crash). Throws if the file is not such a file or is shorter.
@@ -121,18 +126,12 @@ class npy_row_writer {
   npy_row_writer(npy_row_writer&& other) noexcept { swap(other); }
   npy_row_writer& operator=(npy_row_writer&& other) noexcept {
     if (this != &other) {
-      close_quietly();
+      finish_quietly();  // the file this one was writing, as the destructor would
       swap(other);
     }
     return *this;
   }
-  ~npy_row_writer() {
-    try {
-      finish();
-    } catch (...) {  // a destructor must not throw; finish() reports errors when called directly
-    }
-    close_quietly();
-  }
+  ~npy_row_writer() { finish_quietly(); }
 
   /// Appends one row of row_width values (buffered; a full buffer is written here, and checked).
   void append(const T* row) {
@@ -209,6 +208,13 @@ class npy_row_writer {
   void write_header() {  // with pwrite: the file position stays at the end of the rows
     const std::string header = detail::npy_header(detail::npy_descr<T>(), {rows_, width_}, header_bytes);
     if (!detail::write_all(fd_, header.data(), header.size(), 0)) fail("writing the header of");
+  }
+  void finish_quietly() noexcept {
+    try {
+      finish();
+    } catch (...) {  // a destructor must not throw; finish() reports errors when called directly
+    }
+    close_quietly();
   }
   void close_quietly() noexcept {
     if (fd_ >= 0) ::close(fd_);
