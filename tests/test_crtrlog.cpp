@@ -15,7 +15,9 @@ using nexting::critterbot::crtrlog;
 using nexting::critterbot::crtrlog_options;
 using nexting::critterbot::parse_crtrlog;
 using nexting::critterbot::read_crtrlog;
+using nexting::critterbot::long_gap_policy;
 using nexting::critterbot::resample_10hz;
+using nexting::critterbot::resample_options;
 using nexting::critterbot::resampled_log;
 using nexting::critterbot::sensor_count;
 using nexting::critterbot::sensor_index;
@@ -250,13 +252,52 @@ TEST_CASE("crtrlog: resampling holds values through empty bins and missing readi
     CHECK_THROWS_WITH(resample_10hz(bad), Contains("not after"));
     bad = s;
     bad.times[5] = 1e15;
-    CHECK_THROWS_WITH(resample_10hz(bad), Contains("more than 10000000 samples"));
+    CHECK_THROWS_WITH(resample_10hz(bad), Contains("gap of"));
     CHECK_THROWS_AS(resample_10hz(s, 4), invalid_input);
     CHECK(resample_10hz(s, 5).times.size() == 5);
     bad = s;
     bad.values.resize(6, 3);
     CHECK_THROWS_AS(resample_10hz(bad), invalid_input);
   }
+}
+
+TEST_CASE("crtrlog: a long gap is an error naming its line, or held and cut short", "[crtrlog]") {
+  sensor_log s;
+  s.source = "gap.crtrlog";
+  s.times.resize(6);
+  s.times << 1000, 1100, 1200, 999001200, 999001300, 999001400;  // a gap of 999,000,000 ms after the third row
+  s.values = Eigen::MatrixXd::Zero(6, static_cast<Eigen::Index>(sensor_count));
+  s.values.col(0) << 1, 2, 3, 4, 5, 6;
+  s.line_numbers = {2, 3, 4, 6, 7, 8};
+  CHECK_THROWS_WITH(resample_10hz(s), Contains("gap.crtrlog:6: a gap of 999000000 ms after line 4") &&
+                                          Contains("longer than 1000 ms") && Contains("hold"));
+  s.line_numbers.clear();  // without line numbers, the row is named
+  CHECK_THROWS_WITH(resample_10hz(s), Contains("gap.crtrlog: row 3: a gap of 999000000 ms after row 2"));
+
+  resample_options hold;
+  hold.long_gaps = long_gap_policy::hold;
+  const resampled_log out = resample_10hz(s, hold);
+  // The gap is cut to 1000 ms: nine held samples between 1200 and the row after the gap, not ten million.
+  REQUIRE(out.times.size() == 15);
+  CHECK(out.long_gaps == 1);
+  CHECK(out.cut_ms == 999000000.0 - 1000.0);
+  CHECK(out.empty_bins == 9);
+  CHECK(out.times[2] == 1200.0);
+  CHECK(out.times[3] == 1300.0);
+  CHECK(out.times[12] == 999001200.0);  // true times after the gap
+  CHECK(out.times[14] - out.times[12] == 200.0);
+  Eigen::VectorXd expected(15);
+  expected << 1, 2, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 4, 5, 6;
+  CHECK(out.values.col(0) == expected);
+
+  // A gap of exactly the limit is an ordinary gap, and the limit can be set.
+  s.times << 1000, 1100, 1200, 2200, 2300, 2400;
+  CHECK(resample_10hz(s).long_gaps == 0);
+  resample_options tight;
+  tight.max_gap_ms = 500;
+  CHECK_THROWS_WITH(resample_10hz(s, tight), Contains("longer than 500 ms"));
+  tight.max_gap_ms = 50;
+  CHECK_THROWS_WITH(resample_10hz(s, tight), Contains("max_gap_ms"));
 }
 
 TEST_CASE("crtrlog: unittesting01 parses generically but has no sensor columns", "[crtrlog]") {
@@ -397,6 +438,47 @@ TEST_CASE("crtrlog: malformed inputs throw naming the file and line", "[crtrlog]
   // A file that cannot be opened names the path.
   const std::string missing = data_dir + "/no-such-file.crtrlog";
   CHECK_THROWS_WITH(read_crtrlog(missing), Contains(missing) && Contains("cannot open"));
+  // A folder opens but cannot be read: an invalid_input naming it.
+  CHECK_THROWS_AS(read_crtrlog(data_dir), invalid_input);
+  CHECK_THROWS_WITH(read_crtrlog(data_dir), Contains(data_dir) && Contains("read error"));
+}
+
+namespace {
+// An endless input (like /dev/zero): `fill` bytes forever after `prefix`; counts what the parser took.
+class endless_buffer : public std::streambuf {
+ public:
+  endless_buffer(std::string prefix, char fill) : prefix_(std::move(prefix)), chunk_(4096, fill) {}
+  std::size_t taken() const { return taken_; }
+
+ protected:
+  int_type underflow() override {
+    if (taken_ > (std::size_t{64} << 20)) return traits_type::eof();  // a bound for the test itself
+    std::string& next = taken_ < prefix_.size() ? prefix_ : chunk_;
+    setg(next.data(), next.data(), next.data() + next.size());
+    taken_ += next.size();
+    return traits_type::to_int_type(next[0]);
+  }
+
+ private:
+  std::string prefix_, chunk_;
+  std::size_t taken_ = 0;
+};
+}  // namespace
+
+TEST_CASE("crtrlog: a line without an end stops at the length bound, naming the line", "[crtrlog]") {
+  for (const bool skip_malformed : {false, true}) {
+    crtrlog_options options;
+    options.skip_malformed = skip_malformed;
+    endless_buffer zeros("", '\0');
+    std::istream header(&zeros);
+    CHECK_THROWS_WITH(parse_crtrlog(header, "zero", options),
+                      Contains("zero:1: header line longer than 1048576 bytes"));
+    CHECK(zeros.taken() < (std::size_t{2} << 20));
+    endless_buffer digits("Time A\n1 2\n", '7');
+    std::istream row(&digits);
+    CHECK_THROWS_WITH(parse_crtrlog(row, "digits", options), Contains("digits:3: line longer than 1048576 bytes"));
+    CHECK(digits.taken() < (std::size_t{2} << 20));
+  }
 }
 
 TEST_CASE("crtrlog: skip_malformed keeps the good rows and counts the bad lines", "[crtrlog]") {
@@ -409,7 +491,7 @@ TEST_CASE("crtrlog: skip_malformed keeps the good rows and counts the bad lines"
       "20 3 4\n"      // 4 good
       "30 x 4\n"      // 5 not a number
       "\n"            // 6 blank before more data
-      "15 5 6\n"      // 7 decreasing time
+      "5 5 6\n"       // 7 decreasing time (before the rows around it)
       "20 5 6\n"      // 8 equal to the last kept time
       "40 NaN 6\n"    // 9 NaN
       "50 7 8\r\n"    // 10 good
@@ -423,7 +505,7 @@ TEST_CASE("crtrlog: skip_malformed keeps the good rows and counts the bad lines"
   CHECK_THAT(log.skip_reasons[0], Contains("test.crtrlog:3: expected 3 values, got 2"));
   CHECK_THAT(log.skip_reasons[1], Contains("test.crtrlog:5:") && Contains("not a number"));
   CHECK_THAT(log.skip_reasons[2], Contains("test.crtrlog:6: blank line"));
-  CHECK_THAT(log.skip_reasons[3], Contains("test.crtrlog:7: time 15 is not after"));
+  CHECK_THAT(log.skip_reasons[3], Contains("test.crtrlog:7: time 5 is not after"));
   CHECK_THAT(log.skip_reasons[4], Contains("test.crtrlog:8: time 20 is not after"));
   CHECK_THAT(log.skip_reasons[5], Contains("test.crtrlog:9:") && Contains("not finite"));
   CHECK_THAT(log.skip_reasons[6], Contains("test.crtrlog:11:") && Contains("truncated"));
@@ -439,6 +521,63 @@ TEST_CASE("crtrlog: skip_malformed keeps the good rows and counts the bad lines"
   CHECK_THAT(parse_error("1 2\n3 4\n", skip), Contains("missing header"));
   // Without skipping, the same text stops at its first bad line.
   CHECK_THAT(parse_error(text), Contains("test.crtrlog:3:"));
+}
+
+TEST_CASE("crtrlog: a time-stamp outlier is the one line skipped or reported", "[crtrlog]") {
+  crtrlog_options skip;
+  skip.skip_malformed = true;
+  // Rows at these times, lines 2, 3, ... after the header.
+  const auto text = [](std::vector<double> times) {
+    std::ostringstream out;
+    out.precision(17);
+    out << "Time A\n";
+    for (double t : times) out << t << " 1\n";
+    return out.str();
+  };
+  const auto times = [](const crtrlog& log) {
+    std::vector<double> t;
+    for (std::size_t r = 0; r < log.rows; ++r) t.push_back(log.time(r));
+    return t;
+  };
+
+  SECTION("a row far ahead, then the sequence goes on: that row is the outlier") {
+    const std::string log = text({10, 20, 1000020, 30, 40, 50});
+    CHECK_THAT(parse_error(log), Contains("test.crtrlog:4: time 1000020 is out of line"));
+    const crtrlog kept = parse(log, skip);
+    CHECK(times(kept) == std::vector<double>{10, 20, 30, 40, 50});
+    CHECK(kept.line_numbers == std::vector<std::size_t>{2, 3, 5, 6, 7});
+    REQUIRE(kept.skipped_lines == 1);
+    CHECK_THAT(kept.skip_reasons[0], Contains("test.crtrlog:4:"));
+  }
+  SECTION("the first row far ahead") {
+    const crtrlog kept = parse(text({1000000, 10, 20, 30}), skip);
+    CHECK(times(kept) == std::vector<double>{10, 20, 30});
+    CHECK(kept.skipped_lines == 1);
+    CHECK_THAT(parse_error(text({1000000, 10, 20, 30})), Contains("test.crtrlog:2:"));
+  }
+  SECTION("a row that goes back is the outlier when the next row goes on after the one before it") {
+    CHECK(times(parse(text({10, 20, 30, 5, 40}), skip)) == std::vector<double>{10, 20, 30, 40});
+    CHECK_THAT(parse_error(text({10, 20, 30, 5, 40})), Contains("test.crtrlog:5: time 5 is not after"));
+    // 25 fits between 20 and 30: dropping 25 leaves the more regular steps (10, 10) than dropping 30 (5, 15).
+    CHECK(times(parse(text({10, 20, 30, 25, 40, 50}), skip)) == std::vector<double>{10, 20, 30, 40, 50});
+    CHECK_THAT(parse_error(text({10, 20, 30, 25, 40, 50})), Contains("test.crtrlog:5: time 25 is not after"));
+    // A repeated time: the second row is dropped. At the end of the file the last row is the one dropped.
+    CHECK(times(parse(text({10, 20, 20, 30}), skip)) == std::vector<double>{10, 20, 30});
+    CHECK(times(parse(text({10, 20, 30, 25}), skip)) == std::vector<double>{10, 20, 30});
+  }
+  SECTION("two bad rows are two lines") {
+    const crtrlog kept = parse(text({10, 20, 1000020, 15, 30, 40}), skip);
+    CHECK(times(kept) == std::vector<double>{10, 20, 30, 40});
+    CHECK(kept.skipped_lines == 2);
+  }
+  SECTION("a clock that goes back for good is an error, not lines to skip") {
+    std::vector<double> t{100000, 100010, 100020};
+    for (int k = 0; k < 150; ++k) t.push_back(10.0 * k);
+    CHECK_THAT(parse_error(text(t), skip),
+               Contains("test.crtrlog:5: the time goes back") && Contains("100 rows later"));
+    skip.max_out_of_order_rows = 1000;
+    CHECK(parse(text(t), skip).rows == 3);
+  }
 }
 
 TEST_CASE("crtrlog: random and mutated bytes parse or throw invalid_input, never crash", "[crtrlog]") {

@@ -5,12 +5,16 @@
 // paper's 2160 GVFs plus section 6's power GVF, and take one TD(λ) step of all of them. The run folder
 // it writes holds everything the offline analysis needs (see docs/experiment.md).
 
+#include <spawn.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -75,16 +79,19 @@ class simulator_source : public source {
 };
 
 /// A .crtrlog log resampled to 10 Hz. Samples before every sensor has had a first reading are skipped;
-/// later gaps hold the last reading (the resampler counts them).
+/// later gaps hold the last reading (the resampler counts them). A gap over 1 s is an error, or with
+/// hold_long_gaps is held cut to 1 s.
 class log_source : public source {
  public:
-  log_source(const std::string& path, bool skip_malformed) : path_(path) {
+  log_source(const std::string& path, bool skip_malformed, bool hold_long_gaps) : path_(path) {
     cb::crtrlog_options options;
     options.skip_malformed = skip_malformed;
     const cb::crtrlog log = cb::read_crtrlog(path, options);
     skipped_lines_ = log.skipped_lines;
     for (const std::string& reason : log.skip_reasons) std::fprintf(stderr, "skipped: %s\n", reason.c_str());
-    resampled_ = cb::resample_10hz(cb::to_sensors(log));
+    cb::resample_options resampling;
+    if (hold_long_gaps) resampling.long_gaps = cb::long_gap_policy::hold;
+    resampled_ = cb::resample_10hz(cb::to_sensors(log), resampling);
     const Eigen::Index rows = resampled_.values.rows();
     while (next_ < rows && !resampled_.values.row(next_).allFinite()) ++next_;
     skipped_ = next_;
@@ -101,7 +108,11 @@ class log_source : public source {
     std::ostringstream s;
     s << "log " << path_ << " (" << resampled_.values.rows() << " samples at 10 Hz, " << skipped_
       << " leading samples skipped before every sensor had a reading, " << resampled_.empty_bins << " empty bins, "
-      << skipped_lines_ << " malformed lines skipped)";
+      << skipped_lines_ << " malformed lines skipped";
+    if (resampled_.long_gaps > 0)
+      s << ", " << resampled_.long_gaps << " long gap" << (resampled_.long_gaps == 1 ? "" : "s") << " cut to 1000 ms ("
+        << static_cast<long long>(resampled_.cut_ms) << " ms left out)";
+    s << ")";
     return s.str();
   }
   std::string save_state() const override { return std::to_string(next_); }
@@ -152,19 +163,76 @@ std::string timestamp_name() {
   return text;
 }
 
+// --- Ctrl-C and SIGTERM: the loop stops at a step boundary and the run folder is left whole -----------
+
+/// The signal that asked the run to stop (SIGINT or SIGTERM), 0 while none has; only the handler sets it.
+volatile std::sig_atomic_t stop_signal = 0;
+
+extern "C" void on_stop_signal(int signal) {
+  if (stop_signal != 0) {  // a second one: stop at once (signal and raise are async-signal-safe)
+    std::signal(signal, SIG_DFL);
+    std::raise(signal);
+    return;
+  }
+  stop_signal = signal;
+}
+
+/// While the loop runs, SIGINT and SIGTERM only set stop_signal (a signal ignored at start stays ignored).
+class stop_signals {
+ public:
+  stop_signals() {
+    struct sigaction action {};
+    action.sa_handler = on_stop_signal;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESTART;
+    for (int k = 0; k < 2; ++k) {
+      sigaction(signals_[k], nullptr, &previous_[k]);
+      if (previous_[k].sa_handler != SIG_IGN) sigaction(signals_[k], &action, nullptr);
+    }
+  }
+  /// From here on a signal ends the program at once, as before the loop.
+  void restore() {
+    for (int k = 0; k < 2; ++k) sigaction(signals_[k], &previous_[k], nullptr);
+  }
+  ~stop_signals() { restore(); }
+
+ private:
+  int signals_[2] = {SIGINT, SIGTERM};
+  struct sigaction previous_[2] {};
+};
+
+/// Runs a program with these arguments, without a shell (a folder name may hold quotes or spaces); true
+/// when it exits with 0.
+bool run_program(std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return false;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return false;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
 double peak_rss_mb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
+/// The four row files a checkpoint covers, in the order of its section "files".
+inline const char* const row_file_names[4] = {"sensors.npy", "actions.npy", "predictions.npy", "power.npy"};
+
 template <class Scalar>
-int run(const options& opt, const nexting::io::checkpoint* resume) {
+int run(const options& opt, const nexting::io::checkpoint* resume, run_identity identity) {
+  stop_signals signals;
   std::unique_ptr<source> input;
   if (opt.log.empty())
     input = std::make_unique<simulator_source>(opt.seed);
   else
-    input = std::make_unique<log_source>(opt.log, opt.skip_malformed);
+    input = std::make_unique<log_source>(opt.log, opt.skip_malformed, opt.hold_long_gaps);
+  if (!resume) identity = new_run_identity(opt);  // after the log is read: its errors name it first
   long steps = opt.steps;
   if (input->remaining() >= 0) {
     if (!opt.steps_given || input->remaining() < steps) steps = input->remaining();
@@ -177,21 +245,54 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
   const cb::nexting_horde questions = cb::make_paper_horde(targets);
   nexting::learner_bank<Scalar> bank = questions.template make_bank<Scalar>(cb::paper_td_lambda());
   const std::vector<std::size_t> recorded = recorded_gvfs();  // all sensor GVFs and the power GVF
-  const nexting::io::checkpoint_header identity{
+  const nexting::io::checkpoint_header layout{
       nexting::io::checkpoint_format_version, sizeof(Scalar), bank.size(), bank.feature_dimension(),
       nexting::io::fnv1a(experiment_identity(opt, coder, targets, bank.size()))};
   run_state resumed;
   if (resume) {
-    resume->require_header(identity);
+    resume->require_header(layout);
     resumed = run_state::decode(resume->section("run"));
-    nexting::detail::require(static_cast<long>(resumed.steps_done) < steps, "--resume: the run has done ",
-                             resumed.steps_done, " steps already; ask for more with --steps");
+    // steps_done == steps: killed after its last checkpoint; the loop is skipped and the files are finished.
+    nexting::detail::require(static_cast<long>(resumed.steps_done) <= steps, "--resume: the run has done ",
+                             resumed.steps_done, " steps already, more than --steps ", steps);
   }
 
   const std::filesystem::path folder =
       resume ? std::filesystem::path(opt.resume)
              : std::filesystem::path(opt.out) / (opt.name.empty() ? timestamp_name() : opt.name);
+  if (resume) {
+    // The row files must hold the rows this checkpoint was saved with, checked before any is cut back.
+    nexting::io::byte_reader in(resume->section("files"), "checkpoint section 'files'");
+    const std::size_t widths[4] = {cb::sensor_count, 3, recorded.size(), 2}, extra_rows[4] = {1, 0, 1, 0};
+    for (std::size_t k = 0; k < 4; ++k) {
+      const std::string name = in.get_string(64, "a file name");
+      const auto rows = in.get<std::uint64_t>("the rows"), hash = in.get<std::uint64_t>("the rows' hash");
+      const std::string path = (folder / row_file_names[k]).string();
+      nexting::detail::require(name == row_file_names[k] && rows == resumed.steps_done + extra_rows[k],
+                               "checkpoint section 'files' is inconsistent at ", row_file_names[k]);
+      const std::uint64_t found = k == 2 ? nexting::io::npy_row_writer<float>::prefix_hash(path, widths[k], rows)
+                                         : nexting::io::npy_row_writer<double>::prefix_hash(path, widths[k], rows);
+      nexting::detail::require(found == hash, "--resume: ", path, ": its first ", rows,
+                               " rows are not the rows this checkpoint was saved with (a file of another run, or "
+                               "edited); nothing was changed");
+    }
+    in.finish();
+  } else {
+    // A fresh run never mixes its files with an earlier run's.
+    for (const char* held : {identity_file_name, "manifest.json", checkpoint_file_name})
+      nexting::detail::require(!std::filesystem::exists(folder / held), folder.string(), " already holds a run (",
+                               held, "): continue it with --resume ", folder.string(),
+                               ", or choose another --name");
+  }
   std::filesystem::create_directories(folder);
+  if (!resume) write_file_atomically(folder / identity_file_name, identity.json());
+  if (resume) {
+    remove_temporaries(folder);  // left by a kill during a save
+    // The run is not complete again until it ends: an old manifest would not match the files meanwhile.
+    std::error_code error;
+    std::filesystem::remove(folder / "manifest.json", error);
+    nexting::detail::require(!error, "cannot remove ", (folder / "manifest.json").string(), " (", error.message(), ")");
+  }
   std::printf("critterbot_nexting %s: %s, %ld steps (%s of robot time)%s\n", NEXTING_VERSION_STRING,
               input->describe().c_str(), steps, format_duration(steps * 0.1).c_str(),
               opt.realtime ? ", paced at 10 Hz" : "");
@@ -235,6 +336,8 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
     light.restore(std::move(resumed.light), resumed.light_predictions);
     std::printf("  resumed from %s after %llu steps\n", (folder / checkpoint_file_name).string().c_str(),
                 static_cast<unsigned long long>(done));
+    if (static_cast<long>(done) == steps)
+      std::printf("  the run had done all its steps: writing the files that follow them and the manifest\n");
   } else {
     input->next(raw, action);
     missing.apply(raw, 0);
@@ -257,7 +360,19 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
     state.step_us = step_us;
     state.light = light.light();
     for (std::size_t k = 0; k < 4; ++k) state.light_predictions[k] = light.predictions(k);
-    nexting::io::checkpoint c(identity);
+    nexting::io::byte_writer files;
+    const auto record = [&](const char* name, const auto& file) {
+      files.put_string(name);
+      files.put<std::uint64_t>(file.rows());
+      files.put<std::uint64_t>(file.content_hash());
+    };
+    record(row_file_names[0], sensor_file);
+    record(row_file_names[1], action_file);
+    record(row_file_names[2], prediction_file);
+    record(row_file_names[3], power_file);
+    nexting::io::checkpoint c(layout);
+    c.set("identity", identity.encode());
+    c.set("files", std::move(files.bytes()));
     c.set("options", encode_options(opt));
     c.set("bank", bank.save_state());
     c.set("source", input->save_state());
@@ -280,7 +395,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
   const auto start = clock_type::now();
   long overruns = static_cast<long>(resumed.overruns);
   for (long t = static_cast<long>(done); t < steps; ++t) {
-    if (!input->next(raw, action)) break;
+    if (stop_signal != 0 || !input->next(raw, action)) break;
     const auto before = clock_type::now();
     missing.apply(raw, static_cast<std::uint64_t>(t + 1));
     normalise.normalise(raw, unit);
@@ -312,6 +427,10 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
     }
   }
   const double wall = std::chrono::duration<double>(clock_type::now() - start).count();
+  signals.restore();
+  const int stopped_by = stop_signal;  // a signal from here on ends the program at once
+  const long reached = static_cast<long>(step_us.size());
+  if (stopped_by != 0) save_checkpoint(reached, overruns);  // so that --resume can go on from here
   for (auto* file : {&sensor_file, &action_file, &power_file}) file->finish();
   prediction_file.finish();
 
@@ -329,6 +448,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
   }
   nexting::io::write_npy((folder / "step_times_us.npy").string(), step_us, {step_us.size()});
   evaluation results;
+  if (stopped_by != 0) analysis.reset();  // it needs the whole run
   if (analysis) {
     std::filesystem::create_directories(folder / "analysis");
     analysis->write(folder / "analysis");
@@ -346,22 +466,29 @@ int run(const options& opt, const nexting::io::checkpoint* resume) {
   summary.clamped = normalise.clamp_counts();
   summary.held = missing.held_counts();
   summary.light = light.evaluate();
-  write_manifest(folder, opt, input->describe(), coder, bank, targets, recorded, summary);
+  if (stopped_by != 0) summary.interrupted_by = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
   std::string text = format_summary(summary, folder);
   if (analysis) {
     write_evaluation_json(folder / "analysis" / "summary.json", results);
     text += "  Evaluation (report.md):\n" + format_evaluation(results, false);
     bool figures = false;
 #ifdef NEXTING_FIGURES_SCRIPT
-    const std::string command = "python3 '" NEXTING_FIGURES_SCRIPT "' '" + folder.string() + "'";
-    figures = std::system(command.c_str()) == 0;
-    if (!figures) std::fprintf(stderr, "critterbot_nexting: the figures were not made (%s failed)\n", command.c_str());
+    figures = run_program({"python3", NEXTING_FIGURES_SCRIPT, folder.string()});
+    if (!figures)
+      std::fprintf(stderr, "critterbot_nexting: the figures were not made (python3 %s '%s' failed)\n",
+                   NEXTING_FIGURES_SCRIPT, folder.string().c_str());
 #endif
     write_report(folder, results, text, figures);
   }
+  write_file_atomically(folder / "summary.txt", text);
+  write_manifest(folder, opt, identity, input->describe(), coder, bank, targets, recorded, summary);  // last
   std::fputs(text.c_str(), stdout);
-  std::ofstream(folder / "summary.txt") << text;
-  return 0;
+  if (stopped_by == 0) return 0;
+  std::fprintf(stderr,
+               "\ncritterbot_nexting: stopped by %s after %ld of %ld steps; the run folder is whole and its "
+               "manifest says 'interrupted'.\nTo go on: critterbot_nexting --resume %s\n",
+               summary.interrupted_by.c_str(), reached, steps, folder.string().c_str());
+  return 128 + stopped_by;  // as a shell reports a program ended by the signal
 }
 
 }  // namespace critterbot_nexting
@@ -381,9 +508,11 @@ int main(int argc, char** argv) {
     if (!opt.resume.empty()) {
       const nexting::io::checkpoint resume = read_run_checkpoint(opt.resume);
       opt = resumed_options(opt, resume);
-      return opt.use_double ? run<double>(opt, &resume) : run<float>(opt, &resume);
+      const run_identity identity = read_run_identity(opt.resume);
+      require_same_run(identity, run_identity::decode(resume.section("identity")), opt.resume);
+      return opt.use_double ? run<double>(opt, &resume, identity) : run<float>(opt, &resume, identity);
     }
-    return opt.use_double ? run<double>(opt, nullptr) : run<float>(opt, nullptr);
+    return opt.use_double ? run<double>(opt, nullptr, {}) : run<float>(opt, nullptr, {});
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\ncritterbot_nexting: error: %s\n", e.what());
     return 1;

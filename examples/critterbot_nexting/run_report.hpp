@@ -15,7 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "checkpointing.hpp"
 #include "cli.hpp"
+#include "files.hpp"
 
 namespace critterbot_nexting {
 
@@ -114,6 +116,7 @@ struct run_summary {
   std::vector<std::uint64_t> clamped;
   std::vector<std::uint64_t> held;  // readings that were NaN or infinite and held (--missing hold)
   std::vector<prediction_error> light;
+  std::string interrupted_by;  // "SIGINT" or "SIGTERM" when a signal stopped the run before its last step
 
   /// The q-quantile of the step times (nearest rank).
   double step_quantile(double q) const {
@@ -137,25 +140,23 @@ inline std::string json_number(double value) {
   return std::string(text, result.ptr);
 }
 
-inline std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    out += c;
-  }
-  return out + "\"";
-}
 
+/// Writes manifest.json atomically: it says the run is complete, so the job writes it last.
 template <class Scalar>
-void write_manifest(const std::filesystem::path& folder, const options& opt, const std::string& source,
+void write_manifest(const std::filesystem::path& folder, const options& opt, const run_identity& identity,
+                    const std::string& source,
                     const nexting::runtime_tile_coder& coder, const nexting::learner_bank<Scalar>& bank,
                     const std::vector<std::size_t>& targets, const std::vector<std::size_t>& recorded,
                     const run_summary& summary) {
-  std::ofstream j(folder / "manifest.json");
+  std::ostringstream j;
   j << "{\n  \"program\": \"critterbot_nexting\",\n  \"nexting_version\": " << json_string(NEXTING_VERSION_STRING)
     << ",\n  \"eigen_version\": \"" << EIGEN_WORLD_VERSION << '.' << EIGEN_MAJOR_VERSION << '.' << EIGEN_MINOR_VERSION
-    << "\",\n  \"compiler\": " << json_string(__VERSION__) << ",\n  \"source\": " << json_string(source)
+    << "\",\n  \"compiler\": " << json_string(__VERSION__) << ",\n  \"run_id\": " << json_string(identity.run_id)
+    << ",\n  \"source\": " << json_string(source);
+  if (!identity.log.empty()) j << ",\n  \"log_fnv1a\": " << json_string(identity.log_fnv1a);
+  j << ",\n  \"status\": " << (summary.interrupted_by.empty() ? "\"complete\"" : "\"interrupted\"");
+  if (!summary.interrupted_by.empty()) j << ",\n  \"interrupted_by\": " << json_string(summary.interrupted_by);
+  j
     << ",\n  \"seed\": " << opt.seed << ",\n  \"steps\": " << summary.steps << ",\n  \"step_seconds\": 0.1"
     << ",\n  \"realtime\": " << (opt.realtime ? "true" : "false") << ",\n  \"scalar\": \""
     << (sizeof(Scalar) == 4 ? "float32" : "float64") << "\",\n  \"n\": " << coder.dimension()
@@ -212,7 +213,7 @@ void write_manifest(const std::filesystem::path& folder, const options& opt, con
   for (std::size_t k = 0; k < summary.light.size(); ++k)
     j << (k ? ", " : "") << json_string(summary.light[k].name) << ": " << json_number(summary.light[k].normalised_rmse);
   j << "}\n}\n";
-  nexting::detail::require(static_cast<bool>(j.flush()), "cannot write ", (folder / "manifest.json").string());
+  write_file_atomically(folder / "manifest.json", j.str());
 }
 
 inline std::string format_summary(const run_summary& s, const std::filesystem::path& folder) {
@@ -250,6 +251,7 @@ inline std::string format_summary(const run_summary& s, const std::filesystem::p
       out << line;
     }
   }
+  if (!s.interrupted_by.empty()) out << "  interrupted    by " << s.interrupted_by << ": resume with --resume\n";
   out << "  run folder     " << folder.string() << "\n";
   return out.str();
 }

@@ -15,6 +15,10 @@
 //      with missing readings (RLPark's -1 "not received yet") as NaN.
 //   3. resample_10hz: sensor_log → the paper's 10 Hz time step, on a uniform 100 ms grid.
 //
+// Time stamps. A row whose time is not after the previous one is one bad line: parse_crtrlog tells a row
+// that jumped ahead from one that went back by the rows around them (see the rows loop), so one outlier
+// costs one line, not the rest of the log.
+//
 // Missing values. RLPark writes -1 for a reading it has not received yet (the first row of a real log is all
 // -1 apart from its time). In each column the leading run of exact -1 values is missing; in a column whose
 // raw range cannot be negative (sensor_info::lo >= 0) every exact -1 is missing. Elsewhere -1 is a real value
@@ -26,7 +30,10 @@
 // mean would blur step changes and invent values the robot never reported, e.g. for the overheating flag
 // and the last action). A sensor with no value in a bin holds its previous sample's value (counted in
 // resampled_log::held), NaN while it has never had one. A bin without any row (a gap longer than 100 ms)
-// holds every sensor in the same way (counted in resampled_log::empty_bins).
+// holds every sensor in the same way (counted in resampled_log::empty_bins). A gap between two rows longer
+// than resample_options::max_gap_ms (1 s) is an error naming the line after it, or with long_gap_policy::hold
+// is cut to max_gap_ms: the rows after it are treated as that much earlier, so the held samples, and the
+// memory, do not grow with the gap (times keeps the true times and jumps there).
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -65,12 +72,15 @@ namespace nexting::critterbot {
 struct crtrlog_options {
   /// false (default): the first malformed line throws invalid_input. true: malformed data lines (and blank
   /// lines followed by more data) are skipped and counted in crtrlog::skipped_lines. Errors in the header, an
-  /// empty file and read errors always throw.
+  /// empty file, a line longer than max_line_length and read errors always throw.
   bool skip_malformed = false;
+  /// With skip_malformed, this many rows in a row dropped for a time before the last kept row's stop the parse:
+  /// the clock was set back, and skipping would drop the rest of the log (100: 1 s at 100 Hz).
+  std::size_t max_out_of_order_rows = 100;
   /// How many skip reasons (full "NAME:LINE: ..." messages) crtrlog::skip_reasons keeps.
   std::size_t max_skip_reasons = 8;
-  /// Lines longer than this many bytes are malformed (a real row is about 500 bytes); this bounds the memory
-  /// used on binary junk without newlines.
+  /// A line longer than this many bytes stops the parse, even with skip_malformed (a real row is about 500
+  /// bytes); this bounds the memory and the time spent on an input without newlines, such as /dev/zero.
   std::size_t max_line_length = std::size_t{1} << 20;
 };
 
@@ -231,10 +241,11 @@ class line_reader {
         newline_ = true;
         break;
       }
-      if (line.size() < max_length_)
-        line.push_back(ch);
-      else
+      if (line.size() == max_length_) {  // stop here: an input without newlines (/dev/zero) never ends
         too_long_ = true;
+        break;
+      }
+      line.push_back(ch);
     }
     if (!any) return false;
     ++number_;
@@ -242,7 +253,8 @@ class line_reader {
   }
   /// The 1-based number of the line last read.
   std::size_t number() const { return number_; }
-  /// Whether the line last read was longer than the limit (it was cut).
+  /// Whether the line last read was longer than the limit: reading stopped there, and the rest of the input
+  /// is not read (the parser stops).
   bool too_long() const { return too_long_; }
   /// Whether the line last read ended with '\n' (false for a last line without one).
   bool had_newline() const { return newline_; }
@@ -267,8 +279,8 @@ inline bool is_blank(std::string_view line) {
 /// Throws invalid_input for: an empty input or one with only blank lines (no header), a header whose first
 /// line holds numbers instead of names, an empty or duplicated column name, and (unless skip_malformed) a
 /// data line with the wrong number of fields, a field that is not a finite decimal number (NaN/Inf text
-/// included), a time stamp not strictly after the previous row's, a line longer than max_line_length, or a
-/// blank line followed by more lines.
+/// included), a time stamp not strictly after the previous row's, or a blank line followed by more lines.
+/// A line longer than max_line_length always throws: its end is never read.
 inline crtrlog parse_crtrlog(std::istream& in, std::string_view name_for_errors,
                              const crtrlog_options& options = {}) {
   namespace impl = crtrlog_detail;
@@ -332,24 +344,89 @@ inline crtrlog parse_crtrlog(std::istream& in, std::string_view name_for_errors,
   detail::require(have_header, name, ":1: missing header: the file is empty or blank");
 
   // --- rows
+  // Time order. Say the kept rows end with q, p and row r is not after p. If r is not after q, or r == p,
+  // r is the bad line. If q < r < p, either p jumped ahead (an outlier) or r went back, and the next good
+  // row n decides: drop p if only that leaves the times increasing (n <= p), drop r if only that does
+  // (n <= r), and if both do, the one whose dropping leaves the smaller largest step. With no next row, r is
+  // dropped. So one bad time stamp costs one line, not the rest of the log.
   const std::size_t width = log.columns.size();
-  std::vector<double> row(width);
+  std::vector<double> row(width), pending(width);
+  std::size_t pending_line = 0;  // the line of r while q < r < p waits for the next row; 0: none
+  std::size_t behind = 0, behind_line = 0;  // rows dropped for their time since the last kept row
+  double behind_time = 0.0;
   std::string why;
-  double last_time = 0.0;
+  const auto last = [&](std::size_t back) { return log.time(log.rows - 1 - back); };
+  const auto keep = [&](const std::vector<double>& values, std::size_t number) {
+    log.values.insert(log.values.end(), values.begin(), values.end());
+    log.line_numbers.push_back(number);
+    ++log.rows;
+    behind = 0;
+  };
+  const auto drop_behind = [&](std::size_t number, double time) {
+    reject(number, "time ", time, " is not after the previous row's time ", last(0), " (line ",
+           log.line_numbers.back(), "; time stamps must increase strictly)");
+    if (behind++ == 0) {
+      behind_line = number;
+      behind_time = time;
+    }
+    // A clock set back for good is not a bad line: skipping would silently drop the rest of the log.
+    detail::require(behind < options.max_out_of_order_rows, name, ':', behind_line, ": the time goes back to ",
+                    behind_time, " after ", last(0), " (line ", log.line_numbers.back(), ") and is still behind it ",
+                    behind, " rows later: the clock jumped back, which is not a bad line to skip");
+  };
+  const auto drop_last_kept = [&](double next_time, std::size_t next_line) {
+    std::ostringstream around;
+    around.precision(17);
+    if (log.rows >= 2) around << "line " << log.line_numbers[log.rows - 2] << " has " << last(1) << ", ";
+    around << "line " << next_line << " has " << next_time;
+    const std::size_t number = log.line_numbers.back();
+    const double time = last(0);
+    log.values.resize(log.values.size() - width);
+    log.line_numbers.pop_back();
+    --log.rows;
+    reject(number, "time ", time, " is out of line with the rows around it (", around.str(),
+           "): a time stamp that jumped ahead");
+  };
+  // Decides a waiting row r against p, given the next good row's time (nullptr: none).
+  const auto resolve = [&](const double* next_time) {
+    if (pending_line == 0) return;
+    const std::size_t r_line = pending_line;
+    pending_line = 0;
+    const double r = pending[0], p = last(0);
+    const bool drop_r_works = next_time && *next_time > p, drop_p_works = next_time && *next_time > r;
+    bool drop_p = drop_p_works;
+    if (drop_p_works && drop_r_works) {
+      const double q = log.rows >= 2 ? last(1) : r;  // no row before p: no step from it
+      drop_p = std::max(r - q, *next_time - r) < std::max(log.rows >= 2 ? p - q : 0.0, *next_time - p);
+    }
+    if (drop_p) {
+      drop_last_kept(r, r_line);
+      keep(pending, r_line);
+    } else {
+      drop_behind(r_line, r);
+    }
+  };
+  // Strict mode reports the first bad line: a waiting row is decided before a later line's error.
+  const auto settle = [&] {
+    if (!options.skip_malformed) resolve(nullptr);
+  };
+
   while (reader.next(line)) {
     const std::size_t number = reader.number();
     if (impl::is_blank(line) && !reader.too_long()) {
       if (pending_blank++ == 0) first_pending_blank = number;
       continue;
     }
+    if (pending_blank > 0) settle();
     flush_blank_lines();
-    if (reader.too_long()) {
-      reject(number, "line longer than ", options.max_line_length, " bytes");
-      continue;
-    }
+    // Not skippable: the line's end was not read, so there is no next line to go on with.
+    if (reader.too_long()) settle();
+    detail::require(!reader.too_long(), name, ':', number, ": line longer than ", options.max_line_length,
+                    " bytes (no line end within the bound; is this a .crtrlog file?)");
     const std::vector<std::string_view> fields = impl::split(line);
     if (fields.size() != width) {
       const bool truncated = fields.size() < width && !reader.had_newline();
+      settle();
       reject(number, "expected ", width, " values, got ", fields.size(),
              truncated ? " (truncated last line: no newline at the end)" : "");
       continue;
@@ -357,21 +434,23 @@ inline crtrlog parse_crtrlog(std::istream& in, std::string_view name_for_errors,
     bool good = true;
     for (std::size_t c = 0; c < width && good; ++c) {
       if (!impl::parse_number(fields[c], row[c], why)) {
+        settle();
         reject(number, "field ", c + 1, " (", log.columns[c], ") ", impl::quote(fields[c]), ' ', why);
         good = false;
       }
     }
     if (!good) continue;
-    if (log.rows > 0 && !(row[0] > last_time)) {
-      reject(number, "time ", row[0], " is not after the previous row's time ", last_time,
-             " (time stamps must increase strictly)");
-      continue;
+    resolve(&row[0]);
+    if (log.rows == 0 || row[0] > last(0)) {
+      keep(row, number);
+    } else if (row[0] == last(0) || (log.rows >= 2 && row[0] <= last(1))) {
+      drop_behind(number, row[0]);
+    } else {
+      pending.swap(row);  // q < r < p: the next row decides
+      pending_line = number;
     }
-    last_time = row[0];
-    log.values.insert(log.values.end(), row.begin(), row.end());
-    log.line_numbers.push_back(number);
-    ++log.rows;
   }
+  resolve(nullptr);
   // Blank lines still pending are at the end of the file: allowed.
   return log;
 }
@@ -381,9 +460,13 @@ inline crtrlog parse_crtrlog(std::istream& in, std::string_view name_for_errors,
 inline crtrlog read_crtrlog(const std::string& path, const crtrlog_options& options = {}) {
   std::ifstream file(path, std::ios::binary);
   detail::require(file.is_open(), "cannot open crtrlog file '", path, "'");
-  crtrlog log = parse_crtrlog(file, path, options);
-  detail::require(!file.bad(), path, ": read error");
-  return log;
+  try {
+    crtrlog log = parse_crtrlog(file, path, options);
+    detail::require(!file.bad(), path, ": read error");
+    return log;
+  } catch (const std::ios_base::failure& e) {  // libstdc++ throws this for a folder (EISDIR)
+    detail::fail(path, ": read error (", e.code().message(), ")");
+  }
 }
 
 /// The 53 sensors of a log in raw units, one row per log row.
@@ -396,6 +479,8 @@ struct sensor_log {
   Eigen::MatrixXd values;
   /// Per sensor, how many rows have it missing (NaN).
   std::array<std::size_t, sensor_count> missing{};
+  /// The 1-based file line of each row (crtrlog::line_numbers), for messages; may be empty.
+  std::vector<std::size_t> line_numbers;
 };
 
 /// Maps a log's columns to the 53 sensors, using each sensor's log_column; the OverheatingFlag is bit 0x1 of
@@ -418,6 +503,7 @@ inline sensor_log to_sensors(const crtrlog& log) {
   const auto rows = static_cast<Eigen::Index>(log.rows);
   sensor_log out;
   out.source = log.source;
+  out.line_numbers = log.line_numbers;
   out.times.resize(rows);
   out.values.resize(rows, static_cast<Eigen::Index>(sensor_count));
   for (Eigen::Index r = 0; r < rows; ++r) out.times[r] = log.time(static_cast<std::size_t>(r));
@@ -451,9 +537,24 @@ inline sensor_log to_sensors(const crtrlog& log) {
 /// The paper's time step in ms (10 Hz).
 inline constexpr double resample_period_ms = 100.0;
 
+/// What resample_10hz does with a gap between two rows longer than resample_options::max_gap_ms.
+enum class long_gap_policy {
+  error,  ///< throw invalid_input naming the line after the gap and its length (the default)
+  hold,   ///< hold the readings over the gap cut to max_gap_ms: the rows after it are moved earlier
+};
+
+struct resample_options {
+  /// The longest gap between two rows that is resampled as it is (held over its empty bins); at least 100.
+  double max_gap_ms = 1000.0;
+  long_gap_policy long_gaps = long_gap_policy::error;
+  /// More samples than this is an error (10,000,000 samples of 53 doubles are 4.2 GB).
+  std::size_t max_samples = 10'000'000;
+};
+
 /// A sensor_log resampled to 10 Hz (see the header comment for the rule).
 struct resampled_log {
-  /// Sample k's time t0 + 100k in ms: the start of its bin [t0 + 100k, t0 + 100(k+1)).
+  /// Sample k's time in ms: the start of its 100 ms bin, t0 + 100k plus the time cut out of long gaps before
+  /// it (so uniform, except for a jump at each long gap held with long_gap_policy::hold).
   Eigen::VectorXd times;
   /// K×53 samples in the order of critterbot::sensors(), raw units; NaN until a sensor's first value.
   Eigen::MatrixXd values;
@@ -462,35 +563,73 @@ struct resampled_log {
   std::array<std::size_t, sensor_count> held{};
   /// How many bins contained no row at all (gaps longer than 100 ms).
   std::size_t empty_bins = 0;
+  /// How many gaps longer than max_gap_ms were cut to it (long_gap_policy::hold), and the ms cut out.
+  std::size_t long_gaps = 0;
+  double cut_ms = 0.0;
 };
 
 /// Resamples to a uniform 100 ms grid starting at the first row's time: sample k takes, per sensor, the last
-/// non-missing value in [t0 + 100k, t0 + 100(k+1)), else holds the previous sample's value. The number of
-/// samples is floor((t_last - t0) / 100) + 1 (0 for an empty log). Throws invalid_input if the times are not
-/// strictly increasing and finite, if the shapes disagree, or if there would be more than max_samples
-/// samples.
-inline resampled_log resample_10hz(const sensor_log& log, std::size_t max_samples = 10'000'000) {
+/// non-missing value in its bin, else holds the previous sample's value. A gap between rows longer than
+/// options.max_gap_ms throws invalid_input naming the line after it, or (long_gap_policy::hold) is cut to
+/// max_gap_ms, so the samples held over it, and the memory, stay bounded whatever its length. Without long
+/// gaps the number of samples is floor((t_last - t0) / 100) + 1 (0 for an empty log). Throws invalid_input
+/// if the times are not strictly increasing and finite, if the shapes disagree, or if there would be more
+/// than options.max_samples samples.
+inline resampled_log resample_10hz(const sensor_log& log, const resample_options& options) {
   const Eigen::Index rows = log.times.size();
   const auto width = static_cast<Eigen::Index>(sensor_count);
   detail::require(log.values.rows() == rows && log.values.cols() == width, log.source,
                   ": sensor_log is inconsistent: ", log.times.size(), " times for a ", log.values.rows(), "x",
                   log.values.cols(), " matrix (expected ", sensor_count, " columns)");
+  detail::require(log.line_numbers.empty() || log.line_numbers.size() == static_cast<std::size_t>(rows),
+                  log.source, ": sensor_log has ", log.line_numbers.size(), " line numbers for ", rows, " rows");
+  detail::require(options.max_gap_ms >= resample_period_ms && std::isfinite(options.max_gap_ms), log.source,
+                  ": resample_options::max_gap_ms must be at least ", resample_period_ms, ", got ",
+                  options.max_gap_ms);
+  // "NAME:LINE" or "NAME: row R" (0-based), for messages about one row.
+  const auto where = [&](Eigen::Index r) {
+    std::ostringstream text;
+    if (log.line_numbers.empty())
+      text << log.source << ": row " << r;
+    else
+      text << log.source << ':' << log.line_numbers[static_cast<std::size_t>(r)];
+    return text.str();
+  };
+  const auto which = [&](Eigen::Index r) {
+    return log.line_numbers.empty() ? "row " + std::to_string(r)
+                                    : "line " + std::to_string(log.line_numbers[static_cast<std::size_t>(r)]);
+  };
   resampled_log out;
   if (rows == 0) {
     out.values.resize(0, width);
     return out;
   }
+  // First pass: check the times and gaps, and find the span once long gaps are cut.
+  double cut = 0.0;
   for (Eigen::Index r = 0; r < rows; ++r) {
-    detail::require(std::isfinite(log.times[r]), log.source, ": time ", log.times[r], " of row ", r,
-                    " is not finite");
-    if (r > 0 && !(log.times[r] > log.times[r - 1]))
-      detail::fail(log.source, ": time ", log.times[r], " of row ", r,
-                   " is not after the previous row's time ", log.times[r - 1]);
+    detail::require(std::isfinite(log.times[r]), where(r), ": time ", log.times[r], " is not finite");
+    if (r == 0) continue;
+    const double gap = log.times[r] - log.times[r - 1];
+    if (!(gap > 0.0))
+      detail::fail(where(r), ": time ", log.times[r], " is not after the previous row's time ", log.times[r - 1]);
+    if (gap > options.max_gap_ms) {
+      std::ostringstream text;
+      text.precision(17);
+      text << where(r) << ": a gap of " << gap << " ms after " << which(r - 1) << " (time " << log.times[r - 1]
+           << "): longer than " << options.max_gap_ms
+           << " ms; to hold the readings across it, cut to that length: --long-gaps hold (critterbot_nexting), "
+              "long_gaps=\"hold\" (Python), long_gap_policy::hold (C++)";
+      if (options.long_gaps == long_gap_policy::error) throw invalid_input(text.str());
+      cut += gap - options.max_gap_ms;
+      ++out.long_gaps;
+    }
   }
+  out.cut_ms = cut;
   const double t0 = log.times[0];
-  const double span = (log.times[rows - 1] - t0) / resample_period_ms;
-  detail::require(std::isfinite(span) && span < static_cast<double>(max_samples), log.source, ": resampling ",
-                  log.times[rows - 1] - t0, " ms at 100 ms would give more than ", max_samples, " samples");
+  const double span = (log.times[rows - 1] - cut - t0) / resample_period_ms;
+  detail::require(std::isfinite(span) && span < static_cast<double>(options.max_samples), log.source,
+                  ": resampling ", log.times[rows - 1] - cut - t0, " ms at 100 ms would give more than ",
+                  options.max_samples, " samples");
   const auto samples = static_cast<Eigen::Index>(std::floor(span)) + 1;
 
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
@@ -500,12 +639,16 @@ inline resampled_log resample_10hz(const sensor_log& log, std::size_t max_sample
       Eigen::Matrix<double, 1, Eigen::Dynamic>::Constant(width, nan);
   std::array<bool, sensor_count> fresh{};
   Eigen::Index r = 0;
+  double shift = 0.0;  // the time cut out of the long gaps up to the last row taken
   for (Eigen::Index k = 0; k < samples; ++k) {
-    out.times[k] = t0 + resample_period_ms * static_cast<double>(k);
     fresh.fill(false);
     bool any_row = false;
-    // Row r belongs to bin floor((t_r - t0) / 100); the bins are visited in order.
-    while (r < rows && std::floor((log.times[r] - t0) / resample_period_ms) <= static_cast<double>(k)) {
+    // Row r belongs to bin floor((t_r - the time cut before it - t0) / 100); the bins are visited in order.
+    while (r < rows) {
+      const double gap = r > 0 ? log.times[r] - log.times[r - 1] : 0.0;
+      const double row_shift = gap > options.max_gap_ms ? shift + (gap - options.max_gap_ms) : shift;
+      if (std::floor((log.times[r] - row_shift - t0) / resample_period_ms) > static_cast<double>(k)) break;
+      shift = row_shift;
       any_row = true;
       for (Eigen::Index s = 0; s < width; ++s) {
         const double v = log.values(r, s);
@@ -516,12 +659,20 @@ inline resampled_log resample_10hz(const sensor_log& log, std::size_t max_sample
       }
       ++r;
     }
+    out.times[k] = t0 + resample_period_ms * static_cast<double>(k) + shift;
     if (!any_row) ++out.empty_bins;
     for (std::size_t s = 0; s < sensor_count; ++s)
       if (!fresh[s]) ++out.held[s];
     out.values.row(k) = previous;
   }
   return out;
+}
+
+/// resample_10hz with the default options, and at most max_samples samples.
+inline resampled_log resample_10hz(const sensor_log& log, std::size_t max_samples = 10'000'000) {
+  resample_options options;
+  options.max_samples = max_samples;
+  return resample_10hz(log, options);
 }
 
 /// Convenience: resample_10hz(to_sensors(log)).
