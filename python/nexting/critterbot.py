@@ -151,7 +151,7 @@ class ResampledLog:
 def read_crtrlog(path, *, skip_malformed: bool = False, max_skip_reasons: int = 20) -> CrtrLog:
     """Reads an RLPark ``.crtrlog`` file. Raises ValueError naming the file and line of the first malformed
     line, unless ``skip_malformed`` (then such lines are skipped and counted)."""
-    d = _nexting.critterbot._read_crtrlog(str(path), bool(skip_malformed), int(max_skip_reasons))
+    d = _nexting.critterbot._read_crtrlog(str(path), bool(skip_malformed), max_skip_reasons)
     return CrtrLog(d["source"], list(d["columns"]), d["values"], d["line_numbers"], int(d["skipped_lines"]),
                    list(d["skip_reasons"]))
 

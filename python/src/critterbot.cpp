@@ -81,6 +81,12 @@ struct py_simulator {
   cb::pen_simulator sim;
   std::mutex busy;
   py_simulator(std::uint64_t seed, const cb::pen_options& options) : sim(seed, options) {}
+
+  /// f() with the lock held and the GIL released.
+  template <class F>
+  auto locked(F&& f) {
+    return without_gil(busy, std::forward<F>(f));
+  }
 };
 
 }  // namespace
@@ -125,16 +131,18 @@ void bind_critterbot(py::module_& m) {
   m.attr("paper_gvf_count") = cb::paper_gvf_count;
   m.attr("paper_alpha") = cb::paper_td_lambda().alpha;
   m.attr("power_gvf") = cb::power_gvf;
-  m.def("sensor_gvf", &cb::sensor_gvf, py::arg("sensor"), py::arg("timescale"),
+  m.def("sensor_gvf", [](count sensor, count timescale) { return cb::sensor_gvf(sensor, timescale); },
+        py::arg("sensor"), py::arg("timescale"),
         "The index of the GVF predicting sensor `sensor` at paper_gammas[timescale].");
-  m.def("feature_gvf", &cb::feature_gvf, py::arg("target"), py::arg("timescale"),
+  m.def("feature_gvf", [](count target, count timescale) { return cb::feature_gvf(target, timescale); },
+        py::arg("target"), py::arg("timescale"),
         "The index of the GVF predicting the target-th chosen feature at paper_gammas[timescale].");
   m.def(
       "paper_layout", [] { return cb::paper_layout(); },
       "The paper's tile-coding table as TilingSpec over the 53 normalised sensors (n = 6065, 457 active).");
   m.def(
       "choose_feature_targets",
-      [](std::size_t feature_dimension, std::uint64_t seed) { return array_of<std::int64_t>(cb::choose_feature_targets(feature_dimension, seed)); },
+      [](count feature_dimension, count seed) { return array_of<std::int64_t>(cb::choose_feature_targets(feature_dimension, seed)); },
       py::arg("feature_dimension"), py::arg("seed"),
       "The 487 feature components the paper predicts, drawn from the n - 1 non-bias features with this seed.");
 
@@ -174,7 +182,7 @@ void bind_critterbot(py::module_& m) {
            py::arg("policy") = "error")
       .def(
           "apply",
-          [](cb::missing_values& mv, const py::handle& raw, std::uint64_t first_step) {
+          [](cb::missing_values& mv, const py::handle& raw, count first_step) {
             auto a = sensor_rows(raw, "raw");
             const std::size_t rows = row_count(a);
             py::array_t<double> out(a.request().shape);
@@ -206,7 +214,7 @@ void bind_critterbot(py::module_& m) {
 
   m.def(
       "_read_crtrlog",
-      [](const std::string& path, bool skip_malformed, std::size_t max_skip_reasons) {
+      [](const std::string& path, bool skip_malformed, count max_skip_reasons) {
         cb::crtrlog_options options;
         options.skip_malformed = skip_malformed;
         options.max_skip_reasons = max_skip_reasons;
@@ -267,7 +275,7 @@ void bind_critterbot(py::module_& m) {
   py::class_<py_simulator>(m, "PenSimulator",
                            "The synthetic pen: a Critterbot following the walls of a 2 m pen with a lamp, under the "
                            "paper's wall-following policy, giving the 53 raw sensor readings every 100 ms.")
-      .def(py::init([](std::uint64_t seed, const py::dict& options) {
+      .def(py::init([](count seed, const py::dict& options) {
              cb::pen_options o;
              for (const auto& item : options) {
                const std::string name = py::str(item.first);
@@ -293,11 +301,11 @@ void bind_critterbot(py::module_& m) {
                              [](const py_simulator& s) { return options_dict(s.sim.options()); },
                              "This simulator's options (a new dict).")
       .def(
-          "step", [](py_simulator& s) { std::lock_guard<std::mutex> lock(s.busy); return array_of(s.sim.step()); },
+          "step", [](py_simulator& s) { return array_of(s.locked([&] { return Eigen::VectorXd(s.sim.step()); })); },
           "Advances 100 ms and returns the new raw sensor vector (53 values, a new array).")
       .def(
           "run",
-          [](py_simulator& s, std::size_t steps) {
+          [](py_simulator& s, count steps) {
             py::array_t<double> sensors({static_cast<py::ssize_t>(steps), static_cast<py::ssize_t>(cb::sensor_count)});
             py::array_t<double> actions({static_cast<py::ssize_t>(steps), py::ssize_t{3}});
             double* x = sensors.mutable_data();
@@ -315,35 +323,40 @@ void bind_critterbot(py::module_& m) {
           py::arg("steps"),
           "`steps` steps in C++ without the GIL: (sensors, actions), steps x 53 raw readings after each step and "
           "steps x 3 wheel commands that led to them.")
-      .def_property_readonly("sensors", [](const py_simulator& s) { return array_of(s.sim.sensors()); },
+      // Every read of the simulator's state takes its lock (run() steps it without the GIL).
+      .def_property_readonly("sensors", [](py_simulator& s) { return array_of(s.locked([&] { return Eigen::VectorXd(s.sim.sensors()); })); },
                              "The latest raw readings (53 values, a copy); before any step, the initial ones.")
-      .def_property_readonly("action", [](const py_simulator& s) { return array_of(s.sim.action()); },
+      .def_property_readonly("action", [](py_simulator& s) { return array_of(s.locked([&] { return Eigen::Vector3d(s.sim.action()); })); },
                              "The wheel commands of the latest step (3 values in [-25, 25]).")
       .def_property_readonly("pose",
-                             [](const py_simulator& s) {
-                               return py::make_tuple(s.sim.pose().x, s.sim.pose().y, s.sim.pose().heading);
+                             [](py_simulator& s) {
+                               const auto pose = s.locked([&] { return s.sim.pose(); });
+                               return py::make_tuple(pose.x, pose.y, pose.heading);
                              },
                              "The true pose (x m, y m, heading rad).")
-      .def_property_readonly("cooling", [](const py_simulator& s) { return s.sim.cooling(); },
+      .def_property_readonly("cooling", [](py_simulator& s) { return s.locked([&] { return s.sim.cooling(); }); },
                              "Whether the motors are stopped to cool.")
-      .def_property_readonly("steps", [](const py_simulator& s) { return s.sim.step_count(); }, "Steps taken so far.")
+      .def_property_readonly("steps", [](py_simulator& s) { return s.locked([&] { return s.sim.step_count(); }); },
+                             "Steps taken so far.")
       .def(
-          "save_state", [](const py_simulator& s) { return py::bytes(s.sim.save_state()); },
+          "save_state", [](py_simulator& s) { return py::bytes(s.locked([&] { return s.sim.save_state(); })); },
           "Everything needed to continue bit-identically (bytes).")
       .def(
           "restore_state",
           [](py_simulator& s, const py::bytes& state) {
-            std::lock_guard<std::mutex> lock(s.busy);
-            s.sim.restore_state(std::string(state));
+            const std::string bytes = state;
+            s.locked([&] { s.sim.restore_state(bytes); });
           },
           py::arg("state"),
           "Restores a save_state(); raises ValueError, leaving the simulator unchanged, for a malformed state or "
           "one saved with other options.")
-      .def("__repr__", [](const py_simulator& s) {
-        std::ostringstream out;
-        out << "PenSimulator(steps=" << s.sim.step_count() << ", cooling=" << (s.sim.cooling() ? "True" : "False")
-            << ")";
-        return out.str();
+      .def("__repr__", [](py_simulator& s) {
+        return s.locked([&] {
+          std::ostringstream out;
+          out << "PenSimulator(steps=" << s.sim.step_count() << ", cooling=" << (s.sim.cooling() ? "True" : "False")
+              << ")";
+          return out.str();
+        });
       });
 }
 

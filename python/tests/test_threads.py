@@ -157,3 +157,15 @@ def test_every_coder_and_horde_accessor_is_safe_while_a_batch_runs():
     _read_while(lambda: [grow.add_feature(j % 200, gamma=0.5 + j / 4000, lambda_=0.5) for j in range(2000)], readers,
                 rounds=1)
     assert len(grow) == 2000 and len(grow.trace_groups) == 2000
+
+
+def test_every_simulator_accessor_is_safe_while_it_runs():
+    sim = nx.critterbot.PenSimulator(3)
+    readers = [lambda: sim.sensors, lambda: sim.action, lambda: sim.pose, lambda: sim.cooling, lambda: sim.steps,
+               sim.save_state, lambda: repr(sim)]
+    assert _read_while(lambda: sim.run(20_000), readers) > 0
+    assert sim.steps == 60_000
+    state = sim.save_state()
+    alone = nx.critterbot.PenSimulator(3)
+    alone.run(60_000)
+    assert alone.save_state() == state  # the readers changed nothing
