@@ -16,7 +16,9 @@ import tempfile
 
 ARRAY_PARAMETERS = ("phi", "phi_next", "phis", "x", "observations", "cumulants", "gammas", "raw", "unit",
                     "returns", "predictions", "ranges", "rows", "row", "values", "times", "line_numbers",
-                    "record")
+                    "record", "group_of", "discount_of")
+# Single indices, taken as any object and checked in C++ (so that 2**70 is a ValueError naming it).
+INDEX_PARAMETERS = ("group", "gvf")
 
 target = pathlib.Path(__file__).resolve().parents[1] / "python" / "nexting" / "_nexting"
 with tempfile.TemporaryDirectory() as out:
@@ -28,6 +30,9 @@ with tempfile.TemporaryDirectory() as out:
         text = stub.read_text()
         for name in ARRAY_PARAMETERS:
             text = re.sub(rf"\b{name}: typing\.Any", f"{name}: numpy.typing.ArrayLike", text)
+        for name in INDEX_PARAMETERS:
+            text = re.sub(rf"\b{name}: typing\.Any = None", f"{name}: typing.SupportsIndex | None = None", text)
+            text = re.sub(rf"\b{name}: typing\.Any", f"{name}: typing.SupportsIndex", text)
         text = text.replace("numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]", "numpy.typing.NDArray[typing.Any]")
         text = text.replace("numpy.typing.ArrayLike = None", "numpy.typing.ArrayLike | None = None")
         text = re.sub(r"(def make_bank\(.*\)) -> typing\.Any:", r"\1 -> LearnerBankFloat32 | LearnerBankFloat64:", text)

@@ -158,6 +158,9 @@ TEST_CASE("a damaged checkpoint is refused with a clear error and changes nothin
       CHECK_THROWS_WITH(e.bank.restore_state(state.substr(0, size)), Catch::Contains("truncated"));
     CHECK_THROWS_WITH(e.bank.restore_state(state + "zz"), Catch::Contains("unexpected bytes"));
     CHECK_THROWS_WITH(checkpoint::load(temporary("missing.ckpt")), Catch::Contains("cannot open"));
+    // A device or a folder is refused before any read (/dev/zero once read until memory ran out).
+    CHECK_THROWS_WITH(checkpoint::load("/dev/zero"), Catch::Contains("/dev/zero is not a regular file"));
+    CHECK_THROWS_WITH(checkpoint::load("/tmp"), Catch::Contains("is not a regular file"));
   }
   CHECK(e.bank.save_state() == before);  // nothing above changed the bank
 }

@@ -156,11 +156,17 @@ class progress_bar {
   clock_type::time_point start_ = clock_type::now(), last_{};
 };
 
-std::string timestamp_name() {
+/// A new folder below `out` named by the date and time, with -2, -3, ... when runs start in the same
+/// second. The folder is made here (mkdir fails if it exists), so two runs never claim the same one.
+std::filesystem::path new_timestamped_folder(const std::filesystem::path& out) {
   const std::time_t now = std::time(nullptr);
   char text[32];
   std::strftime(text, sizeof text, "%Y%m%d-%H%M%S", std::localtime(&now));
-  return text;
+  std::filesystem::create_directories(out);
+  for (int k = 1;; ++k) {
+    const std::filesystem::path folder = out / (k == 1 ? std::string(text) : std::string(text) + "-" + std::to_string(k));
+    if (std::filesystem::create_directory(folder)) return folder;
+  }
 }
 
 // --- Ctrl-C and SIGTERM: the loop stops at a step boundary and the run folder is left whole -----------
@@ -259,7 +265,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
 
   const std::filesystem::path folder =
       resume ? std::filesystem::path(opt.resume)
-             : std::filesystem::path(opt.out) / (opt.name.empty() ? timestamp_name() : opt.name);
+             : opt.name.empty() ? new_timestamped_folder(opt.out) : std::filesystem::path(opt.out) / opt.name;
   if (resume) {
     // The row files must hold the rows this checkpoint was saved with, checked before any is cut back.
     nexting::io::byte_reader in(resume->section("files"), "checkpoint section 'files'");

@@ -30,6 +30,15 @@ def test_name_must_be_one_plain_folder_name(program, tmp_path, name):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["runs"] and not any(out.iterdir())
 
 
+def test_runs_started_in_the_same_second_get_folders_of_their_own(program, tmp_path):
+    runs = [subprocess.Popen([program, "--no-analyze", "--no-progress", "--out", str(tmp_path), "--steps", "20"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE) for _ in range(3)]
+    for run in runs:
+        assert run.wait(timeout=60) == 0, run.stderr.read()
+    folders = sorted(p.name for p in tmp_path.iterdir())
+    assert len(folders) == 3 and all((tmp_path / f / "manifest.json").exists() for f in folders)
+
+
 def test_a_log_without_newlines_fails_at_the_line_bound(program, tmp_path):
     for skip in ([], ["--skip-malformed"]):
         result = main_job(program, "--out", str(tmp_path), "--name", "zero", "--log", "/dev/zero", *skip, timeout=20)

@@ -18,6 +18,7 @@
 // header, before any section is used; every failure is an invalid_input naming the file and the reason.
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -174,6 +175,11 @@ class checkpoint {
 
   /// Reads and checks a checkpoint file (see parse).
   static checkpoint load(const std::string& path, const checkpoint_header* expected = nullptr) {
+    // Not a device or a pipe: /dev/zero would be read until memory runs out.
+    struct stat info {};
+    nexting::detail::require(::stat(path.c_str(), &info) == 0, path, ": cannot open the checkpoint (",
+                             std::strerror(errno), ")");
+    nexting::detail::require(S_ISREG(info.st_mode), path, " is not a regular file, so it is not a checkpoint");
     std::ifstream file(path, std::ios::binary);
     nexting::detail::require(static_cast<bool>(file), path, ": cannot open the checkpoint");
     const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());

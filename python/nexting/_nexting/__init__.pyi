@@ -52,7 +52,7 @@ class TileCoder:
     """
     A tile coder built from a runtime layout (a list of TilingSpec). Maps an observation x (d values, each linearly mapped from its range to [0, 1] and clamped there) to the active indices of a binary feature vector phi of dimension n.
     """
-    def __init__(self, ranges: numpy.typing.ArrayLike, layout: collections.abc.Sequence[TilingSpec], *, seed: typing.SupportsInt | typing.SupportsIndex = 0, bias: bool = True, hash_memory: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+    def __init__(self, ranges: numpy.typing.ArrayLike, layout: collections.abc.Sequence[TilingSpec], *, seed: int = 0, bias: bool = True, hash_memory: int = 0) -> None:
         """
         ranges: d (lo, hi) pairs, one per input. layout: TilingSpec list. seed: the random tiling offsets (the same seed gives the same features). bias: add one always-active feature, the last index. hash_memory: 0 for the exact layout, else hash the tiles into this many features.
         """
@@ -145,7 +145,7 @@ class LearnerBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: typing.SupportsInt | typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], *, alpha: typing.SupportsFloat | typing.SupportsIndex, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -179,15 +179,15 @@ class LearnerBankFloat32:
         """
         Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.
         """
-    def trace(self, group: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
+    def trace(self, group: typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
         """
         A read-only float64 view of trace group g's stored trace z: the eligibility trace is trace_scale(g) * z, and z is e itself right after synchronise().
         """
-    def trace_scale(self, group: typing.SupportsInt | typing.SupportsIndex) -> float:
+    def trace_scale(self, group: typing.SupportsIndex) -> float:
         """
         B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).
         """
-    def weights(self, gvf: typing.Any = None) -> numpy.typing.NDArray[typing.Any]:
+    def weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
         theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.
         """
@@ -262,7 +262,7 @@ class LearnerBankFloat32:
         Threads for the P-wide work of each step (1 to max_threads).
         """
     @threads.setter
-    def threads(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def threads(self, threads: int) -> None:
         ...
     @property
     def trace_floor(self) -> float:
@@ -278,7 +278,7 @@ class LearnerBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: typing.SupportsInt | typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], *, alpha: typing.SupportsFloat | typing.SupportsIndex, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -312,15 +312,15 @@ class LearnerBankFloat64:
         """
         Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.
         """
-    def trace(self, group: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
+    def trace(self, group: typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
         """
         A read-only float64 view of trace group g's stored trace z: the eligibility trace is trace_scale(g) * z, and z is e itself right after synchronise().
         """
-    def trace_scale(self, group: typing.SupportsInt | typing.SupportsIndex) -> float:
+    def trace_scale(self, group: typing.SupportsIndex) -> float:
         """
         B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).
         """
-    def weights(self, gvf: typing.Any = None) -> numpy.typing.NDArray[typing.Any]:
+    def weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
         theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.
         """
@@ -395,7 +395,7 @@ class LearnerBankFloat64:
         Threads for the P-wide work of each step (1 to max_threads).
         """
     @threads.setter
-    def threads(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def threads(self, threads: int) -> None:
         ...
     @property
     def trace_floor(self) -> float:
@@ -406,7 +406,7 @@ class _Horde:
     """
     The C++ part of nexting.Horde; use that class.
     """
-    def __init__(self, sensor_count: typing.SupportsInt | typing.SupportsIndex, feature_dimension: typing.SupportsInt | typing.SupportsIndex, signals: collections.abc.Sequence[str], gamma_functions: collections.abc.Sequence[str]) -> None:
+    def __init__(self, sensor_count: int, feature_dimension: int, signals: collections.abc.Sequence[str], gamma_functions: collections.abc.Sequence[str]) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -462,11 +462,11 @@ class _Horde:
         """
         The distinct traces the questions need (TraceGroup list).
         """
-def joint(resolution: typing.SupportsInt | typing.SupportsIndex, tilings: typing.SupportsInt | typing.SupportsIndex, pairs: collections.abc.Sequence[typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(2)"]]) -> TilingSpec:
+def joint(resolution: int, tilings: int, pairs: collections.abc.Sequence[typing.Annotated[collections.abc.Sequence[int], "FixedSize(2)"]]) -> TilingSpec:
     """
     Joint tilings: each listed pair of inputs gets `tilings` tilings of a resolution x resolution grid.
     """
-def strip(resolution: typing.SupportsInt | typing.SupportsIndex, tilings: typing.SupportsInt | typing.SupportsIndex, inputs: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> TilingSpec:
+def strip(resolution: int, tilings: int, inputs: collections.abc.Sequence[int]) -> TilingSpec:
     """
     Strip tilings: each listed input gets `tilings` tilings of `resolution` intervals over its range.
     """

@@ -29,7 +29,7 @@ class MissingValues:
     """
     def __init__(self, policy: str = 'error') -> None:
         ...
-    def apply(self, raw: numpy.typing.ArrayLike, first_step: typing.SupportsInt | typing.SupportsIndex = 0) -> numpy.typing.NDArray[numpy.float64]:
+    def apply(self, raw: numpy.typing.ArrayLike, first_step: int = 0) -> numpy.typing.NDArray[numpy.float64]:
         """
         The readings (53, or T x 53, row t being step first_step + t) with the policy applied: a new array.
         """
@@ -52,7 +52,7 @@ class PenSimulator:
         """
         Every option and its default (lengths in m, times in s, sensor values in raw units).
         """
-    def __init__(self, seed: typing.SupportsInt | typing.SupportsIndex = 0, options: dict = {}) -> None:
+    def __init__(self, seed: int = 0, options: dict = {}) -> None:
         """
         seed: the random generator. options: a dict overriding any of PenSimulator.default_options().
         """
@@ -62,7 +62,7 @@ class PenSimulator:
         """
         Restores a save_state(); raises ValueError, leaving the simulator unchanged, for a malformed state or one saved with other options.
         """
-    def run(self, steps: typing.SupportsInt | typing.SupportsIndex) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    def run(self, steps: int) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
         """
         `steps` steps in C++ without the GIL: (sensors, actions), steps x 53 raw readings after each step and steps x 3 wheel commands that led to them.
         """
@@ -104,17 +104,17 @@ class PenSimulator:
         """
         Steps taken so far.
         """
-def _read_crtrlog(path: str, skip_malformed: bool, max_skip_reasons: typing.SupportsInt | typing.SupportsIndex) -> dict:
+def _read_crtrlog(path: str, skip_malformed: bool, max_skip_reasons: int) -> dict:
     ...
-def _resample_10hz(source: str, times: numpy.typing.ArrayLike, values: numpy.typing.ArrayLike) -> dict:
+def _resample_10hz(source: str, times: numpy.typing.ArrayLike, values: numpy.typing.ArrayLike, line_numbers: numpy.typing.ArrayLike | None = None, long_gaps: str = 'error', max_gap_ms: typing.SupportsFloat | typing.SupportsIndex = 1000.0) -> dict:
     ...
 def _to_sensors(source: str, columns: collections.abc.Sequence[str], values: numpy.typing.ArrayLike, line_numbers: numpy.typing.ArrayLike) -> dict:
     ...
-def choose_feature_targets(feature_dimension: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.int64]:
+def choose_feature_targets(feature_dimension: int, seed: int) -> numpy.typing.NDArray[numpy.int64]:
     """
     The 487 feature components the paper predicts, drawn from the n - 1 non-bias features with this seed.
     """
-def feature_gvf(target: typing.SupportsInt | typing.SupportsIndex, timescale: typing.SupportsInt | typing.SupportsIndex) -> int:
+def feature_gvf(target: int, timescale: int) -> int:
     """
     The index of the GVF predicting the target-th chosen feature at paper_gammas[timescale].
     """
@@ -130,7 +130,7 @@ def paper_layout() -> list[nexting._nexting.TilingSpec]:
     """
     The paper's tile-coding table as TilingSpec over the 53 normalised sensors (n = 6065, 457 active).
     """
-def sensor_gvf(sensor: typing.SupportsInt | typing.SupportsIndex, timescale: typing.SupportsInt | typing.SupportsIndex) -> int:
+def sensor_gvf(sensor: int, timescale: int) -> int:
     """
     The index of the GVF predicting sensor `sensor` at paper_gammas[timescale].
     """
