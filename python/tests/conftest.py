@@ -31,3 +31,25 @@ def build_dir():
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+@pytest.fixture
+def program(build_dir):
+    """The C++ main job, critterbot_nexting."""
+    path = build_dir / "examples" / "critterbot_nexting" / "critterbot_nexting"
+    if not path.exists():
+        pytest.skip(f"the C++ main job is not built at {path}")
+    return str(path)
+
+
+@pytest.fixture
+def gap_log(critterbot_log, tmp_path):
+    """The shared log with every row from line 2501 on 999,000,000 ms later: one gap of 11.6 days."""
+    lines = critterbot_log.read_text().splitlines()
+    for i in range(2500, len(lines)):
+        fields = lines[i].split(" ")
+        fields[0] = str(int(fields[0]) + 999_000_000)
+        lines[i] = " ".join(fields)
+    log = tmp_path / "gap.crtrlog"
+    log.write_text("\n".join(lines) + "\n")
+    return log

@@ -130,14 +130,8 @@ def test_python_replays_a_log_as_the_main_job_does(build_dir, tmp_path, critterb
     np.testing.assert_array_equal(predictions[:, manifest["prediction_gvfs"]], np.load(folder / "predictions.npy")[1:])
 
 
-def test_a_long_gap_in_a_log_is_an_error_or_held_in_little_memory(tmp_path, critterbot_log):
-    lines = critterbot_log.read_text().splitlines()
-    for i in range(2500, len(lines)):
-        fields = lines[i].split(" ")
-        fields[0] = str(int(fields[0]) + 999_000_000)
-        lines[i] = " ".join(fields)
-    log = tmp_path / "gap.crtrlog"
-    log.write_text("\n".join(lines) + "\n")
+def test_a_long_gap_in_a_log_is_an_error_or_held_in_little_memory(gap_log):
+    log = gap_log
     # In a child limited to 2 GiB, so that resampling into millions of frozen samples cannot eat the machine.
     script = f"""
 import resource, sys

@@ -7,14 +7,6 @@ import subprocess
 import pytest
 
 
-@pytest.fixture
-def program(build_dir):
-    path = build_dir / "examples" / "critterbot_nexting" / "critterbot_nexting"
-    if not path.exists():
-        pytest.skip(f"the C++ main job is not built at {path}")
-    return str(path)
-
-
 def main_job(program, *args, timeout=60, **kwargs):
     return subprocess.run([program, "--no-analyze", "--no-progress", *args], capture_output=True, text=True,
                           timeout=timeout, **kwargs)
@@ -76,20 +68,8 @@ def test_one_time_stamp_outlier_is_one_bad_line(program, tmp_path, critterbot_lo
     assert "498 steps" in skipped.stdout and "0 empty bins, 1 malformed lines skipped" in skipped.stdout
 
 
-def gap_log(critterbot_log, tmp_path):
-    """The shared log with every row from line 2501 on 999,000,000 ms later: one gap of 11.6 days."""
-    lines = critterbot_log.read_text().splitlines()
-    for i in range(2500, len(lines)):
-        fields = lines[i].split(" ")
-        fields[0] = str(int(fields[0]) + 999_000_000)
-        lines[i] = " ".join(fields)
-    log = tmp_path / "gap.crtrlog"
-    log.write_text("\n".join(lines) + "\n")
-    return log
-
-
-def test_a_long_gap_is_an_error_or_held_in_little_memory(program, tmp_path, critterbot_log):
-    log = gap_log(critterbot_log, tmp_path)
+def test_a_long_gap_is_an_error_or_held_in_little_memory(program, tmp_path, gap_log):
+    log = gap_log
     result = main_job(program, "--out", str(tmp_path), "--name", "gap", "--log", str(log), preexec_fn=limit_memory)
     assert result.returncode == 1, result.stdout
     assert "gap.crtrlog:2501: a gap of 999000010 ms after line 2500" in result.stderr

@@ -14,14 +14,6 @@ import pytest
 FILES = ["sensors.npy", "actions.npy", "predictions.npy", "power.npy", "weights.npy"]
 
 
-@pytest.fixture
-def program(build_dir):
-    path = build_dir / "examples" / "critterbot_nexting" / "critterbot_nexting"
-    if not path.exists():
-        pytest.skip(f"the C++ main job is not built at {path}")
-    return str(path)
-
-
 def main_job(program, tmp_path, *args):
     return subprocess.run([program, "--no-analyze", "--no-progress", "--out", str(tmp_path), *args],
                           capture_output=True, text=True)
