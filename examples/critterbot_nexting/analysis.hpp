@@ -17,6 +17,7 @@
 #include <nexting/eval/returns.hpp>
 #include <nexting/io/npy.hpp>
 #include <nexting/nexting.hpp>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -290,8 +291,8 @@ evaluation evaluate_run(const std::filesystem::path& analysis_dir, const online_
     for (Eigen::Index k = 0; k < 3; ++k) light_curves[5 * w + 2 + static_cast<std::size_t>(k)] = other_rmse(row, k);
   }
   nexting::io::write_npy((analysis_dir / "light0_8s_curves.npy").string(), light_curves, {windows, 5});
-  write_file_atomically(analysis_dir / "light0_8s_curve_names.json",
-                        "[\"TD(lambda), lambda = 0.9\", \"offline optimum\", \"TD(0)\", \"TD(1)\", \"bias only\"]\n");
+  const nlohmann::json names = {"TD(lambda), lambda = 0.9", "offline optimum", "TD(0)", "TD(1)", "bias only"};
+  write_file_atomically(analysis_dir / "light0_8s_curve_names.json", names.dump() + "\n");
   return e;
 }
 
@@ -335,17 +336,27 @@ inline std::string format_evaluation(const evaluation& e, bool markdown) {
 
 /// analysis/summary.json: the evaluation's numbers for scripts.
 inline void write_evaluation_json(const std::filesystem::path& path, const evaluation& e) {
-  std::ostringstream j;
-  const auto num = [](double v) { return std::isfinite(v) ? format_number(v, "%.9g") : std::string("null"); };
-  j << "{\"steps\": " << e.steps << ", \"fitted_steps\": " << e.fitted_steps << ", \"ridge\": " << num(e.ridge)
-    << ", \"final_span_minutes\": " << num(e.final_span_minutes) << ", \"light_8s\": {\"td_lambda\": " << num(e.light_td)
-    << ", \"optimal\": " << num(e.light_optimal) << ", \"td0\": " << num(e.light_td0) << ", \"td1\": " << num(e.light_td1)
-    << ", \"bias\": " << num(e.light_bias) << "}, \"ratio_median\": " << num(e.ratio_median)
-    << ", \"ratio_p90\": " << num(e.ratio_p90) << ", \"ratio_count\": " << e.ratio_count
-    << ", \"diverged\": " << e.diverged << ", \"non_finite_weights\": " << e.non_finite_weights
-    << ", \"growing\": " << e.growing << ", \"seconds\": {\"returns\": " << num(e.seconds_returns)
-    << ", \"optimum\": " << num(e.seconds_optimum) << ", \"replay\": " << num(e.seconds_replay) << "}}\n";
-  write_file_atomically(path, j.str());
+  // A number that is not finite (no window was evaluated) is null, as JSON has no NaN.
+  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  const nlohmann::ordered_json j = {
+      {"steps", e.steps},
+      {"fitted_steps", e.fitted_steps},
+      {"ridge", num(e.ridge)},
+      {"final_span_minutes", num(e.final_span_minutes)},
+      {"light_8s",
+       {{"td_lambda", num(e.light_td)},
+        {"optimal", num(e.light_optimal)},
+        {"td0", num(e.light_td0)},
+        {"td1", num(e.light_td1)},
+        {"bias", num(e.light_bias)}}},
+      {"ratio_median", num(e.ratio_median)},
+      {"ratio_p90", num(e.ratio_p90)},
+      {"ratio_count", e.ratio_count},
+      {"diverged", e.diverged},
+      {"non_finite_weights", e.non_finite_weights},
+      {"growing", e.growing},
+      {"seconds", {{"returns", num(e.seconds_returns)}, {"optimum", num(e.seconds_optimum)}, {"replay", num(e.seconds_replay)}}}};
+  write_file_atomically(path, j.dump() + "\n");
 }
 
 /// report.md in the run folder: the table and the figures.

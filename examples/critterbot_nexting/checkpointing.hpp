@@ -16,6 +16,7 @@
 #include <iterator>
 #include <random>
 #include <sstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -165,11 +166,14 @@ struct run_identity {
     return id;
   }
   std::string json() const {
-    return "{\n  \"run_id\": " + json_string(run_id) + ",\n  \"seed\": " + std::to_string(seed) +
-           ",\n  \"scalar\": " + json_string(precision()) + ",\n  \"log\": " + (log.empty() ? "null" : json_string(log)) +
-           ",\n  \"log_fnv1a\": " + (log.empty() ? "null" : json_string(log_fnv1a)) + "\n}\n";
-  }
-};
+    const nlohmann::ordered_json j = {{"run_id", run_id},
+                                      {"seed", seed},
+                                      {"scalar", precision()},
+                                      {"log", log.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(log)},
+                                      {"log_fnv1a", log.empty() ? nlohmann::ordered_json(nullptr)
+                                                                : nlohmann::ordered_json(log_fnv1a)}};
+    return j.dump(2) + "\n";
+  }};
 
 /// FNV-1a of a file's bytes, as 16 hex digits.
 inline std::string file_fnv1a(const std::string& path) {
@@ -201,40 +205,25 @@ inline run_identity new_run_identity(const options& opt) {
   return id;
 }
 
-/// Reads RUN/run.json as run_identity::json() writes it.
+/// Reads RUN/run.json (run_identity::json()), naming the file and what is wrong with it.
 inline run_identity read_run_identity(const std::filesystem::path& folder) {
   const std::filesystem::path path = folder / identity_file_name;
   std::ifstream in(path, std::ios::binary);
   nexting::detail::require(static_cast<bool>(in), "--resume: ", path.string(),
                            " is missing: the folder holds no run of this program (or one made before run ids)");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  // The value of "key": a JSON string (only \" and \\ escaped, as json_string writes them), a number or null.
-  const auto value = [&](const char* key) -> std::string {
-    const std::string tag = std::string("\"") + key + "\": ";
-    const auto at = text.find(tag);
-    nexting::detail::require(at != std::string::npos, path.string(), ": no \"", key, "\"");
-    std::size_t i = at + tag.size();
-    std::string out;
-    if (i < text.size() && text[i] == '"') {
-      for (++i; i < text.size() && text[i] != '"'; ++i) {
-        if (text[i] == '\\') ++i;
-        if (i < text.size()) out += text[i];
-      }
-      nexting::detail::require(i < text.size(), path.string(), ": \"", key, "\" is not a whole string");
-      return out;
-    }
-    while (i < text.size() && text[i] != ',' && text[i] != '\n' && text[i] != '}') out += text[i++];
-    return out == "null" ? std::string() : out;
-  };
-  run_identity id;
-  id.run_id = value("run_id");
-  const std::string seed = value("seed");
-  id.seed = std::strtoull(seed.c_str(), nullptr, 10);
-  id.use_double = value("scalar") == "float64";
-  id.log = value("log");
-  id.log_fnv1a = value("log_fnv1a");
-  nexting::detail::require(id.run_id.size() == 32 && !seed.empty(), path.string(), ": not a run identity");
-  return id;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    run_identity id;
+    id.run_id = j.at("run_id").get<std::string>();
+    id.seed = j.at("seed").get<std::uint64_t>();
+    id.use_double = j.at("scalar").get<std::string>() == "float64";
+    id.log = j.at("log").is_null() ? std::string() : j.at("log").get<std::string>();
+    id.log_fnv1a = j.at("log_fnv1a").is_null() ? std::string() : j.at("log_fnv1a").get<std::string>();
+    nexting::detail::require(id.run_id.size() == 32, path.string(), ": not a run identity (run_id '", id.run_id, "')");
+    return id;
+  } catch (const nlohmann::json::exception& e) {
+    nexting::detail::fail(path.string(), ": not a run identity (", e.what(), ")");
+  }
 }
 
 /// Throws, naming every difference, unless the checkpoint's identity is the folder's, and unless the log

@@ -1,9 +1,10 @@
 #pragma once
-// Command-line options of critterbot_nexting.
+// Command-line options of critterbot_nexting, parsed by CLI11.
 
+#include <CLI/CLI.hpp>
 #include <cstdint>
-#include <cstdlib>
-#include <stdexcept>
+#include <cstdio>
+#include <optional>
 #include <string>
 
 namespace critterbot_nexting {
@@ -29,96 +30,67 @@ struct options {
   std::string resume;         // a run folder to continue from its checkpoint
 };
 
-inline const char* usage_text() {
-  return "usage: critterbot_nexting [options]\n"
-         "  Learns the paper's 2160 GVFs plus the power GVF of section 6 on the pen simulator (default)\n"
-         "  or on a Critterbot .crtrlog log, and writes a run folder.\n"
-         "\n"
-         "  --steps N       steps of 100 ms to run (default 120000, the paper's 3 h 20 min)\n"
-         "  --log FILE      replay a .crtrlog log (resampled to 10 Hz) instead of the simulator\n"
-         "  --skip-malformed  skip and count malformed log lines instead of stopping at the first\n"
-         "  --long-gaps error|hold  a gap of over 1 s between two log rows stops the run naming the line\n"
-         "                  (error, the default), or the readings are held across it, cut to 1 s (hold)\n"
-         "  --realtime      pace the loop at 10 Hz, as on the robot, and report the cycle-time budget\n"
-         "  --seed S        seed of the simulator, the tile offsets and the chosen features (default 1)\n"
-         "  --out DIR       where run folders are made (default runs)\n"
-         "  --name NAME     the run folder's name (default: the date and time)\n"
-         "  --double        learn in double precision (default float)\n"
-         "  --no-progress   no progress bar\n"
-         "  --no-analyze    skip the evaluation (learning curves, offline optimum, figures, report)\n"
-         "  --missing error|hold  a NaN or infinite reading stops the run naming the sensor and step\n"
-         "                  (error, the default), or the sensor's last reading is kept and counted (hold)\n"
-         "  --checkpoint-every N  save RUN/checkpoint.ckpt every N steps and at the end (atomically)\n"
-         "  --resume RUN    continue the run folder RUN from its checkpoint, with its seed, source and\n"
-         "                  precision, up to --steps in all (default: the run's own); not evaluated\n"
-         "  --help          this text\n";
-}
+/// The options of argv, parsed by CLI11 (--steps 50 and --steps=50 alike). Returns the exit code for
+/// --help (0) or a usage error (2, after printing the error and where to find the help), or nothing
+/// when the job should run.
+inline std::optional<int> parse(int argc, char** argv, options& o) {
+  CLI::App app{"Learns the paper's 2160 GVFs plus the power GVF of section 6 on the pen simulator (default) or on a "
+               "Critterbot .crtrlog log, and writes a run folder.",
+               "critterbot_nexting"};
+  const auto count = CLI::Range(1L, 1000000000L);
+  const auto policy = CLI::IsMember({"error", "hold"});
+  // One plain folder name, so that the run stays inside --out.
+  const auto folder_name = CLI::Validator(
+      [](const std::string& name) -> std::string {
+        if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos)
+          return "needs one folder name (not empty, '.' or '..', and without '/'), got '" + name + "'";
+        return "";
+      },
+      "NAME");
+  std::string missing = "error", long_gaps = "error";
 
-struct usage_error : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-inline long parse_count(const std::string& text, const std::string& flag) {
-  char* end = nullptr;
-  const long long value = std::strtoll(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || value <= 0 || value > 1000000000LL)
-    throw usage_error(flag + " needs a whole number from 1 to 1000000000, got '" + text + "'");
-  return static_cast<long>(value);
-}
-
-inline options parse(int argc, char** argv) {
-  options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw usage_error(arg + " needs a value");
-      return argv[++i];
-    };
-    if (arg == "--steps") {
-      o.steps = parse_count(value(), arg);
-      o.steps_given = true;
-    } else if (arg == "--log") {
-      o.log = value();
-    } else if (arg == "--skip-malformed") {
-      o.skip_malformed = true;
-    } else if (arg == "--realtime") {
-      o.realtime = true;
-    } else if (arg == "--seed") {
-      o.seed = static_cast<std::uint64_t>(parse_count(value(), arg));
-    } else if (arg == "--out") {
-      o.out = value();
-    } else if (arg == "--name") {
-      o.name = value();
-      // One plain folder name, so the run stays inside --out.
-      if (o.name.empty() || o.name == "." || o.name == ".." || o.name.find('/') != std::string::npos)
-        throw usage_error("--name needs one folder name (not empty, '.' or '..', and without '/'), got '" +
-                          o.name + "'");
-    } else if (arg == "--double") {
-      o.use_double = true;
-    } else if (arg == "--no-analyze") {
-      o.analyze = false;
-    } else if (arg == "--no-progress") {
-      o.progress = false;
-    } else if (arg == "--missing") {
-      const std::string policy = value();
-      if (policy != "error" && policy != "hold") throw usage_error("--missing needs 'error' or 'hold', got '" + policy + "'");
-      o.hold_missing = policy == "hold";
-    } else if (arg == "--long-gaps") {
-      const std::string policy = value();
-      if (policy != "error" && policy != "hold")
-        throw usage_error("--long-gaps needs 'error' or 'hold', got '" + policy + "'");
-      o.hold_long_gaps = policy == "hold";
-    } else if (arg == "--checkpoint-every") {
-      o.checkpoint_every = parse_count(value(), arg);
-    } else if (arg == "--resume") {
-      o.resume = value();
-    } else if (arg == "--help" || arg == "-h") {
-      throw usage_error("");
-    } else {
-      throw usage_error("unknown argument '" + arg + "'");
-    }
+  const auto* steps = app.add_option("--steps", o.steps, "steps of 100 ms to run (default: the paper's 120000, 3 h 20 min)")
+                          ->check(count);
+  app.add_option("--log", o.log, "replay a .crtrlog log (resampled to 10 Hz) instead of the simulator");
+  app.add_flag("--skip-malformed", o.skip_malformed, "skip and count malformed log lines instead of stopping at the first");
+  app.add_option("--long-gaps", long_gaps,
+                 "a gap of over 1 s between two log rows stops the run naming the line (error), or the readings are "
+                 "held across it, cut to 1 s (hold)")
+      ->check(policy)
+      ->capture_default_str();
+  app.add_flag("--realtime", o.realtime, "pace the loop at 10 Hz, as on the robot, and report the cycle-time budget");
+  app.add_option("--seed", o.seed, "seed of the simulator, the tile offsets and the chosen features")
+      ->check(count)
+      ->capture_default_str();
+  app.add_option("--out", o.out, "where run folders are made")->capture_default_str();
+  app.add_option("--name", o.name, "the run folder's name (default: the date and time)")->check(folder_name);
+  app.add_flag("--double", o.use_double, "learn in double precision (default float)");
+  app.add_flag_callback("--no-progress", [&o] { o.progress = false; }, "no progress bar");
+  app.add_flag_callback("--no-analyze", [&o] { o.analyze = false; },
+                        "skip the evaluation (learning curves, offline optimum, figures, report)");
+  app.add_option("--missing", missing,
+                 "a NaN or infinite reading stops the run naming the sensor and step (error), or the sensor's last "
+                 "reading is kept and counted (hold)")
+      ->check(policy)
+      ->capture_default_str();
+  app.add_option("--checkpoint-every", o.checkpoint_every,
+                 "save RUN/checkpoint.ckpt every N steps and at the end (atomically)")
+      ->check(count);
+  app.add_option("--resume", o.resume,
+                 "continue the run folder RUN from its checkpoint, with its seed, source and precision, up to --steps "
+                 "in all (default: the run's own); not evaluated");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "critterbot_nexting: %s\nRun with --help for the options.\n", e.what());
+    return 2;
   }
-  return o;
+  o.steps_given = steps->count() > 0;
+  o.hold_missing = missing == "hold";
+  o.hold_long_gaps = long_gaps == "hold";
+  return std::nullopt;
 }
 
 }  // namespace critterbot_nexting

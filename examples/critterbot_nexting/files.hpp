@@ -14,17 +14,6 @@
 
 namespace critterbot_nexting {
 
-/// A JSON string literal (control characters are left out).
-inline std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    out += c;
-  }
-  return out + "\"";
-}
-
 /// The temporary file beside path that write_file_atomically renames over it.
 inline std::filesystem::path temporary_of(const std::filesystem::path& path) {
   return path.string() + ".tmp";

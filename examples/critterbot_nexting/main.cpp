@@ -502,14 +502,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
 int main(int argc, char** argv) {
   using namespace critterbot_nexting;
   options opt;
-  try {
-    opt = parse(argc, argv);
-  } catch (const usage_error& e) {
-    const bool help = std::string(e.what()).empty();
-    if (!help) std::fprintf(stderr, "critterbot_nexting: %s\n\n", e.what());
-    std::fputs(usage_text(), help ? stdout : stderr);
-    return help ? 0 : 2;
-  }
+  if (const std::optional<int> exit_code = parse(argc, argv, opt)) return *exit_code;
   try {
     if (!opt.resume.empty()) {
       const nexting::io::checkpoint resume = read_run_checkpoint(opt.resume);

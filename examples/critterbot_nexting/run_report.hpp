@@ -4,13 +4,13 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nexting/critterbot/adapter.hpp>
 #include <nexting/nexting.hpp>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -133,14 +133,6 @@ struct run_summary {
   }
 };
 
-/// The shortest text that reads back as the same double (0.9, not 0.90000000000000002).
-inline std::string json_number(double value) {
-  char text[32];
-  const auto result = std::to_chars(text, text + sizeof text, value);
-  return std::string(text, result.ptr);
-}
-
-
 /// Writes manifest.json atomically: it says the run is complete, so the job writes it last.
 template <class Scalar>
 void write_manifest(const std::filesystem::path& folder, const options& opt, const run_identity& identity,
@@ -148,72 +140,81 @@ void write_manifest(const std::filesystem::path& folder, const options& opt, con
                     const nexting::runtime_tile_coder& coder, const nexting::learner_bank<Scalar>& bank,
                     const std::vector<std::size_t>& targets, const std::vector<std::size_t>& recorded,
                     const run_summary& summary) {
-  std::ostringstream j;
-  j << "{\n  \"program\": \"critterbot_nexting\",\n  \"nexting_version\": " << json_string(NEXTING_VERSION_STRING)
-    << ",\n  \"eigen_version\": \"" << EIGEN_WORLD_VERSION << '.' << EIGEN_MAJOR_VERSION << '.' << EIGEN_MINOR_VERSION
-    << "\",\n  \"compiler\": " << json_string(__VERSION__) << ",\n  \"run_id\": " << json_string(identity.run_id)
-    << ",\n  \"source\": " << json_string(source);
-  if (!identity.log.empty()) j << ",\n  \"log_fnv1a\": " << json_string(identity.log_fnv1a);
-  j << ",\n  \"status\": " << (summary.interrupted_by.empty() ? "\"complete\"" : "\"interrupted\"");
-  if (!summary.interrupted_by.empty()) j << ",\n  \"interrupted_by\": " << json_string(summary.interrupted_by);
-  j
-    << ",\n  \"seed\": " << opt.seed << ",\n  \"steps\": " << summary.steps << ",\n  \"step_seconds\": 0.1"
-    << ",\n  \"realtime\": " << (opt.realtime ? "true" : "false") << ",\n  \"scalar\": \""
-    << (sizeof(Scalar) == 4 ? "float32" : "float64") << "\",\n  \"n\": " << coder.dimension()
-    << ",\n  \"active_features\": " << coder.active_count() << ",\n  \"gvf_count\": " << bank.size()
-    << ",\n  \"paper_gvf_count\": " << cb::paper_gvf_count << ",\n  \"power_gvf\": " << cb::power_gvf
-    << ",\n  \"parameters\": {\"alpha\": " << json_number(bank.params().alpha) << ", \"lambda\": " << json_number(cb::paper_lambda)
-    << ", \"gammas\": [0, 0.8, 0.95, 0.9875], \"renormalise_below\": " << bank.params().renormalise_below
-    << ", \"theta0\": 0, \"power_gamma\": \"0.1 when a light sensor is saturated (normalised >= "
-    << json_number(cb::light_saturation_gamma::saturated) << "), else 0.95\"},\n";
-  j << "  \"trace_groups\": [";
+  using json = nlohmann::ordered_json;
+  json j;
+  j["program"] = "critterbot_nexting";
+  j["nexting_version"] = NEXTING_VERSION_STRING;
+  j["eigen_version"] = std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                       std::to_string(EIGEN_MINOR_VERSION);
+  j["compiler"] = __VERSION__;
+  j["run_id"] = identity.run_id;
+  j["source"] = source;
+  if (!identity.log.empty()) j["log_fnv1a"] = identity.log_fnv1a;
+  j["status"] = summary.interrupted_by.empty() ? "complete" : "interrupted";
+  if (!summary.interrupted_by.empty()) j["interrupted_by"] = summary.interrupted_by;
+  j["seed"] = opt.seed;
+  j["steps"] = summary.steps;
+  j["step_seconds"] = 0.1;
+  j["realtime"] = opt.realtime;
+  j["scalar"] = sizeof(Scalar) == 4 ? "float32" : "float64";
+  j["n"] = coder.dimension();
+  j["active_features"] = coder.active_count();
+  j["gvf_count"] = bank.size();
+  j["paper_gvf_count"] = cb::paper_gvf_count;
+  j["power_gvf"] = cb::power_gvf;
+  j["parameters"] = {{"alpha", bank.params().alpha},
+                     {"lambda", cb::paper_lambda},
+                     {"gammas", cb::paper_gammas},
+                     {"renormalise_below", bank.params().renormalise_below},
+                     {"theta0", 0},
+                     {"power_gamma", "0.1 when a light sensor is saturated (normalised >= " +
+                                         nlohmann::json(cb::light_saturation_gamma::saturated).dump() + "), else 0.95"}};
+  json groups = json::array();
   for (std::size_t g = 0; g < bank.group_count(); ++g) {
     const auto& group = bank.group(g);
-    j << (g ? ", " : "") << "{\"lambda\": " << json_number(group.lambda) << ", \"gamma\": ";
-    if (group.constant_gamma)
-      j << json_number(*group.constant_gamma);
-    else
-      j << "\"state-dependent\"";
-    j << '}';
+    groups.push_back({{"lambda", group.lambda},
+                      {"gamma", group.constant_gamma ? json(*group.constant_gamma) : json("state-dependent")}});
   }
-  j << "],\n  \"sensors\": [";
+  j["trace_groups"] = groups;
+  json sensors = json::array();
   for (std::size_t s = 0; s < cb::sensor_count; ++s) {
     const auto& info = cb::sensors()[s];
-    j << (s ? ", " : "") << "{\"name\": " << json_string(std::string(info.name)) << ", \"lo\": " << info.lo
-      << ", \"hi\": " << info.hi << ", \"clamped\": " << summary.clamped[s] << '}';
+    sensors.push_back({{"name", info.name}, {"lo", info.lo}, {"hi", info.hi}, {"clamped", summary.clamped[s]}});
   }
-  j << "],\n  \"tile_layout\": [";
-  for (std::size_t k = 0; k < coder.layout().size(); ++k) {
-    const auto& spec = coder.layout()[k];
-    j << (k ? ",\n    " : "\n    ") << "{\"type\": \"" << (spec.type == nexting::tiling_spec::kind::strip ? "strip" : "joint")
-      << "\", \"resolution\": " << spec.resolution << ", \"tilings\": " << spec.tilings << ", \"inputs\": [";
-    for (std::size_t i = 0; i < spec.inputs.size(); ++i) j << (i ? ", " : "") << spec.inputs[i];
-    j << "]}";
-  }
-  j << "],\n  \"tile_bias\": true,\n  \"feature_targets\": [";
-  for (std::size_t k = 0; k < targets.size(); ++k) j << (k ? ", " : "") << targets[k];
-  j << "],\n  \"gvf_order\": \"GVF 4*s+k predicts sensor s at gammas[k]; GVF 212+4*f+k predicts feature "
-       "feature_targets[f] at gammas[k]; GVF 2160 is the power GVF\",\n  \"prediction_columns\": [";
-  for (std::size_t k = 0; k < recorded.size(); ++k) j << (k ? ", " : "") << json_string(gvf_name(recorded[k]));
-  j << "],\n  \"prediction_gvfs\": [";
-  for (std::size_t k = 0; k < recorded.size(); ++k) j << (k ? ", " : "") << recorded[k];
-  j << "],\n  \"files\": {\n"
-       "    \"sensors.npy\": \"(steps+1) x 53 float64: raw readings of the observation at each time t, sensors order\",\n"
-       "    \"actions.npy\": \"steps x 3 float64: the wheel commands taken from t to t+1\",\n"
-       "    \"predictions.npy\": \"(steps+1) x 213 float32: v_t = phi_t' theta_t of prediction_gvfs at each t\",\n"
-       "    \"power.npy\": \"steps x 2 float64: the power cumulant r_{t+1} and its gamma_{t+1}\",\n"
-       "    \"weights.npy\": \"gvf_count x n float32: final weights theta\",\n"
-       "    \"step_times_us.npy\": \"steps float32: compute time of each step (normalise, tile-code, cumulants, TD)\"\n"
-       "  },\n";
-  j << "  \"step_time_us\": {\"mean\": " << json_number(summary.step_mean())
-    << ", \"p50\": " << json_number(summary.step_quantile(0.5)) << ", \"p99\": " << json_number(summary.step_quantile(0.99))
-    << ", \"max\": " << json_number(summary.step_quantile(1.0)) << "},\n  \"wall_seconds\": " << json_number(summary.wall_seconds)
-    << ",\n  \"realtime_overruns\": " << summary.overruns << ",\n  \"peak_rss_mb\": " << json_number(summary.peak_rss_mb)
-    << ",\n  \"light0_normalised_rmse\": {";
-  for (std::size_t k = 0; k < summary.light.size(); ++k)
-    j << (k ? ", " : "") << json_string(summary.light[k].name) << ": " << json_number(summary.light[k].normalised_rmse);
-  j << "}\n}\n";
-  write_file_atomically(folder / "manifest.json", j.str());
+  j["sensors"] = sensors;
+  json layout = json::array();
+  for (const auto& spec : coder.layout())
+    layout.push_back({{"type", spec.type == nexting::tiling_spec::kind::strip ? "strip" : "joint"},
+                      {"resolution", spec.resolution},
+                      {"tilings", spec.tilings},
+                      {"inputs", spec.inputs}});
+  j["tile_layout"] = layout;
+  j["tile_bias"] = true;
+  j["feature_targets"] = targets;
+  j["gvf_order"] = "GVF 4*s+k predicts sensor s at gammas[k]; GVF 212+4*f+k predicts feature feature_targets[f] at "
+                   "gammas[k]; GVF 2160 is the power GVF";
+  json columns = json::array();
+  for (std::size_t gvf : recorded) columns.push_back(gvf_name(gvf));
+  j["prediction_columns"] = columns;
+  j["prediction_gvfs"] = recorded;
+  j["files"] = {
+      {"sensors.npy", "(steps+1) x 53 float64: raw readings of the observation at each time t, sensors order"},
+      {"actions.npy", "steps x 3 float64: the wheel commands taken from t to t+1"},
+      {"predictions.npy", "(steps+1) x 213 float32: v_t = phi_t' theta_t of prediction_gvfs at each t"},
+      {"power.npy", "steps x 2 float64: the power cumulant r_{t+1} and its gamma_{t+1}"},
+      {"weights.npy", "gvf_count x n float32: final weights theta"},
+      {"step_times_us.npy", "steps float32: compute time of each step (normalise, tile-code, cumulants, TD)"}};
+  j["step_time_us"] = {{"mean", summary.step_mean()},
+                       {"p50", summary.step_quantile(0.5)},
+                       {"p99", summary.step_quantile(0.99)},
+                       {"max", summary.step_quantile(1.0)}};
+  j["wall_seconds"] = summary.wall_seconds;
+  j["realtime_overruns"] = summary.overruns;
+  j["peak_rss_mb"] = summary.peak_rss_mb;
+  json light = json::object();
+  for (const auto& l : summary.light) light[l.name] = l.normalised_rmse;
+  j["light0_normalised_rmse"] = light;
+  write_file_atomically(folder / "manifest.json", j.dump(2) + "\n");
 }
 
 inline std::string format_summary(const run_summary& s, const std::filesystem::path& folder) {

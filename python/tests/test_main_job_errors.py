@@ -22,6 +22,23 @@ def test_name_must_be_one_plain_folder_name(program, tmp_path, name):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["runs"] and not any(out.iterdir())
 
 
+def test_the_command_line_takes_both_forms_and_names_a_bad_option(program, tmp_path):
+    # CLI11: --steps=N and --steps N alike (the hand-written parser refused the first)
+    for name, form in (("equals", ["--steps=7"]), ("space", ["--steps", "7"])):
+        result = main_job(program, "--out", str(tmp_path), "--name", name, *form)
+        assert result.returncode == 0, result.stderr
+        manifest = json.loads((tmp_path / name / "manifest.json").read_text())
+        assert manifest["steps"] == 7 and manifest["status"] == "complete"
+    for args, message in [(["--steps", "0"], "--steps: Value 0 not in range"), (["--steps=x"], "--steps"),
+                          (["--bogus"], "--bogus"), (["--missing", "sometimes"], "--missing: sometimes not in"),
+                          (["--long-gaps=never"], "--long-gaps: never not in")]:
+        result = main_job(program, "--out", str(tmp_path), *args)
+        assert result.returncode == 2 and message in result.stderr, (args, result.stderr)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["equals", "space"]  # a usage error writes nothing
+    help_text = subprocess.run([program, "--help"], capture_output=True, text=True, timeout=30)
+    assert help_text.returncode == 0 and "--checkpoint-every" in help_text.stdout
+
+
 def test_runs_started_in_the_same_second_get_folders_of_their_own(program, tmp_path):
     runs = [subprocess.Popen([program, "--no-analyze", "--no-progress", "--out", str(tmp_path), "--steps", "20"],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE) for _ in range(3)]

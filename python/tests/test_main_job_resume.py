@@ -53,7 +53,7 @@ def test_resume_refuses_a_damaged_or_missing_checkpoint(program, tmp_path):
     result = main_job(program, tmp_path, "--resume", str(tmp_path / "run"), "--steps", "200")
     assert result.returncode == 1 and "does not exist" in result.stderr
     result = main_job(program, tmp_path, "--name", "x", "--checkpoint-every", "0")
-    assert result.returncode == 2 and "--checkpoint-every needs a whole number" in result.stderr
+    assert result.returncode == 2 and "--checkpoint-every: Value 0 not in range 1 to 1000000000" in result.stderr
 
 
 def file_bytes(folder):
