@@ -43,6 +43,7 @@ endif()
 option(NEXTING_BUILD_TESTS "Build the nexting unit tests" ${NEXTING_IS_TOP_LEVEL})
 option(NEXTING_BUILD_BENCHMARKS "Build the nexting benchmarks (needs google benchmark)" ${NEXTING_IS_TOP_LEVEL})
 option(NEXTING_BUILD_EXAMPLES "Build the nexting examples" ${NEXTING_IS_TOP_LEVEL})
+option(NEXTING_BUILD_APPS "Build the applications of apps/ (the critterbot_nexting main job)" ${NEXTING_IS_TOP_LEVEL})
 # Python bindings are OFF by default even at top level: pip install . builds them with scikit-build-core
 # (which sets -DNEXTING_BUILD_PYTHON=ON itself). Switch on manually only for development.
 option(NEXTING_BUILD_PYTHON "Build the nexting Python bindings (normally done via pip/scikit-build)" OFF)
@@ -107,6 +108,10 @@ if(NEXTING_BUILD_EXAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/CMake
   enable_testing()  # examples are registered as ctest tests (label "example"); before tests, which run the main job
   add_subdirectory(examples)
 endif()
+if(NEXTING_BUILD_APPS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt")
+  enable_testing()  # before tests, which run the main job end to end
+  add_subdirectory(apps)
+endif()
 if(NEXTING_BUILD_TESTS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt")
   enable_testing()
   add_subdirectory(tests)
@@ -153,6 +158,6 @@ if(NEXTING_INSTALL)
 endif()
 
 if(NEXTING_IS_TOP_LEVEL)
-  message(STATUS "nexting ${PROJECT_VERSION}: tests=${NEXTING_BUILD_TESTS} examples=${NEXTING_BUILD_EXAMPLES} "
+  message(STATUS "nexting ${PROJECT_VERSION}: tests=${NEXTING_BUILD_TESTS} examples=${NEXTING_BUILD_EXAMPLES} apps=${NEXTING_BUILD_APPS} "
                  "benchmarks=${NEXTING_BUILD_BENCHMARKS} python=${NEXTING_BUILD_PYTHON} native=${NEXTING_NATIVE}")
 endif()

@@ -40,7 +40,7 @@ test: bootstrap build python
 	PYTHONPATH=$(abspath $(PY_SITE)) NEXTING_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PYTHON) -m pytest -q python/tests
 
 demo: bootstrap build
-	$(BUILD_DIR)/examples/critterbot_nexting/critterbot_nexting $(ARGS)
+	$(BUILD_DIR)/apps/critterbot_nexting/critterbot_nexting $(ARGS)
 
 # The benchmarks (Release build), as JSON in $(BUILD_DIR)/bench/, then the figures, ratios and plot.
 BENCH_REPETITIONS ?= 5
@@ -101,7 +101,7 @@ FUZZ_TARGETS = crtrlog checkpoint tile_coder
 fuzz:
 	@bash scripts/bootstrap.sh clang libclang-rt-14-dev
 	CXX=clang++ cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_FUZZ=ON -DNEXTING_OPENMP=OFF \
-	  -DNEXTING_BUILD_TESTS=OFF -DNEXTING_BUILD_EXAMPLES=OFF -DNEXTING_BUILD_BENCHMARKS=OFF -DNEXTING_INSTALL=OFF
+	  -DNEXTING_BUILD_TESTS=OFF -DNEXTING_BUILD_EXAMPLES=OFF -DNEXTING_BUILD_APPS=OFF -DNEXTING_BUILD_BENCHMARKS=OFF -DNEXTING_INSTALL=OFF
 	cmake --build $(FUZZ_DIR) -j $(JOBS)
 	@for f in $(FUZZ_TARGETS); do \
 	  mkdir -p $(FUZZ_DIR)/corpus/$$f; \

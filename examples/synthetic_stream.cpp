@@ -4,7 +4,7 @@
 //
 //   synthetic_stream [--steps N] [--seed S]
 //
-// The paper's full experiment is examples/critterbot_nexting; this one shows the library end to end in
+// The paper's full experiment is apps/critterbot_nexting; this one shows the library end to end in
 // a few seconds.
 
 #include <algorithm>

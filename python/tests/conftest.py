@@ -36,7 +36,7 @@ def rng():
 @pytest.fixture
 def program(build_dir):
     """The C++ main job, critterbot_nexting."""
-    path = build_dir / "examples" / "critterbot_nexting" / "critterbot_nexting"
+    path = build_dir / "apps" / "critterbot_nexting" / "critterbot_nexting"
     if not path.exists():
         pytest.skip(f"the C++ main job is not built at {path}")
     return str(path)

@@ -88,7 +88,7 @@ def test_reading_the_shared_log(critterbot_log):
 
 
 def run_main_job(build_dir, tmp_path, *args):
-    program = build_dir / "examples" / "critterbot_nexting" / "critterbot_nexting"
+    program = build_dir / "apps" / "critterbot_nexting" / "critterbot_nexting"
     if not program.exists():
         pytest.skip(f"the C++ main job is not built at {program}")
     subprocess.run([str(program), "--no-analyze", "--no-progress", "--out", str(tmp_path), "--name", "run", *args],

@@ -79,4 +79,16 @@ inline std::size_t checked_bytes(const char* what, std::size_t element_size, std
 }
 
 }  // namespace detail
+
+/// The same checks for applications built on the library (detail:: stays internal): unless condition
+/// holds, throws invalid_input whose message is the parts, numbers in their shortest exact form.
+template <class... Parts>
+void require(bool condition, const Parts&... parts) {
+  detail::require(condition, parts...);
+}
+template <class... Parts>
+[[noreturn]] void fail(const Parts&... parts) {
+  detail::fail(parts...);
+}
+
 }  // namespace nexting

@@ -48,8 +48,12 @@ inline std::string npy_header(const char* descr, const std::vector<std::size_t>&
   return header + dict;
 }
 
+/// fdatasync, except that a special file (a pipe, /dev/null) has nothing to sync.
+inline bool sync_data(int fd) { return ::fdatasync(fd) == 0 || errno == EINVAL; }
+}  // namespace detail
+
 /// Writes all `size` bytes at `offset`, or at the file position when offset < 0; false with errno set
-/// on a failure (a full disk, a file-size limit, an I/O error).
+/// on a failure (a full disk, a file-size limit, an I/O error). Retries a write cut short by a signal.
 inline bool write_all(int fd, const char* data, std::size_t size, off_t offset = -1) {
   while (size > 0) {
     const ssize_t n = offset < 0 ? ::write(fd, data, size) : ::pwrite(fd, data, size, offset);
@@ -65,9 +69,6 @@ inline bool write_all(int fd, const char* data, std::size_t size, off_t offset =
   return true;
 }
 
-/// fdatasync, except that a special file (a pipe, /dev/null) has nothing to sync.
-inline bool sync_data(int fd) { return ::fdatasync(fd) == 0 || errno == EINVAL; }
-}  // namespace detail
 
 /// Writes the row-major array `data` of the given shape to path, its data synced to disk. Throws naming the
 /// file and the reason (strerror) at the write that fails. x86 and ARM are little-endian, as the header
@@ -79,8 +80,8 @@ void write_npy(const std::string& path, const T* data, const std::vector<std::si
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   nexting::detail::require(fd >= 0, "write_npy: cannot open '", path, "' for writing (", std::strerror(errno), ")");
   const std::string header = detail::npy_header(detail::npy_descr<T>(), shape);
-  const bool ok = detail::write_all(fd, header.data(), header.size()) &&
-                  detail::write_all(fd, reinterpret_cast<const char*>(data), count * sizeof(T)) && detail::sync_data(fd);
+  const bool ok = write_all(fd, header.data(), header.size()) &&
+                  write_all(fd, reinterpret_cast<const char*>(data), count * sizeof(T)) && detail::sync_data(fd);
   const int error = errno;
   if (::close(fd) != 0 || !ok)
     nexting::detail::fail("write_npy: writing '", path, "' failed (", std::strerror(ok ? errno : error), ")");
@@ -202,12 +203,12 @@ class npy_row_writer {
                           ")");
   }
   void drain() {
-    if (!buffer_.empty() && !detail::write_all(fd_, buffer_.data(), buffer_.size())) fail("writing");
+    if (!buffer_.empty() && !write_all(fd_, buffer_.data(), buffer_.size())) fail("writing");
     buffer_.clear();
   }
   void write_header() {  // with pwrite: the file position stays at the end of the rows
     const std::string header = detail::npy_header(detail::npy_descr<T>(), {rows_, width_}, header_bytes);
-    if (!detail::write_all(fd_, header.data(), header.size(), 0)) fail("writing the header of");
+    if (!write_all(fd_, header.data(), header.size(), 0)) fail("writing the header of");
   }
   void finish_quietly() noexcept {
     try {

@@ -26,11 +26,11 @@ inline void write_file_atomically(const std::filesystem::path& path, const std::
   const auto fail = [&](const char* what) {
     const int error = errno;
     ::unlink(temporary.c_str());
-    nexting::detail::fail("writing ", path.string(), ": ", what, " ", temporary, " failed (", std::strerror(error), ")");
+    nexting::fail("writing ", path.string(), ": ", what, " ", temporary, " failed (", std::strerror(error), ")");
   };
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail("creating");
-  if (!nexting::io::detail::write_all(fd, text.data(), text.size()) || ::fsync(fd) != 0) {
+  if (!nexting::io::write_all(fd, text.data(), text.size()) || ::fsync(fd) != 0) {
     const int error = errno;
     ::close(fd);
     errno = error;
@@ -54,7 +54,7 @@ inline void remove_temporaries(const std::filesystem::path& folder) {
     const std::filesystem::path temporary = temporary_of(folder / name);
     std::error_code error;
     std::filesystem::remove(temporary, error);
-    nexting::detail::require(!error, "cannot remove the stale ", temporary.string(), " (", error.message(), ")");
+    nexting::require(!error, "cannot remove the stale ", temporary.string(), " (", error.message(), ")");
   }
 }
 

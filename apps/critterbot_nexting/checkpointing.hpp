@@ -89,7 +89,7 @@ struct run_state {
     s.last_reading = in.get_vector<double>(nexting::critterbot::sensor_count, "the last readings");
     s.held = in.get_vector<std::uint64_t>(nexting::critterbot::sensor_count, "the held counts");
     in.finish();
-    nexting::detail::require(s.step_us.size() == s.steps_done && s.light.size() == s.steps_done + 1,
+    nexting::require(s.step_us.size() == s.steps_done && s.light.size() == s.steps_done + 1,
                              "checkpoint section 'run' is inconsistent: ", s.steps_done, " steps but ",
                              s.step_us.size(), " step times and ", s.light.size(), " light readings");
     return s;
@@ -178,12 +178,12 @@ struct run_identity {
 /// FNV-1a of a file's bytes, as 16 hex digits.
 inline std::string file_fnv1a(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  nexting::detail::require(static_cast<bool>(in), "cannot open '", path, "' to hash it");
+  nexting::require(static_cast<bool>(in), "cannot open '", path, "' to hash it");
   std::uint64_t hash = nexting::io::fnv1a(nullptr, 0);
   std::string chunk(1 << 16, '\0');
   while (in.read(chunk.data(), static_cast<std::streamsize>(chunk.size())) || in.gcount() > 0)
     hash = nexting::io::fnv1a(chunk.data(), static_cast<std::size_t>(in.gcount()), hash);
-  nexting::detail::require(!in.bad(), path, ": read error");
+  nexting::require(!in.bad(), path, ": read error");
   char text[17];
   std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash));
   return text;
@@ -209,7 +209,7 @@ inline run_identity new_run_identity(const options& opt) {
 inline run_identity read_run_identity(const std::filesystem::path& folder) {
   const std::filesystem::path path = folder / identity_file_name;
   std::ifstream in(path, std::ios::binary);
-  nexting::detail::require(static_cast<bool>(in), "--resume: ", path.string(),
+  nexting::require(static_cast<bool>(in), "--resume: ", path.string(),
                            " is missing: the folder holds no run of this program (or one made before run ids)");
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
@@ -219,10 +219,10 @@ inline run_identity read_run_identity(const std::filesystem::path& folder) {
     id.use_double = j.at("scalar").get<std::string>() == "float64";
     id.log = j.at("log").is_null() ? std::string() : j.at("log").get<std::string>();
     id.log_fnv1a = j.at("log_fnv1a").is_null() ? std::string() : j.at("log_fnv1a").get<std::string>();
-    nexting::detail::require(id.run_id.size() == 32, path.string(), ": not a run identity (run_id '", id.run_id, "')");
+    nexting::require(id.run_id.size() == 32, path.string(), ": not a run identity (run_id '", id.run_id, "')");
     return id;
   } catch (const nlohmann::json::exception& e) {
-    nexting::detail::fail(path.string(), ": not a run identity (", e.what(), ")");
+    nexting::fail(path.string(), ": not a run identity (", e.what(), ")");
   }
 }
 
@@ -240,11 +240,11 @@ inline void require_same_run(const run_identity& folder, const run_identity& che
   compare("source", checkpoint.source(), folder.source());
   if (checkpoint.log == folder.log) compare("log content (FNV-1a)", checkpoint.log_fnv1a, folder.log_fnv1a);
   compare("run id", checkpoint.run_id, folder.run_id);
-  nexting::detail::require(differs.empty(), "--resume: ", (run / checkpoint_file_name).string(),
+  nexting::require(differs.empty(), "--resume: ", (run / checkpoint_file_name).string(),
                            " does not belong to the run in ", run.string(), " (", identity_file_name, "): ", differs);
   if (!folder.log.empty()) {
     const std::string now = file_fnv1a(folder.log);
-    nexting::detail::require(now == folder.log_fnv1a, "--resume: the log ", folder.log,
+    nexting::require(now == folder.log_fnv1a, "--resume: the log ", folder.log,
                              " has changed since the run started (FNV-1a ", folder.log_fnv1a, " then, ", now,
                              " now); resuming would splice two different logs");
   }
@@ -253,10 +253,10 @@ inline void require_same_run(const run_identity& folder, const run_identity& che
 /// Reads a run folder's checkpoint, to learn its options before anything is built.
 inline nexting::io::checkpoint read_run_checkpoint(const std::string& folder) {
   const std::filesystem::path path = std::filesystem::path(folder) / checkpoint_file_name;
-  nexting::detail::require(std::filesystem::exists(path), "--resume: ", path.string(),
+  nexting::require(std::filesystem::exists(path), "--resume: ", path.string(),
                            " does not exist (run with --checkpoint-every N to make one)");
   // A device or a FIFO (/dev/zero) would be read without end.
-  nexting::detail::require(std::filesystem::is_regular_file(path), "--resume: ", path.string(),
+  nexting::require(std::filesystem::is_regular_file(path), "--resume: ", path.string(),
                            " is not a regular file");
   return nexting::io::checkpoint::load(path.string());
 }

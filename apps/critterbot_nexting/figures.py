@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The paper's figures 2-5 from a critterbot_nexting run folder, as PNG files in that folder.
 
-    python3 examples/critterbot_nexting/figures.py RUN_FOLDER
+    python3 apps/critterbot_nexting/figures.py RUN_FOLDER
 
 It reads RUN_FOLDER/analysis/*.npy, written by critterbot_nexting's analysis (see docs/experiment.md),
 and writes fig2_light_returns.png, fig3_light_onsets.png, fig4_learning_curves.png and

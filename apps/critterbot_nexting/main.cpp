@@ -95,7 +95,7 @@ class log_source : public source {
     const Eigen::Index rows = resampled_.values.rows();
     while (next_ < rows && !resampled_.values.row(next_).allFinite()) ++next_;
     skipped_ = next_;
-    nexting::detail::require(next_ < rows, path, ": no 100 ms sample has a reading of every sensor");
+    nexting::require(next_ < rows, path, ": no 100 ms sample has a reading of every sensor");
   }
   bool next(Eigen::VectorXd& raw, Eigen::Vector3d& action) override {
     if (next_ >= resampled_.values.rows()) return false;
@@ -118,7 +118,7 @@ class log_source : public source {
   std::string save_state() const override { return std::to_string(next_); }
   void restore_state(const std::string& state) override {
     const long long next = std::stoll(state);
-    nexting::detail::require(next > skipped_ && next <= resampled_.values.rows(), path_,
+    nexting::require(next > skipped_ && next <= resampled_.values.rows(), path_,
                              ": the checkpoint's log position ", next, " is outside the log");
     next_ = static_cast<Eigen::Index>(next);
   }
@@ -242,7 +242,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   long steps = opt.steps;
   if (input->remaining() >= 0) {
     if (!opt.steps_given || input->remaining() < steps) steps = input->remaining();
-    nexting::detail::require(steps > 0, opt.log, ": the log has no step to learn from");
+    nexting::require(steps > 0, opt.log, ": the log has no step to learn from");
   }
 
   // The experiment: tile coder, the 2160 + 1 questions and their learner bank.
@@ -259,7 +259,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
     resume->require_header(layout);
     resumed = run_state::decode(resume->section("run"));
     // steps_done == steps: killed after its last checkpoint; the loop is skipped and the files are finished.
-    nexting::detail::require(static_cast<long>(resumed.steps_done) <= steps, "--resume: the run has done ",
+    nexting::require(static_cast<long>(resumed.steps_done) <= steps, "--resume: the run has done ",
                              resumed.steps_done, " steps already, more than --steps ", steps);
   }
 
@@ -274,11 +274,11 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
       const std::string name = in.get_string(64, "a file name");
       const auto rows = in.get<std::uint64_t>("the rows"), hash = in.get<std::uint64_t>("the rows' hash");
       const std::string path = (folder / row_file_names[k]).string();
-      nexting::detail::require(name == row_file_names[k] && rows == resumed.steps_done + extra_rows[k],
+      nexting::require(name == row_file_names[k] && rows == resumed.steps_done + extra_rows[k],
                                "checkpoint section 'files' is inconsistent at ", row_file_names[k]);
       const std::uint64_t found = k == 2 ? nexting::io::npy_row_writer<float>::prefix_hash(path, widths[k], rows)
                                          : nexting::io::npy_row_writer<double>::prefix_hash(path, widths[k], rows);
-      nexting::detail::require(found == hash, "--resume: ", path, ": its first ", rows,
+      nexting::require(found == hash, "--resume: ", path, ": its first ", rows,
                                " rows are not the rows this checkpoint was saved with (a file of another run, or "
                                "edited); nothing was changed");
     }
@@ -286,7 +286,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   } else {
     // A fresh run never mixes its files with an earlier run's.
     for (const char* held : {identity_file_name, "manifest.json", checkpoint_file_name})
-      nexting::detail::require(!std::filesystem::exists(folder / held), folder.string(), " already holds a run (",
+      nexting::require(!std::filesystem::exists(folder / held), folder.string(), " already holds a run (",
                                held, "): continue it with --resume ", folder.string(),
                                ", or choose another --name");
   }
@@ -297,7 +297,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
     // The run is not complete again until it ends: an old manifest would not match the files meanwhile.
     std::error_code error;
     std::filesystem::remove(folder / "manifest.json", error);
-    nexting::detail::require(!error, "cannot remove ", (folder / "manifest.json").string(), " (", error.message(), ")");
+    nexting::require(!error, "cannot remove ", (folder / "manifest.json").string(), " (", error.message(), ")");
   }
   std::printf("critterbot_nexting %s: %s, %ld steps (%s of robot time)%s\n", NEXTING_VERSION_STRING,
               input->describe().c_str(), steps, format_duration(steps * 0.1).c_str(),

@@ -1,0 +1,2 @@
+# Applications built on the library: programs with a command line and files of their own, not examples.
+add_subdirectory(critterbot_nexting)
