@@ -63,6 +63,16 @@ target_include_directories(nexting INTERFACE
 target_compile_features(nexting INTERFACE cxx_std_17)
 target_link_libraries(nexting INTERFACE Eigen3::Eigen)
 
+# --- The Critterbot layer: the robot's sensors, tile layout and questions, its .crtrlog logs and the pen
+# simulator, on top of the library and apart from it (find_package(nexting COMPONENTS critterbot)).
+add_library(nexting_critterbot INTERFACE)
+add_library(nexting::critterbot ALIAS nexting_critterbot)
+set_target_properties(nexting_critterbot PROPERTIES EXPORT_NAME critterbot)
+target_include_directories(nexting_critterbot INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/critterbot/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(nexting_critterbot INTERFACE nexting::nexting)
+
 # Flags for the project's OWN executables/objects (tests, examples, benchmarks, header check).
 # Never applied to the INTERFACE target, so consumers never inherit them.
 # Threads in the learner bank come from OpenMP. The library target does not force it on its users (they
@@ -136,8 +146,8 @@ if(NEXTING_INSTALL)
   set(NEXTING_INSTALL_CMAKEDIR "${CMAKE_INSTALL_DATADIR}/cmake/nexting"
       CACHE STRING "Install directory for nexting's CMake package files")
 
-  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(TARGETS nexting EXPORT nextingTargets INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY include/ critterbot/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS nexting nexting_critterbot EXPORT nextingTargets INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(EXPORT nextingTargets
     NAMESPACE nexting::
     DESTINATION ${NEXTING_INSTALL_CMAKEDIR})

@@ -11,11 +11,11 @@ find_package(benchmark REQUIRED)
 foreach(_src IN LISTS NEXTING_BENCH_SOURCES)
   get_filename_component(_stem "${_src}" NAME_WE)
   add_executable(${_stem} "${_src}")
-  target_link_libraries(${_stem} PRIVATE nexting::nexting benchmark::benchmark)
+  target_link_libraries(${_stem} PRIVATE nexting::critterbot benchmark::benchmark)
   nexting_setup_target(${_stem})
 endforeach()
 
 # The soak run (make soak): not a benchmark, a long check of memory, finiteness and step-time stability.
 add_executable(soak soak.cpp)
-target_link_libraries(soak PRIVATE nexting::nexting)
+target_link_libraries(soak PRIVATE nexting::critterbot)
 nexting_setup_target(soak)

@@ -11,7 +11,7 @@ endif()
 
 pybind11_add_module(_nexting MODULE
   src/module.cpp src/features.cpp src/learn.cpp src/horde.cpp src/critterbot.cpp src/eval.cpp)
-target_link_libraries(_nexting PRIVATE nexting::nexting)
+target_link_libraries(_nexting PRIVATE nexting::critterbot)
 nexting_setup_target(_nexting)
 # pybind11 code is full of intentional shadowing and unused-parameter patterns in lambdas; keep -Wall.
 target_compile_options(_nexting PRIVATE -Wno-pedantic)

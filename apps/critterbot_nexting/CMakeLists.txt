@@ -4,7 +4,7 @@
 find_package(CLI11 2.1 CONFIG REQUIRED)
 find_package(nlohmann_json 3.10 CONFIG REQUIRED)
 add_executable(critterbot_nexting main.cpp)
-target_link_libraries(critterbot_nexting PRIVATE nexting::nexting CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(critterbot_nexting PRIVATE nexting::critterbot CLI11::CLI11 nlohmann_json::nlohmann_json)
 nexting_setup_target(critterbot_nexting)
 # The figures of the evaluation are drawn by figures.py (matplotlib), which the program calls at the end.
 target_compile_definitions(critterbot_nexting PRIVATE NEXTING_FIGURES_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/figures.py")

@@ -1,6 +1,6 @@
 """The Critterbot robot of the paper: sensors, tile coding, its 2160 questions, logs and the pen simulator.
 
-The names mirror the C++ adapter (include/nexting/critterbot/): ``paper_layout`` and ``tile_coder`` give
+The names mirror the C++ adapter (critterbot/include/nexting/critterbot/): ``paper_layout`` and ``tile_coder`` give
 the paper's feature vector (n = 6065, 457 active), ``paper_horde`` its 2160 questions plus section 6's
 power question, with the same GVF indices as the C++ main job (``sensor_gvf``, ``feature_gvf``,
 ``power_gvf``).

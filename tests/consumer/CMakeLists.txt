@@ -8,3 +8,8 @@ message(STATUS "nexting_consumer: found nexting ${nexting_VERSION} in ${nexting_
 
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE nexting::nexting)
+
+# The robot's layer is a component of its own: only a program that asks for it gets its headers.
+find_package(nexting REQUIRED COMPONENTS critterbot)
+add_executable(consumer_critterbot critterbot.cpp)
+target_link_libraries(consumer_critterbot PRIVATE nexting::critterbot)
