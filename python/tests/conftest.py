@@ -33,6 +33,19 @@ def rng():
     return np.random.default_rng(12345)
 
 
+#: Under AddressSanitizer (make sanitize preloads it) a process reserves terabytes of address space for
+#: its shadow memory, so an address-space limit would stop it before it starts.
+UNDER_ASAN = "libasan" in os.environ.get("LD_PRELOAD", "")
+
+
+def limit_memory(gib=2):
+    """Caps the address space of this process (call it in a child: preexec_fn), so that a test of a
+    memory bound cannot eat the machine when the bound fails. A no-op under AddressSanitizer."""
+    if not UNDER_ASAN:
+        import resource
+        resource.setrlimit(resource.RLIMIT_AS, (gib << 30, gib << 30))
+
+
 @pytest.fixture
 def program(build_dir):
     """The C++ main job, critterbot_nexting."""

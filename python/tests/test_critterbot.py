@@ -1,6 +1,7 @@
 """The Critterbot adapter from Python, down to bit-identity with the C++ main job."""
 
 import json
+import pathlib
 import subprocess
 import sys
 
@@ -134,8 +135,10 @@ def test_a_long_gap_in_a_log_is_an_error_or_held_in_little_memory(gap_log):
     log = gap_log
     # In a child limited to 2 GiB, so that resampling into millions of frozen samples cannot eat the machine.
     script = f"""
-import resource, sys
-resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
+import sys
+sys.path.insert(0, {str(pathlib.Path(__file__).parent)!r})
+from conftest import limit_memory
+limit_memory()
 import nexting as nx
 cb = nx.critterbot
 try:

@@ -6,6 +6,8 @@ import subprocess
 
 import pytest
 
+from conftest import limit_memory
+
 
 def main_job(program, *args, timeout=60, **kwargs):
     return subprocess.run([program, "--no-analyze", "--no-progress", *args], capture_output=True, text=True,
@@ -54,11 +56,6 @@ def test_a_log_without_newlines_fails_at_the_line_bound(program, tmp_path):
         assert result.returncode == 1
         assert "/dev/zero:1: header line longer than 1048576 bytes" in result.stderr
     assert not (tmp_path / "zero").exists()
-
-
-def limit_memory():
-    import resource
-    resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))  # a failing test must not eat the machine
 
 
 def test_resume_refuses_a_checkpoint_that_is_not_a_file(program, tmp_path):
