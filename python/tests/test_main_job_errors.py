@@ -6,7 +6,7 @@ import subprocess
 
 import pytest
 
-from conftest import limit_memory
+from conftest import UNDER_ASAN, limit_memory
 
 
 def main_job(program, *args, timeout=60, **kwargs):
@@ -93,7 +93,8 @@ def test_a_long_gap_is_an_error_or_held_in_little_memory(program, tmp_path, gap_
     assert held.returncode == 0, held.stderr
     assert "1 long gap cut to 1000 ms" in held.stdout
     manifest = json.loads((tmp_path / "gap" / "manifest.json").read_text())
-    assert manifest["steps"] < 520 and manifest["peak_rss_mb"] < 300
+    # Before the fix the run peaked at 4.27 GB; AddressSanitizer's shadow and quarantine add a few hundred MB.
+    assert manifest["steps"] < 520 and manifest["peak_rss_mb"] < (1000 if UNDER_ASAN else 300)
 
 
 @pytest.mark.parametrize("target", ["sensors.npy", "weights.npy", "step_times_us.npy", "summary.txt.tmp",
