@@ -32,6 +32,7 @@
 
 #include "nexting/core/check.hpp"
 #include "nexting/io/binary.hpp"
+#include "nexting/io/files.hpp"
 
 namespace nexting::io {
 
@@ -140,38 +141,7 @@ class checkpoint {
   }
 
   /// Saves atomically: the previous file at path survives any crash before the rename completes.
-  void save(const std::string& path) const {
-    const std::string bytes = serialise();
-    const std::string temporary = path + ".tmp";
-    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    nexting::detail::require(fd >= 0, temporary, ": cannot create (", std::strerror(errno), ")");
-    std::size_t written = 0;
-    while (written < bytes.size()) {
-      const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        const int error = errno;
-        ::close(fd);
-        ::unlink(temporary.c_str());
-        nexting::detail::fail(temporary, ": write failed (", std::strerror(error), ")");
-      }
-      written += static_cast<std::size_t>(n);
-    }
-    const bool synced = ::fsync(fd) == 0;
-    const int sync_error = errno;
-    const bool closed = ::close(fd) == 0;
-    if (!synced || !closed) {
-      const int error = synced ? errno : sync_error;
-      ::unlink(temporary.c_str());
-      nexting::detail::fail(temporary, ": could not be flushed to disk (", std::strerror(error), ")");
-    }
-    if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-      const int error = errno;
-      ::unlink(temporary.c_str());
-      nexting::detail::fail(path, ": rename failed (", std::strerror(error), ")");
-    }
-    sync_folder(path);
-  }
+  void save(const std::string& path) const { write_file_atomically(path, serialise()); }
 
   /// Reads and checks a checkpoint file (see parse).
   static checkpoint load(const std::string& path, const checkpoint_header* expected = nullptr) {
@@ -192,16 +162,6 @@ class checkpoint {
     return bytes == 4 ? "float32" : bytes == 8 ? "float64" : bytes == 0 ? "no" : "unknown";
   }
 
-  /// fsync the folder holding path, so that the rename itself is on disk.
-  static void sync_folder(const std::string& path) {
-    const auto slash = path.find_last_of('/');
-    const std::string folder = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
-    const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd >= 0) {
-      ::fsync(fd);
-      ::close(fd);
-    }
-  }
 
   checkpoint_header header_;
   std::map<std::string, std::string> sections_;

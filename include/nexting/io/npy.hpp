@@ -18,6 +18,7 @@
 
 #include "nexting/core/check.hpp"
 #include "nexting/io/binary.hpp"
+#include "nexting/io/files.hpp"
 
 namespace nexting::io {
 
@@ -52,22 +53,6 @@ inline std::string npy_header(const char* descr, const std::vector<std::size_t>&
 inline bool sync_data(int fd) { return ::fdatasync(fd) == 0 || errno == EINVAL; }
 }  // namespace detail
 
-/// Writes all `size` bytes at `offset`, or at the file position when offset < 0; false with errno set
-/// on a failure (a full disk, a file-size limit, an I/O error). Retries a write cut short by a signal.
-inline bool write_all(int fd, const char* data, std::size_t size, off_t offset = -1) {
-  while (size > 0) {
-    const ssize_t n = offset < 0 ? ::write(fd, data, size) : ::pwrite(fd, data, size, offset);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      if (n == 0) errno = EIO;
-      return false;
-    }
-    data += n;
-    size -= static_cast<std::size_t>(n);
-    if (offset >= 0) offset += n;
-  }
-  return true;
-}
 
 
 /// Writes the row-major array `data` of the given shape to path, its data synced to disk. Throws naming the

@@ -1,0 +1,68 @@
+#pragma once
+// Checked file writes: every byte written or an error naming the file and the reason (strerror), and a
+// whole-file write that is atomic, so that a file is either whole or as it was, whatever kills the
+// process. The .npy writers, the checkpoints and the main job's text files all write through these.
+
+#include <fcntl.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "nexting/core/check.hpp"
+
+namespace nexting::io {
+
+/// Writes all `size` bytes at `offset`, or at the file position when offset < 0; false with errno set
+/// on a failure (a full disk, a file-size limit, an I/O error). Retries a write cut short by a signal.
+inline bool write_all(int fd, const char* data, std::size_t size, off_t offset = -1) {
+  while (size > 0) {
+    const ssize_t n = offset < 0 ? ::write(fd, data, size) : ::pwrite(fd, data, size, offset);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = EIO;
+      return false;
+    }
+    data += n;
+    size -= static_cast<std::size_t>(n);
+    if (offset >= 0) offset += n;
+  }
+  return true;
+}
+
+/// The temporary beside path that write_file_atomically renames over it (a kill can leave it behind).
+inline std::string temporary_of(const std::string& path) { return path + ".tmp"; }
+
+/// Writes bytes to path.tmp, syncs it, renames it over path and syncs the folder, so that the rename is
+/// on disk too. Throws invalid_input naming the file, the step that failed and strerror; the temporary
+/// is removed then, and a previous file at path is left as it was.
+inline void write_file_atomically(const std::string& path, const std::string& bytes) {
+  const std::string temporary = temporary_of(path);
+  const auto fail = [&](const char* what) {
+    const int error = errno;
+    ::unlink(temporary.c_str());
+    nexting::detail::fail("writing ", path, ": ", what, " ", temporary, " failed (", std::strerror(error), ")");
+  };
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail("creating");
+  if (!write_all(fd, bytes.data(), bytes.size()) || ::fsync(fd) != 0) {
+    const int error = errno;
+    ::close(fd);
+    errno = error;
+    fail("writing");
+  }
+  if (::close(fd) != 0) fail("closing");
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) fail("renaming");
+  const auto slash = path.find_last_of('/');
+  const std::string folder = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+  const int folder_fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (folder_fd >= 0) {
+    ::fsync(folder_fd);
+    ::close(folder_fd);
+  }
+}
+
+}  // namespace nexting::io
