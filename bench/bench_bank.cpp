@@ -31,12 +31,10 @@ const std::vector<sparse_features>& paper_stream() {
   static const std::vector<sparse_features> stream = [] {
     cb::pen_simulator sim(1);
     nexting::runtime_tile_coder coder = cb::make_tile_coder(1);
-    cb::normaliser normalise;
-    Eigen::VectorXd unit(cb::sensor_count);
     std::vector<sparse_features> phis;
     for (int t = 0; t < 1000 + 1024; ++t) {
-      normalise.normalise(sim.step(), unit);
-      if (t >= 1000) phis.push_back(coder.encode(unit));
+      sim.step();
+      if (t >= 1000) phis.push_back(coder.encode(sim.sensors()));
     }
     return phis;
   }();
@@ -200,19 +198,71 @@ void bm_bound(benchmark::State& state) {
   timer.report(state);
 }
 
-/// One Critterbot observation to φ with the paper's tile coder.
-void bm_tile_coder(benchmark::State& state) {
-  cb::pen_simulator sim(1);
-  nexting::runtime_tile_coder coder = cb::make_tile_coder(1);
-  cb::normaliser normalise;
-  std::vector<Eigen::VectorXd> units(256, Eigen::VectorXd(cb::sensor_count));
-  for (auto& unit : units) normalise.normalise(sim.step(), unit);
+/// 1,024 consecutive raw observations of the pen simulator, after 1,000 steps of warm-up.
+const std::vector<Eigen::VectorXd>& paper_observations() {
+  static const std::vector<Eigen::VectorXd> rows = [] {
+    cb::pen_simulator sim(1);
+    std::vector<Eigen::VectorXd> out;
+    for (int t = 0; t < 1000 + 1024; ++t) {
+      sim.step();
+      if (t >= 1000) out.push_back(sim.sensors());
+    }
+    return out;
+  }();
+  return rows;
+}
+
+/// One Critterbot observation to φ with the paper's tile coder, runtime or compile-time layout.
+template <class Coder>
+void bm_tile_coder(benchmark::State& state, Coder coder) {
+  const auto& rows = paper_observations();
   sparse_features phi(coder.dimension());
   std::size_t t = 0;
   for (auto _ : state) {
-    coder.encode(units[t++ % units.size()], phi);
+    coder.encode(rows[t++ % rows.size()], phi);
     benchmark::DoNotOptimize(phi.active().data());
   }
+}
+
+/// The whole step at the paper's size, through the pipeline: encode, the 2161 questions, TD(λ).
+template <class Scalar>
+void bm_pipeline(benchmark::State& state) {
+  const auto& rows = paper_observations();
+  cb::nexting_pipeline<Scalar> pipeline = cb::make_paper_pipeline<Scalar>(1);
+  pipeline.start(rows[0]);
+  step_timer timer;
+  std::size_t t = 1;
+  for (auto _ : state) {
+    timer.time([&] { pipeline.step(rows[t++ % rows.size()]); });
+    benchmark::DoNotOptimize(pipeline.predictions().data());
+  }
+  timer.report(state);
+}
+
+/// The same step wired by hand, each part on its checked path, as before the pipeline: the reference
+/// for the pipeline's per-step time.
+template <class Scalar>
+void bm_hand_wired(benchmark::State& state) {
+  const auto& rows = paper_observations();
+  nexting::runtime_tile_coder coder = cb::make_tile_coder(1);
+  const cb::nexting_horde questions = cb::make_paper_horde(cb::choose_feature_targets(coder.dimension(), 1));
+  nexting::learner_bank<Scalar> bank = questions.template make_bank<Scalar>(cb::paper_td_lambda());
+  sparse_features phi, phi_next;
+  typename nexting::learner_bank<Scalar>::vector r, gammas;
+  coder.encode(rows[0], phi);
+  step_timer timer;
+  std::size_t t = 1;
+  for (auto _ : state) {
+    timer.time([&] {
+      const Eigen::VectorXd& x = rows[t++ % rows.size()];
+      coder.encode(x, phi_next);
+      questions.evaluate(nexting::observation{x, coder.scaled(), phi_next}, r, gammas);
+      bank.step(phi, phi_next, r, gammas);
+      std::swap(phi, phi_next);
+    });
+    benchmark::DoNotOptimize(bank.predictions().data());
+  }
+  timer.report(state);
 }
 
 /// The machine's memory bandwidth for the bank's access pattern: read one 256 MiB array and
@@ -248,7 +298,15 @@ BENCHMARK_TEMPLATE(bm_bound, double)->Name("bound/double")->Unit(benchmark::kMic
 BENCHMARK_TEMPLATE(bm_textbook, float)->Name("textbook/float")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK_TEMPLATE(bm_textbook, double)->Name("textbook/double")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 // Everything else in the step loop.
-BENCHMARK(bm_tile_coder)->Name("tile_coder/critterbot")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(bm_tile_coder, runtime, cb::make_tile_coder(1))->Name("tile_coder/critterbot")
+    ->Unit(benchmark::kMicrosecond)->MinTime(0.5);
+BENCHMARK_CAPTURE(bm_tile_coder, fixed, cb::make_fixed_tile_coder(1))->Name("tile_coder/critterbot_compile_time")
+    ->Unit(benchmark::kMicrosecond)->MinTime(0.5);
+// The composed step against the hand-wired one (float, then double).
+BENCHMARK_TEMPLATE(bm_pipeline, float)->Name("pipeline/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK_TEMPLATE(bm_hand_wired, float)->Name("hand_wired/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK_TEMPLATE(bm_pipeline, double)->Name("pipeline/double")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK_TEMPLATE(bm_hand_wired, double)->Name("hand_wired/double")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK(bm_simulator_step)->Name("simulator/step")->Unit(benchmark::kMicrosecond);
 BENCHMARK(bm_memory_bandwidth)->Name("memory/bandwidth")->Unit(benchmark::kMillisecond)->MinTime(1.0);
 // How the cost grows with the active count (P = 2160) and with P (n = 6065, 457 active).

@@ -22,23 +22,11 @@ template <class Scalar>
 void bm_paper_process(benchmark::State& state) {
   const double before = peak_rss_mb();
   cb::pen_simulator sim(1);
-  nexting::runtime_tile_coder coder = cb::make_tile_coder(1);
-  const cb::nexting_horde questions = cb::make_paper_horde(cb::choose_feature_targets(coder.dimension(), 1));
-  nexting::learner_bank<Scalar> bank = questions.template make_bank<Scalar>(cb::paper_td_lambda());
-  cb::normaliser normalise;
-  Eigen::VectorXd unit(cb::sensor_count);
-  nexting::sparse_features phi, phi_next;
-  typename nexting::learner_bank<Scalar>::vector r, gammas;
-  normalise.normalise(sim.sensors(), unit);
-  coder.encode(unit, phi);
+  cb::nexting_pipeline<Scalar> pipeline = cb::make_paper_pipeline<Scalar>(1);
+  const auto& bank = pipeline.learner();
+  pipeline.start(sim.sensors());
   for (auto _ : state) {
-    for (int t = 0; t < 2000; ++t) {
-      normalise.normalise(sim.step(), unit);
-      coder.encode(unit, phi_next);
-      questions.evaluate(nexting::observation{unit, phi_next}, r, gammas);
-      bank.step(phi, phi_next, r, gammas);
-      std::swap(phi, phi_next);
-    }
+    for (int t = 0; t < 2000; ++t) pipeline.step(sim.step());
     benchmark::DoNotOptimize(bank.predictions().data());
   }
   state.counters["peak_rss_mb"] = peak_rss_mb();

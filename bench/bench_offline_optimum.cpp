@@ -60,22 +60,20 @@ constexpr int warm_up = 1000;
 class feature_stream {
  public:
   feature_stream()
-      : sim_(1), coder_(cb::make_tile_coder(1)), unit_(cb::sensor_count), phi_(coder_.dimension()) {
+      : sim_(1), coder_(cb::make_tile_coder(1)), phi_(coder_.dimension()) {
     for (int t = 0; t < warm_up; ++t) sim_.step();
   }
   const nexting::sparse_features& next() {
-    normalise_.normalise(sim_.step(), unit_);
-    coder_.encode(unit_, phi_);
+    coder_.encode(sim_.step(), phi_);
     return phi_;
   }
-  const Eigen::VectorXd& unit() const { return unit_; }
+  const Eigen::VectorXd& sensors() const { return sim_.sensors(); }
+  const Eigen::VectorXd& unit() const { return coder_.scaled(); }
   std::size_t dimension() const { return coder_.dimension(); }
 
  private:
   cb::pen_simulator sim_;
   nexting::runtime_tile_coder coder_;
-  cb::normaliser normalise_;
-  Eigen::VectorXd unit_;
   nexting::sparse_features phi_;
 };
 
@@ -103,7 +101,7 @@ void bm_offline(benchmark::State& state) {
       stream.next();  // φ_0
       for (Eigen::Index t = 0; t < steps; ++t) {
         const nexting::sparse_features& phi_next = stream.next();
-        horde.evaluate(nexting::observation{stream.unit(), phi_next}, r, next_gammas);
+        horde.evaluate(nexting::observation{stream.sensors(), stream.unit(), phi_next}, r, next_gammas);
         table.row(t) = r.transpose();
         gammas.row(t) = next_gammas.cast<double>().transpose();
       }

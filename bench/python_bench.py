@@ -54,10 +54,11 @@ def main():
     steps = args.steps
 
     sim = cb.PenSimulator(1)
-    unit = cb.normalise(np.vstack([sim.sensors, sim.run(steps)[0]]))
+    raw = np.vstack([sim.sensors, sim.run(steps)[0]])
+    unit = cb.normalise(raw)
     coder = cb.tile_coder(1)
     horde = cb.paper_horde(cb.choose_feature_targets(coder.dimension, 1))
-    phis = coder.encode_batch(unit)
+    phis = coder.encode_batch(raw)
     cumulants, gammas = horde.cumulants(unit, phis)
     cumulants, gammas = cumulants.astype(np.float32), gammas.astype(np.float32)
 
@@ -97,7 +98,7 @@ def main():
         ("Horde.run (cumulants, gammas and TD(lambda) in C++)", median_us_per_step(horde_run, steps, args.repeats)),
         ("LearnerBank.run (precomputed T x P cumulants)", median_us_per_step(bank_run, steps, args.repeats)),
         ("Python loop of LearnerBank.step", median_us_per_step(python_loop, steps, args.repeats)),
-        ("TileCoder.encode_batch", median_us_per_step(lambda: coder.encode_batch(unit[1:]), steps, args.repeats)),
+        ("TileCoder.encode_batch", median_us_per_step(lambda: coder.encode_batch(raw[1:]), steps, args.repeats)),
         ("PenSimulator.run", median_us_per_step(lambda: cb.PenSimulator(2).run(steps), steps, args.repeats)),
         ("LearningCurve.run, T steps in one call", median_us_per_step(curve_batched, steps, args.repeats)),
         ("LearningCurve.run, one step per call", median_us_per_step(curve_stepped, steps, args.repeats)),

@@ -60,15 +60,10 @@ int main(int argc, char** argv) {
   }
 
   cb::pen_simulator sim(1);
-  cb::normaliser normalise;
-  nexting::runtime_tile_coder coder = cb::make_tile_coder(1);
-  const cb::nexting_horde questions = cb::make_paper_horde(cb::choose_feature_targets(coder.dimension(), 1));
-  nexting::learner_bank<float> bank = questions.make_bank<float>(cb::paper_td_lambda());
-  Eigen::VectorXd unit(cb::sensor_count);
-  nexting::sparse_features phi, phi_next;
-  nexting::learner_bank<float>::vector r, gammas;
-  normalise.normalise(sim.sensors(), unit);
-  coder.encode(unit, phi);
+  cb::nexting_pipeline<float> pipeline = cb::make_paper_pipeline<float>(1);
+  const auto& bank = pipeline.learner();
+  const auto& coder = pipeline.coder();
+  pipeline.start(sim.sensors());
 
   struct block_result {
     long end;
@@ -84,11 +79,8 @@ int main(int argc, char** argv) {
   std::printf("%10s %10s %9s %9s %9s\n", "steps", "RSS MiB", "p50 us", "p99 us", "max us");
   for (long t = 0; t < steps; ++t) {
     const auto before = std::chrono::steady_clock::now();
-    normalise.normalise(sim.step(), unit);
-    coder.encode(unit, phi_next);
-    questions.evaluate(nexting::observation{unit, phi_next}, r, gammas);
     try {
-      bank.step(phi, phi_next, r, gammas);
+      pipeline.step(sim.step());
     } catch (const nexting::divergence_error& e) {
       std::fprintf(stderr, "soak: %s\n", e.what());
       return 1;
@@ -96,7 +88,6 @@ int main(int argc, char** argv) {
     const auto after = std::chrono::steady_clock::now();
     times.push_back(static_cast<float>(std::chrono::duration<double, std::micro>(after - before).count()));
     if (!bank.predictions().allFinite() || !bank.td_errors().allFinite()) ++non_finite;
-    std::swap(phi, phi_next);
     if ((t + 1) % block == 0) {
       blocks.push_back({t + 1, resident_mib(), quantile(times, 0.5), quantile(times, 0.99),
                         *std::max_element(times.begin(), times.end())});

@@ -1,4 +1,5 @@
 #include "nexting/critterbot/adapter.hpp"
+#include "nexting/critterbot/pen_simulator.hpp"
 
 #include <algorithm>
 #include <catch2/catch.hpp>
@@ -25,10 +26,10 @@ TEST_CASE("the Critterbot layout gives the paper's n = 6065 and 457 active featu
   CHECK(active + 1 == 457);
 
   // Every observation activates exactly 457 features, the bias among them.
-  Eigen::VectorXd unit(cb::sensor_count);
+  Eigen::VectorXd raw(cb::sensor_count);
   for (double level : {0.0, 0.37, 1.0}) {
-    unit.setConstant(level);
-    const sparse_features phi = coder.encode(unit);
+    for (std::size_t s = 0; s < cb::sensor_count; ++s) raw[s] = cb::sensors()[s].lo + level * (cb::sensors()[s].hi - cb::sensors()[s].lo);
+    const sparse_features phi = coder.encode(raw);
     CHECK(phi.active_count() == 457);
     CHECK(phi.contains(6064));
   }
@@ -97,34 +98,49 @@ TEST_CASE("section 6: motor power and the light-saturation gamma", "[adapter]") 
   CHECK(cb::light_saturation_gamma{}(observation{unit, phi}) == 0.1);
 }
 
-TEST_CASE("the normaliser maps raw limits to [0, 1], counts clamps and rejects non-finite readings",
-          "[adapter][errors]") {
-  cb::normaliser normalise;
-  Eigen::VectorXd raw(cb::sensor_count), unit(cb::sensor_count);
+TEST_CASE("the paper's coder scales raw sensor limits to [0, 1] and counts clamps", "[adapter][errors]") {
+  runtime_tile_coder coder = cb::make_tile_coder(4);
+  Eigen::VectorXd raw(cb::sensor_count);
   for (std::size_t s = 0; s < cb::sensor_count; ++s) raw[s] = cb::sensors()[s].lo;
   raw[cb::index::thermal] = 65535;          // the top of its range
   raw[cb::index::accel] = 0.0;              // the middle of ±2048
   raw[cb::index::light] = 2000;             // above 1023: clamped
   raw[cb::index::motor_voltage] = -30;      // below -25: clamped
-  normalise.normalise(raw, unit);
+  sparse_features phi;
+  coder.encode(raw, phi);
+  const Eigen::VectorXd& unit = coder.scaled();
   CHECK(unit[0] == 0.0);
   CHECK(unit[cb::index::thermal] == 1.0);
   CHECK(unit[cb::index::accel] == Approx(2048.0 / 4095.0));
   CHECK(unit[cb::index::light] == 1.0);
   CHECK(unit[cb::index::motor_voltage] == 0.0);
-  CHECK(normalise.clamp_counts()[cb::index::light] == 1);
-  CHECK(normalise.clamp_counts()[cb::index::motor_voltage] == 1);
-  CHECK(normalise.clamp_counts()[cb::index::thermal] == 0);
+  CHECK(coder.clamp_counts()[cb::index::light] == 1);
+  CHECK(coder.clamp_counts()[cb::index::motor_voltage] == 1);
+  CHECK(coder.clamp_counts()[cb::index::thermal] == 0);
 
   const Eigen::VectorXd before = unit;
   raw[cb::index::mag + 1] = std::nan("");
-  CHECK_THROWS_WITH(normalise.normalise(raw, unit), Catch::Contains("sensor MagY is not finite"));
-  raw[cb::index::mag + 1] = 500;
-  raw[cb::index::rotational_velocity] = -INFINITY;
-  CHECK_THROWS_WITH(normalise.normalise(raw, unit), Catch::Contains("sensor RotationalVelocity is not finite"));
-  CHECK(unit == before);
-  CHECK(normalise.clamp_counts()[cb::index::light] == 1);  // unchanged by the rejected calls
-  CHECK_THROWS_WITH(normalise.normalise(Eigen::VectorXd::Zero(52), unit), Catch::Contains("has 52 sensors, expected 53"));
+  CHECK_THROWS_WITH(coder.encode(raw, phi), Catch::Contains("input 32 is not finite"));
+  CHECK(coder.scaled() == before);
+  CHECK(coder.clamp_counts()[cb::index::light] == 1);  // unchanged by the rejected call
+  CHECK_THROWS_WITH(coder.encode(Eigen::VectorXd::Zero(52), phi), Catch::Contains("has 52 inputs, expected 53"));
+  CHECK_THROWS_WITH(cb::make_tile_coder(1, std::vector<input_range>(52)), Catch::Contains("got 52 input ranges"));
+}
+
+TEST_CASE("the paper's pipeline: the coder, the 2161 questions and a bank that fits them", "[adapter][pipeline]") {
+  cb::nexting_pipeline<float> p = cb::make_paper_pipeline<float>(3);
+  CHECK(p.coder().dimension() == cb::paper_feature_count);
+  CHECK(p.learner().size() == cb::paper_gvf_count + 1);
+  CHECK(p.learner().group_count() == 5);
+  Eigen::VectorXd raw(cb::sensor_count);
+  for (std::size_t s = 0; s < cb::sensor_count; ++s) raw[s] = 0.5 * (cb::sensors()[s].lo + cb::sensors()[s].hi);
+  p.start(raw);
+  raw[cb::index::light + 1] = 1023;  // saturated: the power GVF's γ_{t+1} is 0.1
+  p.step(raw);
+  CHECK(p.cumulants()[cb::sensor_gvf(cb::index::light + 1, 2)] == 1.0f);  // the scaled reading
+  CHECK(p.next_gammas()[p.learner().group_of(cb::power_gvf)] == Approx(0.1f));
+  CHECK(p.features().active_count() == cb::paper_active_count);
+  CHECK(cb::make_paper_pipeline<double>(3, cb::sensor_ranges(), false).learner().size() == cb::paper_gvf_count);
 }
 
 TEST_CASE("missing sensor readings: an error naming the sensor and step, or held and counted",
@@ -156,4 +172,16 @@ TEST_CASE("missing sensor readings: an error naming the sensor and step, or held
   copy.apply(next, 2);
   CHECK(next[0] == 7.0);
   CHECK(copy.held_counts()[0] == 2);
+}
+
+TEST_CASE("the paper's compile-time tile coder gives the runtime coder's features", "[adapter][tile_coder]") {
+  runtime_tile_coder runtime = cb::make_tile_coder(9);
+  cb::paper_fixed_tile_coder fixed = cb::make_fixed_tile_coder(9);
+  CHECK(fixed.dimension() == cb::paper_feature_count);
+  CHECK(fixed.layout() == runtime.layout());
+  cb::pen_simulator sim(9);
+  for (int t = 0; t < 200; ++t) {
+    const Eigen::VectorXd& x = sim.step();
+    REQUIRE(fixed.encode(x) == runtime.encode(x));
+  }
 }

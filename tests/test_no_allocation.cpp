@@ -84,24 +84,11 @@ TEMPLATE_TEST_CASE("a learner bank step allocates nothing", "[learner_bank][allo
   CHECK(allocations == before);
 }
 
-TEST_CASE("the paper's full step loop allocates nothing", "[adapter][allocation]") {
+TEST_CASE("the paper's pipeline step allocates nothing", "[adapter][pipeline][allocation]") {
   cb::pen_simulator sim(2);
-  runtime_tile_coder coder = cb::make_tile_coder(2);
-  const cb::nexting_horde questions = cb::make_paper_horde(cb::choose_feature_targets(coder.dimension(), 2));
-  learner_bank<float> bank = questions.make_bank<float>(cb::paper_td_lambda());
-  cb::normaliser normalise;
-  Eigen::VectorXd unit(cb::sensor_count);
-  sparse_features phi(coder.dimension()), phi_next(coder.dimension());
-  Eigen::VectorXf r, gammas;
-  normalise.normalise(sim.sensors(), unit);
-  coder.encode(unit, phi);
-  const auto step = [&] {
-    normalise.normalise(sim.step(), unit);
-    coder.encode(unit, phi_next);
-    questions.evaluate(observation{unit, phi_next}, r, gammas);
-    bank.step(phi, phi_next, r, gammas);
-    std::swap(phi, phi_next);
-  };
+  cb::nexting_pipeline<float> pipeline = cb::make_paper_pipeline<float>(2);
+  pipeline.start(sim.sensors());
+  const auto step = [&] { pipeline.step(sim.step()); };
   for (int warm = 0; warm < 300; ++warm) step();
   const long before = allocations;
   for (int t = 0; t < 300; ++t) step();

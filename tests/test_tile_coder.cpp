@@ -220,3 +220,20 @@ TEMPLATE_TEST_CASE("tile coders: clamps are counted and rejected observations ch
   coder.reset_clamp_counts();
   CHECK(coder.clamp_counts() == counts{0, 0, 0, 0, 0});
 }
+
+TEST_CASE("tile_coder::from_layout takes a runtime layout that matches its type, and refuses one that does not",
+          "[tile_coder][errors]") {
+  using coder = nexting::tile_coder<strip<4, 2>, joint<3, 2>>;
+  const std::vector<nexting::tiling_spec> layout = {nexting::tiling_spec::strip(4, 2, {0, 2}),
+                                                    nexting::tiling_spec::joint(3, 2, {{0, 1}, {1, 2}})};
+  const std::vector<nexting::input_range> ranges(3, {0.0, 1.0});
+  coder fixed = coder::from_layout(ranges, layout, {5, true, 0});
+  nexting::runtime_tile_coder runtime(ranges, layout, {5, true, 0});
+  CHECK(fixed.layout() == runtime.layout());
+  const Eigen::Vector3d x(0.2, 0.9, 0.4);
+  CHECK(fixed.encode(x) == runtime.encode(x));
+  CHECK_THROWS_WITH(coder::from_layout(ranges, {layout[0]}), Catch::Contains("has 1 specifications, the type 2"));
+  CHECK_THROWS_WITH(coder::from_layout(ranges, {layout[1], layout[0]}), Catch::Contains("spec 0 of the layout is not the type's strip<4, 2>"));
+  CHECK_THROWS_WITH(coder::from_layout(ranges, {nexting::tiling_spec::strip(4, 3, {0}), layout[1]}),
+                    Catch::Contains("strip<4, 2>"));
+}

@@ -65,29 +65,35 @@ class online_analysis {
                            nexting::eval::learning_curve_options{curve_window, 1e-3}),
         bias_phi_(1, {0}) {}
 
-  /// The normalised observation at t = 0 (before the first step).
-  void first_observation(const Eigen::VectorXd& unit) { units_.push_back(unit); }
+  /// The observation at t = 0 (before the first step): raw and as the coder scaled it.
+  void first_observation(const Eigen::VectorXd& raw, const Eigen::VectorXd& scaled) {
+    raws_.push_back(raw);
+    units_.push_back(scaled);
+    previous_.setZero(static_cast<Eigen::Index>(cb::paper_gvf_count + 1));  // v_0 = 0: θ starts at zero
+  }
 
-  /// Called before bank.step(φ_t, φ_{t+1}, r, γ), with the normalised observation at t+1: the bank's
-  /// predictions are still v_t.
-  void before_step(const nexting::learner_bank<Scalar>& bank, const nexting::sparse_features& phi,
-                   const nexting::sparse_features& phi_next, const vector& r, const vector& gammas,
-                   const Eigen::VectorXd& unit_next) {
-    units_.push_back(unit_next);
-    td_light_.push_back(static_cast<double>(bank.predictions()[light_8s]));
-    td_power_.push_back(static_cast<double>(bank.predictions()[cb::power_gvf]));
-    curves_.step(bank.predictions(), r, gammas);
+  /// Called after each step of the pipeline, with the raw observation at t+1 it learned from.
+  template <class Pipeline>
+  void after_step(const Pipeline& p, const Eigen::VectorXd& raw_next) {
+    raws_.push_back(raw_next);
+    units_.push_back(p.scaled());
+    const vector& r = p.cumulants();
+    td_light_.push_back(static_cast<double>(previous_[light_8s]));
+    td_power_.push_back(static_cast<double>(previous_[cb::power_gvf]));
+    curves_.step(previous_, r, p.next_gammas());  // v_t against the returns from t
+    previous_ = p.predictions();
     const Eigen::Matrix<Scalar, 1, 1> light(r[light_8s]);
     Eigen::Matrix<Scalar, 3, 1> v;
     v << td0_.predictions()[0], td1_.predictions()[0], bias_.predictions()[0];
     comparison_curves_.step(v, Eigen::Matrix<Scalar, 3, 1>::Constant(r[light_8s]));
-    td0_.step(phi, phi_next, light);
-    td1_.step(phi, phi_next, light);
+    td0_.step(p.previous_features(), p.features(), light);
+    td1_.step(p.previous_features(), p.features(), light);
     bias_.step(bias_phi_, bias_phi_, light);
   }
 
   const nexting::eval::learning_curve<Scalar>& curves() const { return curves_; }
   const std::vector<Eigen::VectorXd>& units() const { return units_; }
+  const std::vector<Eigen::VectorXd>& raws() const { return raws_; }
   const std::vector<double>& td_light() const { return td_light_; }
   const std::vector<double>& td_power() const { return td_power_; }
   const nexting::eval::learning_curve<Scalar>& comparison_curves() const { return comparison_curves_; }
@@ -116,7 +122,8 @@ class online_analysis {
   nexting::learner_bank<Scalar> td0_, td1_, bias_;
   nexting::eval::learning_curve<Scalar> comparison_curves_;
   nexting::sparse_features bias_phi_;
-  std::vector<Eigen::VectorXd> units_;       // the normalised observations, t = 0..T
+  std::vector<Eigen::VectorXd> raws_, units_;  // the observations, raw and scaled, t = 0..T
+  vector previous_;                            // the pipeline's predictions before the last step
   std::vector<double> td_light_, td_power_;  // v_t of the 8-s Light0 and the power GVF, t = 0..T−1
 };
 
@@ -146,18 +153,19 @@ evaluation evaluate_run(const std::filesystem::path& analysis_dir, const online_
   using clock = std::chrono::steady_clock;
   evaluation e;
   const auto& units = online.units();
+  const auto& raws = online.raws();
   const std::size_t steps = units.size() - 1, p = bank.size(), n = coder.dimension();
   e.steps = static_cast<long>(steps);
 
   // φ_t and the cumulants r_{t+1} and γ_{t+1} of every GVF, recomputed from the logged observations.
   auto start = clock::now();
   std::vector<nexting::sparse_features> phis(units.size());
-  for (std::size_t t = 0; t < units.size(); ++t) coder.encode(units[t], phis[t]);
+  for (std::size_t t = 0; t < units.size(); ++t) coder.encode(raws[t], phis[t]);
   nexting::eval::row_matrix<float> data(static_cast<Eigen::Index>(steps), static_cast<Eigen::Index>(p));
   Eigen::MatrixXd gammas(static_cast<Eigen::Index>(steps), static_cast<Eigen::Index>(bank.group_count()));
   Eigen::VectorXd r, g;
   for (std::size_t t = 0; t < steps; ++t) {
-    questions.evaluate(nexting::observation{units[t + 1], phis[t + 1]}, r, g);
+    questions.evaluate(nexting::observation{raws[t + 1], units[t + 1], phis[t + 1]}, r, g);
     data.row(static_cast<Eigen::Index>(t)) = r.transpose().cast<float>();
     gammas.row(static_cast<Eigen::Index>(t)) = g.transpose();
   }
@@ -203,7 +211,7 @@ evaluation evaluate_run(const std::filesystem::path& analysis_dir, const online_
     v = exact.cast<Scalar>();
     optimal_light[t] = static_cast<double>(v[light_8s]);
     optimal_power[t] = static_cast<double>(v[cb::power_gvf]);
-    questions.evaluate(nexting::observation{units[t + 1], phis[t + 1]}, r2, g2);
+    questions.evaluate(nexting::observation{raws[t + 1], units[t + 1], phis[t + 1]}, r2, g2);
     cumulants = r2.cast<Scalar>();
     next_gammas = g2.cast<Scalar>();
     optimal_curves.step(v, cumulants, next_gammas);

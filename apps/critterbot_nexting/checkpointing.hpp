@@ -2,9 +2,10 @@
 // The main job's checkpoints (--checkpoint-every N, --resume DIR): everything the step loop needs to go
 // on bit for bit, in one nexting::io::checkpoint file in the run folder.
 //
-// Sections: "options" (the run's seed, source and precision, which a resumed run takes over), "bank" (the
-// learner bank), "source" (the simulator's state, or the next row of a log), and "run" (the steps done,
-// φ of the current observation, the clamp counts, the step times and the light tracker's series). The
+// Sections: "options" (the run's seed, source and precision, which a resumed run takes over), "pipeline"
+// (the learner bank, φ of the current observation and the coder's clamp counts), "source" (the simulator's
+// state, or the next row of a log), and "run" (the steps done, the step times, the light tracker's series
+// and the missing-value policy's state). The
 // run folder's .npy files are flushed before each checkpoint; on resume they are cut back to the rows the
 // checkpoint names, so rows written after it (before a crash) are dropped and written again.
 
@@ -53,8 +54,6 @@ inline std::string experiment_identity(const options& opt, const nexting::runtim
 /// The step loop's state between steps.
 struct run_state {
   std::uint64_t steps_done = 0;
-  std::vector<nexting::feature_index> phi;  // φ_t of the current observation
-  std::vector<std::uint64_t> clamped;       // the normaliser's counts
   std::uint64_t overruns = 0;
   std::vector<float> step_us;
   std::vector<double> light;                // the light tracker's series
@@ -65,8 +64,6 @@ struct run_state {
   std::string encode() const {
     nexting::io::byte_writer out;
     out.put(steps_done);
-    out.put_vector(phi);
-    out.put_vector(clamped);
     out.put(overruns);
     out.put_vector(step_us);
     out.put_vector(light);
@@ -80,8 +77,6 @@ struct run_state {
     constexpr std::size_t most = 2'000'000'000;
     run_state s;
     s.steps_done = in.get<std::uint64_t>("the steps done");
-    s.phi = in.get_vector<nexting::feature_index>(nexting::critterbot::paper_feature_count, "phi");
-    s.clamped = in.get_vector<std::uint64_t>(nexting::critterbot::sensor_count, "the clamp counts");
     s.overruns = in.get<std::uint64_t>("the overruns");
     s.step_us = in.get_vector<float>(most, "the step times");
     s.light = in.get_vector<double>(most, "the light series");

@@ -23,12 +23,13 @@ def main():
     parser.add_argument("--out", default="nexting_quickstart.png", help="where to save the plot")
     args = parser.parse_args()
 
-    # The robot's sensors, normalised to [0, 1], and their tile coding (n = 6065, 457 active).
+    # The robot's sensors, their tile coding (n = 6065, 457 active) and the readings as the coder scales
+    # them to [0, 1], which the questions predict.
     sim = cb.PenSimulator(args.seed)
     raw = np.vstack([sim.sensors, sim.run(args.steps)[0]])  # (T+1) x 53
     unit = cb.normalise(raw)
     coder = cb.tile_coder(args.seed)
-    phis = coder.encode_batch(unit)
+    phis = coder.encode_batch(raw)
 
     # Four questions: Light0 at 0.1 s, 0.5 s, 2 s and 8 s, learned by TD(lambda) in one C++ call.
     light = cb.sensor_index("Light0")

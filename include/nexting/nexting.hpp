@@ -1,5 +1,6 @@
 #pragma once
-// The whole nexting library: observation → tile coder → φ → learner bank → predictions.
+// The whole nexting library: observation → tile coder → φ → questions → learner bank → predictions, and
+// the pipeline that composes them.
 
 #include "nexting/config.hpp"
 #include "nexting/core/check.hpp"
@@ -16,3 +17,4 @@
 #include "nexting/gvf/question.hpp"
 #include "nexting/learn/learner_bank.hpp"
 #include "nexting/learn/td_lambda.hpp"
+#include "nexting/pipeline/pipeline.hpp"

@@ -17,13 +17,13 @@ from . import _nexting
 from ._nexting import TileCoder
 from ._nexting.critterbot import (
     MissingValues,
-    Normaliser,
     PenSimulator,
     choose_feature_targets,
     feature_gvf,
     light_saturation_gamma,
     log_columns,
     motor_power,
+    normalise,
     paper_active_count,
     paper_alpha,
     paper_feature_count,
@@ -43,7 +43,7 @@ from ._nexting.critterbot import (
 from .horde import Horde
 
 __all__ = [
-    "CrtrLog", "MissingValues", "Normaliser", "PenSimulator", "ResampledLog", "SensorLog", "choose_feature_targets",
+    "CrtrLog", "MissingValues", "PenSimulator", "ResampledLog", "SensorLog", "choose_feature_targets",
     "feature_gvf", "light_saturation_gamma", "load_log", "log_columns", "motor_power", "normalise", "paper_active_count",
     "paper_alpha", "paper_feature_count", "paper_feature_targets", "paper_gammas", "paper_gvf_count",
     "paper_horde", "paper_lambda", "paper_layout", "power_gvf", "read_crtrlog", "resample_10hz",
@@ -56,20 +56,16 @@ POWER_SIGNAL = "power"
 LIGHT_GAMMA = "light-saturated"
 
 
-def tile_coder(seed: int = 0) -> TileCoder:
-    """The paper's tile coder: ``paper_layout()`` over the 53 normalised sensors in [0, 1], with a bias."""
-    return TileCoder([(0.0, 1.0)] * sensor_count, paper_layout(), seed=seed, bias=True)
-
-
-def normalise(raw) -> np.ndarray:
-    """Raw readings (53, or T x 53) mapped to [0, 1] from each sensor's limits and clamped there.
-    Use a :class:`Normaliser` to count the clamps."""
-    return Normaliser().normalise(raw)
+def tile_coder(seed: int = 0, ranges=None) -> TileCoder:
+    """The paper's tile coder: ``paper_layout()`` over the 53 raw readings, each scaled to [0, 1] from its
+    range (``sensor_limits`` unless ``ranges``, a 53 x 2 array of (lo, hi), is given), with a bias. Its
+    ``clamp_counts`` count the readings outside their ranges."""
+    return TileCoder(sensor_limits if ranges is None else ranges, paper_layout(), seed=seed, bias=True)
 
 
 def paper_horde(feature_targets: Sequence[int], *, with_power: bool = True,
                 feature_dimension: int = paper_feature_count) -> Horde:
-    """The paper's questions over normalised sensors: 53 sensors and the given features (normally
+    """The paper's questions over the sensors scaled to [0, 1] (rows of ``normalise(raw)``): 53 sensors and the given features (normally
     ``choose_feature_targets(n, seed)``, 487 of them), each at the four ``paper_gammas`` with lambda 0.9, in
     the order of ``sensor_gvf`` and ``feature_gvf``; then section 6's power question (``power_gvf``), whose
     signal and gamma are computed from the sensor rows by ``motor_power`` and ``light_saturation_gamma``."""

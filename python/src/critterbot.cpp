@@ -146,30 +146,27 @@ void bind_critterbot(py::module_& m) {
       py::arg("feature_dimension"), py::arg("seed"),
       "The 487 feature components the paper predicts, drawn from the n - 1 non-bias features with this seed.");
 
-  py::class_<cb::normaliser>(m, "Normaliser",
-                             "Maps raw readings to [0, 1] from each sensor's limits, clamping and counting what "
-                             "falls outside.")
-      .def(py::init<>())
-      .def(
-          "normalise",
-          [](cb::normaliser& n, const py::handle& raw) {
-            auto a = sensor_rows(raw, "raw");
-            const std::size_t rows = row_count(a);
-            for (std::size_t t = 0; t < rows; ++t)  // checked first: on error nothing is counted
-              for (std::size_t i = 0; i < cb::sensor_count; ++i)
-                detail::require(std::isfinite(a.data()[t * cb::sensor_count + i]), "critterbot: sensor ",
-                                cb::sensors()[i].name, " is not finite (", a.data()[t * cb::sensor_count + i],
-                                ") at row ", t);
-            py::array_t<double> out(a.request().shape);
-            for (std::size_t t = 0; t < rows; ++t) {
-              Eigen::Map<Eigen::VectorXd> unit(out.mutable_data() + t * cb::sensor_count, cb::sensor_count);
-              n.normalise(Eigen::Map<const Eigen::VectorXd>(a.data() + t * cb::sensor_count, cb::sensor_count), unit);
-            }
-            return out;
-          },
-          py::arg("raw"), "Raw readings (53, or T x 53) to [0, 1]; a new array of the same shape.")
-      .def_property_readonly("clamp_counts", [](const cb::normaliser& n) { return array_of<std::int64_t>(n.clamp_counts()); },
-                             "Per sensor, how many readings were outside the raw limits and clamped.");
+  m.def(
+      "normalise",
+      [](const py::handle& raw) {
+        auto a = sensor_rows(raw, "raw");
+        const std::size_t rows = row_count(a);
+        for (std::size_t t = 0; t < rows; ++t)  // checked first: a bad row anywhere gives no output
+          for (std::size_t i = 0; i < cb::sensor_count; ++i)
+            detail::require(std::isfinite(a.data()[t * cb::sensor_count + i]), "critterbot: sensor ",
+                            cb::sensors()[i].name, " is not finite (", a.data()[t * cb::sensor_count + i], ") at row ", t);
+        py::array_t<double> out(a.request().shape);
+        const std::vector<input_range> ranges = cb::sensor_ranges();
+        std::uint64_t clamps = 0;  // the coder counts them; this view does not
+        for (std::size_t t = 0; t < rows; ++t)
+          for (std::size_t i = 0; i < cb::sensor_count; ++i)
+            out.mutable_data()[t * cb::sensor_count + i] =
+                detail::to_unit_interval(a.data()[t * cb::sensor_count + i], ranges[i], clamps);
+        return out;
+      },
+      py::arg("raw"),
+      "Raw readings (53, or T x 53) scaled to [0, 1] from the sensor limits and clamped, exactly as the paper's "
+      "tile coder scales them: the values its sensor questions predict. A new array of the same shape.");
 
   py::class_<cb::missing_values>(m, "MissingValues",
                                  "What to do with NaN or infinite raw readings: policy 'error' (raise, naming the "

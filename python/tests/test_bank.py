@@ -63,7 +63,7 @@ def test_bank_on_the_critterbot_log_equals_numpy(critterbot_log):
     raw = cb.load_log(critterbot_log)  # 499 samples at 10 Hz
     unit = cb.normalise(raw)
     coder = cb.tile_coder(seed=5)
-    phis = coder.encode_batch(unit)
+    phis = coder.encode_batch(raw)
     targets = cb.choose_feature_targets(coder.dimension, 5)[:6]
     horde = cb.paper_horde(targets)
     power_gvf = len(horde) - 1  # after 4 x (53 + 6) questions (cb.power_gvf with all 487 targets)

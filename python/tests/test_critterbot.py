@@ -41,16 +41,19 @@ def test_section_6_power_and_gamma_match_their_definitions():
     assert isinstance(cb.motor_power(unit[0]), float)
 
 
-def test_normaliser_maps_limits_to_the_unit_interval_and_counts_clamps():
+def test_the_coder_scales_sensor_limits_to_the_unit_interval_and_counts_clamps():
     lo, hi = cb.sensor_limits[:, 0], cb.sensor_limits[:, 1]
     raw = np.vstack([lo, hi, (lo + hi) / 2, hi + 1])
-    n = cb.Normaliser()
-    unit = n.normalise(raw)
+    unit = cb.normalise(raw)
     np.testing.assert_array_equal(unit[0], 0.0)
     np.testing.assert_array_equal(unit[1], 1.0)
     np.testing.assert_allclose(unit[2], 0.5)
     np.testing.assert_array_equal(unit[3], 1.0)
-    np.testing.assert_array_equal(n.clamp_counts, 1)
+    coder = cb.tile_coder(seed=2)
+    phis = coder.encode_batch(raw)
+    np.testing.assert_array_equal(coder.clamp_counts, 1)  # the coder counts; normalise is a view
+    unit_coder = nx.TileCoder([(0.0, 1.0)] * 53, cb.paper_layout(), seed=2, bias=True)
+    np.testing.assert_array_equal(unit_coder.encode_batch(unit), phis)  # one mapping, the same features
 
 
 def test_the_simulator_is_deterministic_and_resumes_bit_identically():
@@ -103,7 +106,7 @@ def python_run(raw, seed):
     coder = cb.tile_coder(seed)
     horde = cb.paper_horde(cb.choose_feature_targets(coder.dimension, seed))
     bank = horde.make_bank(alpha=cb.paper_alpha)  # float32, as the main job's default
-    return horde, bank, horde.run(bank, unit, coder.encode_batch(unit))
+    return horde, bank, horde.run(bank, unit, coder.encode_batch(raw))
 
 
 def test_python_gives_the_cpp_main_jobs_predictions_bit_for_bit(build_dir, tmp_path):

@@ -190,16 +190,12 @@ def test_horde_rejects_bad_questions_and_batches():
 
 def test_critterbot_inputs(tmp_path, critterbot_log):
     cb = nx.critterbot
-    normaliser = cb.Normaliser()
     raw = np.full((2, 53), 10.0)
-    normaliser.normalise(raw)
-    counts = normaliser.clamp_counts.copy()
     raw[1, 10] = np.nan
     with pytest.raises(ValueError, match="sensor Light0 is not finite"):
-        normaliser.normalise(raw)
-    np.testing.assert_array_equal(normaliser.clamp_counts, counts)
+        cb.normalise(raw)
     with pytest.raises(ValueError, match="size 52"):
-        normaliser.normalise(np.zeros(52))
+        cb.normalise(np.zeros(52))
 
     text = critterbot_log.read_text().splitlines(keepends=True)
     broken = tmp_path / "broken.crtrlog"

@@ -155,7 +155,9 @@ def test_a_signal_stops_the_run_cleanly_and_it_resumes_bit_for_bit(program, tmp_
     stopped = tmp_path / "stopped"
     child = subprocess.Popen([program, "--no-analyze", "--no-progress", "--out", str(tmp_path), "--name", "stopped",
                               "--steps", "1000000", "--seed", "6"],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             # a shell's background job starts with SIGINT ignored, which the program keeps
+                             preexec_fn=lambda: signal.signal(sig, signal.SIG_DFL))
     predictions = stopped / "predictions.npy"
     deadline = time.time() + 60
     while time.time() < deadline and child.poll() is None and (

@@ -21,7 +21,10 @@ class runtime_tile_coder : public detail::tile_coder_core {
 
   /// Writes φ(x) into out, which is resized to n if needed and otherwise reused. Throws, leaving
   /// the coder and out unchanged, if x has the wrong size or a non-finite value.
-  void encode(const Eigen::Ref<const Eigen::VectorXd>& x, sparse_features& out) {
+  void encode(const Eigen::Ref<const Eigen::VectorXd>& x, sparse_features& out) { encode_checked(*this, x, out); }
+
+  /// encode for an x already checked by check_input; the clamps are counted by count_last_clamps().
+  void encode_unchecked(const Eigen::Ref<const Eigen::VectorXd>& x, sparse_features& out) {
     begin(x, out);
     const auto emit = [&](std::size_t index) { this->emit(index, out); };
     for (std::size_t s = 0; s < layout().size(); ++s) {

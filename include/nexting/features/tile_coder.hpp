@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "nexting/core/check.hpp"
 #include "nexting/features/sparse_features.hpp"
 #include "nexting/features/tile_coder_core.hpp"
 #include "nexting/features/tiling.hpp"
@@ -40,9 +41,22 @@ class tile_coder : public detail::tile_coder_core {
   tile_coder(std::vector<input_range> ranges, tile_coder_options options, Specs... specs)
       : detail::tile_coder_core(std::move(ranges), {specs.spec()...}, options) {}
 
+  /// The coder of a runtime layout whose kinds, resolutions and tiling counts are Specs..., in order
+  /// (e.g. a layout known when the program is written). Throws invalid_input, naming the first spec
+  /// that differs, if the layout does not match.
+  static tile_coder from_layout(std::vector<input_range> ranges, const std::vector<tiling_spec>& layout,
+                                tile_coder_options options = {}) {
+    detail::require(layout.size() == sizeof...(Specs), "tile_coder: the layout has ", layout.size(),
+                    " specifications, the type ", sizeof...(Specs));
+    return from_layout(std::move(ranges), layout, options, std::index_sequence_for<Specs...>{});
+  }
+
   /// Writes φ(x) into out, which is resized to n if needed and otherwise reused. Throws, leaving
   /// the coder and out unchanged, if x has the wrong size or a non-finite value.
-  void encode(const Eigen::Ref<const Eigen::VectorXd>& x, sparse_features& out) {
+  void encode(const Eigen::Ref<const Eigen::VectorXd>& x, sparse_features& out) { encode_checked(*this, x, out); }
+
+  /// encode for an x already checked by check_input; the clamps are counted by count_last_clamps().
+  void encode_unchecked(const Eigen::Ref<const Eigen::VectorXd>& x, sparse_features& out) {
     begin(x, out);
     encode_all(out, std::index_sequence_for<Specs...>{});
     finish(out);
@@ -56,6 +70,34 @@ class tile_coder : public detail::tile_coder_core {
   }
 
  private:
+  template <std::size_t... S>
+  static tile_coder from_layout(std::vector<input_range> ranges, const std::vector<tiling_spec>& layout,
+                                tile_coder_options options, std::index_sequence<S...>) {
+    (check_spec<Specs>(layout[S], S), ...);  // in order, so that the first mismatch is the one named
+    return tile_coder(std::move(ranges), options, spec_from<Specs>(layout[S])...);
+  }
+
+  template <class Spec>
+  static void check_spec(const tiling_spec& runtime, std::size_t s) {
+    constexpr bool is_strip = std::is_same_v<Spec, strip<Spec::resolution, Spec::tilings>>;
+    detail::require((runtime.type == tiling_spec::kind::strip) == is_strip && runtime.resolution == Spec::resolution &&
+                        runtime.tilings == Spec::tilings,
+                    "tile_coder: spec ", s, " of the layout is not the type's ", is_strip ? "strip<" : "joint<",
+                    Spec::resolution, ", ", Spec::tilings, ">");
+    detail::require(is_strip || runtime.inputs.size() % 2 == 0, "tile_coder: spec ", s, " (joint) needs pairs of inputs");
+  }
+
+  template <class Spec>
+  static Spec spec_from(const tiling_spec& runtime) {
+    Spec spec;
+    if constexpr (std::is_same_v<Spec, strip<Spec::resolution, Spec::tilings>>) {
+      spec.inputs = runtime.inputs;
+    } else {
+      for (std::size_t k = 0; k < runtime.inputs.size(); k += 2) spec.pairs.push_back({runtime.inputs[k], runtime.inputs[k + 1]});
+    }
+    return spec;
+  }
+
   template <std::size_t... S>
   void encode_all(sparse_features& out, std::index_sequence<S...>) {
     (encode_one<S>(out), ...);

@@ -1,7 +1,9 @@
 #pragma once
-// The state and the steps that the compile-time and runtime tile coders share: validating and mapping
-// the inputs to [0, 1] (counting clamps), placing each active tile in the exact or hashed layout, and
-// the bias feature. The coders differ only in how they loop over their specifications.
+// The state and the steps that the compile-time and runtime tile coders share: validating the inputs,
+// mapping each from its declared range (a sensor's limits, say) to [0, 1] and counting clamps, placing
+// each active tile in the exact or hashed layout, and the bias feature. This is the only normalisation
+// of the inputs: scaled() shows its result, for questions and plots that want readings in [0, 1]. The
+// coders differ only in how they loop over their specifications.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -37,7 +39,8 @@ class tile_coder_core {
     }
     dimension_ = (options_.hash_memory > 0 ? options_.hash_memory : plan_.tile_count) + (options_.bias ? 1 : 0);
     clamped_.assign(ranges_.size(), 0);
-    unit_.assign(ranges_.size(), 0.0);
+    clamped_last_.assign(ranges_.size(), 0);
+    unit_.setZero(static_cast<Eigen::Index>(ranges_.size()));
   }
 
   /// n, the dimension of φ.
@@ -54,16 +57,40 @@ class tile_coder_core {
   /// How often each input was outside its declared range and clamped, since construction or reset.
   const std::vector<std::uint64_t>& clamp_counts() const noexcept { return clamped_; }
   void reset_clamp_counts() noexcept { std::fill(clamped_.begin(), clamped_.end(), 0); }
+  /// Sets the counts, as a run restored from a checkpoint continues them.
+  void restore_clamp_counts(const std::vector<std::uint64_t>& counts) {
+    require(counts.size() == ranges_.size(), "tile coder: got ", counts.size(), " clamp counts, expected one per input (",
+            ranges_.size(), ")");
+    clamped_ = counts;
+  }
 
- protected:
-  /// Checks x (size, finiteness) before touching anything, then maps it to [0, 1] into unit_ and
-  /// counts the clamped inputs; out is cleared and sized to n.
-  void begin(const Eigen::Ref<const Eigen::VectorXd>& x, sparse_features& out) {
+  /// The inputs of the last encode, each mapped from its range to [0, 1] and clamped there.
+  const Eigen::VectorXd& scaled() const noexcept { return unit_; }
+
+  /// Throws invalid_input, naming the input, unless x has input_count() values, all finite. encode()
+  /// calls it; a caller that checks x itself (the pipeline) then uses encode_unchecked.
+  void check_input(const Eigen::Ref<const Eigen::VectorXd>& x) const {
     require(static_cast<std::size_t>(x.size()) == ranges_.size(), "tile coder: the observation has ", x.size(),
             " inputs, expected ", ranges_.size());
     for (std::size_t i = 0; i < ranges_.size(); ++i)
-      require(std::isfinite(x[i]), "tile coder: input ", i, " is not finite (", x[i], ")");
-    for (std::size_t i = 0; i < ranges_.size(); ++i) unit_[i] = to_unit_interval(x[i], ranges_[i], clamped_[i]);
+      require(std::isfinite(x[static_cast<Eigen::Index>(i)]), "tile coder: input ", i, " is not finite (",
+              x[static_cast<Eigen::Index>(i)], ")");
+  }
+
+  /// Adds the clamps of the last encode_unchecked to clamp_counts() (encode does this itself). Kept
+  /// apart so that a caller whose step fails after encoding leaves the counts as they were.
+  void count_last_clamps() noexcept {
+    for (std::size_t i = 0; i < clamped_.size(); ++i) clamped_[i] += clamped_last_[i];
+  }
+
+ protected:
+  /// Maps x (already checked) to [0, 1] into scaled(), noting which inputs were clamped; out is cleared
+  /// and sized to n.
+  void begin(const Eigen::Ref<const Eigen::VectorXd>& x, sparse_features& out) {
+    for (std::size_t i = 0; i < ranges_.size(); ++i) {
+      clamped_last_[i] = 0;
+      unit_[static_cast<Eigen::Index>(i)] = to_unit_interval(x[static_cast<Eigen::Index>(i)], ranges_[i], clamped_last_[i]);
+    }
     out.reset(dimension_);
   }
 
@@ -84,6 +111,14 @@ class tile_coder_core {
   }
 
   const double* unit() const noexcept { return unit_.data(); }
+
+  /// Checks x, encodes it with the derived coder's loop and counts its clamps.
+  template <class Coder>
+  static void encode_checked(Coder& coder, const Eigen::Ref<const Eigen::VectorXd>& x, sparse_features& out) {
+    coder.check_input(x);
+    coder.encode_unchecked(x, out);
+    coder.count_last_clamps();
+  }
   const tiling_plan& plan() const noexcept { return plan_; }
 
  private:
@@ -94,7 +129,8 @@ class tile_coder_core {
   std::uint64_t hash_salt_ = 0;
   std::size_t dimension_ = 0;
   std::vector<std::uint64_t> clamped_;
-  std::vector<double> unit_;
+  std::vector<std::uint64_t> clamped_last_;  // 0 or 1 per input, from the last encode
+  Eigen::VectorXd unit_;
 };
 
 }  // namespace nexting::detail

@@ -24,6 +24,17 @@ struct sensor_cumulant {
   }
 };
 
+/// r_{t+1} = sensor i at t+1 as the tile coder scaled it to [0, 1] (the paper predicts these).
+struct scaled_sensor_cumulant {
+  std::size_t sensor = 0;
+
+  double operator()(const observation& next) const { return next.scaled(sensor); }
+  void validate(std::size_t sensor_count, std::size_t /*feature_dimension*/) const {
+    detail::require(sensor < sensor_count, "scaled_sensor_cumulant: sensor ", sensor, " is out of range for ",
+                    sensor_count, " sensors");
+  }
+};
+
 /// r_{t+1} = φ_{t+1}(j), one component of the next feature vector.
 struct feature_cumulant {
   std::size_t feature = 0;

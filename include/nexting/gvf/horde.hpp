@@ -85,14 +85,32 @@ class horde {
   const std::vector<std::size_t>& group_of() const noexcept { return group_of_; }
 
   /// r_{t+1} of every question and γ_{t+1} of every trace group, from the next observation. The
-  /// vectors are resized when needed, so reusing them allocates nothing.
+  /// vectors are resized when needed, so reusing them allocates nothing. Throws invalid_input if the
+  /// observation does not fit the horde, or a cumulant is not finite (in Scalar) or a γ-function leaves
+  /// [0, 1]: what comes out is fit for learner_bank::step_trusted.
   template <class Scalar>
   void evaluate(const observation& next, Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& cumulants,
                 Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& next_gammas) const {
+    check_observation(next);
+    evaluate_fitted(next, cumulants, next_gammas);
+  }
+
+  /// Throws invalid_input unless the observation has sensor_count() sensors, as many scaled ones, and
+  /// features of dimension feature_dimension().
+  void check_observation(const observation& next) const {
     detail::require(static_cast<std::size_t>(next.sensors.size()) == sensor_count_, "horde: the observation has ",
                     next.sensors.size(), " sensors, expected ", sensor_count_);
+    detail::require(next.scaled_sensors.size() == next.sensors.size(), "horde: the observation has ",
+                    next.scaled_sensors.size(), " scaled sensors, expected one per sensor (", sensor_count_, ")");
     detail::require(next.features.dimension() == feature_dimension_, "horde: the observation's features have dimension ",
                     next.features.dimension(), ", expected ", feature_dimension_);
+  }
+
+  /// evaluate for an observation whose sizes the caller knows fit (the pipeline checks them once, when
+  /// it is made); the cumulants and γ are still checked, as only they can go wrong per step.
+  template <class Scalar>
+  void evaluate_fitted(const observation& next, Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& cumulants,
+                       Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& next_gammas) const {
     cumulants.resize(static_cast<Eigen::Index>(size()));
     next_gammas.resize(static_cast<Eigen::Index>(groups_.size()));
     for (std::size_t g = 0; g < groups_.size(); ++g)
@@ -141,7 +159,8 @@ class horde {
                      Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& next_gammas) const {
     for (const auto& e : list) {
       const double r = e.question.cumulant(next);
-      detail::require(std::isfinite(r), "horde: the cumulant of GVF ", e.index, " is not finite (", r, ")");
+      detail::require(std::isfinite(static_cast<Scalar>(r)), "horde: the cumulant of GVF ", e.index,
+                      " is not finite (", r, sizeof(Scalar) < sizeof(double) && std::isfinite(r) ? " in float" : "", ")");
       cumulants[static_cast<Eigen::Index>(e.index)] = static_cast<Scalar>(r);
       using gamma_type = typename std::decay_t<decltype(e.question)>::gamma_type;
       if constexpr (!is_constant_gamma_v<gamma_type>) {

@@ -72,6 +72,7 @@ class learner_bank {
  public:
   using scalar_type = Scalar;
   using vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using parameters = td_lambda;
 
   /// P = group_of.size() GVFs over n = feature_dimension features; GVF i uses trace groups[group_of[i]].
   learner_bank(std::size_t feature_dimension, std::vector<trace_group> groups, const std::vector<std::size_t>& group_of,
@@ -159,6 +160,16 @@ class learner_bank {
             const Eigen::Ref<const vector>& next_gammas) {
     check_step(phi, phi_next, cumulants);
     check_next_gammas(next_gammas);
+    for (std::size_t g = 0; g < groups_.size(); ++g)
+      groups_[g].gamma_next = static_cast<double>(next_gammas[static_cast<Eigen::Index>(g)]);
+    step_unchecked(phi, phi_next, cumulants);
+  }
+
+  /// step() without its checks, for a caller that made its arguments itself and knows they fit: φ_t and
+  /// φ_{t+1} of dimension n, P finite cumulants and one γ_{t+1} in [0, 1] per trace group, equal to the
+  /// group's γ where that is constant. The pipeline checks its input once, at its edge, and then calls this.
+  void step_trusted(const sparse_features& phi, const sparse_features& phi_next, const Eigen::Ref<const vector>& cumulants,
+                    const Eigen::Ref<const vector>& next_gammas) {
     for (std::size_t g = 0; g < groups_.size(); ++g)
       groups_[g].gamma_next = static_cast<double>(next_gammas[static_cast<Eigen::Index>(g)]);
     step_unchecked(phi, phi_next, cumulants);

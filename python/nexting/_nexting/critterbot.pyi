@@ -7,22 +7,7 @@ import nexting._nexting
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['MissingValues', 'Normaliser', 'PenSimulator', 'choose_feature_targets', 'feature_gvf', 'light_saturation_gamma', 'log_columns', 'motor_power', 'paper_active_count', 'paper_alpha', 'paper_feature_count', 'paper_feature_targets', 'paper_gammas', 'paper_gvf_count', 'paper_lambda', 'paper_layout', 'power_gvf', 'sensor_count', 'sensor_groups', 'sensor_gvf', 'sensor_index', 'sensor_limits', 'sensor_names']
-class Normaliser:
-    """
-    Maps raw readings to [0, 1] from each sensor's limits, clamping and counting what falls outside.
-    """
-    def __init__(self) -> None:
-        ...
-    def normalise(self, raw: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        Raw readings (53, or T x 53) to [0, 1]; a new array of the same shape.
-        """
-    @property
-    def clamp_counts(self) -> numpy.typing.NDArray[numpy.int64]:
-        """
-        Per sensor, how many readings were outside the raw limits and clamped.
-        """
+__all__: list[str] = ['MissingValues', 'PenSimulator', 'choose_feature_targets', 'feature_gvf', 'light_saturation_gamma', 'log_columns', 'motor_power', 'normalise', 'paper_active_count', 'paper_alpha', 'paper_feature_count', 'paper_feature_targets', 'paper_gammas', 'paper_gvf_count', 'paper_lambda', 'paper_layout', 'power_gvf', 'sensor_count', 'sensor_groups', 'sensor_gvf', 'sensor_index', 'sensor_limits', 'sensor_names']
 class MissingValues:
     """
     What to do with NaN or infinite raw readings: policy 'error' (raise, naming the sensor and the step) or 'hold' (keep the sensor's last finite reading, and count it).
@@ -125,6 +110,10 @@ def light_saturation_gamma(unit: numpy.typing.ArrayLike) -> typing.Any:
 def motor_power(unit: numpy.typing.ArrayLike) -> typing.Any:
     """
     Section 6's cumulant, the wheels' power sum_i |MotorVoltage_i| x MotorCurrent_i in units of one motor's maximum, from normalised readings (53 -> float, T x 53 -> T values).
+    """
+def normalise(raw: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Raw readings (53, or T x 53) scaled to [0, 1] from the sensor limits and clamped, exactly as the paper's tile coder scales them: the values its sensor questions predict. A new array of the same shape.
     """
 def paper_layout() -> list[nexting._nexting.TilingSpec]:
     """

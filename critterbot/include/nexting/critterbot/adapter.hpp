@@ -1,6 +1,6 @@
 #pragma once
-// The paper's Critterbot experiment on top of the library: its sensor normalisation, its tile-coding
-// layout (n = 6065 features, 457 active) and its 2160 + 1 questions.
+// The paper's Critterbot experiment on top of the library: its tile coder over the 53 sensors' ranges
+// (n = 6065 features, 457 active), its 2160 + 1 questions, and the pipeline that composes them.
 //
 // Tile coding. The paper's table is commented out and, read literally, does not give its counts:
 // adjacent-pair (skip) tilings over a chain of sensors give 449 active features, not 457. Two choices
@@ -24,12 +24,15 @@
 #include "nexting/core/check.hpp"
 #include "nexting/critterbot/sensors.hpp"
 #include "nexting/features/runtime_tile_coder.hpp"
+#include "nexting/features/tile_coder.hpp"
 #include "nexting/features/tiling.hpp"
 #include "nexting/gvf/cumulant.hpp"
 #include "nexting/gvf/gamma.hpp"
 #include "nexting/gvf/horde.hpp"
 #include "nexting/gvf/question.hpp"
+#include "nexting/learn/learner_bank.hpp"
 #include "nexting/learn/td_lambda.hpp"
+#include "nexting/pipeline/pipeline.hpp"
 
 namespace nexting::critterbot {
 
@@ -79,45 +82,37 @@ inline std::vector<tiling_spec> paper_layout() {
   };
 }
 
-/// The tile coder of the paper: the layout above over inputs in [0, 1], with a bias feature.
-inline runtime_tile_coder make_tile_coder(std::uint64_t seed) {
+/// paper_layout() with its resolutions and tiling counts as template arguments, so that the encode
+/// loops unroll (docs/performance.md measures what that buys). Same φ as make_tile_coder.
+using paper_fixed_tile_coder =
+    tile_coder<strip<8, 8>, strip<2, 4>, joint<4, 4>, joint<4, 4>, strip<4, 8>, joint<4, 1>, strip<8, 6>, strip<4, 1>,
+               joint<8, 1>, joint<8, 1>, strip<8, 2>, strip<8, 8>, strip<8, 8>, strip<8, 8>, strip<8, 4>, joint<8, 8>,
+               strip<8, 2>, strip<8, 2>, strip<4, 4>, strip<2, 4>, strip<6, 4>>;
+
+/// Each sensor's raw limits (sensors.hpp) as the tile coder's input ranges: the paper's normalisation.
+inline std::vector<input_range> sensor_ranges() {
+  std::vector<input_range> ranges;
+  for (const sensor_info& s : sensors()) ranges.push_back({s.lo, s.hi});
+  return ranges;
+}
+
+/// The tile coder of the paper: the layout above over the 53 raw readings, each mapped to [0, 1] from its
+/// range (the sensor limits unless given, e.g. ranges measured from a log), with a bias feature.
+inline runtime_tile_coder make_tile_coder(std::uint64_t seed, std::vector<input_range> ranges = sensor_ranges()) {
+  nexting::detail::require(ranges.size() == sensor_count, "critterbot: got ", ranges.size(), " input ranges, expected ",
+                           sensor_count, " (one per sensor)");
   tile_coder_options options;
   options.seed = seed;
   options.bias = true;
-  return runtime_tile_coder(std::vector<input_range>(sensor_count, input_range{0.0, 1.0}), paper_layout(), options);
+  return runtime_tile_coder(std::move(ranges), paper_layout(), options);
 }
 
-/// Maps raw sensor readings to [0, 1] from each sensor's limits, clamping and counting what falls outside.
-class normaliser {
- public:
-  normaliser() : clamped_(sensor_count, 0) {}
-
-  /// Writes the normalised readings into unit (size 53). Throws, naming the sensor, if raw has the wrong
-  /// size or a non-finite reading; nothing (neither unit nor the counts) changes then.
-  void normalise(const Eigen::Ref<const Eigen::VectorXd>& raw, Eigen::Ref<Eigen::VectorXd> unit) {
-    nexting::detail::require(static_cast<std::size_t>(raw.size()) == sensor_count && raw.size() == unit.size(),
-                             "critterbot: an observation has ", raw.size(), " sensors, expected ", sensor_count);
-    for (std::size_t i = 0; i < sensor_count; ++i)
-      nexting::detail::require(std::isfinite(raw[static_cast<Eigen::Index>(i)]), "critterbot: sensor ",
-                               sensors()[i].name, " is not finite (", raw[static_cast<Eigen::Index>(i)], ")");
-    for (std::size_t i = 0; i < sensor_count; ++i) {
-      const auto k = static_cast<Eigen::Index>(i);
-      unit[k] = nexting::detail::to_unit_interval(raw[k], {sensors()[i].lo, sensors()[i].hi}, clamped_[i]);
-    }
-  }
-
-  /// Per sensor, how many readings were outside the raw limits and clamped.
-  const std::vector<std::uint64_t>& clamp_counts() const noexcept { return clamped_; }
-  /// Sets the counts, as a run restored from a checkpoint continues them.
-  void restore_clamp_counts(const std::vector<std::uint64_t>& counts) {
-    nexting::detail::require(counts.size() == sensor_count, "critterbot: got ", counts.size(),
-                             " clamp counts, expected one per sensor (", sensor_count, ")");
-    clamped_ = counts;
-  }
-
- private:
-  std::vector<std::uint64_t> clamped_;
-};
+/// The paper's tile coder as paper_fixed_tile_coder.
+inline paper_fixed_tile_coder make_fixed_tile_coder(std::uint64_t seed, std::vector<input_range> ranges = sensor_ranges()) {
+  nexting::detail::require(ranges.size() == sensor_count, "critterbot: got ", ranges.size(), " input ranges, expected ",
+                           sensor_count, " (one per sensor)");
+  return paper_fixed_tile_coder::from_layout(std::move(ranges), paper_layout(), tile_coder_options{seed, true, 0});
+}
 
 /// What to do with a reading that is NaN or infinite (a sensor glitch, a dropped value).
 enum class missing_policy {
@@ -177,29 +172,30 @@ class missing_values {
 };
 
 /// Section 6's cumulant: the power drawn by the three wheels, Σ_i |MotorVoltage_i| × MotorCurrent_i, in
-/// units of one motor's maximum (|command| 25 × current 255), from the normalised readings. The log
+/// units of one motor's maximum (|command| 25 × current 255), from the scaled readings. The log
 /// gives the current's magnitude, so the voltage's magnitude is used too.
 struct motor_power {
   double operator()(const observation& next) const {
     double power = 0.0;
     for (std::size_t m = 0; m < 3; ++m)
-      power += std::abs(2.0 * next.sensor(index::motor_voltage + m) - 1.0) * next.sensor(index::motor_current + m);
+      power += std::abs(2.0 * next.scaled(index::motor_voltage + m) - 1.0) * next.scaled(index::motor_current + m);
     return power;
   }
 };
 
 /// Section 6's γ: 0.1 when a light sensor is saturated, 0.95 otherwise (about a 2-second horizon).
 struct light_saturation_gamma {
-  /// Normalised light at or above which a sensor counts as saturated (1023 raw is 1.0).
+  /// Scaled light at or above which a sensor counts as saturated (1023 raw is 1.0).
   static constexpr double saturated = 0.99;
   double operator()(const observation& next) const {
     for (std::size_t k = 0; k < 4; ++k)
-      if (next.sensor(index::light + k) >= saturated) return 0.1;
+      if (next.scaled(index::light + k) >= saturated) return 0.1;
     return 0.95;
   }
 };
 
-using sensor_question = gvf<sensor_cumulant>;
+/// The paper predicts each sensor as scaled to [0, 1], so that one step size suits all of them.
+using sensor_question = gvf<scaled_sensor_cumulant>;
 using feature_question = gvf<feature_cumulant>;
 using power_question = gvf<function_cumulant<motor_power>, state_gamma<light_saturation_gamma>>;
 using nexting_horde = horde<sensor_question, feature_question, power_question>;
@@ -240,6 +236,20 @@ inline nexting_horde make_paper_horde(const std::vector<std::size_t>& feature_ta
     for (double gamma : paper_gammas) questions.add(feature_question{{feature}, {gamma}, paper_lambda});
   if (with_power) questions.add(power_question{{}, {"light-saturated", {}}, paper_lambda});
   return questions;
+}
+
+/// The paper's experiment composed: its tile coder, questions and TD(λ) learner bank.
+template <class Scalar>
+using nexting_pipeline = pipeline<runtime_tile_coder, nexting_horde, learner_bank<Scalar>>;
+
+/// The paper's pipeline with this seed (tilings and the 487 feature targets): n = 6065, 2160 GVFs and,
+/// with with_power, section 6's power GVF. ranges default to the sensor limits.
+template <class Scalar>
+nexting_pipeline<Scalar> make_paper_pipeline(std::uint64_t seed, std::vector<input_range> ranges = sensor_ranges(),
+                                             bool with_power = true) {
+  runtime_tile_coder coder = make_tile_coder(seed, std::move(ranges));
+  nexting_horde questions = make_paper_horde(choose_feature_targets(coder.dimension(), seed), with_power, coder.dimension());
+  return nexting_pipeline<Scalar>(std::move(coder), std::move(questions), paper_td_lambda());
 }
 
 }  // namespace nexting::critterbot

@@ -1,0 +1,108 @@
+#pragma once
+// Where the main job's raw sensor readings come from: the pen simulator, or a .crtrlog log resampled to
+// 10 Hz. Each can say where it is, for a checkpoint, and go back there.
+
+#include <Eigen/Core>
+#include <cstdio>
+#include <nexting/critterbot/crtrlog.hpp>
+#include <nexting/critterbot/pen_simulator.hpp>
+#include <nexting/core/check.hpp>
+#include <sstream>
+#include <string>
+
+namespace critterbot_nexting {
+
+namespace cb = nexting::critterbot;
+
+/// Where the raw sensor readings come from.
+class source {
+ public:
+  virtual ~source() = default;
+  /// The next 53 raw readings and the action taken to reach them; false when there are no more.
+  virtual bool next(Eigen::VectorXd& raw, Eigen::Vector3d& action) = 0;
+  /// How many more observations there are (after the first), or -1 for no limit.
+  virtual long remaining() const = 0;
+  virtual std::string describe() const = 0;
+  /// Where the source is, for a checkpoint, and going back there.
+  virtual std::string save_state() const = 0;
+  virtual void restore_state(const std::string& state) = 0;
+};
+
+class simulator_source : public source {
+ public:
+  explicit simulator_source(std::uint64_t seed) : sim_(seed) {}
+  bool next(Eigen::VectorXd& raw, Eigen::Vector3d& action) override {
+    if (started_) sim_.step();
+    started_ = true;
+    raw = sim_.sensors();
+    for (int m = 0; m < 3; ++m) action[m] = sim_.action()[m];
+    return true;
+  }
+  long remaining() const override { return -1; }
+  std::string describe() const override { return "pen simulator"; }
+  std::string save_state() const override { return sim_.save_state(); }
+  void restore_state(const std::string& state) override {
+    sim_.restore_state(state);
+    started_ = true;
+  }
+
+ private:
+  cb::pen_simulator sim_;
+  bool started_ = false;
+};
+
+/// A .crtrlog log resampled to 10 Hz. Samples before every sensor has had a first reading are skipped;
+/// later gaps hold the last reading (the resampler counts them). A gap over 1 s is an error, or with
+/// hold_long_gaps is held cut to 1 s.
+class log_source : public source {
+ public:
+  log_source(const std::string& path, bool skip_malformed, bool hold_long_gaps) : path_(path) {
+    cb::crtrlog_options options;
+    options.skip_malformed = skip_malformed;
+    const cb::crtrlog log = cb::read_crtrlog(path, options);
+    skipped_lines_ = log.skipped_lines;
+    for (const std::string& reason : log.skip_reasons) std::fprintf(stderr, "skipped: %s\n", reason.c_str());
+    cb::resample_options resampling;
+    if (hold_long_gaps) resampling.long_gaps = cb::long_gap_policy::hold;
+    resampled_ = cb::resample_10hz(cb::to_sensors(log), resampling);
+    const Eigen::Index rows = resampled_.values.rows();
+    while (next_ < rows && !resampled_.values.row(next_).allFinite()) ++next_;
+    skipped_ = next_;
+    nexting::require(next_ < rows, path, ": no 100 ms sample has a reading of every sensor");
+  }
+  bool next(Eigen::VectorXd& raw, Eigen::Vector3d& action) override {
+    if (next_ >= resampled_.values.rows()) return false;
+    raw = resampled_.values.row(next_++).transpose();
+    action = raw.segment<3>(cb::index::last_action);  // a log records the last action among its sensors
+    return true;
+  }
+  long remaining() const override { return static_cast<long>(resampled_.values.rows() - next_) - 1; }
+  std::string describe() const override {
+    std::ostringstream s;
+    s << "log " << path_ << " (" << resampled_.values.rows() << " samples at 10 Hz, " << skipped_
+      << " leading samples skipped before every sensor had a reading, " << resampled_.empty_bins << " empty bins, "
+      << skipped_lines_ << " malformed lines skipped";
+    if (resampled_.long_gaps > 0)
+      s << ", " << resampled_.long_gaps << " long gap" << (resampled_.long_gaps == 1 ? "" : "s") << " cut to 1000 ms ("
+        << static_cast<long long>(resampled_.cut_ms) << " ms left out)";
+    s << ")";
+    return s.str();
+  }
+  std::string save_state() const override { return std::to_string(next_); }
+  void restore_state(const std::string& state) override {
+    const long long next = std::stoll(state);
+    nexting::require(next > skipped_ && next <= resampled_.values.rows(), path_,
+                             ": the checkpoint's log position ", next, " is outside the log");
+    next_ = static_cast<Eigen::Index>(next);
+  }
+  const cb::resampled_log& log() const { return resampled_; }
+  Eigen::Index skipped() const { return skipped_; }
+
+ private:
+  std::string path_;
+  cb::resampled_log resampled_;
+  Eigen::Index next_ = 0, skipped_ = 0;
+  std::size_t skipped_lines_ = 0;
+};
+
+}  // namespace critterbot_nexting

@@ -1,0 +1,191 @@
+#pragma once
+// The composed Horde: a tile coder, a set of GVF questions and the learner that answers them, owned
+// together, with the feature vectors and signals that pass between them. Each step is the paper's
+// loop (section 3):
+//
+//   x_{t+1} ──coder──▶ φ_{t+1}, x_{t+1} scaled to [0, 1]
+//   (x_{t+1}, scaled, φ_{t+1}) ──questions──▶ cumulants r_{t+1}, γ_{t+1} of every trace
+//   (φ_t, φ_{t+1}, r_{t+1}, γ_{t+1}) ──learner──▶ predictions v_{t+1} = φ_{t+1}ᵀθ_{t+1} of every GVF
+//
+// e.g.
+//
+//   auto p = nexting::make_pipeline<float>(coder, questions, nexting::td_lambda{0.1 / coder.active_count()});
+//   p.start(x0);
+//   while (next(x)) { p.step(x); use(p.predictions()); }
+//
+// The observation is checked once, here (its size, and every reading finite); the coder, the
+// questions and the learner then run their unchecked paths, and only what can go wrong per step (a
+// cumulant or γ-function's value) is checked again. The coder tiles the first coder.input_count()
+// readings; the questions see all of them, so a row may carry signals that are predicted but not tiled.
+// The learner is made by the pipeline from the questions' traces, so the two always fit.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "nexting/core/check.hpp"
+#include "nexting/features/sparse_features.hpp"
+#include "nexting/gvf/observation.hpp"
+#include "nexting/io/binary.hpp"
+#include "nexting/learn/learner_bank.hpp"
+
+namespace nexting {
+
+template <class Coder, class Questions, class Learner>
+class pipeline {
+ public:
+  using coder_type = Coder;
+  using questions_type = Questions;
+  using learner_type = Learner;
+  using scalar_type = typename Learner::scalar_type;
+  using vector = typename Learner::vector;
+
+  /// Checks that the parts fit (the questions' features are the coder's, and the questions see at least
+  /// the coder's inputs), then makes the learner for the questions with these parameters.
+  pipeline(Coder coder, Questions questions, typename Learner::parameters params)
+      : coder_(std::move(coder)), questions_(std::move(questions)), learner_(make_learner(coder_, questions_, params)) {
+    const auto width = static_cast<Eigen::Index>(questions_.sensor_count());
+    for (Eigen::VectorXd* v : {&scaled_, &scaled_next_})
+      v->setConstant(width, std::numeric_limits<double>::quiet_NaN());  // NaN where the coder does not tile
+    phi_.reset(coder_.dimension());
+    phi_next_.reset(coder_.dimension());
+    cumulants_.setZero(static_cast<Eigen::Index>(learner_.size()));
+    next_gammas_.setZero(static_cast<Eigen::Index>(learner_.group_count()));
+  }
+
+  /// Encodes the first observation x_0 (questions().sensor_count() readings): φ_0 for the first step.
+  /// Throws invalid_input, naming the reading, if x_0 has the wrong size or a non-finite value; nothing
+  /// changes then. Calling it again starts a new episode of observations with the learned weights.
+  void start(const Eigen::Ref<const Eigen::VectorXd>& x0) {
+    check_observation(x0, "x_0");
+    encode(x0, phi_, scaled_);
+    coder_.count_last_clamps();
+    started_ = true;
+  }
+
+  /// One step of every GVF from the current observation to x_{t+1}. Throws invalid_input, leaving the
+  /// pipeline unchanged, if x_{t+1} has the wrong size or a non-finite reading, or a question's cumulant
+  /// or γ is invalid there. Throws divergence_error, as the learner does, after a step that made a
+  /// prediction non-finite: reset() or restore_state() then.
+  void step(const Eigen::Ref<const Eigen::VectorXd>& x_next) {
+    require(started_, "pipeline: call start(x_0) with the first observation before step()");
+    check_observation(x_next, "x_{t+1}");
+    encode(x_next, phi_next_, scaled_next_);
+    questions_.evaluate_fitted(observation{x_next, scaled_next_, phi_next_}, cumulants_, next_gammas_);
+    coder_.count_last_clamps();
+    struct advance {  // φ_{t+1} becomes φ_t even when the learner throws, since its step was taken
+      pipeline& p;
+      ~advance() {
+        std::swap(p.phi_, p.phi_next_);
+        p.scaled_.swap(p.scaled_next_);
+      }
+    } advance_after{*this};
+    learner_.step_trusted(phi_, phi_next_, cumulants_, next_gammas_);
+  }
+
+  /// Zero weights and traces, and no current observation: start() comes next.
+  void reset() {
+    learner_.reset();
+    started_ = false;
+  }
+
+  /// v_{t+1} of every GVF after the last step (the learner's order, which is the questions').
+  const vector& predictions() const noexcept { return learner_.predictions(); }
+  /// φ of the current observation (φ_{t+1} of the last step).
+  const sparse_features& features() const noexcept { return phi_; }
+  /// φ_t of the last step.
+  const sparse_features& previous_features() const noexcept { return phi_next_; }
+  /// The current observation's readings as the coder scaled them to [0, 1] (NaN past the coder's inputs).
+  const Eigen::VectorXd& scaled() const noexcept { return scaled_; }
+  /// r_{t+1} of every GVF and γ_{t+1} of every trace group, as the last step learned from them.
+  const vector& cumulants() const noexcept { return cumulants_; }
+  const vector& next_gammas() const noexcept { return next_gammas_; }
+  /// True after start().
+  bool started() const noexcept { return started_; }
+  /// Steps learned since construction or reset.
+  std::uint64_t steps() const noexcept { return learner_.steps(); }
+
+  const Coder& coder() const noexcept { return coder_; }
+  const Questions& questions() const noexcept { return questions_; }
+  const Learner& learner() const noexcept { return learner_; }
+  /// For what the pipeline does not wrap (threads, stored weights). reset() the pipeline, not the learner.
+  Learner& learner() noexcept { return learner_; }
+
+  /// Everything the next step depends on, as bytes: the learner's state, the current observation's φ and
+  /// scaled readings, and the coder's clamp counts. restore_state continues bit for bit from it.
+  std::string save_state() const {
+    io::byte_writer out;
+    out.put_string(learner_.save_state());
+    out.put<std::uint8_t>(started_);
+    std::vector<feature_index> active(phi_.begin(), phi_.end());
+    out.put_vector(active);
+    out.put_array(scaled_.data(), static_cast<std::size_t>(scaled_.size()));
+    out.put_vector(coder_.clamp_counts());
+    return std::move(out.bytes());
+  }
+
+  /// Restores a save_state() of a pipeline with the same parts. Throws invalid_input, leaving this
+  /// pipeline unchanged, if the bytes are truncated, inconsistent or from another configuration.
+  void restore_state(const std::string& bytes) {
+    io::byte_reader in(bytes, "pipeline state");
+    const std::string learner_state = in.get_string(bytes.size(), "the learner's state");
+    const bool started = in.get<std::uint8_t>("the started flag") != 0;
+    const auto active = in.get_vector<feature_index>(coder_.dimension(), "phi");
+    Eigen::VectorXd scaled(scaled_.size());
+    in.get_array(scaled.data(), static_cast<std::size_t>(scaled.size()), "the scaled readings");
+    const auto clamps = in.get_vector<std::uint64_t>(coder_.input_count(), "the clamp counts");
+    in.finish();
+    require(clamps.size() == coder_.input_count(), "pipeline state: it has ", clamps.size(),
+            " clamp counts, the coder ", coder_.input_count(), " inputs");
+    sparse_features phi(coder_.dimension());
+    phi.assign(active.begin(), active.end());  // checks every index
+    learner_.restore_state(learner_state);     // the last thing that can throw
+    phi_ = phi;
+    scaled_ = scaled;
+    coder_.restore_clamp_counts(clamps);
+    started_ = started;
+  }
+
+ private:
+  static Learner make_learner(const Coder& coder, const Questions& questions, typename Learner::parameters params) {
+    require(questions.feature_dimension() == coder.dimension(), "pipeline: the questions are over ",
+            questions.feature_dimension(), " features but the coder makes ", coder.dimension());
+    require(questions.sensor_count() >= coder.input_count(), "pipeline: the questions see ", questions.sensor_count(),
+            " readings but the coder tiles ", coder.input_count());
+    require(questions.size() > 0, "pipeline: the questions are empty; add some before making the pipeline");
+    return Learner(coder.dimension(), questions.trace_groups(), questions.group_of(), params);
+  }
+
+  void check_observation(const Eigen::Ref<const Eigen::VectorXd>& x, const char* name) const {
+    require(x.size() == scaled_.size(), "pipeline: ", name, " has ", x.size(), " readings, expected ", scaled_.size());
+    for (Eigen::Index i = 0; i < x.size(); ++i)
+      require(std::isfinite(x[i]), "pipeline: reading ", i, " of ", name, " is not finite (", x[i], ")");
+  }
+
+  void encode(const Eigen::Ref<const Eigen::VectorXd>& x, sparse_features& phi, Eigen::VectorXd& scaled) {
+    const auto tiled = static_cast<Eigen::Index>(coder_.input_count());
+    coder_.encode_unchecked(x.head(tiled), phi);
+    scaled.head(tiled) = coder_.scaled();
+  }
+
+  Coder coder_;
+  Questions questions_;
+  Learner learner_;
+  sparse_features phi_, phi_next_;
+  Eigen::VectorXd scaled_, scaled_next_;
+  vector cumulants_, next_gammas_;
+  bool started_ = false;
+};
+
+/// A pipeline whose learner is TD(λ) in a learner_bank<Scalar> (float or double).
+template <class Scalar, class Coder, class Questions>
+pipeline<Coder, Questions, learner_bank<Scalar>> make_pipeline(Coder coder, Questions questions, td_lambda params) {
+  return pipeline<Coder, Questions, learner_bank<Scalar>>(std::move(coder), std::move(questions), params);
+}
+
+}  // namespace nexting

@@ -1,0 +1,234 @@
+#include "nexting/pipeline/pipeline.hpp"
+
+#include <Eigen/Core>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "nexting/features/runtime_tile_coder.hpp"
+#include "nexting/features/tile_coder.hpp"
+#include "nexting/gvf/horde.hpp"
+#include "nexting/learn/learner_bank.hpp"
+#include "reference_td_lambda.hpp"
+
+using namespace nexting;
+
+namespace {
+
+/// γ_{t+1} from the last column of the row: a signal the questions read and the coder does not tile.
+struct column_gamma {
+  std::size_t column;
+  double operator()(const observation& next) const { return next.sensor(column); }
+};
+
+using sensor_q = gvf<sensor_cumulant>;
+using scaled_q = gvf<scaled_sensor_cumulant>;
+using feature_q = gvf<feature_cumulant, state_gamma<column_gamma>>;
+using test_horde = horde<sensor_q, scaled_q, feature_q>;
+
+// Three tiled readings in [-2, 2] plus one γ column in [0, 1], the last one untiled.
+constexpr std::size_t tiled = 3, width = 4;
+
+runtime_tile_coder make_coder() {
+  return runtime_tile_coder(std::vector<input_range>(tiled, input_range{-2.0, 2.0}),
+                            {tiling_spec::strip(5, 3, {0, 1, 2}), tiling_spec::joint(3, 2, {{0, 1}, {1, 2}})},
+                            tile_coder_options{7, true, 0});
+}
+
+test_horde make_questions(std::size_t n) {
+  test_horde h(width, n);
+  for (double gamma : {0.0, 0.9}) {
+    h.add(sensor_q{{0}, {gamma}, 0.8});
+    h.add(scaled_q{{2}, {gamma}, 0.8});
+  }
+  h.add(feature_q{{5}, {"column 3", {3}}, 0.5});
+  h.add(sensor_q{{3}, {0.5}, 0.0});  // predicts the untiled column
+  return h;
+}
+
+td_lambda params() { return td_lambda{0.05}; }
+
+/// Rows of a drifting stream; readings sometimes leave [-2, 2] (clamped), the γ column stays in [0, 1].
+std::vector<Eigen::VectorXd> stream(std::size_t rows, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  std::vector<Eigen::VectorXd> out;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(width);
+  for (std::size_t t = 0; t < rows; ++t) {
+    for (std::size_t k = 0; k < tiled; ++k) x[k] = 0.9 * x[k] + noise(rng);
+    x[3] = t % 9 == 0 ? 0.0 : 0.7;
+    out.push_back(x);
+  }
+  return out;
+}
+
+using test_pipeline = pipeline<runtime_tile_coder, test_horde, learner_bank<double>>;
+
+test_pipeline make_pipeline() {
+  runtime_tile_coder coder = make_coder();
+  return test_pipeline(coder, make_questions(coder.dimension()), params());
+}
+
+}  // namespace
+
+TEST_CASE("the pipeline is the hand-wired loop: coder, questions, bank, bit for bit", "[pipeline]") {
+  const auto rows = stream(400, 1);
+  test_pipeline p = make_pipeline();
+
+  runtime_tile_coder coder = make_coder();
+  const test_horde questions = make_questions(coder.dimension());
+  learner_bank<double> bank = questions.make_bank<double>(params());
+  sparse_features phi, phi_next;
+  Eigen::VectorXd r, gammas, scaled = Eigen::VectorXd::Constant(width, std::nan(""));
+
+  p.start(rows[0]);
+  coder.encode(rows[0].head(tiled), phi);
+  for (std::size_t t = 1; t < rows.size(); ++t) {
+    p.step(rows[t]);
+    coder.encode(rows[t].head(tiled), phi_next);
+    scaled.head(tiled) = coder.scaled();
+    questions.evaluate(observation{rows[t], scaled, phi_next}, r, gammas);
+    bank.step(phi, phi_next, r, gammas);
+    std::swap(phi, phi_next);
+    REQUIRE(p.features() == phi);
+    REQUIRE(p.previous_features() == phi_next);
+    REQUIRE(p.cumulants() == r);
+    REQUIRE(p.next_gammas() == gammas);
+    REQUIRE(p.predictions() == bank.predictions());
+  }
+  CHECK(p.steps() == rows.size() - 1);
+  CHECK(p.coder().clamp_counts() == coder.clamp_counts());
+  CHECK(p.coder().clamp_counts()[0] > 0);  // the stream does leave the range
+  CHECK(std::isnan(p.scaled()[3]));        // the untiled column has no scaled form
+  for (std::size_t i = 0; i < bank.size(); ++i) CHECK(p.learner().weights(i) == bank.weights(i));
+}
+
+TEST_CASE("the pipeline's predictions are those of the textbook TD(lambda) of its questions", "[pipeline]") {
+  // The reference has one dense trace per GVF; its γ_{t+1} per GVF comes from the pipeline's groups.
+  const auto rows = stream(300, 2);
+  test_pipeline p = make_pipeline();
+  const std::size_t gvfs = p.learner().size();
+  std::vector<double> lambdas;
+  for (std::size_t i = 0; i < gvfs; ++i) lambdas.push_back(p.learner().group(p.learner().group_of(i)).lambda);
+  testing::reference_td_lambda reference(p.coder().dimension(), lambdas, params().alpha);
+  p.start(rows[0]);
+  double worst = 0.0;
+  for (std::size_t t = 1; t < rows.size(); ++t) {
+    const sparse_features phi = p.features();
+    p.step(rows[t]);
+    std::vector<double> r(gvfs), gamma(gvfs);
+    for (std::size_t i = 0; i < gvfs; ++i) {
+      r[i] = p.cumulants()[static_cast<Eigen::Index>(i)];
+      gamma[i] = p.next_gammas()[static_cast<Eigen::Index>(p.learner().group_of(i))];
+    }
+    reference.step(phi, p.features(), r, gamma);
+    for (std::size_t i = 0; i < gvfs; ++i)
+      worst = std::max(worst, std::abs(reference.predictions()[i] - p.predictions()[static_cast<Eigen::Index>(i)]));
+  }
+  CHECK(worst < 1e-10);
+}
+
+TEST_CASE("the compile-time tile coder composes into the same pipeline", "[pipeline]") {
+  using fixed_coder = tile_coder<strip<5, 3>, joint<3, 2>>;
+  fixed_coder fixed(std::vector<input_range>(tiled, input_range{-2.0, 2.0}), tile_coder_options{7, true, 0},
+                    strip<5, 3>{{0, 1, 2}}, joint<3, 2>{{{0, 1}, {1, 2}}});
+  pipeline<fixed_coder, test_horde, learner_bank<double>> a(fixed, make_questions(fixed.dimension()), params());
+  test_pipeline b = make_pipeline();
+  const auto rows = stream(200, 3);
+  a.start(rows[0]);
+  b.start(rows[0]);
+  for (std::size_t t = 1; t < rows.size(); ++t) {
+    a.step(rows[t]);
+    b.step(rows[t]);
+  }
+  CHECK(a.predictions() == b.predictions());
+}
+
+TEST_CASE("bad input to the pipeline is refused and leaves it unchanged", "[pipeline][errors]") {
+  const auto rows = stream(50, 4);
+  test_pipeline p = make_pipeline();
+  CHECK_THROWS_WITH(p.step(rows[0]), Catch::Contains("call start(x_0)"));
+  CHECK_THROWS_WITH(p.start(Eigen::VectorXd::Zero(3)), Catch::Contains("x_0 has 3 readings, expected 4"));
+  CHECK_FALSE(p.started());
+  p.start(rows[0]);
+  for (std::size_t t = 1; t < 20; ++t) p.step(rows[t]);
+  const std::string before = p.save_state();
+
+  Eigen::VectorXd bad = rows[20];
+  bad[1] = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(p.step(bad), Catch::Contains("reading 1 of x_{t+1} is not finite (nan)"));
+  bad = rows[20];
+  bad[0] = 99.0;                    // clamped by the coder: counted only by a step that is taken
+  bad[3] = 1.5;                     // a γ outside [0, 1]
+  CHECK_THROWS_WITH(p.step(bad), Catch::Contains("returned 1.5; it must be in [0, 1]"));
+  CHECK_THROWS_WITH(p.step(Eigen::VectorXd::Zero(5)), Catch::Contains("has 5 readings, expected 4"));
+  CHECK(p.save_state() == before);  // weights, traces, φ, scaled readings and clamp counts
+  p.step(rows[20]);                 // and it goes on
+  CHECK(p.steps() == 20);
+}
+
+TEST_CASE("parts that do not fit are refused when the pipeline is made", "[pipeline][errors]") {
+  runtime_tile_coder coder = make_coder();
+  CHECK_THROWS_WITH(test_pipeline(coder, make_questions(coder.dimension() + 1), params()),
+                    Catch::Contains("over " + std::to_string(coder.dimension() + 1) + " features but the coder makes"));
+  CHECK_THROWS_WITH(test_pipeline(coder, test_horde(2, coder.dimension()), params()),
+                    Catch::Contains("the questions see 2 readings but the coder tiles 3"));
+  CHECK_THROWS_WITH(test_pipeline(coder, test_horde(width, coder.dimension()), params()),
+                    Catch::Contains("the questions are empty"));
+  CHECK_THROWS_WITH(test_pipeline(coder, make_questions(coder.dimension()), td_lambda{-1.0}),
+                    Catch::Contains("alpha must be finite and > 0"));
+}
+
+TEST_CASE("a pipeline restored from its state goes on bit for bit; a bad state changes nothing", "[pipeline][io]") {
+  const auto rows = stream(120, 5);
+  test_pipeline a = make_pipeline();
+  a.start(rows[0]);
+  for (std::size_t t = 1; t < 60; ++t) a.step(rows[t]);
+  const std::string state = a.save_state();
+
+  test_pipeline b = make_pipeline();
+  b.restore_state(state);
+  CHECK(b.started());
+  CHECK(b.coder().clamp_counts() == a.coder().clamp_counts());
+  for (std::size_t t = 60; t < rows.size(); ++t) {
+    a.step(rows[t]);
+    b.step(rows[t]);
+  }
+  CHECK(a.predictions() == b.predictions());
+  CHECK(a.save_state() == b.save_state());
+
+  test_pipeline c = make_pipeline();
+  const std::string fresh = c.save_state();
+  CHECK_THROWS_AS(c.restore_state(state.substr(0, state.size() - 3)), invalid_input);
+  runtime_tile_coder other(std::vector<input_range>(tiled, input_range{-2.0, 2.0}), {tiling_spec::strip(4, 3, {0, 1, 2})});
+  test_pipeline d(other, make_questions(other.dimension()), params());
+  CHECK_THROWS_AS(d.restore_state(state), invalid_input);  // another coder's φ and bank
+  CHECK(c.save_state() == fresh);
+}
+
+TEST_CASE("a diverging step is taken, reported, and reset() starts over", "[pipeline][errors]") {
+  runtime_tile_coder coder = make_coder();
+  test_horde h(width, coder.dimension());
+  h.add(sensor_q{{0}, {0.99}, 0.9});
+  test_pipeline p(coder, h, td_lambda{50.0});  // far too large a step size
+  const auto rows = stream(200, 6);
+  p.start(rows[0]);
+  bool diverged = false;
+  for (std::size_t t = 1; t < rows.size() && !diverged; ++t) {
+    try {
+      p.step(rows[t]);
+    } catch (const divergence_error&) {
+      diverged = true;
+      CHECK(p.features().active_count() == coder.active_count());
+    }
+  }
+  REQUIRE(diverged);
+  p.reset();
+  CHECK_FALSE(p.started());
+  CHECK(p.steps() == 0);
+  p.start(rows[0]);
+  p.step(rows[1]);
+  CHECK(p.predictions().allFinite());
+}
