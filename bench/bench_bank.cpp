@@ -30,7 +30,7 @@ namespace {
 const std::vector<sparse_features>& paper_stream() {
   static const std::vector<sparse_features> stream = [] {
     cb::pen_simulator sim(1);
-    nexting::runtime_tile_coder coder = cb::make_tile_coder(1);
+    nexting::tile_coder coder = cb::make_tile_coder(1);
     std::vector<sparse_features> phis;
     for (int t = 0; t < 1000 + 1024; ++t) {
       sim.step();
@@ -100,6 +100,11 @@ class step_timer {
     const auto start = std::chrono::steady_clock::now();
     step();
     us_.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
+  }
+  double median() {
+    if (us_.empty()) return 0.0;
+    std::nth_element(us_.begin(), us_.begin() + static_cast<std::ptrdiff_t>(us_.size() / 2), us_.end());
+    return us_[us_.size() / 2];
   }
   void report(benchmark::State& state) {
     if (us_.empty()) return;
@@ -212,9 +217,9 @@ const std::vector<Eigen::VectorXd>& paper_observations() {
   return rows;
 }
 
-/// One Critterbot observation to φ with the paper's tile coder, runtime or compile-time layout.
-template <class Coder>
-void bm_tile_coder(benchmark::State& state, Coder coder) {
+/// One Critterbot observation to φ with the paper's tile coder.
+void bm_tile_coder(benchmark::State& state) {
+  nexting::tile_coder coder = cb::make_tile_coder(1);
   const auto& rows = paper_observations();
   sparse_features phi(coder.dimension());
   std::size_t t = 0;
@@ -224,45 +229,44 @@ void bm_tile_coder(benchmark::State& state, Coder coder) {
   }
 }
 
-/// The whole step at the paper's size, through the pipeline: encode, the 2161 questions, TD(λ).
+/// The whole step at the paper's size through the pipeline (encode, the 2161 questions, TD(λ)), against
+/// the same step wired by hand with each part on its checked path, as before the pipeline. The two
+/// alternate step by step on the same observations, so that the machine's drift falls on both; the
+/// counters are each one's per-step median and their ratio.
 template <class Scalar>
-void bm_pipeline(benchmark::State& state) {
+void bm_pipeline_vs_hand_wired(benchmark::State& state) {
   const auto& rows = paper_observations();
   cb::nexting_pipeline<Scalar> pipeline = cb::make_paper_pipeline<Scalar>(1);
-  pipeline.start(rows[0]);
-  step_timer timer;
-  std::size_t t = 1;
-  for (auto _ : state) {
-    timer.time([&] { pipeline.step(rows[t++ % rows.size()]); });
-    benchmark::DoNotOptimize(pipeline.predictions().data());
-  }
-  timer.report(state);
-}
-
-/// The same step wired by hand, each part on its checked path, as before the pipeline: the reference
-/// for the pipeline's per-step time.
-template <class Scalar>
-void bm_hand_wired(benchmark::State& state) {
-  const auto& rows = paper_observations();
-  nexting::runtime_tile_coder coder = cb::make_tile_coder(1);
+  nexting::tile_coder coder = cb::make_tile_coder(1);
   const cb::nexting_horde questions = cb::make_paper_horde(cb::choose_feature_targets(coder.dimension(), 1));
   nexting::learner_bank<Scalar> bank = questions.template make_bank<Scalar>(cb::paper_td_lambda());
   sparse_features phi, phi_next;
   typename nexting::learner_bank<Scalar>::vector r, gammas;
+  pipeline.start(rows[0]);
   coder.encode(rows[0], phi);
-  step_timer timer;
+  step_timer composed, by_hand;
   std::size_t t = 1;
   for (auto _ : state) {
-    timer.time([&] {
-      const Eigen::VectorXd& x = rows[t++ % rows.size()];
+    const Eigen::VectorXd& x = rows[t++ % rows.size()];
+    const auto hand_wired = [&] {
       coder.encode(x, phi_next);
       questions.evaluate(nexting::observation{x, coder.scaled(), phi_next}, r, gammas);
       bank.step(phi, phi_next, r, gammas);
       std::swap(phi, phi_next);
-    });
-    benchmark::DoNotOptimize(bank.predictions().data());
+    };
+    if (t % 2) {
+      composed.time([&] { pipeline.step(x); });
+      by_hand.time(hand_wired);
+    } else {
+      by_hand.time(hand_wired);
+      composed.time([&] { pipeline.step(x); });
+    }
   }
-  timer.report(state);
+  if (!(pipeline.predictions() == bank.predictions())) state.SkipWithError("the pipeline and the hand-wired loop differ");
+  const double p50 = composed.median(), reference = by_hand.median();
+  state.counters["pipeline_p50_us"] = p50;
+  state.counters["hand_wired_p50_us"] = reference;
+  state.counters["ratio"] = p50 / reference;
 }
 
 /// The machine's memory bandwidth for the bank's access pattern: read one 256 MiB array and
@@ -298,15 +302,13 @@ BENCHMARK_TEMPLATE(bm_bound, double)->Name("bound/double")->Unit(benchmark::kMic
 BENCHMARK_TEMPLATE(bm_textbook, float)->Name("textbook/float")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK_TEMPLATE(bm_textbook, double)->Name("textbook/double")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 // Everything else in the step loop.
-BENCHMARK_CAPTURE(bm_tile_coder, runtime, cb::make_tile_coder(1))->Name("tile_coder/critterbot")
+BENCHMARK(bm_tile_coder)->Name("tile_coder/critterbot")
     ->Unit(benchmark::kMicrosecond)->MinTime(0.5);
-BENCHMARK_CAPTURE(bm_tile_coder, fixed, cb::make_fixed_tile_coder(1))->Name("tile_coder/critterbot_compile_time")
-    ->Unit(benchmark::kMicrosecond)->MinTime(0.5);
-// The composed step against the hand-wired one (float, then double).
-BENCHMARK_TEMPLATE(bm_pipeline, float)->Name("pipeline/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
-BENCHMARK_TEMPLATE(bm_hand_wired, float)->Name("hand_wired/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
-BENCHMARK_TEMPLATE(bm_pipeline, double)->Name("pipeline/double")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
-BENCHMARK_TEMPLATE(bm_hand_wired, double)->Name("hand_wired/double")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+// The composed step against the hand-wired one (float, then double); each iteration is two steps.
+BENCHMARK_TEMPLATE(bm_pipeline_vs_hand_wired, float)->Name("pipeline_vs_hand_wired/float")
+    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_pipeline_vs_hand_wired, double)->Name("pipeline_vs_hand_wired/double")
+    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(bm_simulator_step)->Name("simulator/step")->Unit(benchmark::kMicrosecond);
 BENCHMARK(bm_memory_bandwidth)->Name("memory/bandwidth")->Unit(benchmark::kMillisecond)->MinTime(1.0);
 // How the cost grows with the active count (P = 2160) and with P (n = 6065, 457 active).

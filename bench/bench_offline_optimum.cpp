@@ -73,7 +73,7 @@ class feature_stream {
 
  private:
   cb::pen_simulator sim_;
-  nexting::runtime_tile_coder coder_;
+  nexting::tile_coder coder_;
   nexting::sparse_features phi_;
 };
 

@@ -8,7 +8,7 @@ struct x_is_high {  // the cumulant r_{t+1}: 1 when the next x is above 0.5
 
 int main() {  // Predict "x is high" at two timescales from a tile-coded x = sin(0.05 t).
   using question = gvf<function_cumulant<x_is_high>>;
-  runtime_tile_coder coder({{-1.0, 1.0}}, {tiling_spec::strip(8, 8, {0})});  // 8 tilings of 8 intervals
+  tile_coder coder({{-1.0, 1.0}}, {tiling_spec::strip(8, 8, {0})});  // 8 tilings of 8 intervals
   horde<question> questions(1, coder.dimension());
   questions.add(question{{}, {0.9}, 0.9});   // γ = 0.9: about 10 steps ahead; λ = 0.9
   questions.add(question{{}, {0.99}, 0.9});  // γ = 0.99: about 100 steps ahead

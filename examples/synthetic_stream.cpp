@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
     return s;
   };
 
-  runtime_tile_coder coder({{0.0, 1.0}, {0.0, 1.0}, {-1.0, 1.0}, {-1.0, 1.0}},
+  tile_coder coder({{0.0, 1.0}, {0.0, 1.0}, {-1.0, 1.0}, {-1.0, 1.0}},
                            {tiling_spec::strip(8, 8, {0, 1, 2, 3}), tiling_spec::joint(8, 8, {{2, 3}})}, {1});
   using sensor_gvf = gvf<sensor_cumulant>;
   horde<sensor_gvf> questions(4, coder.dimension());

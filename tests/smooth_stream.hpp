@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <random>
 
-#include "nexting/features/runtime_tile_coder.hpp"
+#include "nexting/features/tile_coder.hpp"
 
 namespace nexting::testing {
 
@@ -50,7 +50,7 @@ class smooth_stream {
   }
 
   std::mt19937_64 rng_;
-  runtime_tile_coder coder_;
+  tile_coder coder_;
   Eigen::VectorXd sensors_, walk_;
   sparse_features features_;
   long t_ = 0;

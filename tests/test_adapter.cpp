@@ -11,7 +11,7 @@ using namespace nexting;
 namespace cb = nexting::critterbot;
 
 TEST_CASE("the Critterbot layout gives the paper's n = 6065 and 457 active features", "[adapter]") {
-  runtime_tile_coder coder = cb::make_tile_coder(3);
+  tile_coder coder = cb::make_tile_coder(3);
   CHECK(coder.dimension() == cb::paper_feature_count);
   CHECK(coder.active_count() == cb::paper_active_count);
   CHECK(coder.input_count() == cb::sensor_count);
@@ -69,10 +69,10 @@ TEST_CASE("the paper's horde: 2160 GVFs at four timescales plus the power GVF", 
   for (const trace_group& group : with_power.trace_groups()) CHECK(group.lambda == 0.9);
 
   // The index helpers agree with what the horde computes.
-  const runtime_tile_coder coder = cb::make_tile_coder(5);
+  const tile_coder coder = cb::make_tile_coder(5);
   Eigen::VectorXd unit = Eigen::VectorXd::LinSpaced(cb::sensor_count, 0.0, 1.0);
   unit[cb::index::light] = 0.5;  // no light saturated
-  const sparse_features phi = runtime_tile_coder(coder).encode(unit);
+  const sparse_features phi = tile_coder(coder).encode(unit);
   Eigen::VectorXd r, gammas;
   with_power.evaluate(observation{unit, phi}, r, gammas);
   CHECK(r[cb::sensor_gvf(7, 2)] == unit[7]);
@@ -99,7 +99,7 @@ TEST_CASE("section 6: motor power and the light-saturation gamma", "[adapter]") 
 }
 
 TEST_CASE("the paper's coder scales raw sensor limits to [0, 1] and counts clamps", "[adapter][errors]") {
-  runtime_tile_coder coder = cb::make_tile_coder(4);
+  tile_coder coder = cb::make_tile_coder(4);
   Eigen::VectorXd raw(cb::sensor_count);
   for (std::size_t s = 0; s < cb::sensor_count; ++s) raw[s] = cb::sensors()[s].lo;
   raw[cb::index::thermal] = 65535;          // the top of its range
@@ -174,14 +174,3 @@ TEST_CASE("missing sensor readings: an error naming the sensor and step, or held
   CHECK(copy.held_counts()[0] == 2);
 }
 
-TEST_CASE("the paper's compile-time tile coder gives the runtime coder's features", "[adapter][tile_coder]") {
-  runtime_tile_coder runtime = cb::make_tile_coder(9);
-  cb::paper_fixed_tile_coder fixed = cb::make_fixed_tile_coder(9);
-  CHECK(fixed.dimension() == cb::paper_feature_count);
-  CHECK(fixed.layout() == runtime.layout());
-  cb::pen_simulator sim(9);
-  for (int t = 0; t < 200; ++t) {
-    const Eigen::VectorXd& x = sim.step();
-    REQUIRE(fixed.encode(x) == runtime.encode(x));
-  }
-}

@@ -22,7 +22,7 @@ TEST_CASE("the allocation tests do not run under a sanitizer", "[allocation]") {
 #else
 
 #include "nexting/critterbot/adapter.hpp"
-#include "nexting/features/runtime_tile_coder.hpp"
+#include "nexting/features/tile_coder.hpp"
 #include "nexting/critterbot/pen_simulator.hpp"
 #include "nexting/learn/learner_bank.hpp"
 #include "smooth_stream.hpp"
@@ -97,7 +97,7 @@ TEST_CASE("the paper's pipeline step allocates nothing", "[adapter][pipeline][al
 TEST_CASE("an oversized tile layout fails before it allocates its random offsets", "[tiling][allocation]") {
   // 2000 inputs x 65536 tilings: 131M offsets (1 GB) were drawn before the size check (issue 11, defect 17).
   const std::size_t before = allocated_bytes;
-  CHECK_THROWS_AS(runtime_tile_coder({input_range{0.0, 1.0}},
+  CHECK_THROWS_AS(tile_coder({input_range{0.0, 1.0}},
                                      {tiling_spec::strip(65536, 65536, std::vector<std::size_t>(2000, 0))}),
                   invalid_input);
   CHECK(allocated_bytes - before < (std::size_t{1} << 20));

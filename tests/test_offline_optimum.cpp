@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "nexting/eval/returns.hpp"
-#include "nexting/features/runtime_tile_coder.hpp"
+#include "nexting/features/tile_coder.hpp"
 
 using nexting::invalid_input;
 using nexting::sparse_features;
@@ -34,7 +34,7 @@ struct run {
 run make_run(std::size_t steps, std::uint64_t seed) {
   nexting::tile_coder_options options;
   options.seed = seed;
-  nexting::runtime_tile_coder coder(
+  nexting::tile_coder coder(
       std::vector<nexting::input_range>(3, nexting::input_range{0.0, 1.0}),
       {nexting::tiling_spec::strip(6, 4, {0, 1, 2}), nexting::tiling_spec::joint(4, 2, {{0, 1}})}, options);
   std::mt19937_64 rng(seed);

@@ -7,7 +7,6 @@
 #include <random>
 #include <vector>
 
-#include "nexting/features/runtime_tile_coder.hpp"
 #include "nexting/features/tile_coder.hpp"
 #include "nexting/gvf/horde.hpp"
 #include "nexting/learn/learner_bank.hpp"
@@ -31,8 +30,8 @@ using test_horde = horde<sensor_q, scaled_q, feature_q>;
 // Three tiled readings in [-2, 2] plus one γ column in [0, 1], the last one untiled.
 constexpr std::size_t tiled = 3, width = 4;
 
-runtime_tile_coder make_coder() {
-  return runtime_tile_coder(std::vector<input_range>(tiled, input_range{-2.0, 2.0}),
+tile_coder make_coder() {
+  return tile_coder(std::vector<input_range>(tiled, input_range{-2.0, 2.0}),
                             {tiling_spec::strip(5, 3, {0, 1, 2}), tiling_spec::joint(3, 2, {{0, 1}, {1, 2}})},
                             tile_coder_options{7, true, 0});
 }
@@ -64,10 +63,10 @@ std::vector<Eigen::VectorXd> stream(std::size_t rows, std::uint64_t seed) {
   return out;
 }
 
-using test_pipeline = pipeline<runtime_tile_coder, test_horde, learner_bank<double>>;
+using test_pipeline = pipeline<tile_coder, test_horde, learner_bank<double>>;
 
 test_pipeline make_pipeline() {
-  runtime_tile_coder coder = make_coder();
+  tile_coder coder = make_coder();
   return test_pipeline(coder, make_questions(coder.dimension()), params());
 }
 
@@ -77,7 +76,7 @@ TEST_CASE("the pipeline is the hand-wired loop: coder, questions, bank, bit for 
   const auto rows = stream(400, 1);
   test_pipeline p = make_pipeline();
 
-  runtime_tile_coder coder = make_coder();
+  tile_coder coder = make_coder();
   const test_horde questions = make_questions(coder.dimension());
   learner_bank<double> bank = questions.make_bank<double>(params());
   sparse_features phi, phi_next;
@@ -130,22 +129,6 @@ TEST_CASE("the pipeline's predictions are those of the textbook TD(lambda) of it
   CHECK(worst < 1e-10);
 }
 
-TEST_CASE("the compile-time tile coder composes into the same pipeline", "[pipeline]") {
-  using fixed_coder = tile_coder<strip<5, 3>, joint<3, 2>>;
-  fixed_coder fixed(std::vector<input_range>(tiled, input_range{-2.0, 2.0}), tile_coder_options{7, true, 0},
-                    strip<5, 3>{{0, 1, 2}}, joint<3, 2>{{{0, 1}, {1, 2}}});
-  pipeline<fixed_coder, test_horde, learner_bank<double>> a(fixed, make_questions(fixed.dimension()), params());
-  test_pipeline b = make_pipeline();
-  const auto rows = stream(200, 3);
-  a.start(rows[0]);
-  b.start(rows[0]);
-  for (std::size_t t = 1; t < rows.size(); ++t) {
-    a.step(rows[t]);
-    b.step(rows[t]);
-  }
-  CHECK(a.predictions() == b.predictions());
-}
-
 TEST_CASE("bad input to the pipeline is refused and leaves it unchanged", "[pipeline][errors]") {
   const auto rows = stream(50, 4);
   test_pipeline p = make_pipeline();
@@ -170,7 +153,7 @@ TEST_CASE("bad input to the pipeline is refused and leaves it unchanged", "[pipe
 }
 
 TEST_CASE("parts that do not fit are refused when the pipeline is made", "[pipeline][errors]") {
-  runtime_tile_coder coder = make_coder();
+  tile_coder coder = make_coder();
   CHECK_THROWS_WITH(test_pipeline(coder, make_questions(coder.dimension() + 1), params()),
                     Catch::Contains("over " + std::to_string(coder.dimension() + 1) + " features but the coder makes"));
   CHECK_THROWS_WITH(test_pipeline(coder, test_horde(2, coder.dimension()), params()),
@@ -202,14 +185,14 @@ TEST_CASE("a pipeline restored from its state goes on bit for bit; a bad state c
   test_pipeline c = make_pipeline();
   const std::string fresh = c.save_state();
   CHECK_THROWS_AS(c.restore_state(state.substr(0, state.size() - 3)), invalid_input);
-  runtime_tile_coder other(std::vector<input_range>(tiled, input_range{-2.0, 2.0}), {tiling_spec::strip(4, 3, {0, 1, 2})});
+  tile_coder other(std::vector<input_range>(tiled, input_range{-2.0, 2.0}), {tiling_spec::strip(4, 3, {0, 1, 2})});
   test_pipeline d(other, make_questions(other.dimension()), params());
   CHECK_THROWS_AS(d.restore_state(state), invalid_input);  // another coder's φ and bank
   CHECK(c.save_state() == fresh);
 }
 
 TEST_CASE("a diverging step is taken, reported, and reset() starts over", "[pipeline][errors]") {
-  runtime_tile_coder coder = make_coder();
+  tile_coder coder = make_coder();
   test_horde h(width, coder.dimension());
   h.add(sensor_q{{0}, {0.99}, 0.9});
   test_pipeline p(coder, h, td_lambda{50.0});  // far too large a step size

@@ -65,12 +65,7 @@ TEST_CASE("tiling_spec: counts of strip and joint specifications", "[tiling]") {
   }
 }
 
-TEST_CASE("tiling_spec: compile-time specs convert to the equal runtime spec", "[tiling]") {
-  CHECK(nexting::strip<8, 4>{{0, 2, 5}}.spec() == tiling_spec::strip(8, 4, {0, 2, 5}));
-  CHECK(nexting::joint<5, 3>{{{0, 1}, {1, 2}}}.spec() == tiling_spec::joint(5, 3, {{0, 1}, {1, 2}}));
-  STATIC_REQUIRE(nexting::strip<8, 4>::resolution == 8);
-  STATIC_REQUIRE(nexting::joint<5, 3>::tilings == 3);
-
+TEST_CASE("tiling_spec: equal when kind, resolution, tilings and inputs are", "[tiling]") {
   const tiling_spec base = tiling_spec::strip(8, 4, {0, 1});
   CHECK_FALSE(base == tiling_spec::strip(9, 4, {0, 1}));
   CHECK_FALSE(base == tiling_spec::strip(8, 5, {0, 1}));

@@ -148,7 +148,7 @@ inline double quantile(std::vector<double> values, double q) {
 /// the comparison of TD(λ) with it. Writes the series the figures need to folder/analysis.
 template <class Scalar>
 evaluation evaluate_run(const std::filesystem::path& analysis_dir, const online_analysis<Scalar>& online,
-                        nexting::runtime_tile_coder coder, const cb::nexting_horde& questions,
+                        nexting::tile_coder coder, const cb::nexting_horde& questions,
                         const nexting::learner_bank<Scalar>& bank) {
   using clock = std::chrono::steady_clock;
   evaluation e;

@@ -24,7 +24,7 @@
 #include "cli.hpp"
 #include "files.hpp"
 #include "nexting/critterbot/adapter.hpp"
-#include "nexting/features/runtime_tile_coder.hpp"
+#include "nexting/features/tile_coder.hpp"
 #include "nexting/io/binary.hpp"
 #include "nexting/io/checkpoint.hpp"
 #include "nexting/learn/learner_bank.hpp"
@@ -34,7 +34,7 @@ namespace critterbot_nexting {
 inline const char* checkpoint_file_name = "checkpoint.ckpt";
 
 /// The experiment a checkpoint belongs to, as text: its hash is the checkpoint's layout hash.
-inline std::string experiment_identity(const options& opt, const nexting::runtime_tile_coder& coder,
+inline std::string experiment_identity(const options& opt, const nexting::tile_coder& coder,
                                        const std::vector<std::size_t>& targets, std::size_t gvfs) {
   std::ostringstream text;
   text << "critterbot_nexting seed " << opt.seed << " scalar " << (opt.use_double ? "float64" : "float32")

@@ -137,7 +137,7 @@ struct run_summary {
 template <class Scalar>
 void write_manifest(const std::filesystem::path& folder, const options& opt, const run_identity& identity,
                     const std::string& source,
-                    const nexting::runtime_tile_coder& coder, const nexting::learner_bank<Scalar>& bank,
+                    const nexting::tile_coder& coder, const nexting::learner_bank<Scalar>& bank,
                     const std::vector<std::size_t>& targets, const std::vector<std::size_t>& recorded,
                     const run_summary& summary) {
   using json = nlohmann::ordered_json;

@@ -3,7 +3,7 @@
 #include <sstream>
 
 #include "common.hpp"
-#include "nexting/features/runtime_tile_coder.hpp"
+#include "nexting/features/tile_coder.hpp"
 
 namespace nexting::python {
 
@@ -11,7 +11,7 @@ namespace {
 
 /// The coder and a lock: encode() keeps per-input clamp counts, and batches run without the GIL.
 struct py_tile_coder {
-  runtime_tile_coder coder;
+  tile_coder coder;
   sparse_features phi;
   std::mutex busy;
 

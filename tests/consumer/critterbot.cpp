@@ -5,7 +5,7 @@
 
 int main() {
   namespace cb = nexting::critterbot;
-  const nexting::runtime_tile_coder coder = cb::make_tile_coder(1);
+  const nexting::tile_coder coder = cb::make_tile_coder(1);
   std::printf("critterbot: %zu sensors, n = %zu, %zu active\n", cb::sensor_count, coder.dimension(),
               coder.active_count());
   return coder.dimension() == cb::paper_feature_count && coder.active_count() == cb::paper_active_count ? 0 : 1;

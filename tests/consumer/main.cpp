@@ -6,7 +6,7 @@
 
 int main() {
   using namespace nexting;
-  runtime_tile_coder coder({{0.0, 1.0}}, {tiling_spec::strip(4, 2, {0})});
+  tile_coder coder({{0.0, 1.0}}, {tiling_spec::strip(4, 2, {0})});
   learner_bank<double> bank(coder.dimension(), 1, trace_group::constant(0.5, 0.9), td_lambda{0.1});
   Eigen::VectorXd x(1);
   x << 0.3;

@@ -10,7 +10,7 @@
 #include <set>
 #include <vector>
 
-#include "nexting/features/runtime_tile_coder.hpp"
+#include "nexting/features/tile_coder.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace nexting;
@@ -25,7 +25,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.bias = mode & 1;
   options.hash_memory = (mode & 2) ? 16 + (mode >> 4) : 0;
   try {
-    runtime_tile_coder coder(ranges, {tiling_spec::strip(1 + (mode >> 5), 3, {0, 1}), tiling_spec::joint(5, 2, {{0, 1}})},
+    tile_coder coder(ranges, {tiling_spec::strip(1 + (mode >> 5), 3, {0, 1}), tiling_spec::joint(5, 2, {{0, 1}})},
                              options);
     sparse_features phi;
     for (std::size_t k = 4; k + 1 < values.size(); k += 2) {

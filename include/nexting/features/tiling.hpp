@@ -1,5 +1,5 @@
 #pragma once
-// Tiling specifications and the layout arithmetic shared by the compile-time and runtime tile coders.
+// Tiling specifications and the layout arithmetic of the tile coder.
 //
 // A tiling covers the unit interval u ∈ [0, 1] of one input (strip) or the unit square of two inputs
 // (joint) with R intervals per dimension. Each interval is 1/(R−1) of the range wide and the grid is
@@ -8,8 +8,7 @@
 // table gives its n = 6065 exactly (see docs/architecture.md).
 //
 // In the exact layout each (spec, tiled unit, tiling) owns a contiguous block of R or R² indices, so
-// no two tiles collide. Both coders run the same encode_* functions below, the compile-time coder
-// with std::integral_constant resolution and tiling counts, so they give identical features.
+// no two tiles collide.
 
 #include <array>
 #include <cmath>
@@ -41,7 +40,7 @@ inline double to_unit_interval(double x, const input_range& range, std::uint64_t
 }
 }  // namespace detail
 
-/// Options shared by both tile coders.
+/// Options of the tile coder.
 struct tile_coder_options {
   /// Seeds the random offsets of every tiling (and the hash). The same seed gives the same features.
   std::uint64_t seed = 0;
@@ -52,7 +51,7 @@ struct tile_coder_options {
   std::size_t hash_memory = 0;
 };
 
-/// One tiling specification, usable at runtime (Python, config files, the Critterbot adapter).
+/// One tiling specification (from C++, Python, a configuration file or the Critterbot adapter).
 struct tiling_spec {
   enum class kind { strip, joint };
 
@@ -88,30 +87,6 @@ struct tiling_spec {
   friend bool operator==(const tiling_spec& a, const tiling_spec& b) {
     return a.type == b.type && a.resolution == b.resolution && a.tilings == b.tilings && a.inputs == b.inputs;
   }
-};
-
-/// Compile-time strip tilings: R intervals, T tilings, for each listed input.
-template <std::size_t Resolution, std::size_t Tilings>
-struct strip {
-  static_assert(Resolution >= 1, "a strip tiling needs at least one interval");
-  static_assert(Tilings >= 1, "a strip specification needs at least one tiling");
-  static constexpr std::size_t resolution = Resolution;
-  static constexpr std::size_t tilings = Tilings;
-  std::vector<std::size_t> inputs;
-
-  tiling_spec spec() const { return tiling_spec::strip(Resolution, Tilings, inputs); }
-};
-
-/// Compile-time joint tilings: an R×R grid, T tilings, for each listed pair of inputs.
-template <std::size_t Resolution, std::size_t Tilings>
-struct joint {
-  static_assert(Resolution >= 1, "a joint tiling needs at least one interval per dimension");
-  static_assert(Tilings >= 1, "a joint specification needs at least one tiling");
-  static constexpr std::size_t resolution = Resolution;
-  static constexpr std::size_t tilings = Tilings;
-  std::vector<std::array<std::size_t, 2>> pairs;
-
-  tiling_spec spec() const { return tiling_spec::joint(Resolution, Tilings, pairs); }
 };
 
 namespace detail {
@@ -173,33 +148,29 @@ inline tiling_plan make_plan(const std::vector<tiling_spec>& layout, std::size_t
 }
 
 /// The interval of u ∈ [0, 1] in a tiling of R intervals shifted by offset ∈ [0, 1).
-template <class Resolution>
-inline std::size_t tile_of(double u, Resolution resolution, double offset) noexcept {
-  const std::size_t r = resolution;
+inline std::size_t tile_of(double u, std::size_t r, double offset) noexcept {
   const auto tile = static_cast<std::size_t>(u * static_cast<double>(r - 1) + offset);
   return tile < r ? tile : r - 1;  // (R−1) + o can round up to R
 }
 
 /// Emits the active exact indices of a strip spec. `unit` holds every input mapped to [0, 1].
-template <class Resolution, class Tilings, class Emit>
-inline void encode_strip(const std::vector<std::size_t>& inputs, Resolution resolution, Tilings tilings,
-                         std::size_t base, const double* offset, const double* unit, Emit&& emit) {
-  const std::size_t r = resolution, t_count = tilings;
+template <class Emit>
+inline void encode_strip(const std::vector<std::size_t>& inputs, std::size_t r, std::size_t t_count, std::size_t base,
+                         const double* offset, const double* unit, Emit&& emit) {
   for (std::size_t k = 0; k < inputs.size(); ++k) {
     const double u = unit[inputs[k]];
-    for (std::size_t t = 0; t < t_count; ++t, ++offset, base += r) emit(base + tile_of(u, resolution, *offset));
+    for (std::size_t t = 0; t < t_count; ++t, ++offset, base += r) emit(base + tile_of(u, r, *offset));
   }
 }
 
 /// Emits the active exact indices of a joint spec: tile (a, b) of the R×R grid is a·R + b.
-template <class Resolution, class Tilings, class Emit>
-inline void encode_joint(const std::vector<std::size_t>& inputs, Resolution resolution, Tilings tilings,
-                         std::size_t base, const double* offset, const double* unit, Emit&& emit) {
-  const std::size_t r = resolution, t_count = tilings;
+template <class Emit>
+inline void encode_joint(const std::vector<std::size_t>& inputs, std::size_t r, std::size_t t_count, std::size_t base,
+                         const double* offset, const double* unit, Emit&& emit) {
   for (std::size_t k = 0; k < inputs.size(); k += 2) {
     const double u = unit[inputs[k]], w = unit[inputs[k + 1]];
     for (std::size_t t = 0; t < t_count; ++t, offset += 2, base += r * r)
-      emit(base + tile_of(u, resolution, offset[0]) * r + tile_of(w, resolution, offset[1]));
+      emit(base + tile_of(u, r, offset[0]) * r + tile_of(w, r, offset[1]));
   }
 }
 

@@ -23,7 +23,6 @@
 
 #include "nexting/core/check.hpp"
 #include "nexting/critterbot/sensors.hpp"
-#include "nexting/features/runtime_tile_coder.hpp"
 #include "nexting/features/tile_coder.hpp"
 #include "nexting/features/tiling.hpp"
 #include "nexting/gvf/cumulant.hpp"
@@ -82,13 +81,6 @@ inline std::vector<tiling_spec> paper_layout() {
   };
 }
 
-/// paper_layout() with its resolutions and tiling counts as template arguments, so that the encode
-/// loops unroll (docs/performance.md measures what that buys). Same φ as make_tile_coder.
-using paper_fixed_tile_coder =
-    tile_coder<strip<8, 8>, strip<2, 4>, joint<4, 4>, joint<4, 4>, strip<4, 8>, joint<4, 1>, strip<8, 6>, strip<4, 1>,
-               joint<8, 1>, joint<8, 1>, strip<8, 2>, strip<8, 8>, strip<8, 8>, strip<8, 8>, strip<8, 4>, joint<8, 8>,
-               strip<8, 2>, strip<8, 2>, strip<4, 4>, strip<2, 4>, strip<6, 4>>;
-
 /// Each sensor's raw limits (sensors.hpp) as the tile coder's input ranges: the paper's normalisation.
 inline std::vector<input_range> sensor_ranges() {
   std::vector<input_range> ranges;
@@ -98,20 +90,13 @@ inline std::vector<input_range> sensor_ranges() {
 
 /// The tile coder of the paper: the layout above over the 53 raw readings, each mapped to [0, 1] from its
 /// range (the sensor limits unless given, e.g. ranges measured from a log), with a bias feature.
-inline runtime_tile_coder make_tile_coder(std::uint64_t seed, std::vector<input_range> ranges = sensor_ranges()) {
+inline tile_coder make_tile_coder(std::uint64_t seed, std::vector<input_range> ranges = sensor_ranges()) {
   nexting::detail::require(ranges.size() == sensor_count, "critterbot: got ", ranges.size(), " input ranges, expected ",
                            sensor_count, " (one per sensor)");
   tile_coder_options options;
   options.seed = seed;
   options.bias = true;
-  return runtime_tile_coder(std::move(ranges), paper_layout(), options);
-}
-
-/// The paper's tile coder as paper_fixed_tile_coder.
-inline paper_fixed_tile_coder make_fixed_tile_coder(std::uint64_t seed, std::vector<input_range> ranges = sensor_ranges()) {
-  nexting::detail::require(ranges.size() == sensor_count, "critterbot: got ", ranges.size(), " input ranges, expected ",
-                           sensor_count, " (one per sensor)");
-  return paper_fixed_tile_coder::from_layout(std::move(ranges), paper_layout(), tile_coder_options{seed, true, 0});
+  return tile_coder(std::move(ranges), paper_layout(), options);
 }
 
 /// What to do with a reading that is NaN or infinite (a sensor glitch, a dropped value).
@@ -240,14 +225,14 @@ inline nexting_horde make_paper_horde(const std::vector<std::size_t>& feature_ta
 
 /// The paper's experiment composed: its tile coder, questions and TD(λ) learner bank.
 template <class Scalar>
-using nexting_pipeline = pipeline<runtime_tile_coder, nexting_horde, learner_bank<Scalar>>;
+using nexting_pipeline = pipeline<tile_coder, nexting_horde, learner_bank<Scalar>>;
 
 /// The paper's pipeline with this seed (tilings and the 487 feature targets): n = 6065, 2160 GVFs and,
 /// with with_power, section 6's power GVF. ranges default to the sensor limits.
 template <class Scalar>
 nexting_pipeline<Scalar> make_paper_pipeline(std::uint64_t seed, std::vector<input_range> ranges = sensor_ranges(),
                                              bool with_power = true) {
-  runtime_tile_coder coder = make_tile_coder(seed, std::move(ranges));
+  tile_coder coder = make_tile_coder(seed, std::move(ranges));
   nexting_horde questions = make_paper_horde(choose_feature_targets(coder.dimension(), seed), with_power, coder.dimension());
   return nexting_pipeline<Scalar>(std::move(coder), std::move(questions), paper_td_lambda());
 }
