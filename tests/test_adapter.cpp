@@ -174,3 +174,29 @@ TEST_CASE("missing sensor readings: an error naming the sensor and step, or held
   CHECK(copy.held_counts()[0] == 2);
 }
 
+
+TEST_CASE("measure_ranges: each sensor's span in the readings, or its limits where it never changes",
+          "[adapter][errors]") {
+  Eigen::MatrixXd rows = Eigen::MatrixXd::Constant(4, cb::sensor_count, 3.0);
+  rows.col(cb::index::thermal) << 14700, 14750, 14690, 14720;
+  rows(2, cb::index::light) = std::numeric_limits<double>::quiet_NaN();  // ignored
+  rows.col(cb::index::light) << 10, 20, 0, 5;
+  rows(2, cb::index::light) = std::numeric_limits<double>::infinity();
+  const cb::measured_ranges m = cb::measure_ranges(rows);
+  CHECK(m.measured_from[cb::index::thermal]);
+  CHECK(m.ranges[cb::index::thermal].lo == 14690);
+  CHECK(m.ranges[cb::index::thermal].hi == 14750);
+  CHECK(m.ranges[cb::index::light].lo == 5);   // the infinite reading left out
+  CHECK(m.ranges[cb::index::light].hi == 20);
+  CHECK_FALSE(m.measured_from[0]);             // constant: keeps its limits
+  CHECK(m.ranges[0].lo == cb::sensors()[0].lo);
+  CHECK(m.ranges[0].hi == cb::sensors()[0].hi);
+  // A coder over them scales Thermal's span to [0, 1]: the middle reading is 0.5.
+  tile_coder coder = cb::make_tile_coder(1, m.ranges);
+  Eigen::VectorXd x = rows.row(0).transpose();
+  x[cb::index::light] = 10;
+  x[cb::index::thermal] = 14720;
+  coder.encode(x);
+  CHECK(coder.scaled()[cb::index::thermal] == Approx(0.5));
+  CHECK_THROWS_WITH(cb::measure_ranges(Eigen::MatrixXd::Zero(3, 52)), Catch::Contains("52 columns, expected one per sensor"));
+}

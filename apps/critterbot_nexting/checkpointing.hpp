@@ -40,7 +40,12 @@ inline std::string experiment_identity(const options& opt, const nexting::tile_c
   text << "critterbot_nexting seed " << opt.seed << " scalar " << (opt.use_double ? "float64" : "float32")
        << " source " << (opt.log.empty() ? std::string("simulator") : "log " + opt.log)
        << (opt.hold_long_gaps ? " long gaps held" : "") << " gvfs " << gvfs
-       << " n " << coder.dimension() << " layout";
+       << " n " << coder.dimension();
+  if (!opt.ranges.empty()) {  // the default (the sensor limits) leaves the identity as it was
+    text << " ranges";
+    for (const auto& r : coder.ranges()) text << " " << r.lo << ":" << r.hi;
+  }
+  text << " layout";
   for (const auto& spec : coder.layout()) {
     text << " " << (spec.type == nexting::tiling_spec::kind::strip ? 's' : 'j') << spec.resolution << "x"
          << spec.tilings << ":";
@@ -60,6 +65,7 @@ struct run_state {
   std::vector<float> light_predictions[4];
   std::vector<double> last_reading;         // the missing-value policy's held readings
   std::vector<std::uint64_t> held;
+  std::vector<double> seen_lo, seen_hi;     // each sensor's least and largest reading so far
 
   std::string encode() const {
     nexting::io::byte_writer out;
@@ -70,6 +76,8 @@ struct run_state {
     for (const auto& p : light_predictions) out.put_vector(p);
     out.put_vector(last_reading);
     out.put_vector(held);
+    out.put_vector(seen_lo);
+    out.put_vector(seen_hi);
     return std::move(out.bytes());
   }
   static run_state decode(const std::string& bytes) {
@@ -83,6 +91,8 @@ struct run_state {
     for (auto& p : s.light_predictions) p = in.get_vector<float>(most, "the light predictions");
     s.last_reading = in.get_vector<double>(nexting::critterbot::sensor_count, "the last readings");
     s.held = in.get_vector<std::uint64_t>(nexting::critterbot::sensor_count, "the held counts");
+    s.seen_lo = in.get_vector<double>(nexting::critterbot::sensor_count, "the least readings");
+    s.seen_hi = in.get_vector<double>(nexting::critterbot::sensor_count, "the largest readings");
     in.finish();
     nexting::require(s.step_us.size() == s.steps_done && s.light.size() == s.steps_done + 1,
                              "checkpoint section 'run' is inconsistent: ", s.steps_done, " steps but ",
@@ -102,6 +112,13 @@ inline std::string encode_options(const options& opt) {
   out.put<std::uint8_t>(opt.realtime);
   out.put<std::uint8_t>(opt.hold_missing);
   out.put<std::uint8_t>(opt.hold_long_gaps);
+  out.put_string(opt.ranges_from);
+  out.put<std::uint64_t>(opt.ranges.size());
+  for (std::size_t s = 0; s < opt.ranges.size(); ++s) {
+    out.put(opt.ranges[s].lo);
+    out.put(opt.ranges[s].hi);
+    out.put<std::uint8_t>(opt.measured_range[s]);
+  }
   return std::move(out.bytes());
 }
 
@@ -117,6 +134,20 @@ inline options resumed_options(const options& given, const nexting::io::checkpoi
   const bool realtime = in.get<std::uint8_t>("realtime") != 0;
   o.hold_missing = in.get<std::uint8_t>("the missing-value policy") != 0;
   o.hold_long_gaps = in.get<std::uint8_t>("the long-gap policy") != 0;
+  o.ranges_from = in.get_string(4096, "the ranges' log");
+  nexting::require(given.ranges_from.empty() || given.ranges_from == o.ranges_from,
+                   "--ranges-from: a resumed run keeps the ranges it started with (from ",
+                   o.ranges_from.empty() ? std::string("the sensor limits") : o.ranges_from, ")");
+  const auto count = in.get<std::uint64_t>("the range count");
+  nexting::require(count == 0 || count == nexting::critterbot::sensor_count,
+                   "checkpoint section 'options' has ", count, " input ranges");
+  o.ranges.clear();
+  o.measured_range.clear();
+  for (std::uint64_t s = 0; s < count; ++s) {
+    const double lo = in.get<double>("a range"), hi = in.get<double>("a range");
+    o.ranges.push_back({lo, hi});
+    o.measured_range.push_back(in.get<std::uint8_t>("a range's origin") != 0);
+  }
   in.finish();
   if (!given.steps_given) o.steps = static_cast<long>(steps);
   o.realtime = given.realtime || realtime;

@@ -6,6 +6,9 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <vector>
+
+#include <nexting/features/tiling.hpp>
 
 namespace critterbot_nexting {
 
@@ -28,6 +31,10 @@ struct options {
   bool hold_missing = false;  // --missing hold: keep a sensor's last reading when one is NaN or infinite
   bool hold_long_gaps = false;  // --long-gaps hold: hold a log's readings across a gap over 1 s, cut to 1 s
   std::string resume;         // a run folder to continue from its checkpoint
+  std::string ranges_from;    // a .crtrlog log to measure the tile coder's input ranges from
+  // The tile coder's input ranges: empty for the sensor limits, else measured (main) or from the checkpoint.
+  std::vector<nexting::input_range> ranges;
+  std::vector<bool> measured_range;  // per sensor, when ranges is set: measured, or the sensor's limits kept
 };
 
 /// The options of argv, parsed by CLI11 (--steps 50 and --steps=50 alike). Returns the exit code for
@@ -76,6 +83,9 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
   app.add_option("--checkpoint-every", o.checkpoint_every,
                  "save RUN/checkpoint.ckpt every N steps and at the end (atomically)")
       ->check(count);
+  app.add_option("--ranges-from", o.ranges_from,
+                 "scale each sensor from its [min, max] in this .crtrlog log instead of its raw limits (a sensor "
+                 "that never changes there keeps its limits); the manifest records the ranges and the share used");
   app.add_option("--resume", o.resume,
                  "continue the run folder RUN from its checkpoint, with its seed, source and precision, up to --steps "
                  "in all (default: the run's own); not evaluated");

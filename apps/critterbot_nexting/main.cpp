@@ -8,7 +8,9 @@
 // run() reads as the job does: open (a fresh run, or resume one from its checkpoint), learn (the step
 // loop), finish (the files after the loop), evaluate (the report), then the manifest.
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -50,6 +52,8 @@ struct job {
   Eigen::Vector3d action;
   std::vector<float> row, step_us;
   light_tracker light;
+  std::vector<double> seen_lo = std::vector<double>(cb::sensor_count, INFINITY),
+                      seen_hi = std::vector<double>(cb::sensor_count, -INFINITY);
   long overruns = 0;
   std::unique_ptr<online_analysis<Scalar>> analysis;
   bool resumed = false;
@@ -69,7 +73,8 @@ std::unique_ptr<job<Scalar>> make_job(const options& opt, bool resume, run_ident
     if (!opt.steps_given || input->remaining() < steps) steps = input->remaining();
     nexting::require(steps > 0, opt.log, ": the log has no step to learn from");
   }
-  cb::nexting_pipeline<Scalar> pipeline = cb::make_paper_pipeline<Scalar>(opt.seed);
+  cb::nexting_pipeline<Scalar> pipeline =
+      cb::make_paper_pipeline<Scalar>(opt.seed, opt.ranges.empty() ? cb::sensor_ranges() : opt.ranges);
   std::vector<std::size_t> targets = cb::choose_feature_targets(pipeline.coder().dimension(), opt.seed);
   const std::vector<std::size_t> recorded = recorded_gvfs();  // all sensor GVFs and the power GVF
   const nexting::io::checkpoint_header layout{
@@ -79,7 +84,17 @@ std::unique_ptr<job<Scalar>> make_job(const options& opt, bool resume, run_ident
       opt, std::move(identity), std::move(input), steps, std::move(targets), recorded, std::move(pipeline), layout,
       {}, {}, {}, {}, {}, cb::missing_values(opt.hold_missing ? cb::missing_policy::hold : cb::missing_policy::error),
       Eigen::VectorXd(cb::sensor_count), Eigen::Vector3d::Zero(), std::vector<float>(recorded.size(), 0.0f), {},
-      light_tracker(steps), 0, nullptr, resume});
+      light_tracker(steps), std::vector<double>(cb::sensor_count, INFINITY),
+      std::vector<double>(cb::sensor_count, -INFINITY), 0, nullptr, resume});
+}
+
+/// Widens each sensor's seen range by the readings of one observation (for the manifest's share used).
+template <class Scalar>
+void see(job<Scalar>& j) {
+  for (std::size_t s = 0; s < cb::sensor_count; ++s) {
+    j.seen_lo[s] = std::min(j.seen_lo[s], j.raw[static_cast<Eigen::Index>(s)]);
+    j.seen_hi[s] = std::max(j.seen_hi[s], j.raw[static_cast<Eigen::Index>(s)]);
+  }
 }
 
 /// Before a resumed run cuts its row files back: each must start with the rows its checkpoint was saved with.
@@ -167,6 +182,8 @@ std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::che
                        state.held);
     j->step_us = state.step_us;
     j->overruns = static_cast<long>(state.overruns);
+    j->seen_lo = state.seen_lo;
+    j->seen_hi = state.seen_hi;
     j->light.restore(std::move(state.light), state.light_predictions);
     std::printf("  resumed from %s after %llu steps\n", (j->folder / checkpoint_file_name).string().c_str(),
                 static_cast<unsigned long long>(state.steps_done));
@@ -179,6 +196,7 @@ std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::che
   j->input->next(j->raw, j->action);
   j->missing.apply(j->raw, 0);
   j->pipeline.start(j->raw);
+  see(*j);
   j->sensor_file.append(j->raw.data());
   j->prediction_file.append(j->row.data());  // v_0 = 0: θ starts at zero
   j->light.observe(j->pipeline.scaled(), j->row);
@@ -201,6 +219,8 @@ void save_checkpoint(job<Scalar>& j, long steps_done) {
   state.steps_done = static_cast<std::uint64_t>(steps_done);
   state.last_reading.assign(j.missing.last().data(), j.missing.last().data() + j.missing.last().size());
   state.held = j.missing.held_counts();
+  state.seen_lo = j.seen_lo;
+  state.seen_hi = j.seen_hi;
   state.overruns = static_cast<std::uint64_t>(j.overruns);
   state.step_us = j.step_us;
   state.light = j.light.light();
@@ -240,6 +260,7 @@ double learn(job<Scalar>& j) {
     const auto after = clock_type::now();
     j.step_us.push_back(static_cast<float>(std::chrono::duration<double, std::micro>(after - before).count()));
     if (j.analysis) j.analysis->after_step(p, j.raw);  // not part of the step's time
+    see(j);
 
     for (std::size_t k = 0; k < j.recorded.size(); ++k) j.row[k] = static_cast<float>(p.predictions()[j.recorded[k]]);
     j.sensor_file.append(j.raw.data());
@@ -320,6 +341,10 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   summary.realtime = j->opt.realtime;
   summary.overruns = j->overruns;
   summary.clamped = j->pipeline.coder().clamp_counts();
+  summary.ranges = j->pipeline.coder().ranges();
+  summary.measured_range = j->opt.measured_range.empty() ? std::vector<bool>(cb::sensor_count, false) : j->opt.measured_range;
+  summary.seen_lo = j->seen_lo;
+  summary.seen_hi = j->seen_hi;
   summary.held = j->missing.held_counts();
   summary.light = j->light.evaluate();
   if (stopped_by != 0) summary.interrupted_by = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
@@ -350,6 +375,11 @@ int main(int argc, char** argv) {
       const run_identity identity = read_run_identity(opt.resume);
       require_same_run(identity, run_identity::decode(resume.section("identity")), opt.resume);
       return opt.use_double ? run<double>(opt, &resume, identity) : run<float>(opt, &resume, identity);
+    }
+    if (!opt.ranges_from.empty()) {
+      const cb::measured_ranges measured = ranges_from_log(opt.ranges_from, opt.skip_malformed);
+      opt.ranges = measured.ranges;
+      opt.measured_range = measured.measured_from;
     }
     return opt.use_double ? run<double>(opt, nullptr, {}) : run<float>(opt, nullptr, {});
   } catch (const std::exception& e) {

@@ -114,6 +114,9 @@ struct run_summary {
   bool realtime = false;
   long overruns = 0;
   std::vector<std::uint64_t> clamped;
+  std::vector<nexting::input_range> ranges;  // the tile coder's, per sensor
+  std::vector<bool> measured_range;          // per sensor: measured (--ranges-from) rather than its limits
+  std::vector<double> seen_lo, seen_hi;      // the least and largest reading of each sensor in the run
   std::vector<std::uint64_t> held;  // readings that were NaN or infinite and held (--missing hold)
   std::vector<prediction_error> light;
   std::string interrupted_by;  // "SIGINT" or "SIGTERM" when a signal stopped the run before its last step
@@ -179,9 +182,19 @@ void write_manifest(const std::filesystem::path& folder, const options& opt, con
   json sensors = json::array();
   for (std::size_t s = 0; s < cb::sensor_count; ++s) {
     const auto& info = cb::sensors()[s];
-    sensors.push_back({{"name", info.name}, {"lo", info.lo}, {"hi", info.hi}, {"clamped", summary.clamped[s]}});
+    const nexting::input_range& range = summary.ranges[s];
+    const bool seen = summary.seen_lo[s] <= summary.seen_hi[s];
+    sensors.push_back({{"name", info.name},
+                       {"lo", range.lo},
+                       {"hi", range.hi},
+                       {"range_from", summary.measured_range[s] ? "measured" : "sensor limits"},
+                       {"limits", {info.lo, info.hi}},
+                       {"seen", seen ? json{summary.seen_lo[s], summary.seen_hi[s]} : json(nullptr)},
+                       {"share_used", seen ? json((summary.seen_hi[s] - summary.seen_lo[s]) / (range.hi - range.lo)) : json(nullptr)},
+                       {"clamped", summary.clamped[s]}});
   }
   j["sensors"] = sensors;
+  j["ranges_from"] = opt.ranges_from.empty() ? json("sensor limits") : json(opt.ranges_from);
   json layout = json::array();
   for (const auto& spec : coder.layout())
     layout.push_back({{"type", spec.type == nexting::tiling_spec::kind::strip ? "strip" : "joint"},

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstdio>
+#include <nexting/critterbot/adapter.hpp>
 #include <nexting/critterbot/crtrlog.hpp>
 #include <nexting/critterbot/pen_simulator.hpp>
 #include <nexting/core/check.hpp>
@@ -104,5 +105,17 @@ class log_source : public source {
   Eigen::Index next_ = 0, skipped_ = 0;
   std::size_t skipped_lines_ = 0;
 };
+
+/// The tile coder's input ranges measured from a .crtrlog log (--ranges-from), over its samples at 10 Hz;
+/// a long gap in it only holds the readings, as the ranges need nothing else.
+inline cb::measured_ranges ranges_from_log(const std::string& path, bool skip_malformed) {
+  cb::crtrlog_options options;
+  options.skip_malformed = skip_malformed;
+  cb::resample_options resampling;
+  resampling.long_gaps = cb::long_gap_policy::hold;
+  const cb::resampled_log log = cb::resample_10hz(cb::to_sensors(cb::read_crtrlog(path, options)), resampling);
+  nexting::require(log.values.rows() > 0, path, ": no sample to measure the ranges from");
+  return cb::measure_ranges(log.values);
+}
 
 }  // namespace critterbot_nexting

@@ -22,6 +22,7 @@ from ._nexting.critterbot import (
     feature_gvf,
     light_saturation_gamma,
     log_columns,
+    measure_ranges,
     motor_power,
     normalise,
     paper_active_count,
@@ -44,7 +45,7 @@ from .horde import Horde
 
 __all__ = [
     "CrtrLog", "MissingValues", "PenSimulator", "ResampledLog", "SensorLog", "choose_feature_targets",
-    "feature_gvf", "light_saturation_gamma", "load_log", "log_columns", "motor_power", "normalise", "paper_active_count",
+    "feature_gvf", "light_saturation_gamma", "load_log", "log_columns", "measure_ranges", "motor_power", "normalise", "paper_active_count",
     "paper_alpha", "paper_feature_count", "paper_feature_targets", "paper_gammas", "paper_gvf_count",
     "paper_horde", "paper_lambda", "paper_layout", "power_gvf", "read_crtrlog", "resample_10hz",
     "sensor_count", "sensor_groups", "sensor_gvf", "sensor_index", "sensor_limits", "sensor_names",

@@ -168,6 +168,29 @@ void bind_critterbot(py::module_& m) {
       "Raw readings (53, or T x 53) scaled to [0, 1] from the sensor limits and clamped, exactly as the paper's "
       "tile coder scales them: the values its sensor questions predict. A new array of the same shape.");
 
+  m.def(
+      "measure_ranges",
+      [](const py::handle& raw) {
+        auto a = sensor_rows(raw, "raw");
+        const std::size_t rows = row_count(a);
+        detail::require(rows > 0, "measure_ranges: raw has no rows");
+        const cb::measured_ranges measured = cb::measure_ranges(  // quick: with the GIL, on the caller's array
+            Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+                a.data(), static_cast<Eigen::Index>(rows), cb::sensor_count));
+        py::array_t<double> ranges({static_cast<py::ssize_t>(cb::sensor_count), py::ssize_t{2}});
+        py::array_t<bool> from(static_cast<py::ssize_t>(cb::sensor_count));
+        for (std::size_t i = 0; i < cb::sensor_count; ++i) {
+          ranges.mutable_at(i, 0) = measured.ranges[i].lo;
+          ranges.mutable_at(i, 1) = measured.ranges[i].hi;
+          from.mutable_at(i) = measured.measured_from[i];
+        }
+        return py::make_tuple(ranges, from);
+      },
+      py::arg("raw"),
+      "Input ranges measured from raw readings (T x 53: a log, a calibration run), as RLPark's extractRanges: each "
+      "sensor's [min, max] over its finite readings, or its limits when it never changes there. Returns (ranges, "
+      "measured): a 53 x 2 array for tile_coder(seed, ranges) and which sensors were measured.");
+
   py::class_<cb::missing_values>(m, "MissingValues",
                                  "What to do with NaN or infinite raw readings: policy 'error' (raise, naming the "
                                  "sensor and the step) or 'hold' (keep the sensor's last finite reading, and count it).")

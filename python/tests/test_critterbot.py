@@ -156,3 +156,28 @@ assert r.long_gaps == 1 and r.cut_ms > 998e6 and r.times[-1] > 1e12 and (np.diff
 """
     result = subprocess.run([sys.executable, "-c", "import numpy as np\n" + script], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr + result.stdout
+
+
+def test_ranges_measured_on_one_half_of_the_log_use_the_features_of_the_other(critterbot_log):
+    """The sensor limits waste features on the real log: with them, over 100 of the 457 active slots never
+    change in its second half. Ranges measured on the first half (RLPark's extractRanges) leave a handful,
+    at the cost of clamping the readings that leave them."""
+    raw = cb.load_log(critterbot_log)
+    first, second = raw[: len(raw) // 2], raw[len(raw) // 2:]
+
+    def frozen_slots(coder):
+        phis = coder.encode_batch(second)
+        return int((phis == phis[0]).all(axis=0).sum())
+
+    ranges, measured = cb.measure_ranges(first)
+    assert ranges.shape == (53, 2) and measured.dtype == bool
+    assert not measured[cb.sensor_index("OverheatingFlag")]  # never changes: keeps its limits
+    np.testing.assert_array_equal(ranges[~measured], cb.sensor_limits[~measured])
+    np.testing.assert_array_equal(ranges[measured, 0], first.min(axis=0)[measured])
+    over_limits, over_measured = frozen_slots(cb.tile_coder(1)), frozen_slots(measured_coder := cb.tile_coder(1, ranges))
+    assert over_limits > 100 and over_measured < 20
+    assert measured_coder.clamp_counts.sum() > 0
+    with pytest.raises(ValueError, match="no rows"):
+        cb.measure_ranges(np.zeros((0, 53)))
+    with pytest.raises(ValueError):
+        cb.measure_ranges(np.zeros((5, 52)))

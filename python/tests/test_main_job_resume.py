@@ -179,3 +179,41 @@ def test_a_signal_stops_the_run_cleanly_and_it_resumes_bit_for_bit(program, tmp_
     for name in FILES:
         np.testing.assert_array_equal(np.load(stopped / name), np.load(tmp_path / "full" / name), err_msg=name)
     assert json.loads((stopped / "manifest.json").read_text())["status"] == "complete"
+
+
+def test_ranges_measured_from_a_log_are_used_recorded_and_kept_by_a_resumed_run(program, tmp_path, critterbot_log):
+    log = str(critterbot_log)
+    assert main_job(program, tmp_path, "--name", "limits", "--steps", "400").returncode == 0
+    assert main_job(program, tmp_path, "--name", "full", "--steps", "400", "--ranges-from", log).returncode == 0
+    limits = json.loads((tmp_path / "limits" / "manifest.json").read_text())
+    full = json.loads((tmp_path / "full" / "manifest.json").read_text())
+    assert limits["ranges_from"] == "sensor limits" and full["ranges_from"] == log
+    by_name = {s["name"]: s for s in full["sensors"]}
+    thermal, flag = by_name["Thermal0"], by_name["OverheatingFlag"]
+    assert thermal["range_from"] == "measured" and thermal["limits"] == [0, 65535]
+    assert 14000 < thermal["lo"] < thermal["hi"] < 16000  # the log's own span, not the 16-bit range
+    assert flag["range_from"] == "sensor limits" and flag["lo"] == 0 and flag["hi"] == 1  # it never changes there
+    share = {s["name"]: s["share_used"] for s in limits["sensors"]}
+    assert share["Thermal0"] < 0.02 < share["IRDistance0"]  # the simulator barely moves Thermal in 16 bits
+    # Other ranges, other features: the predictions differ from the run over the sensor limits.
+    assert not np.array_equal(np.load(tmp_path / "limits" / "predictions.npy"),
+                              np.load(tmp_path / "full" / "predictions.npy"))
+
+    # A resumed run takes its ranges from the checkpoint, not from the log (which could have changed).
+    assert main_job(program, tmp_path, "--name", "part", "--steps", "200", "--ranges-from", log,
+                    "--checkpoint-every", "100").returncode == 0
+    other = main_job(program, tmp_path, "--resume", str(tmp_path / "part"), "--steps", "400", "--ranges-from", "x.crtrlog")
+    assert other.returncode == 1 and "a resumed run keeps the ranges it started with" in other.stderr
+    resumed = main_job(program, tmp_path, "--resume", str(tmp_path / "part"), "--steps", "400")
+    assert resumed.returncode == 0, resumed.stderr
+    for name in FILES:
+        np.testing.assert_array_equal(np.load(tmp_path / "part" / name), np.load(tmp_path / "full" / name), err_msg=name)
+    assert json.loads((tmp_path / "part" / "manifest.json").read_text())["sensors"] == full["sensors"]
+
+
+def test_ranges_from_a_bad_log_are_refused_before_the_run_starts(program, tmp_path):
+    bad = tmp_path / "bad.crtrlog"
+    bad.write_text("not a log\n")
+    result = main_job(program, tmp_path, "--name", "r", "--steps", "50", "--ranges-from", str(bad))
+    assert result.returncode == 1 and str(bad) in result.stderr
+    assert not (tmp_path / "r").exists()

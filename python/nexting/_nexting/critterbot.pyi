@@ -7,7 +7,7 @@ import nexting._nexting
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['MissingValues', 'PenSimulator', 'choose_feature_targets', 'feature_gvf', 'light_saturation_gamma', 'log_columns', 'motor_power', 'normalise', 'paper_active_count', 'paper_alpha', 'paper_feature_count', 'paper_feature_targets', 'paper_gammas', 'paper_gvf_count', 'paper_lambda', 'paper_layout', 'power_gvf', 'sensor_count', 'sensor_groups', 'sensor_gvf', 'sensor_index', 'sensor_limits', 'sensor_names']
+__all__: list[str] = ['MissingValues', 'PenSimulator', 'choose_feature_targets', 'feature_gvf', 'light_saturation_gamma', 'log_columns', 'measure_ranges', 'motor_power', 'normalise', 'paper_active_count', 'paper_alpha', 'paper_feature_count', 'paper_feature_targets', 'paper_gammas', 'paper_gvf_count', 'paper_lambda', 'paper_layout', 'power_gvf', 'sensor_count', 'sensor_groups', 'sensor_gvf', 'sensor_index', 'sensor_limits', 'sensor_names']
 class MissingValues:
     """
     What to do with NaN or infinite raw readings: policy 'error' (raise, naming the sensor and the step) or 'hold' (keep the sensor's last finite reading, and count it).
@@ -106,6 +106,10 @@ def feature_gvf(target: int, timescale: int) -> int:
 def light_saturation_gamma(unit: numpy.typing.ArrayLike) -> typing.Any:
     """
     Section 6's gamma: 0.1 when a light sensor is saturated (normalised >= 0.99), else 0.95 (53 -> float, T x 53 -> T values).
+    """
+def measure_ranges(raw: numpy.typing.ArrayLike) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.bool]]:
+    """
+    Input ranges measured from raw readings (T x 53: a log, a calibration run), as RLPark's extractRanges: each sensor's [min, max] over its finite readings, or its limits when it never changes there. Returns (ranges, measured): a 53 x 2 array for tile_coder(seed, ranges) and which sensors were measured.
     """
 def motor_power(unit: numpy.typing.ArrayLike) -> typing.Any:
     """

@@ -13,6 +13,7 @@
 // 457 active features, with no hashing and no collisions.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -86,6 +87,35 @@ inline std::vector<input_range> sensor_ranges() {
   std::vector<input_range> ranges;
   for (const sensor_info& s : sensors()) ranges.push_back({s.lo, s.hi});
   return ranges;
+}
+
+/// Input ranges measured from rows of raw readings (T × 53: a log, a calibration run), as RLPark's
+/// LogFiles.extractRanges does: each sensor's [min, max] over its finite readings. A sensor that never
+/// changes there (or has no finite reading) keeps its limits, since a range of zero width tiles nothing;
+/// measured_from says which sensors were measured.
+struct measured_ranges {
+  std::vector<input_range> ranges;
+  std::vector<bool> measured_from;  // per sensor: true when its range came from the rows
+};
+
+inline measured_ranges measure_ranges(const Eigen::Ref<const Eigen::MatrixXd>& rows) {
+  nexting::detail::require(rows.cols() == static_cast<Eigen::Index>(sensor_count), "critterbot: readings have ",
+                           rows.cols(), " columns, expected one per sensor (", sensor_count, ")");
+  measured_ranges out{sensor_ranges(), std::vector<bool>(sensor_count, false)};
+  for (std::size_t s = 0; s < sensor_count; ++s) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (Eigen::Index t = 0; t < rows.rows(); ++t) {
+      const double x = rows(t, static_cast<Eigen::Index>(s));
+      if (!std::isfinite(x)) continue;
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    if (lo < hi && std::isfinite(hi - lo)) {
+      out.ranges[s] = {lo, hi};
+      out.measured_from[s] = true;
+    }
+  }
+  return out;
 }
 
 /// The tile coder of the paper: the layout above over the 53 raw readings, each mapped to [0, 1] from its

@@ -10,50 +10,10 @@
 //     ...
 //   }
 //
-// The world. A square pen of side pen_size (2 m) with corners (0, 0) and (pen_size, pen_size); the lamp
-// sits at (lamp_x, lamp_y), by default the middle of the edge y = 0. The robot is a disc of radius
-// robot_radius on three omni-wheels at 60°, 300° and 180° from its forward axis (120° apart), so it moves
-// holonomically: forward, sideways and turning at once. Body frame: x forward, y to the left, angles
-// counter-clockwise.
-//
-// The policy (the paper's): with probability random_action_probability a uniformly random action of the
-// seven below; otherwise back up while turning left when the front IRDistance sensor (0) reads above
-// front_threshold (a wall ahead: a corner), else slide right when the right-hand side sensor
-// (IRDistance8, 72° to the right of forward) reads below side_low (too far from the wall), slide left when
-// it reads above side_high (too close), and drive forward otherwise. It keeps the wall on its right, so
-// it goes round the pen counter-clockwise. While the overheating flag is set every command is 0 and the
-// robot stands still until the motors have cooled.
-//
-// Sensors (raw units, rounded to integers like the robot's ADC counts; noise is Gaussian):
-//   IRDistance0-9   rays at 36° steps counter-clockwise from forward, cast to the walls from the body's
-//                   edge: ir_gain / (d + ir_offset) - ir_floor, saturating at 255 within ~4 cm.
-//   Light0-3        front, left, back, right: ambient (a slow Ornstein-Uhlenbeck "daylight" level) plus
-//                   light_gain * ((1 + cos angle) / 2)² / (distance² + lamp_height²); saturates at 1023
-//                   within about 0.4 m of the lamp, i.e. once per loop, as the robot passes it.
-//   IRLight0-7      the lamp in IR, 8 directions 45° apart, weaker (ir_light_gain, a cos² lobe).
-//   Thermal0-7      a forward-looking array (pixels from 35° left to 35° right) around the real log's
-//                   levels (14,690-14,830), with a bump of up to thermal_bump when a pixel faces the lamp.
-//   RotationalVelocity  gyro_gain * turn rate; Mag X/Y/Z from the heading (MagY nearly constant, as in
-//                   the real log); Accel X/Y/Z the body's acceleration (from the motion actually made,
-//                   so bumping into a wall gives a spike) plus gravity on Z, clamped to ±2047.
-//   MotorSpeed0-2   wheel speed: the command through a first-order lag (motor_time_constant), times
-//                   motor_speed_gain, plus noise.  MotorVoltage0-2: the commands.  LastAction0-2: the
-//                   action taken in the step that produced the reading (the previous action from the
-//                   point of view of the next decision); in the real log a[i] and MotorCommand<i> agree
-//                   in ~99% of rows, and so they agree here.
-//   MotorCurrent0-2 current_per_command * |command| + current_per_acceleration * |command - speed|
-//                   (+ stall_current while pushing against a wall) + noise, unsigned bytes.
-//   MotorTemperature0-2  inverted bytes: motor_base_temperature_i - heat_i, where each motor's heat
-//                   follows d heat/dt = heating_gain * current² - heat / cooling_time_constant.
-//   OverheatingFlag set when any motor temperature reads below overheat_temperature (65, the
-//                   firmware's threshold) and cleared once all read at least recover_temperature.
-//
-// Determinism. Every random number comes from one std::mt19937_64, converted with this header's own
-// uniform and Box-Muller normal, so the same seed and options give bit-identical streams with any
-// standard library (given the same <cmath> results and compiler flags: letting the compiler contract
-// a * b + c into FMAs, e.g. clang with -march=native, changes the last bits of the pose).
-// save_state() / restore_state() checkpoint everything (the generator's state too), so a restored
-// simulator continues bit-identically. step() allocates nothing and costs about 1.5 µs.
+// The model of the world, the policy and each sensor, and how the settings were tuned to match the paper,
+// are in docs/pen_simulator.md. Every random number comes from one std::mt19937_64 with this header's
+// own uniform and normal, so a seed gives bit-identical streams with any standard library;
+// save_state() / restore_state() continue bit for bit.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -72,10 +32,8 @@
 
 namespace nexting::critterbot {
 
-/// The simulator's settings. The defaults are tuned so that the behaviour matches the paper: a loop of
-/// the pen about every 40 s, the light saturating once per loop, the motors stopping to cool about every
-/// 14 minutes for about a minute. Lengths in metres, times in seconds, angles in radians, sensor values
-/// in raw units.
+/// The simulator's settings; the defaults match the paper (docs/pen_simulator.md says how). Lengths in
+/// metres, times in seconds, angles in radians, sensor values in raw units.
 struct pen_options {
   // --- The pen and the robot ------------------------------------------------------------------------
   double pen_size = 2.0;  ///< side of the square pen ("approximately two meters on a side")
@@ -90,10 +48,6 @@ struct pen_options {
   double side_low = 50;  ///< keep IRDistance8 within [side_low, side_high] (the paper's 50-200)
   double side_high = 200;
   double front_threshold = 60;  ///< IRDistance0 above this (surface ~25 cm from a wall) means a corner
-  // Tuned: with these speeds a loop takes about 40 s (measured 40.2-40.9 s over 8 seeds × 30,000 steps,
-  // counting only the steps the motors run). The robot ends up crabbing along each wall with its nose
-  // ~25° in (the corner manoeuvre stops turning as soon as the front sensor clears), so it alternates
-  // forward and slide-left steps near the top of the 50-200 band; corners take ~4 s of backing and turning.
   double forward_speed = 0.26;  ///< forward drive, m/s
   double slide_speed = 0.20;    ///< sideways slide, m/s
   double backup_speed = 0.08;   ///< reversing speed while turning at a corner, m/s
@@ -111,17 +65,6 @@ struct pen_options {
   double motor_current_noise = 2.0;
 
   // --- Motor heating and the overheating protection -------------------------------------------------
-  // Each motor's heat h (raw counts below its cool reading) follows dh/dt = heating_gain * I² - h / τ.
-  // Motor 0 carries the most load (it works hardest in the corner manoeuvre: RMS current ~45 counts),
-  // and under the policy its reading settles near 64, right at the firmware's threshold, with the
-  // corners' bursts of current and the sensor noise carrying it below 65 now and then. So the robot
-  // starts cool (~130), the first stop comes after about 30 minutes (measured 28-32 min), and then the
-  // reading saw-tooths between overheat_temperature and recover_temperature: the motors stop about every
-  // 14 minutes (measured mean 14.1 min, sd 1.3 min, 12 seeds × 300,000 steps) for about 50 s (42-54 s).
-  // The hysteresis is narrower than 65 → 100 on purpose: with one time constant, cooling from 65 back
-  // to 100 would take τ ln(64/29) ≈ 6 minutes. The interval is sensitive to the load: a 14:1 run/stop
-  // ratio means the running equilibrium sits only a few percent past the threshold (heating_gain
-  // 6.3e-5 gives ~20 min, 6.6e-5 ~9 min; 6.2e-5 rarely overheats at all).
   double heating_gain = 6.4e-5;          ///< raw counts per second per (current count)²: tuned for ~14 min
   double cooling_time_constant = 480;    ///< τ, s
   double overheat_temperature = 65;      ///< the firmware's threshold: flag when any motor reads below this
