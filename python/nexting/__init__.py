@@ -9,6 +9,8 @@ with numpy in and out. The pieces, in the order a program uses them:
   timescale (a constant gamma, or a named state-dependent gamma), with which lambda.
 - ``LearnerBank`` (float32 or float64) learns every question by TD(lambda); ``Horde.run`` and
   ``LearnerBank.run`` loop over a batch of steps in C++, without the GIL.
+- ``Pipeline`` composes a coder, a horde and their learner bank: each step encodes, computes the
+  cumulants and learns, in C++.
 - ``nexting.critterbot`` is the paper's robot: sensors, tile coding, its 2160 questions, the ``.crtrlog``
   reader and the pen simulator. ``nexting.eval`` has returns, the offline optimum and learning curves.
 
@@ -30,11 +32,13 @@ from ._nexting import (
     strip,
 )
 from .horde import Horde
+from .pipeline import Pipeline
 
 __version__: str = _nexting.__version__
 
 __all__ = [
     "Horde",
+    "Pipeline",
     "LearnerBank",
     "LearnerBankFloat32",
     "LearnerBankFloat64",

@@ -42,11 +42,12 @@ from ._nexting.critterbot import (
     sensor_names,
 )
 from .horde import Horde
+from .pipeline import Pipeline
 
 __all__ = [
     "CrtrLog", "MissingValues", "PenSimulator", "ResampledLog", "SensorLog", "choose_feature_targets",
-    "feature_gvf", "light_saturation_gamma", "load_log", "log_columns", "measure_ranges", "motor_power", "normalise", "paper_active_count",
-    "paper_alpha", "paper_feature_count", "paper_feature_targets", "paper_gammas", "paper_gvf_count",
+    "feature_gvf", "light_saturation_gamma", "load_log", "log_columns", "measure_ranges", "motor_power", "normalise",
+    "paper_active_count", "paper_pipeline", "paper_alpha", "paper_feature_count", "paper_feature_targets", "paper_gammas", "paper_gvf_count",
     "paper_horde", "paper_lambda", "paper_layout", "power_gvf", "read_crtrlog", "resample_10hz",
     "sensor_count", "sensor_groups", "sensor_gvf", "sensor_index", "sensor_limits", "sensor_names",
     "tile_coder", "to_sensors",
@@ -66,8 +67,8 @@ def tile_coder(seed: int = 0, ranges=None) -> TileCoder:
 
 def paper_horde(feature_targets: Sequence[int], *, with_power: bool = True,
                 feature_dimension: int = paper_feature_count) -> Horde:
-    """The paper's questions over the sensors scaled to [0, 1] (rows of ``normalise(raw)``): 53 sensors and the given features (normally
-    ``choose_feature_targets(n, seed)``, 487 of them), each at the four ``paper_gammas`` with lambda 0.9, in
+    """The paper's questions over the sensors scaled to [0, 1] (rows of ``normalise(raw)``): 53 sensors and
+    the given features (normally ``choose_feature_targets(n, seed)``, 487 of them), each at the four ``paper_gammas`` with lambda 0.9, in
     the order of ``sensor_gvf`` and ``feature_gvf``; then section 6's power question (``power_gvf``), whose
     signal and gamma are computed from the sensor rows by ``motor_power`` and ``light_saturation_gamma``."""
     horde = Horde(
@@ -76,15 +77,41 @@ def paper_horde(feature_targets: Sequence[int], *, with_power: bool = True,
         signals={POWER_SIGNAL: motor_power} if with_power else None,
         gamma_functions={LIGHT_GAMMA: light_saturation_gamma} if with_power else None,
     )
+    _add_paper_questions(horde, feature_targets, with_power, scaled=False)
+    return horde
+
+
+def paper_pipeline(seed: int = 0, *, dtype=np.float32, ranges=None, with_power: bool = True) -> Pipeline:
+    """The paper's experiment as one :class:`~nexting.Pipeline`, fed the raw readings: ``tile_coder(seed,
+    ranges)``, the 2160 questions of ``paper_horde`` on the sensors as that coder scales them (and section
+    6's power question, whose signal and gamma come from the scaled rows), and the paper's TD(lambda).
+    For the same seed it gives the C++ main job's predictions bit for bit::
+
+        p = cb.paper_pipeline(seed=1)
+        p.start(raw[0])
+        predictions = p.run(raw[1:], record=[cb.sensor_gvf(10, 3)])
+    """
+    coder = tile_coder(seed, ranges)
+    horde = Horde(
+        sensor_count,
+        coder.dimension,
+        signals={POWER_SIGNAL: lambda raw: np.atleast_1d(motor_power(coder.scale(raw)))} if with_power else None,
+        gamma_functions={LIGHT_GAMMA: lambda raw: np.atleast_1d(light_saturation_gamma(coder.scale(raw)))}
+        if with_power else None,
+    )
+    _add_paper_questions(horde, choose_feature_targets(coder.dimension, seed), with_power, scaled=True)
+    return Pipeline(coder, horde, alpha=paper_alpha, dtype=dtype)
+
+
+def _add_paper_questions(horde: Horde, feature_targets, with_power: bool, scaled: bool) -> None:
     for s in range(sensor_count):
         for gamma in paper_gammas:
-            horde.add_sensor(s, gamma=gamma, lambda_=paper_lambda)
+            horde.add_sensor(s, gamma=gamma, lambda_=paper_lambda, scaled=scaled)
     for feature in feature_targets:
         for gamma in paper_gammas:
             horde.add_feature(int(feature), gamma=gamma, lambda_=paper_lambda)
     if with_power:
         horde.add_signal(POWER_SIGNAL, gamma=LIGHT_GAMMA, lambda_=paper_lambda)
-    return horde
 
 
 @dataclass(frozen=True)

@@ -51,9 +51,12 @@ class Horde(_Horde):
         )
 
     # --- questions -----------------------------------------------------------------------------------
-    def add_sensor(self, sensor: int, *, gamma: Union[float, str], lambda_: float) -> int:
-        """Predict sensor ``sensor`` of the observation. Returns the question's GVF index."""
-        return self._add("sensor", _index(sensor, "sensor"), "", gamma, float(lambda_))
+    def add_sensor(self, sensor: int, *, gamma: Union[float, str], lambda_: float, scaled: bool = False) -> int:
+        """Predict sensor ``sensor`` of the observation; with ``scaled=True``, the reading as a Pipeline's
+        tile coder scales it to [0, 1] (outside a pipeline, the row's value itself). Returns the GVF index."""
+        if not isinstance(scaled, (bool, np.bool_)):
+            raise TypeError(f"Horde.add_sensor: scaled must be True or False, got {scaled!r}")
+        return self._add("scaled_sensor" if scaled else "sensor", _index(sensor, "sensor"), "", gamma, float(lambda_))
 
     def add_feature(self, feature: int, *, gamma: Union[float, str], lambda_: float) -> int:
         """Predict phi(feature), one component of the feature vector. Returns the GVF index."""

@@ -36,6 +36,7 @@ struct count {
 void bind_features(py::module_& m);
 void bind_learn(py::module_& m);
 void bind_horde(py::module_& m);
+void bind_pipeline(py::module_& m);
 void bind_critterbot(py::module_& m);
 void bind_eval(py::module_& m);
 

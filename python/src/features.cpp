@@ -2,22 +2,12 @@
 // active indices; a batch is a 2-D array, one row per observation (every φ of a coder has the same count).
 #include <sstream>
 
-#include "common.hpp"
-#include "nexting/features/tile_coder.hpp"
+#include "features.hpp"
 
 namespace nexting::python {
 
 namespace {
 
-/// The coder and a lock: encode() keeps per-input clamp counts, and batches run without the GIL.
-struct py_tile_coder {
-  tile_coder coder;
-  sparse_features phi;
-  std::mutex busy;
-
-  py_tile_coder(std::vector<input_range> ranges, std::vector<tiling_spec> layout, tile_coder_options options)
-      : coder(std::move(ranges), std::move(layout), options), phi(coder.dimension()) {}
-};
 
 std::vector<input_range> to_ranges(const py::handle& obj) {
   auto a = as_array<double>(obj, "ranges", {-1, 2});
@@ -133,6 +123,24 @@ void bind_features(py::module_& m) {
           "(a copy).")
       .def("reset_clamp_counts", [](py_tile_coder& c) { without_gil(c.busy, [&] { c.coder.reset_clamp_counts(); }); },
            "Sets every clamp count to 0.")
+      .def(
+          "scale",
+          [](const py_tile_coder& c, const py::handle& xs) {
+            auto a = as_array<double>(xs, "x");
+            const std::size_t d = c.coder.input_count();
+            detail::require((a.ndim() == 1 || a.ndim() == 2) && a.shape(a.ndim() - 1) == static_cast<py::ssize_t>(d),
+                            "x must have ", d, " values, or be a T x ", d, " array");
+            const std::size_t rows = a.ndim() == 1 ? 1 : static_cast<std::size_t>(a.shape(0));
+            require_finite(a.data(), rows, d, "x");
+            py::array_t<double> out(a.request().shape);
+            std::uint64_t uncounted = 0;  // a view: the coder's counts are not touched
+            for (std::size_t k = 0; k < rows * d; ++k)
+              out.mutable_data()[k] = detail::to_unit_interval(a.data()[k], c.coder.ranges()[k % d], uncounted);
+            return out;
+          },
+          py::arg("x"),
+          "x (d values, or T x d) scaled to [0, 1] from the input ranges and clamped, as encode scales it: a view "
+          "of the coder's mapping (for plots, or the rows of questions), which counts no clamps. A new array.")
       .def(
           "encode",
           [](py_tile_coder& c, const py::handle& x) {

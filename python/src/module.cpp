@@ -27,6 +27,7 @@ PYBIND11_MODULE(_nexting, m) {
   nexting::python::bind_features(m);
   nexting::python::bind_learn(m);
   nexting::python::bind_horde(m);
+  nexting::python::bind_pipeline(m);
   auto critterbot = m.def_submodule("critterbot", "The Critterbot robot of the paper: its sensors, tile coding, "
                                                   "questions, .crtrlog logs and the pen simulator.");
   nexting::python::bind_critterbot(critterbot);

@@ -70,6 +70,7 @@ PHIS = np.array([[0, 5, 19], [1, 5, 18], [2, 6, 17]], np.int64)
 CUMULANTS = np.array([[0.25, 1.0, 0.0, 0.5], [0.75, 0.0, 1.0, 0.5]])
 GAMMAS = np.array([[0.9, 0.3], [0.9, 0.7]])
 CURVE_GAMMAS = np.array([[0.5, 0.3], [0.5, 0.7]])
+PIPE_X = np.array([[0.25, 0.5], [0.75, 0.125], [1.5, 0.0], [0.5, 0.5]])  # row 2 is clamped
 
 
 def bank(dtype=np.float64):
@@ -213,7 +214,27 @@ SITES = [
     ("PenSimulator seed", "index", np.int64(2), lambda v: simulator_run(seed=v)),
     ("PenSimulator.run steps", "index", np.int64(5), lambda v: simulator_run(steps=v)),
     ("PenSimulator.restore_state", "bytes", None, lambda v: nx.critterbot.PenSimulator(1).restore_state(v)),
+    ("Pipeline.start", "value", PIPE_X[0], lambda v: _pipeline(start=v)),
+    ("Pipeline.step", "value", PIPE_X[1], lambda v: _pipeline(step=v)),
+    ("Pipeline.run", "value", PIPE_X[1:], lambda v: _pipeline(rows=v)),
+    ("Pipeline.run record", "index", np.array([0, 2]), lambda v: _pipeline(record=v)),
+    ("Pipeline.weights", "index", np.int64(1), lambda v: _pipeline().weights(v)),
+    ("Pipeline.restore_state", "bytes", None, lambda v: _pipeline().restore_state(v)),
 ]
+
+
+def _pipeline(start=None, step=None, rows=None, record=None):
+    coder = nx.TileCoder([(0.0, 1.0)] * 2, [nx.strip(4, 2, [0, 1])], seed=1)
+    horde = nx.Horde(2, coder.dimension)
+    for gamma in (0.0, 0.5, 0.9):
+        horde.add_sensor(0, gamma=gamma, lambda_=0.5, scaled=True)
+    p = nx.Pipeline(coder, horde, alpha=0.1, dtype=np.float64)
+    p.start(PIPE_X[0] if start is None else start)
+    if step is not None:
+        p.step(step)
+    if rows is not None or record is not None:
+        return p.run(PIPE_X[1:] if rows is None else rows, record=record), p.save_state()
+    return p if start is None and step is None else p.save_state()
 
 
 def _step(phi=PHIS[0], phi_next=PHIS[1], cumulants=CUMULANTS[0], gammas=GAMMAS[0]):
@@ -282,6 +303,6 @@ def test_every_argument_takes_any_value_without_harm(name, kind, valid, call):
 def test_the_sites_cover_every_class():
     covered = {name.split(" ")[0].split(".")[0] for name, *_ in SITES}
     for cls in ["LearnerBank", "TileCoder", "Horde", "OfflineOptimum", "OfflineSolution", "LearningCurve",
-                "MissingValues", "PenSimulator", "returns", "strip", "joint", "critterbot"]:
+                "MissingValues", "PenSimulator", "returns", "strip", "joint", "critterbot", "Pipeline"]:
         assert cls in covered, cls
     assert len(list(itertools.chain(*[variants(s[2]) for s in SITES if s[2] is not None]))) > 1500

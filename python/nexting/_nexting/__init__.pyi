@@ -70,6 +70,10 @@ class TileCoder:
         """
         Sets every clamp count to 0.
         """
+    def scale(self, x: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        x (d values, or T x d) scaled to [0, 1] from the input ranges and clamped, as encode scales it: a view of the coder's mapping (for plots, or the rows of questions), which counts no clamps. A new array.
+        """
     @property
     def active_count(self) -> int:
         """
@@ -462,6 +466,156 @@ class _Horde:
         """
         The distinct traces the questions need (TraceGroup list).
         """
+class _PipelineFloat32:
+    """
+    The C++ part of nexting.Pipeline; use that class.
+    """
+    def _run(self, rows: numpy.typing.ArrayLike, record: numpy.typing.ArrayLike, td_errors: bool) -> typing.Any:
+        ...
+    def _start(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def _step(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Zero weights and traces and no current observation: start() comes next.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything the next step depends on, as bytes (for restore_state).
+        """
+    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        theta of one GVF, n values (a copy).
+        """
+    @property
+    def clamp_counts(self) -> numpy.typing.NDArray[numpy.uint64]:
+        """
+        How often each tiled input was outside its range and clamped (a copy).
+        """
+    @property
+    def cumulants(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        r_{t+1} of every GVF at the last step (a copy).
+        """
+    @property
+    def dimension(self) -> int:
+        """
+        n, the features of phi.
+        """
+    @property
+    def features(self) -> numpy.typing.NDArray[numpy.uint32]:
+        """
+        The active features of the current observation's phi (a copy).
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        v_{t+1} of every GVF after the last step (a copy).
+        """
+    @property
+    def scaled(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The current observation as the coder scaled it to [0, 1], NaN past the coder's inputs (a copy).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def started(self) -> bool:
+        ...
+    @property
+    def steps(self) -> int:
+        """
+        Steps learned since construction or reset.
+        """
+    @property
+    def width(self) -> int:
+        """
+        The values of one observation row.
+        """
+class _PipelineFloat64:
+    """
+    The C++ part of nexting.Pipeline; use that class.
+    """
+    def _run(self, rows: numpy.typing.ArrayLike, record: numpy.typing.ArrayLike, td_errors: bool) -> typing.Any:
+        ...
+    def _start(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def _step(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Zero weights and traces and no current observation: start() comes next.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything the next step depends on, as bytes (for restore_state).
+        """
+    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        theta of one GVF, n values (a copy).
+        """
+    @property
+    def clamp_counts(self) -> numpy.typing.NDArray[numpy.uint64]:
+        """
+        How often each tiled input was outside its range and clamped (a copy).
+        """
+    @property
+    def cumulants(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        r_{t+1} of every GVF at the last step (a copy).
+        """
+    @property
+    def dimension(self) -> int:
+        """
+        n, the features of phi.
+        """
+    @property
+    def features(self) -> numpy.typing.NDArray[numpy.uint32]:
+        """
+        The active features of the current observation's phi (a copy).
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        v_{t+1} of every GVF after the last step (a copy).
+        """
+    @property
+    def scaled(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The current observation as the coder scaled it to [0, 1], NaN past the coder's inputs (a copy).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def started(self) -> bool:
+        ...
+    @property
+    def steps(self) -> int:
+        """
+        Steps learned since construction or reset.
+        """
+    @property
+    def width(self) -> int:
+        """
+        The values of one observation row.
+        """
+def _make_pipeline(coder: TileCoder, horde: _Horde, dtype: typing.Any, alpha: typing.SupportsFloat | typing.SupportsIndex, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex) -> typing.Any:
+    ...
 def joint(resolution: int, tilings: int, pairs: collections.abc.Sequence[typing.Annotated[collections.abc.Sequence[int], "FixedSize(2)"]]) -> TilingSpec:
     """
     Joint tilings: each listed pair of inputs gets `tilings` tilings of a resolution x resolution grid.

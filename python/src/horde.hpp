@@ -1,0 +1,291 @@
+#pragma once
+// GVF questions made at runtime, for Python: a C++ horde whose cumulants and state-dependent γ read
+// columns of one observation row. The row is [sensors (d) | named signals | named gamma values]; the
+// Python Horde class (nexting/horde.py) builds it from arrays or vectorised functions, once per batch,
+// so no Python code runs per GVF or per step. A sensor question predicts the reading as given, or
+// (scaled) as a pipeline's tile coder scaled it to [0, 1].
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bank.hpp"
+#include "nexting/gvf/horde.hpp"
+
+namespace nexting::python {
+
+
+/// γ_{t+1} read from a column of the observation row.
+struct column_gamma {
+  std::size_t column = 0;
+  double operator()(const observation& next) const { return next.sensor(column); }
+};
+
+using constant_sensor = gvf<sensor_cumulant>;
+using constant_scaled = gvf<scaled_sensor_cumulant>;
+using constant_feature = gvf<feature_cumulant>;
+using state_sensor = gvf<sensor_cumulant, state_gamma<column_gamma>>;
+using state_scaled = gvf<scaled_sensor_cumulant, state_gamma<column_gamma>>;
+using state_feature = gvf<feature_cumulant, state_gamma<column_gamma>>;
+using runtime_horde = horde<constant_sensor, constant_scaled, constant_feature, state_sensor, state_scaled, state_feature>;
+
+struct question_info {
+  std::string kind;  // "sensor", "feature" or "signal"
+  std::size_t target = 0;
+  std::string signal;             // for "signal"
+  std::optional<double> gamma;    // constant γ, or
+  std::string gamma_function;     // the name of a state-dependent γ
+  double lambda = 0.0;
+};
+
+class py_horde {
+ public:
+  py_horde(std::size_t sensor_count, std::size_t feature_dimension, std::vector<std::string> signals,
+           std::vector<std::string> gamma_functions)
+      : sensors_(sensor_count),
+        signals_(std::move(signals)),
+        gamma_functions_(std::move(gamma_functions)),
+        horde_(sensor_count + signals_.size() + gamma_functions_.size(), feature_dimension) {
+    detail::require(sensor_count > 0, "Horde: sensor_count must be > 0");
+    check_names(signals_, "signal");
+    check_names(gamma_functions_, "gamma function");
+  }
+
+  std::size_t add(const std::string& kind, std::size_t target, const std::string& signal, const py::object& gamma,
+                  double lambda) {
+    // Python values are read with the GIL; the lock is then taken without it, so that a batch running
+    // in another thread never stalls the interpreter.
+    const bool named_gamma = py::isinstance<py::str>(gamma);
+    if (!named_gamma && (PyBool_Check(gamma.ptr()) || (!py::isinstance<py::float_>(gamma) && !py::isinstance<py::int_>(gamma))))
+      throw py::type_error("Horde: gamma must be a number in [0, 1] or the name of a gamma function");
+    const std::string gamma_name = named_gamma ? gamma.cast<std::string>() : std::string();
+    const double gamma_value = named_gamma ? 0.0 : gamma.cast<double>();
+    return without_gil(busy_, [&] { return add_locked(kind, target, signal, named_gamma, gamma_name, gamma_value, lambda); });
+  }
+
+  std::size_t add_locked(const std::string& kind, std::size_t target, const std::string& signal, bool named_gamma,
+                         const std::string& gamma_name, double gamma_value, double lambda) {
+    question_info info{kind, target, signal, std::nullopt, {}, lambda};
+    std::size_t column = target, index = 0;
+    detail::require(kind == "sensor" || kind == "scaled_sensor" || kind == "feature" || kind == "signal",
+                    "Horde: no question kind '", kind, "'");
+    const bool scaled = kind == "scaled_sensor";
+    if (kind == "signal") column = sensors_ + find(signals_, signal, "signal");
+    if (kind == "sensor" || scaled)
+      detail::require(target < sensors_, "Horde: sensor ", target, " is out of range for ", sensors_, " sensors");
+    if (named_gamma) {
+      info.gamma_function = gamma_name;
+      const std::size_t gamma_column =
+          sensors_ + signals_.size() + find(gamma_functions_, info.gamma_function, "gamma function");
+      const state_gamma<column_gamma> g{info.gamma_function, {gamma_column}};
+      if (kind == "feature")
+        index = horde_.add(state_feature{{target}, g, lambda});
+      else if (scaled)
+        index = horde_.add(state_scaled{{column}, g, lambda});
+      else
+        index = horde_.add(state_sensor{{column}, g, lambda});
+    } else {
+      info.gamma = gamma_value;
+      if (kind == "feature")
+        index = horde_.add(constant_feature{{target}, {*info.gamma}, lambda});
+      else if (scaled)
+        index = horde_.add(constant_scaled{{column}, {*info.gamma}, lambda});
+      else
+        index = horde_.add(constant_sensor{{column}, {*info.gamma}, lambda});
+    }
+    questions_.push_back(info);
+    return index;
+  }
+
+  template <class Scalar>
+  py::object make_bank(double alpha, double renormalise_below, double trace_floor) const {
+    td_lambda params;
+    params.alpha = alpha;
+    params.renormalise_below = renormalise_below;
+    params.trace_floor = trace_floor;
+    auto bank = without_gil(busy_, [&] { return horde_.make_bank<Scalar>(params); });
+    return py::cast(std::make_unique<py_bank<Scalar>>(std::move(bank)));
+  }
+
+  /// The cumulants r_{t+1} and γ_{t+1} of every trace group for one observation row and φ_{t+1}.
+  py::tuple evaluate(const py::handle& row, const py::handle& phi_next) const {
+    auto x = as_array<double>(row, "observation", {static_cast<long>(width())});
+    index_array next(phi_next, "phi_next");
+    next.require_ndim(1);
+    sparse_features phi(horde_.feature_dimension());
+    next.row(0, phi);
+    check_rows(x.data(), 1, 0);
+    Eigen::VectorXd r, gammas;
+    without_gil(busy_, [&] {
+      horde_.evaluate(observation{Eigen::Map<const Eigen::VectorXd>(x.data(), x.shape(0)), phi}, r, gammas);
+    });
+    return py::make_tuple(array_of(r), array_of(gammas));
+  }
+
+  /// evaluate for rows 1..T of a batch: T x P cumulants and T x G gammas.
+  py::tuple evaluate_batch(const py::handle& rows, const py::handle& phis) const {
+    const batch b = check_batch(rows, phis);
+    const auto [p, groups] = without_gil(busy_, [&] { return std::pair{horde_.size(), horde_.trace_groups().size()}; });
+    py::array_t<double> cumulants({static_cast<py::ssize_t>(b.steps), static_cast<py::ssize_t>(p)});
+    py::array_t<double> gammas({static_cast<py::ssize_t>(b.steps), static_cast<py::ssize_t>(groups)});
+    double* c = cumulants.mutable_data();
+    double* g = gammas.mutable_data();
+    {
+      py::gil_scoped_release release;
+      std::lock_guard<std::mutex> lock(busy_);
+      require_unchanged(p, groups);
+      sparse_features phi(horde_.feature_dimension());
+      Eigen::VectorXd r, next_gammas;
+      for (std::size_t t = 0; t < b.steps; ++t) {
+        b.phis.row(t + 1, phi);
+        horde_.evaluate(observation{b.row(t + 1), phi}, r, next_gammas);
+        std::copy(r.data(), r.data() + r.size(), c + t * p);
+        std::copy(next_gammas.data(), next_gammas.data() + next_gammas.size(), g + t * groups);
+      }
+    }
+    return py::make_tuple(cumulants, gammas);
+  }
+
+  template <class Scalar>
+  py::object run(py_bank<Scalar>& bank, const py::handle& rows, const py::handle& phis, const py::object& record,
+                 bool td_errors) const {
+    const std::size_t p = without_gil(busy_, [&] {
+      check_bank(bank.bank);  // the bank's configuration never changes; the horde's may, by add
+      return horde_.size();
+    });
+    const batch b = check_batch(rows, phis);
+    run_record<Scalar> result(record, p, b.steps, td_errors);
+    without_gil(bank.busy, [&] {
+      std::lock_guard<std::mutex> lock(busy_);
+      require_unchanged(p, bank.bank.group_count());
+      typename py_bank<Scalar>::vector r, gammas;
+      run_steps(bank, b.phis, b.steps, result, [&](std::size_t t) {
+        horde_.evaluate(observation{b.row(t + 1), bank.phi_next}, r, gammas);
+        bank.bank.step(bank.phi, bank.phi_next, r, gammas);
+      });
+    });
+    return result.result();
+  }
+
+  /// A copy of the questions as they are now, for a pipeline (later add() calls do not reach it).
+  runtime_horde questions_copy() const { return without_gil(busy_, [&] { return horde_; }); }
+
+  // What add() changes is read under the lock, as copies: add runs without the GIL.
+  std::size_t size() const { return without_gil(busy_, [&] { return horde_.size(); }); }
+  std::vector<trace_group> trace_groups() const { return without_gil(busy_, [&] { return horde_.trace_groups(); }); }
+  std::vector<std::size_t> group_of() const { return without_gil(busy_, [&] { return horde_.group_of(); }); }
+  std::vector<question_info> questions() const { return without_gil(busy_, [&] { return questions_; }); }
+  // Fixed at construction.
+  std::size_t sensor_count() const { return sensors_; }
+  std::size_t feature_dimension() const { return horde_.feature_dimension(); }
+  std::size_t width() const { return horde_.sensor_count(); }
+  const std::vector<std::string>& signals() const { return signals_; }
+  const std::vector<std::string>& gamma_functions() const { return gamma_functions_; }
+
+ private:
+  /// Under the lock, before the first step: a question added by another thread since the call began
+  /// (and sized its output) stops the call here, with nothing changed.
+  void require_unchanged(std::size_t questions, std::size_t groups) const {
+    detail::require(horde_.size() == questions && horde_.trace_groups().size() == groups,
+                    "Horde: questions were added by another thread during this call; nothing was changed");
+  }
+
+  /// A checked batch: rows (T+1) x width, all finite, gamma columns in [0, 1], and valid φ rows.
+  struct batch {
+    py::array_t<double, py::array::c_style> rows;
+    index_array phis;
+    std::size_t steps, width;
+    Eigen::Map<const Eigen::VectorXd> row(std::size_t t) const {
+      return Eigen::Map<const Eigen::VectorXd>(rows.data() + t * width, static_cast<Eigen::Index>(width));
+    }
+  };
+
+  /// Private copies of the batch (checked here, read again without the GIL) and every value checked.
+  batch check_batch(const py::handle& rows, const py::handle& phis) const {
+    batch b{as_private_array<double>(rows, "observations", {-1, static_cast<long>(width())}),
+            index_array(phis, "phis", true), 0, width()};
+    b.phis.require_ndim(2);
+    detail::require(b.rows.shape(0) >= 1, "observations must have at least one row");
+    detail::require(b.phis.rows() == static_cast<std::size_t>(b.rows.shape(0)), "phis has ", b.phis.rows(),
+                    " rows but observations has ", b.rows.shape(0), "; they must agree (one phi per observation)");
+    b.steps = b.phis.rows() - 1;
+    check_rows(b.rows.data(), b.steps + 1, 1);
+    sparse_features phi(horde_.feature_dimension());
+    for (std::size_t t = 0; t <= b.steps; ++t) b.phis.row(t, phi);
+    return b;
+  }
+
+  /// The name of column c of an observation row, for messages.
+  std::string column_name(std::size_t c) const {
+    if (c < sensors_) return "sensor " + std::to_string(c);
+    if (c < sensors_ + signals_.size()) return "signal '" + signals_[c - sensors_] + "'";
+    return "gamma function '" + gamma_functions_[c - sensors_ - signals_.size()] + "'";
+  }
+
+  /// Every value finite and every gamma value in [0, 1] (gammas only from row first_gamma_row on: row 0's
+  /// γ is never used), else ValueError naming the row and the sensor, signal or gamma function.
+  void check_rows(const double* rows, std::size_t count, std::size_t first_gamma_row) const {
+    const std::size_t first_gamma = sensors_ + signals_.size();
+    for (std::size_t t = 0; t < count; ++t)
+      for (std::size_t c = 0; c < width(); ++c) {
+        const double x = rows[t * width() + c];
+        detail::require(std::isfinite(x), column_name(c), " is not finite at row ", t, " (", x, ")");
+        if (c >= first_gamma && t >= first_gamma_row)
+          detail::require(x >= 0.0 && x <= 1.0, column_name(c), " is ", x, " at row ", t, "; it must be in [0, 1]");
+      }
+  }
+
+  /// Names the first thing that differs between the bank and the bank this horde would make.
+  template <class Scalar>
+  void check_bank(const learner_bank<Scalar>& bank) const {
+    const auto differs = [](const char* what, auto in_bank, auto in_horde) {
+      detail::require(in_bank == in_horde, "Horde.run: the bank does not fit this horde: it has ", in_bank, " ", what,
+                      ", the horde ", in_horde, "; make the bank with this horde's make_bank");
+    };
+    differs("features", bank.feature_dimension(), horde_.feature_dimension());
+    differs("GVFs", bank.size(), horde_.size());
+    differs("trace groups", bank.group_count(), horde_.trace_groups().size());
+    for (std::size_t g = 0; g < bank.group_count(); ++g) {
+      const trace_group &mine = bank.group(g), &theirs = horde_.trace_groups()[g];
+      detail::require(mine == theirs, "Horde.run: the bank does not fit this horde: its trace group ", g,
+                      " has lambda ", mine.lambda, " and gamma ", describe_gamma(mine), ", the horde's lambda ",
+                      theirs.lambda, " and gamma ", describe_gamma(theirs), "; make the bank with this horde's make_bank");
+    }
+    for (std::size_t i = 0; i < bank.size(); ++i)
+      detail::require(bank.group_of(i) == horde_.group_of()[i], "Horde.run: the bank does not fit this horde: its GVF ",
+                      i, " uses trace group ", bank.group_of(i), ", the horde's ", horde_.group_of()[i],
+                      "; make the bank with this horde's make_bank");
+  }
+
+  static std::string describe_gamma(const trace_group& g) {
+    if (!g.constant_gamma) return "state-dependent";
+    std::ostringstream out;
+    detail::put(out, *g.constant_gamma);
+    return out.str();
+  }
+
+  static void check_names(const std::vector<std::string>& names, const char* what) {
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      detail::require(!names[k].empty(), "Horde: a ", what, " needs a name");
+      for (std::size_t j = 0; j < k; ++j)
+        detail::require(names[j] != names[k], "Horde: the ", what, " name '", names[k], "' appears twice");
+    }
+  }
+
+  static std::size_t find(const std::vector<std::string>& names, const std::string& name, const char* what) {
+    for (std::size_t k = 0; k < names.size(); ++k)
+      if (names[k] == name) return k;
+    std::ostringstream known;
+    for (std::size_t k = 0; k < names.size(); ++k) known << (k ? ", " : "") << "'" << names[k] << "'";
+    detail::fail("Horde: there is no ", what, " named '", name, "' (declared: ", names.empty() ? "none" : known.str(),
+                 ")");
+  }
+
+  std::size_t sensors_;
+  std::vector<std::string> signals_, gamma_functions_;
+  runtime_horde horde_;
+  std::vector<question_info> questions_;
+  mutable std::mutex busy_;
+};
+
+}  // namespace nexting::python
