@@ -172,7 +172,7 @@ std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::che
   std::printf("  n = %zu features, %zu active, %zu GVFs in %zu traces, %s; run folder %s\n", coder.dimension(),
               coder.active_count(), j->pipeline.learner().size(), j->pipeline.learner().group_count(),
               opt.use_double ? "double" : "float", j->folder.string().c_str());
-  j->step_us.reserve(static_cast<std::size_t>(j->steps));
+  j->step_us.reserve(static_cast<std::size_t>(std::min(j->steps, max_reserved_steps)));
 
   if (resume) {
     j->pipeline.restore_state(resume->section("pipeline"));

@@ -61,11 +61,16 @@ struct prediction_error {
 };
 
 /// Keeps Light0 and its four predictions (a few MB at most) to compare them with the returns at the end.
+/// The series a run keeps in memory are reserved for at most this many steps when it starts (a day at
+/// 10 Hz), so that a large --steps does not claim its whole memory before the first step.
+inline constexpr long max_reserved_steps = 864000;
+
 class light_tracker {
  public:
   explicit light_tracker(long steps) {
-    light_.reserve(static_cast<std::size_t>(steps) + 1);
-    for (auto& p : predictions_) p.reserve(static_cast<std::size_t>(steps) + 1);
+    const auto up_front = static_cast<std::size_t>(std::min(steps, max_reserved_steps)) + 1;  // then they grow
+    light_.reserve(up_front);
+    for (auto& p : predictions_) p.reserve(up_front);
   }
   /// unit: the normalised sensors at t; row: the recorded predictions v_t (recorded_gvfs() order).
   void observe(const Eigen::VectorXd& unit, const std::vector<float>& row) {

@@ -23,21 +23,21 @@ def main():
     parser.add_argument("--out", default="nexting_quickstart.png", help="where to save the plot")
     args = parser.parse_args()
 
-    # The robot's sensors, their tile coding (n = 6065, 457 active) and the readings as the coder scales
-    # them to [0, 1], which the questions predict.
+    # The robot's raw sensors, and the paper's tile coder over them (n = 6065, 457 active).
     sim = cb.PenSimulator(args.seed)
     raw = np.vstack([sim.sensors, sim.run(args.steps)[0]])  # (T+1) x 53
-    unit = cb.normalise(raw)
     coder = cb.tile_coder(args.seed)
-    phis = coder.encode_batch(raw)
+    unit = coder.scale(raw)  # the readings as the coder scales them to [0, 1]: what the questions predict
 
-    # Four questions: Light0 at 0.1 s, 0.5 s, 2 s and 8 s, learned by TD(lambda) in one C++ call.
+    # Four questions: Light0, as the coder scales it, at 0.1 s, 0.5 s, 2 s and 8 s; one pipeline learns
+    # them, each step tile-coding the sensors, computing the cumulants and taking a TD(lambda) step, in C++.
     light = cb.sensor_index("Light0")
     horde = nx.Horde(cb.sensor_count, coder.dimension)
     for gamma in cb.paper_gammas:
-        horde.add_sensor(light, gamma=gamma, lambda_=0.9)
-    bank = horde.make_bank(alpha=0.1 / coder.active_count)
-    predictions = horde.run(bank, unit, phis)  # row t: v_{t+1}
+        horde.add_sensor(light, gamma=gamma, lambda_=0.9, scaled=True)
+    pipeline = nx.Pipeline(coder, horde, alpha=0.1 / coder.active_count)
+    pipeline.start(raw[0])
+    predictions = pipeline.run(raw[1:])  # row t: v_{t+1}
 
     # What they predict: the returns G_t of Light0 (row t of the table is G_t, from r_{t+1} = Light0_{t+1}).
     table = nx.eval.returns(unit[1:, [light] * 4], cb.paper_gammas)
@@ -66,7 +66,7 @@ def main():
         ax.plot(seconds, v[window, k] * scale[k], color=colour, lw=1.2, label=f"TD(lambda) prediction, {horizon:.0f} s")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("normalised light; returns and predictions x (1 - gamma)")
-    ax.set_title(f"Nexting on the pen simulator: {args.steps} steps, {len(horde)} GVFs")
+    ax.set_title(f"Nexting on the pen simulator: {args.steps} steps, {len(pipeline)} GVFs")
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     fig.savefig(args.out, dpi=120)
