@@ -77,7 +77,7 @@ void bind_horde(py::module_& m) {
             }
             return out;
           },
-          "Every question as a dict: kind ('sensor', 'feature' or 'signal'), target, gamma (a number or a "
+          "Every question as a dict: kind ('sensor', 'scaled_sensor', 'feature' or 'signal'), target, gamma (a number or a "
           "gamma function's name) and lambda_.");
 }
 

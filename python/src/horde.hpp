@@ -154,14 +154,19 @@ class py_horde {
       return horde_.size();
     });
     const batch b = check_batch(rows, phis);
+    if constexpr (sizeof(Scalar) < sizeof(double))  // a value finite in double may not be in float
+      for (std::size_t k = 0; k < (b.steps + 1) * b.width; ++k)
+        detail::require(std::isfinite(static_cast<Scalar>(b.rows.data()[k])), column_name(k % b.width), " is ",
+                        b.rows.data()[k], " at row ", k / b.width, ", too large for a float32 bank");
     run_record<Scalar> result(record, p, b.steps, td_errors);
     without_gil(bank.busy, [&] {
       std::lock_guard<std::mutex> lock(busy_);
       require_unchanged(p, bank.bank.group_count());
       typename py_bank<Scalar>::vector r, gammas;
+      // Every row, φ and γ was checked above and the bank fits the horde: each is checked once, here.
       run_steps(bank, b.phis, b.steps, result, [&](std::size_t t) {
-        horde_.evaluate(observation{b.row(t + 1), bank.phi_next}, r, gammas);
-        bank.bank.step(bank.phi, bank.phi_next, r, gammas);
+        horde_.evaluate_fitted(observation{b.row(t + 1), bank.phi_next}, r, gammas);
+        bank.bank.step_trusted(bank.phi, bank.phi_next, r, gammas);
       });
     });
     return result.result();

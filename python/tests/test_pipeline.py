@@ -150,3 +150,17 @@ def test_two_threads_share_one_pipeline_without_tearing_it():
     for t in threads:
         t.join()
     assert not errors and p.steps == 3000
+
+
+def test_horde_run_refuses_values_too_large_for_a_float32_bank_before_any_step():
+    coder, horde, x, g = small_setup()
+    bank = horde.make_bank(alpha=0.05)  # float32
+    phis = coder.encode_batch(x[:5])
+    rows = x[:5].copy()
+    rows[3, 0] = 1e39  # finite in float64, not in float32
+    before = bank.predictions.copy(), bank.steps
+    with pytest.raises(ValueError, match="too large for a float32 bank"):
+        horde.run(bank, rows, phis, gammas={"g": g[:5]})
+    np.testing.assert_array_equal(bank.predictions, before[0])
+    assert bank.steps == before[1] == 0
+    horde.run(horde.make_bank(np.float64, alpha=0.05), rows, phis, gammas={"g": g[:5]})  # float64 takes it

@@ -444,7 +444,7 @@ class _Horde:
     @property
     def questions(self) -> list:
         """
-        Every question as a dict: kind ('sensor', 'feature' or 'signal'), target, gamma (a number or a gamma function's name) and lambda_.
+        Every question as a dict: kind ('sensor', 'scaled_sensor', 'feature' or 'signal'), target, gamma (a number or a gamma function's name) and lambda_.
         """
     @property
     def sensor_count(self) -> int:
