@@ -97,6 +97,18 @@ def main():
         for b in active:
             print(f"  {int(b['active']):5d} active: {us(b):8.0f} us per step, {us(b) / b['active']:.2f} us per active feature")
 
+    composed = sorted(find(rows, "pipeline_vs_hand_wired/"), key=lambda b: b["run_name"])
+    if composed:
+        print("\nThe whole step through the pipeline against the same step wired by hand (alternating steps):")
+        for b in composed:
+            ratio = b["ratio"]
+            ok = ratio <= 1.05
+            print(f"  [{'ok' if ok else 'MISSED'}] {b['run_name'].split('/')[1]:6s}: pipeline p50 "
+                  f"{b['pipeline_p50_us']:.0f} us, hand-wired p50 {b['hand_wired_p50_us']:.0f} us, "
+                  f"ratio {ratio:.3f} (target <= 1.05: unchanged or better)")
+            if not ok:
+                failed.append(f"pipeline / hand-wired {b['run_name']}")
+
     for name in ("tile_coder/critterbot", "simulator/step"):
         b = rows.get(name)
         if b:

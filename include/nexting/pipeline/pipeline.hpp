@@ -98,7 +98,7 @@ class pipeline {
   const vector& predictions() const noexcept { return learner_.predictions(); }
   /// φ of the current observation (φ_{t+1} of the last step).
   const sparse_features& features() const noexcept { return phi_; }
-  /// φ_t of the last step.
+  /// φ_t of the last step (until the next step() call, which reuses its buffer, even when it throws).
   const sparse_features& previous_features() const noexcept { return phi_next_; }
   /// The current observation's readings as the coder scaled them to [0, 1] (NaN past the coder's inputs).
   const Eigen::VectorXd& scaled() const noexcept { return scaled_; }
