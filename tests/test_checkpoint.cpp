@@ -192,7 +192,16 @@ TEST_CASE("killing a process while it saves always leaves the previous checkpoin
     char byte = 0;
     REQUIRE(read(ready[0], &byte, 1) == 1);  // one checkpoint is whole on disk
     close(ready[0]);
-    std::this_thread::sleep_for(std::chrono::microseconds(rng() % 40000));
+    if (trial % 2 == 0) {
+      std::this_thread::sleep_for(std::chrono::microseconds(rng() % 40000));  // any moment
+    } else {
+      // Once the next save has begun (its temporary exists), a moment into it: however slow the build
+      // (AddressSanitizer makes the in-memory part of a save slower), some kills land inside a save.
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (!std::filesystem::exists(path + ".tmp") && std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
+      std::this_thread::sleep_for(std::chrono::microseconds(rng() % 2000));
+    }
     kill(child, SIGKILL);
     int status = 0;
     waitpid(child, &status, 0);
