@@ -215,3 +215,38 @@ TEST_CASE("a diverging step is taken, reported, and reset() starts over", "[pipe
   p.step(rows[1]);
   CHECK(p.predictions().allFinite());
 }
+
+TEST_CASE("a pipeline over features computed elsewhere and a learner it adopts", "[pipeline]") {
+  // The questions that do not read scaled readings, learned with φ given: the same as the encoding pipeline.
+  tile_coder coder = make_coder();
+  test_horde h(width, coder.dimension());
+  h.add(sensor_q{{0}, {0.9}, 0.8});
+  h.add(feature_q{{5}, {"column 3", {3}}, 0.5});
+  const auto rows = stream(200, 7);
+  auto encoding = make_pipeline<double>(coder, h, params());
+  pipeline<features_given, test_horde, learner_bank<double>> given(features_given(coder.dimension()), h,
+                                                                    h.make_bank<double>(params()));
+  tile_coder features = make_coder();
+  encoding.start(rows[0]);
+  given.start(rows[0], features.encode(rows[0].head(tiled)));
+  for (std::size_t t = 1; t < rows.size(); ++t) {
+    encoding.step(rows[t]);
+    given.step(rows[t], features.encode(rows[t].head(tiled)));
+  }
+  CHECK(given.predictions() == encoding.predictions());
+  CHECK(given.scaled() == rows.back());  // no coder: the readings as given are their scaled form
+  CHECK_THROWS_WITH(given.step(rows[0]), Catch::Contains("its features are given"));
+  CHECK_THROWS_WITH(given.step(rows[0], sparse_features(3)), Catch::Contains("phi_{t+1} has dimension 3"));
+  learner_bank<double> back = std::move(given).take_learner();
+  CHECK(back.steps() == rows.size() - 1);
+
+  // An adopted learner must fit the questions, and the first difference is named.
+  CHECK_THROWS_WITH(test_pipeline(coder, h, learner_bank<double>(coder.dimension(), 3, trace_group::constant(0.9, 0.8), params())),
+                    Catch::Contains("it has 3 GVFs, the questions 2"));
+  test_horde other(width, coder.dimension());
+  other.add(sensor_q{{0}, {0.5}, 0.8});
+  other.add(feature_q{{5}, {"column 3", {3}}, 0.5});
+  CHECK_THROWS_WITH(test_pipeline(coder, h, other.make_bank<double>(params())), Catch::Contains("its trace group 0"));
+  CHECK_THROWS_WITH(test_pipeline(coder, h, learner_bank<double>(coder.dimension() + 1, {trace_group::constant(0.9, 0.8), trace_group::state_dependent(0.5)}, {0, 1}, params())),
+                    Catch::Contains("features"));
+}

@@ -11,6 +11,7 @@
 
 #include "bank.hpp"
 #include "nexting/gvf/horde.hpp"
+#include "nexting/pipeline/pipeline.hpp"
 
 namespace nexting::python {
 
@@ -146,13 +147,12 @@ class py_horde {
     return py::make_tuple(cumulants, gammas);
   }
 
+  /// T steps of the bank over rows and their φ: the rows and φ are checked first, then the bank is lent to
+  /// a pipeline over these questions (which checks that the bank fits them) for the batch, and given back.
   template <class Scalar>
   py::object run(py_bank<Scalar>& bank, const py::handle& rows, const py::handle& phis, const py::object& record,
                  bool td_errors) const {
-    const std::size_t p = without_gil(busy_, [&] {
-      check_bank(bank.bank);  // the bank's configuration never changes; the horde's may, by add
-      return horde_.size();
-    });
+    const std::size_t p = size();
     const batch b = check_batch(rows, phis);
     if constexpr (sizeof(Scalar) < sizeof(double))  // a value finite in double may not be in float
       for (std::size_t k = 0; k < (b.steps + 1) * b.width; ++k)
@@ -161,13 +161,29 @@ class py_horde {
     run_record<Scalar> result(record, p, b.steps, td_errors);
     without_gil(bank.busy, [&] {
       std::lock_guard<std::mutex> lock(busy_);
-      require_unchanged(p, bank.bank.group_count());
-      typename py_bank<Scalar>::vector r, gammas;
-      // Every row, φ and γ was checked above and the bank fits the horde: each is checked once, here.
-      run_steps(bank, b.phis, b.steps, result, [&](std::size_t t) {
-        horde_.evaluate_fitted(observation{b.row(t + 1), bank.phi_next}, r, gammas);
-        bank.bank.step_trusted(bank.phi, bank.phi_next, r, gammas);
-      });
+      require_unchanged(p, horde_.trace_groups().size());
+      using lent_pipeline = pipeline<features_given, runtime_horde, learner_bank<Scalar>>;
+      std::optional<lent_pipeline> lent;
+      try {
+        lent.emplace(features_given(horde_.feature_dimension()), horde_, std::move(bank.bank));
+      } catch (const invalid_input& e) {  // the bank was not moved
+        const std::string what = e.what(), library = "pipeline: the learner does not fit the questions: ";
+        detail::fail("Horde.run: the bank does not fit this horde: ",
+                     what.rfind(library, 0) == 0 ? what.substr(library.size()) : what,
+                     "; make the bank with this horde's make_bank");
+      }
+      struct give_back {  // whatever happens, the bank goes home (its buffers, and the numpy views on them, with it)
+        std::optional<lent_pipeline>& lent;
+        learner_bank<Scalar>& home;
+        ~give_back() { home = std::move(*lent).take_learner(); }
+      } returned{lent, bank.bank};
+      b.phis.row(0, bank.phi);
+      lent->start(b.row(0), bank.phi);
+      for (std::size_t t = 0; t < b.steps; ++t) {
+        b.phis.row(t + 1, bank.phi);
+        lent->step(b.row(t + 1), bank.phi);
+        result.store(t, lent->learner());
+      }
     });
     return result.result();
   }
@@ -238,35 +254,6 @@ class py_horde {
         if (c >= first_gamma && t >= first_gamma_row)
           detail::require(x >= 0.0 && x <= 1.0, column_name(c), " is ", x, " at row ", t, "; it must be in [0, 1]");
       }
-  }
-
-  /// Names the first thing that differs between the bank and the bank this horde would make.
-  template <class Scalar>
-  void check_bank(const learner_bank<Scalar>& bank) const {
-    const auto differs = [](const char* what, auto in_bank, auto in_horde) {
-      detail::require(in_bank == in_horde, "Horde.run: the bank does not fit this horde: it has ", in_bank, " ", what,
-                      ", the horde ", in_horde, "; make the bank with this horde's make_bank");
-    };
-    differs("features", bank.feature_dimension(), horde_.feature_dimension());
-    differs("GVFs", bank.size(), horde_.size());
-    differs("trace groups", bank.group_count(), horde_.trace_groups().size());
-    for (std::size_t g = 0; g < bank.group_count(); ++g) {
-      const trace_group &mine = bank.group(g), &theirs = horde_.trace_groups()[g];
-      detail::require(mine == theirs, "Horde.run: the bank does not fit this horde: its trace group ", g,
-                      " has lambda ", mine.lambda, " and gamma ", describe_gamma(mine), ", the horde's lambda ",
-                      theirs.lambda, " and gamma ", describe_gamma(theirs), "; make the bank with this horde's make_bank");
-    }
-    for (std::size_t i = 0; i < bank.size(); ++i)
-      detail::require(bank.group_of(i) == horde_.group_of()[i], "Horde.run: the bank does not fit this horde: its GVF ",
-                      i, " uses trace group ", bank.group_of(i), ", the horde's ", horde_.group_of()[i],
-                      "; make the bank with this horde's make_bank");
-  }
-
-  static std::string describe_gamma(const trace_group& g) {
-    if (!g.constant_gamma) return "state-dependent";
-    std::ostringstream out;
-    detail::put(out, *g.constant_gamma);
-    return out.str();
   }
 
   static void check_names(const std::vector<std::string>& names, const char* what) {

@@ -24,6 +24,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -58,6 +59,22 @@ class pipeline {
     next_gammas_.setZero(static_cast<Eigen::Index>(learner_.group_count()));
   }
 
+  /// Adopts a learner made elsewhere (a caller's bank, with its learned state) once it is checked to fit
+  /// the questions (their features, GVFs and trace groups); if it does not, invalid_input names the first
+  /// difference and the learner is not moved. take_learner() gives it back.
+  pipeline(Coder coder, Questions questions, Learner&& learner)
+      : coder_(std::move(coder)), questions_(std::move(questions)), learner_(checked(coder_, questions_, learner)) {
+    const auto width = static_cast<Eigen::Index>(questions_.sensor_count());
+    for (Eigen::VectorXd* v : {&scaled_, &scaled_next_}) v->setConstant(width, std::numeric_limits<double>::quiet_NaN());
+    phi_.reset(coder_.dimension());
+    phi_next_.reset(coder_.dimension());
+    cumulants_.setZero(static_cast<Eigen::Index>(learner_.size()));
+    next_gammas_.setZero(static_cast<Eigen::Index>(learner_.group_count()));
+  }
+
+  /// The learner, moved out: the pipeline is not to be stepped again.
+  Learner take_learner() && { return std::move(learner_); }
+
   /// Encodes the first observation x_0 (questions().sensor_count() readings): φ_0 for the first step.
   /// Throws invalid_input, naming the reading, if x_0 has the wrong size or a non-finite value; nothing
   /// changes then. Calling it again starts a new episode of observations with the learned weights.
@@ -76,16 +93,26 @@ class pipeline {
     require(started_, "pipeline: call start(x_0) with the first observation before step()");
     check_observation(x_next, "x_{t+1}");
     encode(x_next, phi_next_, scaled_next_);
-    questions_.evaluate_fitted(observation{x_next, scaled_next_, phi_next_}, cumulants_, next_gammas_);
-    coder_.count_last_clamps();
-    struct advance {  // φ_{t+1} becomes φ_t even when the learner throws, since its step was taken
-      pipeline& p;
-      ~advance() {
-        std::swap(p.phi_, p.phi_next_);
-        p.scaled_.swap(p.scaled_next_);
-      }
-    } advance_after{*this};
-    learner_.step_trusted(phi_, phi_next_, cumulants_, next_gammas_);
+    learn(x_next, true);
+  }
+
+  /// start and step for features computed elsewhere (another feature constructor, a batch encoded
+  /// before): φ is checked for its dimension and x as above. The coder is not used, so no clamps are
+  /// counted, and the questions see the readings as given as their scaled form too.
+  void start(const Eigen::Ref<const Eigen::VectorXd>& x0, const sparse_features& phi0) {
+    check_observation(x0, "x_0");
+    check_features(phi0, "phi_0");
+    phi_ = phi0;
+    scaled_ = x0;
+    started_ = true;
+  }
+  void step(const Eigen::Ref<const Eigen::VectorXd>& x_next, const sparse_features& phi_next) {
+    require(started_, "pipeline: call start(x_0) with the first observation before step()");
+    check_observation(x_next, "x_{t+1}");
+    check_features(phi_next, "phi_{t+1}");
+    phi_next_ = phi_next;
+    scaled_next_ = x_next;
+    learn(x_next, false);
   }
 
   /// Zero weights and traces, and no current observation: start() comes next.
@@ -152,12 +179,72 @@ class pipeline {
   }
 
  private:
-  static Learner make_learner(const Coder& coder, const Questions& questions, typename Learner::parameters params) {
+  /// The questions and the learner's step, from φ_t (phi_) to φ_{t+1} (phi_next_) and x_{t+1}, all checked;
+  /// encoded: the coder made φ_{t+1}, so its clamps count.
+  void learn(const Eigen::Ref<const Eigen::VectorXd>& x_next, bool encoded) {
+    questions_.evaluate_fitted(observation{x_next, scaled_next_, phi_next_}, cumulants_, next_gammas_);
+    if (encoded) coder_.count_last_clamps();
+    struct advance {  // φ_{t+1} becomes φ_t even when the learner throws, since its step was taken
+      pipeline& p;
+      ~advance() {
+        std::swap(p.phi_, p.phi_next_);
+        p.scaled_.swap(p.scaled_next_);
+      }
+    } advance_after{*this};
+    learner_.step_trusted(phi_, phi_next_, cumulants_, next_gammas_);
+  }
+
+  static void require_fit(const Coder& coder, const Questions& questions) {
     require(questions.feature_dimension() == coder.dimension(), "pipeline: the questions are over ",
             questions.feature_dimension(), " features but the coder makes ", coder.dimension());
     require(questions.sensor_count() >= coder.input_count(), "pipeline: the questions see ", questions.sensor_count(),
             " readings but the coder tiles ", coder.input_count());
     require(questions.size() > 0, "pipeline: the questions are empty; add some before making the pipeline");
+  }
+
+  static Learner&& checked(const Coder& coder, const Questions& questions, Learner& learner) {
+    require_fit(coder, questions);
+    require_learner_fits(questions, learner);
+    return std::move(learner);
+  }
+
+  /// Names the first thing in which an adopted learner differs from the one the questions would make.
+  static void require_learner_fits(const Questions& questions, const Learner& learner) {
+    const auto differs = [](const char* what, auto in_learner, auto in_questions) {
+      require(in_learner == in_questions, "pipeline: the learner does not fit the questions: it has ", in_learner, " ",
+              what, ", the questions ", in_questions, "");
+    };
+    differs("features", learner.feature_dimension(), questions.feature_dimension());
+    differs("GVFs", learner.size(), questions.size());
+    differs("trace groups", learner.group_count(), questions.trace_groups().size());
+    const auto describe = [](const trace_group& group) {
+      std::ostringstream out;
+      out << "lambda ";
+      detail::put(out, group.lambda);
+      if (group.constant_gamma) {
+        out << " and gamma ";
+        detail::put(out, *group.constant_gamma);
+      } else {
+        out << " and a state-dependent gamma";
+      }
+      return out.str();
+    };
+    for (std::size_t g = 0; g < learner.group_count(); ++g)
+      require(learner.group(g) == questions.trace_groups()[g], "pipeline: the learner does not fit the questions: "
+              "its trace group ", g, " has ", describe(learner.group(g)), ", the questions' ",
+              describe(questions.trace_groups()[g]));
+    for (std::size_t i = 0; i < learner.size(); ++i)
+      require(learner.group_of(i) == questions.group_of()[i], "pipeline: the learner does not fit the questions: "
+              "its GVF ", i, " uses trace group ", learner.group_of(i), ", the questions' ", questions.group_of()[i]);
+  }
+
+  void check_features(const sparse_features& phi, const char* name) const {
+    require(phi.dimension() == coder_.dimension(), "pipeline: ", name, " has dimension ", phi.dimension(),
+            ", expected ", coder_.dimension());
+  }
+
+  static Learner make_learner(const Coder& coder, const Questions& questions, typename Learner::parameters params) {
+    require_fit(coder, questions);
     return Learner(coder.dimension(), questions.trace_groups(), questions.group_of(), params);
   }
 
@@ -180,6 +267,32 @@ class pipeline {
   Eigen::VectorXd scaled_, scaled_next_;
   vector cumulants_, next_gammas_;
   bool started_ = false;
+};
+
+/// The coder of a pipeline whose features are computed elsewhere and passed to start(x, φ) and
+/// step(x, φ): it tiles and scales nothing; its only property is n.
+class features_given {
+ public:
+  explicit features_given(std::size_t dimension) : dimension_(dimension) {
+    require(dimension > 0 && dimension <= sparse_features::max_dimension, "features_given: dimension must be in [1, ",
+            sparse_features::max_dimension, "], got ", dimension);
+  }
+  std::size_t dimension() const noexcept { return dimension_; }
+  std::size_t input_count() const noexcept { return 0; }
+  void encode_unchecked(const Eigen::Ref<const Eigen::VectorXd>& /*x*/, sparse_features& /*out*/) {
+    fail("pipeline: its features are given: pass phi to start(x, phi) and step(x, phi)");
+  }
+  const Eigen::VectorXd& scaled() const noexcept { return none_; }
+  void count_last_clamps() noexcept {}
+  const std::vector<std::uint64_t>& clamp_counts() const noexcept { return no_counts_; }
+  void restore_clamp_counts(const std::vector<std::uint64_t>& counts) {
+    require(counts.empty(), "features_given: it counts no clamps, got ", counts.size());
+  }
+
+ private:
+  std::size_t dimension_;
+  Eigen::VectorXd none_;
+  std::vector<std::uint64_t> no_counts_;
 };
 
 /// A pipeline whose learner is TD(λ) in a learner_bank<Scalar> (float or double).
