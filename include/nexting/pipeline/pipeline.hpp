@@ -17,7 +17,9 @@
 // questions and the learner then run their unchecked paths, and only what can go wrong per step (a
 // cumulant or γ-function's value) is checked again. The coder tiles the first coder.input_count()
 // readings; the questions see all of them, so a row may carry signals that are predicted but not tiled.
-// The learner is made by the pipeline from the questions' traces, so the two always fit.
+// The learner is made by the pipeline from the questions' traces, or adopted once checked to fit them.
+// For features computed elsewhere, start(x, φ) and step(x, φ) skip the coder (features_given, below, is
+// the coder of a pipeline that has none).
 
 #include <Eigen/Core>
 #include <cmath>
