@@ -37,6 +37,14 @@ inline const char* const row_file_names[4] = {"sensors.npy", "actions.npy", "pre
 /// Everything one run holds while it goes: where it reads, what it learns, and what it writes.
 template <class Scalar>
 struct job {
+  job(options o, run_identity id, std::unique_ptr<source> in, long n, std::vector<std::size_t> chosen,
+      std::vector<std::size_t> kept, cb::nexting_pipeline<Scalar> p, nexting::io::checkpoint_header l)
+      : opt(std::move(o)), identity(std::move(id)), input(std::move(in)), steps(n), targets(std::move(chosen)),
+        recorded(std::move(kept)), pipeline(std::move(p)), layout(l),
+        missing(opt.hold_missing ? cb::missing_policy::hold : cb::missing_policy::error), light(steps),
+        row(recorded.size(), 0.0f) {}
+
+  // Made by make_job:
   options opt;
   run_identity identity;
   std::unique_ptr<source> input;
@@ -44,19 +52,20 @@ struct job {
   std::vector<std::size_t> targets, recorded;
   cb::nexting_pipeline<Scalar> pipeline;
   nexting::io::checkpoint_header layout;
+  cb::missing_values missing;
+  light_tracker light;
+  std::vector<float> row;  // the recorded predictions of one step
+  // Filled in as the run opens and goes:
   std::filesystem::path folder;
   nexting::io::npy_row_writer<double> sensor_file, action_file, power_file;
   nexting::io::npy_row_writer<float> prediction_file;
-  cb::missing_values missing;
   Eigen::VectorXd raw = Eigen::VectorXd(cb::sensor_count);
-  Eigen::Vector3d action;
-  std::vector<float> row, step_us;
-  light_tracker light;
+  Eigen::Vector3d action = Eigen::Vector3d::Zero();
+  std::vector<float> step_us;
   std::vector<double> seen_lo = std::vector<double>(cb::sensor_count, INFINITY),
                       seen_hi = std::vector<double>(cb::sensor_count, -INFINITY);
   long overruns = 0;
   std::unique_ptr<online_analysis<Scalar>> analysis;
-  bool resumed = false;
 };
 
 /// The source, its step count, and the pipeline with its checkpoint layout: what open_run starts from.
@@ -80,12 +89,8 @@ std::unique_ptr<job<Scalar>> make_job(const options& opt, bool resume, run_ident
   const nexting::io::checkpoint_header layout{
       nexting::io::checkpoint_format_version, sizeof(Scalar), pipeline.learner().size(), pipeline.coder().dimension(),
       nexting::io::fnv1a(experiment_identity(opt, pipeline.coder(), targets, pipeline.learner().size()))};
-  return std::unique_ptr<job<Scalar>>(new job<Scalar>{
-      opt, std::move(identity), std::move(input), steps, std::move(targets), recorded, std::move(pipeline), layout,
-      {}, {}, {}, {}, {}, cb::missing_values(opt.hold_missing ? cb::missing_policy::hold : cb::missing_policy::error),
-      Eigen::VectorXd(cb::sensor_count), Eigen::Vector3d::Zero(), std::vector<float>(recorded.size(), 0.0f), {},
-      light_tracker(steps), std::vector<double>(cb::sensor_count, INFINITY),
-      std::vector<double>(cb::sensor_count, -INFINITY), 0, nullptr, resume});
+  return std::make_unique<job<Scalar>>(opt, std::move(identity), std::move(input), steps, std::move(targets), recorded,
+                                       std::move(pipeline), layout);
 }
 
 /// Widens each sensor's seen range by the readings of one observation (for the manifest's share used).

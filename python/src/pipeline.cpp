@@ -54,13 +54,10 @@ struct py_pipeline {
   py::object run(const py::handle& rows, const py::object& record, bool td_errors) {
     auto a = checked_rows(rows, true);
     const auto steps = static_cast<std::size_t>(a.shape(0));
-    const std::size_t gvfs = without_gil(busy, [&] {
-      require(p.started(), "Pipeline.run: call start(x_0) with the first observation first");
-      return p.learner().size();
-    });
+    const std::size_t gvfs = without_gil(busy, [&] { return p.learner().size(); });  // fixed when made
     run_record<Scalar> result(record, gvfs, steps, td_errors);
     without_gil(busy, [&] {
-      require(p.started(), "Pipeline.run: call start(x_0) with the first observation first");  // again, locked
+      require(p.started(), "Pipeline.run: call start(x_0) with the first observation first");
       for (std::size_t t = 0; t < steps; ++t) {
         p.step(Eigen::Map<const Eigen::VectorXd>(a.data() + t * width, static_cast<Eigen::Index>(width)));
         result.store(t, p.learner());

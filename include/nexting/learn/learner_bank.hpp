@@ -160,9 +160,7 @@ class learner_bank {
             const Eigen::Ref<const vector>& next_gammas) {
     check_step(phi, phi_next, cumulants);
     check_next_gammas(next_gammas);
-    for (std::size_t g = 0; g < groups_.size(); ++g)
-      groups_[g].gamma_next = static_cast<double>(next_gammas[static_cast<Eigen::Index>(g)]);
-    step_unchecked(phi, phi_next, cumulants);
+    step_trusted(phi, phi_next, cumulants, next_gammas);
   }
 
   /// step() without its checks, for a caller that made its arguments itself and knows they fit: φ_t and

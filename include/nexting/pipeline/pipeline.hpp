@@ -52,13 +52,7 @@ class pipeline {
   /// the coder's inputs), then makes the learner for the questions with these parameters.
   pipeline(Coder coder, Questions questions, typename Learner::parameters params)
       : coder_(std::move(coder)), questions_(std::move(questions)), learner_(make_learner(coder_, questions_, params)) {
-    const auto width = static_cast<Eigen::Index>(questions_.sensor_count());
-    for (Eigen::VectorXd* v : {&scaled_, &scaled_next_})
-      v->setConstant(width, std::numeric_limits<double>::quiet_NaN());  // NaN where the coder does not tile
-    phi_.reset(coder_.dimension());
-    phi_next_.reset(coder_.dimension());
-    cumulants_.setZero(static_cast<Eigen::Index>(learner_.size()));
-    next_gammas_.setZero(static_cast<Eigen::Index>(learner_.group_count()));
+    size_buffers();
   }
 
   /// Adopts a learner made elsewhere (a caller's bank, with its learned state) once it is checked to fit
@@ -66,12 +60,7 @@ class pipeline {
   /// difference and the learner is not moved. take_learner() gives it back.
   pipeline(Coder coder, Questions questions, Learner&& learner)
       : coder_(std::move(coder)), questions_(std::move(questions)), learner_(checked(coder_, questions_, learner)) {
-    const auto width = static_cast<Eigen::Index>(questions_.sensor_count());
-    for (Eigen::VectorXd* v : {&scaled_, &scaled_next_}) v->setConstant(width, std::numeric_limits<double>::quiet_NaN());
-    phi_.reset(coder_.dimension());
-    phi_next_.reset(coder_.dimension());
-    cumulants_.setZero(static_cast<Eigen::Index>(learner_.size()));
-    next_gammas_.setZero(static_cast<Eigen::Index>(learner_.group_count()));
+    size_buffers();
   }
 
   /// The learner, moved out: the pipeline is not to be stepped again.
@@ -181,6 +170,16 @@ class pipeline {
   }
 
  private:
+  /// φ, the scaled readings (NaN where the coder does not tile), the cumulants and γ, sized once.
+  void size_buffers() {
+    const auto width = static_cast<Eigen::Index>(questions_.sensor_count());
+    for (Eigen::VectorXd* v : {&scaled_, &scaled_next_}) v->setConstant(width, std::numeric_limits<double>::quiet_NaN());
+    phi_.reset(coder_.dimension());
+    phi_next_.reset(coder_.dimension());
+    cumulants_.setZero(static_cast<Eigen::Index>(learner_.size()));
+    next_gammas_.setZero(static_cast<Eigen::Index>(learner_.group_count()));
+  }
+
   /// The questions and the learner's step, from φ_t (phi_) to φ_{t+1} (phi_next_) and x_{t+1}, all checked;
   /// encoded: the coder made φ_{t+1}, so its clamps count.
   void learn(const Eigen::Ref<const Eigen::VectorXd>& x_next, bool encoded) {
