@@ -82,7 +82,8 @@ TEMPLATE_TEST_CASE("a restored bank continues bit for bit as one never interrupt
   checkpoint out(first.header());
   out.set("bank", first.bank.save_state());
   out.set("stream", "not used");
-  const std::string path = temporary("resume.ckpt");
+  // One file per precision: ctest runs the float and double cases at once.
+  const std::string path = temporary("resume-" + std::to_string(sizeof(TestType)) + ".ckpt");
   out.save(path);
   const checkpoint_header expected = first.header();
   const checkpoint in = checkpoint::load(path, &expected);
