@@ -1,9 +1,9 @@
 #pragma once
 // The textbook implementation the learner bank is held to: for every GVF its own dense weight vector
 // θ^i ∈ R^n and dense eligibility trace e^i ∈ R^n, updated literally by the paper's equations 3 and 4
-// with section 6's state-dependent γ:
+// with section 6's state-dependent γ, and off-policy per-decision weighting by ρ^i_t (ρ ≡ 1 on-policy):
 //
-//   e^i_t     = γ^i_t λ^i e^i_{t−1} + φ_t
+//   e^i_t     = ρ^i_t (γ^i_t λ^i e^i_{t−1} + φ_t)
 //   δ^i_t     = r^i_{t+1} + γ^i_{t+1} φ_{t+1}ᵀθ^i_t − φ_tᵀθ^i_t
 //   θ^i_{t+1} = θ^i_t + α δ^i_t e^i_t
 //
@@ -31,9 +31,9 @@ class basic_reference_td_lambda {
     td_errors_.assign(p, 0.0);
   }
 
-  /// r and gamma_next hold r^i_{t+1} and γ^i_{t+1} for every GVF i.
+  /// r, gamma_next and rho hold r^i_{t+1}, γ^i_{t+1} and ρ^i_t for every GVF i (no rho: ρ ≡ 1).
   void step(const sparse_features& phi, const sparse_features& phi_next, const std::vector<double>& r,
-            const std::vector<double>& gamma_next) {
+            const std::vector<double>& gamma_next, const std::vector<double>& rho = {}) {
     std::vector<Scalar>& dense = dense_;
     std::vector<Scalar>& dense_next = dense_next_;
     std::fill(dense.begin(), dense.end(), Scalar(0));
@@ -43,8 +43,9 @@ class basic_reference_td_lambda {
     for (std::size_t i = 0; i < theta_.size(); ++i) {
       std::vector<Scalar>& theta = theta_[i];
       std::vector<Scalar>& e = trace_[i];
+      const auto rho_t = static_cast<Scalar>(rho.empty() ? 1.0 : rho[i]);
       const auto decay = static_cast<Scalar>(gamma_t_[i] * lambda_[i]);
-      for (std::size_t j = 0; j < n_; ++j) e[j] = decay * e[j] + dense[j];
+      for (std::size_t j = 0; j < n_; ++j) e[j] = rho_t * (decay * e[j] + dense[j]);
       Scalar v = 0, v_next = 0;
       for (std::size_t j = 0; j < n_; ++j) {
         v += dense[j] * theta[j];

@@ -6,19 +6,31 @@
 //   e_t     = γ_t λ e_{t−1} + φ_t,        e_{−1} = 0
 //   θ_{t+1} = θ_t + α δ_t e_t
 //
-// This header holds the learner's hyperparameters (td_lambda) and the specification of one shared
-// eligibility trace (trace_group). The trace does not depend on the cumulant, so every GVF with the
-// same γ (or γ-function) and λ can share one: the paper's 2160 GVFs need only 4 traces.
+// Off-policy, with ρ_t = π(a_t|s_t)/μ(a_t|s_t) from the step, the trace is weighted per decision,
+// e_t = ρ_t(γ_t λ e_{t−1} + φ_t) (Precup, Sutton & Dasgupta 2001); ρ ≡ 1 is the paper's TD(λ). This
+// off-policy TD(λ) may diverge (Baird's counterexample); the gradient-TD learners (gtd_lambda.hpp) do not.
+//
+// This header holds the learner's hyperparameters and its kernel: the P-wide part of a step on the
+// lazy state of bank_core.hpp, where θ = θ̃ + α z D and the trace's update is D += δ B.
 
 #include <cmath>
-#include <optional>
 
 #include "nexting/core/check.hpp"
+#include "nexting/features/sparse_features.hpp"
+#include "nexting/io/binary.hpp"
+#include "nexting/learn/bank_core.hpp"
+#include "nexting/learn/trace_group.hpp"
 
 namespace nexting {
 
-/// Hyperparameters of TD(λ), shared by every GVF of a learner bank.
+/// TD(λ) with accumulating traces, the default learner of a learner bank; its fields are the
+/// hyperparameters that every GVF of the bank shares.
 struct td_lambda {
+  static constexpr trace_kind trace = trace_kind::accumulating;
+  static constexpr bool two_weight_vectors = false;
+  template <class Scalar>
+  using state = no_learner_state;
+
   /// α > 0, the step size. The paper uses 0.1 / (number of active features).
   double alpha = 0.1;
 
@@ -38,12 +50,81 @@ struct td_lambda {
   /// a step; docs/reliability.md gives the measured cost.
   bool check_divergence = true;
 
-  void validate() const {
-    detail::require(std::isfinite(alpha) && alpha > 0.0, "td_lambda: alpha must be finite and > 0, got ", alpha);
-    detail::require(std::isfinite(renormalise_below) && renormalise_below >= 0.0 && renormalise_below < 1.0,
-                    "td_lambda: renormalise_below must be in (0, 1), or 0 for the default, got ", renormalise_below);
-    detail::require(std::isfinite(trace_floor) && trace_floor >= 0.0 && trace_floor < 1.0,
-                    "td_lambda: trace_floor must be in [0, 1), got ", trace_floor);
+  void validate() const { validate_as("td_lambda"); }
+
+  /// What a saved state must match: a bank restores only the state of a bank with the same parameters.
+  void write_configuration(io::byte_writer& out) const {
+    out.put(alpha);
+    out.put(renormalise_below);
+    out.put(trace_floor);
+  }
+
+  /// The P-wide work of a step for internal slots [lo, hi): δ = r + γ_{t+1} φ_{t+1}ᵀθ − φ_tᵀθ (equation 3),
+  /// and θ += αδe, which is D += δ B.
+  template <class Scalar, class State>
+  static void step_range(bank_core<Scalar>& core, State&, const sparse_features& phi, const sparse_features& phi_next,
+                         std::size_t lo, std::size_t hi) {
+    const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
+    if (count <= 0) return;
+    core.set_keep(lo, hi);
+    auto keep = core.keep.segment(first, count), v = core.v.segment(first, count),
+         v_next = core.v_next.segment(first, count);
+    v.setZero();
+    v_next.setZero();
+    // θ stays the same while z grows: θ̃ −= α Δz D at φ_t. The same pass sums φ_tᵀθ̃ and, where φ_{t+1}
+    // shares the feature, φ_{t+1}ᵀθ̃; a second pass reads the rest of φ_{t+1}.
+    std::size_t next_fold = 0;
+    for (feature_index j : phi) {
+      core.fold_column(j, next_fold, lo, hi);
+      auto column = core.theta.col(j).segment(first, count);
+      column -= keep;
+      v += column;
+      if (phi_next.contains(j)) v_next += column;
+    }
+    read_rest_of_next(core, phi, phi_next, next_fold, lo, hi);
+    update_from_sums(core, lo, hi);
+  }
+
+ protected:
+  /// Sums φ_{t+1}ᵀθ̃ over the features of φ_{t+1} not in φ_t (folding them first), then does the
+  /// background folds.
+  template <class Scalar>
+  static void read_rest_of_next(bank_core<Scalar>& core, const sparse_features& phi, const sparse_features& phi_next,
+                                std::size_t& next_fold, std::size_t lo, std::size_t hi) {
+    const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
+    auto v_next = core.v_next.segment(first, count);
+    for (feature_index j : phi_next) {
+      if (phi.contains(j)) continue;
+      core.fold_column(j, next_fold, lo, hi);
+      v_next += core.theta.col(j).segment(first, count);
+    }
+    for (const auto& f : core.background_folds) core.apply_fold(f, lo, hi);
+  }
+
+  /// From the stored sums in core.v and core.v_next: equation 3's δ = r + γ_{t+1} φ_{t+1}ᵀθ − φ_tᵀθ, then
+  /// θ += αδe, which is D += δ B, and v_{t+1} after the update.
+  template <class Scalar>
+  static void update_from_sums(bank_core<Scalar>& core, std::size_t lo, std::size_t hi) {
+    for (const auto& group : core.groups) {
+      const auto [a, m] = core.overlap(group, lo, hi);
+      if (m == 0) continue;
+      auto d = core.d.segment(a, m), delta = core.delta.segment(a, m), gv = core.v.segment(a, m),
+           gv_next = core.v_next.segment(a, m);
+      gv += group.z_phi * d;
+      gv_next += group.z_next * d;
+      delta = core.r.segment(a, m) + static_cast<Scalar>(group.gamma_next) * gv_next - gv;
+      d += static_cast<Scalar>(group.scale) * delta;
+      // v_{t+1} after the update: φ_{t+1}ᵀθ_{t+1} = φ_{t+1}ᵀθ_t + α δ B Σ_{j∈φ_{t+1}} z(j).
+      gv_next += (static_cast<Scalar>(group.scale) * group.z_next) * delta;
+    }
+  }
+
+  void validate_as(const char* name) const {
+    detail::require(std::isfinite(alpha) && alpha > 0.0, name, ": alpha must be finite and > 0, got ", alpha);
+    detail::require(std::isfinite(renormalise_below) && renormalise_below >= 0.0 && renormalise_below < 1.0, name,
+                    ": renormalise_below must be in (0, 1), or 0 for the default, got ", renormalise_below);
+    detail::require(std::isfinite(trace_floor) && trace_floor >= 0.0 && trace_floor < 1.0, name,
+                    ": trace_floor must be in [0, 1), got ", trace_floor);
   }
 };
 
@@ -54,25 +135,5 @@ template <class Scalar>
 constexpr double default_renormalise_below() {
   return sizeof(Scalar) >= sizeof(double) ? 1e-4 : 0.05;
 }
-
-/// One eligibility trace shared by the GVFs that have the same λ and the same γ (a constant, or one
-/// state-dependent γ-function whose values γ_{t+1} are passed to every step).
-struct trace_group {
-  double lambda = 0.0;
-  /// The constant γ, or empty for a state-dependent γ.
-  std::optional<double> constant_gamma;
-
-  static trace_group constant(double gamma, double lambda) { return {lambda, gamma}; }
-  static trace_group state_dependent(double lambda) { return {lambda, std::nullopt}; }
-
-  void validate() const {
-    detail::require_unit_interval(lambda, "trace_group: lambda");
-    if (constant_gamma) detail::require_unit_interval(*constant_gamma, "trace_group: gamma");
-  }
-
-  friend bool operator==(const trace_group& a, const trace_group& b) {
-    return a.lambda == b.lambda && a.constant_gamma == b.constant_gamma;
-  }
-};
 
 }  // namespace nexting

@@ -1,0 +1,355 @@
+#pragma once
+// The structure-of-arrays state that every learner of a learner_bank works on, and the lazy traces
+// that keep a step at O(active features × P).
+//
+// Layout. The weights are a P×n column-major matrix: column j holds the weights of feature j for all P
+// GVFs side by side, so each active feature is one contiguous, vectorisable row operation. A learner
+// with two weight vectors per GVF (the gradient-TD learners' θ and w) has a second matrix of the same
+// shape. The GVFs are stored grouped by trace (internal slots), so a trace group owns a contiguous slice
+// of every column.
+//
+// Lazy traces. A trace is nonzero on every feature seen in the recent past, so updating θ += αδe
+// literally touches far more than the active features. Instead each trace group g keeps
+//   e_t = B_t z_t,           B_t = Π_{k ≤ t} ρ_k γ_k λ  (a scalar),
+// and each GVF i of the group keeps D^i_t = Σ_{s ≤ t} κ^i_s B_s, where κ is what multiplies the trace
+// in the learner's update (δ for TD(λ)). The true weights are then
+//   θ^i(j) = θ̃^i(j) + α z(j) D^i   (and w^i(j) = w̃^i(j) + β z(j) D^i for a second matrix),
+// with θ̃ what is stored. The trace's update of every feature becomes D^i += κ^i B_t (O(1) per GVF),
+// and keeping θ unchanged while z(j) changes by Δz(j) at the active features costs θ̃^i(j) −= α Δz(j) D^i
+// there. When B_t would drop below renormalise_below (or ρ_t γ_t λ = 0, which cuts the trace), the group
+// starts a new epoch: z is rescaled by B_t, B = 1 and D = 0, and the old epoch's (z, D) become "pending",
+// to be folded into θ̃ as θ̃(j) += α z_old(j) D_old. A feature of φ_t or φ_{t+1} is folded in the same pass
+// that reads it; the others a few per step, spread so that the old epoch is done before the next one
+// ends, so no step pays for the whole trace at once. This is exact in exact arithmetic; the tests hold
+// every learner to a textbook dense implementation.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "nexting/core/threads.hpp"
+#include "nexting/features/sparse_features.hpp"
+#include "nexting/io/binary.hpp"
+#include "nexting/learn/trace_group.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace nexting {
+
+/// How a trace takes in the active features φ_t, after decaying by ρ_t γ_t λ.
+enum class trace_kind {
+  accumulating,  ///< e = ρ(γλe + φ)
+  replacing,     ///< e(j) = ρ at the active features, ρ γλ e(j) elsewhere
+  dutch,         ///< e = ρ(γλe + (1 − α ρ γλ eᵀφ) φ), true-online TD(λ)'s trace
+};
+
+/// A learner with no state beyond the bank's own.
+struct no_learner_state {
+  void resize(std::size_t) {}
+  void reset() {}
+  template <class Core>
+  void save(io::byte_writer&, const Core&) const {}
+  template <class Core>
+  void restore(io::byte_reader&, Core&) {}
+  bool all_finite() const { return true; }
+  bool all_finite(std::size_t) const { return true; }
+};
+
+template <class Scalar>
+struct bank_core {
+  using vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+
+  struct group_state {
+    trace_group spec;
+    std::size_t begin = 0, size = 0;  // the group's internal slots
+    double alpha = 0.0;               // the step size of the group's first weight vector
+    double scale = 1.0;               // B_t
+    double gamma_t = 0.0;             // γ_t: the γ_{t+1} of the previous step
+    double gamma_next = 0.0;          // γ_{t+1} of the current step
+    double rho = 1.0;                 // ρ_t of the current step
+    std::vector<double> z;            // the scaled trace, e = B z (dense, n)
+    std::vector<std::uint8_t> listed;    // whether j is in `support`
+    std::vector<feature_index> support;  // a superset of the j with z(j) ≠ 0
+    double z_squares = 0.0;              // Σ z(j)², so that ‖e‖² = B² z_squares
+    // The previous epoch, still being folded: θ(j) also holds α pending_z(j) pending_d.
+    vector pending_d;                    // D at the end of that epoch (size `size`)
+    std::vector<double> pending_z;       // its z where not yet folded, else 0 (dense, n)
+    std::vector<feature_index> pending;  // the j that may still have pending_z(j) ≠ 0
+    std::size_t pending_cursor = 0;      // pending[0, cursor) are folded
+
+    // Of the current step, after the trace took in φ_t:
+    double coefficient = 0.0;           // what e_t adds at each feature of φ_t (ρ for accumulating traces)
+    double increment = 0.0;             // Δz = coefficient / B_t there (accumulating and dutch traces)
+    std::vector<double> changes;        // Δz at each feature of φ_t, in its order (replacing traces)
+    double sum_phi = 0.0, sum_next = 0.0;  // Σ z over φ_t and over φ_{t+1}
+    Scalar z_phi = 0, z_next = 0;          // α Σ z over φ_t and φ_{t+1}
+    double trace_dot_phi = 0.0;            // e_tᵀφ_t
+    double trace_norm2 = 0.0;              // ‖e_t‖²
+    // Of the previous step (for learners that carry eᵀw from step to step):
+    double previous_trace_dot_phi = 0.0, previous_trace_norm2 = 0.0;
+  };
+
+  /// θ̃(j) += coefficient × pending_d over group g's slice (and the second matrix's own coefficient):
+  /// the fold of one feature's old epoch.
+  struct fold {
+    feature_index j;
+    std::uint32_t group;
+    Scalar coefficient, secondary_coefficient;
+  };
+
+  std::size_t n = 0;
+  double renormalise_below = 0.0, trace_floor = 0.0;
+  double secondary_step = 0.0;  // β, the step size of the second matrix (0: there is none)
+  std::vector<group_state> groups;
+  matrix theta, secondary;               // θ̃ and w̃, P×n (secondary is empty for one weight vector)
+  vector d, keep, v, v_next, r, delta;   // internal order: D, α Δz D, φ_tᵀθ, φ_{t+1}ᵀθ, r, δ
+  std::vector<fold> column_folds, background_folds, urgent;  // reused each step
+  std::size_t threads = 1;
+
+  bool has_secondary() const { return secondary.size() > 0; }
+  std::size_t size() const { return static_cast<std::size_t>(d.size()); }
+
+  auto segment(vector& x, const group_state& g) const {
+    return x.segment(static_cast<Eigen::Index>(g.begin), static_cast<Eigen::Index>(g.size));
+  }
+  auto segment(const vector& x, const group_state& g) const {
+    return x.segment(static_cast<Eigen::Index>(g.begin), static_cast<Eigen::Index>(g.size));
+  }
+
+  /// Σ_{j∈φ} z(j) of group g.
+  static double sum_over(const group_state& g, const sparse_features& phi) {
+    double sum = 0.0;
+    for (feature_index j : phi) sum += g.z[j];
+    return sum;
+  }
+  /// α Σ_{j∈φ} z(j): with D^i it gives the lazy part of φᵀθ^i.
+  static Scalar z_sum(const group_state& g, const sparse_features& phi) {
+    return static_cast<Scalar>(g.alpha * sum_over(g, phi));
+  }
+
+  void reset() {
+    theta.setZero();
+    secondary.setZero();
+    d.setZero();
+    for (group_state& g : groups) {
+      for (feature_index j : g.support) {
+        g.z[j] = 0.0;
+        g.listed[j] = 0;
+      }
+      g.support.clear();
+      for (feature_index j : g.pending) g.pending_z[j] = 0.0;
+      g.pending.clear();
+      g.pending_cursor = 0;
+      g.scale = 1.0;
+      g.gamma_t = 0.0;  // e_{−1} = 0, so γ_0 never matters
+      g.z_squares = 0.0;
+      g.trace_dot_phi = g.trace_norm2 = 0.0;
+    }
+  }
+
+  /// Runs work(lo, hi) over the internal slots [0, P), split into one contiguous range per thread.
+  template <class Work>
+  void for_each_range(Work&& work) const {
+    const std::size_t p = size();
+#ifdef _OPENMP
+    if (threads > 1) {
+#pragma omp parallel num_threads(static_cast<int>(threads))
+      {
+        const auto k = static_cast<std::size_t>(omp_get_thread_num());
+        const auto count = static_cast<std::size_t>(omp_get_num_threads());
+        // Boundaries on 64-byte lines, so that no two threads write the same cache line.
+        constexpr std::size_t line = 64 / sizeof(Scalar);
+        const auto bound = [&](std::size_t m) { return m == count ? p : std::min(p, p * m / count / line * line); };
+        work(bound(k), bound(k + 1));
+      }
+      return;
+    }
+#endif
+    work(std::size_t{0}, p);
+  }
+
+  /// The part of group g's slice inside [lo, hi), as (first slot, count).
+  static std::pair<Eigen::Index, Eigen::Index> overlap(const group_state& g, std::size_t lo, std::size_t hi) {
+    const std::size_t a = std::max(lo, g.begin), b = std::min(hi, g.begin + g.size);
+    return {static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b > a ? b - a : 0)};
+  }
+
+  void apply_fold(const fold& f, std::size_t lo, std::size_t hi) {
+    const group_state& g = groups[f.group];
+    const auto [first, count] = overlap(g, lo, hi);
+    if (count == 0) return;
+    const auto pending = g.pending_d.segment(first - static_cast<Eigen::Index>(g.begin), count);
+    theta.col(f.j).segment(first, count) += f.coefficient * pending;
+    if (has_secondary()) secondary.col(f.j).segment(first, count) += f.secondary_coefficient * pending;
+  }
+
+  /// Applies, in order, the folds of column_folds from `next` on that belong to feature j.
+  void fold_column(feature_index j, std::size_t& next, std::size_t lo, std::size_t hi) {
+    while (next < column_folds.size() && column_folds[next].j == j) apply_fold(column_folds[next++], lo, hi);
+  }
+
+  fold make_fold(feature_index j, std::size_t g, double pending) const {
+    return {j, static_cast<std::uint32_t>(g), static_cast<Scalar>(groups[g].alpha * pending),
+            static_cast<Scalar>(secondary_step * pending)};
+  }
+
+  /// Queues the fold of feature j's old epoch in every group that has one, and marks it done.
+  void take_folds(feature_index j, std::vector<fold>& into) {
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      double& pending = groups[g].pending_z[j];
+      if (pending == 0.0) continue;
+      into.push_back(make_fold(j, g, pending));
+      pending = 0.0;
+    }
+  }
+
+  /// Queues up to `budget` of group g's remaining folds.
+  void take_background_folds(std::size_t g, std::size_t budget, std::vector<fold>& into) {
+    group_state& group = groups[g];
+    while (group.pending_cursor < group.pending.size() && budget > 0) {
+      const feature_index j = group.pending[group.pending_cursor++];
+      double& pending = group.pending_z[j];
+      if (pending == 0.0) continue;  // already folded with an active feature
+      into.push_back(make_fold(j, g, pending));
+      pending = 0.0;
+      --budget;
+    }
+    if (group.pending_cursor == group.pending.size()) {
+      group.pending.clear();
+      group.pending_cursor = 0;
+    }
+  }
+
+  /// Folds all of group g's unfinished old epoch into θ̃ now.
+  void finish_pending(std::size_t g) {
+    if (groups[g].pending.empty()) return;
+    urgent.clear();
+    take_background_folds(g, groups[g].pending.size(), urgent);
+    for_each_range([&](std::size_t lo, std::size_t hi) {
+      for (const fold& f : urgent) apply_fold(f, lo, hi);
+    });
+  }
+
+  /// A new epoch for the group: the current (z, D) become pending, z is multiplied by `factor` (B_t of the
+  /// old epoch), entries below the trace floor are dropped, and B = 1, D = 0. An unfinished older epoch is
+  /// folded first, all at once (the schedule in schedule_folds makes that rare).
+  void start_epoch(std::size_t g, double factor) {
+    group_state& group = groups[g];
+    finish_pending(g);
+    auto dg = segment(d, group);
+    const bool pending = (dg.array() != Scalar(0)).any();
+    if (pending) {
+      group.pending_d = dg;
+      dg.setZero();
+    }
+    std::size_t kept = 0;
+    double squares = 0.0;
+    for (feature_index j : group.support) {
+      if (pending && group.z[j] != 0.0) {
+        group.pending_z[j] = group.z[j];
+        group.pending.push_back(j);
+      }
+      const double z = group.z[j] * factor;
+      if (std::abs(z) > trace_floor) {
+        group.z[j] = z;
+        group.support[kept++] = j;
+        squares += z * z;
+      } else {
+        group.z[j] = 0.0;
+        group.listed[j] = 0;
+      }
+    }
+    group.support.resize(kept);
+    group.z_squares = squares;
+    group.scale = 1.0;
+  }
+
+  /// The trace's step for every group: decay by ρ_t γ_t λ (a new epoch where that gets small), then take in
+  /// φ_t as `kind` says; afterwards the sums over φ_t and φ_{t+1} that the kernels need.
+  void update_traces(trace_kind kind, const sparse_features& phi, const sparse_features& phi_next) {
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      group_state& group = groups[g];
+      group.previous_trace_dot_phi = group.trace_dot_phi;
+      group.previous_trace_norm2 = group.trace_norm2;
+      const double decay = group.gamma_t * group.spec.lambda * group.rho;  // e_{t−1} → ρ_t γ_t λ e_{t−1}
+      // Of the dutch trace: the step's coefficient of φ_t, ρ(1 − α ρ γλ e_{t−1}ᵀφ_t).
+      group.coefficient =
+          kind == trace_kind::dutch ? group.rho * (1.0 - group.alpha * decay * group.scale * sum_over(group, phi))
+                                    : group.rho;
+      const double scale = group.scale * group.gamma_t * group.spec.lambda * group.rho;
+      if (scale < renormalise_below)
+        start_epoch(g, scale);
+      else
+        group.scale = scale;
+      group.increment = group.coefficient / group.scale;
+      if (kind == trace_kind::replacing) {
+        group.changes.clear();
+        for (feature_index j : phi) {
+          const double target = group.increment;  // e(j) = ρ
+          group.changes.push_back(target - group.z[j]);
+          add_to_trace(group, j, target - group.z[j]);
+        }
+      } else if (group.increment != 0.0) {
+        for (feature_index j : phi) add_to_trace(group, j, group.increment);
+      }
+      group.sum_phi = sum_over(group, phi);
+      group.sum_next = sum_over(group, phi_next);
+      group.z_phi = static_cast<Scalar>(group.alpha * group.sum_phi);
+      group.z_next = static_cast<Scalar>(group.alpha * group.sum_next);
+      group.trace_dot_phi = group.scale * group.sum_phi;
+      group.trace_norm2 = group.scale * group.scale * group.z_squares;
+    }
+  }
+
+  static void add_to_trace(group_state& group, feature_index j, double change) {
+    if (change == 0.0) return;
+    if (!group.listed[j]) {
+      group.listed[j] = 1;
+      group.support.push_back(j);
+    }
+    const double before = group.z[j];
+    group.z[j] += change;
+    group.z_squares += group.z[j] * group.z[j] - before * before;
+  }
+
+  /// Which old-epoch folds this step does: those of the features it reads anyway, in the order it reads
+  /// them, and enough of the rest that each old epoch is done before its group's next epoch ends.
+  void schedule_folds(const sparse_features& phi, const sparse_features& phi_next) {
+    column_folds.clear();
+    background_folds.clear();
+    const std::size_t most_column_folds = (phi.active_count() + phi_next.active_count()) * groups.size();
+    if (column_folds.capacity() < most_column_folds) column_folds.reserve(most_column_folds);  // once per size
+    for (feature_index j : phi) take_folds(j, column_folds);
+    for (feature_index j : phi_next)
+      if (!phi.contains(j)) take_folds(j, column_folds);
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      group_state& group = groups[g];
+      if (group.pending.empty()) continue;
+      const std::size_t remaining = group.pending.size() - group.pending_cursor;
+      const double beta = group.gamma_next * group.spec.lambda;  // the next decay, if γ stays and ρ = 1
+      const double steps_left =
+          beta > 0.0 && beta < 1.0 ? std::floor(std::log(renormalise_below / group.scale) / std::log(beta)) : 0.0;
+      const std::size_t budget =
+          steps_left >= 1.0 ? static_cast<std::size_t>(std::ceil(remaining / std::min(steps_left, 1e9))) : remaining;
+      take_background_folds(g, budget, background_folds);
+    }
+  }
+
+  /// The keep vector of an accumulating or dutch trace: α Δz D in each group's slice of [lo, hi), what
+  /// θ̃ loses at each feature of φ_t so that θ stays the same while z grows there.
+  void set_keep(std::size_t lo, std::size_t hi) {
+    for (const group_state& group : groups) {
+      const auto [a, m] = overlap(group, lo, hi);
+      if (m) keep.segment(a, m) = static_cast<Scalar>(group.alpha * group.coefficient / group.scale) * d.segment(a, m);
+    }
+  }
+};
+
+}  // namespace nexting

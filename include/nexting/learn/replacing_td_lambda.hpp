@@ -1,0 +1,57 @@
+#pragma once
+// Linear TD(λ) with replacing traces (Singh & Sutton 1996): with binary features, an active feature's
+// trace is set to 1 instead of incremented,
+//
+//   e_t(j) = ρ_t                 if φ_t(j) = 1
+//   e_t(j) = ρ_t γ_t λ e_{t−1}(j)  otherwise
+//   δ_t    = r_{t+1} + γ_{t+1} φ_{t+1}ᵀθ_t − φ_tᵀθ_t,    θ_{t+1} = θ_t + α δ_t e_t
+//
+// (ρ ≡ 1 on-policy). A trace never exceeds ρ, so a feature that stays active does not pile up eligibility.
+// In the lazy scheme (bank_core.hpp) z(j) is set to ρ/B_t at the active features, so each one changes by
+// its own Δz(j) and θ̃ keeps θ with its own α Δz(j) D per feature and group.
+
+#include "nexting/learn/td_lambda.hpp"
+
+namespace nexting {
+
+/// TD(λ) with replacing traces; the same hyperparameters as td_lambda.
+struct replacing_td_lambda : td_lambda {
+  static constexpr trace_kind trace = trace_kind::replacing;
+
+  replacing_td_lambda() = default;
+  explicit replacing_td_lambda(double step_size) { alpha = step_size; }
+
+  void validate() const { validate_as("replacing_td_lambda"); }
+  void write_configuration(io::byte_writer& out) const {
+    out.put_string("replacing_td_lambda");
+    td_lambda::write_configuration(out);
+  }
+
+  template <class Scalar, class State>
+  static void step_range(bank_core<Scalar>& core, State&, const sparse_features& phi, const sparse_features& phi_next,
+                         std::size_t lo, std::size_t hi) {
+    const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
+    if (count <= 0) return;
+    auto v = core.v.segment(first, count), v_next = core.v_next.segment(first, count);
+    v.setZero();
+    v_next.setZero();
+    std::size_t next_fold = 0, k = 0;
+    for (feature_index j : phi) {
+      core.fold_column(j, next_fold, lo, hi);
+      for (const auto& group : core.groups) {  // θ stays the same while z(j) changes by Δz(j)
+        const auto [a, m] = core.overlap(group, lo, hi);
+        const double change = group.changes[k];
+        if (m && change != 0.0)
+          core.theta.col(j).segment(a, m) -= static_cast<Scalar>(group.alpha * change) * core.d.segment(a, m);
+      }
+      ++k;
+      const auto column = core.theta.col(j).segment(first, count);
+      v += column;
+      if (phi_next.contains(j)) v_next += column;
+    }
+    read_rest_of_next(core, phi, phi_next, next_fold, lo, hi);
+    update_from_sums(core, lo, hi);
+  }
+};
+
+}  // namespace nexting

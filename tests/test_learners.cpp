@@ -1,0 +1,232 @@
+// Every learner of the bank against its own dense textbook reference (tests/reference_*.hpp), on random
+// streams with constant and state-dependent γ (sometimes exactly 0), several λ, and off-policy ρ per
+// trace group that is sometimes exactly 0 (which cuts the trace) and sometimes above 1.
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+#include <type_traits>
+#include <vector>
+
+#include "nexting/learn/gtd_lambda.hpp"
+#include "nexting/learn/learner_bank.hpp"
+#include "nexting/learn/replacing_td_lambda.hpp"
+#include "nexting/learn/tdc.hpp"
+#include "nexting/learn/true_online_td_lambda.hpp"
+#include "reference_gtd_lambda.hpp"
+#include "reference_replacing_td_lambda.hpp"
+#include "reference_tdc.hpp"
+#include "reference_td_lambda.hpp"
+#include "reference_true_online_td_lambda.hpp"
+#include "smooth_stream.hpp"
+
+using namespace nexting;
+using nexting::testing::smooth_stream;
+
+namespace {
+
+template <class Scalar>
+constexpr double tolerance = std::is_same_v<Scalar, double> ? 1e-9 : 1e-4;
+
+// Seven traces: γ = 0; λ = 0; γ near 1; two state-dependent γ, one of which is sometimes exactly 0.
+const std::vector<trace_group> mixed_groups = {
+    trace_group::constant(0.0, 0.9),  trace_group::constant(0.5, 0.0),   trace_group::constant(0.9, 0.9),
+    trace_group::constant(0.99, 0.9), trace_group::constant(0.999, 0.5), trace_group::state_dependent(0.9),
+    trace_group::state_dependent(0.9)};
+// TDC's: every λ = 0.
+const std::vector<trace_group> tdc_groups = {trace_group::constant(0.0, 0.0), trace_group::constant(0.5, 0.0),
+                                             trace_group::constant(0.9, 0.0), trace_group::constant(0.99, 0.0),
+                                             trace_group::state_dependent(0.0)};
+
+double next_gamma(const trace_group& g, std::size_t index, const Eigen::VectorXd& next) {
+  if (g.constant_gamma) return *g.constant_gamma;
+  if (index % 2 == 1) return next[0] > 0.8 ? 0.1 : 0.95;  // like the paper's power GVF
+  return next[1] < 0.25 ? 0.0 : 0.9;
+}
+
+// The behaviour picks one of four actions, μ = (0.4, 0.3, 0.2, 0.1). Group g's target policy: the
+// behaviour itself for g = 0 (ρ ≡ 1), otherwise one of three policies, one of them deterministic.
+const double behaviour[4] = {0.4, 0.3, 0.2, 0.1};
+const double targets[3][4] = {{0.7, 0.1, 0.1, 0.1}, {0.0, 0.0, 1.0, 0.0}, {0.25, 0.25, 0.25, 0.25}};
+double rho(std::size_t group, int action) {
+  if (group == 0) return 1.0;
+  return targets[group % 3][action] / behaviour[action];
+}
+
+// Three cumulants per group: a sensor, a feature component and a product of sensors.
+double cumulant(std::size_t kind, const Eigen::VectorXd& next, const sparse_features& phi_next) {
+  if (kind == 0) return next[2];
+  if (kind == 1) return phi_next.contains(phi_next.dimension() / 3) ? 1.0 : 0.0;
+  return 4.0 * next[0] * next[3];
+}
+
+struct error_tracker {
+  std::vector<double> max_error, max_reference;
+  explicit error_tracker(std::size_t p) : max_error(p, 0.0), max_reference(p, 0.0) {}
+  void add(std::size_t i, double value, double reference) {
+    max_error[i] = std::max(max_error[i], std::abs(value - reference));
+    max_reference[i] = std::max(max_reference[i], std::abs(reference));
+  }
+  // The largest error of any GVF relative to that GVF's own scale over the run.
+  double worst_relative() const {
+    double worst = 0.0;
+    for (std::size_t i = 0; i < max_error.size(); ++i)
+      worst = std::max(worst, max_error[i] / std::max(max_reference[i], 1e-300));
+    return worst;
+  }
+};
+
+template <class Bank, class Reference>
+double weight_error(const Bank& bank, const Reference& reference, bool secondary) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < bank.size(); ++i) {
+    typename Bank::vector mine;
+    std::vector<double> theirs;
+    if constexpr (Bank::learner_type::two_weight_vectors) {
+      mine = secondary ? bank.secondary_weights(i) : bank.weights(i);
+      theirs = secondary ? reference.secondary_weights(i) : reference.weights(i);
+    } else {
+      mine = bank.weights(i);
+      theirs = reference.weights(i);
+    }
+    double error = 0.0, scale = 1e-300;
+    for (std::size_t j = 0; j < theirs.size(); ++j) {
+      error = std::max(error, std::abs(static_cast<double>(mine[static_cast<Eigen::Index>(j)]) - theirs[j]));
+      scale = std::max(scale, std::abs(theirs[j]));
+    }
+    worst = std::max(worst, error / scale);
+  }
+  return worst;
+}
+
+struct comparison {
+  double predictions = 0, td_errors = 0, weights = 0, secondary_weights = 0;
+  double cut_share = 0;  // the share of group steps with ρ = 0
+};
+
+// Runs a bank and its reference side by side. make_reference(n, lambdas) builds the reference for the
+// P GVFs; GVF i uses group i % groups, interleaved so that the bank's regrouping is exercised.
+template <class Scalar, class Learner, class MakeReference>
+comparison compare(const Learner& params, const std::vector<trace_group>& groups, MakeReference make_reference,
+                   std::size_t steps, std::uint64_t seed, std::size_t threads = 1, std::size_t copies = 1) {
+  smooth_stream stream(seed);
+  std::mt19937_64 rng(seed + 100);
+  std::discrete_distribution<int> act(std::begin(behaviour), std::end(behaviour));
+  const std::size_t group_count = groups.size(), p = 3 * group_count * copies;
+  std::vector<std::size_t> group_of(p);
+  std::vector<double> lambdas(p);
+  for (std::size_t i = 0; i < p; ++i) {
+    group_of[i] = i % group_count;
+    lambdas[i] = groups[group_of[i]].lambda;
+  }
+  learner_bank<Scalar, Learner> bank(stream.dimension(), groups, group_of, params);
+  bank.set_threads(threads);
+  auto reference = make_reference(stream.dimension(), lambdas);
+
+  using vector = typename learner_bank<Scalar, Learner>::vector;
+  vector r(p), gammas(group_count), rhos(group_count);
+  std::vector<double> r_ref(p), gammas_ref(p), rhos_ref(p);
+  error_tracker predictions(p), td_errors(p);
+  std::size_t cuts = 0;
+  sparse_features phi(stream.dimension());
+  for (std::size_t t = 0; t < steps; ++t) {
+    phi = stream.features();
+    const int action = act(rng);
+    stream.advance();
+    const auto& next = stream.sensors();
+    for (std::size_t g = 0; g < group_count; ++g) {
+      gammas[g] = static_cast<Scalar>(next_gamma(groups[g], g, next));
+      rhos[g] = static_cast<Scalar>(rho(g, action));
+      cuts += rhos[g] == 0;
+    }
+    for (std::size_t i = 0; i < p; ++i) {
+      const std::size_t kind = i / group_count;  // copies of the three cumulants, each scaled differently
+      r[i] = static_cast<Scalar>((1.0 + 0.25 * static_cast<double>(kind / 3)) * cumulant(kind % 3, next, stream.features()));
+      r_ref[i] = static_cast<double>(r[i]);
+      gammas_ref[i] = static_cast<double>(gammas[group_of[i]]);
+      rhos_ref[i] = static_cast<double>(rhos[group_of[i]]);
+    }
+    bank.step(phi, stream.features(), r, gammas, rhos);
+    reference.step(phi, stream.features(), r_ref, gammas_ref, rhos_ref);
+    for (std::size_t i = 0; i < p; ++i) {
+      predictions.add(i, bank.predictions()[static_cast<Eigen::Index>(i)], reference.predictions()[i]);
+      td_errors.add(i, bank.td_errors()[static_cast<Eigen::Index>(i)], reference.td_errors()[i]);
+    }
+  }
+  comparison c;
+  c.predictions = predictions.worst_relative();
+  c.td_errors = td_errors.worst_relative();
+  c.weights = weight_error(bank, reference, false);
+  if constexpr (Learner::two_weight_vectors) c.secondary_weights = weight_error(bank, reference, true);
+  c.cut_share = static_cast<double>(cuts) / static_cast<double>(steps * group_count);
+  return c;
+}
+
+template <class Scalar>
+void check(const comparison& c) {
+  INFO("predictions " << c.predictions << ", TD errors " << c.td_errors << ", weights " << c.weights
+                      << ", second weights " << c.secondary_weights << "; rho = 0 in " << c.cut_share
+                      << " of group steps");
+  CHECK(c.predictions <= tolerance<Scalar>);
+  CHECK(c.td_errors <= tolerance<Scalar>);
+  CHECK(c.weights <= tolerance<Scalar>);
+  CHECK(c.secondary_weights <= tolerance<Scalar>);
+  CHECK(c.cut_share > 0.1);  // the deterministic target policy cuts its traces often
+}
+
+// Each learner with its reference, over 6000 steps on one thread, and on two and three threads with 12
+// GVFs per trace group (uneven ranges that cut trace groups).
+template <class Scalar, class Learner, class MakeReference>
+void prove(const Learner& params, const std::vector<trace_group>& groups, MakeReference make_reference) {
+  for (std::uint64_t seed : {1u, 2u}) {
+    INFO("seed " << seed << ", 1 thread");
+    check<Scalar>(compare<Scalar>(params, groups, make_reference, 6000, seed));
+  }
+  if (learner_bank<Scalar, Learner>::max_threads() == 1) {
+    WARN("this build has no OpenMP: only one thread to test");
+    return;
+  }
+  for (std::size_t threads : {2u, 3u}) {
+    INFO(threads << " threads, " << 12 * groups.size() << " GVFs");
+    check<Scalar>(compare<Scalar>(params, groups, make_reference, 6000, 3, threads, 4));
+  }
+}
+
+constexpr double alpha = 0.1 / 17.0;  // 0.1 / active features, as in the paper
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("off-policy TD(lambda) with rho-weighted traces equals its textbook reference", "[learners][reference]",
+                   float, double) {
+  td_lambda params;
+  params.alpha = alpha;
+  prove<TestType>(params, mixed_groups, [](std::size_t n, std::vector<double> lambdas) {
+    return nexting::testing::reference_td_lambda(n, std::move(lambdas), alpha);
+  });
+}
+
+TEMPLATE_TEST_CASE("TD(lambda) with replacing traces equals its textbook reference", "[learners][reference]", float,
+                   double) {
+  prove<TestType>(replacing_td_lambda(alpha), mixed_groups, [](std::size_t n, std::vector<double> lambdas) {
+    return nexting::testing::reference_replacing_td_lambda(n, std::move(lambdas), alpha);
+  });
+}
+
+TEMPLATE_TEST_CASE("true-online TD(lambda) equals its textbook reference", "[learners][reference]", float, double) {
+  prove<TestType>(true_online_td_lambda(alpha), mixed_groups, [](std::size_t n, std::vector<double> lambdas) {
+    return nexting::testing::reference_true_online_td_lambda(n, std::move(lambdas), alpha);
+  });
+}
+
+TEMPLATE_TEST_CASE("GTD(lambda) equals its textbook reference with e'w carried in O(1)", "[learners][reference]", float,
+                   double) {
+  prove<TestType>(gtd_lambda(alpha, alpha / 10), mixed_groups, [](std::size_t n, std::vector<double> lambdas) {
+    return nexting::testing::reference_gtd_lambda(n, std::move(lambdas), alpha, alpha / 10);
+  });
+}
+
+TEMPLATE_TEST_CASE("TDC equals its textbook reference", "[learners][reference]", float, double) {
+  prove<TestType>(tdc(alpha, alpha / 10), tdc_groups, [](std::size_t n, const std::vector<double>& lambdas) {
+    return nexting::testing::reference_tdc(n, lambdas.size(), alpha, alpha / 10);
+  });
+}
