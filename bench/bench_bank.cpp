@@ -3,7 +3,9 @@
 //   bank       nexting::learner_bank, the library;
 //   textbook   per-GVF dense weights and traces, equations 3 and 4 literally (the tests' reference);
 //   bound      the least memory traffic an exact step needs: read θ at φ_{t+1}, update it at φ_t.
-// Plus the scale sweeps: P up to 500,000 GVFs, and the active count.
+// Plus the scale sweeps: P up to 500,000 GVFs, and the active count; and every other learner of the bank
+// (replacing-trace and true-online TD(λ), GTD(λ), TDC) beside TD(λ) in the same run, with the lower bound
+// of the gradient-TD learners' step.
 //
 // The stream is the pen simulator's: 1,024 consecutive φ after 1,000 warm-up steps; from one step to
 // the next 10-20% of the active features change. Each benchmark also reports the per-step median and
@@ -17,6 +19,7 @@
 #include <nexting/critterbot/pen_simulator.hpp>
 #include <nexting/nexting.hpp>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "../tests/reference_td_lambda.hpp"
@@ -203,6 +206,89 @@ void bm_bound(benchmark::State& state) {
   timer.report(state);
 }
 
+/// The least a gradient-TD step must touch: θ read at φ_t ∪ φ_{t+1} and written at both (the trace's
+/// change at φ_t, the correction at φ_{t+1}), and w read and written at φ_t, each once.
+template <class Scalar>
+void bm_bound_gradient(benchmark::State& state) {
+  const auto& stream = paper_stream();
+  const auto p = static_cast<Eigen::Index>(cb::paper_gvf_count), n = static_cast<Eigen::Index>(cb::paper_feature_count);
+  using matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  matrix theta = matrix::Zero(p, n), w = matrix::Zero(p, n);
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> sums(p), w_sums(p),
+      change = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>::Constant(p, Scalar(1e-6));
+  step_timer timer;
+  std::size_t t = 0;
+  for (auto _ : state) {
+    const std::size_t k = t++ % (stream.size() - 1);
+    timer.time([&] {
+      sums.setZero();
+      w_sums.setZero();
+      for (auto j : stream[k]) {
+        theta.col(j) += change;
+        w.col(j) += change;
+        sums += theta.col(j);
+        w_sums += w.col(j);
+      }
+      for (auto j : stream[k + 1]) {
+        if (!stream[k].contains(j)) sums += theta.col(j);
+        theta.col(j) -= change;
+      }
+      change = (sums + w_sums) * Scalar(1e-9);
+    });
+    benchmark::DoNotOptimize(sums.data());
+  }
+  timer.report(state);
+}
+
+template <class Learner>
+Learner paper_parameters() {
+  Learner params;
+  params.alpha = cb::paper_td_lambda().alpha;
+  if constexpr (Learner::two_weight_vectors) params.beta = params.alpha / 10;
+  return params;
+}
+
+/// One learner's step at the paper's size against TD(λ)'s, alternating step by step on the same stream
+/// (on-policy, ρ = 1), so that the machine's drift falls on both; the counters are each one's per-step
+/// median and their ratio. TDC gets λ = 0, the others the paper's λ.
+template <class Scalar, class Learner>
+void bm_learner_vs_td(benchmark::State& state) {
+  const auto& stream = paper_stream();
+  const std::size_t p = cb::paper_gvf_count;
+  auto groups = paper_groups();
+  if constexpr (std::is_same_v<Learner, nexting::tdc>)
+    for (auto& g : groups) g.lambda = 0.0;
+  nexting::learner_bank<Scalar> td(cb::paper_feature_count, paper_groups(), round_robin(p), cb::paper_td_lambda());
+  nexting::learner_bank<Scalar, Learner> other(cb::paper_feature_count, groups, round_robin(p),
+                                               paper_parameters<Learner>());
+  const auto ring = cumulant_ring<Scalar>(p);
+  for (std::size_t t = 0; t + 1 < 200; ++t) {
+    td.step(stream[t], stream[t + 1], ring[t % ring.size()]);
+    other.step(stream[t], stream[t + 1], ring[t % ring.size()]);
+  }
+  step_timer mine, reference;
+  std::size_t t = 0;
+  for (auto _ : state) {
+    const std::size_t k = t % (stream.size() - 1);
+    const auto& r = ring[t % ring.size()];
+    const auto step_other = [&] { other.step(stream[k], stream[k + 1], r); };
+    const auto step_td = [&] { td.step(stream[k], stream[k + 1], r); };
+    if (t++ % 2) {
+      mine.time(step_other);
+      reference.time(step_td);
+    } else {
+      reference.time(step_td);
+      mine.time(step_other);
+    }
+    benchmark::DoNotOptimize(other.predictions().data());
+  }
+  const double p50 = mine.median(), td_p50 = reference.median();
+  state.counters["learner_p50_us"] = p50;
+  state.counters["td_p50_us"] = td_p50;
+  state.counters["ratio"] = p50 / td_p50;
+  state.counters["target"] = Learner::two_weight_vectors ? 2.2 : 1.3;
+}
+
 /// 1,024 consecutive raw observations of the pen simulator, after 1,000 steps of warm-up.
 const std::vector<Eigen::VectorXd>& paper_observations() {
   static const std::vector<Eigen::VectorXd> rows = [] {
@@ -302,6 +388,16 @@ BENCHMARK_TEMPLATE(bm_bound, double)->Name("bound/double")->Unit(benchmark::kMic
 BENCHMARK_TEMPLATE(bm_textbook, float)->Name("textbook/float")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK_TEMPLATE(bm_textbook, double)->Name("textbook/double")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 // Everything else in the step loop.
+BENCHMARK_TEMPLATE(bm_bound_gradient, float)->Name("bound_gradient/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+// Every other learner beside TD(λ), float, one thread; each iteration is two steps.
+BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::replacing_td_lambda)->Name("learner_vs_td/replacing_td_lambda")
+    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::true_online_td_lambda)->Name("learner_vs_td/true_online_td_lambda")
+    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::gtd_lambda)->Name("learner_vs_td/gtd_lambda")
+    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::tdc)->Name("learner_vs_td/tdc")
+    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(bm_tile_coder)->Name("tile_coder/critterbot")
     ->Unit(benchmark::kMicrosecond)->MinTime(0.5);
 // The composed step against the hand-wired one (float, then double); each iteration is two steps.

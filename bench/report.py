@@ -45,7 +45,7 @@ def main():
     print("\nOne step at the paper's size (2160 GVFs, n = 6065, 457 active), median of the repetitions:")
     print(f"  {'kernel':34s} {'time/step':>11s} {'p50':>9s} {'p99':>9s}")
     for name in sorted(rows):
-        if name.split("/")[0] in ("bank", "bound", "textbook"):
+        if name.split("/")[0] in ("bank", "bound", "bound_gradient", "textbook"):
             b = rows[name]
             print(f"  {name:34s} {us(b):9.0f}us {b.get('p50_us', 0):7.0f}us {b.get('p99_us', 0):7.0f}us")
 
@@ -108,6 +108,21 @@ def main():
                   f"ratio {ratio:.3f} (target <= 1.05: unchanged or better)")
             if not ok:
                 failed.append(f"pipeline / hand-wired {b['run_name']}")
+
+    learners = sorted(find(rows, "learner_vs_td/"), key=lambda b: b["run_name"])
+    if learners:
+        print("\nEvery learner beside TD(lambda), float, one thread, on-policy (alternating steps, per-step medians):")
+        for b in learners:
+            ratio, target = b["ratio"], b["target"]
+            ok = ratio <= target
+            print(f"  [{'ok' if ok else 'MISSED'}] {b['run_name'].split('/')[1]:22s}: p50 {b['learner_p50_us']:.0f} us, "
+                  f"TD(lambda) p50 {b['td_p50_us']:.0f} us, ratio {ratio:.2f} (target <= {target})")
+            if not ok:
+                failed.append(f"learner {b['run_name']}")
+        bound_td, bound_gradient = get("bound/float"), get("bound_gradient/float")
+        if bound_td and bound_gradient:
+            print(f"  lower bounds: TD-family {bound_td:.0f} us (read phi_t+1, update phi_t), gradient-TD "
+                  f"{bound_gradient:.0f} us (theta at phi_t and phi_t+1, w at phi_t): {bound_gradient / bound_td:.2f}x")
 
     for name in ("tile_coder/critterbot", "simulator/step"):
         b = rows.get(name)

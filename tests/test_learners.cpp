@@ -1,6 +1,8 @@
 // Every learner of the bank against its own dense textbook reference (tests/reference_*.hpp), on random
 // streams with constant and state-dependent γ (sometimes exactly 0), several λ, and off-policy ρ per
-// trace group that is sometimes exactly 0 (which cuts the trace) and sometimes above 1.
+// trace group that is sometimes exactly 0 (which cuts the trace) and sometimes above 1. Now and then a
+// step's φ_t is not the previous step's φ_{t+1}, so that the learners that carry values of φ_{t+1}
+// from step to step also take their other path.
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -45,9 +47,11 @@ double next_gamma(const trace_group& g, std::size_t index, const Eigen::VectorXd
 }
 
 // The behaviour picks one of four actions, μ = (0.4, 0.3, 0.2, 0.1). Group g's target policy: the
-// behaviour itself for g = 0 (ρ ≡ 1), otherwise one of three policies, one of them deterministic.
+// behaviour itself for g = 0 (ρ ≡ 1), otherwise one of three, one of which never takes action 3 (ρ = 0
+// there). They keep ρ ≤ 2.5, where off-policy TD(λ) stays bounded on this stream: where it diverges, even
+// a float textbook implementation parts from the double one by more than the tolerance.
 const double behaviour[4] = {0.4, 0.3, 0.2, 0.1};
-const double targets[3][4] = {{0.7, 0.1, 0.1, 0.1}, {0.0, 0.0, 1.0, 0.0}, {0.25, 0.25, 0.25, 0.25}};
+const double targets[3][4] = {{0.5, 0.3, 0.1, 0.1}, {0.45, 0.35, 0.2, 0.0}, {0.25, 0.25, 0.25, 0.25}};
 double rho(std::size_t group, int action) {
   if (group == 0) return 1.0;
   return targets[group % 3][action] / behaviour[action];
@@ -130,6 +134,7 @@ comparison compare(const Learner& params, const std::vector<trace_group>& groups
   std::size_t cuts = 0;
   sparse_features phi(stream.dimension());
   for (std::size_t t = 0; t < steps; ++t) {
+    if (t % 97 == 50) stream.advance();  // now and then a φ_t that is not the last φ_{t+1}
     phi = stream.features();
     const int action = act(rng);
     stream.advance();
@@ -171,7 +176,7 @@ void check(const comparison& c) {
   CHECK(c.td_errors <= tolerance<Scalar>);
   CHECK(c.weights <= tolerance<Scalar>);
   CHECK(c.secondary_weights <= tolerance<Scalar>);
-  CHECK(c.cut_share > 0.1);  // the deterministic target policy cuts its traces often
+  CHECK(c.cut_share > 0.02);  // the policy that never takes action 3 cuts its traces
 }
 
 // Each learner with its reference, over 6000 steps on one thread, and on two and three threads with 12

@@ -16,8 +16,8 @@
 //   θ^i(j) = θ̃^i(j) + α z(j) D^i   (and w^i(j) = w̃^i(j) + β z(j) D^i for a second matrix),
 // with θ̃ what is stored. The trace's update of every feature becomes D^i += κ^i B_t (O(1) per GVF),
 // and keeping θ unchanged while z(j) changes by Δz(j) at the active features costs θ̃^i(j) −= α Δz(j) D^i
-// there. When B_t would drop below renormalise_below (or ρ_t γ_t λ = 0, which cuts the trace), the group
-// starts a new epoch: z is rescaled by B_t, B = 1 and D = 0, and the old epoch's (z, D) become "pending",
+// there. When B_t would drop below renormalise_below (or ρ_t γ_t λ = 0, which cuts the trace), or rise
+// above 1 (off-policy, ρ > 1), the group starts a new epoch: z is rescaled by B_t, B = 1 and D = 0, and the old epoch's (z, D) become "pending",
 // to be folded into θ̃ as θ̃(j) += α z_old(j) D_old. A feature of φ_t or φ_{t+1} is folded in the same pass
 // that reads it; the others a few per step, spread so that the old epoch is done before the next one
 // ends, so no step pays for the whole trace at once. This is exact in exact arithmetic; the tests hold
@@ -51,7 +51,7 @@ enum class trace_kind {
 
 /// A learner with no state beyond the bank's own.
 struct no_learner_state {
-  void resize(std::size_t) {}
+  void resize(std::size_t, std::size_t) {}
   void reset() {}
   template <class Core>
   void save(io::byte_writer&, const Core&) const {}
@@ -59,6 +59,21 @@ struct no_learner_state {
   void restore(io::byte_reader&, Core&) {}
   bool all_finite() const { return true; }
   bool all_finite(std::size_t) const { return true; }
+};
+
+/// The φ_{t+1} of the previous step, for the learners that carry a value of φ_{t+1} to the next step,
+/// where it holds only if that step's φ_t is the same features.
+struct carried_features {
+  std::vector<feature_index> active;
+  bool continues(const sparse_features& phi) const {
+    return active.size() == phi.active_count() && std::equal(active.begin(), active.end(), phi.begin());
+  }
+  void remember(const sparse_features& phi_next) { active.assign(phi_next.begin(), phi_next.end()); }
+  void save(io::byte_writer& out) const { out.put_vector(active); }
+  void restore(io::byte_reader& in, std::size_t n) {
+    active = in.get_vector<feature_index>(n, "the carried features");
+    active.reserve(n);  // so that a step never grows it
+  }
 };
 
 template <class Scalar>
@@ -284,7 +299,8 @@ struct bank_core {
           kind == trace_kind::dutch ? group.rho * (1.0 - group.alpha * decay * group.scale * sum_over(group, phi))
                                     : group.rho;
       const double scale = group.scale * group.gamma_t * group.spec.lambda * group.rho;
-      if (scale < renormalise_below)
+      // Off-policy, ρ > 1 can make B grow; B stays at most 1, so that D keeps its precision.
+      if (scale < renormalise_below || scale > 1.0)
         start_epoch(g, scale);
       else
         group.scale = scale;

@@ -18,10 +18,9 @@
 // where ‖e‖² and eᵀφ are scalars of the trace group. A cut (ρ_t γ_t λ = 0) restarts it at q_t = ρ_t u_t.
 // docs/architecture.md derives it; the tests hold it to the dense product.
 //
-// Cost: the pass over φ_t ∪ φ_{t+1} reads both matrices; the second writes θ at φ_{t+1} and w at φ_t, in
-// blocks of slots that stay in cache between the two.
-
-#include <algorithm>
+// Cost: one pass over φ_t ∪ φ_{t+1} in θ and over φ_t in w, with a read of w at φ_{t+1} ∖ φ_t: w_tᵀφ_t is
+// carried from the previous step as w_tᵀφ_{t+1} (read after that step's writes), so the changes of both
+// vectors are known before the pass. When φ_t is not the previous step's φ_{t+1}, a read pass computes it.
 
 #include "nexting/learn/td_lambda.hpp"
 
@@ -42,23 +41,28 @@ struct gtd_lambda : td_lambda {
 
   double secondary_step() const { return beta; }
 
-  /// Carried from step to step (internal order): q = eᵀw, u = wᵀφ_t and δ of the last step; and scratch.
+  /// Carried from step to step (internal order): q = eᵀw, and u = wᵀφ and δ of the last step; u_next =
+  /// w_{t+1}ᵀφ_{t+1} with the features it was read at. The rest is scratch.
   template <class Scalar>
   struct state {
     using vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
-    vector q, u_previous, delta_previous, keep_w, u, correction_theta, correction_w;
-    void resize(std::size_t p) {
-      for (vector* v : {&q, &u_previous, &delta_previous, &keep_w, &u, &correction_theta, &correction_w})
+    vector q, u_previous, delta_previous, u_next, u, keep_w, correction_theta;
+    carried_features carried;
+    bool continues = false;  // this step's φ_t is the last step's φ_{t+1}
+    void resize(std::size_t p, std::size_t n) {
+      for (vector* v : {&q, &u_previous, &delta_previous, &u_next, &u, &keep_w, &correction_theta})
         v->setZero(static_cast<Eigen::Index>(p));
+      carried.active.reserve(n);
     }
     void reset() {
-      q.setZero();
-      u_previous.setZero();
-      delta_previous.setZero();
+      for (vector* v : {&q, &u_previous, &delta_previous, &u_next}) v->setZero();
+      carried.active.clear();
     }
     template <class Core>
     void save(io::byte_writer& out, const Core& core) const {
-      for (const vector* v : {&q, &u_previous, &delta_previous}) out.put_array(v->data(), static_cast<std::size_t>(v->size()));
+      for (const vector* v : {&q, &u_previous, &delta_previous, &u_next})
+        out.put_array(v->data(), static_cast<std::size_t>(v->size()));
+      carried.save(out);
       for (const auto& g : core.groups) {  // kept by recursion, so saved rather than recomputed
         out.put(g.z_squares);
         out.put(g.trace_dot_phi);
@@ -67,8 +71,9 @@ struct gtd_lambda : td_lambda {
     }
     template <class Core>
     void restore(io::byte_reader& in, Core& core) {
-      for (vector* v : {&q, &u_previous, &delta_previous})
+      for (vector* v : {&q, &u_previous, &delta_previous, &u_next})
         in.get_array(v->data(), static_cast<std::size_t>(v->size()), "GTD's carried values");
+      carried.restore(in, core.n);
       for (auto& g : core.groups) {
         g.z_squares = in.get<double>("a trace's sum of squares");
         g.trace_dot_phi = in.get<double>("a trace's e'phi");
@@ -78,8 +83,10 @@ struct gtd_lambda : td_lambda {
                         "learner_bank state: a trace's sums are out of range");
       }
     }
-    bool all_finite() const { return q.allFinite(); }
-    bool all_finite(std::size_t k) const { return std::isfinite(q[static_cast<Eigen::Index>(k)]); }
+    bool all_finite() const { return q.allFinite() && u_next.allFinite(); }
+    bool all_finite(std::size_t k) const {
+      return std::isfinite(q[static_cast<Eigen::Index>(k)]) && std::isfinite(u_next[static_cast<Eigen::Index>(k)]);
+    }
   };
 
   void validate() const { validate_as("gtd_lambda"); }
@@ -89,14 +96,90 @@ struct gtd_lambda : td_lambda {
     out.put(beta);
   }
 
-  /// Slots per block: one block's columns of φ_t ∪ φ_{t+1}, in both matrices, stay in cache between passes.
   template <class Scalar>
-  static constexpr std::size_t block = 512 / sizeof(Scalar);
+  static void prepare(bank_core<Scalar>&, state<Scalar>& s, const sparse_features& phi, const sparse_features&) {
+    s.continues = s.carried.continues(phi);
+  }
+  template <class Scalar>
+  static void finish(bank_core<Scalar>&, state<Scalar>& s, const sparse_features&, const sparse_features& phi_next) {
+    s.carried.remember(phi_next);
+  }
 
   template <class Scalar>
   static void step_range(bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi,
                          const sparse_features& phi_next, std::size_t lo, std::size_t hi) {
-    for (std::size_t b = lo; b < hi; b += block<Scalar>) step_block(core, s, phi, phi_next, b, std::min(hi, b + block<Scalar>));
+    const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
+    if (count <= 0) return;
+    std::size_t next_fold = 0;
+    auto u = s.u.segment(first, count);
+    if (s.continues)
+      u = s.u_next.segment(first, count);
+    else
+      fresh_values(core, s, phi, next_fold, lo, hi);
+
+    // Before the pass: q_t = ρ_t(γ_t λ (q_{t−1} + β δ_{t−1} ‖e_{t−1}‖² − β u_{t−1} e_{t−1}ᵀφ_{t−1}) + u_t), and
+    // from it θ's correction α γ_{t+1}(1 − λ) q_t at φ_{t+1}; w's keep β Δz D and correction β u_t at φ_t.
+    core.set_keep(lo, hi);
+    const auto beta = static_cast<Scalar>(core.secondary_step);
+    for (const auto& group : core.groups) {
+      const auto [a, m] = core.overlap(group, lo, hi);
+      if (m == 0) continue;
+      auto q = s.q.segment(a, m), gu = s.u.segment(a, m);
+      const auto decay = static_cast<Scalar>(group.rho * group.gamma_t * group.spec.lambda);
+      q = static_cast<Scalar>(group.rho) * gu +
+          decay * (q + (beta * static_cast<Scalar>(group.previous_trace_norm2)) * s.delta_previous.segment(a, m) -
+                   (beta * static_cast<Scalar>(group.previous_trace_dot_phi)) * s.u_previous.segment(a, m));
+      s.correction_theta.segment(a, m) = static_cast<Scalar>(group.alpha * group.gamma_next * (1.0 - group.spec.lambda)) * q;
+      s.keep_w.segment(a, m) =
+          static_cast<Scalar>(core.secondary_step * group.coefficient / group.scale) * core.d.segment(a, m) + beta * gu;
+    }
+    auto keep = core.keep.segment(first, count), keep_w = s.keep_w.segment(first, count),
+         correction = s.correction_theta.segment(first, count), v = core.v.segment(first, count),
+         v_next = core.v_next.segment(first, count), u_next = s.u_next.segment(first, count);
+    v.setZero();
+    v_next.setZero();
+    u_next.setZero();
+    // One pass over φ_t ∪ φ_{t+1}: sum θ_tᵀφ_t and θ_tᵀφ_{t+1}, then write θ's and w's changes there, and
+    // sum w_{t+1}ᵀφ_{t+1} for the next step.
+    for (feature_index j : phi) {
+      core.fold_column(j, next_fold, lo, hi);
+      auto column = core.theta.col(j).segment(first, count);
+      auto w = core.secondary.col(j).segment(first, count);
+      column -= keep;
+      v += column;
+      w -= keep_w;
+      if (phi_next.contains(j)) {
+        v_next += column;
+        column -= correction;
+        u_next += w;
+      }
+    }
+    for (feature_index j : phi_next) {
+      if (phi.contains(j)) continue;
+      core.fold_column(j, next_fold, lo, hi);
+      auto column = core.theta.col(j).segment(first, count);
+      v_next += column;
+      column -= correction;
+      u_next += core.secondary.col(j).segment(first, count);
+    }
+    for (const auto& f : core.background_folds) core.apply_fold(f, lo, hi);
+
+    const auto next_count = static_cast<Scalar>(phi_next.active_count());
+    for (const auto& group : core.groups) {
+      const auto [a, m] = core.overlap(group, lo, hi);
+      if (m == 0) continue;
+      auto d = core.d.segment(a, m), delta = core.delta.segment(a, m), gv = core.v.segment(a, m),
+           gv_next = core.v_next.segment(a, m);
+      gv += group.z_phi * d;
+      gv_next += group.z_next * d;
+      delta = core.r.segment(a, m) + static_cast<Scalar>(group.gamma_next) * gv_next - gv;
+      d += static_cast<Scalar>(group.scale) * delta;
+      gv_next += (static_cast<Scalar>(group.scale) * group.z_next) * delta - next_count * s.correction_theta.segment(a, m);
+      // w_{t+1}ᵀφ_{t+1}: the stored part was summed after this step's writes; the lazy part is β Σz D_{t+1}.
+      s.u_next.segment(a, m) += static_cast<Scalar>(core.secondary_step * group.sum_next) * d;
+      s.u_previous.segment(a, m) = s.u.segment(a, m);
+      s.delta_previous.segment(a, m) = delta;
+    }
   }
 
  protected:
@@ -106,63 +189,24 @@ struct gtd_lambda : td_lambda {
   }
 
  private:
+  /// u_t = w_tᵀφ_t when it was not carried: fold φ_t's pending epochs now (the pass will not again) and sum.
   template <class Scalar>
-  static void step_block(bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi,
-                         const sparse_features& phi_next, std::size_t lo, std::size_t hi) {
+  static void fresh_values(bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi,
+                           std::size_t& next_fold, std::size_t lo, std::size_t hi) {
     const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
-    core.set_keep(lo, hi);
-    for (const auto& group : core.groups) {
-      const auto [a, m] = core.overlap(group, lo, hi);
-      if (m) s.keep_w.segment(a, m) = static_cast<Scalar>(core.secondary_step * group.coefficient / group.scale) * core.d.segment(a, m);
-    }
-    auto keep = core.keep.segment(first, count), keep_w = s.keep_w.segment(first, count),
-         v = core.v.segment(first, count), v_next = core.v_next.segment(first, count), u = s.u.segment(first, count);
-    v.setZero();
-    v_next.setZero();
+    auto u = s.u.segment(first, count);
     u.setZero();
-    // Pass 1: both weights stay the same while z grows; sum θ_tᵀφ_t, θ_tᵀφ_{t+1} and w_tᵀφ_t.
-    std::size_t next_fold = 0;
     for (feature_index j : phi) {
       core.fold_column(j, next_fold, lo, hi);
-      auto column = core.theta.col(j).segment(first, count);
-      column -= keep;
-      v += column;
-      if (phi_next.contains(j)) v_next += column;
-      auto w = core.secondary.col(j).segment(first, count);
-      w -= keep_w;
-      u += w;
+      u += core.secondary.col(j).segment(first, count);
     }
-    read_rest_of_next(core, phi, phi_next, next_fold, lo, hi);
-
-    const auto next_count = static_cast<Scalar>(phi_next.active_count());
+    // The trace already took in φ_t, which w̃ has not yet made up for: the lazy part is β (Σz − |φ| Δz) D.
     for (const auto& group : core.groups) {
       const auto [a, m] = core.overlap(group, lo, hi);
       if (m == 0) continue;
-      auto d = core.d.segment(a, m), delta = core.delta.segment(a, m), gv = core.v.segment(a, m),
-           gv_next = core.v_next.segment(a, m), gu = s.u.segment(a, m), q = s.q.segment(a, m),
-           u_previous = s.u_previous.segment(a, m), delta_previous = s.delta_previous.segment(a, m);
-      const auto beta = static_cast<Scalar>(core.secondary_step);
-      gv += group.z_phi * d;
-      gv_next += group.z_next * d;
-      gu += static_cast<Scalar>(core.secondary_step * group.sum_phi) * d;
-      delta = core.r.segment(a, m) + static_cast<Scalar>(group.gamma_next) * gv_next - gv;
-      // q_t = ρ_t(γ_t λ (q_{t−1} + β δ_{t−1} ‖e_{t−1}‖² − β u_{t−1} e_{t−1}ᵀφ_{t−1}) + u_t)
-      const auto decay = static_cast<Scalar>(group.rho * group.gamma_t * group.spec.lambda);
-      q = static_cast<Scalar>(group.rho) * gu +
-          decay * (q + (beta * static_cast<Scalar>(group.previous_trace_norm2)) * delta_previous -
-                   (beta * static_cast<Scalar>(group.previous_trace_dot_phi)) * u_previous);
-      auto correction_theta = s.correction_theta.segment(a, m), correction_w = s.correction_w.segment(a, m);
-      correction_theta = static_cast<Scalar>(group.alpha * group.gamma_next * (1.0 - group.spec.lambda)) * q;
-      correction_w = beta * gu;
-      d += static_cast<Scalar>(group.scale) * delta;
-      gv_next += (static_cast<Scalar>(group.scale) * group.z_next) * delta - next_count * correction_theta;
-      u_previous = gu;
-      delta_previous = delta;
+      const double before = group.sum_phi - static_cast<double>(phi.active_count()) * group.increment;
+      s.u.segment(a, m) += static_cast<Scalar>(core.secondary_step * before) * core.d.segment(a, m);
     }
-    // Pass 2: θ −= α γ′(1 − λ)(eᵀw) at φ_{t+1}, and w −= β (wᵀφ_t) at φ_t.
-    const auto correction_theta = s.correction_theta.segment(first, count), correction_w = s.correction_w.segment(first, count);
-    for (feature_index j : phi_next) core.theta.col(j).segment(first, count) -= correction_theta;
-    for (feature_index j : phi) core.secondary.col(j).segment(first, count) -= correction_w;
   }
 };
 

@@ -13,7 +13,8 @@
 //   - `two_weight_vectors`, whether each GVF also has a second weight vector w (then secondary_step());
 //   - `state<Scalar>`, the per-GVF values it carries from step to step (no_learner_state if none);
 //   - `step_range(core, state, φ_t, φ_{t+1}, lo, hi)`, the P-wide part of a step for slots [lo, hi): it
-//     leaves δ in core.delta and φ_{t+1}ᵀθ_{t+1} in core.v_next.
+//     leaves δ in core.delta and φ_{t+1}ᵀθ_{t+1} in core.v_next; and `prepare` and `finish`, run before
+//     and after it on the calling thread.
 //
 // Off-policy, each step also takes ρ_t = π(a_t|s_t)/μ(a_t|s_t) of every trace group: the GVFs of a group
 // share a target policy π, as they share γ and λ. ρ_t = 0 cuts the group's trace, which starts a new
@@ -128,7 +129,7 @@ class learner_bank {
     core_.urgent.reserve(n_);
     for (vector* v : {&core_.d, &core_.keep, &core_.v, &core_.v_next, &core_.r, &core_.delta, &predictions_, &td_errors_})
       v->setZero(p);
-    state_.resize(p);
+    state_.resize(p, n_);
     reset();
   }
 
@@ -438,8 +439,10 @@ class learner_bank {
       core_.r[static_cast<Eigen::Index>(k)] = cumulants[static_cast<Eigen::Index>(user_of_[k])];
     core_.update_traces(Learner::trace, phi, phi_next);  // scalars and n-sized arrays only
     core_.schedule_folds(phi, phi_next);
+    Learner::prepare(core_, state_, phi, phi_next);
     core_.for_each_range(
         [&](std::size_t lo, std::size_t hi) { Learner::step_range(core_, state_, phi, phi_next, lo, hi); });
+    Learner::finish(core_, state_, phi, phi_next);
 
     for (std::size_t k = 0; k < size(); ++k) {
       const auto i = static_cast<Eigen::Index>(user_of_[k]);

@@ -59,6 +59,13 @@ struct td_lambda {
     out.put(trace_floor);
   }
 
+  /// Before and after the P-wide work of a step, on the calling thread (for learners that carry values
+  /// from step to step; TD(λ) carries none).
+  template <class Scalar, class State>
+  static void prepare(bank_core<Scalar>&, State&, const sparse_features&, const sparse_features&) {}
+  template <class Scalar, class State>
+  static void finish(bank_core<Scalar>&, State&, const sparse_features&, const sparse_features&) {}
+
   /// The P-wide work of a step for internal slots [lo, hi): δ = r + γ_{t+1} φ_{t+1}ᵀθ − φ_tᵀθ (equation 3),
   /// and θ += αδe, which is D += δ B.
   template <class Scalar, class State>

@@ -12,10 +12,9 @@
 // start). The dutch trace depends on α, φ, γ, λ and ρ but not on the cumulant, so a group still shares it.
 //
 // In the lazy scheme (bank_core.hpp) the trace's term is D += (δ + v − v_old) B. The last term changes θ
-// at φ_t by an amount that needs v_t, which the pass over φ_t computes, so the kernel makes that pass in
-// blocks of slots small enough that the second write of the same columns finds them in cache.
-
-#include <algorithm>
+// at φ_t by an amount that needs v_t before the pass that writes φ_t. When φ_t is the previous step's
+// φ_{t+1}, as in a stream, v_t is that step's prediction φ_{t+1}ᵀθ_{t+1}, carried; otherwise a read pass
+// over φ_t computes it first. Either way a step writes θ only at φ_t, as TD(λ) does.
 
 #include "nexting/learn/td_lambda.hpp"
 
@@ -25,23 +24,32 @@ namespace nexting {
 struct true_online_td_lambda : td_lambda {
   static constexpr trace_kind trace = trace_kind::dutch;
 
-  /// v_old of every GVF (internal order), and the step's ρ(v − v_old) (scratch).
+  /// Carried (internal order): v_old and the last prediction with the features it was made at; and scratch.
   template <class Scalar>
   struct state {
     using vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
-    vector v_old, correction;
-    void resize(std::size_t p) {
-      v_old.setZero(static_cast<Eigen::Index>(p));
-      correction.setZero(static_cast<Eigen::Index>(p));
+    vector v_old, v_carried, correction, kappa;
+    carried_features carried;
+    bool continues = false;  // this step's φ_t is the last step's φ_{t+1}
+    void resize(std::size_t p, std::size_t n) {
+      for (vector* v : {&v_old, &v_carried, &correction, &kappa}) v->setZero(static_cast<Eigen::Index>(p));
+      carried.active.reserve(n);
     }
-    void reset() { v_old.setZero(); }
+    void reset() {
+      v_old.setZero();
+      v_carried.setZero();
+      carried.active.clear();
+    }
     template <class Core>
     void save(io::byte_writer& out, const Core&) const {
-      out.put_array(v_old.data(), static_cast<std::size_t>(v_old.size()));
+      for (const vector* v : {&v_old, &v_carried}) out.put_array(v->data(), static_cast<std::size_t>(v->size()));
+      carried.save(out);
     }
     template <class Core>
-    void restore(io::byte_reader& in, Core&) {
-      in.get_array(v_old.data(), static_cast<std::size_t>(v_old.size()), "true-online TD's v_old");
+    void restore(io::byte_reader& in, Core& core) {
+      for (vector* v : {&v_old, &v_carried})
+        in.get_array(v->data(), static_cast<std::size_t>(v->size()), "true-online TD's carried values");
+      carried.restore(in, core.n);
     }
     bool all_finite() const { return v_old.allFinite(); }
     bool all_finite(std::size_t k) const { return std::isfinite(v_old[static_cast<Eigen::Index>(k)]); }
@@ -56,28 +64,35 @@ struct true_online_td_lambda : td_lambda {
     td_lambda::write_configuration(out);
   }
 
-  /// Slots per block: one block's columns of φ_t stay in cache between the two passes.
   template <class Scalar>
-  static constexpr std::size_t block = 512 / sizeof(Scalar);
+  static void prepare(bank_core<Scalar>&, state<Scalar>& s, const sparse_features& phi, const sparse_features&) {
+    s.continues = s.carried.continues(phi);
+  }
+  template <class Scalar>
+  static void finish(bank_core<Scalar>&, state<Scalar>& s, const sparse_features&, const sparse_features& phi_next) {
+    s.carried.remember(phi_next);
+  }
 
   template <class Scalar>
   static void step_range(bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi,
                          const sparse_features& phi_next, std::size_t lo, std::size_t hi) {
-    for (std::size_t b = lo; b < hi; b += block<Scalar>) step_block(core, s, phi, phi_next, b, std::min(hi, b + block<Scalar>));
-  }
-
- private:
-  template <class Scalar>
-  static void step_block(bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi,
-                         const sparse_features& phi_next, std::size_t lo, std::size_t hi) {
     const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
+    if (count <= 0) return;
+    std::size_t next_fold = 0;
+    if (!s.continues) fresh_values(core, s, phi, next_fold, lo, hi);
+    // The correction α ρ (v_t − v_old), known before the pass.
+    for (const auto& group : core.groups) {
+      const auto [a, m] = core.overlap(group, lo, hi);
+      if (m) s.correction.segment(a, m) = static_cast<Scalar>(group.alpha * group.rho) * (s.v_carried - s.v_old).segment(a, m);
+    }
     core.set_keep(lo, hi);
-    auto keep = core.keep.segment(first, count), v = core.v.segment(first, count),
-         v_next = core.v_next.segment(first, count);
+    auto keep = core.keep.segment(first, count), correction = s.correction.segment(first, count),
+         v = core.v.segment(first, count), v_next = core.v_next.segment(first, count);
     v.setZero();
     v_next.setZero();
-    // Pass 1: θ stays the same while z grows (θ̃ −= α Δz D at φ_t), summing θ_tᵀφ_t and θ_tᵀφ_{t+1}.
-    std::size_t next_fold = 0, shared = 0;
+    // One pass: θ stays the same while z grows (θ̃ −= α Δz D), summing θ_tᵀφ_t and θ_tᵀφ_{t+1}; then
+    // θ −= α ρ (v_t − v_old) at φ_t.
+    std::size_t shared = 0;
     for (feature_index j : phi) {
       core.fold_column(j, next_fold, lo, hi);
       auto column = core.theta.col(j).segment(first, count);
@@ -87,10 +102,10 @@ struct true_online_td_lambda : td_lambda {
         v_next += column;
         ++shared;
       }
+      column -= correction;
     }
     read_rest_of_next(core, phi, phi_next, next_fold, lo, hi);
 
-    auto correction = s.correction.segment(first, count);
     for (const auto& group : core.groups) {
       const auto [a, m] = core.overlap(group, lo, hi);
       if (m == 0) continue;
@@ -99,15 +114,35 @@ struct true_online_td_lambda : td_lambda {
       gv += group.z_phi * d;
       gv_next += group.z_next * d;
       delta = core.r.segment(a, m) + static_cast<Scalar>(group.gamma_next) * gv_next - gv;
-      const auto kappa = (delta + gv - v_old).eval();  // what multiplies α e_t
-      c = static_cast<Scalar>(group.alpha * group.rho) * (gv - v_old);
-      v_old = gv_next;  // θ_tᵀφ_{t+1}, the next step's v_old
+      auto kappa = s.kappa.segment(a, m);
+      kappa = delta + gv - v_old;  // what multiplies α e_t
       d += static_cast<Scalar>(group.scale) * kappa;
+      v_old = gv_next;  // θ_tᵀφ_{t+1}, the next step's v_old
       // φ_{t+1}ᵀθ_{t+1}: the trace's term, and the correction at the features φ_{t+1} shares with φ_t.
       gv_next += (static_cast<Scalar>(group.scale) * group.z_next) * kappa - static_cast<Scalar>(shared) * c;
+      s.v_carried.segment(a, m) = gv_next;  // the next step's v_t, if its φ_t is this φ_{t+1}
     }
-    // Pass 2: θ −= α ρ (v − v_old) at φ_t.
-    for (feature_index j : phi) core.theta.col(j).segment(first, count) -= correction;
+  }
+
+ private:
+  /// v_t = θ_tᵀφ_t when it was not carried: fold φ_t's pending epochs now (the pass will not again) and sum.
+  template <class Scalar>
+  static void fresh_values(bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi,
+                           std::size_t& next_fold, std::size_t lo, std::size_t hi) {
+    const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
+    auto v = s.v_carried.segment(first, count);
+    v.setZero();
+    for (feature_index j : phi) {
+      core.fold_column(j, next_fold, lo, hi);
+      v += core.theta.col(j).segment(first, count);
+    }
+    // The trace already took in φ_t, which θ̃ has not yet made up for: the lazy part is α (Σz − |φ| Δz) D.
+    for (const auto& group : core.groups) {
+      const auto [a, m] = core.overlap(group, lo, hi);
+      if (m == 0) continue;
+      const double before = group.sum_phi - static_cast<double>(phi.active_count()) * group.increment;
+      s.v_carried.segment(a, m) += static_cast<Scalar>(group.alpha * before) * core.d.segment(a, m);
+    }
   }
 };
 
