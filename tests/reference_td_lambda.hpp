@@ -7,10 +7,15 @@
 //   δ^i_t     = r^i_{t+1} + γ^i_{t+1} φ_{t+1}ᵀθ^i_t − φ_tᵀθ^i_t
 //   θ^i_{t+1} = θ^i_t + α δ^i_t e^i_t
 //
+// With the α-bound (Dabney & Barto 2012) each GVF's step size is, after the trace's update,
+//
+//   α^i_t = min(α^i_{t−1}, 1 / |e^iᵀ_t (γ^i_{t+1} φ_{t+1} − φ_t)|),   α^i_{−1} = α.
+//
 // O(n × P) per step, with no sharing and no cleverness. The tests use it in double precision; the
 // benchmarks time it in both precisions as the baseline.
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -21,9 +26,10 @@ namespace nexting::testing {
 template <class Scalar>
 class basic_reference_td_lambda {
  public:
-  basic_reference_td_lambda(std::size_t n, std::vector<double> lambdas, double alpha)
-      : n_(n), alpha_(alpha), lambda_(std::move(lambdas)), dense_(n, 0.0), dense_next_(n, 0.0) {
+  basic_reference_td_lambda(std::size_t n, std::vector<double> lambdas, double alpha, bool alpha_bound = false)
+      : n_(n), alpha_bound_(alpha_bound), lambda_(std::move(lambdas)), dense_(n, 0.0), dense_next_(n, 0.0) {
     const std::size_t p = lambda_.size();
+    alpha_.assign(p, alpha);
     theta_.assign(p, std::vector<Scalar>(n, 0.0));
     trace_.assign(p, std::vector<Scalar>(n, 0.0));
     gamma_t_.assign(p, 0.0);
@@ -52,7 +58,12 @@ class basic_reference_td_lambda {
         v_next += dense_next[j] * theta[j];
       }
       const Scalar delta = static_cast<Scalar>(r[i]) + static_cast<Scalar>(gamma_next[i]) * v_next - v;
-      const Scalar step = static_cast<Scalar>(alpha_) * delta;
+      if (alpha_bound_) {
+        double slope = 0.0;
+        for (std::size_t j = 0; j < n_; ++j) slope += e[j] * (gamma_next[i] * dense_next[j] - dense[j]);
+        if (std::abs(slope) > 0.0) alpha_[i] = std::min(alpha_[i], 1.0 / std::abs(slope));
+      }
+      const Scalar step = static_cast<Scalar>(alpha_[i]) * delta;
       for (std::size_t j = 0; j < n_; ++j) theta[j] += step * e[j];
       Scalar v_after = 0;
       for (std::size_t j = 0; j < n_; ++j) v_after += dense_next[j] * theta[j];
@@ -66,11 +77,12 @@ class basic_reference_td_lambda {
   const std::vector<Scalar>& trace(std::size_t i) const { return trace_[i]; }
   const std::vector<double>& predictions() const { return predictions_; }
   const std::vector<double>& td_errors() const { return td_errors_; }
+  double step_size(std::size_t i) const { return alpha_[i]; }
 
  private:
   std::size_t n_;
-  double alpha_;
-  std::vector<double> lambda_;
+  bool alpha_bound_;
+  std::vector<double> alpha_, lambda_;
   std::vector<Scalar> dense_, dense_next_;
   std::vector<std::vector<Scalar>> theta_, trace_;
   std::vector<double> gamma_t_, predictions_, td_errors_;

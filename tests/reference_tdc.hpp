@@ -20,8 +20,8 @@ class reference_tdc {
 
   void step(const sparse_features& phi, const sparse_features& phi_next, const std::vector<double>& r,
             const std::vector<double>& gamma_next, const std::vector<double>& rho) {
-    x_ = dense(phi);
-    x_next_ = dense(phi_next);
+    dense(phi, x_);
+    dense(phi_next, x_next_);
     for (std::size_t i = 0; i < theta_.size(); ++i) {
       std::vector<double>&theta = theta_[i], &w = w_[i];
       const double delta = r[i] + gamma_next[i] * dot(theta, x_next_) - dot(theta, x_);
@@ -42,10 +42,9 @@ class reference_tdc {
   const std::vector<double>& td_errors() const { return td_errors_; }
 
  private:
-  static std::vector<double> dense(const sparse_features& phi) {
-    std::vector<double> x(phi.dimension(), 0.0);
+  static void dense(const sparse_features& phi, std::vector<double>& x) {
+    x.assign(phi.dimension(), 0.0);
     for (auto j : phi) x[j] = 1.0;
-    return x;
   }
   static double dot(const std::vector<double>& a, const std::vector<double>& b) {
     double sum = 0.0;

@@ -5,6 +5,8 @@
 // from step to step also take their other path.
 
 #include <catch2/catch.hpp>
+#include <limits>
+#include <string>
 #include <cmath>
 #include <random>
 #include <type_traits>
@@ -84,15 +86,13 @@ template <class Bank, class Reference>
 double weight_error(const Bank& bank, const Reference& reference, bool secondary) {
   double worst = 0.0;
   for (std::size_t i = 0; i < bank.size(); ++i) {
-    typename Bank::vector mine;
-    std::vector<double> theirs;
-    if constexpr (Bank::learner_type::two_weight_vectors) {
-      mine = secondary ? bank.secondary_weights(i) : bank.weights(i);
-      theirs = secondary ? reference.secondary_weights(i) : reference.weights(i);
-    } else {
-      mine = bank.weights(i);
-      theirs = reference.weights(i);
-    }
+    const auto pick = [&](const auto& of_bank, const auto& of_reference) {
+      if constexpr (Bank::learner_type::two_weight_vectors)
+        if (secondary) return std::make_pair(bank.secondary_weights(i), &reference.secondary_weights(i));
+      return std::make_pair(of_bank, &of_reference);
+    };
+    const auto [mine, theirs_pointer] = pick(bank.weights(i), reference.weights(i));
+    const std::vector<double>& theirs = *theirs_pointer;
     double error = 0.0, scale = 1e-300;
     for (std::size_t j = 0; j < theirs.size(); ++j) {
       error = std::max(error, std::abs(static_cast<double>(mine[static_cast<Eigen::Index>(j)]) - theirs[j]));
@@ -234,4 +234,92 @@ TEMPLATE_TEST_CASE("TDC equals its textbook reference", "[learners][reference]",
   prove<TestType>(tdc(alpha, alpha / 10), tdc_groups, [](std::size_t n, const std::vector<double>& lambdas) {
     return nexting::testing::reference_tdc(n, lambdas.size(), alpha, alpha / 10);
   });
+}
+
+TEMPLATE_TEST_CASE("the alpha-bound of TD(lambda) equals its textbook reference", "[learners][reference]", float,
+                   double) {
+  td_lambda params;
+  params.alpha = 1.0;  // Dabney & Barto's untuned start: the bound brings it down
+  params.alpha_bound = true;
+  prove<TestType>(params, mixed_groups, [](std::size_t n, std::vector<double> lambdas) {
+    return nexting::testing::reference_td_lambda(n, std::move(lambdas), 1.0, true);
+  });
+  replacing_td_lambda replacing(1.0);
+  replacing.alpha_bound = true;
+  prove<TestType>(replacing, mixed_groups, [](std::size_t n, std::vector<double> lambdas) {
+    return nexting::testing::reference_replacing_td_lambda(n, std::move(lambdas), 1.0, true);
+  });
+}
+
+TEST_CASE("the alpha-bound lowers each group's step size on its own, and survives a checkpoint", "[learners]") {
+  td_lambda params;
+  params.alpha = 1.0;
+  params.alpha_bound = true;
+  smooth_stream stream(4);
+  learner_bank<double> bank(stream.dimension(), mixed_groups, {0, 1, 2, 3, 4, 5, 6}, params);
+  Eigen::VectorXd r = Eigen::VectorXd::Constant(7, 0.5), gammas(7);
+  const auto step = [&] {
+    const sparse_features phi = stream.features();
+    stream.advance();
+    for (std::size_t g = 0; g < 7; ++g) gammas[static_cast<Eigen::Index>(g)] = next_gamma(mixed_groups[g], g, stream.sensors());
+    bank.step(phi, stream.features(), r, gammas);
+  };
+  for (int t = 0; t < 200; ++t) step();
+  // |e'(γ'φ' − φ)| is about |φ| = 17 for γ = 0 (e = φ) and less where φ' shares features with the trace.
+  CHECK(bank.step_size(0) <= 1.0 / 17 + 1e-12);
+  CHECK(bank.step_size(0) != bank.step_size(4));
+  for (std::size_t g = 0; g < 7; ++g) CHECK(bank.step_size(g) < 1.0);
+  learner_bank<double> copy(stream.dimension(), mixed_groups, {0, 1, 2, 3, 4, 5, 6}, params);
+  copy.restore_state(bank.save_state());
+  for (std::size_t g = 0; g < 7; ++g) CHECK(copy.step_size(g) == bank.step_size(g));
+  td_lambda fixed = params;
+  fixed.alpha_bound = false;
+  learner_bank<double> other(stream.dimension(), mixed_groups, {0, 1, 2, 3, 4, 5, 6}, fixed);
+  CHECK_THROWS_WITH(other.restore_state(bank.save_state()), Catch::Contains("other features, GVFs"));
+}
+
+TEST_CASE("learners refuse what they cannot learn, naming it", "[learners][errors]") {
+  const std::vector<std::size_t> one_gvf = {0};
+  CHECK_THROWS_WITH((learner_bank<float, tdc>(10, {trace_group::constant(0.9, 0.5)}, one_gvf, tdc(0.1, 0.01))),
+                    Catch::Contains("tdc: trace group 0 has lambda 0.5"));
+  CHECK_THROWS_WITH((learner_bank<float, gtd_lambda>(10, {trace_group::constant(0.9, 0.5)}, one_gvf, gtd_lambda(0.1, 0.0))),
+                    Catch::Contains("gtd_lambda: beta must be finite and > 0"));
+  gtd_lambda bounded(0.1, 0.01);
+  bounded.alpha_bound = true;
+  CHECK_THROWS_WITH((learner_bank<float, gtd_lambda>(10, {trace_group::constant(0.9, 0.5)}, one_gvf, bounded)),
+                    Catch::Contains("alpha-bound"));
+  true_online_td_lambda dutch(0.1);
+  dutch.alpha_bound = true;
+  CHECK_THROWS_WITH((learner_bank<float, true_online_td_lambda>(10, {trace_group::constant(0.9, 0.5)}, one_gvf, dutch)),
+                    Catch::Contains("alpha-bound"));
+  CHECK_THROWS_WITH((learner_bank<float, replacing_td_lambda>(10, {trace_group::constant(0.9, 0.5)}, one_gvf,
+                                                              replacing_td_lambda(-1.0))),
+                    Catch::Contains("replacing_td_lambda: alpha must be finite and > 0"));
+
+  learner_bank<float, gtd_lambda> bank(4, {trace_group::constant(0.9, 0.5), trace_group::constant(0.5, 0.5)}, {0, 1},
+                                       gtd_lambda(0.1, 0.01));
+  const sparse_features phi(4, {0, 1}), phi_next(4, {1, 2});
+  Eigen::VectorXf r(2), gammas(2), rhos(2);
+  r << 1, 2;
+  gammas << 0.9f, 0.5f;
+  rhos << 1.0f, 1.5f;
+  bank.step(phi, phi_next, r, gammas, rhos);
+  const std::string before = bank.save_state();
+  rhos << 1.0f, -0.5f;
+  CHECK_THROWS_WITH(bank.step(phi, phi_next, r, gammas, rhos), Catch::Contains("rho_t of trace group 1 must be a finite number >= 0"));
+  rhos << std::numeric_limits<float>::quiet_NaN(), 1.0f;
+  CHECK_THROWS_WITH(bank.step(phi, phi_next, r, gammas, rhos), Catch::Contains("rho_t of trace group 0"));
+  Eigen::VectorXf three(3);
+  three << 1, 1, 1;
+  CHECK_THROWS_WITH(bank.step(phi, phi_next, r, gammas, three), Catch::Contains("got 3 values of rho_t, expected one per trace group (2)"));
+  CHECK(bank.save_state() == before);
+
+  // A state of one learner is refused by a bank of another, even with the same groups and step size.
+  learner_bank<float, tdc> other(4, {trace_group::constant(0.9, 0.0), trace_group::constant(0.5, 0.0)}, {0, 1}, tdc(0.1, 0.01));
+  CHECK_THROWS_WITH(other.restore_state(before), Catch::Contains("learner or parameters"));
+  learner_bank<float, replacing_td_lambda> replacing(4, {trace_group::constant(0.9, 0.5), trace_group::constant(0.5, 0.5)},
+                                                     {0, 1}, replacing_td_lambda(0.1));
+  learner_bank<float> accumulating(4, {trace_group::constant(0.9, 0.5), trace_group::constant(0.5, 0.5)}, {0, 1},
+                                   td_lambda{0.1});
+  CHECK_THROWS_WITH(replacing.restore_state(accumulating.save_state()), Catch::Contains("learner or parameters"));
 }

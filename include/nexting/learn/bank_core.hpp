@@ -324,6 +324,22 @@ struct bank_core {
     }
   }
 
+  /// The α-bound (Dabney & Barto 2012): α_t = min(α_{t−1}, 1/|e_tᵀ(γ_{t+1}φ_{t+1} − φ_t)|) per group, after
+  /// the trace took in φ_t. θ = θ̃ + α z D stays the same because D (and an unfinished epoch's D) grow by
+  /// α_{t−1}/α_t: O(P) when α falls, which it does less and less often.
+  void bound_step_sizes() {
+    for (group_state& group : groups) {
+      const double slope = std::abs(group.scale * (group.gamma_next * group.sum_next - group.sum_phi));
+      if (!(slope * group.alpha > 1.0)) continue;
+      const auto ratio = static_cast<Scalar>(group.alpha * slope);  // α_{t−1} / α_t
+      group.alpha = 1.0 / slope;
+      segment(d, group) *= ratio;
+      group.pending_d *= ratio;
+      group.z_phi = static_cast<Scalar>(group.alpha * group.sum_phi);
+      group.z_next = static_cast<Scalar>(group.alpha * group.sum_next);
+    }
+  }
+
   static void add_to_trace(group_state& group, feature_index j, double change) {
     if (change == 0.0) return;
     if (!group.listed[j]) {

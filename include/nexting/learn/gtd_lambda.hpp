@@ -185,6 +185,8 @@ struct gtd_lambda : td_lambda {
  protected:
   void validate_as(const char* name) const {
     td_lambda::validate_as(name);
+    detail::require(!alpha_bound, name, ": the alpha-bound needs one D per weight vector; it is for td_lambda and "
+                    "replacing_td_lambda");
     detail::require(std::isfinite(beta) && beta > 0.0, name, ": beta must be finite and > 0, got ", beta);
   }
 

@@ -140,6 +140,7 @@ class learner_bank {
   /// Zero weights and traces, as at construction.
   void reset() {
     core_.reset();
+    for (auto& group : core_.groups) group.alpha = params_.alpha;
     state_.reset();
     predictions_.setZero();
     td_errors_.setZero();
@@ -309,6 +310,8 @@ class learner_bank {
     }
     if constexpr (Learner::two_weight_vectors)
       out.put_array(core_.secondary.data(), static_cast<std::size_t>(core_.secondary.size()));
+    if (params_.alpha_bound)
+      for (const auto& g : core_.groups) out.put(g.alpha);
     state_.save(out, core_);
     return std::move(out.bytes());
   }
@@ -320,7 +323,7 @@ class learner_bank {
     io::byte_reader in(bytes, "learner_bank state");
     io::byte_writer mine;
     write_configuration(mine);
-    const std::string theirs = in.get_string(mine.bytes().size(), "the configuration");
+    const std::string theirs = in.get_string(bytes.size(), "the configuration");  // any length: then compared
     detail::require(theirs == mine.bytes(), "learner_bank state: it was saved by a bank with other features, GVFs, "
                                            "trace groups, learner or parameters");
     learner_bank copy(*this);  // filled, then swapped in: on error this bank is untouched
@@ -355,6 +358,12 @@ class learner_bank {
     if constexpr (Learner::two_weight_vectors)
       in.get_array(copy.core_.secondary.data(), static_cast<std::size_t>(copy.core_.secondary.size()),
                    "the second weights");
+    if (params_.alpha_bound)
+      for (auto& g : copy.core_.groups) {
+        g.alpha = in.get<double>("a trace group's step size");
+        detail::require(std::isfinite(g.alpha) && g.alpha > 0.0 && g.alpha <= params_.alpha,
+                        "learner_bank state: a step size is out of range");
+      }
     copy.state_.restore(in, copy.core_);
     in.finish();
     take_state(copy);
@@ -378,6 +387,8 @@ class learner_bank {
   /// The trace group of GVF i.
   std::size_t group_of(std::size_t i) const { return group_of_[checked_gvf(i)]; }
   const Learner& params() const noexcept { return params_; }
+  /// The step size α of trace group g's GVFs now: params().alpha, or less under the α-bound.
+  double step_size(std::size_t g) const { return core_.groups[checked_group(g)].alpha; }
   /// Steps since construction or reset.
   std::uint64_t steps() const noexcept { return steps_; }
   /// Features on which trace group g's trace is currently nonzero.
@@ -438,6 +449,7 @@ class learner_bank {
     for (std::size_t k = 0; k < size(); ++k)
       core_.r[static_cast<Eigen::Index>(k)] = cumulants[static_cast<Eigen::Index>(user_of_[k])];
     core_.update_traces(Learner::trace, phi, phi_next);  // scalars and n-sized arrays only
+    if (params_.alpha_bound) core_.bound_step_sizes();
     core_.schedule_folds(phi, phi_next);
     Learner::prepare(core_, state_, phi, phi_next);
     core_.for_each_range(
@@ -471,6 +483,7 @@ class learner_bank {
     for (std::size_t g = 0; g < group_count(); ++g) {
       const auto& source = from.core_.groups[g];
       auto& target = core_.groups[g];
+      target.alpha = source.alpha;
       target.scale = source.scale;
       target.gamma_t = source.gamma_t;
       target.z_squares = source.z_squares;

@@ -50,6 +50,11 @@ struct td_lambda {
   /// a step; docs/reliability.md gives the measured cost.
   bool check_divergence = true;
 
+  /// Adapt the step size without tuning: the α-bound of Dabney & Barto (2012). Each trace group keeps its
+  /// own α_t = min(α_{t−1}, 1 / |e_tᵀ(γ_{t+1}φ_{t+1} − φ_t)|), starting from alpha (the paper starts from 1),
+  /// which keeps each update from overshooting its own target. For the accumulating and replacing traces.
+  bool alpha_bound = false;
+
   void validate() const { validate_as("td_lambda"); }
 
   /// What a saved state must match: a bank restores only the state of a bank with the same parameters.
@@ -57,6 +62,7 @@ struct td_lambda {
     out.put(alpha);
     out.put(renormalise_below);
     out.put(trace_floor);
+    if (alpha_bound) out.put_string("alpha_bound");
   }
 
   /// Before and after the P-wide work of a step, on the calling thread (for learners that carry values

@@ -58,7 +58,11 @@ struct true_online_td_lambda : td_lambda {
   true_online_td_lambda() = default;
   explicit true_online_td_lambda(double step_size) { alpha = step_size; }
 
-  void validate() const { validate_as("true_online_td_lambda"); }
+  void validate() const {
+    validate_as("true_online_td_lambda");
+    detail::require(!alpha_bound, "true_online_td_lambda: the alpha-bound is for the accumulating and replacing "
+                    "traces (the dutch trace has alpha inside it)");
+  }
   void write_configuration(io::byte_writer& out) const {
     out.put_string("true_online_td_lambda");
     td_lambda::write_configuration(out);
