@@ -4,18 +4,20 @@
 
 #include "common.hpp"
 #include "nexting/learn/learner_bank.hpp"
+#include "nexting/learn/td_lambda.hpp"
 
 namespace nexting::python {
 
-template <class Scalar>
+template <class Scalar, class Learner = td_lambda>
 struct py_bank {
-  using vector = typename learner_bank<Scalar>::vector;
+  using bank_type = learner_bank<Scalar, Learner>;
+  using vector = typename bank_type::vector;
 
-  learner_bank<Scalar> bank;
+  bank_type bank;
   sparse_features phi, phi_next;
   std::mutex busy;
 
-  explicit py_bank(learner_bank<Scalar> b)
+  explicit py_bank(bank_type b)
       : bank(std::move(b)), phi(bank.feature_dimension()), phi_next(bank.feature_dimension()) {}
 
   bool needs_gammas() const {
@@ -35,6 +37,28 @@ struct py_bank {
         detail::fail("gammas at step ", t, ": ", e.what());
       }
     }
+  }
+
+  /// The same for ρ_t of every group over a T×G table.
+  void check_rho_table(const Scalar* rhos, std::size_t steps) const {
+    const auto groups = static_cast<Eigen::Index>(bank.group_count());
+    for (std::size_t t = 0; t < steps; ++t) {
+      try {
+        bank.check_rhos(Eigen::Map<const vector>(rhos + t * static_cast<std::size_t>(groups), groups));
+      } catch (const invalid_input& e) {
+        detail::fail("rhos at step ", t, ": ", e.what());
+      }
+    }
+  }
+
+  /// γ_{t+1} of every group when all are constant (for an off-policy step given ρ but no γ).
+  vector constant_gammas() const {
+    detail::require(!needs_gammas(), "gammas: the bank has a trace group with a state-dependent gamma; pass "
+                                     "gamma_{t+1} of every group with rhos");
+    vector out(static_cast<Eigen::Index>(bank.group_count()));
+    for (std::size_t g = 0; g < bank.group_count(); ++g)
+      out[static_cast<Eigen::Index>(g)] = static_cast<Scalar>(*bank.group(g).constant_gamma);
+    return out;
   }
 };
 
@@ -58,7 +82,8 @@ class run_record {
   }
 
   /// Keeps step t's values (runs without the GIL).
-  void store(std::size_t t, const learner_bank<Scalar>& bank) {
+  template <class Bank>
+  void store(std::size_t t, const Bank& bank) {
     const std::size_t m = recorded_.size();
     for (std::size_t k = 0; k < m; ++k) {
       const auto i = static_cast<Eigen::Index>(recorded_[k]);
@@ -84,8 +109,8 @@ class run_record {
 /// The step loop of a batch: for t = 0 ... steps - 1, φ_t and φ_{t+1} from rows t and t + 1 of phis (the
 /// buffers swap, so each row is read once), then step(t) takes the bank's step and `record` keeps it.
 /// Call without the GIL, with the bank's lock held, after every row has been checked.
-template <class Scalar, class Step>
-void run_steps(py_bank<Scalar>& b, const index_array& phis, std::size_t steps, run_record<Scalar>& record, Step&& step) {
+template <class Scalar, class Learner, class Step>
+void run_steps(py_bank<Scalar, Learner>& b, const index_array& phis, std::size_t steps, run_record<Scalar>& record, Step&& step) {
   phis.row(0, b.phi_next);
   for (std::size_t t = 0; t < steps; ++t) {
     std::swap(b.phi, b.phi_next);

@@ -35,6 +35,7 @@ struct count {
 
 void bind_features(py::module_& m);
 void bind_learn(py::module_& m);
+void bind_gradient_banks(py::module_& m);
 void bind_horde(py::module_& m);
 void bind_pipeline(py::module_& m);
 void bind_critterbot(py::module_& m);

@@ -1,7 +1,10 @@
-// TD(λ) parameters, trace groups and the learner bank in float32 and float64.
+// Trace groups, and the TD(λ) learner banks (accumulating, replacing and dutch traces) in float32 and
+// float64; the gradient-TD banks are in learn_gradient.cpp.
 #include <sstream>
 
-#include "bank.hpp"
+#include "bank_bindings.hpp"
+#include "nexting/learn/replacing_td_lambda.hpp"
+#include "nexting/learn/true_online_td_lambda.hpp"
 
 namespace nexting::python {
 
@@ -16,264 +19,6 @@ std::string describe(const trace_group& g) {
     out << "None";
   out << ")";
   return out.str();
-}
-
-template <class Scalar>
-void bind_bank(py::module_& m, const char* name) {
-  using bank_type = py_bank<Scalar>;
-  using vector = typename bank_type::vector;
-  const std::size_t item = sizeof(Scalar);
-
-  py::class_<bank_type>(m, name,
-                        ("P GVFs learned in parallel by linear TD(lambda) over n binary features, in " +
-                         std::string(sizeof(Scalar) == 4 ? "float32" : "float64") +
-                         ". Make one with nexting.LearnerBank or Horde.make_bank. A step costs O(active "
-                         "features x P).")
-                            .c_str())
-      .def(py::init([](count n, std::vector<trace_group> groups, const py::object& group_of, double alpha,
-                       double renormalise_below, double trace_floor) {
-             const std::vector<std::size_t> group_indices =
-                 indices_from(group_of, "LearnerBank: group_of", groups.size(), "trace groups");
-             td_lambda params;
-             params.alpha = alpha;
-             params.renormalise_below = renormalise_below;
-             params.trace_floor = trace_floor;
-             return std::make_unique<bank_type>(learner_bank<Scalar>(n, std::move(groups), group_indices, params));
-           }),
-           py::arg("feature_dimension"), py::arg("groups"), py::arg("group_of"), py::kw_only(), py::arg("alpha"),
-           py::arg("renormalise_below") = 0.0, py::arg("trace_floor") = 1e-20)
-      .def(
-          "step",
-          [](bank_type& b, const py::handle& phi, const py::handle& phi_next, const py::handle& cumulants,
-             const py::object& gammas) {
-            index_array current(phi, "phi"), next(phi_next, "phi_next");
-            current.require_ndim(1);
-            next.require_ndim(1);
-            // Private copies: the bank checks them, then reads them again, with the GIL released.
-            auto r = as_private_array<Scalar>(cumulants, "cumulants", {static_cast<long>(b.bank.size())});
-            const bool has_gammas = !gammas.is_none();
-            py::array_t<Scalar, py::array::c_style> g;
-            if (has_gammas) g = as_private_array<Scalar>(gammas, "gammas", {static_cast<long>(b.bank.group_count())});
-            without_gil(b.busy, [&] {
-              // φ buffers are checked and filled first; on error the bank is untouched.
-              current.row(0, b.phi);
-              next.row(0, b.phi_next);
-              const Eigen::Map<const vector> rv(r.data(), r.shape(0));
-              if (has_gammas)
-                b.bank.step(b.phi, b.phi_next, rv, Eigen::Map<const vector>(g.data(), g.shape(0)));
-              else
-                b.bank.step(b.phi, b.phi_next, rv);
-            });
-          },
-          py::arg("phi"), py::arg("phi_next"), py::arg("cumulants"), py::arg("gammas") = py::none(),
-          "One TD(lambda) step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants "
-          "r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a "
-          "group has a state-dependent gamma. Raises ValueError, leaving the bank unchanged, on bad input. "
-          "Runs without the GIL.")
-      .def(
-          "run",
-          [](bank_type& b, const py::handle& phis, const py::handle& cumulants, const py::object& gammas,
-             const py::object& record, bool td_errors) -> py::object {
-            // Private copies of the inputs: checked whole, then read without the GIL, they cannot change
-            // in between (another thread writing them would make a batch fail or apply in part).
-            index_array rows(phis, "phis", true);
-            rows.require_ndim(2);
-            detail::require(rows.rows() >= 1, "phis must have at least one row (phi_0)");
-            const std::size_t steps = rows.rows() - 1, p = b.bank.size(), groups = b.bank.group_count();
-            auto r = as_private_array<Scalar>(cumulants, "cumulants", {static_cast<long>(steps), static_cast<long>(p)});
-            const bool has_gammas = !gammas.is_none();
-            py::array_t<Scalar, py::array::c_style> g;
-            if (has_gammas)
-              g = as_private_array<Scalar>(gammas, "gammas", {static_cast<long>(steps), static_cast<long>(groups)});
-            else
-              detail::require(!b.needs_gammas(), "gammas: the bank has a trace group with a state-dependent gamma; "
-                                                 "pass gamma_{t+1} of every group (a T x group_count array)");
-            run_record<Scalar> result(record, p, steps, td_errors);
-            without_gil(b.busy, [&] {
-              // Everything is checked before the first step, so a batch runs whole or not at all.
-              for (std::size_t t = 0; t <= steps; ++t) rows.row(t, b.phi);
-              for (std::size_t t = 0; t < steps; ++t)
-                for (std::size_t i = 0; i < p; ++i)
-                  detail::require(std::isfinite(r.data()[t * p + i]), "cumulants: the cumulant of GVF ", i,
-                                  " at step ", t, " is not finite (", r.data()[t * p + i], ")");
-              if (has_gammas) b.check_gamma_table(g.data(), steps);
-              run_steps(b, rows, steps, result, [&](std::size_t t) {
-                const Eigen::Map<const vector> rv(r.data() + t * p, static_cast<Eigen::Index>(p));
-                if (has_gammas)
-                  b.bank.step(b.phi, b.phi_next, rv,
-                              Eigen::Map<const vector>(g.data() + t * groups, static_cast<Eigen::Index>(groups)));
-                else
-                  b.bank.step(b.phi, b.phi_next, rv);
-              });
-            });
-            return result.result();
-          },
-          py::arg("phis"), py::arg("cumulants"), py::arg("gammas") = py::none(), py::kw_only(),
-          py::arg("record") = py::none(), py::arg("td_errors") = false,
-          "T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); "
-          "cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a "
-          "state-dependent gamma. Returns the predictions after each step, T x len(record) (row t is "
-          "v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also "
-          "the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked "
-          "before the first step: on error nothing has changed.")
-      .def(
-          "predict",
-          [](bank_type& b, const py::handle& phi) {
-            index_array active(phi, "phi");
-            active.require_ndim(1);
-            sparse_features features(b.bank.feature_dimension());
-            active.row(0, features);
-            vector out(static_cast<Eigen::Index>(b.bank.size()));
-            without_gil(b.busy, [&] { b.bank.predict(features, out); });
-            return array_of(out);
-          },
-          py::arg("phi"), "phi' theta^i of every GVF for one feature vector (a new array of P values).")
-      .def_property_readonly(
-          "predictions",
-          [item](py::object self) {
-            auto& b = self.cast<bank_type&>();
-            return view_of(self, b.bank.predictions().data(), {static_cast<py::ssize_t>(b.bank.size())},
-                        {static_cast<py::ssize_t>(item)}, false);
-          },
-          "v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's "
-          "memory, updated in place by every step (copy it to keep a value).")
-      .def_property_readonly(
-          "td_errors",
-          [item](py::object self) {
-            auto& b = self.cast<bank_type&>();
-            return view_of(self, b.bank.td_errors().data(), {static_cast<py::ssize_t>(b.bank.size())},
-                        {static_cast<py::ssize_t>(item)}, false);
-          },
-          "delta_t of every GVF in the last step: a read-only view, updated in place by every step.")
-      .def(
-          "weights",
-          [](bank_type& b, const py::object& gvf) -> py::array {
-            const std::size_t n = b.bank.feature_dimension(), p = b.bank.size();
-            if (!gvf.is_none()) {
-              const std::size_t i = index_from(gvf, "weights: GVF index", p, "GVFs");
-              return array_of(without_gil(b.busy, [&] { return b.bank.weights(i); }));
-            }
-            py::array_t<Scalar> out({static_cast<py::ssize_t>(p), static_cast<py::ssize_t>(n)});
-            Scalar* rows = out.mutable_data();
-            without_gil(b.busy, [&] {
-              for (std::size_t i = 0; i < p; ++i) {
-                const vector theta = b.bank.weights(i);
-                std::copy(theta.data(), theta.data() + theta.size(), rows + i * n);
-              }
-            });
-            return std::move(out);
-          },
-          py::arg("gvf") = py::none(),
-          "theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.")
-      .def(
-          "synchronise",
-          [](bank_type& b) { without_gil(b.busy, [&] { b.bank.synchronise(); }); },
-          "Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and "
-          "trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.")
-      .def_property_readonly(
-          "stored_weights",
-          [item](py::object self) {
-            auto& b = self.cast<bank_type&>();
-            const auto p = static_cast<py::ssize_t>(b.bank.size());
-            const auto n = static_cast<py::ssize_t>(b.bank.feature_dimension());
-            return view_of(self, b.bank.stored_weights().data(), {p, n},
-                        {static_cast<py::ssize_t>(item), static_cast<py::ssize_t>(item) * p}, true);
-          },
-          "A writable P x n view of the stored weight matrix (Fortran order: each feature's column is "
-          "contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later "
-          "steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.")
-      .def_property_readonly(
-          "storage_slots",
-          [](const bank_type& b) {
-            py::array_t<std::int64_t> out(static_cast<py::ssize_t>(b.bank.size()));
-            for (std::size_t i = 0; i < b.bank.size(); ++i) out.mutable_data()[i] = static_cast<std::int64_t>(b.bank.storage_slot(i));
-            return out;
-          },
-          "The row of stored_weights that holds each GVF (GVFs are stored grouped by trace).")
-      .def(
-          "trace",
-          [](py::object self, const py::object& group) {
-            auto& b = self.cast<bank_type&>();
-            const std::size_t g = index_from(group, "trace: group", b.bank.group_count(), "trace groups");
-            return view_of(self, b.bank.trace(g).data(), {static_cast<py::ssize_t>(b.bank.feature_dimension())},
-                        {static_cast<py::ssize_t>(sizeof(double))}, false);
-          },
-          py::arg("group"),
-          "A read-only float64 view of trace group g's stored trace z: the eligibility trace is "
-          "trace_scale(g) * z, and z is e itself right after synchronise().")
-      .def(
-          "trace_scale",
-          [](bank_type& b, const py::object& group) {
-            const std::size_t g = index_from(group, "trace_scale: group", b.bank.group_count(), "trace groups");
-            return without_gil(b.busy, [&] { return b.bank.trace_scale(g); });
-          },
-          py::arg("group"), "B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).")
-      .def(
-          "save_state",
-          [](bank_type& b) {
-            std::string state;
-            without_gil(b.busy, [&] { state = b.bank.save_state(); });
-            return py::bytes(state);
-          },
-          "Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the "
-          "configuration): restore_state on a bank of the same configuration continues bit for bit.")
-      .def(
-          "restore_state",
-          [](bank_type& b, const py::bytes& state) {
-            std::string bytes = state;
-            without_gil(b.busy, [&] { b.bank.restore_state(bytes); });
-          },
-          py::arg("state"),
-          "Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, "
-          "inconsistent or from a bank of another configuration.")
-      .def("reset", [](bank_type& b) { without_gil(b.busy, [&] { b.bank.reset(); }); },
-           "Zero weights and traces, as at construction.")
-      .def_property(
-          "threads", [](bank_type& b) { return without_gil(b.busy, [&] { return b.bank.threads(); }); },
-          py::cpp_function([](bank_type& b, count threads) { without_gil(b.busy, [&] { b.bank.set_threads(threads); }); },
-                           py::arg("self"), py::arg("threads")),
-          "Threads for the P-wide work of each step (1 to max_threads).")
-      .def_static("max_threads", &learner_bank<Scalar>::max_threads,
-                  "The most threads a bank accepts: 256 in a build with OpenMP, else 1.")
-      .def_property_readonly("dtype", [](const bank_type&) { return dtype_of<Scalar>(); },
-                             "The numpy dtype of the weights, predictions and TD errors.")
-      .def_property_readonly("size", [](const bank_type& b) { return b.bank.size(); }, "P, the number of GVFs.")
-      .def("__len__", [](const bank_type& b) { return b.bank.size(); })
-      .def_property_readonly("feature_dimension", [](const bank_type& b) { return b.bank.feature_dimension(); },
-                             "n, the number of features.")
-      .def_property_readonly("group_count", [](const bank_type& b) { return b.bank.group_count(); },
-                             "The number of trace groups (distinct traces).")
-      .def_property_readonly("groups",
-                             [](const bank_type& b) {
-                               std::vector<trace_group> out;
-                               for (std::size_t g = 0; g < b.bank.group_count(); ++g) out.push_back(b.bank.group(g));
-                               return out;
-                             },
-                             "The trace groups (TraceGroup list).")
-      .def_property_readonly("group_of",
-                             [](const bank_type& b) {
-                               py::array_t<std::int64_t> out(static_cast<py::ssize_t>(b.bank.size()));
-                               for (std::size_t i = 0; i < b.bank.size(); ++i)
-                                 out.mutable_data()[i] = static_cast<std::int64_t>(b.bank.group_of(i));
-                               return out;
-                             },
-                             "The trace group of each GVF.")
-      .def_property_readonly("alpha", [](const bank_type& b) { return b.bank.params().alpha; }, "The step size.")
-      .def_property_readonly("renormalise_below", [](const bank_type& b) { return b.bank.params().renormalise_below; },
-                             "The trace scale below which a trace is folded back into the weights (see the C++ "
-                             "td_lambda).")
-      .def_property_readonly("trace_floor", [](const bank_type& b) { return b.bank.params().trace_floor; },
-                             "Trace entries below this magnitude are dropped when a trace is renormalised.")
-      .def_property_readonly("steps", [](bank_type& b) { return without_gil(b.busy, [&] { return b.bank.steps(); }); },
-                             "Steps since construction or reset.")
-      .def("__repr__", [](bank_type& b) {
-        std::ostringstream out;
-        out << "LearnerBank(dtype=" << (sizeof(Scalar) == 4 ? "float32" : "float64") << ", gvfs=" << b.bank.size()
-            << ", features=" << b.bank.feature_dimension() << ", trace_groups=" << b.bank.group_count()
-            << ", alpha=" << b.bank.params().alpha << ", steps=" << without_gil(b.busy, [&] { return b.bank.steps(); })
-            << ")";
-        return out.str();
-      });
 }
 
 }  // namespace
@@ -295,8 +40,15 @@ void bind_learn(py::module_& m) {
       .def("__eq__", [](const trace_group& a, const trace_group& b) { return a == b; }, py::is_operator())
       .def("__repr__", &describe);
 
-  bind_bank<float>(m, "LearnerBankFloat32");
-  bind_bank<double>(m, "LearnerBankFloat64");
+  bind_bank<float, td_lambda>(m, "LearnerBankFloat32", "td", "linear TD(lambda) with accumulating traces");
+  bind_bank<double, td_lambda>(m, "LearnerBankFloat64", "td", "linear TD(lambda) with accumulating traces");
+  bind_bank<float, replacing_td_lambda>(m, "ReplacingTDBankFloat32", "replacing_td", "TD(lambda) with replacing traces");
+  bind_bank<double, replacing_td_lambda>(m, "ReplacingTDBankFloat64", "replacing_td", "TD(lambda) with replacing traces");
+  bind_bank<float, true_online_td_lambda>(m, "TrueOnlineTDBankFloat32", "true_online_td",
+                                          "true-online TD(lambda) with dutch traces");
+  bind_bank<double, true_online_td_lambda>(m, "TrueOnlineTDBankFloat64", "true_online_td",
+                                           "true-online TD(lambda) with dutch traces");
+  bind_gradient_banks(m);
 }
 
 }  // namespace nexting::python

@@ -34,3 +34,102 @@ class NumpyTDLambda:
         self.theta += (dt.type(self.alpha) * delta)[:, None] * self.trace
         self.gamma_t = np.asarray(gamma_next, dtype=np.float64)
         return self.theta @ x_next, delta
+
+
+# The other learners, each a literal transcription of its paper's equations, per GVF and dense. All take
+# rho: rho^i_t of each GVF (1 on-policy).
+
+def _dense(n, phi, dtype):
+    x = np.zeros(n, dtype=dtype)
+    x[np.asarray(phi)] = 1
+    return x
+
+
+class NumpyOffPolicyTD:
+    """TD(lambda) with per-decision rho-weighted accumulating traces: e = rho (gamma lambda e + phi)."""
+
+    def __init__(self, n, lambdas, alpha):
+        self.lambdas, self.alpha, self.n = np.asarray(lambdas, float), alpha, n
+        p = self.lambdas.shape[0]
+        self.theta, self.trace, self.gamma_t = np.zeros((p, n)), np.zeros((p, n)), np.zeros(p)
+
+    def step(self, phi, phi_next, r, gamma_next, rho):
+        x, x_next = _dense(self.n, phi, float), _dense(self.n, phi_next, float)
+        self.trace = rho[:, None] * ((self.gamma_t * self.lambdas)[:, None] * self.trace + x[None, :])
+        delta = r + gamma_next * (self.theta @ x_next) - self.theta @ x
+        self.theta += (self.alpha * delta)[:, None] * self.trace
+        self.gamma_t = np.asarray(gamma_next, float)
+        return self.theta @ x_next, delta
+
+
+class NumpyReplacingTD(NumpyOffPolicyTD):
+    """Replacing traces (Singh & Sutton 1996): e(j) = rho at active features, rho gamma lambda e(j) elsewhere."""
+
+    def step(self, phi, phi_next, r, gamma_next, rho):
+        x, x_next = _dense(self.n, phi, float), _dense(self.n, phi_next, float)
+        decayed = (rho * self.gamma_t * self.lambdas)[:, None] * self.trace
+        self.trace = np.where(x[None, :] == 1, rho[:, None], decayed)
+        delta = r + gamma_next * (self.theta @ x_next) - self.theta @ x
+        self.theta += (self.alpha * delta)[:, None] * self.trace
+        self.gamma_t = np.asarray(gamma_next, float)
+        return self.theta @ x_next, delta
+
+
+class NumpyTrueOnlineTD(NumpyOffPolicyTD):
+    """True-online TD(lambda) (van Seijen et al. 2016), off-policy as van Hasselt, Mahmood & Sutton (2014):
+    e = rho (gamma lambda e + alpha (1 - rho gamma lambda e'phi) phi),
+    theta += delta e + (e - alpha rho phi)(theta'phi - V_old), V_old = the last step's theta'phi_{t+1}."""
+
+    def __init__(self, n, lambdas, alpha):
+        super().__init__(n, lambdas, alpha)
+        self.v_old = np.zeros(self.lambdas.shape[0])
+
+    def step(self, phi, phi_next, r, gamma_next, rho):
+        x, x_next = _dense(self.n, phi, float), _dense(self.n, phi_next, float)
+        v, v_next = self.theta @ x, self.theta @ x_next
+        delta = r + gamma_next * v_next - v
+        decay = self.gamma_t * self.lambdas
+        e_phi = self.trace @ x
+        self.trace = rho[:, None] * (decay[:, None] * self.trace
+                                     + (self.alpha * (1 - rho * decay * e_phi))[:, None] * x[None, :])
+        self.theta += delta[:, None] * self.trace + (self.trace - self.alpha * rho[:, None] * x[None, :]) * (
+            v - self.v_old)[:, None]
+        self.v_old = v_next
+        self.gamma_t = np.asarray(gamma_next, float)
+        return self.theta @ x_next, delta
+
+
+class NumpyGTD(NumpyOffPolicyTD):
+    """GTD(lambda) (Maei 2011; the Horde paper): e = rho (phi + gamma lambda e),
+    theta += alpha (delta e - gamma' (1 - lambda) (e'w) phi'), w += beta (delta e - (w'phi) phi)."""
+
+    def __init__(self, n, lambdas, alpha, beta):
+        super().__init__(n, lambdas, alpha)
+        self.beta = beta
+        self.w = np.zeros_like(self.theta)
+
+    def step(self, phi, phi_next, r, gamma_next, rho):
+        x, x_next = _dense(self.n, phi, float), _dense(self.n, phi_next, float)
+        delta = r + gamma_next * (self.theta @ x_next) - self.theta @ x
+        self.trace = rho[:, None] * (x[None, :] + (self.gamma_t * self.lambdas)[:, None] * self.trace)
+        e_w = np.sum(self.trace * self.w, axis=1)
+        w_phi = self.w @ x
+        self.theta += self.alpha * (delta[:, None] * self.trace
+                                    - (gamma_next * (1 - self.lambdas) * e_w)[:, None] * x_next[None, :])
+        self.w += self.beta * (delta[:, None] * self.trace - w_phi[:, None] * x[None, :])
+        self.gamma_t = np.asarray(gamma_next, float)
+        return self.theta @ x_next, delta
+
+
+class NumpyTDC(NumpyGTD):
+    """TDC (Sutton et al. 2009), off-policy: theta += alpha rho (delta phi - gamma' (phi'w) phi'),
+    w += beta (rho delta - phi'w) phi. No trace."""
+
+    def step(self, phi, phi_next, r, gamma_next, rho):
+        x, x_next = _dense(self.n, phi, float), _dense(self.n, phi_next, float)
+        delta = r + gamma_next * (self.theta @ x_next) - self.theta @ x
+        w_phi = self.w @ x
+        self.theta += (self.alpha * rho)[:, None] * (delta[:, None] * x[None, :]
+                                                      - (gamma_next * w_phi)[:, None] * x_next[None, :])
+        self.w += self.beta * (rho * delta - w_phi)[:, None] * x[None, :]
+        return self.theta @ x_next, delta

@@ -79,6 +79,26 @@ def bank(dtype=np.float64):
     return b
 
 
+RHOS = np.array([[1.0, 0.5], [0.0, 2.0]])
+
+
+def gtd(beta=0.005):
+    b = nx.LearnerBank(N, GROUPS, GROUP_OF, alpha=0.05, beta=beta, learner="gtd", dtype=np.float64)
+    b.run(PHIS, CUMULANTS, GAMMAS, RHOS)
+    return b
+
+
+def _gtd_step(rhos):
+    b = gtd()
+    b.step(PHIS[1], PHIS[2], CUMULANTS[0], GAMMAS[0], rhos)
+    return bank_state(b), b.secondary_weights()
+
+
+def _gtd_run(rhos):
+    b = nx.LearnerBank(N, GROUPS, GROUP_OF, alpha=0.05, beta=0.005, learner="gtd", dtype=np.float64)
+    return b.run(PHIS, CUMULANTS, GAMMAS, rhos), b.secondary_weights()
+
+
 def bank_state(b):
     return b.weights(), b.predictions.copy(), b.steps
 
@@ -166,6 +186,10 @@ SITES = [
     ("LearnerBank feature_dimension", "index", np.int64(N), lambda v: bank_state(_bank_with(n=v))),
     ("LearnerBank float32 run cumulants", "value", CUMULANTS, lambda v: _run(cumulants=v, dtype=np.float32)),
     ("LearnerBank.restore_state", "bytes", None, lambda v: bank().restore_state(v)),
+    ("GTD LearnerBank.step rhos", "value", RHOS[0], lambda v: _gtd_step(v)),
+    ("GTD LearnerBank.run rhos", "value", RHOS, lambda v: _gtd_run(v)),
+    ("GTD LearnerBank.secondary_weights", "index", np.int64(2), lambda v: gtd().secondary_weights(v)),
+    ("GTD LearnerBank.restore_state", "bytes", None, lambda v: gtd().restore_state(v)),
     ("TileCoder ranges", "value", np.array([[0.0, 1.0]] * 3), lambda v: coder_state(coder(ranges=v))),
     ("TileCoder seed", "index", np.int64(4), lambda v: coder_state(coder(seed=v))),
     ("TileCoder hash_memory", "index", np.int64(0), lambda v: coder_state(coder(hash_memory=v))),

@@ -8,7 +8,7 @@ import numpy.typing
 import typing
 from . import critterbot
 from . import eval
-__all__: list[str] = ['LearnerBankFloat32', 'LearnerBankFloat64', 'TileCoder', 'TilingSpec', 'TraceGroup', 'critterbot', 'eval', 'joint', 'strip']
+__all__: list[str] = ['GTDBankFloat32', 'GTDBankFloat64', 'LearnerBankFloat32', 'LearnerBankFloat64', 'ReplacingTDBankFloat32', 'ReplacingTDBankFloat64', 'TDCBankFloat32', 'TDCBankFloat64', 'TileCoder', 'TilingSpec', 'TraceGroup', 'TrueOnlineTDBankFloat32', 'TrueOnlineTDBankFloat64', 'critterbot', 'eval', 'joint', 'strip']
 class TilingSpec:
     """
     One tiling specification: R intervals per dimension and T tilings for each listed input (strip) or pair of inputs (joint). Make one with nexting.strip or nexting.joint.
@@ -142,14 +142,14 @@ class TraceGroup:
         """
 class LearnerBankFloat32:
     """
-    P GVFs learned in parallel by linear TD(lambda) over n binary features, in float32. Make one with nexting.LearnerBank or Horde.make_bank. A step costs O(active features x P).
+    P GVFs learned in parallel by linear TD(lambda) with accumulating traces over n binary features, in float32. Make one with nexting.LearnerBank(..., learner='td'). A step costs O(active features x P).
     """
     @staticmethod
     def max_threads() -> int:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -167,17 +167,17 @@ class LearnerBankFloat32:
         """
         Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
         """
-    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
         """
-        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
         """
     def save_state(self) -> bytes:
         """
         Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
         """
-    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None) -> None:
+    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
         """
-        One TD(lambda) step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
+        One step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. rhos: rho_t = pi(a_t|s_t) / mu(a_t|s_t) of every trace group's target policy (group_count values, each >= 0; 0 cuts the trace); without it the step is on-policy. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
         """
     def synchronise(self) -> None:
         """
@@ -198,7 +198,12 @@ class LearnerBankFloat32:
     @property
     def alpha(self) -> float:
         """
-        The step size.
+        The step size (the first, where the alpha-bound lowers it: see step_sizes).
+        """
+    @property
+    def alpha_bound(self) -> bool:
+        """
+        Whether each trace group's step size follows the alpha-bound (Dabney & Barto 2012).
         """
     @property
     def dtype(self) -> numpy.dtype[typing.Any]:
@@ -226,6 +231,11 @@ class LearnerBankFloat32:
         The trace groups (TraceGroup list).
         """
     @property
+    def learner(self) -> str:
+        """
+        The learner, as nexting.LearnerBank names it.
+        """
+    @property
     def predictions(self) -> numpy.typing.NDArray[typing.Any]:
         """
         v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
@@ -239,6 +249,11 @@ class LearnerBankFloat32:
     def size(self) -> int:
         """
         P, the number of GVFs.
+        """
+    @property
+    def step_sizes(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The step size of each trace group now (a new array): alpha, or less under the alpha-bound.
         """
     @property
     def steps(self) -> int:
@@ -275,14 +290,14 @@ class LearnerBankFloat32:
         """
 class LearnerBankFloat64:
     """
-    P GVFs learned in parallel by linear TD(lambda) over n binary features, in float64. Make one with nexting.LearnerBank or Horde.make_bank. A step costs O(active features x P).
+    P GVFs learned in parallel by linear TD(lambda) with accumulating traces over n binary features, in float64. Make one with nexting.LearnerBank(..., learner='td'). A step costs O(active features x P).
     """
     @staticmethod
     def max_threads() -> int:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -300,17 +315,17 @@ class LearnerBankFloat64:
         """
         Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
         """
-    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
         """
-        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
         """
     def save_state(self) -> bytes:
         """
         Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
         """
-    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None) -> None:
+    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
         """
-        One TD(lambda) step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
+        One step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. rhos: rho_t = pi(a_t|s_t) / mu(a_t|s_t) of every trace group's target policy (group_count values, each >= 0; 0 cuts the trace); without it the step is on-policy. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
         """
     def synchronise(self) -> None:
         """
@@ -331,7 +346,12 @@ class LearnerBankFloat64:
     @property
     def alpha(self) -> float:
         """
-        The step size.
+        The step size (the first, where the alpha-bound lowers it: see step_sizes).
+        """
+    @property
+    def alpha_bound(self) -> bool:
+        """
+        Whether each trace group's step size follows the alpha-bound (Dabney & Barto 2012).
         """
     @property
     def dtype(self) -> numpy.dtype[typing.Any]:
@@ -359,6 +379,11 @@ class LearnerBankFloat64:
         The trace groups (TraceGroup list).
         """
     @property
+    def learner(self) -> str:
+        """
+        The learner, as nexting.LearnerBank names it.
+        """
+    @property
     def predictions(self) -> numpy.typing.NDArray[typing.Any]:
         """
         v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
@@ -372,6 +397,1231 @@ class LearnerBankFloat64:
     def size(self) -> int:
         """
         P, the number of GVFs.
+        """
+    @property
+    def step_sizes(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The step size of each trace group now (a new array): alpha, or less under the alpha-bound.
+        """
+    @property
+    def steps(self) -> int:
+        """
+        Steps since construction or reset.
+        """
+    @property
+    def storage_slots(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The row of stored_weights that holds each GVF (GVFs are stored grouped by trace).
+        """
+    @property
+    def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        delta_t of every GVF in the last step: a read-only view, updated in place by every step.
+        """
+    @property
+    def threads(self) -> int:
+        """
+        Threads for the P-wide work of each step (1 to max_threads).
+        """
+    @threads.setter
+    def threads(self, threads: int) -> None:
+        ...
+    @property
+    def trace_floor(self) -> float:
+        """
+        Trace entries below this magnitude are dropped when a trace is renormalised.
+        """
+class ReplacingTDBankFloat32:
+    """
+    P GVFs learned in parallel by TD(lambda) with replacing traces over n binary features, in float32. Make one with nexting.LearnerBank(..., learner='replacing_td'). A step costs O(active features x P).
+    """
+    @staticmethod
+    def max_threads() -> int:
+        """
+        The most threads a bank accepts: 256 in a build with OpenMP, else 1.
+        """
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        """
+    def reset(self) -> None:
+        """
+        Zero weights and traces, as at construction.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        """
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+        """
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
+        """
+        One step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. rhos: rho_t = pi(a_t|s_t) / mu(a_t|s_t) of every trace group's target policy (group_count values, each >= 0; 0 cuts the trace); without it the step is on-policy. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
+        """
+    def synchronise(self) -> None:
+        """
+        Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.
+        """
+    def trace(self, group: typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A read-only float64 view of trace group g's stored trace z: the eligibility trace is trace_scale(g) * z, and z is e itself right after synchronise().
+        """
+    def trace_scale(self, group: typing.SupportsIndex) -> float:
+        """
+        B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).
+        """
+    def weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.
+        """
+    @property
+    def alpha(self) -> float:
+        """
+        The step size (the first, where the alpha-bound lowers it: see step_sizes).
+        """
+    @property
+    def alpha_bound(self) -> bool:
+        """
+        Whether each trace group's step size follows the alpha-bound (Dabney & Barto 2012).
+        """
+    @property
+    def dtype(self) -> numpy.dtype[typing.Any]:
+        """
+        The numpy dtype of the weights, predictions and TD errors.
+        """
+    @property
+    def feature_dimension(self) -> int:
+        """
+        n, the number of features.
+        """
+    @property
+    def group_count(self) -> int:
+        """
+        The number of trace groups (distinct traces).
+        """
+    @property
+    def group_of(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The trace group of each GVF.
+        """
+    @property
+    def groups(self) -> list[TraceGroup]:
+        """
+        The trace groups (TraceGroup list).
+        """
+    @property
+    def learner(self) -> str:
+        """
+        The learner, as nexting.LearnerBank names it.
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def renormalise_below(self) -> float:
+        """
+        The trace scale below which a trace is folded back into the weights (see the C++ td_lambda).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def step_sizes(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The step size of each trace group now (a new array): alpha, or less under the alpha-bound.
+        """
+    @property
+    def steps(self) -> int:
+        """
+        Steps since construction or reset.
+        """
+    @property
+    def storage_slots(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The row of stored_weights that holds each GVF (GVFs are stored grouped by trace).
+        """
+    @property
+    def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        delta_t of every GVF in the last step: a read-only view, updated in place by every step.
+        """
+    @property
+    def threads(self) -> int:
+        """
+        Threads for the P-wide work of each step (1 to max_threads).
+        """
+    @threads.setter
+    def threads(self, threads: int) -> None:
+        ...
+    @property
+    def trace_floor(self) -> float:
+        """
+        Trace entries below this magnitude are dropped when a trace is renormalised.
+        """
+class ReplacingTDBankFloat64:
+    """
+    P GVFs learned in parallel by TD(lambda) with replacing traces over n binary features, in float64. Make one with nexting.LearnerBank(..., learner='replacing_td'). A step costs O(active features x P).
+    """
+    @staticmethod
+    def max_threads() -> int:
+        """
+        The most threads a bank accepts: 256 in a build with OpenMP, else 1.
+        """
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        """
+    def reset(self) -> None:
+        """
+        Zero weights and traces, as at construction.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        """
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+        """
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
+        """
+        One step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. rhos: rho_t = pi(a_t|s_t) / mu(a_t|s_t) of every trace group's target policy (group_count values, each >= 0; 0 cuts the trace); without it the step is on-policy. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
+        """
+    def synchronise(self) -> None:
+        """
+        Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.
+        """
+    def trace(self, group: typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A read-only float64 view of trace group g's stored trace z: the eligibility trace is trace_scale(g) * z, and z is e itself right after synchronise().
+        """
+    def trace_scale(self, group: typing.SupportsIndex) -> float:
+        """
+        B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).
+        """
+    def weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.
+        """
+    @property
+    def alpha(self) -> float:
+        """
+        The step size (the first, where the alpha-bound lowers it: see step_sizes).
+        """
+    @property
+    def alpha_bound(self) -> bool:
+        """
+        Whether each trace group's step size follows the alpha-bound (Dabney & Barto 2012).
+        """
+    @property
+    def dtype(self) -> numpy.dtype[typing.Any]:
+        """
+        The numpy dtype of the weights, predictions and TD errors.
+        """
+    @property
+    def feature_dimension(self) -> int:
+        """
+        n, the number of features.
+        """
+    @property
+    def group_count(self) -> int:
+        """
+        The number of trace groups (distinct traces).
+        """
+    @property
+    def group_of(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The trace group of each GVF.
+        """
+    @property
+    def groups(self) -> list[TraceGroup]:
+        """
+        The trace groups (TraceGroup list).
+        """
+    @property
+    def learner(self) -> str:
+        """
+        The learner, as nexting.LearnerBank names it.
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def renormalise_below(self) -> float:
+        """
+        The trace scale below which a trace is folded back into the weights (see the C++ td_lambda).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def step_sizes(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The step size of each trace group now (a new array): alpha, or less under the alpha-bound.
+        """
+    @property
+    def steps(self) -> int:
+        """
+        Steps since construction or reset.
+        """
+    @property
+    def storage_slots(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The row of stored_weights that holds each GVF (GVFs are stored grouped by trace).
+        """
+    @property
+    def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        delta_t of every GVF in the last step: a read-only view, updated in place by every step.
+        """
+    @property
+    def threads(self) -> int:
+        """
+        Threads for the P-wide work of each step (1 to max_threads).
+        """
+    @threads.setter
+    def threads(self, threads: int) -> None:
+        ...
+    @property
+    def trace_floor(self) -> float:
+        """
+        Trace entries below this magnitude are dropped when a trace is renormalised.
+        """
+class TrueOnlineTDBankFloat32:
+    """
+    P GVFs learned in parallel by true-online TD(lambda) with dutch traces over n binary features, in float32. Make one with nexting.LearnerBank(..., learner='true_online_td'). A step costs O(active features x P).
+    """
+    @staticmethod
+    def max_threads() -> int:
+        """
+        The most threads a bank accepts: 256 in a build with OpenMP, else 1.
+        """
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        """
+    def reset(self) -> None:
+        """
+        Zero weights and traces, as at construction.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        """
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+        """
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
+        """
+        One step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. rhos: rho_t = pi(a_t|s_t) / mu(a_t|s_t) of every trace group's target policy (group_count values, each >= 0; 0 cuts the trace); without it the step is on-policy. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
+        """
+    def synchronise(self) -> None:
+        """
+        Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.
+        """
+    def trace(self, group: typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A read-only float64 view of trace group g's stored trace z: the eligibility trace is trace_scale(g) * z, and z is e itself right after synchronise().
+        """
+    def trace_scale(self, group: typing.SupportsIndex) -> float:
+        """
+        B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).
+        """
+    def weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.
+        """
+    @property
+    def alpha(self) -> float:
+        """
+        The step size (the first, where the alpha-bound lowers it: see step_sizes).
+        """
+    @property
+    def alpha_bound(self) -> bool:
+        """
+        Whether each trace group's step size follows the alpha-bound (Dabney & Barto 2012).
+        """
+    @property
+    def dtype(self) -> numpy.dtype[typing.Any]:
+        """
+        The numpy dtype of the weights, predictions and TD errors.
+        """
+    @property
+    def feature_dimension(self) -> int:
+        """
+        n, the number of features.
+        """
+    @property
+    def group_count(self) -> int:
+        """
+        The number of trace groups (distinct traces).
+        """
+    @property
+    def group_of(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The trace group of each GVF.
+        """
+    @property
+    def groups(self) -> list[TraceGroup]:
+        """
+        The trace groups (TraceGroup list).
+        """
+    @property
+    def learner(self) -> str:
+        """
+        The learner, as nexting.LearnerBank names it.
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def renormalise_below(self) -> float:
+        """
+        The trace scale below which a trace is folded back into the weights (see the C++ td_lambda).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def step_sizes(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The step size of each trace group now (a new array): alpha, or less under the alpha-bound.
+        """
+    @property
+    def steps(self) -> int:
+        """
+        Steps since construction or reset.
+        """
+    @property
+    def storage_slots(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The row of stored_weights that holds each GVF (GVFs are stored grouped by trace).
+        """
+    @property
+    def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        delta_t of every GVF in the last step: a read-only view, updated in place by every step.
+        """
+    @property
+    def threads(self) -> int:
+        """
+        Threads for the P-wide work of each step (1 to max_threads).
+        """
+    @threads.setter
+    def threads(self, threads: int) -> None:
+        ...
+    @property
+    def trace_floor(self) -> float:
+        """
+        Trace entries below this magnitude are dropped when a trace is renormalised.
+        """
+class TrueOnlineTDBankFloat64:
+    """
+    P GVFs learned in parallel by true-online TD(lambda) with dutch traces over n binary features, in float64. Make one with nexting.LearnerBank(..., learner='true_online_td'). A step costs O(active features x P).
+    """
+    @staticmethod
+    def max_threads() -> int:
+        """
+        The most threads a bank accepts: 256 in a build with OpenMP, else 1.
+        """
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        """
+    def reset(self) -> None:
+        """
+        Zero weights and traces, as at construction.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        """
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+        """
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
+        """
+        One step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. rhos: rho_t = pi(a_t|s_t) / mu(a_t|s_t) of every trace group's target policy (group_count values, each >= 0; 0 cuts the trace); without it the step is on-policy. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
+        """
+    def synchronise(self) -> None:
+        """
+        Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.
+        """
+    def trace(self, group: typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A read-only float64 view of trace group g's stored trace z: the eligibility trace is trace_scale(g) * z, and z is e itself right after synchronise().
+        """
+    def trace_scale(self, group: typing.SupportsIndex) -> float:
+        """
+        B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).
+        """
+    def weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.
+        """
+    @property
+    def alpha(self) -> float:
+        """
+        The step size (the first, where the alpha-bound lowers it: see step_sizes).
+        """
+    @property
+    def alpha_bound(self) -> bool:
+        """
+        Whether each trace group's step size follows the alpha-bound (Dabney & Barto 2012).
+        """
+    @property
+    def dtype(self) -> numpy.dtype[typing.Any]:
+        """
+        The numpy dtype of the weights, predictions and TD errors.
+        """
+    @property
+    def feature_dimension(self) -> int:
+        """
+        n, the number of features.
+        """
+    @property
+    def group_count(self) -> int:
+        """
+        The number of trace groups (distinct traces).
+        """
+    @property
+    def group_of(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The trace group of each GVF.
+        """
+    @property
+    def groups(self) -> list[TraceGroup]:
+        """
+        The trace groups (TraceGroup list).
+        """
+    @property
+    def learner(self) -> str:
+        """
+        The learner, as nexting.LearnerBank names it.
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def renormalise_below(self) -> float:
+        """
+        The trace scale below which a trace is folded back into the weights (see the C++ td_lambda).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def step_sizes(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The step size of each trace group now (a new array): alpha, or less under the alpha-bound.
+        """
+    @property
+    def steps(self) -> int:
+        """
+        Steps since construction or reset.
+        """
+    @property
+    def storage_slots(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The row of stored_weights that holds each GVF (GVFs are stored grouped by trace).
+        """
+    @property
+    def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        delta_t of every GVF in the last step: a read-only view, updated in place by every step.
+        """
+    @property
+    def threads(self) -> int:
+        """
+        Threads for the P-wide work of each step (1 to max_threads).
+        """
+    @threads.setter
+    def threads(self, threads: int) -> None:
+        ...
+    @property
+    def trace_floor(self) -> float:
+        """
+        Trace entries below this magnitude are dropped when a trace is renormalised.
+        """
+class GTDBankFloat32:
+    """
+    P GVFs learned in parallel by GTD(lambda) over n binary features, in float32. Make one with nexting.LearnerBank(..., learner='gtd'). A step costs O(active features x P).
+    """
+    @staticmethod
+    def max_threads() -> int:
+        """
+        The most threads a bank accepts: 256 in a build with OpenMP, else 1.
+        """
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        """
+    def reset(self) -> None:
+        """
+        Zero weights and traces, as at construction.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        """
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+        """
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def secondary_weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        w^i, the second weight vector of GVF i (a new array); without an index, every GVF's as P x n.
+        """
+    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
+        """
+        One step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. rhos: rho_t = pi(a_t|s_t) / mu(a_t|s_t) of every trace group's target policy (group_count values, each >= 0; 0 cuts the trace); without it the step is on-policy. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
+        """
+    def synchronise(self) -> None:
+        """
+        Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.
+        """
+    def trace(self, group: typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A read-only float64 view of trace group g's stored trace z: the eligibility trace is trace_scale(g) * z, and z is e itself right after synchronise().
+        """
+    def trace_scale(self, group: typing.SupportsIndex) -> float:
+        """
+        B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).
+        """
+    def weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.
+        """
+    @property
+    def alpha(self) -> float:
+        """
+        The step size (the first, where the alpha-bound lowers it: see step_sizes).
+        """
+    @property
+    def alpha_bound(self) -> bool:
+        """
+        Whether each trace group's step size follows the alpha-bound (Dabney & Barto 2012).
+        """
+    @property
+    def beta(self) -> float:
+        """
+        beta, the step size of the second weight vector w.
+        """
+    @property
+    def dtype(self) -> numpy.dtype[typing.Any]:
+        """
+        The numpy dtype of the weights, predictions and TD errors.
+        """
+    @property
+    def feature_dimension(self) -> int:
+        """
+        n, the number of features.
+        """
+    @property
+    def group_count(self) -> int:
+        """
+        The number of trace groups (distinct traces).
+        """
+    @property
+    def group_of(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The trace group of each GVF.
+        """
+    @property
+    def groups(self) -> list[TraceGroup]:
+        """
+        The trace groups (TraceGroup list).
+        """
+    @property
+    def learner(self) -> str:
+        """
+        The learner, as nexting.LearnerBank names it.
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def renormalise_below(self) -> float:
+        """
+        The trace scale below which a trace is folded back into the weights (see the C++ td_lambda).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def step_sizes(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The step size of each trace group now (a new array): alpha, or less under the alpha-bound.
+        """
+    @property
+    def steps(self) -> int:
+        """
+        Steps since construction or reset.
+        """
+    @property
+    def storage_slots(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The row of stored_weights that holds each GVF (GVFs are stored grouped by trace).
+        """
+    @property
+    def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        delta_t of every GVF in the last step: a read-only view, updated in place by every step.
+        """
+    @property
+    def threads(self) -> int:
+        """
+        Threads for the P-wide work of each step (1 to max_threads).
+        """
+    @threads.setter
+    def threads(self, threads: int) -> None:
+        ...
+    @property
+    def trace_floor(self) -> float:
+        """
+        Trace entries below this magnitude are dropped when a trace is renormalised.
+        """
+class GTDBankFloat64:
+    """
+    P GVFs learned in parallel by GTD(lambda) over n binary features, in float64. Make one with nexting.LearnerBank(..., learner='gtd'). A step costs O(active features x P).
+    """
+    @staticmethod
+    def max_threads() -> int:
+        """
+        The most threads a bank accepts: 256 in a build with OpenMP, else 1.
+        """
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        """
+    def reset(self) -> None:
+        """
+        Zero weights and traces, as at construction.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        """
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+        """
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def secondary_weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        w^i, the second weight vector of GVF i (a new array); without an index, every GVF's as P x n.
+        """
+    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
+        """
+        One step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. rhos: rho_t = pi(a_t|s_t) / mu(a_t|s_t) of every trace group's target policy (group_count values, each >= 0; 0 cuts the trace); without it the step is on-policy. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
+        """
+    def synchronise(self) -> None:
+        """
+        Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.
+        """
+    def trace(self, group: typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A read-only float64 view of trace group g's stored trace z: the eligibility trace is trace_scale(g) * z, and z is e itself right after synchronise().
+        """
+    def trace_scale(self, group: typing.SupportsIndex) -> float:
+        """
+        B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).
+        """
+    def weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.
+        """
+    @property
+    def alpha(self) -> float:
+        """
+        The step size (the first, where the alpha-bound lowers it: see step_sizes).
+        """
+    @property
+    def alpha_bound(self) -> bool:
+        """
+        Whether each trace group's step size follows the alpha-bound (Dabney & Barto 2012).
+        """
+    @property
+    def beta(self) -> float:
+        """
+        beta, the step size of the second weight vector w.
+        """
+    @property
+    def dtype(self) -> numpy.dtype[typing.Any]:
+        """
+        The numpy dtype of the weights, predictions and TD errors.
+        """
+    @property
+    def feature_dimension(self) -> int:
+        """
+        n, the number of features.
+        """
+    @property
+    def group_count(self) -> int:
+        """
+        The number of trace groups (distinct traces).
+        """
+    @property
+    def group_of(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The trace group of each GVF.
+        """
+    @property
+    def groups(self) -> list[TraceGroup]:
+        """
+        The trace groups (TraceGroup list).
+        """
+    @property
+    def learner(self) -> str:
+        """
+        The learner, as nexting.LearnerBank names it.
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def renormalise_below(self) -> float:
+        """
+        The trace scale below which a trace is folded back into the weights (see the C++ td_lambda).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def step_sizes(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The step size of each trace group now (a new array): alpha, or less under the alpha-bound.
+        """
+    @property
+    def steps(self) -> int:
+        """
+        Steps since construction or reset.
+        """
+    @property
+    def storage_slots(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The row of stored_weights that holds each GVF (GVFs are stored grouped by trace).
+        """
+    @property
+    def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        delta_t of every GVF in the last step: a read-only view, updated in place by every step.
+        """
+    @property
+    def threads(self) -> int:
+        """
+        Threads for the P-wide work of each step (1 to max_threads).
+        """
+    @threads.setter
+    def threads(self, threads: int) -> None:
+        ...
+    @property
+    def trace_floor(self) -> float:
+        """
+        Trace entries below this magnitude are dropped when a trace is renormalised.
+        """
+class TDCBankFloat32:
+    """
+    P GVFs learned in parallel by TDC (GTD(lambda) with lambda = 0) over n binary features, in float32. Make one with nexting.LearnerBank(..., learner='tdc'). A step costs O(active features x P).
+    """
+    @staticmethod
+    def max_threads() -> int:
+        """
+        The most threads a bank accepts: 256 in a build with OpenMP, else 1.
+        """
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        """
+    def reset(self) -> None:
+        """
+        Zero weights and traces, as at construction.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        """
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+        """
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def secondary_weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        w^i, the second weight vector of GVF i (a new array); without an index, every GVF's as P x n.
+        """
+    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
+        """
+        One step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. rhos: rho_t = pi(a_t|s_t) / mu(a_t|s_t) of every trace group's target policy (group_count values, each >= 0; 0 cuts the trace); without it the step is on-policy. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
+        """
+    def synchronise(self) -> None:
+        """
+        Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.
+        """
+    def trace(self, group: typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A read-only float64 view of trace group g's stored trace z: the eligibility trace is trace_scale(g) * z, and z is e itself right after synchronise().
+        """
+    def trace_scale(self, group: typing.SupportsIndex) -> float:
+        """
+        B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).
+        """
+    def weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.
+        """
+    @property
+    def alpha(self) -> float:
+        """
+        The step size (the first, where the alpha-bound lowers it: see step_sizes).
+        """
+    @property
+    def alpha_bound(self) -> bool:
+        """
+        Whether each trace group's step size follows the alpha-bound (Dabney & Barto 2012).
+        """
+    @property
+    def beta(self) -> float:
+        """
+        beta, the step size of the second weight vector w.
+        """
+    @property
+    def dtype(self) -> numpy.dtype[typing.Any]:
+        """
+        The numpy dtype of the weights, predictions and TD errors.
+        """
+    @property
+    def feature_dimension(self) -> int:
+        """
+        n, the number of features.
+        """
+    @property
+    def group_count(self) -> int:
+        """
+        The number of trace groups (distinct traces).
+        """
+    @property
+    def group_of(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The trace group of each GVF.
+        """
+    @property
+    def groups(self) -> list[TraceGroup]:
+        """
+        The trace groups (TraceGroup list).
+        """
+    @property
+    def learner(self) -> str:
+        """
+        The learner, as nexting.LearnerBank names it.
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def renormalise_below(self) -> float:
+        """
+        The trace scale below which a trace is folded back into the weights (see the C++ td_lambda).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def step_sizes(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The step size of each trace group now (a new array): alpha, or less under the alpha-bound.
+        """
+    @property
+    def steps(self) -> int:
+        """
+        Steps since construction or reset.
+        """
+    @property
+    def storage_slots(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The row of stored_weights that holds each GVF (GVFs are stored grouped by trace).
+        """
+    @property
+    def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        delta_t of every GVF in the last step: a read-only view, updated in place by every step.
+        """
+    @property
+    def threads(self) -> int:
+        """
+        Threads for the P-wide work of each step (1 to max_threads).
+        """
+    @threads.setter
+    def threads(self, threads: int) -> None:
+        ...
+    @property
+    def trace_floor(self) -> float:
+        """
+        Trace entries below this magnitude are dropped when a trace is renormalised.
+        """
+class TDCBankFloat64:
+    """
+    P GVFs learned in parallel by TDC (GTD(lambda) with lambda = 0) over n binary features, in float64. Make one with nexting.LearnerBank(..., learner='tdc'). A step costs O(active features x P).
+    """
+    @staticmethod
+    def max_threads() -> int:
+        """
+        The most threads a bank accepts: 256 in a build with OpenMP, else 1.
+        """
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        """
+    def reset(self) -> None:
+        """
+        Zero weights and traces, as at construction.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        """
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+        """
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def secondary_weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        w^i, the second weight vector of GVF i (a new array); without an index, every GVF's as P x n.
+        """
+    def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
+        """
+        One step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. rhos: rho_t = pi(a_t|s_t) / mu(a_t|s_t) of every trace group's target policy (group_count values, each >= 0; 0 cuts the trace); without it the step is on-policy. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
+        """
+    def synchronise(self) -> None:
+        """
+        Folds the lazy trace terms into the stored state, so that stored_weights is theta exactly and trace(g) is e exactly, until the next step. Learning is unchanged. Costs about one dense step.
+        """
+    def trace(self, group: typing.SupportsIndex) -> numpy.typing.NDArray[typing.Any]:
+        """
+        A read-only float64 view of trace group g's stored trace z: the eligibility trace is trace_scale(g) * z, and z is e itself right after synchronise().
+        """
+    def trace_scale(self, group: typing.SupportsIndex) -> float:
+        """
+        B, the scale of trace group g's stored trace: the eligibility trace is B * trace(g).
+        """
+    def weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
+        """
+        theta^i, the n weights of GVF i (a new array); without an index, every GVF's as a new P x n array.
+        """
+    @property
+    def alpha(self) -> float:
+        """
+        The step size (the first, where the alpha-bound lowers it: see step_sizes).
+        """
+    @property
+    def alpha_bound(self) -> bool:
+        """
+        Whether each trace group's step size follows the alpha-bound (Dabney & Barto 2012).
+        """
+    @property
+    def beta(self) -> float:
+        """
+        beta, the step size of the second weight vector w.
+        """
+    @property
+    def dtype(self) -> numpy.dtype[typing.Any]:
+        """
+        The numpy dtype of the weights, predictions and TD errors.
+        """
+    @property
+    def feature_dimension(self) -> int:
+        """
+        n, the number of features.
+        """
+    @property
+    def group_count(self) -> int:
+        """
+        The number of trace groups (distinct traces).
+        """
+    @property
+    def group_of(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        The trace group of each GVF.
+        """
+    @property
+    def groups(self) -> list[TraceGroup]:
+        """
+        The trace groups (TraceGroup list).
+        """
+    @property
+    def learner(self) -> str:
+        """
+        The learner, as nexting.LearnerBank names it.
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[typing.Any]:
+        """
+        v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def renormalise_below(self) -> float:
+        """
+        The trace scale below which a trace is folded back into the weights (see the C++ td_lambda).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def step_sizes(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The step size of each trace group now (a new array): alpha, or less under the alpha-bound.
         """
     @property
     def steps(self) -> int:
