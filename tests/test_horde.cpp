@@ -1,4 +1,5 @@
 #include "nexting/gvf/horde.hpp"
+#include "nexting/learn/gtd_lambda.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -145,4 +146,58 @@ TEST_CASE("a horde's bank learns its questions exactly as the textbook TD(lambda
     for (std::size_t j = 0; j < stream.dimension(); ++j)
       REQUIRE(theta[static_cast<Eigen::Index>(j)] == Approx(reference.weights(i)[j]).epsilon(1e-9).margin(1e-12));
   }
+}
+
+namespace {
+// The pen's actions as numbers, and two target policies that do not depend on the observation.
+double always_forward(const observation&, std::size_t action) { return action == 0 ? 1.0 : 0.0; }
+double half_left(const observation&, std::size_t action) { return action == 1 ? 0.5 : (action == 0 ? 0.5 : 0.0); }
+using policy_function = double (*)(const observation&, std::size_t);
+using off_policy_gvf = gvf<sensor_cumulant, constant_gamma, target_policy<policy_function>>;
+}  // namespace
+
+TEST_CASE("questions with target policies get traces of their own and rho from the action taken", "[horde][policy]") {
+  horde<sensor_gvf, off_policy_gvf> h(3, 10);
+  h.add(sensor_gvf{{0}, {0.9}, 0.5});                                        // on-policy: group 0
+  h.add(off_policy_gvf{{1}, {0.9}, 0.5, {"forward", &always_forward}});      // same γ, λ; other π: group 1
+  h.add(off_policy_gvf{{2}, {0.9}, 0.5, {"forward", &always_forward}});      // shares group 1
+  h.add(off_policy_gvf{{2}, {0.9}, 0.5, {"half-left", &half_left}});         // group 2
+  REQUIRE(h.trace_groups().size() == 3);
+  CHECK(h.group_of() == std::vector<std::size_t>{0, 1, 1, 2});
+  CHECK(h.off_policy());
+  CHECK(h.policy_of_group(0).empty());
+  CHECK(h.policy_of_group(1) == "forward");
+  CHECK(h.policy_of_group(2) == "half-left");
+
+  const Eigen::VectorXd x = Eigen::VectorXd::Constant(3, 0.5);
+  const observation now{x, sparse_features(10, {1, 2})};
+  Eigen::VectorXf rhos;
+  h.evaluate_rhos(now, behaviour_action{0, 0.8}, rhos);
+  CHECK(rhos[0] == 1.0f);
+  CHECK(rhos[1] == Approx(1.0 / 0.8));
+  CHECK(rhos[2] == Approx(0.5 / 0.8));
+  h.evaluate_rhos(now, behaviour_action{3, 0.05}, rhos);
+  CHECK(rhos[1] == 0.0f);  // the target never takes action 3: the trace is cut
+  CHECK(rhos[2] == 0.0f);
+
+  CHECK_THROWS_WITH(h.evaluate_rhos(now, behaviour_action{0, 0.0}, rhos),
+                    Catch::Contains("probability of the action taken must be in (0, 1], got 0"));
+  CHECK_THROWS_WITH(h.evaluate_rhos(now, behaviour_action{0, 1.5}, rhos), Catch::Contains("got 1.5"));
+  horde<off_policy_gvf> bad(3, 10);
+  bad.add(off_policy_gvf{{1}, {0.9}, 0.5, {"broken", [](const observation&, std::size_t) { return 1.5; }}});
+  CHECK_THROWS_WITH(bad.evaluate_rhos(now, behaviour_action{0, 0.5}, rhos),
+                    Catch::Contains("target policy 'broken' gave probability 1.5 to action 0"));
+  CHECK_THROWS_WITH(bad.add(off_policy_gvf{{1}, {0.9}, 0.5, {"", &always_forward}}),
+                    Catch::Contains("a target policy needs a name"));
+
+  // On-policy hordes give ρ ≡ 1, and any learner's bank can be made from a horde.
+  horde<sensor_gvf> on(3, 10);
+  on.add(sensor_gvf{{0}, {0.9}, 0.5});
+  CHECK_FALSE(on.off_policy());
+  on.evaluate_rhos(now, behaviour_action{2, 0.1}, rhos);
+  CHECK(rhos.size() == 1);
+  CHECK(rhos[0] == 1.0f);
+  const auto bank = h.make_bank<float>(gtd_lambda(0.1, 0.01));
+  CHECK(bank.size() == 4);
+  CHECK(bank.group_count() == 3);
 }

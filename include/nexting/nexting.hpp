@@ -12,6 +12,7 @@
 #include "nexting/gvf/gamma.hpp"
 #include "nexting/gvf/horde.hpp"
 #include "nexting/gvf/observation.hpp"
+#include "nexting/gvf/policy.hpp"
 #include "nexting/gvf/question.hpp"
 #include "nexting/learn/bank_core.hpp"
 #include "nexting/learn/gtd_lambda.hpp"

@@ -9,7 +9,7 @@ import pytest
 
 import nexting
 
-EXAMPLES = ["nexting_quickstart.py"]
+EXAMPLES = ["nexting_quickstart.py", "off_policy_horde.py"]
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

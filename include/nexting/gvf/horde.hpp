@@ -8,8 +8,9 @@
 //
 // Each step it computes every cumulant r_{t+1} and the γ_{t+1} of every shared trace from the next
 // observation, without virtual calls: questions of one type are kept together and looped over
-// directly. It groups the questions by trace (same γ or γ-function name, same λ) and builds the
-// learner bank that learns them all.
+// directly; off-policy, also ρ_t of every trace from the action the behaviour took. It groups the
+// questions by trace (same γ or γ-function name, same λ, same target policy) and builds the learner
+// bank that learns them all.
 
 #include <Eigen/Core>
 #include <cmath>
@@ -22,6 +23,7 @@
 #include "nexting/core/check.hpp"
 #include "nexting/gvf/gamma.hpp"
 #include "nexting/gvf/observation.hpp"
+#include "nexting/gvf/policy.hpp"
 #include "nexting/gvf/question.hpp"
 #include "nexting/learn/learner_bank.hpp"
 #include "nexting/learn/td_lambda.hpp"
@@ -31,14 +33,14 @@ namespace nexting {
 namespace detail {
 template <class Q>
 struct is_gvf : std::false_type {};
-template <class C, class G>
-struct is_gvf<gvf<C, G>> : std::true_type {};
+template <class C, class G, class P>
+struct is_gvf<gvf<C, G, P>> : std::true_type {};
 }  // namespace detail
 
 template <class... Questions>
 class horde {
   static_assert(sizeof...(Questions) > 0, "a horde needs at least one question type");
-  static_assert((detail::is_gvf<Questions>::value && ...), "every parameter of horde must be a nexting::gvf<C, G>");
+  static_assert((detail::is_gvf<Questions>::value && ...), "every parameter of horde must be a nexting::gvf<C, G, P>");
 
  public:
   horde(std::size_t sensor_count, std::size_t feature_dimension)
@@ -56,11 +58,12 @@ class horde {
     question.validate();
     detail::validate_if_possible(question.cumulant, sensor_count_, feature_dimension_);
 
-    trace_key key{is_constant_gamma_v<typename Question::gamma_type>, 0.0, {}, question.lambda};
+    trace_key key{is_constant_gamma_v<typename Question::gamma_type>, 0.0, {}, question.lambda, {}};
     if constexpr (is_constant_gamma_v<typename Question::gamma_type>)
       key.gamma = question.gamma.value;
     else
       key.name = question.gamma.name;
+    if constexpr (is_target_policy_v<typename Question::policy_type>) key.policy = question.policy.name;
     std::size_t group = 0;
     while (group < keys_.size() && !(keys_[group] == key)) ++group;
     const bool new_group = group == keys_.size();
@@ -69,6 +72,7 @@ class horde {
     std::get<position>(questions_).push_back({std::move(question), index, group, new_group});
     group_of_.push_back(group);
     if (new_group) {
+      if (!key.policy.empty()) off_policy_ = true;
       keys_.push_back(key);
       groups_.push_back(key.constant ? trace_group::constant(key.gamma, key.lambda)
                                      : trace_group::state_dependent(key.lambda));
@@ -83,6 +87,24 @@ class horde {
   /// The distinct traces the questions need, and the trace of each question.
   const std::vector<trace_group>& trace_groups() const noexcept { return groups_; }
   const std::vector<std::size_t>& group_of() const noexcept { return group_of_; }
+  /// Whether some question has a target policy other than the behaviour (then the learner needs ρ).
+  bool off_policy() const noexcept { return off_policy_; }
+  /// The name of trace group g's target policy, empty for the behaviour itself.
+  const std::string& policy_of_group(std::size_t g) const {
+    detail::require(g < keys_.size(), "horde: trace group ", g, " is out of range for ", keys_.size(), " trace groups");
+    return keys_[g].policy;
+  }
+
+  /// ρ_t = π(a_t|s_t)/μ(a_t|s_t) of every trace group, for the action the behaviour took at the observation
+  /// `now` (s_t): 1 for the on-policy groups. Throws invalid_input, naming the policy, if μ is not in
+  /// (0, 1] or a target policy's probability is not in [0, 1]. rhos is resized when needed.
+  template <class Scalar>
+  void evaluate_rhos(const observation& now, const behaviour_action& taken, Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& rhos) const {
+    taken.validate();
+    rhos.setOnes(static_cast<Eigen::Index>(groups_.size()));
+    if (!off_policy_) return;
+    std::apply([&](const auto&... lists) { (rho_list(lists, now, taken, rhos), ...); }, questions_);
+  }
 
   /// r_{t+1} of every question and γ_{t+1} of every trace group, from the next observation. The
   /// vectors are resized when needed, so reusing them allocates nothing. Throws invalid_input if the
@@ -118,11 +140,12 @@ class horde {
     std::apply([&](const auto&... lists) { (evaluate_list(lists, next, cumulants, next_gammas), ...); }, questions_);
   }
 
-  /// A learner bank for these questions over n = feature_dimension() features.
-  template <class Scalar>
-  learner_bank<Scalar> make_bank(td_lambda params) const {
+  /// A learner bank for these questions over n = feature_dimension() features, learning by any learner
+  /// (TD(λ) by default).
+  template <class Scalar, class Learner = td_lambda>
+  learner_bank<Scalar, Learner> make_bank(Learner params) const {
     detail::require(size() > 0, "horde: add questions before making a bank");
-    return learner_bank<Scalar>(feature_dimension_, groups_, group_of_, params);
+    return learner_bank<Scalar, Learner>(feature_dimension_, groups_, group_of_, params);
   }
 
  private:
@@ -131,8 +154,9 @@ class horde {
     double gamma;
     std::string name;
     double lambda;
+    std::string policy;  // empty: on-policy
     bool operator==(const trace_key& o) const {
-      return constant == o.constant && gamma == o.gamma && name == o.name && lambda == o.lambda;
+      return constant == o.constant && gamma == o.gamma && name == o.name && lambda == o.lambda && policy == o.policy;
     }
   };
 
@@ -141,7 +165,7 @@ class horde {
     Question question;
     std::size_t index;        // the GVF index
     std::size_t group;        // its trace group
-    bool evaluates_gamma;     // the first question of its group computes the group's γ_{t+1}
+    bool evaluates_gamma;     // the first question of its group computes the group's γ_{t+1} and ρ_t
   };
 
   template <class Question, std::size_t I = 0>
@@ -174,11 +198,27 @@ class horde {
     }
   }
 
+  template <class List, class Scalar>
+  void rho_list(const List& list, const observation& now, const behaviour_action& taken,
+                Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& rhos) const {
+    using policy_type = typename std::decay_t<decltype(list.front().question)>::policy_type;
+    if constexpr (is_target_policy_v<policy_type>) {
+      for (const auto& e : list) {
+        if (!e.evaluates_gamma) continue;
+        const double pi = e.question.policy(now, taken.action);
+        detail::require(std::isfinite(pi) && pi >= 0.0 && pi <= 1.0, "horde: target policy '", e.question.policy.name,
+                        "' gave probability ", pi, " to action ", taken.action, "; it must be in [0, 1]");
+        rhos[static_cast<Eigen::Index>(e.group)] = static_cast<Scalar>(pi / taken.probability);
+      }
+    }
+  }
+
   std::size_t sensor_count_, feature_dimension_;
   std::tuple<std::vector<entry<Questions>>...> questions_;
   std::vector<trace_key> keys_;
   std::vector<trace_group> groups_;
   std::vector<std::size_t> group_of_;
+  bool off_policy_ = false;
 };
 
 }  // namespace nexting
