@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "nexting/features/sparse_features.hpp"
+#include "reference_dense.hpp"
 
 namespace nexting::testing {
 
@@ -49,16 +50,6 @@ class reference_replacing_td_lambda {
   const std::vector<double>& td_errors() const { return td_errors_; }
 
  private:
-  static void dense(const sparse_features& phi, std::vector<double>& x) {
-    x.assign(phi.dimension(), 0.0);
-    for (auto j : phi) x[j] = 1.0;
-  }
-  static double dot(const std::vector<double>& a, const std::vector<double>& b) {
-    double sum = 0.0;
-    for (std::size_t j = 0; j < a.size(); ++j) sum += a[j] * b[j];
-    return sum;
-  }
-
   std::size_t n_;
   std::vector<double> x_, x_next_;  // φ_t and φ_{t+1}, dense
   bool alpha_bound_;

@@ -22,9 +22,11 @@
 #include "reference_tdc.hpp"
 #include "reference_td_lambda.hpp"
 #include "reference_true_online_td_lambda.hpp"
+#include "error_tracker.hpp"
 #include "smooth_stream.hpp"
 
 using namespace nexting;
+using nexting::testing::error_tracker;
 using nexting::testing::smooth_stream;
 
 namespace {
@@ -65,22 +67,6 @@ double cumulant(std::size_t kind, const Eigen::VectorXd& next, const sparse_feat
   if (kind == 1) return phi_next.contains(phi_next.dimension() / 3) ? 1.0 : 0.0;
   return 4.0 * next[0] * next[3];
 }
-
-struct error_tracker {
-  std::vector<double> max_error, max_reference;
-  explicit error_tracker(std::size_t p) : max_error(p, 0.0), max_reference(p, 0.0) {}
-  void add(std::size_t i, double value, double reference) {
-    max_error[i] = std::max(max_error[i], std::abs(value - reference));
-    max_reference[i] = std::max(max_reference[i], std::abs(reference));
-  }
-  // The largest error of any GVF relative to that GVF's own scale over the run.
-  double worst_relative() const {
-    double worst = 0.0;
-    for (std::size_t i = 0; i < max_error.size(); ++i)
-      worst = std::max(worst, max_error[i] / std::max(max_reference[i], 1e-300));
-    return worst;
-  }
-};
 
 template <class Bank, class Reference>
 double weight_error(const Bank& bank, const Reference& reference, bool secondary) {

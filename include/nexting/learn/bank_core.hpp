@@ -374,6 +374,28 @@ struct bank_core {
     }
   }
 
+  /// φ_tᵀθ (or φ_tᵀw, for the second matrix) into out over slots [lo, hi), for a learner that needs it
+  /// before its pass: after the trace took in φ_t, before θ̃ made up for it. It folds φ_t's pending epochs
+  /// now (the pass then skips them, from next_fold on) and adds the lazy part, step (Σz − |φ| Δz) D.
+  void sum_at_phi(bool second_matrix, const sparse_features& phi, std::size_t& next_fold, std::size_t lo,
+                  std::size_t hi, vector& out) {
+    const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
+    const matrix& stored = second_matrix ? secondary : theta;
+    auto sums = out.segment(first, count);
+    sums.setZero();
+    for (feature_index j : phi) {
+      fold_column(j, next_fold, lo, hi);
+      sums += stored.col(j).segment(first, count);
+    }
+    for (const group_state& group : groups) {
+      const auto [a, m] = overlap(group, lo, hi);
+      if (m == 0) continue;
+      const double before = group.sum_phi - static_cast<double>(phi.active_count()) * group.increment;
+      const double step = second_matrix ? secondary_step : group.alpha;
+      out.segment(a, m) += static_cast<Scalar>(step * before) * d.segment(a, m);
+    }
+  }
+
   /// The keep vector of an accumulating or dutch trace: α Δz D in each group's slice of [lo, hi), what
   /// θ̃ loses at each feature of φ_t so that θ stays the same while z grows there.
   void set_keep(std::size_t lo, std::size_t hi) {

@@ -115,7 +115,7 @@ struct gtd_lambda : td_lambda {
     if (s.continues)
       u = s.u_next.segment(first, count);
     else
-      fresh_values(core, s, phi, next_fold, lo, hi);
+      core.sum_at_phi(true, phi, next_fold, lo, hi, s.u);
 
     // Before the pass: q_t = ρ_t(γ_t λ (q_{t−1} + β δ_{t−1} ‖e_{t−1}‖² − β u_{t−1} e_{t−1}ᵀφ_{t−1}) + u_t), and
     // from it θ's correction α γ_{t+1}(1 − λ) q_t at φ_{t+1}; w's keep β Δz D and correction β u_t at φ_t.
@@ -190,26 +190,6 @@ struct gtd_lambda : td_lambda {
     detail::require(std::isfinite(beta) && beta > 0.0, name, ": beta must be finite and > 0, got ", beta);
   }
 
- private:
-  /// u_t = w_tᵀφ_t when it was not carried: fold φ_t's pending epochs now (the pass will not again) and sum.
-  template <class Scalar>
-  static void fresh_values(bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi,
-                           std::size_t& next_fold, std::size_t lo, std::size_t hi) {
-    const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
-    auto u = s.u.segment(first, count);
-    u.setZero();
-    for (feature_index j : phi) {
-      core.fold_column(j, next_fold, lo, hi);
-      u += core.secondary.col(j).segment(first, count);
-    }
-    // The trace already took in φ_t, which w̃ has not yet made up for: the lazy part is β (Σz − |φ| Δz) D.
-    for (const auto& group : core.groups) {
-      const auto [a, m] = core.overlap(group, lo, hi);
-      if (m == 0) continue;
-      const double before = group.sum_phi - static_cast<double>(phi.active_count()) * group.increment;
-      s.u.segment(a, m) += static_cast<Scalar>(core.secondary_step * before) * core.d.segment(a, m);
-    }
-  }
 };
 
 }  // namespace nexting

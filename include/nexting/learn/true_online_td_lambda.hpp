@@ -83,7 +83,7 @@ struct true_online_td_lambda : td_lambda {
     const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
     if (count <= 0) return;
     std::size_t next_fold = 0;
-    if (!s.continues) fresh_values(core, s, phi, next_fold, lo, hi);
+    if (!s.continues) core.sum_at_phi(false, phi, next_fold, lo, hi, s.v_carried);
     // The correction α ρ (v_t − v_old), known before the pass.
     for (const auto& group : core.groups) {
       const auto [a, m] = core.overlap(group, lo, hi);
@@ -128,26 +128,6 @@ struct true_online_td_lambda : td_lambda {
     }
   }
 
- private:
-  /// v_t = θ_tᵀφ_t when it was not carried: fold φ_t's pending epochs now (the pass will not again) and sum.
-  template <class Scalar>
-  static void fresh_values(bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi,
-                           std::size_t& next_fold, std::size_t lo, std::size_t hi) {
-    const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
-    auto v = s.v_carried.segment(first, count);
-    v.setZero();
-    for (feature_index j : phi) {
-      core.fold_column(j, next_fold, lo, hi);
-      v += core.theta.col(j).segment(first, count);
-    }
-    // The trace already took in φ_t, which θ̃ has not yet made up for: the lazy part is α (Σz − |φ| Δz) D.
-    for (const auto& group : core.groups) {
-      const auto [a, m] = core.overlap(group, lo, hi);
-      if (m == 0) continue;
-      const double before = group.sum_phi - static_cast<double>(phi.active_count()) * group.increment;
-      s.v_carried.segment(a, m) += static_cast<Scalar>(group.alpha * before) * core.d.segment(a, m);
-    }
-  }
 };
 
 }  // namespace nexting
