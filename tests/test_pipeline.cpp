@@ -5,10 +5,12 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "nexting/features/tile_coder.hpp"
 #include "nexting/gvf/horde.hpp"
+#include "nexting/learn/gtd_lambda.hpp"
 #include "nexting/learn/learner_bank.hpp"
 #include "reference_td_lambda.hpp"
 
@@ -249,4 +251,82 @@ TEST_CASE("a pipeline over features computed elsewhere and a learner it adopts",
   CHECK_THROWS_WITH(test_pipeline(coder, h, other.make_bank<double>(params())), Catch::Contains("its trace group 0"));
   CHECK_THROWS_WITH(test_pipeline(coder, h, learner_bank<double>(coder.dimension() + 1, {trace_group::constant(0.9, 0.8), trace_group::state_dependent(0.5)}, {0, 1}, params())),
                     Catch::Contains("features"));
+}
+
+namespace {
+// Off-policy questions over the same stream: the behaviour picks one of three actions (μ = 1/2, 1/4, 1/4);
+// "first" always takes action 0, "by-reading" prefers action 1 when reading 0 is positive.
+double always_first(const observation&, std::size_t a) { return a == 0 ? 1.0 : 0.0; }
+double by_reading(const observation& now, std::size_t a) {
+  const double p1 = now.sensor(0) > 0 ? 0.8 : 0.2;
+  return a == 1 ? p1 : (a == 0 ? 1.0 - p1 : 0.0);
+}
+using policy_function = double (*)(const observation&, std::size_t);
+using off_q = gvf<sensor_cumulant, constant_gamma, target_policy<policy_function>>;
+using off_horde = horde<sensor_q, off_q>;
+
+off_horde make_off_policy_questions(std::size_t n) {
+  off_horde h(width, n);
+  h.add(sensor_q{{0}, {0.9}, 0.8});
+  h.add(off_q{{0}, {0.9}, 0.8, {"first", &always_first}});
+  h.add(off_q{{1}, {0.5}, 0.8, {"by-reading", &by_reading}});
+  h.add(off_q{{2}, {0.5}, 0.8, {"by-reading", &by_reading}});
+  return h;
+}
+}  // namespace
+
+TEST_CASE("an off-policy pipeline weights each trace by rho of its target policy, bit for bit as by hand",
+          "[pipeline][policy]") {
+  using off_pipeline = pipeline<tile_coder, off_horde, learner_bank<double, gtd_lambda>>;
+  tile_coder coder = make_coder();
+  const off_horde questions = make_off_policy_questions(coder.dimension());
+  off_pipeline p(coder, questions, gtd_lambda(0.05, 0.005));
+  learner_bank<double, gtd_lambda> bank = questions.make_bank<double>(gtd_lambda(0.05, 0.005));
+  CHECK(p.off_policy());
+  const auto rows = stream(400, 3);
+  std::mt19937_64 rng(5);
+  std::discrete_distribution<std::size_t> behaviour({0.5, 0.25, 0.25});
+  const double mu[3] = {0.5, 0.25, 0.25};
+  p.start(rows[0]);
+  sparse_features phi, phi_next;
+  coder.encode(rows[0].head(tiled), phi);
+  Eigen::VectorXd r, gammas, rhos, scaled = Eigen::VectorXd::Constant(width, std::nan(""));
+  scaled.head(tiled) = coder.scaled();
+  Eigen::VectorXd x = rows[0];
+  std::size_t cut = 0;
+  std::string middle;
+  for (std::size_t t = 1; t < rows.size(); ++t) {
+    const std::size_t a = behaviour(rng);
+    p.step(rows[t], behaviour_action{a, mu[a]});
+    questions.evaluate_rhos(observation{x, scaled, phi}, behaviour_action{a, mu[a]}, rhos);  // at s_t
+    cut += rhos[1] == 0.0;
+    coder.encode(rows[t].head(tiled), phi_next);
+    scaled.head(tiled) = coder.scaled();
+    questions.evaluate(observation{rows[t], scaled, phi_next}, r, gammas);
+    bank.step(phi, phi_next, r, gammas, rhos);
+    std::swap(phi, phi_next);
+    x = rows[t];
+    REQUIRE(p.predictions() == bank.predictions());
+    REQUIRE(p.rhos() == rhos);
+    if (t == 200) middle = p.save_state();
+  }
+  CHECK(cut > 100);  // "first" cuts its trace whenever the behaviour takes another action
+
+  // A plain step needs the action; a bad μ or a restored state behave as on-policy ones do.
+  const std::string before = p.save_state();
+  CHECK_THROWS_WITH(p.step(rows[1]), Catch::Contains("pass the action the behaviour took"));
+  CHECK_THROWS_WITH(p.step(rows[1], behaviour_action{0, 0.0}), Catch::Contains("must be in (0, 1]"));
+  CHECK(p.save_state() == before);
+  off_pipeline resumed(make_coder(), questions, gtd_lambda(0.05, 0.005));
+  resumed.restore_state(middle);
+  off_pipeline again(make_coder(), questions, gtd_lambda(0.05, 0.005));
+  again.restore_state(middle);
+  std::mt19937_64 replay(9);
+  for (std::size_t t = 201; t < rows.size(); ++t) {
+    const std::size_t a = behaviour(replay);
+    resumed.step(rows[t], behaviour_action{a, mu[a]});
+    again.step(rows[t], behaviour_action{a, mu[a]});
+  }
+  CHECK(resumed.save_state() == again.save_state());
+  CHECK(resumed.steps() == rows.size() - 1);
 }

@@ -28,16 +28,25 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "nexting/core/check.hpp"
 #include "nexting/features/sparse_features.hpp"
 #include "nexting/gvf/observation.hpp"
+#include "nexting/gvf/policy.hpp"
 #include "nexting/io/binary.hpp"
 #include "nexting/learn/learner_bank.hpp"
 
 namespace nexting {
+
+namespace detail {
+template <class Questions, class = void>
+struct has_off_policy : std::false_type {};
+template <class Questions>
+struct has_off_policy<Questions, std::void_t<decltype(std::declval<const Questions&>().off_policy())>> : std::true_type {};
+}  // namespace detail
 
 template <class Coder, class Questions, class Learner>
 class pipeline {
@@ -73,6 +82,7 @@ class pipeline {
     check_observation(x0, "x_0");
     encode(x0, phi_, scaled_);
     coder_.count_last_clamps();
+    x_ = x0;
     started_ = true;
   }
 
@@ -82,9 +92,23 @@ class pipeline {
   /// prediction non-finite: reset() or restore_state() then.
   void step(const Eigen::Ref<const Eigen::VectorXd>& x_next) {
     require(started_, "pipeline: call start(x_0) with the first observation before step()");
+    require(!off_policy(), "pipeline: the questions have target policies; pass the action the behaviour took, "
+            "step(x, behaviour_action{a, mu})");
     check_observation(x_next, "x_{t+1}");
     encode(x_next, phi_next_, scaled_next_);
-    learn(x_next, true);
+    learn(x_next, true, false);
+  }
+
+  /// Off-policy: the step of the action a_t that the behaviour took at the current observation, with its
+  /// probability μ(a_t|s_t). Each trace group learns with ρ_t = π(a_t|s_t)/μ(a_t|s_t) of its target policy,
+  /// evaluated at the current observation (1 for the on-policy questions). Throws as step(x) does, and
+  /// for a μ outside (0, 1] or a target policy's probability outside [0, 1].
+  void step(const Eigen::Ref<const Eigen::VectorXd>& x_next, const behaviour_action& taken) {
+    require(started_, "pipeline: call start(x_0) with the first observation before step()");
+    check_observation(x_next, "x_{t+1}");
+    questions_.evaluate_rhos(observation{x_, scaled_, phi_}, taken, rhos_);
+    encode(x_next, phi_next_, scaled_next_);
+    learn(x_next, true, true);
   }
 
   /// start and step for features computed elsewhere (another feature constructor, a batch encoded
@@ -95,15 +119,17 @@ class pipeline {
     check_features(phi0, "phi_0");
     phi_ = phi0;
     scaled_ = x0;
+    x_ = x0;
     started_ = true;
   }
   void step(const Eigen::Ref<const Eigen::VectorXd>& x_next, const sparse_features& phi_next) {
     require(started_, "pipeline: call start(x_0) with the first observation before step()");
+    require(!off_policy(), "pipeline: the questions have target policies; their steps need the action taken");
     check_observation(x_next, "x_{t+1}");
     check_features(phi_next, "phi_{t+1}");
     phi_next_ = phi_next;
     scaled_next_ = x_next;
-    learn(x_next, false);
+    learn(x_next, false, false);
   }
 
   /// Zero weights and traces, and no current observation: start() comes next.
@@ -123,8 +149,17 @@ class pipeline {
   /// r_{t+1} of every GVF and γ_{t+1} of every trace group, as the last step learned from them.
   const vector& cumulants() const noexcept { return cumulants_; }
   const vector& next_gammas() const noexcept { return next_gammas_; }
+  /// ρ_t of every trace group in the last off-policy step.
+  const vector& rhos() const noexcept { return rhos_; }
   /// True after start().
   bool started() const noexcept { return started_; }
+  /// Whether some question has a target policy, so that a step needs the behaviour's action.
+  bool off_policy() const {
+    if constexpr (detail::has_off_policy<Questions>::value)
+      return questions_.off_policy();
+    else
+      return false;
+  }
   /// Steps learned since construction or reset.
   std::uint64_t steps() const noexcept { return learner_.steps(); }
 
@@ -135,7 +170,8 @@ class pipeline {
   Learner& learner() noexcept { return learner_; }
 
   /// Everything the next step depends on, as bytes: the learner's state, the current observation's φ and
-  /// scaled readings, and the coder's clamp counts. restore_state continues bit for bit from it.
+  /// scaled readings (and, off-policy, its raw readings, for the target policies), and the coder's clamp
+  /// counts. restore_state continues bit for bit from it.
   std::string save_state() const {
     io::byte_writer out;
     out.put_string(learner_.save_state());
@@ -144,6 +180,7 @@ class pipeline {
     out.put_vector(active);
     out.put_array(scaled_.data(), static_cast<std::size_t>(scaled_.size()));
     out.put_vector(coder_.clamp_counts());
+    if (off_policy()) out.put_array(x_.data(), static_cast<std::size_t>(x_.size()));
     return std::move(out.bytes());
   }
 
@@ -157,6 +194,8 @@ class pipeline {
     Eigen::VectorXd scaled(scaled_.size());
     in.get_array(scaled.data(), static_cast<std::size_t>(scaled.size()), "the scaled readings");
     const auto clamps = in.get_vector<std::uint64_t>(coder_.input_count(), "the clamp counts");
+    Eigen::VectorXd x = x_;
+    if (off_policy()) in.get_array(x.data(), static_cast<std::size_t>(x.size()), "the readings");
     in.finish();
     require(clamps.size() == coder_.input_count(), "pipeline state: it has ", clamps.size(),
             " clamp counts, the coder ", coder_.input_count(), " inputs");
@@ -165,6 +204,7 @@ class pipeline {
     learner_.restore_state(learner_state);     // the last thing that can throw
     phi_ = phi;
     scaled_ = scaled;
+    x_ = x;
     coder_.restore_clamp_counts(clamps);
     started_ = started;
   }
@@ -173,26 +213,33 @@ class pipeline {
   /// φ, the scaled readings (NaN where the coder does not tile), the cumulants and γ, sized once.
   void size_buffers() {
     const auto width = static_cast<Eigen::Index>(questions_.sensor_count());
-    for (Eigen::VectorXd* v : {&scaled_, &scaled_next_}) v->setConstant(width, std::numeric_limits<double>::quiet_NaN());
+    for (Eigen::VectorXd* v : {&scaled_, &scaled_next_, &x_, &x_next_})
+      v->setConstant(width, std::numeric_limits<double>::quiet_NaN());
     phi_.reset(coder_.dimension());
     phi_next_.reset(coder_.dimension());
     cumulants_.setZero(static_cast<Eigen::Index>(learner_.size()));
     next_gammas_.setZero(static_cast<Eigen::Index>(learner_.group_count()));
+    rhos_.setOnes(static_cast<Eigen::Index>(learner_.group_count()));
   }
 
   /// The questions and the learner's step, from φ_t (phi_) to φ_{t+1} (phi_next_) and x_{t+1}, all checked;
-  /// encoded: the coder made φ_{t+1}, so its clamps count.
-  void learn(const Eigen::Ref<const Eigen::VectorXd>& x_next, bool encoded) {
+  /// encoded: the coder made φ_{t+1}, so its clamps count; with_rhos: off-policy, with rhos_.
+  void learn(const Eigen::Ref<const Eigen::VectorXd>& x_next, bool encoded, bool with_rhos) {
     questions_.evaluate_fitted(observation{x_next, scaled_next_, phi_next_}, cumulants_, next_gammas_);
     if (encoded) coder_.count_last_clamps();
+    x_next_ = x_next;
     struct advance {  // φ_{t+1} becomes φ_t even when the learner throws, since its step was taken
       pipeline& p;
       ~advance() {
         std::swap(p.phi_, p.phi_next_);
         p.scaled_.swap(p.scaled_next_);
+        p.x_.swap(p.x_next_);
       }
     } advance_after{*this};
-    learner_.step_trusted(phi_, phi_next_, cumulants_, next_gammas_);
+    if (with_rhos)
+      learner_.step_trusted(phi_, phi_next_, cumulants_, next_gammas_, rhos_);
+    else
+      learner_.step_trusted(phi_, phi_next_, cumulants_, next_gammas_);
   }
 
   static void require_fit(const Coder& coder, const Questions& questions) {
@@ -265,8 +312,8 @@ class pipeline {
   Questions questions_;
   Learner learner_;
   sparse_features phi_, phi_next_;
-  Eigen::VectorXd scaled_, scaled_next_;
-  vector cumulants_, next_gammas_;
+  Eigen::VectorXd scaled_, scaled_next_, x_, x_next_;  // x: the raw readings, for the target policies
+  vector cumulants_, next_gammas_, rhos_;
   bool started_ = false;
 };
 
@@ -296,10 +343,11 @@ class features_given {
   std::vector<std::uint64_t> no_counts_;
 };
 
-/// A pipeline whose learner is TD(λ) in a learner_bank<Scalar> (float or double).
-template <class Scalar, class Coder, class Questions>
-pipeline<Coder, Questions, learner_bank<Scalar>> make_pipeline(Coder coder, Questions questions, td_lambda params) {
-  return pipeline<Coder, Questions, learner_bank<Scalar>>(std::move(coder), std::move(questions), params);
+/// A pipeline whose learner is a learner_bank<Scalar, Learner> (float or double; TD(λ), GTD(λ), ...).
+template <class Scalar, class Coder, class Questions, class Learner>
+pipeline<Coder, Questions, learner_bank<Scalar, Learner>> make_pipeline(Coder coder, Questions questions,
+                                                                        Learner params) {
+  return pipeline<Coder, Questions, learner_bank<Scalar, Learner>>(std::move(coder), std::move(questions), params);
 }
 
 }  // namespace nexting
