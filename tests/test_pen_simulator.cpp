@@ -430,3 +430,53 @@ TEST_CASE("pen_simulator: a step costs microseconds", "[pen_simulator][.perf]") 
   INFO(us << " µs per step");
   CHECK(us < 10);
 }
+
+TEST_CASE("pen_simulator: the behaviour's probabilities are those of the actions it takes", "[pen_simulator][policy]") {
+  pen_simulator sim(3);
+  std::size_t rule = 0, taken_rule = 0, cooling = 0;
+  const int steps = 60000;
+  for (int t = 0; t < steps; ++t) {
+    double total = 0.0;
+    for (std::size_t a = 0; a < pen_simulator::action_count; ++a) total += sim.behaviour_probability(static_cast<pen_action>(a));
+    REQUIRE(total == Approx(1.0));
+    const pen_action expected = sim.rule_action();
+    const bool cools = sim.cooling();
+    const double mu_rule = sim.behaviour_probability(expected);
+    sim.step();
+    if (cools) {
+      ++cooling;
+      REQUIRE(sim.action_kind() == pen_action::stop);
+      continue;
+    }
+    REQUIRE(mu_rule > 0.9);
+    ++rule;
+    taken_rule += sim.action_kind() == expected;
+  }
+  // Not cooling, the rule's action comes with 1 − p + p/7 (the rule never says stop).
+  const double p = pen_options{}.random_action_probability;
+  CHECK(static_cast<double>(taken_rule) / static_cast<double>(rule) == Approx(1.0 - p + p / 7).margin(0.003));
+  CHECK(cooling > 0);
+}
+
+TEST_CASE("pen_simulator: a forced action is taken, and a reseeded copy continues from the same state with other noise",
+          "[pen_simulator][policy]") {
+  pen_simulator sim(5);
+  for (int t = 0; t < 300; ++t) sim.step();
+  pen_simulator a = sim, b = sim, c = sim;
+  a.step(pen_action::turn_left);
+  CHECK(a.action_kind() == pen_action::turn_left);
+  CHECK(a.action() == a.action_commands(pen_action::turn_left));
+  CHECK(a.pose().heading != sim.pose().heading);
+  b.reseed(11);
+  c.reseed(11);
+  for (int t = 0; t < 50; ++t) {
+    b.step(pen_action::forward);
+    c.step(pen_action::forward);
+  }
+  CHECK(b.save_state() == c.save_state());  // the same seed: the same roll-out
+  pen_simulator d = sim;
+  d.reseed(12);
+  for (int t = 0; t < 50; ++t) d.step(pen_action::forward);
+  CHECK(d.sensors() != b.sensors());  // other noise
+  CHECK(d.step_count() == b.step_count());
+}

@@ -147,6 +147,47 @@ class pen_simulator {
   /// returns the new raw sensor vector (the same object as sensors()).
   const Eigen::VectorXd& step() {
     choose_action();
+    return advance();
+  }
+
+  /// Advances 100 ms taking `forced` instead of the policy's choice: a target policy's roll-out.
+  const Eigen::VectorXd& step(pen_action forced) {
+    command_ = action_table_[static_cast<std::size_t>(forced)];
+    action_kind_ = forced;
+    action_random_ = false;
+    return advance();
+  }
+
+  /// The behaviour's probability μ(a|s) of taking action a at the next step, from the current sensors:
+  /// while the motors cool, stop for certain; otherwise the wall-following rule's action with 1 − p, and
+  /// each of the 7 moving actions with p/7 (the paper's p, random_action_probability).
+  double behaviour_probability(pen_action a) const {
+    if (cooling_) return a == pen_action::stop ? 1.0 : 0.0;
+    const double p = options_.random_action_probability;
+    return (a == rule_action() ? 1.0 - p : 0.0) + (a == pen_action::stop ? 0.0 : p / moving_action_count);
+  }
+
+  /// The wall-following rule's action for the current sensors (what the policy takes when it neither
+  /// cools nor explores).
+  pen_action rule_action() const {
+    const double front = sensors_.data()[index::ir_distance + front_sensor];
+    const double side = sensors_.data()[index::ir_distance + side_sensor];
+    if (front > options_.front_threshold) return pen_action::backup_turn_left;
+    if (side < options_.side_low) return pen_action::slide_right;
+    if (side > options_.side_high) return pen_action::slide_left;
+    return pen_action::forward;
+  }
+
+  /// Restarts the random numbers from `seed`, keeping the physical state: a copy of the simulator then
+  /// continues from the same state with fresh noise (the Monte Carlo roll-outs of a target policy).
+  void reseed(std::uint64_t seed) {
+    rng_.seed(seed);
+    has_spare_ = false;  // a Box-Muller value drawn from the old numbers
+  }
+
+ private:
+  /// Moves the robot for 100 ms with the current command and measures.
+  const Eigen::VectorXd& advance() {
     const double dt = options_.time_step;
     const double lag = 1.0 - std::exp(-dt / options_.motor_time_constant);
 
@@ -210,6 +251,7 @@ class pen_simulator {
     return sensors_;
   }
 
+ public:
   /// The latest raw sensor vector: 53 values in sensors() order, each within its [lo, hi].
   const Eigen::VectorXd& sensors() const { return sensors_; }
   /// The true pose.
@@ -449,14 +491,7 @@ class pen_simulator {
       const auto pick = static_cast<std::size_t>(uniform() * static_cast<double>(moving_action_count));
       kind = static_cast<pen_action>(1 + (pick < moving_action_count ? pick : moving_action_count - 1));
     } else {
-      const double front = sensors_.data()[index::ir_distance + front_sensor];
-      const double side = sensors_.data()[index::ir_distance + side_sensor];
-      if (front > options_.front_threshold)
-        kind = pen_action::backup_turn_left;
-      else if (side < options_.side_low)
-        kind = pen_action::slide_right;
-      else if (side > options_.side_high)
-        kind = pen_action::slide_left;
+      kind = rule_action();
     }
     command_ = action_table_[static_cast<std::size_t>(kind)];
     action_kind_ = kind;
