@@ -169,12 +169,16 @@ class pen_simulator {
 
   /// The wall-following rule's action for the current sensors (what the policy takes when it neither
   /// cools nor explores).
-  pen_action rule_action() const {
-    const double front = sensors_.data()[index::ir_distance + front_sensor];
-    const double side = sensors_.data()[index::ir_distance + side_sensor];
-    if (front > options_.front_threshold) return pen_action::backup_turn_left;
-    if (side < options_.side_low) return pen_action::slide_right;
-    if (side > options_.side_high) return pen_action::slide_left;
+  pen_action rule_action() const { return rule_action(sensors_, options_); }
+
+  /// The rule's action for raw sensor readings (sensors() order): back up and turn at a corner, else keep
+  /// the side sensor within [side_low, side_high], else forward.
+  static pen_action rule_action(const Eigen::Ref<const Eigen::VectorXd>& raw, const pen_options& o) {
+    const double front = raw[static_cast<Eigen::Index>(index::ir_distance + front_sensor)];
+    const double side = raw[static_cast<Eigen::Index>(index::ir_distance + side_sensor)];
+    if (front > o.front_threshold) return pen_action::backup_turn_left;
+    if (side < o.side_low) return pen_action::slide_right;
+    if (side > o.side_high) return pen_action::slide_left;
     return pen_action::forward;
   }
 
