@@ -32,6 +32,7 @@ struct options {
   bool hold_long_gaps = false;  // --long-gaps hold: hold a log's readings across a gap over 1 s, cut to 1 s
   std::string resume;         // a run folder to continue from its checkpoint
   std::string ranges_from;    // a .crtrlog log to measure the tile coder's input ranges from
+  bool off_policy = false;    // also learn the off-policy Horde and check it against Monte Carlo truth
   // The tile coder's input ranges: empty for the sensor limits, else measured (main) or from the checkpoint.
   std::vector<nexting::input_range> ranges;
   std::vector<bool> measured_range;  // per sensor, when ranges is set: measured, or the sensor's limits kept
@@ -86,6 +87,10 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
   app.add_option("--ranges-from", o.ranges_from,
                  "scale each sensor from its [min, max] in this .crtrlog log instead of its raw limits (a sensor "
                  "that never changes there keeps its limits); the manifest records the ranges and the share used");
+  app.add_flag("--off-policy", o.off_policy,
+               "also learn an off-policy Horde (84 questions under 3 target policies, by GTD(lambda), TDC and off-policy "
+               "TD(lambda)) and check it against the simulator's Monte Carlo truth (simulator only; a whole run, without "
+               "--resume or --checkpoint-every)");
   app.add_option("--resume", o.resume,
                  "continue the run folder RUN from its checkpoint, with its seed, source and precision, up to --steps "
                  "in all (default: the run's own); not evaluated");
@@ -95,6 +100,12 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "critterbot_nexting: %s\nRun with --help for the options.\n", e.what());
+    return 2;
+  }
+  if (o.off_policy && (!o.log.empty() || !o.resume.empty() || o.checkpoint_every > 0)) {
+    std::fprintf(stderr, "critterbot_nexting: --off-policy needs the simulator (its truth comes from copies of its state) "
+                         "and runs whole: it does not go with --log, --resume or --checkpoint-every\n"
+                         "Run with --help for the options.\n");
     return 2;
   }
   o.steps_given = steps->count() > 0;

@@ -2,10 +2,13 @@
 """The paper's figures 2-5 from a critterbot_nexting run folder, as PNG files in that folder.
 
     python3 apps/critterbot_nexting/figures.py RUN_FOLDER
+    python3 apps/critterbot_nexting/figures.py RUN_FOLDER --off-policy
 
 It reads RUN_FOLDER/analysis/*.npy, written by critterbot_nexting's analysis (see docs/experiment.md),
 and writes fig2_light_returns.png, fig3_light_onsets.png, fig4_learning_curves.png and
-fig5_power.png. Times are in seconds of robot time (one step is 100 ms)."""
+fig5_power.png. With --off-policy it reads RUN_FOLDER/off_policy/*.npy (critterbot_nexting --off-policy)
+and writes off_policy/off_policy_learning_curves.png and off_policy/off_policy_light.png. Times are in
+seconds of robot time (one step is 100 ms)."""
 import json
 import os
 import sys
@@ -141,7 +144,65 @@ def figure5(folder, power, onsets):
     plt.close(fig)
 
 
+# The off-policy Horde's layout (apps/critterbot_nexting/off_policy.hpp): GVF i is policy i // 28,
+# gamma (i // 14) % 2, sensor i % 14 (Light0-3, then IRDistance0-9).
+OFF_POLICIES = ["no exploration", "explore 10%", "explore 20%"]
+OFF_GAMMAS = [0.8, 0.95]
+OFF_LEARNERS = [("gtd", "GTD(λ)"), ("tdc", "TDC"), ("td", "off-policy TD(λ)")]
+
+
+def off_policy_figures(folder):
+    """Learning curves of the three learners against the Monte Carlo truth, and one question's predictions
+    beside its truth."""
+    data = os.path.join(folder, "off_policy")
+    times = np.load(os.path.join(data, "times.npy")) * STEP / 60.0  # minutes
+    truth, se = np.load(os.path.join(data, "truth.npy")), np.load(os.path.join(data, "truth_se.npy"))
+    p = truth.shape[1]
+    scale = np.array([1.0 - OFF_GAMMAS[(i // 14) % 2] for i in range(p)])
+    window = max(1, len(times) // 20)
+    kernel = np.ones(window) / window
+
+    def smooth(x):
+        return np.convolve(x, kernel, mode="same") if len(x) >= window else x
+
+    fig, ax = plt.subplots(figsize=(8, 4.5), dpi=110)
+    for name, label in OFF_LEARNERS:
+        v = np.load(os.path.join(data, f"{name}.npy"))
+        per_sample = np.sqrt(np.nanmean(((v - truth) * scale) ** 2, axis=1))
+        ax.plot(times, smooth(per_sample), label=label)
+    constant = np.sqrt(np.mean(((truth - truth.mean(axis=0)) * scale) ** 2, axis=1))
+    ax.plot(times, smooth(constant), "k--", label="best constant (mean of the truth)")
+    ax.set_xlabel("time (minutes)")
+    ax.set_ylabel("normalised RMSE against the truth")
+    ax.set_title("Off-policy Horde: 84 light and IR-distance questions under 3 target policies")
+    ax.set_yscale("log")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(data, "off_policy_learning_curves.png"))
+    plt.close(fig)
+
+    i = 2 * 28 + 14 + 0  # Light0 at gamma 0.95 under "explore 20%"
+    last = slice(max(0, len(times) - 120), len(times))
+    fig, ax = plt.subplots(figsize=(9, 4), dpi=110)
+    ax.errorbar(times[last], truth[last, i], yerr=2 * se[last, i], fmt="k.", ms=4, lw=0.8,
+                label="Monte Carlo truth (± 2 standard errors)")
+    for name, label in OFF_LEARNERS:
+        v = np.load(os.path.join(data, f"{name}.npy"))
+        ax.plot(times[last], v[last, i], "-", lw=1, label=label)
+    ax.set_xlabel("time (minutes)")
+    ax.set_ylabel("value of Light0, gamma 0.95")
+    ax.set_title("Light0 at gamma 0.95 if the robot explored 20%: predictions beside the truth")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(data, "off_policy_light.png"))
+    plt.close(fig)
+    print(f"off-policy figures written to {data}")
+
+
 def main():
+    if len(sys.argv) == 3 and sys.argv[2] == "--off-policy":
+        off_policy_figures(sys.argv[1])
+        return
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     folder = sys.argv[1]

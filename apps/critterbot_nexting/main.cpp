@@ -14,6 +14,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <nexting/critterbot/adapter.hpp>
 #include <nexting/io/npy.hpp>
@@ -25,6 +26,7 @@
 #include "analysis.hpp"
 #include "checkpointing.hpp"
 #include "cli.hpp"
+#include "off_policy.hpp"
 #include "run_control.hpp"
 #include "run_report.hpp"
 #include "sources.hpp"
@@ -66,7 +68,11 @@ struct job {
                       seen_hi = std::vector<double>(cb::sensor_count, -INFINITY);
   long overruns = 0;
   std::unique_ptr<online_analysis<Scalar>> analysis;
+  std::unique_ptr<off_policy_experiment<Scalar>> off_policy;  // with --off-policy (on the simulator)
 };
+
+/// How many sampled times the off-policy Horde's truth is computed at.
+inline constexpr std::size_t off_policy_samples = 400;
 
 /// The source, its step count, and the pipeline with its checkpoint layout: what open_run starts from.
 template <class Scalar>
@@ -212,6 +218,10 @@ std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::che
     j->analysis = std::make_unique<online_analysis<Scalar>>(j->pipeline.questions(), coder.dimension());
     j->analysis->first_observation(j->raw, j->pipeline.scaled());
   }
+  if (opt.off_policy) {
+    j->off_policy = std::make_unique<off_policy_experiment<Scalar>>(opt.seed, j->steps, off_policy_samples);
+    j->off_policy->start(j->raw);
+  }
   return j;
 }
 
@@ -258,6 +268,8 @@ double learn(job<Scalar>& j) {
   const auto start = clock_type::now();
   auto& p = j.pipeline;
   for (long t = static_cast<long>(j.step_us.size()); t < j.steps; ++t) {
+    auto* simulator = j.off_policy ? static_cast<simulator_source*>(j.input.get()) : nullptr;
+    if (simulator) j.off_policy->before_step(t, simulator->simulator());  // the truth at s_t, before the step
     if (stop_signal != 0 || !j.input->next(j.raw, j.action)) break;
     const auto before = clock_type::now();
     j.missing.apply(j.raw, static_cast<std::uint64_t>(t + 1));
@@ -265,6 +277,7 @@ double learn(job<Scalar>& j) {
     const auto after = clock_type::now();
     j.step_us.push_back(static_cast<float>(std::chrono::duration<double, std::micro>(after - before).count()));
     if (j.analysis) j.analysis->after_step(p, j.raw);  // not part of the step's time
+    if (simulator) j.off_policy->step(t, j.raw, simulator->last_action());
     see(j);
 
     for (std::size_t k = 0; k < j.recorded.size(); ++k) j.row[k] = static_cast<float>(p.predictions()[j.recorded[k]]);
@@ -354,7 +367,23 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   summary.light = j->light.evaluate();
   if (stopped_by != 0) summary.interrupted_by = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
   std::string text = format_summary(summary, j->folder);
+  std::string off_policy_section;
+  if (j->off_policy && stopped_by == 0) {  // before the evaluation, whose figures script draws it too
+    if (j->opt.progress) std::fprintf(stderr, "the off-policy Horde against its Monte Carlo truth...\n");
+    off_policy_section = j->off_policy->write(j->folder / "off_policy");
+    std::string own = off_policy_section;  // the same section, its figures named from off_policy/
+    for (std::size_t at; (at = own.find("](off_policy/")) != std::string::npos;) own.erase(at + 2, 11);
+    write_file_atomically(j->folder / "off_policy" / "report.md", own);
+#ifdef NEXTING_FIGURES_SCRIPT
+    if (!run_program({"python3", NEXTING_FIGURES_SCRIPT, j->folder.string(), "--off-policy"}))
+      std::fprintf(stderr, "critterbot_nexting: the off-policy figures were not made\n");
+#endif
+  }
   if (j->analysis && stopped_by == 0) text = evaluate(*j, text);  // the evaluation needs the whole run
+  if (!off_policy_section.empty() && std::filesystem::exists(j->folder / "report.md")) {
+    std::ofstream report((j->folder / "report.md").string(), std::ios::app);
+    report << "\n" << off_policy_section;
+  }
   write_file_atomically(j->folder / "summary.txt", text);
   write_manifest(j->folder, j->opt, j->identity, j->input->describe(), j->pipeline.coder(), j->pipeline.learner(),
                  j->targets, j->recorded, summary);  // last

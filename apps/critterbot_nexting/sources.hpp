@@ -3,11 +3,13 @@
 // 10 Hz. Each can say where it is, for a checkpoint, and go back there.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdio>
 #include <nexting/critterbot/adapter.hpp>
 #include <nexting/critterbot/crtrlog.hpp>
 #include <nexting/critterbot/pen_simulator.hpp>
 #include <nexting/core/check.hpp>
+#include <nexting/gvf/policy.hpp>
 #include <sstream>
 #include <string>
 
@@ -33,7 +35,11 @@ class simulator_source : public source {
  public:
   explicit simulator_source(std::uint64_t seed) : sim_(seed) {}
   bool next(Eigen::VectorXd& raw, Eigen::Vector3d& action) override {
-    if (started_) sim_.step();
+    if (started_) {
+      for (std::size_t a = 0; a < cb::pen_simulator::action_count; ++a)  // μ(·|s_t), before the step
+        mu_[a] = sim_.behaviour_probability(static_cast<cb::pen_action>(a));
+      sim_.step();
+    }
     started_ = true;
     raw = sim_.sensors();
     for (int m = 0; m < 3; ++m) action[m] = sim_.action()[m];
@@ -41,6 +47,13 @@ class simulator_source : public source {
   }
   long remaining() const override { return -1; }
   std::string describe() const override { return "pen simulator"; }
+  /// The simulator, at the state of the last observation (for the off-policy Horde's truth).
+  const cb::pen_simulator& simulator() const { return sim_; }
+  /// The action the behaviour took to reach the last observation, with its probability μ(a_t|s_t).
+  nexting::behaviour_action last_action() const {
+    const auto a = static_cast<std::size_t>(sim_.action_kind());
+    return {a, mu_[a]};
+  }
   std::string save_state() const override { return sim_.save_state(); }
   void restore_state(const std::string& state) override {
     sim_.restore_state(state);
@@ -50,6 +63,7 @@ class simulator_source : public source {
  private:
   cb::pen_simulator sim_;
   bool started_ = false;
+  std::array<double, cb::pen_simulator::action_count> mu_{};
 };
 
 /// A .crtrlog log resampled to 10 Hz. Samples before every sensor has had a first reading are skipped;
