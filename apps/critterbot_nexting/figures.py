@@ -162,16 +162,18 @@ def off_policy_figures(folder):
     window = max(1, len(times) // 20)
     kernel = np.ones(window) / window
 
-    def smooth(x):
-        return np.convolve(x, kernel, mode="same") if len(x) >= window else x
+    def smooth(x):  # a moving mean over `window` samples, with no padding at the ends
+        return np.convolve(x, kernel, mode="valid")
+
+    smooth_times = smooth(times)
 
     fig, ax = plt.subplots(figsize=(8, 4.5), dpi=110)
     for name, label in OFF_LEARNERS:
         v = np.load(os.path.join(data, f"{name}.npy"))
         per_sample = np.sqrt(np.nanmean(((v - truth) * scale) ** 2, axis=1))
-        ax.plot(times, smooth(per_sample), label=label)
+        ax.plot(smooth_times, smooth(per_sample), label=label)
     constant = np.sqrt(np.mean(((truth - truth.mean(axis=0)) * scale) ** 2, axis=1))
-    ax.plot(times, smooth(constant), "k--", label="best constant (mean of the truth)")
+    ax.plot(smooth_times, smooth(constant), "k--", label="best constant (mean of the truth)")
     ax.set_xlabel("time (minutes)")
     ax.set_ylabel("normalised RMSE against the truth")
     ax.set_title("Off-policy Horde: 84 light and IR-distance questions under 3 target policies")
@@ -186,9 +188,9 @@ def off_policy_figures(folder):
     fig, ax = plt.subplots(figsize=(9, 4), dpi=110)
     ax.errorbar(times[last], truth[last, i], yerr=2 * se[last, i], fmt="k.", ms=4, lw=0.8,
                 label="Monte Carlo truth (± 2 standard errors)")
-    for name, label in OFF_LEARNERS:
+    for (name, label), marker in zip(OFF_LEARNERS, ["o", "s", "^"]):  # samples, not a series: no lines
         v = np.load(os.path.join(data, f"{name}.npy"))
-        ax.plot(times[last], v[last, i], "-", lw=1, label=label)
+        ax.plot(times[last], v[last, i], marker, ms=4, mfc="none", label=label)
     ax.set_xlabel("time (minutes)")
     ax.set_ylabel("value of Light0, gamma 0.95")
     ax.set_title("Light0 at gamma 0.95 if the robot explored 20%: predictions beside the truth")
