@@ -1,6 +1,7 @@
 // The Critterbot adapter: sensors, normalisation, section 6's power cumulant and light γ (vectorised over
 // a batch), the paper's feature targets, the .crtrlog reader and the pen simulator. The paper's layout and
 // horde are assembled in nexting/critterbot.py from these and the generic classes.
+#include <array>
 #include <sstream>
 
 #include "common.hpp"
@@ -321,28 +322,76 @@ void bind_critterbot(py::module_& m) {
                              [](const py_simulator& s) { return options_dict(s.sim.options()); },
                              "This simulator's options (a new dict).")
       .def(
-          "step", [](py_simulator& s) { return array_of(s.locked([&] { return Eigen::VectorXd(s.sim.step()); })); },
-          "Advances 100 ms and returns the new raw sensor vector (53 values, a new array).")
+          "step",
+          [](py_simulator& s, const py::object& action) {
+            if (action.is_none()) return array_of(s.locked([&] { return Eigen::VectorXd(s.sim.step()); }));
+            const auto kind = static_cast<cb::pen_action>(
+                index_from(action, "PenSimulator.step: action", cb::pen_simulator::action_count, "actions"));
+            return array_of(s.locked([&] { return Eigen::VectorXd(s.sim.step(kind)); }));
+          },
+          py::arg("action") = py::none(),
+          "Advances 100 ms and returns the new raw sensor vector (53 values, a new array). action: take this "
+          "action (an index of PenSimulator.action_names) instead of the behaviour's choice, as a target "
+          "policy's roll-out does.")
+      .def_static(
+          "action_names",
+          [] {
+            return std::vector<std::string>{"stop", "forward", "slide_left", "slide_right", "backup_turn_left",
+                                            "backup_turn_right", "turn_left", "turn_right"};
+          },
+          "The actions, in the order of their indices.")
+      .def(
+          "behaviour_probabilities",
+          [](py_simulator& s) {
+            std::vector<double> mu(cb::pen_simulator::action_count);
+            s.locked([&] {
+              for (std::size_t a = 0; a < mu.size(); ++a) mu[a] = s.sim.behaviour_probability(static_cast<cb::pen_action>(a));
+            });
+            return array_of(mu);
+          },
+          "mu(a|s) of each action at the coming step (8 values summing to 1): stop for certain while the "
+          "motors cool, otherwise the wall-following rule's action with 1 - p and each moving action with p/7.")
+      .def_property_readonly(
+          "action_index", [](py_simulator& s) { return s.locked([&] { return static_cast<int>(s.sim.action_kind()); }); },
+          "The index of the action the latest step took (see action_names).")
+      .def(
+          "reseed", [](py_simulator& s, count seed) { s.locked([&] { s.sim.reseed(seed); }); }, py::arg("seed"),
+          "Restarts the random numbers from seed, keeping the state: a copy (restore_state of save_state) then "
+          "continues from the same state with fresh noise.")
       .def(
           "run",
-          [](py_simulator& s, count steps) {
+          [](py_simulator& s, count steps, bool behaviour) -> py::tuple {
             py::array_t<double> sensors({static_cast<py::ssize_t>(steps), static_cast<py::ssize_t>(cb::sensor_count)});
             py::array_t<double> actions({static_cast<py::ssize_t>(steps), py::ssize_t{3}});
+            py::array_t<std::int64_t> taken(static_cast<py::ssize_t>(behaviour ? steps : 0));
+            py::array_t<double> mu(static_cast<py::ssize_t>(behaviour ? steps : 0));
             double* x = sensors.mutable_data();
             double* a = actions.mutable_data();
+            std::int64_t* k = taken.mutable_data();
+            double* m = mu.mutable_data();
             without_gil(s.busy, [&] {
+              std::array<double, cb::pen_simulator::action_count> before{};
               for (std::size_t t = 0; t < steps; ++t) {
+                if (behaviour)
+                  for (std::size_t b = 0; b < before.size(); ++b)
+                    before[b] = s.sim.behaviour_probability(static_cast<cb::pen_action>(b));
                 const Eigen::VectorXd& raw = s.sim.step();
                 std::copy(raw.data(), raw.data() + raw.size(), x + t * cb::sensor_count);
                 const Eigen::Vector3d action = s.sim.action();
                 std::copy(action.data(), action.data() + 3, a + t * 3);
+                if (behaviour) {
+                  k[t] = static_cast<std::int64_t>(s.sim.action_kind());
+                  m[t] = before[static_cast<std::size_t>(k[t])];
+                }
               }
             });
-            return py::make_tuple(sensors, actions);
+            if (behaviour) return py::tuple(py::make_tuple(sensors, actions, taken, mu));
+            return py::tuple(py::make_tuple(sensors, actions));
           },
-          py::arg("steps"),
+          py::arg("steps"), py::kw_only(), py::arg("behaviour") = false,
           "`steps` steps in C++ without the GIL: (sensors, actions), steps x 53 raw readings after each step and "
-          "steps x 3 wheel commands that led to them.")
+          "steps x 3 wheel commands that led to them. With behaviour=True also the index of each action taken "
+          "and its probability mu(a_t|s_t) under the behaviour (for off-policy rho = pi / mu).")
       // Every read of the simulator's state takes its lock (run() steps it without the GIL).
       .def_property_readonly("sensors", [](py_simulator& s) { return array_of(s.locked([&] { return Eigen::VectorXd(s.sim.sensors()); })); },
                              "The latest raw readings (53 values, a copy); before any step, the initial ones.")

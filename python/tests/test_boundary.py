@@ -162,6 +162,17 @@ def missing_apply(raw, first_step=0):
     return m.apply(raw, first_step=first_step), m.held_counts
 
 
+def _forced_step(action):
+    s = nx.critterbot.PenSimulator(1)
+    return s.step(action), s.action_index
+
+
+def _reseeded(seed):
+    s = nx.critterbot.PenSimulator(1)
+    s.reseed(seed)
+    return s.step()
+
+
 def simulator_run(seed=1, steps=5):
     s = nx.critterbot.PenSimulator(seed)
     return s.run(steps), s.steps
@@ -238,6 +249,8 @@ SITES = [
     ("PenSimulator seed", "index", np.int64(2), lambda v: simulator_run(seed=v)),
     ("PenSimulator.run steps", "index", np.int64(5), lambda v: simulator_run(steps=v)),
     ("PenSimulator.restore_state", "bytes", None, lambda v: nx.critterbot.PenSimulator(1).restore_state(v)),
+    ("PenSimulator.step action", "index", np.int64(6), lambda v: _forced_step(v)),
+    ("PenSimulator.reseed", "index", np.int64(9), lambda v: _reseeded(v)),
     ("Pipeline.start", "value", PIPE_X[0], lambda v: _pipeline(start=v)),
     ("Pipeline.step", "value", PIPE_X[1], lambda v: _pipeline(step=v)),
     ("Pipeline.run", "value", PIPE_X[1:], lambda v: _pipeline(rows=v)),

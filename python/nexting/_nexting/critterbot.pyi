@@ -33,6 +33,11 @@ class PenSimulator:
     The synthetic pen: a Critterbot following the walls of a 2 m pen with a lamp, under the paper's wall-following policy, giving the 53 raw sensor readings every 100 ms.
     """
     @staticmethod
+    def action_names() -> list[str]:
+        """
+        The actions, in the order of their indices.
+        """
+    @staticmethod
     def default_options() -> dict:
         """
         Every option and its default (lengths in m, times in s, sensor values in raw units).
@@ -43,26 +48,39 @@ class PenSimulator:
         """
     def __repr__(self) -> str:
         ...
+    def behaviour_probabilities(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        mu(a|s) of each action at the coming step (8 values summing to 1): stop for certain while the motors cool, otherwise the wall-following rule's action with 1 - p and each moving action with p/7.
+        """
+    def reseed(self, seed: int) -> None:
+        """
+        Restarts the random numbers from seed, keeping the state: a copy (restore_state of save_state) then continues from the same state with fresh noise.
+        """
     def restore_state(self, state: bytes) -> None:
         """
         Restores a save_state(); raises ValueError, leaving the simulator unchanged, for a malformed state or one saved with other options.
         """
-    def run(self, steps: int) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    def run(self, steps: int, *, behaviour: bool = False) -> tuple:
         """
-        `steps` steps in C++ without the GIL: (sensors, actions), steps x 53 raw readings after each step and steps x 3 wheel commands that led to them.
+        `steps` steps in C++ without the GIL: (sensors, actions), steps x 53 raw readings after each step and steps x 3 wheel commands that led to them. With behaviour=True also the index of each action taken and its probability mu(a_t|s_t) under the behaviour (for off-policy rho = pi / mu).
         """
     def save_state(self) -> bytes:
         """
         Everything needed to continue bit-identically (bytes).
         """
-    def step(self) -> numpy.typing.NDArray[numpy.float64]:
+    def step(self, action: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
         """
-        Advances 100 ms and returns the new raw sensor vector (53 values, a new array).
+        Advances 100 ms and returns the new raw sensor vector (53 values, a new array). action: take this action (an index of PenSimulator.action_names) instead of the behaviour's choice, as a target policy's roll-out does.
         """
     @property
     def action(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         The wheel commands of the latest step (3 values in [-25, 25]).
+        """
+    @property
+    def action_index(self) -> int:
+        """
+        The index of the action the latest step took (see action_names).
         """
     @property
     def cooling(self) -> bool:
