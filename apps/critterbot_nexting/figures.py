@@ -146,7 +146,7 @@ def figure5(folder, power, onsets):
 
 # The off-policy Horde's layout (apps/critterbot_nexting/off_policy.hpp): GVF i is policy i // 28,
 # gamma (i // 14) % 2, sensor i % 14 (Light0-3, then IRDistance0-9).
-OFF_POLICIES = ["no exploration", "explore 10%", "explore 20%"]
+OFF_POLICIES = ["no exploration", "explore 10%", "explore 15%"]
 OFF_GAMMAS = [0.8, 0.95]
 OFF_LEARNERS = [("gtd", "GTD(λ)"), ("tdc", "TDC"), ("td", "off-policy TD(λ)")]
 
@@ -183,7 +183,7 @@ def off_policy_figures(folder):
     fig.savefig(os.path.join(data, "off_policy_learning_curves.png"))
     plt.close(fig)
 
-    i = 2 * 28 + 14 + 0  # Light0 at gamma 0.95 under "explore 20%"
+    i = 2 * 28 + 14 + 0  # Light0 at gamma 0.95 under "explore 15%"
     last = slice(max(0, len(times) - 120), len(times))
     fig, ax = plt.subplots(figsize=(9, 4), dpi=110)
     ax.errorbar(times[last], truth[last, i], yerr=2 * se[last, i], fmt="k.", ms=4, lw=0.8,
@@ -193,7 +193,7 @@ def off_policy_figures(folder):
         ax.plot(times[last], v[last, i], marker, ms=4, mfc="none", label=label)
     ax.set_xlabel("time (minutes)")
     ax.set_ylabel("value of Light0, gamma 0.95")
-    ax.set_title("Light0 at gamma 0.95 if the robot explored 20%: predictions beside the truth")
+    ax.set_title("Light0 at gamma 0.95 if the robot explored 15%: predictions beside the truth")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(data, "off_policy_light.png"))

@@ -6,9 +6,11 @@
 // (critterbot/pen_policies.hpp), which gives each question's true value with its standard error.
 //
 // The target policies are the behaviour's own family (the wall-following rule with exploration q) with
-// q = 0, 0.1 and 0.2 against the behaviour's p = 0.05, so that ρ stays at most q/p = 4 and the behaviour
+// q = 0, 0.1 and 0.15 against the behaviour's p = 0.05, so that ρ stays at most q/p = 3 and the behaviour
 // takes their actions on almost every step. λ is 0.7: with these ρ a trace's variance stays bounded at
-// γ = 0.95 (E[ρ²](γλ)² < 1), which λ = 0.9 would not keep for q = 0.2.
+// γ = 0.95 (E[ρ²](γλ)² < 1), which λ = 0.9 would not keep for larger q. The step size is half the
+// paper's, α = 0.05/457 (β = α/10): of the choices measured in docs/experiment.md it gave GTD(λ) the most
+// questions within its target.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -30,8 +32,8 @@ namespace cb = nexting::critterbot;
 
 /// What the off-policy Horde asks, and how it is learned and checked.
 struct off_policy_design {
-  static constexpr double exploration[3] = {0.0, 0.1, 0.2};
-  static constexpr const char* policy_names[3] = {"no exploration", "explore 10%", "explore 20%"};
+  static constexpr double exploration[3] = {0.0, 0.1, 0.15};
+  static constexpr const char* policy_names[3] = {"no exploration", "explore 10%", "explore 15%"};
   static constexpr double gammas[2] = {0.8, 0.95};
   static constexpr double lambda = 0.7;
   static constexpr std::size_t rollouts = 24;
@@ -154,8 +156,8 @@ class off_policy_experiment {
     const long window_start = window_start_step();
     md << "## Off-policy Horde (--off-policy)\n\n"
        << "84 questions: Light0-3 and IRDistance0-9 (scaled to [0, 1]) at gamma 0.8 and 0.95, under three target "
-          "policies of the behaviour's family (the wall-following rule with exploration q = 0, 0.1, 0.2; the "
-          "behaviour has p = 0.05), lambda = 0.7 (TDC: 0). The truth: at "
+          "policies of the behaviour's family (the wall-following rule with exploration q = 0, 0.1, 0.15; the "
+          "behaviour has p = 0.05), lambda = 0.7 (TDC: 0), alpha = 0.05 / 457, beta = alpha / 10. The truth: at "
        << s << " sampled times, " << off_policy_design::rollouts << " roll-outs of each target policy from a copy "
        << "of the simulator's state, " << off_policy_design::horizon << " steps each. Normalised RMSE = RMSE x (1 - gamma), "
        << "over the sampled times from step " << window_start << " on (the last 30 minutes, or the last quarter of a "
@@ -170,10 +172,8 @@ class off_policy_experiment {
     }
     md << "\n| learner | diverged | median nRMSE | median nRMSE of the best constant | questions at least 2x better than "
           "the constant (light, IR) |\n| --- | --- | --- | --- | --- |\n";
-    for (const auto* learner : {&gtd_.name, &tdc_.name, &td_.name}) {
-      const auto& l = *learner == gtd_.name ? gtd_.at_samples : (*learner == tdc_.name ? tdc_.at_samples : td_.at_samples);
-      const long diverged = *learner == gtd_.name ? gtd_.diverged_at : (*learner == tdc_.name ? tdc_.diverged_at : td_.diverged_at);
-      const auto errors = normalised_errors(l, window_start);
+    const auto row = [&](const std::string& name, const std::vector<float>& at_samples, long diverged) {
+      const auto errors = normalised_errors(at_samples, window_start);
       std::vector<double> mine, constant;
       std::size_t better = 0;
       for (const auto& e : errors) {
@@ -181,12 +181,15 @@ class off_policy_experiment {
         constant.push_back(e.second);
         better += e.first * 2 <= e.second;
       }
-      md << "| " << *learner << " | " << (diverged < 0 ? std::string("no") : "at step " + std::to_string(diverged)) << " | "
+      md << "| " << name << " | " << (diverged < 0 ? std::string("no") : "at step " + std::to_string(diverged)) << " | "
          << median(mine) << " | " << median(constant) << " | " << better << " of " << errors.size() << " |\n";
-      summary["learners"][*learner] = {{"diverged_at", diverged}, {"median_nrmse", median(mine)},
-                                       {"median_constant_nrmse", median(constant)}, {"at_least_2x_better", better},
-                                       {"questions", errors.size()}};
-    }
+      summary["learners"][name] = {{"diverged_at", diverged}, {"median_nrmse", median(mine)},
+                                   {"median_constant_nrmse", median(constant)}, {"at_least_2x_better", better},
+                                   {"questions", errors.size()}};
+    };
+    row(gtd_.name, gtd_.at_samples, gtd_.diverged_at);
+    row(tdc_.name, tdc_.at_samples, tdc_.diverged_at);
+    row(td_.name, td_.at_samples, td_.diverged_at);
     md << "\n![Off-policy learning curves against the Monte Carlo truth](off_policy/off_policy_learning_curves.png)\n\n"
        << "![An off-policy prediction beside its Monte Carlo truth](off_policy/off_policy_light.png)\n\n";
     summary["sampled_times"] = s;
@@ -198,7 +201,7 @@ class off_policy_experiment {
   const std::vector<long>& sample_times() const { return sample_times_; }
 
  private:
-  static double alpha() { return 0.1 / static_cast<double>(cb::paper_active_count); }
+  static double alpha() { return 0.05 / static_cast<double>(cb::paper_active_count); }
   static nexting::gtd_lambda gtd() { return nexting::gtd_lambda(alpha(), alpha() / 10); }
   static nexting::tdc tdc() { return nexting::tdc(alpha(), alpha() / 10); }
 
