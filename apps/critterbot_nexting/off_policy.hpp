@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace critterbot_nexting {
@@ -67,6 +68,7 @@ inline off_policy_horde make_off_policy_horde(double lambda) {
 /// One learner of the off-policy Horde, as a pipeline; off-policy TD(λ) may diverge, which ends its run.
 template <class Pipeline>
 struct off_policy_learner {
+  off_policy_learner(std::string n, Pipeline p) : name(std::move(n)), pipeline(std::move(p)) {}
   std::string name;
   Pipeline pipeline;
   long diverged_at = -1;  // the step, or -1

@@ -87,7 +87,7 @@ class learner_bank {
     for (std::size_t i = 0; i < group_of.size(); ++i)
       detail::require(group_of[i] < groups.size(), "learner_bank: GVF ", i, " names trace group ", group_of[i],
                       " but there are only ", groups.size());
-    check_groups(params_, groups);
+    check_groups(params_, groups, 0);
 
     // Internal slots: the GVFs of group 0 first, then group 1, ..., each in user order.
     const std::size_t p = group_of.size();
@@ -398,13 +398,15 @@ class learner_bank {
   using core = bank_core<Scalar>;
   using learner_state = typename Learner::template state<Scalar>;
 
-  /// A learner may refuse some trace groups (TDC has no λ); by default it takes any.
+  /// A learner may refuse some trace groups (TDC has no λ); by default it takes any. (The int/long
+  /// argument prefers the first overload where the learner has check_groups.)
   template <class L>
-  static auto check_groups(const L& params, const std::vector<trace_group>& groups)
+  static auto check_groups(const L& params, const std::vector<trace_group>& groups, int)
       -> decltype(params.check_groups(groups)) {
     return params.check_groups(groups);
   }
-  static void check_groups(...) {}
+  template <class L>
+  static void check_groups(const L&, const std::vector<trace_group>&, long) {}
 
   /// The true weights of GVF i in `stored` (θ̃ or w̃) with that matrix's step size.
   vector true_weights(const matrix& stored, std::size_t i, double step_size) const {
