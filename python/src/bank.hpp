@@ -29,24 +29,23 @@ struct py_bank {
   /// Checks γ_{t+1} of every group over a T×G table as the bank's step() would, before any step is
   /// taken, so that a batch either runs whole or not at all.
   void check_gamma_table(const Scalar* gammas, std::size_t steps) const {
-    const auto groups = static_cast<Eigen::Index>(bank.group_count());
-    for (std::size_t t = 0; t < steps; ++t) {
-      try {
-        bank.check_next_gammas(Eigen::Map<const vector>(gammas + t * static_cast<std::size_t>(groups), groups));
-      } catch (const invalid_input& e) {
-        detail::fail("gammas at step ", t, ": ", e.what());
-      }
-    }
+    check_rows(gammas, steps, "gammas", [&](const auto& row) { bank.check_next_gammas(row); });
   }
 
   /// The same for ρ_t of every group over a T×G table.
   void check_rho_table(const Scalar* rhos, std::size_t steps) const {
+    check_rows(rhos, steps, "rhos", [&](const auto& row) { bank.check_rhos(row); });
+  }
+
+  /// Runs check on each row of a T×G table, naming the table and the step of the first bad row.
+  template <class Check>
+  void check_rows(const Scalar* table, std::size_t steps, const char* name, Check&& check) const {
     const auto groups = static_cast<Eigen::Index>(bank.group_count());
     for (std::size_t t = 0; t < steps; ++t) {
       try {
-        bank.check_rhos(Eigen::Map<const vector>(rhos + t * static_cast<std::size_t>(groups), groups));
+        check(Eigen::Map<const vector>(table + t * static_cast<std::size_t>(groups), groups));
       } catch (const invalid_input& e) {
-        detail::fail("rhos at step ", t, ": ", e.what());
+        detail::fail(name, " at step ", t, ": ", e.what());
       }
     }
   }

@@ -227,7 +227,7 @@ class pipeline {
   void learn(const Eigen::Ref<const Eigen::VectorXd>& x_next, bool encoded, bool with_rhos) {
     questions_.evaluate_fitted(observation{x_next, scaled_next_, phi_next_}, cumulants_, next_gammas_);
     if (encoded) coder_.count_last_clamps();
-    x_next_ = x_next;
+    if (with_rhos) x_next_ = x_next;  // the raw readings are only for the target policies
     struct advance {  // φ_{t+1} becomes φ_t even when the learner throws, since its step was taken
       pipeline& p;
       ~advance() {
