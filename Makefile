@@ -35,9 +35,15 @@ PY_SITE ?= $(BUILD_DIR)/python-site
 python: bootstrap
 	$(PYTHON) -m pip install --quiet --no-build-isolation --no-deps --upgrade --target $(PY_SITE) .
 
+# The tests run threaded banks with more OpenMP threads than this machine has cores, and two tests at a
+# time: OpenMP's default spin-waiting then burns the cores that the other threads need (a threaded
+# reference test took 58 s instead of 3 s on a loaded machine). Waiting threads sleep instead; the
+# benchmarks keep the default.
+TEST_ENV = OMP_WAIT_POLICY=PASSIVE
+
 test: bootstrap build python
-	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
-	PYTHONPATH=$(abspath $(PY_SITE)) NEXTING_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PYTHON) -m pytest -q python/tests
+	$(TEST_ENV) ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
+	$(TEST_ENV) PYTHONPATH=$(abspath $(PY_SITE)) NEXTING_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PYTHON) -m pytest -q python/tests
 
 demo: bootstrap build
 	$(BUILD_DIR)/apps/critterbot_nexting/critterbot_nexting $(ARGS)
@@ -72,15 +78,15 @@ sanitize: bootstrap sanitize-address sanitize-thread
 
 sanitize-address: bootstrap
 	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_SANITIZE=address,undefined \
-	  -DNEXTING_BUILD_BENCHMARKS=OFF -DNEXTING_BUILD_PYTHON=ON $(CMAKE_ARGS)
+	  -DNEXTING_BUILD_BENCHMARKS=OFF -DNEXTING_BUILD_PYTHON=ON -DNEXTING_HEADER_CHECKS=OFF $(CMAKE_ARGS)
 	cmake --build $(SANITIZE_DIR) -j $(JOBS)
-	ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j$(JOBS) -LE install
+	$(TEST_ENV) ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j$(JOBS) -LE install
 	$(MAKE) sanitize-python
 
 # Python's own allocations are not instrumented and the interpreter keeps some memory to its exit, so leak
 # checking is off; every other report (use after free, overflow, undefined behaviour) fails the run.
 sanitize-python:
-	LD_PRELOAD="$$($(CXX_FOR_SANITIZE) -print-file-name=libasan.so) $$($(CXX_FOR_SANITIZE) -print-file-name=libubsan.so)" \
+	$(TEST_ENV) LD_PRELOAD="$$($(CXX_FOR_SANITIZE) -print-file-name=libasan.so) $$($(CXX_FOR_SANITIZE) -print-file-name=libubsan.so)" \
 	  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	  PYTHONPATH=$(abspath $(SANITIZE_DIR))/python/site NEXTING_BUILD_DIR=$(abspath $(SANITIZE_DIR)) \
 	  $(PYTHON) -m pytest -q -p no:cacheprovider python/tests
@@ -90,7 +96,7 @@ sanitize-thread:
 	CXX=clang++ cmake -S . -B $(TSAN_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_SANITIZE=thread \
 	  -DNEXTING_BUILD_BENCHMARKS=OFF $(CMAKE_ARGS)
 	cmake --build $(TSAN_DIR) -j $(JOBS) --target nexting_tests
-	OMP_TOOL_LIBRARIES=$$(dirname $$(readlink -f $$(command -v clang++)))/../lib/libarcher.so \
+	$(TEST_ENV) OMP_TOOL_LIBRARIES=$$(dirname $$(readlink -f $$(command -v clang++)))/../lib/libarcher.so \
 	  TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp halt_on_error=1" $(TSAN_DIR)/tests/nexting_tests "[threads]"
 
 # Bounded libFuzzer runs of tests/fuzz (the .crtrlog reader, the checkpoint loader, the tile coder's input

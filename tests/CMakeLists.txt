@@ -46,16 +46,20 @@ function(nexting_header_checks name include_root target)
   target_link_libraries(${name} PRIVATE ${target})
   nexting_setup_target(${name})
 endfunction()
-nexting_header_checks(nexting_header_check "${PROJECT_SOURCE_DIR}/include" nexting::nexting)
-nexting_header_checks(nexting_critterbot_header_check "${PROJECT_SOURCE_DIR}/critterbot/include" nexting::critterbot)
-add_test(NAME headers_compile_standalone
-  COMMAND "${CMAKE_COMMAND}" --build "${CMAKE_BINARY_DIR}" --target nexting_header_check nexting_critterbot_header_check
-          "$<$<BOOL:$<CONFIG>>:--config;$<CONFIG>>"
-  COMMAND_EXPAND_LISTS)
-set_tests_properties(headers_compile_standalone PROPERTIES
-  LABELS headers
-  RESOURCE_LOCK nexting_build_tree
-  TIMEOUT 900)
+# The sanitizer builds skip them: they compile, run nothing, and would only lengthen CI.
+option(NEXTING_HEADER_CHECKS "Compile every public header on its own (the headers_compile_standalone test)" ON)
+if(NEXTING_HEADER_CHECKS)
+  nexting_header_checks(nexting_header_check "${PROJECT_SOURCE_DIR}/include" nexting::nexting)
+  nexting_header_checks(nexting_critterbot_header_check "${PROJECT_SOURCE_DIR}/critterbot/include" nexting::critterbot)
+  add_test(NAME headers_compile_standalone
+    COMMAND "${CMAKE_COMMAND}" --build "${CMAKE_BINARY_DIR}" --target nexting_header_check nexting_critterbot_header_check
+            "$<$<BOOL:$<CONFIG>>:--config;$<CONFIG>>"
+    COMMAND_EXPAND_LISTS)
+  set_tests_properties(headers_compile_standalone PROPERTIES
+    LABELS headers
+    RESOURCE_LOCK nexting_build_tree
+    TIMEOUT 900)
+endif()
 
 # --- Install + find_package consumer test -------------------------------------------------------------
 if(NEXTING_INSTALL)
