@@ -33,6 +33,19 @@ class Horde(_Horde):
         predictions = h.run(bank, sensors, phis)
 
     Questions that share gamma (or gamma function) and lambda share one trace in the bank.
+
+    **Off-policy.** A question may ask about a target policy other than the behaviour: declare the policies
+    by name (``policies=``) and give a question ``policy="name"``. A policy's values are pi(a_t|s_t), the
+    probability it had of taking the action that the behaviour took at row t; the behaviour's own
+    probability of it, mu(a_t|s_t), comes as ``behaviour=``. Both come per observation row, as arrays or
+    vectorised functions of the sensor rows, like signals; the last row's values are never used and may be
+    left out (T values for T + 1 rows). Each trace group then learns with rho_t = pi/mu of its policy
+    (questions share a trace only if they share the policy too), by any learner of ``make_bank``::
+
+        h = Horde(53, coder.dimension, policies=["forward"])
+        h.add_sensor(10, gamma=0.9, lambda_=0.7, policy="forward")
+        bank = h.make_bank(alpha=0.05 / coder.active_count, learner="gtd", beta=0.005 / coder.active_count)
+        predictions = h.run(bank, sensors, phis, policies={"forward": pi}, behaviour=mu)
     """
 
     def __init__(
@@ -42,37 +55,58 @@ class Horde(_Horde):
         *,
         signals: Union[Sequence[str], Mapping[str, Optional[Callable]], None] = None,
         gamma_functions: Union[Sequence[str], Mapping[str, Optional[Callable]], None] = None,
+        policies: Union[Sequence[str], Mapping[str, Optional[Callable]], None] = None,
     ):
         self._signal_sources = _sources(signals)
         self._gamma_sources = _sources(gamma_functions)
+        self._policy_sources = _sources(policies)
         super().__init__(
             _count(sensor_count, "sensor_count"), _count(feature_dimension, "feature_dimension"),
-            list(self._signal_sources), list(self._gamma_sources)
+            list(self._signal_sources), list(self._gamma_sources), list(self._policy_sources)
         )
 
     # --- questions -----------------------------------------------------------------------------------
-    def add_sensor(self, sensor: int, *, gamma: Union[float, str], lambda_: float, scaled: bool = False) -> int:
+    def add_sensor(self, sensor: int, *, gamma: Union[float, str], lambda_: float, scaled: bool = False,
+                   policy: Optional[str] = None) -> int:
         """Predict sensor ``sensor`` of the observation; with ``scaled=True``, the reading as a Pipeline's
-        tile coder scales it to [0, 1] (outside a pipeline, the row's value itself). Returns the GVF index."""
+        tile coder scales it to [0, 1] (outside a pipeline, the row's value itself); under the declared
+        target policy ``policy`` (None: the behaviour's). Returns the GVF index."""
         if not isinstance(scaled, (bool, np.bool_)):
             raise TypeError(f"Horde.add_sensor: scaled must be True or False, got {scaled!r}")
-        return self._add("scaled_sensor" if scaled else "sensor", _index(sensor, "sensor"), "", gamma, float(lambda_))
+        return self._add("scaled_sensor" if scaled else "sensor", _index(sensor, "sensor"), "", gamma, float(lambda_),
+                         _policy(policy))
 
-    def add_feature(self, feature: int, *, gamma: Union[float, str], lambda_: float) -> int:
+    def add_feature(self, feature: int, *, gamma: Union[float, str], lambda_: float,
+                    policy: Optional[str] = None) -> int:
         """Predict phi(feature), one component of the feature vector. Returns the GVF index."""
-        return self._add("feature", _index(feature, "feature"), "", gamma, float(lambda_))
+        return self._add("feature", _index(feature, "feature"), "", gamma, float(lambda_), _policy(policy))
 
-    def add_signal(self, signal: str, *, gamma: Union[float, str], lambda_: float) -> int:
+    def add_signal(self, signal: str, *, gamma: Union[float, str], lambda_: float,
+                   policy: Optional[str] = None) -> int:
         """Predict a declared signal (for example the paper's motor power). Returns the GVF index."""
-        return self._add("signal", 0, str(signal), gamma, float(lambda_))
+        return self._add("signal", 0, str(signal), gamma, float(lambda_), _policy(policy))
+
+    def make_bank(self, dtype=np.float32, *, alpha: float, learner: str = "td", **options):
+        """A learner bank for these questions (float32 or float64): their trace groups and group_of, with
+        step size ``alpha``, by ``learner`` (see :func:`nexting.LearnerBank` for it and ``options``)."""
+        from . import LearnerBank  # the package imports this module first
+
+        if len(self) == 0:
+            raise ValueError("horde: add questions before making a bank")
+        return LearnerBank(self.feature_dimension, self.trace_groups, self.group_of, alpha=alpha, learner=learner,
+                           dtype=dtype, **options)
 
     # --- learning ------------------------------------------------------------------------------------
     def observation_rows(self, sensors, *, signals: Optional[Mapping[str, Source]] = None,
-                         gammas: Optional[Mapping[str, Source]] = None) -> np.ndarray:
-        """The rows the C++ horde reads: [sensors | signals | gamma values], T x (d + s + g) float64.
+                         gammas: Optional[Mapping[str, Source]] = None,
+                         policies: Optional[Mapping[str, Source]] = None,
+                         behaviour: Optional[Source] = None, need_policies: bool = True) -> np.ndarray:
+        """The rows the C++ horde reads: [sensors | signals | gamma values | policies | behaviour],
+        T x (d + s + g + p + (1 if p)) float64.
 
         ``sensors`` is used in place when it is already a C-contiguous float64 array and the horde has no
-        signals or gamma functions; otherwise it is copied once.
+        signals, gamma functions or policies; otherwise it is copied once. With ``need_policies=False``
+        (for cumulants, which do not read them) missing policy and behaviour values are filled with 1.
         """
         x = _numbers(sensors, "sensors")
         if x.ndim == 1:
@@ -81,7 +115,7 @@ class Horde(_Horde):
             raise ValueError(
                 f"sensors must be a T x {self.sensor_count} array (one row per observation), got shape {x.shape}"
             )
-        if not self._signal_sources and not self._gamma_sources:
+        if not self._signal_sources and not self._gamma_sources and not self._policy_sources:
             return np.ascontiguousarray(x, dtype=np.float64)
         columns = [np.asarray(x, dtype=np.float64)]
         for kind, sources, given in (("signal", self._signal_sources, signals),
@@ -101,26 +135,50 @@ class Horde(_Horde):
                     raise ValueError(f"{kind} {name!r} has {values.shape[0]} values, expected one per "
                                      f"observation row ({x.shape[0]})")
                 columns.append(values[:, np.newaxis])
+        if self._policy_sources:
+            given = dict(policies or {})
+            unknown = set(given) - set(self._policy_sources)
+            if unknown:
+                raise ValueError(f"no target policy named {sorted(unknown)!r} (declared: {sorted(self._policy_sources)!r})")
+            named = [(f"target policy {name!r}", given.get(name, default))
+                     for name, default in self._policy_sources.items()]
+            for what, source in named + [("behaviour", behaviour)]:
+                if source is None and need_policies:
+                    raise ValueError(f"{what} has no values: pass it in " +
+                                     ("policies=" if what != "behaviour" else "behaviour=") +
+                                     " (pi or mu of the action taken, one value per row, or a function of the rows)")
+                columns.append(_per_row(source, x, what)[:, np.newaxis])
         return np.ascontiguousarray(np.concatenate(columns, axis=1))
 
     def run(self, bank, sensors, phis, *, signals: Optional[Mapping[str, Source]] = None,
-            gammas: Optional[Mapping[str, Source]] = None, record=None, td_errors: bool = False):
+            gammas: Optional[Mapping[str, Source]] = None, policies: Optional[Mapping[str, Source]] = None,
+            behaviour: Optional[Source] = None, record=None, td_errors: bool = False):
         """T learning steps of every question, looped in C++ without the GIL.
 
         ``sensors``: (T+1) x d observations and ``phis``: (T+1) x k their active feature indices (rows
         0 ... T). Step t learns from phi_t to phi_{t+1} with the cumulants and gammas of row t+1. Returns
         the predictions after each step, T x len(record) (row t is v_{t+1}, as ``bank.predictions``
         after step t); with ``td_errors=True`` also the TD errors, as a tuple. ``record`` chooses the
-        GVFs (default all). All input is checked first: on error the bank is unchanged.
+        GVFs (default all). Off-policy, ``policies`` and ``behaviour`` give pi(a_t|s_t) and mu(a_t|s_t) per
+        row (see the class). ``bank`` is any learner bank made for this horde (``make_bank``). All input is
+        checked first: on error the bank is unchanged.
         """
-        rows = self.observation_rows(sensors, signals=signals, gammas=gammas)
+        rows = self.observation_rows(sensors, signals=signals, gammas=gammas, policies=policies, behaviour=behaviour)
         return self._run(bank, rows, phis, record, bool(td_errors))
+
+    def rhos(self, sensors, phis, *, policies: Optional[Mapping[str, Source]] = None,
+             behaviour: Optional[Source] = None, signals: Optional[Mapping[str, Source]] = None,
+             gammas: Optional[Mapping[str, Source]] = None) -> np.ndarray:
+        """rho_t = pi(a_t|s_t) / mu(a_t|s_t) of every trace group for steps 0 ... T-1 (1 for the on-policy
+        groups): T x group_count, exactly as ``run`` feeds the bank (for ``bank.run(..., rhos=)``)."""
+        rows = self.observation_rows(sensors, signals=signals, gammas=gammas, policies=policies, behaviour=behaviour)
+        return self._rhos_batch(rows, phis)
 
     def cumulants(self, sensors, phis, *, signals: Optional[Mapping[str, Source]] = None,
                   gammas: Optional[Mapping[str, Source]] = None):
         """(cumulants, next_gammas) for rows 1 ... T: T x P values r_{t+1} and T x group_count values
         gamma_{t+1}, exactly as ``run`` feeds the bank (for returns and offline evaluation)."""
-        rows = self.observation_rows(sensors, signals=signals, gammas=gammas)
+        rows = self.observation_rows(sensors, signals=signals, gammas=gammas, need_policies=False)
         return self._evaluate_batch(rows, phis)
 
     def evaluate(self, sensors, phi_next, *, signals: Optional[Mapping[str, float]] = None,
@@ -129,13 +187,13 @@ class Horde(_Horde):
         step loop: ``bank.step(phi, phi_next, *horde.evaluate(x_next, phi_next))``."""
         wrap = lambda d: None if d is None else {k: np.atleast_1d(v) for k, v in d.items()}  # noqa: E731
         rows = self.observation_rows(np.asarray(sensors, dtype=np.float64).reshape(1, -1),
-                                     signals=wrap(signals), gammas=wrap(gammas))
+                                     signals=wrap(signals), gammas=wrap(gammas), need_policies=False)
         return self._evaluate(rows[0], phi_next)
 
     def __repr__(self) -> str:
         return (f"Horde(questions={len(self)}, sensors={self.sensor_count}, features={self.feature_dimension}, "
                 f"trace_groups={len(self.trace_groups)}, signals={list(self.signals)}, "
-                f"gamma_functions={list(self.gamma_functions)})")
+                f"gamma_functions={list(self.gamma_functions)}, policies={list(self.policies)})")
 
 
 def _sources(declared) -> dict:
@@ -150,7 +208,36 @@ def _sources(declared) -> dict:
                 raise TypeError(f"{name!r}: a declared source must be a function of the sensor rows (or None)")
             out[str(name)] = source
         return out
-    return {str(name): None for name in declared}
+    names = [str(name) for name in declared]
+    for name in names:
+        if names.count(name) > 1:
+            raise ValueError(f"Horde: the name {name!r} appears twice")
+    return {name: None for name in names}
+
+
+def _policy(policy) -> str:
+    if policy is None:
+        return ""
+    if not isinstance(policy, str):
+        raise TypeError(f"Horde: policy must be a declared target policy's name or None, got {type(policy).__name__}")
+    if not policy:
+        raise ValueError("Horde: a target policy's name must not be empty (None: the behaviour's own)")
+    return policy
+
+
+def _per_row(source, x: np.ndarray, what: str) -> np.ndarray:
+    """A policy's or the behaviour's probabilities, one per row of x; T values for T + 1 rows get a last
+    row of 1 (never used: no step leaves the last row). None (not needed) is all 1."""
+    if source is None:
+        return np.ones(x.shape[0])
+    values = source(x) if callable(source) else source
+    values = _numbers(values, what).astype(np.float64).reshape(-1)
+    if values.shape[0] == x.shape[0] - 1:
+        values = np.append(values, 1.0)
+    if values.shape[0] != x.shape[0]:
+        raise ValueError(f"{what} has {values.shape[0]} values, expected one per observation row ({x.shape[0]}) "
+                         f"or one per step ({x.shape[0] - 1})")
+    return values
 
 
 def _numbers(values, what: str) -> np.ndarray:

@@ -1,14 +1,25 @@
 // nexting.Horde's C++ part (horde.hpp), bound.
 #include "horde.hpp"
+#include "nexting/learn/gtd_lambda.hpp"
+#include "nexting/learn/replacing_td_lambda.hpp"
+#include "nexting/learn/tdc.hpp"
+#include "nexting/learn/true_online_td_lambda.hpp"
 
 namespace nexting::python {
 
 namespace {
 
-template <class Scalar>
-py_bank<Scalar>* as_bank(const py::object& bank) {
-  if (py::isinstance<py_bank<Scalar>>(bank)) return &bank.cast<py_bank<Scalar>&>();
-  return nullptr;
+/// Horde.run with whichever learner bank it is given: the first of the bank types that it is.
+template <class Bank, class... Others>
+py::object run_with(const py_horde& h, const py::object& bank, const py::handle& rows, const py::handle& phis,
+                    const py::object& record, bool td_errors) {
+  if (py::isinstance<Bank>(bank)) return h.run(bank.cast<Bank&>(), rows, phis, record, td_errors);
+  if constexpr (sizeof...(Others) > 0) {
+    return run_with<Others...>(h, bank, rows, phis, record, td_errors);
+  } else {
+    throw py::type_error("Horde.run: bank must be a LearnerBank (of any learner), got " +
+                         py::str(py::type::of(bank).attr("__name__")).cast<std::string>());
+  }
 }
 
 }  // namespace
@@ -16,13 +27,14 @@ py_bank<Scalar>* as_bank(const py::object& bank) {
 void bind_horde(py::module_& m) {
   py::class_<py_horde>(m, "_Horde", "The C++ part of nexting.Horde; use that class.")
       .def(py::init([](count sensors, count features, std::vector<std::string> signals,
-                       std::vector<std::string> gamma_functions) {
-             return std::make_unique<py_horde>(sensors, features, std::move(signals), std::move(gamma_functions));
+                       std::vector<std::string> gamma_functions, std::vector<std::string> policies) {
+             return std::make_unique<py_horde>(sensors, features, std::move(signals), std::move(gamma_functions),
+                                               std::move(policies));
            }),
            py::arg("sensor_count"), py::arg("feature_dimension"), py::arg("signals"),
-           py::arg("gamma_functions"))
+           py::arg("gamma_functions"), py::arg("policies") = std::vector<std::string>{})
       .def("_add", &py_horde::add, py::arg("kind"), py::arg("target"), py::arg("signal"), py::arg("gamma"),
-           py::arg("lambda_"))
+           py::arg("lambda_"), py::arg("policy") = std::string{})
       .def("make_bank",
            [](const py_horde& h, const py::object& dtype, double alpha, double renormalise_below, double trace_floor) {
              const py::dtype d = py::dtype::from_args(dtype);
@@ -39,11 +51,14 @@ void bind_horde(py::module_& m) {
           "_run",
           [](const py_horde& h, const py::object& bank, const py::handle& rows, const py::handle& phis,
              const py::object& record, bool td_errors) {
-            if (auto* b = as_bank<float>(bank)) return h.run(*b, rows, phis, record, td_errors);
-            if (auto* b = as_bank<double>(bank)) return h.run(*b, rows, phis, record, td_errors);
-            throw py::type_error("Horde.run: bank must be a LearnerBankFloat32 or LearnerBankFloat64");
+            return run_with<py_bank<float>, py_bank<double>, py_bank<float, replacing_td_lambda>,
+                            py_bank<double, replacing_td_lambda>, py_bank<float, true_online_td_lambda>,
+                            py_bank<double, true_online_td_lambda>, py_bank<float, gtd_lambda>,
+                            py_bank<double, gtd_lambda>, py_bank<float, tdc>, py_bank<double, tdc>>(
+                h, bank, rows, phis, record, td_errors);
           },
           py::arg("bank"), py::arg("rows"), py::arg("phis"), py::arg("record"), py::arg("td_errors"))
+      .def("_rhos_batch", &py_horde::rhos_batch, py::arg("rows"), py::arg("phis"))
       .def("__len__", &py_horde::size)
       .def_property_readonly("size", &py_horde::size, "P, the number of questions.")
       .def_property_readonly("sensor_count", &py_horde::sensor_count, "d, the sensors of an observation.")
@@ -51,6 +66,7 @@ void bind_horde(py::module_& m) {
       .def_property_readonly("signals", &py_horde::signals, "The names of the extra cumulant signals.")
       .def_property_readonly("gamma_functions", &py_horde::gamma_functions,
                              "The names of the state-dependent gammas.")
+      .def_property_readonly("policies", &py_horde::policies, "The names of the target policies.")
       .def_property_readonly("trace_groups", &py_horde::trace_groups,
                              "The distinct traces the questions need (TraceGroup list).")
       .def_property_readonly(
@@ -73,12 +89,13 @@ void bind_horde(py::module_& m) {
               else
                 d["gamma"] = q.gamma_function;
               d["lambda_"] = q.lambda;
+              d["policy"] = q.policy.empty() ? py::object(py::none()) : py::object(py::str(q.policy));
               out.append(d);
             }
             return out;
           },
           "Every question as a dict: kind ('sensor', 'scaled_sensor', 'feature' or 'signal'), target, gamma (a number or a "
-          "gamma function's name) and lambda_.");
+          "gamma function's name), lambda_ and policy (a target policy's name, or None on-policy).");
 }
 
 }  // namespace nexting::python

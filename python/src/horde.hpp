@@ -1,6 +1,8 @@
 #pragma once
-// GVF questions made at runtime, for Python: a C++ horde whose cumulants and state-dependent γ read
-// columns of one observation row. The row is [sensors (d) | named signals | named gamma values]; the
+// GVF questions made at runtime, for Python: a C++ horde whose cumulants, state-dependent γ and target
+// policies read columns of one observation row. The row is [sensors (d) | named signals | named gamma
+// values | named target policies' π(a_t|s_t) | the behaviour's μ(a_t|s_t)], the last two only when target
+// policies are declared; the
 // Python Horde class (nexting/horde.py) builds it from arrays or vectorised functions, once per batch,
 // so no Python code runs per GVF or per step. A sensor question predicts the reading as given, or
 // (scaled) as a pipeline's tile coder scaled it to [0, 1].
@@ -22,13 +24,29 @@ struct column_gamma {
   double operator()(const observation& next) const { return next.sensor(column); }
 };
 
+/// π(a_t|s_t) read from a column of row t: the probability that the target policy had of taking the
+/// action that the behaviour took there.
+struct column_policy {
+  std::size_t column = 0;
+  double operator()(const observation& now, std::size_t /*action*/) const { return now.sensor(column); }
+};
+using named_policy = target_policy<column_policy>;
+
 using constant_sensor = gvf<sensor_cumulant>;
 using constant_scaled = gvf<scaled_sensor_cumulant>;
 using constant_feature = gvf<feature_cumulant>;
 using state_sensor = gvf<sensor_cumulant, state_gamma<column_gamma>>;
 using state_scaled = gvf<scaled_sensor_cumulant, state_gamma<column_gamma>>;
 using state_feature = gvf<feature_cumulant, state_gamma<column_gamma>>;
-using runtime_horde = horde<constant_sensor, constant_scaled, constant_feature, state_sensor, state_scaled, state_feature>;
+using off_constant_sensor = gvf<sensor_cumulant, constant_gamma, named_policy>;
+using off_constant_scaled = gvf<scaled_sensor_cumulant, constant_gamma, named_policy>;
+using off_constant_feature = gvf<feature_cumulant, constant_gamma, named_policy>;
+using off_state_sensor = gvf<sensor_cumulant, state_gamma<column_gamma>, named_policy>;
+using off_state_scaled = gvf<scaled_sensor_cumulant, state_gamma<column_gamma>, named_policy>;
+using off_state_feature = gvf<feature_cumulant, state_gamma<column_gamma>, named_policy>;
+using runtime_horde = horde<constant_sensor, constant_scaled, constant_feature, state_sensor, state_scaled, state_feature,
+                            off_constant_sensor, off_constant_scaled, off_constant_feature, off_state_sensor,
+                            off_state_scaled, off_state_feature>;
 
 struct question_info {
   std::string kind;  // "sensor", "feature" or "signal"
@@ -37,23 +55,27 @@ struct question_info {
   std::optional<double> gamma;    // constant γ, or
   std::string gamma_function;     // the name of a state-dependent γ
   double lambda = 0.0;
+  std::string policy;             // the target policy's name; empty: on-policy
 };
 
 class py_horde {
  public:
   py_horde(std::size_t sensor_count, std::size_t feature_dimension, std::vector<std::string> signals,
-           std::vector<std::string> gamma_functions)
+           std::vector<std::string> gamma_functions, std::vector<std::string> policies = {})
       : sensors_(sensor_count),
         signals_(std::move(signals)),
         gamma_functions_(std::move(gamma_functions)),
-        horde_(sensor_count + signals_.size() + gamma_functions_.size(), feature_dimension) {
+        policies_(std::move(policies)),
+        horde_(sensor_count + signals_.size() + gamma_functions_.size() + policies_.size() + (policies_.empty() ? 0 : 1),
+               feature_dimension) {
     detail::require(sensor_count > 0, "Horde: sensor_count must be > 0");
     check_names(signals_, "signal");
     check_names(gamma_functions_, "gamma function");
+    check_names(policies_, "target policy");
   }
 
   std::size_t add(const std::string& kind, std::size_t target, const std::string& signal, const py::object& gamma,
-                  double lambda) {
+                  double lambda, const std::string& policy = {}) {
     // Python values are read with the GIL; the lock is then taken without it, so that a batch running
     // in another thread never stalls the interpreter.
     const bool named_gamma = py::isinstance<py::str>(gamma);
@@ -61,12 +83,15 @@ class py_horde {
       throw py::type_error("Horde: gamma must be a number in [0, 1] or the name of a gamma function");
     const std::string gamma_name = named_gamma ? gamma.cast<std::string>() : std::string();
     const double gamma_value = named_gamma ? 0.0 : gamma.cast<double>();
-    return without_gil(busy_, [&] { return add_locked(kind, target, signal, named_gamma, gamma_name, gamma_value, lambda); });
+    return without_gil(busy_, [&] {
+      return add_locked(kind, target, signal, named_gamma, gamma_name, gamma_value, lambda, policy);
+    });
   }
 
   std::size_t add_locked(const std::string& kind, std::size_t target, const std::string& signal, bool named_gamma,
-                         const std::string& gamma_name, double gamma_value, double lambda) {
-    question_info info{kind, target, signal, std::nullopt, {}, lambda};
+                         const std::string& gamma_name, double gamma_value, double lambda,
+                         const std::string& policy) {
+    question_info info{kind, target, signal, std::nullopt, {}, lambda, policy};
     std::size_t column = target, index = 0;
     detail::require(kind == "sensor" || kind == "scaled_sensor" || kind == "feature" || kind == "signal",
                     "Horde: no question kind '", kind, "'");
@@ -74,25 +99,27 @@ class py_horde {
     if (kind == "signal") column = sensors_ + find(signals_, signal, "signal");
     if (kind == "sensor" || scaled)
       detail::require(target < sensors_, "Horde: sensor ", target, " is out of range for ", sensors_, " sensors");
+    std::optional<named_policy> target_policy;
+    if (!policy.empty())
+      target_policy = named_policy{policy, {policy_column() + find(policies_, policy, "target policy")}};
+    // The question with this cumulant and γ, on-policy or under its target policy.
+    const auto add = [&](auto cumulant, auto gamma) {
+      if (target_policy) return horde_.add(gvf<decltype(cumulant), decltype(gamma), named_policy>{cumulant, gamma, lambda, *target_policy});
+      return horde_.add(gvf<decltype(cumulant), decltype(gamma)>{cumulant, gamma, lambda});
+    };
+    const auto add_cumulant = [&](auto gamma) {
+      if (kind == "feature") return add(feature_cumulant{target}, gamma);
+      if (scaled) return add(scaled_sensor_cumulant{column}, gamma);
+      return add(sensor_cumulant{column}, gamma);
+    };
     if (named_gamma) {
       info.gamma_function = gamma_name;
       const std::size_t gamma_column =
           sensors_ + signals_.size() + find(gamma_functions_, info.gamma_function, "gamma function");
-      const state_gamma<column_gamma> g{info.gamma_function, {gamma_column}};
-      if (kind == "feature")
-        index = horde_.add(state_feature{{target}, g, lambda});
-      else if (scaled)
-        index = horde_.add(state_scaled{{column}, g, lambda});
-      else
-        index = horde_.add(state_sensor{{column}, g, lambda});
+      index = add_cumulant(state_gamma<column_gamma>{info.gamma_function, {gamma_column}});
     } else {
       info.gamma = gamma_value;
-      if (kind == "feature")
-        index = horde_.add(constant_feature{{target}, {*info.gamma}, lambda});
-      else if (scaled)
-        index = horde_.add(constant_scaled{{column}, {*info.gamma}, lambda});
-      else
-        index = horde_.add(constant_sensor{{column}, {*info.gamma}, lambda});
+      index = add_cumulant(constant_gamma{gamma_value});
     }
     questions_.push_back(info);
     return index;
@@ -147,11 +174,34 @@ class py_horde {
     return py::make_tuple(cumulants, gammas);
   }
 
+  /// ρ_t = π(a_t|s_t)/μ(a_t|s_t) of every trace group for rows 0..T-1 of a batch (1 on-policy): T x G.
+  py::array_t<double> rhos_batch(const py::handle& rows, const py::handle& phis) const {
+    const batch b = check_batch(rows, phis);
+    const std::size_t groups = without_gil(busy_, [&] { return horde_.trace_groups().size(); });
+    py::array_t<double> out({static_cast<py::ssize_t>(b.steps), static_cast<py::ssize_t>(groups)});
+    double* o = out.mutable_data();
+    {
+      py::gil_scoped_release release;
+      std::lock_guard<std::mutex> lock(busy_);
+      require_unchanged(horde_.size(), groups);
+      sparse_features phi(horde_.feature_dimension());
+      Eigen::VectorXd rhos = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(groups));
+      for (std::size_t t = 0; t < b.steps; ++t) {
+        b.phis.row(t, phi);
+        if (horde_.off_policy())
+          horde_.evaluate_rhos(observation{b.row(t), phi},
+                               behaviour_action{0, b.rows.data()[t * b.width + behaviour_column()]}, rhos);
+        std::copy(rhos.data(), rhos.data() + rhos.size(), o + t * groups);
+      }
+    }
+    return out;
+  }
+
   /// T steps of the bank over rows and their φ: the rows and φ are checked first, then the bank is lent to
   /// a pipeline over these questions (which checks that the bank fits them) for the batch, and given back.
-  template <class Scalar>
-  py::object run(py_bank<Scalar>& bank, const py::handle& rows, const py::handle& phis, const py::object& record,
-                 bool td_errors) const {
+  template <class Scalar, class Learner>
+  py::object run(py_bank<Scalar, Learner>& bank, const py::handle& rows, const py::handle& phis,
+                 const py::object& record, bool td_errors) const {
     const std::size_t p = size();
     const batch b = check_batch(rows, phis);
     if constexpr (sizeof(Scalar) < sizeof(double))  // a value finite in double may not be in float
@@ -162,7 +212,7 @@ class py_horde {
     without_gil(bank.busy, [&] {
       std::lock_guard<std::mutex> lock(busy_);
       require_unchanged(p, horde_.trace_groups().size());
-      using lent_pipeline = pipeline<features_given, runtime_horde, learner_bank<Scalar>>;
+      using lent_pipeline = pipeline<features_given, runtime_horde, learner_bank<Scalar, Learner>>;
       std::optional<lent_pipeline> lent;
       try {
         lent.emplace(features_given(horde_.feature_dimension()), horde_, std::move(bank.bank));
@@ -174,14 +224,18 @@ class py_horde {
       }
       struct give_back {  // whatever happens, the bank goes home (its buffers, and the numpy views on them, with it)
         std::optional<lent_pipeline>& lent;
-        learner_bank<Scalar>& home;
+        learner_bank<Scalar, Learner>& home;
         ~give_back() { home = std::move(*lent).take_learner(); }
       } returned{lent, bank.bank};
       b.phis.row(0, bank.phi);
       lent->start(b.row(0), bank.phi);
+      const bool off_policy = horde_.off_policy();
       for (std::size_t t = 0; t < b.steps; ++t) {
         b.phis.row(t + 1, bank.phi);
-        lent->step(b.row(t + 1), bank.phi);
+        if (off_policy)  // μ(a_t|s_t) from row t; the action's index is in the policies' columns
+          lent->step(b.row(t + 1), bank.phi, behaviour_action{0, b.rows.data()[t * b.width + behaviour_column()]});
+        else
+          lent->step(b.row(t + 1), bank.phi);
         result.store(t, lent->learner());
       }
     });
@@ -202,6 +256,7 @@ class py_horde {
   std::size_t width() const { return horde_.sensor_count(); }
   const std::vector<std::string>& signals() const { return signals_; }
   const std::vector<std::string>& gamma_functions() const { return gamma_functions_; }
+  const std::vector<std::string>& policies() const { return policies_; }
 
  private:
   /// Under the lock, before the first step: a question added by another thread since the call began
@@ -240,19 +295,31 @@ class py_horde {
   std::string column_name(std::size_t c) const {
     if (c < sensors_) return "sensor " + std::to_string(c);
     if (c < sensors_ + signals_.size()) return "signal '" + signals_[c - sensors_] + "'";
-    return "gamma function '" + gamma_functions_[c - sensors_ - signals_.size()] + "'";
+    if (c < policy_column()) return "gamma function '" + gamma_functions_[c - sensors_ - signals_.size()] + "'";
+    if (c < behaviour_column()) return "target policy '" + policies_[c - policy_column()] + "'";
+    return "the behaviour's probability";
   }
+  /// Where the target policies' columns start, and the behaviour's μ column (when there are policies).
+  std::size_t policy_column() const { return sensors_ + signals_.size() + gamma_functions_.size(); }
+  std::size_t behaviour_column() const { return policy_column() + policies_.size(); }
 
-  /// Every value finite and every gamma value in [0, 1] (gammas only from row first_gamma_row on: row 0's
-  /// γ is never used), else ValueError naming the row and the sensor, signal or gamma function.
+  /// Every value finite, every gamma value in [0, 1] (only from row first_gamma_row on: row 0's γ is never
+  /// used), every target policy's probability in [0, 1] and the behaviour's in (0, 1], else ValueError
+  /// naming the row and the column.
   void check_rows(const double* rows, std::size_t count, std::size_t first_gamma_row) const {
     const std::size_t first_gamma = sensors_ + signals_.size();
     for (std::size_t t = 0; t < count; ++t)
       for (std::size_t c = 0; c < width(); ++c) {
         const double x = rows[t * width() + c];
         detail::require(std::isfinite(x), column_name(c), " is not finite at row ", t, " (", x, ")");
-        if (c >= first_gamma && t >= first_gamma_row)
+        if (c >= first_gamma && c < policy_column() && t >= first_gamma_row)
           detail::require(x >= 0.0 && x <= 1.0, column_name(c), " is ", x, " at row ", t, "; it must be in [0, 1]");
+        if (c >= policy_column() && c < behaviour_column())
+          detail::require(x >= 0.0 && x <= 1.0, column_name(c), " is ", x, " at row ", t,
+                          "; a probability must be in [0, 1]");
+        if (!policies_.empty() && c == behaviour_column())
+          detail::require(x > 0.0 && x <= 1.0, column_name(c), " is ", x, " at row ", t,
+                          "; it must be in (0, 1] (the behaviour took that action)");
       }
   }
 
@@ -274,7 +341,7 @@ class py_horde {
   }
 
   std::size_t sensors_;
-  std::vector<std::string> signals_, gamma_functions_;
+  std::vector<std::string> signals_, gamma_functions_, policies_;
   runtime_horde horde_;
   std::vector<question_info> questions_;
   mutable std::mutex busy_;

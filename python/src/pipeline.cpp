@@ -110,6 +110,8 @@ void bind_pipeline_type(py::module_& m, const char* name) {
 template <class Scalar>
 std::unique_ptr<py_pipeline<Scalar>> make_pipeline(py_tile_coder& coder, const py_horde& horde, const td_lambda& params) {
   tile_coder c = without_gil(coder.busy, [&] { return coder.coder; });
+  detail::require(horde.policies().empty(), "Pipeline: the horde declares target policies, which a Pipeline does not "
+                  "take yet; learn it with Horde.run(bank, sensors, phis, policies=..., behaviour=...)");
   runtime_horde q = horde.questions_copy();
   const std::size_t width = horde.width(), first_gamma = horde.sensor_count() + horde.signals().size();
   std::vector<std::string> names = horde.gamma_functions();

@@ -123,6 +123,24 @@ def horde_run(sensors=SENSORS, phis=PHIS, signal=SIGNAL, gamma=GAMMA_VALUES, rec
     return out, bank_state(b)
 
 
+POLICY_VALUES = np.array([0.5, 1.0, 0.25])
+BEHAVIOUR_VALUES = np.array([0.5, 0.5, 1.0])
+
+
+def off_policy_horde():
+    h = nx.Horde(3, N, policies=["p"])
+    h.add_sensor(0, gamma=0.5, lambda_=0.5, policy="p")
+    h.add_feature(3, gamma=0.9, lambda_=0.9)
+    return h
+
+
+def off_policy_run(policy=POLICY_VALUES, behaviour=BEHAVIOUR_VALUES):
+    h = off_policy_horde()
+    b = h.make_bank(alpha=0.05, dtype=np.float64, learner="gtd", beta=0.005)
+    out = h.run(b, SENSORS, PHIS, policies={"p": policy}, behaviour=behaviour)
+    return out, bank_state(b), b.secondary_weights()
+
+
 def curve():
     return nx.eval.LearningCurve([nx.eval.Discount.constant(0.5), nx.eval.Discount.state_dependent(0.9)],
                                  GROUP_OF, window=1)
@@ -214,6 +232,10 @@ SITES = [
     ("Horde.run signal", "value", SIGNAL, lambda v: horde_run(signal=v)),
     ("Horde.run gamma", "value", GAMMA_VALUES, lambda v: horde_run(gamma=v)),
     ("Horde.run record", "index", np.array([2]), lambda v: horde_run(record=v)),
+    ("Horde.run policy", "value", POLICY_VALUES, lambda v: off_policy_run(policy=v)),
+    ("Horde.run behaviour", "value", BEHAVIOUR_VALUES, lambda v: off_policy_run(behaviour=v)),
+    ("Horde.rhos behaviour", "value", BEHAVIOUR_VALUES,
+     lambda v: off_policy_horde().rhos(SENSORS, PHIS, policies={"p": POLICY_VALUES}, behaviour=v)),
     ("Horde.cumulants phis", "index", PHIS,
      lambda v: horde().cumulants(SENSORS, v, signals={"s": SIGNAL}, gammas={"g": GAMMA_VALUES})),
     ("Horde.evaluate phi_next", "index", PHIS[1],

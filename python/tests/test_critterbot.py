@@ -23,9 +23,9 @@ def test_the_paper_layout_and_questions():
     assert len(horde) == cb.paper_gvf_count + 1 == 2161
     assert len(horde.trace_groups) == 5  # four constant gammas and the light-saturated one
     q = horde.questions
-    assert q[cb.sensor_gvf(10, 3)] == {"kind": "sensor", "target": 10, "gamma": 0.9875, "lambda_": 0.9}
-    assert q[cb.feature_gvf(2, 1)] == {"kind": "feature", "target": int(targets[2]), "gamma": 0.8, "lambda_": 0.9}
-    assert q[cb.power_gvf] == {"kind": "signal", "target": "power", "gamma": "light-saturated", "lambda_": 0.9}
+    assert q[cb.sensor_gvf(10, 3)] == {"kind": "sensor", "target": 10, "gamma": 0.9875, "lambda_": 0.9, "policy": None}
+    assert q[cb.feature_gvf(2, 1)] == {"kind": "feature", "target": int(targets[2]), "gamma": 0.8, "lambda_": 0.9, "policy": None}
+    assert q[cb.power_gvf] == {"kind": "signal", "target": "power", "gamma": "light-saturated", "lambda_": 0.9, "policy": None}
     assert cb.sensor_names[cb.sensor_index("Light0")] == "Light0" and cb.sensor_groups["Light"] == (10, 4)
     assert cb.sensor_limits.shape == (53, 2) and not cb.sensor_limits.flags.writeable
 

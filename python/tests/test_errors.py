@@ -183,7 +183,7 @@ def test_horde_rejects_bad_questions_and_batches():
     other = nx.LearnerBank(c.dimension, [nx.TraceGroup(0.9, 0.5)], [0, 0], alpha=0.1)
     with pytest.raises(ValueError, match="Horde.run: the bank does not fit this horde: it has 1 trace groups, the questions 2"):
         h.run(other, x, phis, gammas={"g": g})
-    with pytest.raises(TypeError, match="LearnerBankFloat32"):
+    with pytest.raises(TypeError, match="bank must be a LearnerBank .*got str"):
         h.run("bank", x, phis, gammas={"g": g})
     assert_unchanged(bank, before)
 

@@ -133,12 +133,13 @@ def test_learner_errors_name_what_is_wrong_and_change_nothing():
     td = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02)
     with pytest.raises(ValueError, match="learner or parameters"):
         td.restore_state(before)
-    # a Horde runs TD(lambda) banks only: another learner's bank is refused by type
+    # a Horde runs a bank of any learner; what is not a bank is refused by type, naming it
     horde = nx.Horde(3, n)
     horde.add_sensor(0, gamma=0.9, lambda_=0.9)
     gtd = nx.LearnerBank(n, [nx.TraceGroup(0.9, 0.9)], [0], alpha=0.02, beta=0.002, learner="gtd")
-    with pytest.raises(TypeError):
-        horde.run(gtd, np.zeros((3, 3)), phis[:3])
-    assert gtd.steps == 0
+    with pytest.raises(TypeError, match="bank must be a LearnerBank .*got list"):
+        horde.run([gtd], np.zeros((3, 3)), phis[:3])
+    assert horde.run(gtd, np.zeros((3, 3)), phis[:3]).shape == (2, 1)
+    assert gtd.steps == 2
     with pytest.raises(TypeError, match="learner must be a name"):
         nx.LearnerBank(n, GROUPS, group_of, alpha=0.1, learner=3)

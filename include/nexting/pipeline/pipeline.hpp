@@ -131,6 +131,17 @@ class pipeline {
     scaled_next_ = x_next;
     learn(x_next, false, false);
   }
+  /// Off-policy, with features computed elsewhere: as step(x, taken), with φ_{t+1} given.
+  void step(const Eigen::Ref<const Eigen::VectorXd>& x_next, const sparse_features& phi_next,
+            const behaviour_action& taken) {
+    require(started_, "pipeline: call start(x_0) with the first observation before step()");
+    check_observation(x_next, "x_{t+1}");
+    check_features(phi_next, "phi_{t+1}");
+    questions_.evaluate_rhos(observation{x_, scaled_, phi_}, taken, rhos_);
+    phi_next_ = phi_next;
+    scaled_next_ = x_next;
+    learn(x_next, false, true);
+  }
 
   /// Zero weights and traces, and no current observation: start() comes next.
   void reset() {

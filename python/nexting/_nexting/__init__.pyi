@@ -1660,15 +1660,17 @@ class _Horde:
     """
     The C++ part of nexting.Horde; use that class.
     """
-    def __init__(self, sensor_count: int, feature_dimension: int, signals: collections.abc.Sequence[str], gamma_functions: collections.abc.Sequence[str]) -> None:
+    def __init__(self, sensor_count: int, feature_dimension: int, signals: collections.abc.Sequence[str], gamma_functions: collections.abc.Sequence[str], policies: collections.abc.Sequence[str] = []) -> None:
         ...
     def __len__(self) -> int:
         ...
-    def _add(self, kind: str, target: typing.SupportsInt | typing.SupportsIndex, signal: str, gamma: typing.Any, lambda_: typing.SupportsFloat | typing.SupportsIndex) -> int:
+    def _add(self, kind: str, target: typing.SupportsInt | typing.SupportsIndex, signal: str, gamma: typing.Any, lambda_: typing.SupportsFloat | typing.SupportsIndex, policy: str = '') -> int:
         ...
     def _evaluate(self, row: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike) -> tuple:
         ...
     def _evaluate_batch(self, rows: numpy.typing.ArrayLike, phis: numpy.typing.ArrayLike) -> tuple:
+        ...
+    def _rhos_batch(self, rows: numpy.typing.ArrayLike, phis: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
         ...
     def _run(self, bank: typing.Any, rows: numpy.typing.ArrayLike, phis: numpy.typing.ArrayLike, record: numpy.typing.ArrayLike, td_errors: bool) -> typing.Any:
         ...
@@ -1692,9 +1694,14 @@ class _Horde:
         The trace group of each question.
         """
     @property
+    def policies(self) -> list[str]:
+        """
+        The names of the target policies.
+        """
+    @property
     def questions(self) -> list:
         """
-        Every question as a dict: kind ('sensor', 'scaled_sensor', 'feature' or 'signal'), target, gamma (a number or a gamma function's name) and lambda_.
+        Every question as a dict: kind ('sensor', 'scaled_sensor', 'feature' or 'signal'), target, gamma (a number or a gamma function's name), lambda_ and policy (a target policy's name, or None on-policy).
         """
     @property
     def sensor_count(self) -> int:
