@@ -5,7 +5,8 @@
 A point wanders on a ring, moved each step by one of two actions chosen at random (the behaviour,
 mu = 1/2 each). The question is off-policy: the discounted sum of its position's height if it *always
 went clockwise* from now on (gamma = 0.9). GTD(lambda) and off-policy TD(lambda) learn it from the one
-stream, each step weighted by rho = pi(a|s) / mu(a|s) (2 for clockwise, 0 otherwise), and are compared with
+stream (a Horde whose question names its target policy), each step weighted by rho = pi(a|s) / mu(a|s)
+(2 for clockwise, 0 otherwise), and are compared with
 the truth: the average return of roll-outs of the target policy from the same states. lambda is 0.5: the
 trace multiplies by rho gamma lambda each step, and with E[rho^2] = 2 a lambda of 0.9 gives it unbounded
 variance, under which both learners diverge (the textbook equations do too).
@@ -48,14 +49,19 @@ def main():
         x[t + 1] = (x[t] + (STEP if a == 0 else -STEP) + rng.normal(0, NOISE)) % 1.0
     coder = nx.TileCoder([(0.0, 1.0)], [nx.strip(20, 8, [0])], seed=1)
     phis = coder.encode_batch(x[:, None])
-    cumulants = height(x[1:])[:, None]
-    rhos = np.where(actions == 0, 2.0, 0.0)[:, None]  # pi(clockwise) = 1, mu = 1/2
+
+    # The question: the height under the target policy "clockwise", pi(clockwise) = 1, pi(anticlockwise) = 0.
+    horde = nx.Horde(1, coder.dimension, signals={"height": lambda rows: height(rows[:, 0])},
+                     policies=["clockwise"])
+    horde.add_signal("height", gamma=GAMMA, lambda_=0.5, policy="clockwise")
+    pi = np.where(actions == 0, 1.0, 0.0)  # of the action taken at each step
+    mu = np.full(args.steps, 0.5)
 
     alpha = 0.1 / coder.active_count
-    group = [nx.TraceGroup(0.5, GAMMA)]
-    learners = {"GTD(lambda)": nx.LearnerBank(coder.dimension, group, [0], alpha=alpha, learner="gtd", beta=alpha / 10),
-                "off-policy TD(lambda)": nx.LearnerBank(coder.dimension, group, [0], alpha=alpha)}
-    predictions = {name: bank.run(phis, cumulants, rhos=rhos)[:, 0] for name, bank in learners.items()}
+    learners = {"GTD(lambda)": horde.make_bank(alpha=alpha, learner="gtd", beta=alpha / 10),
+                "off-policy TD(lambda)": horde.make_bank(alpha=alpha)}
+    predictions = {name: horde.run(bank, x[:, None], phis, policies={"clockwise": pi}, behaviour=mu)[:, 0]
+                   for name, bank in learners.items()}
 
     # The truth at 300 sampled times of the last quarter; predictions[t] is v_{t+1}, the value at x[t + 1].
     times = np.sort(rng.choice(np.arange(3 * args.steps // 4, args.steps), 300, replace=False))
