@@ -6,8 +6,8 @@ A point wanders on a ring, moved each step by one of two actions chosen at rando
 mu = 1/2 each). The question is off-policy: the discounted sum of its position's height if it *always
 went clockwise* from now on (gamma = 0.9). GTD(lambda) and off-policy TD(lambda) learn it from the one
 stream (a Horde whose question names its target policy), each step weighted by rho = pi(a|s) / mu(a|s)
-(2 for clockwise, 0 otherwise), and are compared with
-the truth: the average return of roll-outs of the target policy from the same states. lambda is 0.5: the
+(2 for clockwise, 0 otherwise), and are compared with the truth: the average return of roll-outs of the
+target policy from the same states. lambda is 0.5: the
 trace multiplies by rho gamma lambda each step, and with E[rho^2] = 2 a lambda of 0.9 gives it unbounded
 variance, under which both learners diverge (the textbook equations do too).
 """
