@@ -73,11 +73,15 @@ bench-python: build python
 # offline optimum with several OpenMP threads) under ThreadSanitizer (clang with LLVM's libomp and its
 # Archer tool, in build-tsan).
 SANITIZE_DIR ?= build-asan
+# -O1 with line tables (ASan's own advice): the Python module's horde.cpp compiles in 76 s instead of
+# 215 s at -O2 -g, and a report still names every frame's file and line.
+SANITIZE_OPTIMISE ?= -O1 -g1 -DNDEBUG
 TSAN_DIR ?= build-tsan
 sanitize: bootstrap sanitize-address sanitize-thread
 
 sanitize-address: bootstrap
 	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_SANITIZE=address,undefined \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(SANITIZE_OPTIMISE)" \
 	  -DNEXTING_BUILD_BENCHMARKS=OFF -DNEXTING_BUILD_PYTHON=ON -DNEXTING_HEADER_CHECKS=OFF $(CMAKE_ARGS)
 	cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	$(TEST_ENV) ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j$(JOBS) -LE install
