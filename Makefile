@@ -89,11 +89,15 @@ sanitize-address: bootstrap
 
 # Python's own allocations are not instrumented and the interpreter keeps some memory to its exit, so leak
 # checking is off; every other report (use after free, overflow, undefined behaviour) fails the run.
+# The two files that only drive the main job as a subprocess (resume, signals, --off-policy) are left
+# out here: they spent most of the suite's time under ASan, and the program's checkpoint, signal and
+# off-policy paths run under ASan in the C++ tests above (the kill tests, critterbot_nexting_*).
+SANITIZE_PYTEST_SKIP = --ignore=python/tests/test_main_job_resume.py --ignore=python/tests/test_off_policy_experiment.py
 sanitize-python:
 	$(TEST_ENV) LD_PRELOAD="$$($(CXX_FOR_SANITIZE) -print-file-name=libasan.so) $$($(CXX_FOR_SANITIZE) -print-file-name=libubsan.so)" \
 	  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	  PYTHONPATH=$(abspath $(SANITIZE_DIR))/python/site NEXTING_BUILD_DIR=$(abspath $(SANITIZE_DIR)) \
-	  $(PYTHON) -m pytest -q -p no:cacheprovider python/tests
+	  $(PYTHON) -m pytest -q -p no:cacheprovider python/tests $(SANITIZE_PYTEST_SKIP)
 
 sanitize-thread:
 	@bash scripts/bootstrap.sh clang libomp-14-dev
