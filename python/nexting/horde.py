@@ -140,13 +140,12 @@ class Horde(_Horde):
             unknown = set(given) - set(self._policy_sources)
             if unknown:
                 raise ValueError(f"no target policy named {sorted(unknown)!r} (declared: {sorted(self._policy_sources)!r})")
-            named = [(f"target policy {name!r}", given.get(name, default))
+            named = [(f"target policy {name!r}", given.get(name, default), "policies=")
                      for name, default in self._policy_sources.items()]
-            for what, source in named + [("behaviour", behaviour)]:
+            for what, source, argument in named + [("behaviour", behaviour, "behaviour=")]:
                 if source is None and need_policies:
-                    raise ValueError(f"{what} has no values: pass it in " +
-                                     ("policies=" if what != "behaviour" else "behaviour=") +
-                                     " (pi or mu of the action taken, one value per row, or a function of the rows)")
+                    raise ValueError(f"{what} has no values: pass it in {argument} (pi or mu of the action taken, "
+                                     "one value per row, or a function of the rows)")
                 columns.append(_per_row(source, x, what)[:, np.newaxis])
         return np.ascontiguousarray(np.concatenate(columns, axis=1))
 

@@ -35,16 +35,6 @@ void bind_horde(py::module_& m) {
            py::arg("gamma_functions"), py::arg("policies") = std::vector<std::string>{})
       .def("_add", &py_horde::add, py::arg("kind"), py::arg("target"), py::arg("signal"), py::arg("gamma"),
            py::arg("lambda_"), py::arg("policy") = std::string{})
-      .def("make_bank",
-           [](const py_horde& h, const py::object& dtype, double alpha, double renormalise_below, double trace_floor) {
-             const py::dtype d = py::dtype::from_args(dtype);
-             if (d.kind() == 'f' && d.itemsize() == 4) return h.make_bank<float>(alpha, renormalise_below, trace_floor);
-             if (d.kind() == 'f' && d.itemsize() == 8) return h.make_bank<double>(alpha, renormalise_below, trace_floor);
-             throw py::type_error("make_bank: dtype must be float32 or float64, got " + py::str(d).cast<std::string>());
-           },
-           py::arg("dtype") = py::dtype::of<float>(), py::kw_only(), py::arg("alpha"),
-           py::arg("renormalise_below") = 0.0, py::arg("trace_floor") = 1e-20,
-           "A learner bank for these questions (float32 or float64), with step size alpha.")
       .def("_evaluate", &py_horde::evaluate, py::arg("row"), py::arg("phi_next"))
       .def("_evaluate_batch", &py_horde::evaluate_batch, py::arg("rows"), py::arg("phis"))
       .def(

@@ -125,16 +125,6 @@ class py_horde {
     return index;
   }
 
-  template <class Scalar>
-  py::object make_bank(double alpha, double renormalise_below, double trace_floor) const {
-    td_lambda params;
-    params.alpha = alpha;
-    params.renormalise_below = renormalise_below;
-    params.trace_floor = trace_floor;
-    auto bank = without_gil(busy_, [&] { return horde_.make_bank<Scalar>(params); });
-    return py::cast(std::make_unique<py_bank<Scalar>>(std::move(bank)));
-  }
-
   /// The cumulants r_{t+1} and γ_{t+1} of every trace group for one observation row and φ_{t+1}.
   py::tuple evaluate(const py::handle& row, const py::handle& phi_next) const {
     auto x = as_array<double>(row, "observation", {static_cast<long>(width())});
@@ -186,11 +176,10 @@ class py_horde {
       require_unchanged(horde_.size(), groups);
       sparse_features phi(horde_.feature_dimension());
       Eigen::VectorXd rhos = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(groups));
+      const bool off_policy = horde_.off_policy();
       for (std::size_t t = 0; t < b.steps; ++t) {
         b.phis.row(t, phi);
-        if (horde_.off_policy())
-          horde_.evaluate_rhos(observation{b.row(t), phi},
-                               behaviour_action{0, b.rows.data()[t * b.width + behaviour_column()]}, rhos);
+        if (off_policy) horde_.evaluate_rhos(observation{b.row(t), phi}, taken_at(b, t), rhos);
         std::copy(rhos.data(), rhos.data() + rhos.size(), o + t * groups);
       }
     }
@@ -232,8 +221,8 @@ class py_horde {
       const bool off_policy = horde_.off_policy();
       for (std::size_t t = 0; t < b.steps; ++t) {
         b.phis.row(t + 1, bank.phi);
-        if (off_policy)  // μ(a_t|s_t) from row t; the action's index is in the policies' columns
-          lent->step(b.row(t + 1), bank.phi, behaviour_action{0, b.rows.data()[t * b.width + behaviour_column()]});
+        if (off_policy)
+          lent->step(b.row(t + 1), bank.phi, taken_at(b, t));
         else
           lent->step(b.row(t + 1), bank.phi);
         result.store(t, lent->learner());
@@ -298,6 +287,11 @@ class py_horde {
     if (c < policy_column()) return "gamma function '" + gamma_functions_[c - sensors_ - signals_.size()] + "'";
     if (c < behaviour_column()) return "target policy '" + policies_[c - policy_column()] + "'";
     return "the behaviour's probability";
+  }
+  /// The behaviour's step at row t: μ(a_t|s_t) from its column (the action itself is not needed: each
+  /// target policy's column already holds π of the action taken).
+  behaviour_action taken_at(const batch& b, std::size_t t) const {
+    return behaviour_action{0, b.rows.data()[t * b.width + behaviour_column()]};
   }
   /// Where the target policies' columns start, and the behaviour's μ column (when there are policies).
   std::size_t policy_column() const { return sensors_ + signals_.size() + gamma_functions_.size(); }

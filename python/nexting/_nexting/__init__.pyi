@@ -1674,10 +1674,6 @@ class _Horde:
         ...
     def _run(self, bank: typing.Any, rows: numpy.typing.ArrayLike, phis: numpy.typing.ArrayLike, record: numpy.typing.ArrayLike, td_errors: bool) -> typing.Any:
         ...
-    def make_bank(self, dtype: typing.Any = ..., *, alpha: typing.SupportsFloat | typing.SupportsIndex, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> LearnerBankFloat32 | LearnerBankFloat64:
-        """
-        A learner bank for these questions (float32 or float64), with step size alpha.
-        """
     @property
     def feature_dimension(self) -> int:
         """
