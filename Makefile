@@ -84,7 +84,7 @@ sanitize-address: bootstrap
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(SANITIZE_OPTIMISE)" \
 	  -DNEXTING_BUILD_BENCHMARKS=OFF -DNEXTING_BUILD_PYTHON=ON -DNEXTING_HEADER_CHECKS=OFF $(CMAKE_ARGS)
 	cmake --build $(SANITIZE_DIR) -j $(JOBS)
-	$(TEST_ENV) ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j$(JOBS) -LE install
+	$(TEST_ENV) ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j$(JOBS) -LE 'install|full_optimum'
 	$(MAKE) sanitize-python
 
 # Python's own allocations are not instrumented and the interpreter keeps some memory to its exit, so leak

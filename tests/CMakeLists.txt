@@ -99,7 +99,11 @@ if(TARGET critterbot_nexting)
                    -DLOG=${NEXTING_CRITTERBOT_DATA_DIR}/wandering-first-50s.crtrlog
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/e2e/malformed_log.cmake)
   set_tests_properties(critterbot_nexting_simulator critterbot_nexting_log critterbot_nexting_malformed_log
-                       critterbot_nexting_evaluation PROPERTIES LABELS e2e TIMEOUT 600)
+                       PROPERTIES LABELS e2e TIMEOUT 600)
+  # full_optimum: the paper-size offline optimum (a 6065 x 6065 factorisation) takes 27 s here but about
+  # 8 minutes under ASan and UBSan, so make sanitize-address leaves this one test out; the optimum's code
+  # runs under the sanitizers at smaller sizes in test_offline_optimum.cpp.
+  set_tests_properties(critterbot_nexting_evaluation PROPERTIES LABELS "e2e;full_optimum" TIMEOUT 600)
   # Bad arguments and bad files: a clear message and a non-zero exit status.
   add_test(NAME critterbot_nexting_bad_steps COMMAND critterbot_nexting --steps -5)
   add_test(NAME critterbot_nexting_unknown_flag COMMAND critterbot_nexting --frobnicate)
