@@ -137,8 +137,10 @@ TEST_CASE("a damaged checkpoint is refused with a clear error and changes nothin
   }
   SECTION("a wrong version, scalar type, shape or layout") {
     checkpoint_header h = expected;
-    h.version = 2;
-    refuses(checkpoint(h).serialise(), "format version 2");
+    h.version = nexting::io::checkpoint_format_version + 1;
+    refuses(checkpoint(h).serialise(), "format version " + std::to_string(h.version));
+    h.version = 1;  // before the change-following step's state was saved
+    refuses(checkpoint(h).serialise(), "format version 1; this build reads version 2");
     h = expected;
     h.scalar_bytes = 8;
     refuses(checkpoint(h).serialise(), "holds float64 weights, this run uses float32");

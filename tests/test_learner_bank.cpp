@@ -56,11 +56,12 @@ struct comparison {
   double predictions, td_errors, weights;
   std::size_t renormalised_traces;
   double synchronised_traces = 0.0;  // the worst relative error of trace(g) after synchronise()
+  std::size_t parked = 0;            // the most parked features after a step (change-following step)
 };
 
 template <class Scalar>
 comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint64_t seed, std::size_t threads = 1,
-                                  std::size_t copies = 1, std::size_t synchronise_every = 0) {
+                                  std::size_t copies = 1, std::size_t synchronise_every = 0, std::size_t jump_every = 0) {
   smooth_stream stream(seed);
   const std::size_t groups = mixed_groups.size(), p = 3 * groups * copies;
   std::vector<std::size_t> group_of(p);
@@ -78,8 +79,11 @@ comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint
   std::vector<double> r_ref(p), gammas_ref(p);
   error_tracker predictions(p), td_errors(p);
   double result_traces = 0.0;
+  std::size_t parked = 0;
   sparse_features phi(stream.dimension());
   for (std::size_t t = 0; t < steps; ++t) {
+    if (jump_every > 0 && t % jump_every == jump_every - 1)  // φ_t is not the last step's φ_{t+1}
+      for (int k = 0; k < 3; ++k) stream.advance();
     phi = stream.features();
     stream.advance();
     const auto& next = stream.sensors();
@@ -92,6 +96,7 @@ comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint
     }
     bank.step(phi, stream.features(), r, gammas);
     reference.step(phi, stream.features(), r_ref, gammas_ref);
+    parked = std::max(parked, bank.parked_features());
     for (std::size_t i = 0; i < p; ++i) {
       predictions.add(i, bank.predictions()[i], reference.predictions()[i]);
       td_errors.add(i, bank.td_errors()[i], reference.td_errors()[i]);
@@ -125,7 +130,7 @@ comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint
     }
     weights = std::max(weights, error / scale);
   }
-  return {predictions.worst_relative(), td_errors.worst_relative(), weights, bank.trace_support(3), result_traces};
+  return {predictions.worst_relative(), td_errors.worst_relative(), weights, bank.trace_support(3), result_traces, parked};
 }
 
 }  // namespace
@@ -142,6 +147,71 @@ TEMPLATE_TEST_CASE("learner_bank equals the textbook TD(lambda) over 6000 steps"
   CHECK(c.td_errors <= tolerance<TestType>::relative);
   CHECK(c.weights <= tolerance<TestType>::relative);
   CHECK(c.renormalised_traces > 0);
+}
+
+TEMPLATE_TEST_CASE("the change-following step equals the textbook TD(lambda) with rebases and jumps",
+                   "[learner_bank][reference]", float, double) {
+  td_lambda params;
+  params.alpha = 0.1 / 17.0;
+  struct variant {
+    std::uint64_t rebase_every;
+    std::size_t jump_every, synchronise_every;
+  };
+  // Rebases every step, every 7 steps and rarely; φ_t that is not the last φ_{t+1} every 11 steps; and
+  // synchronise() (which takes every column out of the parked set) every 97 steps.
+  for (const variant v : {variant{1, 0, 0}, variant{7, 0, 0}, variant{1000, 0, 0}, variant{7, 11, 0},
+                          variant{1000, 11, 97}}) {
+    params.rebase_every = v.rebase_every;
+    const comparison c = compare_with_reference<TestType>(3000, params, 5, 1, 1, v.synchronise_every, v.jump_every);
+    INFO("rebase every " << v.rebase_every << ", jump every " << v.jump_every << ", synchronise every "
+                         << v.synchronise_every << ": predictions " << c.predictions << ", TD errors " << c.td_errors
+                         << ", weights " << c.weights << ", at most " << c.parked << " parked features");
+    CHECK(c.parked > 8);  // of 17 active features: the step did follow the changes
+    CHECK(c.predictions <= tolerance<TestType>::relative);
+    CHECK(c.td_errors <= tolerance<TestType>::relative);
+    CHECK(c.weights <= tolerance<TestType>::relative);
+  }
+}
+
+TEMPLATE_TEST_CASE("the change-following step learns what the full pass learns", "[learner_bank]", float, double) {
+  smooth_stream stream(9);
+  td_lambda following, full;
+  following.alpha = full.alpha = 0.1 / 17.0;
+  full.follow_changes = false;
+  const std::vector<std::size_t> group_of = {0, 1, 2, 3, 4, 5, 6, 2, 3};
+  learner_bank<TestType> a(stream.dimension(), mixed_groups, group_of, following),
+      b(stream.dimension(), mixed_groups, group_of, full);
+  using vector = typename learner_bank<TestType>::vector;
+  vector r(static_cast<Eigen::Index>(group_of.size())), gammas(static_cast<Eigen::Index>(mixed_groups.size()));
+  sparse_features phi(stream.dimension());
+  std::size_t parked = 0;
+  for (int t = 0; t < 2000; ++t) {
+    phi = stream.features();
+    stream.advance();
+    for (std::size_t g = 0; g < mixed_groups.size(); ++g) gammas[static_cast<Eigen::Index>(g)] = static_cast<TestType>(next_gamma(g, stream.sensors()));
+    for (Eigen::Index i = 0; i < r.size(); ++i) r[i] = static_cast<TestType>(stream.sensors()[i % 4]);
+    a.step(phi, stream.features(), r, gammas);
+    b.step(phi, stream.features(), r, gammas);
+    parked += a.parked_features();
+    REQUIRE(b.parked_features() == 0);
+  }
+  INFO("mean parked features " << static_cast<double>(parked) / 2000.0 << " of " << stream.active_count());
+  CHECK(parked > 2000 * stream.active_count() / 2);
+  const double tolerance_here = tolerance<TestType>::relative;
+  for (Eigen::Index i = 0; i < r.size(); ++i)
+    CHECK(a.predictions()[i] == Approx(b.predictions()[i]).epsilon(tolerance_here).margin(tolerance_here));
+  for (std::size_t i = 0; i < group_of.size(); ++i) {
+    const vector wa = a.weights(i), wb = b.weights(i);
+    CHECK((wa - wb).cwiseAbs().maxCoeff() <= tolerance_here * std::max<double>(1.0, wb.cwiseAbs().maxCoeff()));
+  }
+  // predict() and weights() see through the parked columns' offset.
+  const vector direct = a.predict(stream.features());
+  for (std::size_t i = 0; i < group_of.size(); ++i) {
+    const vector w = a.weights(i);
+    double sum = 0.0;
+    for (auto j : stream.features()) sum += static_cast<double>(w[static_cast<Eigen::Index>(j)]);
+    CHECK(direct[static_cast<Eigen::Index>(i)] == Approx(sum).epsilon(tolerance_here).margin(tolerance_here));
+  }
 }
 
 TEMPLATE_TEST_CASE("learner_bank stays exact for any renormalisation threshold", "[learner_bank][reference]", float,

@@ -22,6 +22,9 @@
 // that reads it; the others a few per step, spread so that the old epoch is done before the next one
 // ends, so no step pays for the whole trace at once. This is exact in exact arithmetic; the tests hold
 // every learner to a textbook dense implementation.
+//
+// Change-following. A learner whose step supports it (td_lambda's follow_changes) also keeps the parked
+// columns of active_columns.hpp, so that a step touches only the columns of the features that change.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -34,6 +37,7 @@
 #include "nexting/core/threads.hpp"
 #include "nexting/features/sparse_features.hpp"
 #include "nexting/io/binary.hpp"
+#include "nexting/learn/active_columns.hpp"
 #include "nexting/learn/trace_group.hpp"
 
 #ifdef _OPENMP
@@ -93,6 +97,8 @@ struct bank_core {
     std::vector<std::uint8_t> listed;    // whether j is in `support`
     std::vector<feature_index> support;  // a superset of the j with z(j) ≠ 0
     double z_squares = 0.0;              // Σ z(j)², so that ‖e‖² = B² z_squares
+    double common = 0.0;       // Z: z of a feature active on every step since the last cut (parked columns)
+    double common_fold = 0.0;  // the Z of an epoch started this step, whose α Z D_old goes to C, or 0
     // The previous epoch, still being folded: θ(j) also holds α pending_z(j) pending_d.
     vector pending_d;                    // D at the end of that epoch (size `size`)
     std::vector<double> pending_z;       // its z where not yet folded, else 0 (dense, n)
@@ -126,6 +132,7 @@ struct bank_core {
   matrix theta, secondary;               // θ̃ and w̃, P×n (secondary is empty for one weight vector)
   vector d, keep, v, v_next, r, delta;   // internal order: D, α Δz D, φ_tᵀθ, φ_{t+1}ᵀθ, r, δ
   std::vector<fold> column_folds, background_folds, urgent;  // reused each step
+  active_columns active;                 // the parked columns of the change-following step
   std::size_t threads = 1;
 
   bool has_secondary() const { return secondary.size() > 0; }
@@ -166,7 +173,9 @@ struct bank_core {
       g.gamma_t = 0.0;  // e_{−1} = 0, so γ_0 never matters
       g.z_squares = 0.0;
       g.trace_dot_phi = g.trace_norm2 = 0.0;
+      g.common = g.common_fold = 0.0;
     }
+    active.reset();
   }
 
   /// Runs work(lo, hi) over the internal slots [0, P), split into one contiguous range per thread.
@@ -263,11 +272,21 @@ struct bank_core {
     if (pending) {
       group.pending_d = dg;
       dg.setZero();
+      // A parked column takes α Z D_old through C and only the rest, α (z(j) − Z) D_old, as its own fold.
+      if (!active.empty()) {
+        group.common_fold = group.common;
+        for (feature_index j : active.members) {
+          const double own = group.z[j] - group.common;
+          if (own == 0.0) continue;
+          group.pending_z[j] = own;
+          group.pending.push_back(j);
+        }
+      }
     }
     std::size_t kept = 0;
     double squares = 0.0;
     for (feature_index j : group.support) {
-      if (pending && group.z[j] != 0.0) {
+      if (pending && group.z[j] != 0.0 && !active.parked[j]) {
         group.pending_z[j] = group.z[j];
         group.pending.push_back(j);
       }
@@ -284,6 +303,7 @@ struct bank_core {
     group.support.resize(kept);
     group.z_squares = squares;
     group.scale = 1.0;
+    group.common *= factor;
   }
 
   /// The trace's step for every group: decay by ρ_t γ_t λ (a new epoch where that gets small), then take in
@@ -293,6 +313,7 @@ struct bank_core {
       group_state& group = groups[g];
       group.previous_trace_dot_phi = group.trace_dot_phi;
       group.previous_trace_norm2 = group.trace_norm2;
+      group.common_fold = 0.0;
       const double decay = group.gamma_t * group.spec.lambda * group.rho;  // e_{t−1} → ρ_t γ_t λ e_{t−1}
       // Of the dutch trace: the step's coefficient of φ_t, ρ(1 − α ρ γλ e_{t−1}ᵀφ_t).
       group.coefficient =
@@ -312,8 +333,10 @@ struct bank_core {
           group.changes.push_back(target - group.z[j]);
           add_to_trace(group, j, target - group.z[j]);
         }
+        group.common = group.increment;
       } else if (group.increment != 0.0) {
         for (feature_index j : phi) add_to_trace(group, j, group.increment);
+        group.common += group.increment;
       }
       group.sum_phi = sum_over(group, phi);
       group.sum_next = sum_over(group, phi_next);
@@ -353,14 +376,20 @@ struct bank_core {
 
   /// Which old-epoch folds this step does: those of the features it reads anyway, in the order it reads
   /// them, and enough of the rest that each old epoch is done before its group's next epoch ends.
+  /// With the change-following step, it also makes the step's plan of active_columns: which columns to
+  /// visit and how, with the folds of each.
   void schedule_folds(const sparse_features& phi, const sparse_features& phi_next) {
     column_folds.clear();
     background_folds.clear();
     const std::size_t most_column_folds = (phi.active_count() + phi_next.active_count()) * groups.size();
     if (column_folds.capacity() < most_column_folds) column_folds.reserve(most_column_folds);  // once per size
-    for (feature_index j : phi) take_folds(j, column_folds);
-    for (feature_index j : phi_next)
-      if (!phi.contains(j)) take_folds(j, column_folds);
+    if (active.enabled) {
+      plan_visits(phi, phi_next);
+    } else {
+      for (feature_index j : phi) take_folds(j, column_folds);
+      for (feature_index j : phi_next)
+        if (!phi.contains(j)) take_folds(j, column_folds);
+    }
     for (std::size_t g = 0; g < groups.size(); ++g) {
       group_state& group = groups[g];
       if (group.pending.empty()) continue;
@@ -372,6 +401,129 @@ struct bank_core {
           steps_left >= 1.0 ? static_cast<std::size_t>(std::ceil(remaining / std::min(steps_left, 1e9))) : remaining;
       take_background_folds(g, budget, background_folds);
     }
+  }
+
+  // ---- The change-following step (active_columns.hpp) ----
+
+  /// The step's plan: the stale parked features, then φ_t's parked features that leave or have folds,
+  /// φ_t's other features, and those of φ_{t+1} ∖ φ_t, each with its folds (taken in that order).
+  void plan_visits(const sparse_features& phi, const sparse_features& phi_next) {
+    active_columns& a = active;
+    a.stale.clear();
+    a.parked_visits.clear();
+    a.direct_visits.clear();
+    a.entering.clear();
+    a.next_members.clear();
+    a.staying = 0;
+    for (feature_index j : a.members)
+      if (!phi.contains(j)) a.stale.push_back(j);
+    const auto visit = [&](feature_index j, bool moves) {
+      const auto begin = static_cast<std::uint32_t>(column_folds.size());
+      take_folds(j, column_folds);
+      return column_visit{j, begin, static_cast<std::uint32_t>(column_folds.size()), moves};
+    };
+    for (feature_index j : phi) {
+      if (!a.parked[j]) continue;
+      const bool stays = phi_next.contains(j);
+      const column_visit v = visit(j, !stays);
+      if (!stays || v.fold_begin != v.fold_end) a.parked_visits.push_back(v);
+      if (stays) {
+        ++a.staying;
+        a.next_members.push_back(j);
+      }
+    }
+    for (feature_index j : phi) {
+      if (a.parked[j]) continue;
+      const bool joins = phi_next.contains(j);
+      a.direct_visits.push_back(visit(j, joins));
+      if (joins) a.next_members.push_back(j);
+    }
+    for (feature_index j : phi_next)
+      if (!phi.contains(j)) a.entering.push_back(visit(j, false));
+    a.rebase = a.since_rebase + 1 >= a.rebase_every;
+  }
+
+  auto column(feature_index j, std::size_t lo, std::size_t hi) {
+    return theta.col(j).segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo));
+  }
+  auto parked_sum(std::size_t lo, std::size_t hi) {
+    return active.sum.segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo));
+  }
+  auto parked_offset(std::size_t lo, std::size_t hi) {
+    return active.offset.segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo));
+  }
+
+  /// The common part of this step's epoch folds for the parked columns: θ̃ += α Z D_old is C −= α Z D_old.
+  void apply_common_folds(std::size_t lo, std::size_t hi) {
+    for (const group_state& group : groups) {
+      if (group.common_fold == 0.0) continue;
+      const auto [a, m] = overlap(group, lo, hi);
+      if (m == 0) continue;
+      active.offset.segment(a, m) -=
+          (group.alpha * group.common_fold) *
+          group.pending_d.segment(a - static_cast<Eigen::Index>(group.begin), m).template cast<double>();
+    }
+  }
+
+  /// A visited column's folds over [lo, hi); a parked column's also change S.
+  void fold_visit(const column_visit& visit, bool parked, std::size_t lo, std::size_t hi) {
+    for (std::uint32_t k = visit.fold_begin; k < visit.fold_end; ++k) {
+      const fold& f = column_folds[k];
+      if (!parked) {
+        apply_fold(f, lo, hi);
+        continue;
+      }
+      const auto [a, m] = overlap(groups[f.group], lo, hi);
+      if (m == 0) continue;
+      auto sum = active.sum.segment(a, m);
+      sum -= theta.col(f.j).segment(a, m).template cast<double>();
+      apply_fold(f, lo, hi);
+      sum += theta.col(f.j).segment(a, m).template cast<double>();
+    }
+  }
+
+  /// Takes column j out of A: stored = θ̃, and S no longer counts it.
+  void unpark(feature_index j, std::size_t lo, std::size_t hi) {
+    auto stored = column(j, lo, hi);
+    parked_sum(lo, hi) -= stored.template cast<double>();
+    stored = (stored.template cast<double>() - parked_offset(lo, hi)).template cast<Scalar>();
+  }
+  /// Puts column j into A: stored = θ̃ + C, counted in S.
+  void park(feature_index j, std::size_t lo, std::size_t hi) {
+    auto stored = column(j, lo, hi);
+    stored = (stored.template cast<double>() + parked_offset(lo, hi)).template cast<Scalar>();
+    parked_sum(lo, hi) += stored.template cast<double>();
+  }
+
+  /// Σ over the parked columns of θ̃ (count of them: `parked`), from S and C.
+  auto parked_total(std::size_t parked, std::size_t lo, std::size_t hi) {
+    return (parked_sum(lo, hi) - static_cast<double>(parked) * parked_offset(lo, hi)).template cast<Scalar>();
+  }
+
+  /// The rebase at the end of a step: the parked columns (A after the step) become θ̃ + 0, C = 0, and S
+  /// is summed afresh, so that neither C's growth nor S's rounding accumulates.
+  void rebase_parked(std::size_t lo, std::size_t hi) {
+    auto offset = parked_offset(lo, hi), sum = parked_sum(lo, hi);
+    sum.setZero();
+    for (feature_index j : active.next_members) {
+      auto stored = column(j, lo, hi);
+      stored = (stored.template cast<double>() - offset).template cast<Scalar>();
+      sum += stored.template cast<double>();
+    }
+    offset.setZero();
+  }
+
+  /// Outside a step: every parked column becomes θ̃ and A empty (for synchronise, and for a caller
+  /// about to write the stored weights).
+  void unpark_all() {
+    if (active.empty()) return;
+    for_each_range([&](std::size_t lo, std::size_t hi) {
+      for (feature_index j : active.members) unpark(j, lo, hi);
+      parked_offset(lo, hi).setZero();
+      parked_sum(lo, hi).setZero();
+    });
+    for (feature_index j : active.members) active.parked[j] = 0;
+    active.members.clear();
   }
 
   /// φ_tᵀθ (or φ_tᵀw, for the second matrix) into out over slots [lo, hi), for a learner that needs it

@@ -28,6 +28,7 @@ namespace nexting {
 
 /// GTD(λ): td_lambda's hyperparameters (alpha is α, the step size of θ) and beta, that of w.
 struct gtd_lambda : td_lambda {
+  static constexpr bool changes_kernel = false;  // the full pass only, for now
   static constexpr bool two_weight_vectors = true;
 
   /// β > 0, the step size of the second weight vector w. Smaller than α, typically by 10 to 100 times.

@@ -129,6 +129,9 @@ class learner_bank {
     core_.urgent.reserve(n_);
     for (vector* v : {&core_.d, &core_.keep, &core_.v, &core_.v_next, &core_.r, &core_.delta, &predictions_, &td_errors_})
       v->setZero(p);
+    core_.active.resize(p, n_);
+    core_.active.enabled = Learner::changes_kernel && params_.follow_changes;
+    core_.active.rebase_every = params_.rebase_every;
     state_.resize(p, n_);
     reset();
   }
@@ -239,7 +242,12 @@ class learner_bank {
     detail::require(static_cast<std::size_t>(out.size()) == size(), "learner_bank: the output has size ", out.size(),
                     ", expected ", size());
     vector sums = vector::Zero(static_cast<Eigen::Index>(size()));
-    for (feature_index j : phi) sums += core_.theta.col(j);
+    std::size_t parked = 0;
+    for (feature_index j : phi) {
+      sums += core_.theta.col(j);
+      parked += core_.active.parked[j];
+    }
+    if (parked) sums -= (static_cast<double>(parked) * core_.active.offset).template cast<Scalar>();
     for (const auto& group : core_.groups) {
       core_.segment(sums, group) += core_.segment(core_.d, group) * core::z_sum(group, phi);
       for (feature_index j : phi)
@@ -268,6 +276,7 @@ class learner_bank {
   /// e exactly, until the next step. The learning itself is unchanged (this is the renormalisation a step
   /// does when B_t gets small, done now and for every group). Costs O(trace support × P), like a dense step.
   void synchronise() {
+    core_.unpark_all();
     for (std::size_t g = 0; g < group_count(); ++g) {
       core_.start_epoch(g, core_.groups[g].scale);
       core_.finish_pending(g);
@@ -275,10 +284,17 @@ class learner_bank {
   }
 
   /// θ̃, the stored P×n weights: column j holds feature j, row storage_slot(i) holds GVF i. The true
-  /// weights are θ̃ plus the lazy trace terms (see bank_core.hpp): equal to θ̃ after synchronise().
-  /// Adding Δ to an entry adds Δ to that weight at any time; predictions() are updated by the next step.
+  /// weights are θ̃ plus the lazy trace terms (see bank_core.hpp): equal to θ̃ after synchronise(). The
+  /// change-following step keeps the columns of features active on consecutive steps offset by a running
+  /// vector (active_columns.hpp), so read these after synchronise().
   const matrix& stored_weights() const noexcept { return core_.theta; }
-  matrix& stored_weights() noexcept { return core_.theta; }
+  /// For writing: it first takes every column out of that offset, so that adding Δ to an entry adds Δ to
+  /// that weight; predictions() are updated by the next step. A write after later steps needs this call
+  /// again (keep no reference across steps).
+  matrix& stored_weights() {
+    core_.unpark_all();
+    return core_.theta;
+  }
   /// The row of stored_weights() that holds GVF i (GVFs are stored grouped by trace).
   std::size_t storage_slot(std::size_t i) const { return slot_of_[checked_gvf(i)]; }
   /// The stored trace z of group g (n values): the trace is e = trace_scale(g) × z, and z = e after
@@ -312,6 +328,8 @@ class learner_bank {
       out.put_array(core_.secondary.data(), static_cast<std::size_t>(core_.secondary.size()));
     if (params_.alpha_bound)
       for (const auto& g : core_.groups) out.put(g.alpha);
+    for (const auto& g : core_.groups) out.put(g.common);
+    core_.active.save(out);
     state_.save(out, core_);
     return std::move(out.bytes());
   }
@@ -364,8 +382,14 @@ class learner_bank {
         detail::require(std::isfinite(g.alpha) && g.alpha > 0.0 && g.alpha <= params_.alpha,
                         "learner_bank state: a step size is out of range");
       }
+    for (auto& g : copy.core_.groups) {
+      g.common = in.get<double>("a trace's common value");
+      detail::require(std::isfinite(g.common), "learner_bank state: a trace's common value is not finite");
+    }
+    copy.core_.active.restore(in, n_);
     copy.state_.restore(in, copy.core_);
     in.finish();
+    if (!copy.core_.active.enabled) copy.core_.unpark_all();  // saved by a bank that follows changes
     take_state(copy);
   }
 
@@ -391,6 +415,10 @@ class learner_bank {
   double step_size(std::size_t g) const { return core_.groups[checked_group(g)].alpha; }
   /// Steps since construction or reset.
   std::uint64_t steps() const noexcept { return steps_; }
+  /// Features whose weight columns the change-following step keeps parked (active_columns.hpp): those of
+  /// both φ_t and φ_{t+1} of the last step, which the next step does not touch unless they leave. 0 with
+  /// follow_changes off.
+  std::size_t parked_features() const noexcept { return core_.active.members.size(); }
   /// Features on which trace group g's trace is currently nonzero.
   std::size_t trace_support(std::size_t g) const { return core_.groups[checked_group(g)].support.size(); }
 
@@ -414,6 +442,9 @@ class learner_bank {
     const auto& group = core_.groups[group_of_[i]];
     vector weights = stored.row(static_cast<Eigen::Index>(k)).transpose();
     const double d = static_cast<double>(core_.d[static_cast<Eigen::Index>(k)]);
+    if (&stored == &core_.theta)
+      for (feature_index j : core_.active.members)
+        weights[j] = static_cast<Scalar>(weights[j] - core_.active.offset[static_cast<Eigen::Index>(k)]);
     for (feature_index j : group.support) weights[j] += static_cast<Scalar>(step_size * group.z[j] * d);
     const double pending_d = static_cast<double>(group.pending_d[static_cast<Eigen::Index>(k - group.begin)]);
     for (feature_index j : group.pending) weights[j] += static_cast<Scalar>(step_size * group.pending_z[j] * pending_d);
@@ -457,6 +488,7 @@ class learner_bank {
     core_.for_each_range(
         [&](std::size_t lo, std::size_t hi) { Learner::step_range(core_, state_, phi, phi_next, lo, hi); });
     Learner::finish(core_, state_, phi, phi_next);
+    if (core_.active.enabled) core_.active.advance();
 
     for (std::size_t k = 0; k < size(); ++k) {
       const auto i = static_cast<Eigen::Index>(user_of_[k]);
@@ -491,6 +523,7 @@ class learner_bank {
       target.z_squares = source.z_squares;
       target.trace_dot_phi = source.trace_dot_phi;
       target.trace_norm2 = source.trace_norm2;
+      target.common = source.common;
       copy_into(source.z, target.z);
       copy_into(source.listed, target.listed);
       target.support.assign(source.support.begin(), source.support.end());  // within the reserved n
@@ -499,6 +532,13 @@ class learner_bank {
       target.pending.assign(source.pending.begin(), source.pending.end());
       target.pending_cursor = source.pending_cursor;
     }
+    const active_columns& a = from.core_.active;
+    core_.active.reset();
+    core_.active.members.assign(a.members.begin(), a.members.end());  // within the reserved n
+    for (feature_index j : a.members) core_.active.parked[j] = 1;
+    core_.active.since_rebase = a.since_rebase;
+    copy_into(a.offset, core_.active.offset);
+    copy_into(a.sum, core_.active.sum);
     state_ = from.state_;
   }
 

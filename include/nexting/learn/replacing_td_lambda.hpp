@@ -16,6 +16,7 @@ namespace nexting {
 
 /// TD(λ) with replacing traces; the same hyperparameters as td_lambda.
 struct replacing_td_lambda : td_lambda {
+  static constexpr bool changes_kernel = false;  // the full pass only, for now
   static constexpr trace_kind trace = trace_kind::replacing;
 
   replacing_td_lambda() = default;

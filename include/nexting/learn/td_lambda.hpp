@@ -14,6 +14,7 @@
 // lazy state of bank_core.hpp, where θ = θ̃ + α z D and the trace's update is D += δ B.
 
 #include <cmath>
+#include <cstdint>
 
 #include "nexting/core/check.hpp"
 #include "nexting/features/sparse_features.hpp"
@@ -28,6 +29,8 @@ namespace nexting {
 struct td_lambda {
   static constexpr trace_kind trace = trace_kind::accumulating;
   static constexpr bool two_weight_vectors = false;
+  /// Whether this learner's kernel has the change-following step (active_columns.hpp).
+  static constexpr bool changes_kernel = true;
   template <class Scalar>
   using state = no_learner_state;
 
@@ -55,6 +58,15 @@ struct td_lambda {
   /// which keeps each update from overshooting its own target. For the accumulating and replacing traces.
   bool alpha_bound = false;
 
+  /// The change-following step (active_columns.hpp): a step read-modify-writes the weight columns of the
+  /// features that change between φ_t and φ_{t+1} instead of every active feature's. The same learning;
+  /// false gives the full pass (the benchmarks keep it as the baseline).
+  bool follow_changes = true;
+
+  /// Steps between the change-following step's rebases, each of which writes every parked column once
+  /// so that the rounding of its running offset stays bounded.
+  std::uint64_t rebase_every = 1000;
+
   void validate() const { validate_as("td_lambda"); }
 
   /// What a saved state must match: a bank restores only the state of a bank with the same parameters.
@@ -79,6 +91,7 @@ struct td_lambda {
                          std::size_t lo, std::size_t hi) {
     const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
     if (count <= 0) return;
+    if (core.active.enabled) return step_range_following(core, lo, hi);
     core.set_keep(lo, hi);
     auto keep = core.keep.segment(first, count), v = core.v.segment(first, count),
          v_next = core.v_next.segment(first, count);
@@ -99,6 +112,47 @@ struct td_lambda {
   }
 
  protected:
+  /// The same step, visiting only the columns that change (the plan of active_columns, made by
+  /// bank_core::schedule_folds). Parked columns hold θ̃ + C: their keep is C += α Δz D.
+  template <class Scalar>
+  static void step_range_following(bank_core<Scalar>& core, std::size_t lo, std::size_t hi) {
+    const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
+    const active_columns& plan = core.active;
+    core.set_keep(lo, hi);
+    auto keep = core.keep.segment(first, count), v = core.v.segment(first, count),
+         v_next = core.v_next.segment(first, count);
+    core.apply_common_folds(lo, hi);
+    for (feature_index j : plan.stale) core.unpark(j, lo, hi);
+    core.parked_offset(lo, hi) += keep.template cast<double>();
+    // φ_tᵀθ̃: the parked features that leave are materialised, those that stay come from S and C.
+    v.setZero();
+    for (const column_visit& visit : plan.parked_visits) {
+      core.fold_visit(visit, true, lo, hi);
+      if (!visit.moves) continue;
+      core.unpark(visit.j, lo, hi);
+      v += core.column(visit.j, lo, hi);
+    }
+    v += core.parked_total(plan.staying, lo, hi);
+    // φ_t's other features take their keep directly, as in the full pass; those that stay are parked.
+    for (const column_visit& visit : plan.direct_visits) {
+      core.fold_visit(visit, false, lo, hi);
+      auto column = core.column(visit.j, lo, hi);
+      column -= keep;
+      v += column;
+      if (visit.moves) core.park(visit.j, lo, hi);
+    }
+    // φ_{t+1}ᵀθ̃: the features that enter are read, the parked ones (now φ_t ∩ φ_{t+1}) come from S and C.
+    v_next.setZero();
+    for (const column_visit& visit : plan.entering) {
+      core.fold_visit(visit, false, lo, hi);
+      v_next += core.column(visit.j, lo, hi);
+    }
+    v_next += core.parked_total(plan.next_members.size(), lo, hi);
+    for (const auto& f : core.background_folds) core.apply_fold(f, lo, hi);
+    if (plan.rebase) core.rebase_parked(lo, hi);
+    update_from_sums(core, lo, hi);
+  }
+
   /// Sums φ_{t+1}ᵀθ̃ over the features of φ_{t+1} not in φ_t (folding them first), then does the
   /// background folds.
   template <class Scalar>
@@ -138,6 +192,7 @@ struct td_lambda {
                     ": renormalise_below must be in (0, 1), or 0 for the default, got ", renormalise_below);
     detail::require(std::isfinite(trace_floor) && trace_floor >= 0.0 && trace_floor < 1.0, name,
                     ": trace_floor must be in [0, 1), got ", trace_floor);
+    detail::require(rebase_every >= 1, name, ": rebase_every must be at least 1 step, got ", rebase_every);
   }
 };
 

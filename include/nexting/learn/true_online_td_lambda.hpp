@@ -22,6 +22,7 @@ namespace nexting {
 
 /// True-online TD(λ) with dutch traces; the same hyperparameters as td_lambda.
 struct true_online_td_lambda : td_lambda {
+  static constexpr bool changes_kernel = false;  // the full pass only, for now
   static constexpr trace_kind trace = trace_kind::dutch;
 
   /// Carried (internal order): v_old and the last prediction with the features it was made at; and scratch.
