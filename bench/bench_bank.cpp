@@ -7,8 +7,12 @@
 // (replacing-trace and true-online TD(λ), GTD(λ), TDC) beside TD(λ) in the same run, with the lower bound
 // of the gradient-TD learners' step.
 //
+// The change-following step (issue 14) against the full pass (follow_changes off: the step before it),
+// alternating in one run, at the paper's size and at 100,000 GVFs, and over streams whose change rate is
+// set; with its lower bound, which read-modify-writes only the columns that change.
+//
 // The stream is the pen simulator's: 1,024 consecutive φ after 1,000 warm-up steps; from one step to
-// the next 10-20% of the active features change. Each benchmark also reports the per-step median and
+// the next 10-20% of the active features change (each figure reports the stream's change rate). Each benchmark also reports the per-step median and
 // p99 (p50_us, p99_us), timed step by step. bench/report.py turns the JSON into ratios.
 
 #include <benchmark/benchmark.h>
@@ -71,6 +75,48 @@ std::vector<sparse_features> synthetic_stream(std::size_t active, std::size_t st
     phis.push_back(phi);
   }
   return phis;
+}
+
+/// `active` features of n = 6065 (one of them a bias, which never changes), of which exactly
+/// round(rate × (active − 1)) are replaced by features not active before, each step.
+std::vector<sparse_features> stream_with_change_rate(std::size_t active, double rate, std::size_t steps) {
+  const std::size_t n = cb::paper_feature_count;
+  std::mt19937_64 rng(11);
+  std::vector<std::uint32_t> current;
+  std::vector<bool> used(n, false);
+  while (current.size() + 1 < active) {
+    const auto j = static_cast<std::uint32_t>(rng() % (n - 1));
+    if (!used[j]) used[j] = true, current.push_back(j);
+  }
+  const auto changes = static_cast<std::size_t>(std::lround(rate * static_cast<double>(current.size())));
+  std::vector<sparse_features> phis;
+  for (std::size_t t = 0; t < steps; ++t) {
+    std::shuffle(current.begin(), current.end(), rng);
+    std::vector<std::uint32_t> leaving(current.begin(), current.begin() + static_cast<std::ptrdiff_t>(changes));
+    for (std::size_t k = 0; k < changes; ++k) {
+      std::uint32_t j;
+      do j = static_cast<std::uint32_t>(rng() % (n - 1));
+      while (used[j]);
+      used[j] = true;
+      current[k] = j;
+    }
+    for (std::uint32_t j : leaving) used[j] = false;
+    sparse_features phi(n, current.begin(), current.end());
+    phi.push_back(n - 1);
+    phis.push_back(phi);
+  }
+  return phis;
+}
+
+/// The mean fraction of φ_t's features that are not in φ_{t+1}.
+double change_rate(const std::vector<sparse_features>& stream) {
+  double sum = 0.0;
+  for (std::size_t t = 0; t + 1 < stream.size(); ++t) {
+    std::size_t leaving = 0;
+    for (auto j : stream[t]) leaving += !stream[t + 1].contains(j);
+    sum += static_cast<double>(leaving) / static_cast<double>(stream[t].active_count());
+  }
+  return sum / static_cast<double>(stream.size() - 1);
 }
 
 /// The paper's four timescales; GVF i uses γ_{i mod 4}.
@@ -144,6 +190,67 @@ void run_bank(benchmark::State& state, const std::vector<sparse_features>& strea
   state.counters["gvfs"] = static_cast<double>(p);
   state.counters["threads"] = static_cast<double>(threads);
   state.counters["active"] = static_cast<double>(stream.front().active_count());
+  state.counters["change_rate"] = change_rate(stream);
+}
+
+/// The change-following step against the full pass, alternating step by step on the same stream, so that
+/// the machine's drift falls on both; the counters are each one's per-step median and the speed-up.
+template <class Scalar>
+void run_following_vs_full(benchmark::State& state, const std::vector<sparse_features>& stream, std::size_t p,
+                           std::size_t threads, double target) {
+  nexting::td_lambda following = cb::paper_td_lambda(), full = following;
+  full.follow_changes = false;
+  nexting::learner_bank<Scalar> fast(cb::paper_feature_count, paper_groups(), round_robin(p), following),
+      slow(cb::paper_feature_count, paper_groups(), round_robin(p), full);
+  fast.set_threads(threads);
+  slow.set_threads(threads);
+  const auto ring = cumulant_ring<Scalar>(p);
+  const std::size_t warm = p > 50000 ? 40 : 200;
+  for (std::size_t t = 0; t + 1 < std::min<std::size_t>(stream.size(), warm); ++t) {
+    fast.step(stream[t], stream[t + 1], ring[t % ring.size()]);
+    slow.step(stream[t], stream[t + 1], ring[t % ring.size()]);
+  }
+  step_timer mine, reference;
+  std::size_t t = 0;
+  for (auto _ : state) {
+    const std::size_t k = t % (stream.size() - 1);
+    const auto& r = ring[t % ring.size()];
+    const auto step_fast = [&] { fast.step(stream[k], stream[k + 1], r); };
+    const auto step_slow = [&] { slow.step(stream[k], stream[k + 1], r); };
+    if (t++ % 2) {
+      mine.time(step_fast);
+      reference.time(step_slow);
+    } else {
+      reference.time(step_slow);
+      mine.time(step_fast);
+    }
+    benchmark::DoNotOptimize(fast.predictions().data());
+  }
+  const double p50 = mine.median(), full_p50 = reference.median();
+  state.counters["following_p50_us"] = p50;
+  state.counters["full_p50_us"] = full_p50;
+  state.counters["speedup"] = full_p50 / p50;
+  state.counters["target"] = target;
+  state.counters["gvfs"] = static_cast<double>(p);
+  state.counters["threads"] = static_cast<double>(threads);
+  state.counters["change_rate"] = change_rate(stream);
+}
+
+// The simulator's stream: P, threads; the issue's targets (2x at the paper's size, 2.5x at 100,000 GVFs).
+template <class Scalar>
+void bm_following_vs_full(benchmark::State& state) {
+  const auto p = static_cast<std::size_t>(state.range(0));
+  run_following_vs_full<Scalar>(state, paper_stream(), p, static_cast<std::size_t>(state.range(1)),
+                                p >= 100000 ? 2.5 : 2.0);
+}
+
+// A set change rate (percent) at the paper's size; where everything changes the target is "no worse":
+// at least 1 / 1.2 of the full pass's speed.
+template <class Scalar>
+void bm_following_change_rate(benchmark::State& state) {
+  const double rate = static_cast<double>(state.range(0)) / 100.0;
+  run_following_vs_full<Scalar>(state, stream_with_change_rate(457, rate, 257), cb::paper_gvf_count, 1,
+                                rate >= 1.0 ? 1.0 / 1.2 : 0.0);
 }
 
 template <class Scalar>
@@ -238,6 +345,47 @@ void bm_bound_gradient(benchmark::State& state) {
     benchmark::DoNotOptimize(sums.data());
   }
   timer.report(state);
+}
+
+/// The least a change-following step must touch: the P weights of each feature that leaves (φ_t ∖ φ_{t+1})
+/// or enters (φ_{t+1} ∖ φ_t) read and written once, plus the O(P) vectors of S and C.
+template <class Scalar>
+void run_change_bound(benchmark::State& state, const std::vector<sparse_features>& stream) {
+  const auto p = static_cast<Eigen::Index>(cb::paper_gvf_count);
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> theta =
+      Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(p, static_cast<Eigen::Index>(cb::paper_feature_count));
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(p), offset = Eigen::VectorXd::Zero(p);
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> sums(p);
+  step_timer timer;
+  std::size_t t = 0;
+  for (auto _ : state) {
+    const std::size_t k = t++ % (stream.size() - 1);
+    timer.time([&] {
+      offset += sum * 1e-12;
+      for (auto j : stream[k])
+        if (!stream[k + 1].contains(j)) {
+          sum -= theta.col(j).template cast<double>();
+          theta.col(j) = (theta.col(j).template cast<double>() - offset).template cast<Scalar>();
+        }
+      for (auto j : stream[k + 1])
+        if (!stream[k].contains(j)) {
+          theta.col(j) = (theta.col(j).template cast<double>() + offset).template cast<Scalar>();
+          sum += theta.col(j).template cast<double>();
+        }
+      sums = (sum - 457.0 * offset).template cast<Scalar>();
+    });
+    benchmark::DoNotOptimize(sums.data());
+  }
+  timer.report(state);
+  state.counters["change_rate"] = change_rate(stream);
+}
+template <class Scalar>
+void bm_change_bound(benchmark::State& state) {
+  run_change_bound<Scalar>(state, paper_stream());
+}
+template <class Scalar>
+void bm_change_bound_rate(benchmark::State& state) {
+  run_change_bound<Scalar>(state, stream_with_change_rate(457, static_cast<double>(state.range(0)) / 100.0, 257));
 }
 
 template <class Learner>
@@ -398,6 +546,15 @@ BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::gtd_lambda)->Name("learner_
     ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::tdc)->Name("learner_vs_td/tdc")
     ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+// The change-following step against the full pass (float), on the simulator's stream and at set change
+// rates; each iteration is two steps. Then its lower bound, on the same streams.
+BENCHMARK_TEMPLATE(bm_following_vs_full, float)->Name("following_vs_full/float")->Args({2160, 1})->Args({100000, 2})
+    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_following_change_rate, float)->Name("following_change_rate/float")
+    ->Arg(0)->Arg(5)->Arg(15)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK_TEMPLATE(bm_change_bound, float)->Name("change_bound/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK_TEMPLATE(bm_change_bound_rate, float)->Name("change_bound_rate/float")
+    ->Arg(0)->Arg(5)->Arg(15)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond)->MinTime(0.5);
 BENCHMARK(bm_tile_coder)->Name("tile_coder/critterbot")
     ->Unit(benchmark::kMicrosecond)->MinTime(0.5);
 // The composed step against the hand-wired one (float, then double); each iteration is two steps.

@@ -92,6 +92,8 @@ def LearnerBank(
     dtype=np.float32,
     renormalise_below: float = 0.0,
     trace_floor: float = 1e-20,
+    follow_changes: bool = True,
+    rebase_every: int = 1000,
 ):
     """A learner bank of P = len(group_of) GVFs over ``feature_dimension`` features.
 
@@ -103,6 +105,9 @@ def LearnerBank(
     ``alpha_bound`` adapts each trace group's step size (Dabney & Barto 2012; "td" and "replacing_td").
     Off-policy, ``step`` and ``run`` take ``rhos``: rho_t of every trace group's target policy.
     ``dtype`` is ``np.float32`` (the default, as fast as the paper needs) or ``np.float64``.
+    ``follow_changes`` (TD(lambda)) makes a step touch only the weight columns of the features that
+    change between phi_t and phi_{t+1}, with the same learning; ``rebase_every`` is the number of steps
+    between its rebases, which bound its rounding.
     """
     if not isinstance(learner, str):
         raise TypeError(f"LearnerBank: learner must be a name (str), got {type(learner).__name__}")
@@ -125,6 +130,8 @@ def LearnerBank(
         alpha_bound=alpha_bound,
         renormalise_below=renormalise_below,
         trace_floor=trace_floor,
+        follow_changes=follow_changes,
+        rebase_every=rebase_every,
     )
 
 

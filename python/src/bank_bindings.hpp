@@ -27,7 +27,7 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
                             .c_str());
   cls.def(py::init([learner_name](count n, std::vector<trace_group> groups, const py::object& group_of, double alpha,
                                   const std::optional<double>& beta, bool alpha_bound, double renormalise_below,
-                                  double trace_floor) {
+                                  double trace_floor, bool follow_changes, count rebase_every) {
              const std::vector<std::size_t> group_indices =
                  indices_from(group_of, "LearnerBank: group_of", groups.size(), "trace groups");
              Learner params;
@@ -35,6 +35,8 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
              params.alpha_bound = alpha_bound;
              params.renormalise_below = renormalise_below;
              params.trace_floor = trace_floor;
+             params.follow_changes = follow_changes;
+             params.rebase_every = rebase_every;
              if constexpr (gradient) {
                detail::require(beta.has_value(), "LearnerBank: learner '", learner_name,
                                "' has a second weight vector: pass beta, its step size");
@@ -47,7 +49,7 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
            }),
            py::arg("feature_dimension"), py::arg("groups"), py::arg("group_of"), py::kw_only(), py::arg("alpha"),
            py::arg("beta") = py::none(), py::arg("alpha_bound") = false, py::arg("renormalise_below") = 0.0,
-           py::arg("trace_floor") = 1e-20)
+           py::arg("trace_floor") = 1e-20, py::arg("follow_changes") = true, py::arg("rebase_every") = count{1000})
       .def(
           "step",
           [](bank_type& b, const py::handle& phi, const py::handle& phi_next, const py::handle& cumulants,
@@ -200,15 +202,36 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
       .def_property_readonly(
           "stored_weights",
           [item](py::object self) {
-            auto& b = self.cast<bank_type&>();
+            const auto& b = self.cast<const bank_type&>();
             const auto p = static_cast<py::ssize_t>(b.bank.size());
             const auto n = static_cast<py::ssize_t>(b.bank.feature_dimension());
             return view_of(self, b.bank.stored_weights().data(), {p, n},
-                        {static_cast<py::ssize_t>(item), static_cast<py::ssize_t>(item) * p}, true);
+                        {static_cast<py::ssize_t>(item), static_cast<py::ssize_t>(item) * p}, false);
           },
-          "A writable P x n view of the stored weight matrix (Fortran order: each feature's column is "
+          "A read-only P x n view of the stored weight matrix (Fortran order: each feature's column is "
           "contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later "
-          "steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.")
+          "steps keep part of theta in the traces and in the change-following step's offset. To change "
+          "weights, use set_weights.")
+      .def(
+          "set_weights",
+          [](bank_type& b, const py::handle& weights) {
+            const std::size_t p = b.bank.size(), n = b.bank.feature_dimension();
+            auto w = as_private_array<Scalar>(weights, "set_weights: weights", {static_cast<long>(p), static_cast<long>(n)});
+            const Scalar* rows = w.data();
+            for (std::size_t k = 0; k < p * n; ++k)
+              if (!std::isfinite(rows[k]))
+                detail::fail("set_weights: weights is not finite at row ", k / n, ", column ", k % n, " (", rows[k], ")");
+            without_gil(b.busy, [&] {
+              b.bank.synchronise();  // the lazy terms folded in: the stored matrix is theta
+              auto& stored = b.bank.stored_weights();
+              for (std::size_t i = 0; i < p; ++i)
+                stored.row(static_cast<Eigen::Index>(b.bank.storage_slot(i))) =
+                    Eigen::Map<const vector>(rows + i * n, static_cast<Eigen::Index>(n)).transpose();
+            });
+          },
+          py::arg("weights"),
+          "Sets theta of every GVF to weights (P x n, row i for GVF i, every value finite). The traces are "
+          "kept; predictions follow at the next step.")
       .def_property_readonly(
           "storage_slots",
           [](const bank_type& b) {
@@ -306,6 +329,15 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
                              "td_lambda).")
       .def_property_readonly("trace_floor", [](const bank_type& b) { return b.bank.params().trace_floor; },
                              "Trace entries below this magnitude are dropped when a trace is renormalised.")
+      .def_property_readonly("follow_changes", [](const bank_type& b) { return b.bank.params().follow_changes; },
+                             "Whether a step touches only the weight columns of the features that change (TD(lambda)).")
+      .def_property_readonly("rebase_every", [](const bank_type& b) { return b.bank.params().rebase_every; },
+                             "Steps between the change-following step's rebases.")
+      .def_property_readonly(
+          "parked_features",
+          [](bank_type& b) { return without_gil(b.busy, [&] { return b.bank.parked_features(); }); },
+          "Features whose weight columns the change-following step left untouched and will not touch "
+          "unless they leave phi (those of the last phi_{t+1}); 0 with follow_changes off.")
       .def_property_readonly("steps", [](bank_type& b) { return without_gil(b.busy, [&] { return b.bank.steps(); }); },
                              "Steps since construction or reset.")
       .def("__repr__", [learner_name](bank_type& b) {

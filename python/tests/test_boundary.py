@@ -215,6 +215,8 @@ SITES = [
     ("LearnerBank feature_dimension", "index", np.int64(N), lambda v: bank_state(_bank_with(n=v))),
     ("LearnerBank float32 run cumulants", "value", CUMULANTS, lambda v: _run(cumulants=v, dtype=np.float32)),
     ("LearnerBank.restore_state", "bytes", None, lambda v: bank().restore_state(v)),
+    ("LearnerBank.set_weights", "value", np.full((P, N), 0.25), lambda v: _set_weights(v)),
+    ("LearnerBank rebase_every", "index", np.int64(3), lambda v: bank_state(_bank_with(rebase_every=v))),
     ("GTD LearnerBank.step rhos", "value", RHOS[0], lambda v: _gtd_step(v)),
     ("GTD LearnerBank.run rhos", "value", RHOS, lambda v: _gtd_run(v)),
     ("GTD LearnerBank.secondary_weights", "index", np.int64(2), lambda v: gtd().secondary_weights(v)),
@@ -314,10 +316,17 @@ def _threads(v):
     return b.threads
 
 
-def _bank_with(group_of=GROUP_OF, n=N):
-    b = nx.LearnerBank(n, GROUPS, group_of, alpha=0.05)
+def _bank_with(group_of=GROUP_OF, n=N, rebase_every=1000):
+    b = nx.LearnerBank(n, GROUPS, group_of, alpha=0.05, rebase_every=rebase_every)
     b.run(PHIS, CUMULANTS, GAMMAS)
     return b
+
+
+def _set_weights(weights):
+    b = bank()
+    b.set_weights(weights)
+    b.step(PHIS[1], PHIS[2], CUMULANTS[0], GAMMAS[0])
+    return bank_state(b)
 
 
 def _finished_curve():

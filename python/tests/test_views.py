@@ -51,22 +51,46 @@ def test_views_keep_the_bank_alive():
     assert alive() is None  # and let it go with the last view
 
 
-def test_stored_weights_are_a_writable_view(bank_and_stream):
+def test_stored_weights_are_a_read_only_view_and_set_weights_writes_theta(bank_and_stream):
     bank, phis, cumulants, gammas = bank_and_stream
     bank.run(phis[:21], cumulants[:20], gammas[:20])
     bank.synchronise()
     w = bank.stored_weights
     assert w.shape == (len(bank), bank.feature_dimension) and w.dtype == np.float32
-    assert w.flags.f_contiguous and w.flags.writeable
+    assert w.flags.f_contiguous and not w.flags.writeable
     assert np.shares_memory(w, bank.stored_weights)
+    with pytest.raises(ValueError):
+        w[0, 0] = 1.0
+    theta = bank.weights()
     slot = bank.storage_slots[3]
     j = int(phis[20][0])
     before = bank.predict(phis[20])
-    w[slot, j] += 1.0  # adds 1 to weight j of GVF 3
+    theta[3, j] += 1.0  # adds 1 to weight j of GVF 3
+    bank.set_weights(theta)
     after = bank.predict(phis[20])
     assert after[3] == pytest.approx(before[3] + 1.0, rel=1e-6)
     np.testing.assert_array_equal(np.delete(after, 3), np.delete(before, 3))
-    assert bank.weights(3)[j] == w[slot, j]
+    np.testing.assert_array_equal(bank.weights(), theta)
+    assert w[slot, j] == theta[3, j]
+    # Learning goes on from the weights set, the same as a bank that had them by learning.
+    bank.run(phis[20:31], cumulants[20:30], gammas[20:30])
+    assert np.isfinite(bank.predictions).all()
+
+
+def test_set_weights_refuses_bad_weights_and_changes_nothing(bank_and_stream):
+    bank, phis, cumulants, gammas = bank_and_stream
+    bank.run(phis[:11], cumulants[:10], gammas[:10])
+    theta = bank.weights()
+    state = bank.save_state()
+    bad = theta.copy()
+    bad[2, 5] = np.nan
+    with pytest.raises(ValueError, match="not finite at row 2, column 5"):
+        bank.set_weights(bad)
+    with pytest.raises(ValueError):
+        bank.set_weights(theta[:, :-1])
+    with pytest.raises(TypeError):
+        bank.set_weights("weights")
+    assert bank.save_state() == state
 
 
 def test_trace_view_is_read_only_and_float64(bank_and_stream):

@@ -13,9 +13,12 @@
 //   - a parked feature that leaves (in A, not in φ_{t+1}): materialised, stored(j) −= C, and removed from S;
 //   - a feature of φ_t not parked: its keep applied directly (today's write); if it stays into φ_{t+1} it
 //     is parked in the same write, stored(j) += C, and added to S;
-//   - a feature that enters (in φ_{t+1}, not in φ_t): read for φ_{t+1}ᵀθ̃, as today;
-// and leaves the parked features that stay untouched. After the step A = φ_t ∩ φ_{t+1}. On a stream where
-// every feature changes each step, A stays empty and the step is today's step exactly.
+//   - a feature that enters (in φ_{t+1}, not in φ_t): parked, stored(j) += C, when fewer than half of φ_t's
+//     features leave (it is then likely to stay, and parking it now saves the next step's write); otherwise
+//     read for φ_{t+1}ᵀθ̃, as today;
+// and leaves the parked features that stay untouched. After the step A = φ_{t+1}, or φ_t ∩ φ_{t+1} where
+// most features changed. On a stream where every feature changes each step, A stays empty and the step
+// is today's full pass exactly.
 //
 // Epochs. When a trace group starts a new epoch, θ̃ takes in the old epoch's α z(j) D_old at every feature
 // of its trace. For j ∈ A this is split into a common part α Z D_old, applied to C, and the rest
@@ -61,9 +64,9 @@ struct active_columns {
   std::vector<feature_index> stale;        // A ∖ φ_t: the previous step's φ_{t+1} was not this φ_t
   std::vector<column_visit> parked_visits;  // A ∩ φ_t with folds or leaving (moves = leaves)
   std::vector<column_visit> direct_visits;  // φ_t ∖ A (moves = joins A)
-  std::vector<column_visit> entering;       // φ_{t+1} ∖ φ_t
+  std::vector<column_visit> entering;       // φ_{t+1} ∖ φ_t (moves = parked at once)
   std::size_t staying = 0;                  // |A ∩ φ_t ∩ φ_{t+1}|
-  std::vector<feature_index> next_members;  // φ_t ∩ φ_{t+1}: A after the step
+  std::vector<feature_index> next_members;  // A after the step
   bool rebase = false;                      // materialise A at the end of this step
 
   void resize(std::size_t p, std::size_t n) {
@@ -83,7 +86,7 @@ struct active_columns {
   }
   bool empty() const { return members.empty(); }
 
-  /// After the step's P-wide work: A becomes φ_t ∩ φ_{t+1}.
+  /// After the step's P-wide work: A becomes next_members.
   void advance() {
     for (feature_index j : members) parked[j] = 0;
     members.swap(next_members);

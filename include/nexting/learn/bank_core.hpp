@@ -406,7 +406,8 @@ struct bank_core {
   // ---- The change-following step (active_columns.hpp) ----
 
   /// The step's plan: the stale parked features, then φ_t's parked features that leave or have folds,
-  /// φ_t's other features, and those of φ_{t+1} ∖ φ_t, each with its folds (taken in that order).
+  /// φ_t's other features, and those of φ_{t+1} ∖ φ_t, each with its folds (taken in that order), and A
+  /// after the step.
   void plan_visits(const sparse_features& phi, const sparse_features& phi_next) {
     active_columns& a = active;
     a.stale.clear();
@@ -438,8 +439,15 @@ struct bank_core {
       a.direct_visits.push_back(visit(j, joins));
       if (joins) a.next_members.push_back(j);
     }
+    // An entering feature parked at once costs a write now and saves the full-pass write of the next step,
+    // which pays off if it then stays: when fewer than half of φ_t's features leave. Where everything
+    // changes nothing is parked, and the step is the full pass.
+    const bool park_entering = 2 * (phi.active_count() - a.next_members.size()) < phi.active_count();
     for (feature_index j : phi_next)
-      if (!phi.contains(j)) a.entering.push_back(visit(j, false));
+      if (!phi.contains(j)) {
+        a.entering.push_back(visit(j, park_entering));
+        if (park_entering) a.next_members.push_back(j);
+      }
     a.rebase = a.since_rebase + 1 >= a.rebase_every;
   }
 

@@ -416,8 +416,8 @@ class learner_bank {
   /// Steps since construction or reset.
   std::uint64_t steps() const noexcept { return steps_; }
   /// Features whose weight columns the change-following step keeps parked (active_columns.hpp): those of
-  /// both φ_t and φ_{t+1} of the last step, which the next step does not touch unless they leave. 0 with
-  /// follow_changes off.
+  /// the last step's φ_{t+1} (of φ_t ∩ φ_{t+1} where most features changed), which the next step does not
+  /// touch unless they leave. 0 with follow_changes off.
   std::size_t parked_features() const noexcept { return core_.active.members.size(); }
   /// Features on which trace group g's trace is currently nonzero.
   std::size_t trace_support(std::size_t g) const { return core_.groups[checked_group(g)].support.size(); }

@@ -141,11 +141,14 @@ struct td_lambda {
       v += column;
       if (visit.moves) core.park(visit.j, lo, hi);
     }
-    // φ_{t+1}ᵀθ̃: the features that enter are read, the parked ones (now φ_t ∩ φ_{t+1}) come from S and C.
+    // φ_{t+1}ᵀθ̃: the parked features come from S and C, the features that enter are read (or parked).
     v_next.setZero();
     for (const column_visit& visit : plan.entering) {
       core.fold_visit(visit, false, lo, hi);
-      v_next += core.column(visit.j, lo, hi);
+      if (visit.moves)
+        core.park(visit.j, lo, hi);
+      else
+        v_next += core.column(visit.j, lo, hi);
     }
     v_next += core.parked_total(plan.next_members.size(), lo, hi);
     for (const auto& f : core.background_folds) core.apply_fold(f, lo, hi);
