@@ -15,7 +15,7 @@ CXX_FOR_SANITIZE ?= g++
 .NOTPARALLEL:
 MAKEFLAGS += --no-print-directory
 
-.PHONY: all bootstrap configure build python test demo bench bench-python soak sanitize sanitize-address sanitize-python sanitize-thread fuzz format clean
+.PHONY: all bootstrap configure build python test demo bench bench-python soak drift sanitize sanitize-address sanitize-python sanitize-thread fuzz format clean
 
 all: build
 
@@ -62,6 +62,11 @@ bench: bootstrap build
 SOAK_STEPS ?= 1000000
 soak: bootstrap build
 	$(BUILD_DIR)/bench/soak --steps $(SOAK_STEPS) --json $(BUILD_DIR)/bench/soak.json
+
+# The change-following step's rounding over DRIFT_STEPS steps against a double bank (docs/performance.md).
+DRIFT_STEPS ?= 1000000
+drift: bootstrap build
+	$(BUILD_DIR)/bench/drift --steps $(DRIFT_STEPS) --csv $(BUILD_DIR)/bench/drift.csv
 
 # What driving the bank from Python costs, against the C++ bank in the same run.
 bench-python: build python

@@ -19,3 +19,7 @@ endforeach()
 add_executable(soak soak.cpp)
 target_link_libraries(soak PRIVATE nexting::critterbot)
 nexting_setup_target(soak)
+# The change-following step's rounding over a long run (make drift).
+add_executable(drift drift.cpp)
+target_link_libraries(drift PRIVATE nexting::critterbot)
+nexting_setup_target(drift)

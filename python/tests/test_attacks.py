@@ -42,7 +42,9 @@ def test_views_stay_valid_and_current_after_restore_state():
 def test_the_issues_reproduction_reads_the_restored_weights():
     bank = nx.LearnerBank(2_000_000, [nx.TraceGroup(0.9, 0.9)], [0] * 8, alpha=0.01)
     w = bank.stored_weights
-    w[3, 5] = 2.5
+    theta = np.zeros((8, 2_000_000), np.float32)
+    theta[3, 5] = 2.5
+    bank.set_weights(theta)
     bank.restore_state(bank.save_state())
     assert w.sum() == 2.5 and bank.stored_weights[3, 5] == 2.5
 

@@ -149,7 +149,7 @@ class LearnerBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -174,6 +174,10 @@ class LearnerBankFloat32:
     def save_state(self) -> bytes:
         """
         Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def set_weights(self, weights: typing.Any) -> None:
+        """
+        Sets theta of every GVF to weights (P x n, row i for GVF i, every value finite). The traces are kept; predictions follow at the next step.
         """
     def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
         """
@@ -216,6 +220,11 @@ class LearnerBankFloat32:
         n, the number of features.
         """
     @property
+    def follow_changes(self) -> bool:
+        """
+        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        """
+    @property
     def group_count(self) -> int:
         """
         The number of trace groups (distinct traces).
@@ -236,9 +245,19 @@ class LearnerBankFloat32:
         The learner, as nexting.LearnerBank names it.
         """
     @property
+    def parked_features(self) -> int:
+        """
+        Features whose weight columns the change-following step left untouched and will not touch unless they leave phi (those of the last phi_{t+1}); 0 with follow_changes off.
+        """
+    @property
     def predictions(self) -> numpy.typing.NDArray[typing.Any]:
         """
         v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def rebase_every(self) -> int:
+        """
+        Steps between the change-following step's rebases.
         """
     @property
     def renormalise_below(self) -> float:
@@ -268,7 +287,7 @@ class LearnerBankFloat32:
     @property
     def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
         """
-        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        A read-only P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces and in the change-following step's offset. To change weights, use set_weights.
         """
     @property
     def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
@@ -297,7 +316,7 @@ class LearnerBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -322,6 +341,10 @@ class LearnerBankFloat64:
     def save_state(self) -> bytes:
         """
         Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def set_weights(self, weights: typing.Any) -> None:
+        """
+        Sets theta of every GVF to weights (P x n, row i for GVF i, every value finite). The traces are kept; predictions follow at the next step.
         """
     def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
         """
@@ -364,6 +387,11 @@ class LearnerBankFloat64:
         n, the number of features.
         """
     @property
+    def follow_changes(self) -> bool:
+        """
+        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        """
+    @property
     def group_count(self) -> int:
         """
         The number of trace groups (distinct traces).
@@ -384,9 +412,19 @@ class LearnerBankFloat64:
         The learner, as nexting.LearnerBank names it.
         """
     @property
+    def parked_features(self) -> int:
+        """
+        Features whose weight columns the change-following step left untouched and will not touch unless they leave phi (those of the last phi_{t+1}); 0 with follow_changes off.
+        """
+    @property
     def predictions(self) -> numpy.typing.NDArray[typing.Any]:
         """
         v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def rebase_every(self) -> int:
+        """
+        Steps between the change-following step's rebases.
         """
     @property
     def renormalise_below(self) -> float:
@@ -416,7 +454,7 @@ class LearnerBankFloat64:
     @property
     def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
         """
-        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        A read-only P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces and in the change-following step's offset. To change weights, use set_weights.
         """
     @property
     def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
@@ -445,7 +483,7 @@ class ReplacingTDBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -470,6 +508,10 @@ class ReplacingTDBankFloat32:
     def save_state(self) -> bytes:
         """
         Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def set_weights(self, weights: typing.Any) -> None:
+        """
+        Sets theta of every GVF to weights (P x n, row i for GVF i, every value finite). The traces are kept; predictions follow at the next step.
         """
     def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
         """
@@ -512,6 +554,11 @@ class ReplacingTDBankFloat32:
         n, the number of features.
         """
     @property
+    def follow_changes(self) -> bool:
+        """
+        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        """
+    @property
     def group_count(self) -> int:
         """
         The number of trace groups (distinct traces).
@@ -532,9 +579,19 @@ class ReplacingTDBankFloat32:
         The learner, as nexting.LearnerBank names it.
         """
     @property
+    def parked_features(self) -> int:
+        """
+        Features whose weight columns the change-following step left untouched and will not touch unless they leave phi (those of the last phi_{t+1}); 0 with follow_changes off.
+        """
+    @property
     def predictions(self) -> numpy.typing.NDArray[typing.Any]:
         """
         v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def rebase_every(self) -> int:
+        """
+        Steps between the change-following step's rebases.
         """
     @property
     def renormalise_below(self) -> float:
@@ -564,7 +621,7 @@ class ReplacingTDBankFloat32:
     @property
     def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
         """
-        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        A read-only P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces and in the change-following step's offset. To change weights, use set_weights.
         """
     @property
     def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
@@ -593,7 +650,7 @@ class ReplacingTDBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -618,6 +675,10 @@ class ReplacingTDBankFloat64:
     def save_state(self) -> bytes:
         """
         Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def set_weights(self, weights: typing.Any) -> None:
+        """
+        Sets theta of every GVF to weights (P x n, row i for GVF i, every value finite). The traces are kept; predictions follow at the next step.
         """
     def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
         """
@@ -660,6 +721,11 @@ class ReplacingTDBankFloat64:
         n, the number of features.
         """
     @property
+    def follow_changes(self) -> bool:
+        """
+        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        """
+    @property
     def group_count(self) -> int:
         """
         The number of trace groups (distinct traces).
@@ -680,9 +746,19 @@ class ReplacingTDBankFloat64:
         The learner, as nexting.LearnerBank names it.
         """
     @property
+    def parked_features(self) -> int:
+        """
+        Features whose weight columns the change-following step left untouched and will not touch unless they leave phi (those of the last phi_{t+1}); 0 with follow_changes off.
+        """
+    @property
     def predictions(self) -> numpy.typing.NDArray[typing.Any]:
         """
         v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def rebase_every(self) -> int:
+        """
+        Steps between the change-following step's rebases.
         """
     @property
     def renormalise_below(self) -> float:
@@ -712,7 +788,7 @@ class ReplacingTDBankFloat64:
     @property
     def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
         """
-        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        A read-only P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces and in the change-following step's offset. To change weights, use set_weights.
         """
     @property
     def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
@@ -741,7 +817,7 @@ class TrueOnlineTDBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -766,6 +842,10 @@ class TrueOnlineTDBankFloat32:
     def save_state(self) -> bytes:
         """
         Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def set_weights(self, weights: typing.Any) -> None:
+        """
+        Sets theta of every GVF to weights (P x n, row i for GVF i, every value finite). The traces are kept; predictions follow at the next step.
         """
     def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
         """
@@ -808,6 +888,11 @@ class TrueOnlineTDBankFloat32:
         n, the number of features.
         """
     @property
+    def follow_changes(self) -> bool:
+        """
+        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        """
+    @property
     def group_count(self) -> int:
         """
         The number of trace groups (distinct traces).
@@ -828,9 +913,19 @@ class TrueOnlineTDBankFloat32:
         The learner, as nexting.LearnerBank names it.
         """
     @property
+    def parked_features(self) -> int:
+        """
+        Features whose weight columns the change-following step left untouched and will not touch unless they leave phi (those of the last phi_{t+1}); 0 with follow_changes off.
+        """
+    @property
     def predictions(self) -> numpy.typing.NDArray[typing.Any]:
         """
         v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def rebase_every(self) -> int:
+        """
+        Steps between the change-following step's rebases.
         """
     @property
     def renormalise_below(self) -> float:
@@ -860,7 +955,7 @@ class TrueOnlineTDBankFloat32:
     @property
     def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
         """
-        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        A read-only P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces and in the change-following step's offset. To change weights, use set_weights.
         """
     @property
     def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
@@ -889,7 +984,7 @@ class TrueOnlineTDBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -914,6 +1009,10 @@ class TrueOnlineTDBankFloat64:
     def save_state(self) -> bytes:
         """
         Everything a step depends on, as bytes (the weights, the lazy traces, the step counter and the configuration): restore_state on a bank of the same configuration continues bit for bit.
+        """
+    def set_weights(self, weights: typing.Any) -> None:
+        """
+        Sets theta of every GVF to weights (P x n, row i for GVF i, every value finite). The traces are kept; predictions follow at the next step.
         """
     def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
         """
@@ -956,6 +1055,11 @@ class TrueOnlineTDBankFloat64:
         n, the number of features.
         """
     @property
+    def follow_changes(self) -> bool:
+        """
+        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        """
+    @property
     def group_count(self) -> int:
         """
         The number of trace groups (distinct traces).
@@ -976,9 +1080,19 @@ class TrueOnlineTDBankFloat64:
         The learner, as nexting.LearnerBank names it.
         """
     @property
+    def parked_features(self) -> int:
+        """
+        Features whose weight columns the change-following step left untouched and will not touch unless they leave phi (those of the last phi_{t+1}); 0 with follow_changes off.
+        """
+    @property
     def predictions(self) -> numpy.typing.NDArray[typing.Any]:
         """
         v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def rebase_every(self) -> int:
+        """
+        Steps between the change-following step's rebases.
         """
     @property
     def renormalise_below(self) -> float:
@@ -1008,7 +1122,7 @@ class TrueOnlineTDBankFloat64:
     @property
     def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
         """
-        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        A read-only P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces and in the change-following step's offset. To change weights, use set_weights.
         """
     @property
     def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
@@ -1037,7 +1151,7 @@ class GTDBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1066,6 +1180,10 @@ class GTDBankFloat32:
     def secondary_weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
         w^i, the second weight vector of GVF i (a new array); without an index, every GVF's as P x n.
+        """
+    def set_weights(self, weights: typing.Any) -> None:
+        """
+        Sets theta of every GVF to weights (P x n, row i for GVF i, every value finite). The traces are kept; predictions follow at the next step.
         """
     def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
         """
@@ -1113,6 +1231,11 @@ class GTDBankFloat32:
         n, the number of features.
         """
     @property
+    def follow_changes(self) -> bool:
+        """
+        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        """
+    @property
     def group_count(self) -> int:
         """
         The number of trace groups (distinct traces).
@@ -1133,9 +1256,19 @@ class GTDBankFloat32:
         The learner, as nexting.LearnerBank names it.
         """
     @property
+    def parked_features(self) -> int:
+        """
+        Features whose weight columns the change-following step left untouched and will not touch unless they leave phi (those of the last phi_{t+1}); 0 with follow_changes off.
+        """
+    @property
     def predictions(self) -> numpy.typing.NDArray[typing.Any]:
         """
         v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def rebase_every(self) -> int:
+        """
+        Steps between the change-following step's rebases.
         """
     @property
     def renormalise_below(self) -> float:
@@ -1165,7 +1298,7 @@ class GTDBankFloat32:
     @property
     def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
         """
-        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        A read-only P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces and in the change-following step's offset. To change weights, use set_weights.
         """
     @property
     def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
@@ -1194,7 +1327,7 @@ class GTDBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1223,6 +1356,10 @@ class GTDBankFloat64:
     def secondary_weights(self, gvf: typing.SupportsIndex | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
         w^i, the second weight vector of GVF i (a new array); without an index, every GVF's as P x n.
+        """
+    def set_weights(self, weights: typing.Any) -> None:
+        """
+        Sets theta of every GVF to weights (P x n, row i for GVF i, every value finite). The traces are kept; predictions follow at the next step.
         """
     def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
         """
@@ -1270,6 +1407,11 @@ class GTDBankFloat64:
         n, the number of features.
         """
     @property
+    def follow_changes(self) -> bool:
+        """
+        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        """
+    @property
     def group_count(self) -> int:
         """
         The number of trace groups (distinct traces).
@@ -1290,9 +1432,19 @@ class GTDBankFloat64:
         The learner, as nexting.LearnerBank names it.
         """
     @property
+    def parked_features(self) -> int:
+        """
+        Features whose weight columns the change-following step left untouched and will not touch unless they leave phi (those of the last phi_{t+1}); 0 with follow_changes off.
+        """
+    @property
     def predictions(self) -> numpy.typing.NDArray[typing.Any]:
         """
         v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def rebase_every(self) -> int:
+        """
+        Steps between the change-following step's rebases.
         """
     @property
     def renormalise_below(self) -> float:
@@ -1322,7 +1474,7 @@ class GTDBankFloat64:
     @property
     def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
         """
-        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        A read-only P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces and in the change-following step's offset. To change weights, use set_weights.
         """
     @property
     def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
@@ -1351,7 +1503,7 @@ class TDCBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1381,6 +1533,10 @@ class TDCBankFloat32:
         """
         w^i, the second weight vector of GVF i (a new array); without an index, every GVF's as P x n.
         """
+    def set_weights(self, weights: typing.Any) -> None:
+        """
+        Sets theta of every GVF to weights (P x n, row i for GVF i, every value finite). The traces are kept; predictions follow at the next step.
+        """
     def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
         """
         One step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. rhos: rho_t = pi(a_t|s_t) / mu(a_t|s_t) of every trace group's target policy (group_count values, each >= 0; 0 cuts the trace); without it the step is on-policy. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
@@ -1427,6 +1583,11 @@ class TDCBankFloat32:
         n, the number of features.
         """
     @property
+    def follow_changes(self) -> bool:
+        """
+        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        """
+    @property
     def group_count(self) -> int:
         """
         The number of trace groups (distinct traces).
@@ -1447,9 +1608,19 @@ class TDCBankFloat32:
         The learner, as nexting.LearnerBank names it.
         """
     @property
+    def parked_features(self) -> int:
+        """
+        Features whose weight columns the change-following step left untouched and will not touch unless they leave phi (those of the last phi_{t+1}); 0 with follow_changes off.
+        """
+    @property
     def predictions(self) -> numpy.typing.NDArray[typing.Any]:
         """
         v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def rebase_every(self) -> int:
+        """
+        Steps between the change-following step's rebases.
         """
     @property
     def renormalise_below(self) -> float:
@@ -1479,7 +1650,7 @@ class TDCBankFloat32:
     @property
     def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
         """
-        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        A read-only P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces and in the change-following step's offset. To change weights, use set_weights.
         """
     @property
     def td_errors(self) -> numpy.typing.NDArray[typing.Any]:
@@ -1508,7 +1679,7 @@ class TDCBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1538,6 +1709,10 @@ class TDCBankFloat64:
         """
         w^i, the second weight vector of GVF i (a new array); without an index, every GVF's as P x n.
         """
+    def set_weights(self, weights: typing.Any) -> None:
+        """
+        Sets theta of every GVF to weights (P x n, row i for GVF i, every value finite). The traces are kept; predictions follow at the next step.
+        """
     def step(self, phi: numpy.typing.ArrayLike, phi_next: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None) -> None:
         """
         One step of every GVF from phi_t to phi_{t+1} (active-index arrays) with the cumulants r_{t+1} (P values). gammas: gamma_{t+1} of every trace group (group_count values); needed when a group has a state-dependent gamma. rhos: rho_t = pi(a_t|s_t) / mu(a_t|s_t) of every trace group's target policy (group_count values, each >= 0; 0 cuts the trace); without it the step is on-policy. Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.
@@ -1584,6 +1759,11 @@ class TDCBankFloat64:
         n, the number of features.
         """
     @property
+    def follow_changes(self) -> bool:
+        """
+        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        """
+    @property
     def group_count(self) -> int:
         """
         The number of trace groups (distinct traces).
@@ -1604,9 +1784,19 @@ class TDCBankFloat64:
         The learner, as nexting.LearnerBank names it.
         """
     @property
+    def parked_features(self) -> int:
+        """
+        Features whose weight columns the change-following step left untouched and will not touch unless they leave phi (those of the last phi_{t+1}); 0 with follow_changes off.
+        """
+    @property
     def predictions(self) -> numpy.typing.NDArray[typing.Any]:
         """
         v_{t+1} = phi_{t+1}' theta_{t+1} of every GVF after the last step: a read-only view onto the bank's memory, updated in place by every step (copy it to keep a value).
+        """
+    @property
+    def rebase_every(self) -> int:
+        """
+        Steps between the change-following step's rebases.
         """
     @property
     def renormalise_below(self) -> float:
@@ -1636,7 +1826,7 @@ class TDCBankFloat64:
     @property
     def stored_weights(self) -> numpy.typing.NDArray[typing.Any]:
         """
-        A writable P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces. Adding to an entry adds to that weight at any time.
+        A read-only P x n view of the stored weight matrix (Fortran order: each feature's column is contiguous). Row storage_slots[i] holds GVF i. It equals theta right after synchronise(); later steps keep part of theta in the traces and in the change-following step's offset. To change weights, use set_weights.
         """
     @property
     def td_errors(self) -> numpy.typing.NDArray[typing.Any]:

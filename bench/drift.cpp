@@ -1,0 +1,117 @@
+// drift: does the change-following step's rounding grow over a long run? The pen simulator and the paper's
+// tile coder drive three banks of the same questions (each of the first 54 scaled sensors at the paper's
+// four timescales, 216 GVFs): float with the change-following step, float with the full pass, and double
+// with the full pass as the reference. Every block of steps it prints the worst and the median relative
+// error of each float bank's predictions against the reference's (|v − v_ref| / max(|v_ref|, 1e-3)) over
+// that block.
+//
+//   build/bench/drift [--steps N] [--block B] [--rebase-every K] [--csv FILE]     (make drift)
+//
+// Exit status 0 when the change-following bank's worst error in the last tenth of the blocks is at most
+// twice that of the first tenth (it does not grow) and within 1e-3, 1 otherwise.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nexting/critterbot/adapter.hpp>
+#include <nexting/critterbot/pen_simulator.hpp>
+#include <nexting/nexting.hpp>
+#include <string>
+#include <vector>
+
+namespace cb = nexting::critterbot;
+
+int main(int argc, char** argv) {
+  long steps = 1000000, block = 10000, rebase_every = 1000;
+  std::string csv;
+  for (int k = 1; k + 1 < argc; k += 2) {
+    const std::string flag = argv[k];
+    if (flag == "--steps") steps = std::atol(argv[k + 1]);
+    else if (flag == "--block") block = std::atol(argv[k + 1]);
+    else if (flag == "--rebase-every") rebase_every = std::atol(argv[k + 1]);
+    else if (flag == "--csv") csv = argv[k + 1];
+    else {
+      std::fprintf(stderr, "drift: unknown flag %s\n", flag.c_str());
+      return 2;
+    }
+  }
+  if (steps <= 0 || block <= 0 || rebase_every <= 0 || (argc - 1) % 2) {
+    std::fprintf(stderr, "usage: drift [--steps N] [--block B] [--rebase-every K] [--csv FILE] (all > 0)\n");
+    return 2;
+  }
+
+  constexpr std::size_t sensors = 54, p = sensors * cb::paper_gammas.size();
+  std::vector<nexting::trace_group> groups;
+  for (double gamma : cb::paper_gammas) groups.push_back(nexting::trace_group::constant(gamma, cb::paper_lambda));
+  std::vector<std::size_t> group_of(p);
+  for (std::size_t i = 0; i < p; ++i) group_of[i] = i % groups.size();
+  nexting::td_lambda following = cb::paper_td_lambda(), full = following;
+  following.rebase_every = static_cast<std::uint64_t>(rebase_every);
+  full.follow_changes = false;
+  nexting::learner_bank<float> fast(cb::paper_feature_count, groups, group_of, following),
+      slow(cb::paper_feature_count, groups, group_of, full);
+  nexting::learner_bank<double> reference(cb::paper_feature_count, groups, group_of, full);
+
+  cb::pen_simulator sim(1);
+  nexting::tile_coder coder = cb::make_tile_coder(1);
+  nexting::sparse_features phi = coder.encode(sim.step()), phi_next;
+  Eigen::VectorXf r(static_cast<Eigen::Index>(p));
+  Eigen::VectorXd r_double(static_cast<Eigen::Index>(p));
+  std::vector<double> fast_errors, slow_errors;
+  std::vector<std::vector<double>> rows;  // per block: step, worst and median of each float bank
+  const auto relative = [](double v, double v_ref) { return std::abs(v - v_ref) / std::max(std::abs(v_ref), 1e-3); };
+  const auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  std::printf("%10s %14s %14s %14s %14s  (relative error against the double bank)\n", "step", "following max",
+              "following p50", "full pass max", "full pass p50");
+  for (long t = 0; t < steps; ++t) {
+    coder.encode(sim.step(), phi_next);
+    const Eigen::VectorXd& scaled = coder.scaled();
+    for (std::size_t i = 0; i < p; ++i) {
+      r_double[static_cast<Eigen::Index>(i)] = static_cast<double>(static_cast<float>(scaled[static_cast<Eigen::Index>(i / groups.size())]));
+      r[static_cast<Eigen::Index>(i)] = static_cast<float>(r_double[static_cast<Eigen::Index>(i)]);
+    }
+    fast.step(phi, phi_next, r);
+    slow.step(phi, phi_next, r);
+    reference.step(phi, phi_next, r_double);
+    std::swap(phi, phi_next);
+    if (t < 1000) continue;  // the first steps, from zero weights, are not rounding
+    for (std::size_t i = 0; i < p; ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      fast_errors.push_back(relative(fast.predictions()[k], reference.predictions()[k]));
+      slow_errors.push_back(relative(slow.predictions()[k], reference.predictions()[k]));
+    }
+    if ((t + 1) % block == 0) {
+      const double fast_max = *std::max_element(fast_errors.begin(), fast_errors.end());
+      const double slow_max = *std::max_element(slow_errors.begin(), slow_errors.end());
+      rows.push_back({static_cast<double>(t + 1), fast_max, median(fast_errors), slow_max, median(slow_errors)});
+      std::printf("%10ld %14.3g %14.3g %14.3g %14.3g\n", t + 1, rows.back()[1], rows.back()[2], rows.back()[3],
+                  rows.back()[4]);
+      std::fflush(stdout);
+      fast_errors.clear();
+      slow_errors.clear();
+    }
+  }
+  if (!csv.empty()) {
+    std::ofstream out(csv);
+    out << "step,following_max,following_p50,full_max,full_p50\n";
+    for (const auto& row : rows) out << row[0] << ',' << row[1] << ',' << row[2] << ',' << row[3] << ',' << row[4] << '\n';
+  }
+  if (rows.size() < 10) {
+    std::printf("too few blocks (%zu) to judge growth\n", rows.size());
+    return 0;
+  }
+  const std::size_t tenth = rows.size() / 10;
+  double first = 0.0, last = 0.0;
+  for (std::size_t k = 0; k < tenth; ++k) {
+    first = std::max(first, rows[k][1]);
+    last = std::max(last, rows[rows.size() - 1 - k][1]);
+  }
+  const bool flat = last <= 2.0 * first && last <= 1e-3;
+  std::printf("change-following worst error: first tenth %.3g, last tenth %.3g: %s\n", first, last,
+              flat ? "it does not grow" : "MISSED: it grows or exceeds 1e-3");
+  return flat ? 0 : 1;
+}
