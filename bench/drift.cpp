@@ -1,14 +1,14 @@
 // drift: does the change-following step's rounding grow over a long run? The pen simulator and the paper's
 // tile coder drive three banks of the same questions (each of the first 54 scaled sensors at the paper's
 // four timescales, 216 GVFs): float with the change-following step, float with the full pass, and double
-// with the full pass as the reference. Every block of steps it prints the worst and the median relative
-// error of each float bank's predictions against the reference's (|v − v_ref| / max(|v_ref|, 1e-3)) over
-// that block.
+// with the full pass as the reference. Every block of steps it prints the worst and the median error of
+// each float bank's predictions against the reference's over that block, normalised as the paper does:
+// |v − v_ref| (1 − γ), since the cumulants lie in [0, 1] and the returns in [0, 1/(1 − γ)].
 //
 //   build/bench/drift [--steps N] [--block B] [--rebase-every K] [--csv FILE]     (make drift)
 //
 // Exit status 0 when the change-following bank's worst error in the last tenth of the blocks is at most
-// twice that of the first tenth (it does not grow) and within 1e-3, 1 otherwise.
+// twice that of the first tenth (it does not grow) and within 1e-4, 1 otherwise.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -60,12 +60,14 @@ int main(int argc, char** argv) {
   Eigen::VectorXd r_double(static_cast<Eigen::Index>(p));
   std::vector<double> fast_errors, slow_errors;
   std::vector<std::vector<double>> rows;  // per block: step, worst and median of each float bank
-  const auto relative = [](double v, double v_ref) { return std::abs(v - v_ref) / std::max(std::abs(v_ref), 1e-3); };
+  const auto normalised = [&](std::size_t i, double v, double v_ref) {
+    return std::abs(v - v_ref) * (1.0 - cb::paper_gammas[i % cb::paper_gammas.size()]);
+  };
   const auto median = [](std::vector<double>& v) {
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
     return v[v.size() / 2];
   };
-  std::printf("%10s %14s %14s %14s %14s  (relative error against the double bank)\n", "step", "following max",
+  std::printf("%10s %14s %14s %14s %14s  (|v - v_ref| (1 - gamma), v_ref: the double bank)\n", "step", "following max",
               "following p50", "full pass max", "full pass p50");
   for (long t = 0; t < steps; ++t) {
     coder.encode(sim.step(), phi_next);
@@ -81,8 +83,8 @@ int main(int argc, char** argv) {
     if (t < 1000) continue;  // the first steps, from zero weights, are not rounding
     for (std::size_t i = 0; i < p; ++i) {
       const auto k = static_cast<Eigen::Index>(i);
-      fast_errors.push_back(relative(fast.predictions()[k], reference.predictions()[k]));
-      slow_errors.push_back(relative(slow.predictions()[k], reference.predictions()[k]));
+      fast_errors.push_back(normalised(i, fast.predictions()[k], reference.predictions()[k]));
+      slow_errors.push_back(normalised(i, slow.predictions()[k], reference.predictions()[k]));
     }
     if ((t + 1) % block == 0) {
       const double fast_max = *std::max_element(fast_errors.begin(), fast_errors.end());
@@ -110,8 +112,8 @@ int main(int argc, char** argv) {
     first = std::max(first, rows[k][1]);
     last = std::max(last, rows[rows.size() - 1 - k][1]);
   }
-  const bool flat = last <= 2.0 * first && last <= 1e-3;
+  const bool flat = last <= 2.0 * first && last <= 1e-4;
   std::printf("change-following worst error: first tenth %.3g, last tenth %.3g: %s\n", first, last,
-              flat ? "it does not grow" : "MISSED: it grows or exceeds 1e-3");
+              flat ? "it does not grow" : "MISSED: it grows or exceeds 1e-4");
   return flat ? 0 : 1;
 }
