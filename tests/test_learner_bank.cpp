@@ -214,6 +214,36 @@ TEMPLATE_TEST_CASE("the change-following step learns what the full pass learns",
   }
 }
 
+TEMPLATE_TEST_CASE("the results do not depend on the block size or the threads", "[learner_bank][threads]", float,
+                   double) {
+  smooth_stream stream(4);
+  td_lambda params;
+  params.alpha = 0.1 / 17.0;
+  params.rebase_every = 50;
+  std::vector<std::size_t> group_of(200);
+  for (std::size_t i = 0; i < group_of.size(); ++i) group_of[i] = (i * 5) % mixed_groups.size();
+  learner_bank<TestType> whole(stream.dimension(), mixed_groups, group_of, params),
+      blocked(stream.dimension(), mixed_groups, group_of, params);
+  blocked.set_block_slots(16);  // 13 blocks, cutting every trace group
+  if (learner_bank<TestType>::max_threads() > 1) blocked.set_threads(3);
+  using vector = typename learner_bank<TestType>::vector;
+  vector r(static_cast<Eigen::Index>(group_of.size())), gammas(static_cast<Eigen::Index>(mixed_groups.size()));
+  sparse_features phi(stream.dimension());
+  for (int t = 0; t < 600; ++t) {
+    phi = stream.features();
+    stream.advance();
+    for (std::size_t g = 0; g < mixed_groups.size(); ++g)
+      gammas[static_cast<Eigen::Index>(g)] = static_cast<TestType>(next_gamma(g, stream.sensors()));
+    for (Eigen::Index i = 0; i < r.size(); ++i) r[i] = static_cast<TestType>(stream.sensors()[i % 4] * (1 + i % 3));
+    whole.step(phi, stream.features(), r, gammas);
+    blocked.step(phi, stream.features(), r, gammas);
+    REQUIRE(whole.predictions() == blocked.predictions());
+    REQUIRE(whole.td_errors() == blocked.td_errors());
+  }
+  CHECK(whole.save_state() == blocked.save_state());
+  CHECK_THROWS_WITH(blocked.set_block_slots(24), Catch::Contains("multiple of 16"));
+}
+
 TEMPLATE_TEST_CASE("learner_bank stays exact for any renormalisation threshold", "[learner_bank][reference]", float,
                    double) {
   td_lambda params;

@@ -134,6 +134,10 @@ struct bank_core {
   std::vector<fold> column_folds, background_folds, urgent;  // reused each step
   active_columns active;                 // the parked columns of the change-following step
   std::size_t threads = 1;
+  std::size_t block_slots = default_block_slots;  // see for_each_range
+  /// 4096 slots: about 16 KiB of each float P-vector (32 KiB in double), so that the dozen a step uses
+  /// fit a 512 KiB L2 cache.
+  static constexpr std::size_t default_block_slots = 4096;
 
   bool has_secondary() const { return secondary.size() > 0; }
   std::size_t size() const { return static_cast<std::size_t>(d.size()); }
@@ -178,10 +182,17 @@ struct bank_core {
     active.reset();
   }
 
-  /// Runs work(lo, hi) over the internal slots [0, P), split into one contiguous range per thread.
+  /// Runs work(lo, hi) over the internal slots [0, P), split into one contiguous range per thread, and each
+  /// range into blocks of at most block_slots. A step's work is slot by slot, so a block can run all of it
+  /// (every column it visits) before the next: its P-vectors (D, the keep, the sums, C and S) then stay in
+  /// cache between columns instead of streaming from memory with each one, which matters once P × 4 bytes
+  /// outgrows the L2 cache.
   template <class Work>
   void for_each_range(Work&& work) const {
     const std::size_t p = size();
+    const auto in_blocks = [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t a = lo; a < hi; a += block_slots) work(a, std::min(hi, a + block_slots));
+    };
 #ifdef _OPENMP
     if (threads > 1) {
 #pragma omp parallel num_threads(static_cast<int>(threads))
@@ -191,12 +202,12 @@ struct bank_core {
         // Boundaries on 64-byte lines, so that no two threads write the same cache line.
         constexpr std::size_t line = 64 / sizeof(Scalar);
         const auto bound = [&](std::size_t m) { return m == count ? p : std::min(p, p * m / count / line * line); };
-        work(bound(k), bound(k + 1));
+        in_blocks(bound(k), bound(k + 1));
       }
       return;
     }
 #endif
-    work(std::size_t{0}, p);
+    in_blocks(0, p);
   }
 
   /// The part of group g's slice inside [lo, hi), as (first slot, count).

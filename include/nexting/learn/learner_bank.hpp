@@ -399,6 +399,15 @@ class learner_bank {
     core_.threads = threads;
   }
   std::size_t threads() const noexcept { return core_.threads; }
+  /// How many GVFs a thread takes through a whole step before the next ones (default 4096): the step's
+  /// per-GVF vectors of a block stay in cache while it visits the weight columns. The results do not
+  /// depend on it. A multiple of 16, at least 16.
+  void set_block_slots(std::size_t slots) {
+    detail::require(slots >= 16 && slots % 16 == 0, "learner_bank: block_slots must be a multiple of 16, at least 16, got ",
+                    slots);
+    core_.block_slots = slots;
+  }
+  std::size_t block_slots() const noexcept { return core_.block_slots; }
   /// The most threads set_threads accepts: 256 with OpenMP, 1 without.
   static std::size_t max_threads() { return detail::max_threads(); }
 
