@@ -12,7 +12,8 @@
 // set; with its lower bound, which read-modify-writes only the columns that change.
 //
 // The stream is the pen simulator's: 1,024 consecutive φ after 1,000 warm-up steps; from one step to
-// the next 10-20% of the active features change (each figure reports the stream's change rate). Each benchmark also reports the per-step median and
+// the next 10-20% of the active features change (each figure reports the stream's change rate). The
+// active-count sweep uses synthetic streams with a set change rate. Each benchmark also reports the per-step median and
 // p99 (p50_us, p99_us), timed step by step. bench/report.py turns the JSON into ratios.
 
 #include <benchmark/benchmark.h>
@@ -46,35 +47,6 @@ const std::vector<sparse_features>& paper_stream() {
     return phis;
   }();
   return stream;
-}
-
-/// A synthetic stream with `active` features of n = 6065 (one of them a bias), of which about 15% are
-/// replaced each step, for the active-count sweep.
-std::vector<sparse_features> synthetic_stream(std::size_t active, std::size_t steps) {
-  const std::size_t n = cb::paper_feature_count;
-  std::mt19937_64 rng(7);
-  std::vector<std::uint32_t> current;
-  std::vector<bool> used(n, false);
-  while (current.size() + 1 < active) {
-    const auto j = static_cast<std::uint32_t>(rng() % (n - 1));
-    if (!used[j]) used[j] = true, current.push_back(j);
-  }
-  std::vector<sparse_features> phis;
-  for (std::size_t t = 0; t < steps; ++t) {
-    for (std::size_t k = 0; k < (active * 15 + 99) / 100; ++k) {
-      const std::size_t slot = rng() % current.size();
-      std::uint32_t j;
-      do j = static_cast<std::uint32_t>(rng() % (n - 1));
-      while (used[j]);
-      used[current[slot]] = false;
-      used[j] = true;
-      current[slot] = j;
-    }
-    sparse_features phi(n, current.begin(), current.end());
-    phi.push_back(n - 1);
-    phis.push_back(phi);
-  }
-  return phis;
 }
 
 /// `active` features of n = 6065 (one of them a bias, which never changes), of which exactly
@@ -265,9 +237,12 @@ void bm_bank_unguarded(benchmark::State& state) {
                    false);
 }
 
+// Arguments: active features, change rate in percent.
 template <class Scalar>
 void bm_bank_active(benchmark::State& state) {
-  run_bank<Scalar>(state, synthetic_stream(static_cast<std::size_t>(state.range(0)), 257), cb::paper_gvf_count, 1);
+  const auto active = static_cast<std::size_t>(state.range(0));
+  run_bank<Scalar>(state, stream_with_change_rate(active, static_cast<double>(state.range(1)) / 100.0, 257),
+                   cb::paper_gvf_count, 1);
 }
 
 template <class Scalar>
@@ -565,9 +540,9 @@ BENCHMARK_TEMPLATE(bm_pipeline_vs_hand_wired, double)->Name("pipeline_vs_hand_wi
 BENCHMARK(bm_simulator_step)->Name("simulator/step")->Unit(benchmark::kMicrosecond);
 BENCHMARK(bm_memory_bandwidth)->Name("memory/bandwidth")->Unit(benchmark::kMillisecond)->MinTime(1.0);
 // How the cost grows with the active count (P = 2160) and with P (n = 6065, 457 active).
-BENCHMARK_TEMPLATE(bm_bank_active, float)->Name("bank_active/float")->Arg(57)->Arg(114)->Arg(228)->Arg(457)->Arg(914)
-    ->Unit(benchmark::kMicrosecond)->MinTime(0.5);
+BENCHMARK_TEMPLATE(bm_bank_active, float)->Name("bank_active/float")
+    ->ArgsProduct({{57, 114, 228, 457, 914}, {0, 5, 15, 50, 100}})->Unit(benchmark::kMicrosecond)->MinTime(0.5);
 BENCHMARK_TEMPLATE(bm_bank, float)->Name("bank_scale/float")->Args({2160, 2})->Args({21600, 2})->Args({100000, 2})
-    ->Args({500000, 2})->Args({100000, 1})->Unit(benchmark::kMillisecond)->MinTime(3.0);
+    ->Args({500000, 2})->Args({600000, 2})->Args({100000, 1})->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 BENCHMARK_MAIN();

@@ -29,6 +29,11 @@ def us(b):
     return b["real_time"] * scale
 
 
+def arg(b, k):
+    """The k-th part of a benchmark's name, as an integer argument (bank_active/float/57/5 -> 57 for k = 2)."""
+    return int(b["run_name"].split("/")[k])
+
+
 def find(rows, prefix):
     return [b for name, b in rows.items() if name.startswith(prefix)]
 
@@ -81,21 +86,65 @@ def main():
             p50, p99 = b["p50_us"] / 1e3, b["p99_us"] / 1e3
             print(f"  {int(b['gvfs']):8d} {us(b) / 1e3:9.2f}ms {p50:8.2f}ms {p99:8.2f}ms {p99 / p50:8.2f}  "
                   f"{'yes' if p99 <= 100 else 'no'}")
-            if int(b["gvfs"]) == 100000:
+            if int(b["gvfs"]) in (100000, 500000) and int(b["threads"]) == 2:
                 ok = p50 <= 100 and p99 <= 2 * p50
-                print(f"  [{'ok' if ok else 'MISSED'}] 100,000 GVFs: median {p50:.1f} ms <= 100 ms, p99 <= 2x median")
+                print(f"  [{'ok' if ok else 'MISSED'}] {int(b['gvfs']):,} GVFs: median {p50:.1f} ms <= 100 ms, "
+                      f"p99 {p99:.1f} ms <= 2x median")
                 if not ok:
-                    failed.append("100,000 GVFs at 10 Hz")
+                    failed.append(f"{int(b['gvfs']):,} GVFs at 10 Hz")
         if len(scale) > 1:
             a, b = scale[0], scale[-1]
             print(f"  cost per GVF per step: {us(a) / a['gvfs'] * 1e3:.2f} ns at {int(a['gvfs'])}, "
                   f"{us(b) / b['gvfs'] * 1e3:.2f} ns at {int(b['gvfs'])}")
 
-    active = sorted(find(rows, "bank_active/"), key=lambda b: b["active"])
+    active = find(rows, "bank_active/")
     if active:
-        print("\nActive-count sweep (float, 2160 GVFs, synthetic stream with 15% of the features changing):")
-        for b in active:
-            print(f"  {int(b['active']):5d} active: {us(b):8.0f} us per step, {us(b) / b['active']:.2f} us per active feature")
+        rates = sorted({arg(b, 3) for b in active})
+        print("\nActive-count sweep (float, 2160 GVFs, one thread, synthetic streams): p50 per step in us, "
+              "by the change rate asked for (each row's measured rate is within a rounding of it)")
+        print("  " + f"{'active':>7s}" + "".join(f"{r:>9d}%" for r in rates))
+        for count in sorted({int(b["active"]) for b in active}):
+            cells = {arg(b, 3): b["p50_us"] for b in active if int(b["active"]) == count}
+            print("  " + f"{count:7d}" + "".join(f"{cells.get(r, float('nan')):10.0f}" for r in rates))
+
+    following = sorted(find(rows, "following_vs_full/"), key=lambda b: b["gvfs"])
+    if following:
+        print("\nThe change-following step against the full pass (float, simulator stream, alternating steps, "
+              "per-step medians):")
+        for b in following:
+            ok = b["speedup"] >= b["target"]
+            print(f"  [{'ok' if ok else 'MISSED'}] {int(b['gvfs']):7d} GVFs, {int(b['threads'])} threads, "
+                  f"change rate {b['change_rate']:.1%}: following p50 {b['following_p50_us']:.0f} us, full pass "
+                  f"p50 {b['full_p50_us']:.0f} us, {b['speedup']:.2f}x faster (target >= {b['target']})")
+            if not ok:
+                failed.append(f"change-following speed-up at {int(b['gvfs'])} GVFs")
+    rated = sorted(find(rows, "following_change_rate/"), key=lambda b: arg(b, 2))
+    bounds = {arg(b, 2): b for b in find(rows, "change_bound_rate/")}
+    if rated:
+        print("\n  at set change rates (2160 GVFs, one thread), with the lower bound (read-modify-write of the "
+              "changed columns only):")
+        for b in rated:
+            bound = bounds.get(arg(b, 2))
+            line = (f"  change rate {b['change_rate']:5.1%}: following p50 {b['following_p50_us']:6.0f} us, "
+                    f"full pass p50 {b['full_p50_us']:6.0f} us, {b['speedup']:.2f}x")
+            if bound:
+                line += f"; bound p50 {bound['p50_us']:.0f} us, following / bound {b['following_p50_us'] / bound['p50_us']:.2f}"
+            if b["target"] > 0:
+                ok = b["speedup"] >= b["target"]
+                line = f"[{'ok' if ok else 'MISSED'}] " + line.strip() + " (where everything changes: within 1.2x)"
+                if not ok:
+                    failed.append("change-following where everything changes")
+            print("  " + line.strip())
+    bound = rows.get("change_bound/float")
+    if following and bound:
+        paper = next((b for b in following if int(b["gvfs"]) == 2160), None)
+        if paper:
+            ratio = paper["following_p50_us"] / bound["p50_us"]
+            ok = ratio <= 1.5
+            print(f"  [{'ok' if ok else 'MISSED'}] following / its lower bound at the paper's size (simulator "
+                  f"stream): {paper['following_p50_us']:.0f} / {bound['p50_us']:.0f} us = {ratio:.2f} (target <= 1.5)")
+            if not ok:
+                failed.append("change-following within 1.5x of its lower bound")
 
     composed = sorted(find(rows, "pipeline_vs_hand_wired/"), key=lambda b: b["run_name"])
     if composed:
