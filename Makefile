@@ -108,9 +108,9 @@ sanitize-thread:
 	@bash scripts/bootstrap.sh clang libomp-14-dev
 	CXX=clang++ cmake -S . -B $(TSAN_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_SANITIZE=thread \
 	  -DNEXTING_BUILD_BENCHMARKS=OFF $(CMAKE_ARGS)
-	cmake --build $(TSAN_DIR) -j $(JOBS) --target nexting_tests
+	cmake --build $(TSAN_DIR) -j $(JOBS) --target nexting_thread_tests
 	$(TEST_ENV) OMP_TOOL_LIBRARIES=$$(dirname $$(readlink -f $$(command -v clang++)))/../lib/libarcher.so \
-	  TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp halt_on_error=1" $(TSAN_DIR)/tests/nexting_tests "[threads]"
+	  TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp halt_on_error=1" $(TSAN_DIR)/tests/nexting_thread_tests "[threads]"
 
 # Bounded libFuzzer runs of tests/fuzz (the .crtrlog reader, the checkpoint loader, the tile coder's input
 # mapping), FUZZ_SECONDS each, from the committed seed corpora; new inputs go to $(FUZZ_DIR)/corpus.

@@ -16,6 +16,22 @@ catch_discover_tests(nexting_tests
   WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
   PROPERTIES LABELS unit)
 
+# The threaded tests alone (the files that hold a [threads] test), built on demand for make
+# sanitize-thread, so that the ThreadSanitizer build compiles two files instead of the whole suite.
+set(_threaded_sources "")
+foreach(_source IN LISTS NEXTING_TEST_SOURCES)
+  file(STRINGS "${_source}" _threaded_hits REGEX "\\[threads\\]")
+  if(_threaded_hits)
+    list(APPEND _threaded_sources "${_source}")
+  endif()
+endforeach()
+add_executable(nexting_thread_tests EXCLUDE_FROM_ALL main.cpp ${_threaded_sources})
+target_include_directories(nexting_thread_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(nexting_thread_tests PRIVATE nexting::critterbot Catch2::Catch2)
+nexting_setup_target(nexting_thread_tests)
+target_compile_definitions(nexting_thread_tests PRIVATE NEXTING_CRITTERBOT_DATA_DIR="${NEXTING_CRITTERBOT_DATA_DIR}"
+                                                        NEXTING_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
 # --- Header self-containment and layering -------------------------------------------------------------------
 # One generated translation unit per public header, each including the header twice (checks the include
 # guard / #pragma once). The core's headers are compiled with the core target alone, so that one of them
