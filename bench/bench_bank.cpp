@@ -141,9 +141,10 @@ class step_timer {
 
 template <class Scalar>
 void run_bank(benchmark::State& state, const std::vector<sparse_features>& stream, std::size_t p, std::size_t threads,
-              bool divergence_guard = true) {
+              bool divergence_guard = true, bool follow_changes = true) {
   nexting::td_lambda params = cb::paper_td_lambda();
   params.check_divergence = divergence_guard;
+  params.follow_changes = follow_changes;
   nexting::learner_bank<Scalar> bank(cb::paper_feature_count, paper_groups(), round_robin(p), params);
   bank.set_threads(threads);
   const auto ring = cumulant_ring<Scalar>(p);
@@ -238,6 +239,13 @@ void bm_bank_unguarded(benchmark::State& state) {
 }
 
 // Arguments: active features, change rate in percent.
+// The full pass (follow_changes off: the step before issue 14) on its own, like bank/.
+template <class Scalar>
+void bm_bank_full_pass(benchmark::State& state) {
+  run_bank<Scalar>(state, paper_stream(), static_cast<std::size_t>(state.range(0)), static_cast<std::size_t>(state.range(1)),
+                   true, false);
+}
+
 template <class Scalar>
 void bm_bank_active(benchmark::State& state) {
   const auto active = static_cast<std::size_t>(state.range(0));
@@ -325,31 +333,43 @@ void bm_bound_gradient(benchmark::State& state) {
 /// The least a change-following step must touch: the P weights of each feature that leaves (φ_t ∖ φ_{t+1})
 /// or enters (φ_{t+1} ∖ φ_t) read and written once, plus the O(P) vectors of S and C.
 template <class Scalar>
+class change_bound {
+ public:
+  change_bound()
+      : theta_(Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(p(), static_cast<Eigen::Index>(cb::paper_feature_count))),
+        sum_(Eigen::VectorXd::Zero(p())), offset_(Eigen::VectorXd::Zero(p())), offset_now_(p()), sums_(p()) {}
+  void step(const sparse_features& phi, const sparse_features& phi_next) {
+    offset_ += sum_ * 1e-12;
+    offset_now_ = offset_.template cast<Scalar>();
+    for (auto j : phi)
+      if (!phi_next.contains(j)) {
+        sum_ -= theta_.col(j).template cast<double>();
+        theta_.col(j) -= offset_now_;
+      }
+    for (auto j : phi_next)
+      if (!phi.contains(j)) {
+        theta_.col(j) += offset_now_;
+        sum_ += theta_.col(j).template cast<double>();
+      }
+    sums_ = (sum_ - 457.0 * offset_).template cast<Scalar>();
+    benchmark::DoNotOptimize(sums_.data());
+  }
+
+ private:
+  static Eigen::Index p() { return static_cast<Eigen::Index>(cb::paper_gvf_count); }
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> theta_;
+  Eigen::VectorXd sum_, offset_;
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> offset_now_, sums_;
+};
+
+template <class Scalar>
 void run_change_bound(benchmark::State& state, const std::vector<sparse_features>& stream) {
-  const auto p = static_cast<Eigen::Index>(cb::paper_gvf_count);
-  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> theta =
-      Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(p, static_cast<Eigen::Index>(cb::paper_feature_count));
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(p), offset = Eigen::VectorXd::Zero(p);
-  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> sums(p);
+  change_bound<Scalar> bound;
   step_timer timer;
   std::size_t t = 0;
   for (auto _ : state) {
     const std::size_t k = t++ % (stream.size() - 1);
-    timer.time([&] {
-      offset += sum * 1e-12;
-      for (auto j : stream[k])
-        if (!stream[k + 1].contains(j)) {
-          sum -= theta.col(j).template cast<double>();
-          theta.col(j) = (theta.col(j).template cast<double>() - offset).template cast<Scalar>();
-        }
-      for (auto j : stream[k + 1])
-        if (!stream[k].contains(j)) {
-          theta.col(j) = (theta.col(j).template cast<double>() + offset).template cast<Scalar>();
-          sum += theta.col(j).template cast<double>();
-        }
-      sums = (sum - 457.0 * offset).template cast<Scalar>();
-    });
-    benchmark::DoNotOptimize(sums.data());
+    timer.time([&] { bound.step(stream[k], stream[k + 1]); });
   }
   timer.report(state);
   state.counters["change_rate"] = change_rate(stream);
@@ -361,6 +381,40 @@ void bm_change_bound(benchmark::State& state) {
 template <class Scalar>
 void bm_change_bound_rate(benchmark::State& state) {
   run_change_bound<Scalar>(state, stream_with_change_rate(457, static_cast<double>(state.range(0)) / 100.0, 257));
+}
+
+/// The change-following step against its lower bound at the paper's size, alternating step by step on the
+/// simulator's stream: the ratio of their per-step medians (the issue's target: within 1.5x).
+template <class Scalar>
+void bm_following_vs_bound(benchmark::State& state) {
+  const auto& stream = paper_stream();
+  const std::size_t p = cb::paper_gvf_count;
+  nexting::learner_bank<Scalar> bank(cb::paper_feature_count, paper_groups(), round_robin(p), cb::paper_td_lambda());
+  change_bound<Scalar> bound;
+  const auto ring = cumulant_ring<Scalar>(p);
+  for (std::size_t t = 0; t + 1 < 200; ++t) {
+    bank.step(stream[t], stream[t + 1], ring[t % ring.size()]);
+    bound.step(stream[t], stream[t + 1]);
+  }
+  step_timer mine, reference;
+  std::size_t t = 0;
+  for (auto _ : state) {
+    const std::size_t k = t % (stream.size() - 1);
+    const auto step_bank = [&] { bank.step(stream[k], stream[k + 1], ring[t % ring.size()]); };
+    const auto step_bound = [&] { bound.step(stream[k], stream[k + 1]); };
+    if (t++ % 2) {
+      mine.time(step_bank);
+      reference.time(step_bound);
+    } else {
+      reference.time(step_bound);
+      mine.time(step_bank);
+    }
+  }
+  const double p50 = mine.median(), bound_p50 = reference.median();
+  state.counters["following_p50_us"] = p50;
+  state.counters["bound_p50_us"] = bound_p50;
+  state.counters["ratio"] = p50 / bound_p50;
+  state.counters["change_rate"] = change_rate(stream);
 }
 
 template <class Learner>
@@ -504,6 +558,8 @@ BENCHMARK_TEMPLATE(bm_bank, float)->Name("bank/float")->Args({2160, 1})->Args({2
     ->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK_TEMPLATE(bm_bank, double)->Name("bank/double")->Args({2160, 1})->Args({2160, 2})
     ->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK_TEMPLATE(bm_bank_full_pass, float)->Name("bank_full_pass/float")->Args({2160, 1})->Args({100000, 2})
+    ->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK_TEMPLATE(bm_bank_unguarded, float)->Name("bank_unguarded/float")->Args({2160, 1})
     ->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK_TEMPLATE(bm_bound, float)->Name("bound/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
@@ -528,6 +584,8 @@ BENCHMARK_TEMPLATE(bm_following_vs_full, float)->Name("following_vs_full/float")
 BENCHMARK_TEMPLATE(bm_following_change_rate, float)->Name("following_change_rate/float")
     ->Arg(0)->Arg(5)->Arg(15)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK_TEMPLATE(bm_change_bound, float)->Name("change_bound/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK_TEMPLATE(bm_following_vs_bound, float)->Name("following_vs_bound/float")->Unit(benchmark::kMicrosecond)
+    ->MinTime(2.0);
 BENCHMARK_TEMPLATE(bm_change_bound_rate, float)->Name("change_bound_rate/float")
     ->Arg(0)->Arg(5)->Arg(15)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond)->MinTime(0.5);
 BENCHMARK(bm_tile_coder)->Name("tile_coder/critterbot")

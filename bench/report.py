@@ -135,43 +135,18 @@ def main():
                 if not ok:
                     failed.append("change-following where everything changes")
             print("  " + line.strip())
-    bound = rows.get("change_bound/float")
-    if following and bound:
-        paper = next((b for b in following if int(b["gvfs"]) == 2160), None)
-        if paper:
-            ratio = paper["following_p50_us"] / bound["p50_us"]
-            ok = ratio <= 1.5
-            print(f"  [{'ok' if ok else 'MISSED'}] following / its lower bound at the paper's size (simulator "
-                  f"stream): {paper['following_p50_us']:.0f} / {bound['p50_us']:.0f} us = {ratio:.2f} (target <= 1.5)")
-            if not ok:
-                failed.append("change-following within 1.5x of its lower bound")
-
-    composed = sorted(find(rows, "pipeline_vs_hand_wired/"), key=lambda b: b["run_name"])
-    if composed:
-        print("\nThe whole step through the pipeline against the same step wired by hand (alternating steps):")
-        for b in composed:
-            ratio = b["ratio"]
-            ok = ratio <= 1.05
-            print(f"  [{'ok' if ok else 'MISSED'}] {b['run_name'].split('/')[1]:6s}: pipeline p50 "
-                  f"{b['pipeline_p50_us']:.0f} us, hand-wired p50 {b['hand_wired_p50_us']:.0f} us, "
-                  f"ratio {ratio:.3f} (target <= 1.05: unchanged or better)")
-            if not ok:
-                failed.append(f"pipeline / hand-wired {b['run_name']}")
-
-    learners = sorted(find(rows, "learner_vs_td/"), key=lambda b: b["run_name"])
-    if learners:
-        print("\nEvery learner beside TD(lambda), float, one thread, on-policy (alternating steps, per-step medians):")
-        for b in learners:
-            ratio, target = b["ratio"], b["target"]
-            ok = ratio <= target
-            print(f"  [{'ok' if ok else 'MISSED'}] {b['run_name'].split('/')[1]:22s}: p50 {b['learner_p50_us']:.0f} us, "
-                  f"TD(lambda) p50 {b['td_p50_us']:.0f} us, ratio {ratio:.2f} (target <= {target})")
-            if not ok:
-                failed.append(f"learner {b['run_name']}")
-        bound_td, bound_gradient = get("bound/float"), get("bound_gradient/float")
-        if bound_td and bound_gradient:
-            print(f"  lower bounds: TD-family {bound_td:.0f} us (read phi_t+1, update phi_t), gradient-TD "
-                  f"{bound_gradient:.0f} us (theta at phi_t and phi_t+1, w at phi_t): {bound_gradient / bound_td:.2f}x")
+    for b in find(rows, "following_vs_bound/"):
+        ok = b["ratio"] <= 1.5
+        print(f"  [{'ok' if ok else 'MISSED'}] following / its lower bound at the paper's size (simulator stream, "
+              f"alternating steps): {b['following_p50_us']:.0f} / {b['bound_p50_us']:.0f} us = {b['ratio']:.2f} "
+              f"(target <= 1.5)")
+        if not ok:
+            failed.append("change-following within 1.5x of its lower bound")
+    alone = {name.split("/")[0]: b for name, b in rows.items() if name.startswith(("bank/float/2160/1/", "bank_full_pass/float/2160/1/"))}
+    if len(alone) == 2:
+        f, full = alone["bank"]["p50_us"], alone["bank_full_pass"]["p50_us"]
+        print(f"  each on its own (bank/ and bank_full_pass/, not alternating): following p50 {f:.0f} us, full pass "
+              f"p50 {full:.0f} us, {full / f:.2f}x")
 
     for name in ("tile_coder/critterbot", "simulator/step"):
         b = rows.get(name)

@@ -131,6 +131,7 @@ struct bank_core {
   std::vector<group_state> groups;
   matrix theta, secondary;               // θ̃ and w̃, P×n (secondary is empty for one weight vector)
   vector d, keep, v, v_next, r, delta;   // internal order: D, α Δz D, φ_tᵀθ, φ_{t+1}ᵀθ, r, δ
+  vector offset_now;                     // C (active_columns) in the scalar type, for the column writes
   std::vector<fold> column_folds, background_folds, urgent;  // reused each step
   active_columns active;                 // the parked columns of the change-following step
   std::size_t threads = 1;
@@ -501,16 +502,26 @@ struct bank_core {
     }
   }
 
+  /// C in the scalar type over [lo, hi), after each change of C: the column writes add or subtract it
+  /// without a conversion per weight. A column then holds θ̃ + fl(C) rounded once, as it would hold θ̃ + C.
+  void refresh_offset(std::size_t lo, std::size_t hi) {
+    offset_now.segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo)) =
+        parked_offset(lo, hi).template cast<Scalar>();
+  }
+  auto scalar_offset(std::size_t lo, std::size_t hi) const {
+    return offset_now.segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo));
+  }
+
   /// Takes column j out of A: stored = θ̃, and S no longer counts it.
   void unpark(feature_index j, std::size_t lo, std::size_t hi) {
     auto stored = column(j, lo, hi);
     parked_sum(lo, hi) -= stored.template cast<double>();
-    stored = (stored.template cast<double>() - parked_offset(lo, hi)).template cast<Scalar>();
+    stored -= scalar_offset(lo, hi);
   }
   /// Puts column j into A: stored = θ̃ + C, counted in S.
   void park(feature_index j, std::size_t lo, std::size_t hi) {
     auto stored = column(j, lo, hi);
-    stored = (stored.template cast<double>() + parked_offset(lo, hi)).template cast<Scalar>();
+    stored += scalar_offset(lo, hi);
     parked_sum(lo, hi) += stored.template cast<double>();
   }
 
@@ -522,14 +533,15 @@ struct bank_core {
   /// The rebase at the end of a step: the parked columns (A after the step) become θ̃ + 0, C = 0, and S
   /// is summed afresh, so that neither C's growth nor S's rounding accumulates.
   void rebase_parked(std::size_t lo, std::size_t hi) {
-    auto offset = parked_offset(lo, hi), sum = parked_sum(lo, hi);
+    auto sum = parked_sum(lo, hi);
     sum.setZero();
     for (feature_index j : active.next_members) {
       auto stored = column(j, lo, hi);
-      stored = (stored.template cast<double>() - offset).template cast<Scalar>();
+      stored -= scalar_offset(lo, hi);
       sum += stored.template cast<double>();
     }
-    offset.setZero();
+    parked_offset(lo, hi).setZero();
+    offset_now.segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo)).setZero();
   }
 
   /// Outside a step: every parked column becomes θ̃ and A empty (for synchronise, and for a caller
@@ -537,6 +549,7 @@ struct bank_core {
   void unpark_all() {
     if (active.empty()) return;
     for_each_range([&](std::size_t lo, std::size_t hi) {
+      refresh_offset(lo, hi);
       for (feature_index j : active.members) unpark(j, lo, hi);
       parked_offset(lo, hi).setZero();
       parked_sum(lo, hi).setZero();

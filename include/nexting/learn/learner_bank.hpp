@@ -127,7 +127,8 @@ class learner_bank {
     }
     core_.background_folds.reserve(n_);
     core_.urgent.reserve(n_);
-    for (vector* v : {&core_.d, &core_.keep, &core_.v, &core_.v_next, &core_.r, &core_.delta, &predictions_, &td_errors_})
+    for (vector* v : {&core_.d, &core_.keep, &core_.v, &core_.v_next, &core_.r, &core_.delta, &core_.offset_now,
+                      &predictions_, &td_errors_})
       v->setZero(p);
     core_.active.resize(p, n_);
     core_.active.enabled = Learner::changes_kernel && params_.follow_changes;

@@ -122,8 +122,12 @@ struct td_lambda {
     auto keep = core.keep.segment(first, count), v = core.v.segment(first, count),
          v_next = core.v_next.segment(first, count);
     core.apply_common_folds(lo, hi);
-    for (feature_index j : plan.stale) core.unpark(j, lo, hi);
+    if (!plan.stale.empty()) {
+      core.refresh_offset(lo, hi);
+      for (feature_index j : plan.stale) core.unpark(j, lo, hi);
+    }
     core.parked_offset(lo, hi) += keep.template cast<double>();
+    core.refresh_offset(lo, hi);
     // φ_tᵀθ̃: the parked features that leave are materialised, those that stay come from S and C.
     v.setZero();
     for (const column_visit& visit : plan.parked_visits) {
