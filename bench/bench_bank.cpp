@@ -600,6 +600,9 @@ BENCHMARK(bm_memory_bandwidth)->Name("memory/bandwidth")->Unit(benchmark::kMilli
 // How the cost grows with the active count (P = 2160) and with P (n = 6065, 457 active).
 BENCHMARK_TEMPLATE(bm_bank_active, float)->Name("bank_active/float")
     ->ArgsProduct({{57, 114, 228, 457, 914}, {0, 5, 15, 50, 100}})->Unit(benchmark::kMicrosecond)->MinTime(0.5);
+// 500,000 GVFs at 10 Hz over about 600 steps, enough for a p99 (the sweep below times only a few dozen).
+BENCHMARK_TEMPLATE(bm_bank, float)->Name("bank_10hz/float")->Args({500000, 2})->Unit(benchmark::kMillisecond)
+    ->MinTime(30.0);
 BENCHMARK_TEMPLATE(bm_bank, float)->Name("bank_scale/float")->Args({2160, 2})->Args({21600, 2})->Args({100000, 2})
     ->Args({500000, 2})->Args({600000, 2})->Args({100000, 1})->Unit(benchmark::kMillisecond)->MinTime(3.0);
 

@@ -86,7 +86,7 @@ def main():
             p50, p99 = b["p50_us"] / 1e3, b["p99_us"] / 1e3
             print(f"  {int(b['gvfs']):8d} {us(b) / 1e3:9.2f}ms {p50:8.2f}ms {p99:8.2f}ms {p99 / p50:8.2f}  "
                   f"{'yes' if p99 <= 100 else 'no'}")
-            if int(b["gvfs"]) in (100000, 500000) and int(b["threads"]) == 2:
+            if int(b["gvfs"]) == 100000 and int(b["threads"]) == 2:
                 ok = p50 <= 100 and p99 <= 2 * p50
                 print(f"  [{'ok' if ok else 'MISSED'}] {int(b['gvfs']):,} GVFs: median {p50:.1f} ms <= 100 ms, "
                       f"p99 {p99:.1f} ms <= 2x median")
@@ -96,6 +96,15 @@ def main():
             a, b = scale[0], scale[-1]
             print(f"  cost per GVF per step: {us(a) / a['gvfs'] * 1e3:.2f} ns at {int(a['gvfs'])}, "
                   f"{us(b) / b['gvfs'] * 1e3:.2f} ns at {int(b['gvfs'])}")
+
+    for b in find(rows, "bank_10hz/"):
+        p50, p99 = b["p50_us"] / 1e3, b["p99_us"] / 1e3
+        ok = p50 <= 100 and p99 <= 2 * p50
+        print(f"  [{'ok' if ok else 'MISSED'}] {int(b['gvfs']):,} GVFs, {int(b['threads'])} threads, over "
+              f"{int(b['iterations'])} steps: median {p50:.1f} ms <= 100 ms, p99 {p99:.1f} ms <= 2x median "
+              f"({p99 / p50:.2f}x)")
+        if not ok:
+            failed.append(f"{int(b['gvfs']):,} GVFs at 10 Hz")
 
     active = find(rows, "bank_active/")
     if active:

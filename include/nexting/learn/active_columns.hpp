@@ -22,9 +22,11 @@
 //
 // Epochs. When a trace group starts a new epoch, θ̃ takes in the old epoch's α z(j) D_old at every feature
 // of its trace. For j ∈ A this is split into a common part α Z D_old, applied to C, and the rest
-// α (z(j) − Z) D_old, folded into the column (and S). Z is the trace value of a feature that has been
-// active since the group's last cut, so the rest is zero for every feature that has (a γ = 0 or ρ = 0
-// group folds only the features that entered).
+// α (z(j) − Z) D_old, the column's own fold. That waits, as a feature's fold outside φ does: it is done
+// when the feature leaves, or in the background, spread over the epoch (so that no step pays for them
+// all), and until then the sums over A take it in O(P) from Σ_{j∈A} (z(j) − Z). Z is the trace value of a
+// feature that has been active since the group's last cut, so the rest is zero for every feature that
+// has (a γ = 0 or ρ = 0 group folds only the features that entered).
 //
 // Rounding. stored = θ̃ + C and S are exact up to one rounding per write, but C grows with the steps:
 // every `rebase_every` steps the parked columns are materialised, C = 0 and S is summed afresh, so the
@@ -62,7 +64,7 @@ struct active_columns {
 
   // The plan of the current step, made on the calling thread (bank_core::schedule_folds).
   std::vector<feature_index> stale;        // A ∖ φ_t: the previous step's φ_{t+1} was not this φ_t
-  std::vector<column_visit> parked_visits;  // A ∩ φ_t with folds or leaving (moves = leaves)
+  std::vector<column_visit> parked_visits;  // A ∩ φ_t that leave
   std::vector<column_visit> direct_visits;  // φ_t ∖ A (moves = joins A)
   std::vector<column_visit> entering;       // φ_{t+1} ∖ φ_t (moves = parked at once)
   std::size_t staying = 0;                  // |A ∩ φ_t ∩ φ_{t+1}|

@@ -99,6 +99,10 @@ struct bank_core {
     double z_squares = 0.0;              // Σ z(j)², so that ‖e‖² = B² z_squares
     double common = 0.0;       // Z: z of a feature active on every step since the last cut (parked columns)
     double common_fold = 0.0;  // the Z of an epoch started this step, whose α Z D_old goes to C, or 0
+    // Σ pending_z over the parked features: a parked column that stays is not visited, so its own fold
+    // waits (for its leaving, or the background, spread over the epoch) and the sums over A take it from
+    // here in O(P); parked_pending_now is its value for the current step's sums.
+    double parked_pending = 0.0, parked_pending_now = 0.0;
     // The previous epoch, still being folded: θ(j) also holds α pending_z(j) pending_d.
     vector pending_d;                    // D at the end of that epoch (size `size`)
     std::vector<double> pending_z;       // its z where not yet folded, else 0 (dense, n)
@@ -123,6 +127,7 @@ struct bank_core {
     feature_index j;
     std::uint32_t group;
     Scalar coefficient, secondary_coefficient;
+    bool parked;  // j's column is parked (active_columns.hpp): S follows the fold
   };
 
   std::size_t n = 0;
@@ -178,7 +183,7 @@ struct bank_core {
       g.gamma_t = 0.0;  // e_{−1} = 0, so γ_0 never matters
       g.z_squares = 0.0;
       g.trace_dot_phi = g.trace_norm2 = 0.0;
-      g.common = g.common_fold = 0.0;
+      g.common = g.common_fold = g.parked_pending = g.parked_pending_now = 0.0;
     }
     active.reset();
   }
@@ -222,7 +227,15 @@ struct bank_core {
     const auto [first, count] = overlap(g, lo, hi);
     if (count == 0) return;
     const auto pending = g.pending_d.segment(first - static_cast<Eigen::Index>(g.begin), count);
-    theta.col(f.j).segment(first, count) += f.coefficient * pending;
+    auto column = theta.col(f.j).segment(first, count);
+    if (f.parked) {
+      auto sum = active.sum.segment(first, count);
+      sum -= column.template cast<double>();
+      column += f.coefficient * pending;
+      sum += column.template cast<double>();
+    } else {
+      column += f.coefficient * pending;
+    }
     if (has_secondary()) secondary.col(f.j).segment(first, count) += f.secondary_coefficient * pending;
   }
 
@@ -231,19 +244,22 @@ struct bank_core {
     while (next < column_folds.size() && column_folds[next].j == j) apply_fold(column_folds[next++], lo, hi);
   }
 
-  fold make_fold(feature_index j, std::size_t g, double pending) const {
-    return {j, static_cast<std::uint32_t>(g), static_cast<Scalar>(groups[g].alpha * pending),
-            static_cast<Scalar>(secondary_step * pending)};
+  /// The fold of feature j's old epoch in group g, marked done (and out of the parked pending sum).
+  fold take_fold(feature_index j, std::size_t g) {
+    group_state& group = groups[g];
+    double& pending = group.pending_z[j];
+    const bool parked = active.parked[j] != 0;
+    if (parked) group.parked_pending -= pending;
+    const fold f{j, static_cast<std::uint32_t>(g), static_cast<Scalar>(group.alpha * pending),
+                 static_cast<Scalar>(secondary_step * pending), parked};
+    pending = 0.0;
+    return f;
   }
 
   /// Queues the fold of feature j's old epoch in every group that has one, and marks it done.
   void take_folds(feature_index j, std::vector<fold>& into) {
-    for (std::size_t g = 0; g < groups.size(); ++g) {
-      double& pending = groups[g].pending_z[j];
-      if (pending == 0.0) continue;
-      into.push_back(make_fold(j, g, pending));
-      pending = 0.0;
-    }
+    for (std::size_t g = 0; g < groups.size(); ++g)
+      if (groups[g].pending_z[j] != 0.0) into.push_back(take_fold(j, g));
   }
 
   /// Queues up to `budget` of group g's remaining folds.
@@ -251,15 +267,14 @@ struct bank_core {
     group_state& group = groups[g];
     while (group.pending_cursor < group.pending.size() && budget > 0) {
       const feature_index j = group.pending[group.pending_cursor++];
-      double& pending = group.pending_z[j];
-      if (pending == 0.0) continue;  // already folded with an active feature
-      into.push_back(make_fold(j, g, pending));
-      pending = 0.0;
+      if (group.pending_z[j] == 0.0) continue;  // already folded with an active feature
+      into.push_back(take_fold(j, g));
       --budget;
     }
     if (group.pending_cursor == group.pending.size()) {
       group.pending.clear();
       group.pending_cursor = 0;
+      group.parked_pending = 0.0;  // exactly, whatever the rounding of its updates
     }
   }
 
@@ -292,6 +307,7 @@ struct bank_core {
           if (own == 0.0) continue;
           group.pending_z[j] = own;
           group.pending.push_back(j);
+          group.parked_pending += own;
         }
       }
     }
@@ -397,6 +413,7 @@ struct bank_core {
     if (column_folds.capacity() < most_column_folds) column_folds.reserve(most_column_folds);  // once per size
     if (active.enabled) {
       plan_visits(phi, phi_next);
+      for (group_state& group : groups) group.parked_pending_now = group.parked_pending;  // before the background
     } else {
       for (feature_index j : phi) take_folds(j, column_folds);
       for (feature_index j : phi_next)
@@ -428,8 +445,12 @@ struct bank_core {
     a.entering.clear();
     a.next_members.clear();
     a.staying = 0;
-    for (feature_index j : a.members)
-      if (!phi.contains(j)) a.stale.push_back(j);
+    for (feature_index j : a.members) {
+      if (phi.contains(j)) continue;
+      a.stale.push_back(j);  // unparked first thing in the step; its folds wait as any other feature's
+      a.parked[j] = 0;
+      for (group_state& group : groups) group.parked_pending -= group.pending_z[j];
+    }
     const auto visit = [&](feature_index j, bool moves) {
       const auto begin = static_cast<std::uint32_t>(column_folds.size());
       take_folds(j, column_folds);
@@ -437,12 +458,11 @@ struct bank_core {
     };
     for (feature_index j : phi) {
       if (!a.parked[j]) continue;
-      const bool stays = phi_next.contains(j);
-      const column_visit v = visit(j, !stays);
-      if (!stays || v.fold_begin != v.fold_end) a.parked_visits.push_back(v);
-      if (stays) {
+      if (phi_next.contains(j)) {  // untouched: its fold, if any, waits (parked_pending)
         ++a.staying;
         a.next_members.push_back(j);
+      } else {
+        a.parked_visits.push_back(visit(j, true));
       }
     }
     for (feature_index j : phi) {
@@ -485,20 +505,19 @@ struct bank_core {
     }
   }
 
-  /// A visited column's folds over [lo, hi); a parked column's also change S.
-  void fold_visit(const column_visit& visit, bool parked, std::size_t lo, std::size_t hi) {
-    for (std::uint32_t k = visit.fold_begin; k < visit.fold_end; ++k) {
-      const fold& f = column_folds[k];
-      if (!parked) {
-        apply_fold(f, lo, hi);
-        continue;
-      }
-      const auto [a, m] = overlap(groups[f.group], lo, hi);
+  /// A visited column's folds over [lo, hi) (a parked column's also change S).
+  void fold_visit(const column_visit& visit, std::size_t lo, std::size_t hi) {
+    for (std::uint32_t k = visit.fold_begin; k < visit.fold_end; ++k) apply_fold(column_folds[k], lo, hi);
+  }
+
+  /// The folds that wait at parked columns, α Σ_{j∈A} pending_z(j) D_old per group, into out over [lo, hi).
+  void add_parked_pending(vector& out, std::size_t lo, std::size_t hi) const {
+    for (const group_state& group : groups) {
+      if (group.parked_pending_now == 0.0) continue;
+      const auto [a, m] = overlap(group, lo, hi);
       if (m == 0) continue;
-      auto sum = active.sum.segment(a, m);
-      sum -= theta.col(f.j).segment(a, m).template cast<double>();
-      apply_fold(f, lo, hi);
-      sum += theta.col(f.j).segment(a, m).template cast<double>();
+      out.segment(a, m) += static_cast<Scalar>(group.alpha * group.parked_pending_now) *
+                           group.pending_d.segment(a - static_cast<Eigen::Index>(group.begin), m);
     }
   }
 
@@ -556,6 +575,7 @@ struct bank_core {
     });
     for (feature_index j : active.members) active.parked[j] = 0;
     active.members.clear();
+    for (group_state& group : groups) group.parked_pending = group.parked_pending_now = 0.0;
   }
 
   /// φ_tᵀθ (or φ_tᵀw, for the second matrix) into out over slots [lo, hi), for a learner that needs it

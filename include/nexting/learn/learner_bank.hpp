@@ -329,7 +329,10 @@ class learner_bank {
       out.put_array(core_.secondary.data(), static_cast<std::size_t>(core_.secondary.size()));
     if (params_.alpha_bound)
       for (const auto& g : core_.groups) out.put(g.alpha);
-    for (const auto& g : core_.groups) out.put(g.common);
+    for (const auto& g : core_.groups) {
+      out.put(g.common);
+      out.put(g.parked_pending);
+    }
     core_.active.save(out);
     state_.save(out, core_);
     return std::move(out.bytes());
@@ -385,7 +388,9 @@ class learner_bank {
       }
     for (auto& g : copy.core_.groups) {
       g.common = in.get<double>("a trace's common value");
-      detail::require(std::isfinite(g.common), "learner_bank state: a trace's common value is not finite");
+      g.parked_pending = in.get<double>("a trace's pending sum at the parked features");
+      detail::require(std::isfinite(g.common) && std::isfinite(g.parked_pending),
+                      "learner_bank state: a trace's common value or parked pending sum is not finite");
     }
     copy.core_.active.restore(in, n_);
     copy.state_.restore(in, copy.core_);
@@ -534,6 +539,7 @@ class learner_bank {
       target.trace_dot_phi = source.trace_dot_phi;
       target.trace_norm2 = source.trace_norm2;
       target.common = source.common;
+      target.parked_pending = source.parked_pending;
       copy_into(source.z, target.z);
       copy_into(source.listed, target.listed);
       target.support.assign(source.support.begin(), source.support.end());  // within the reserved n

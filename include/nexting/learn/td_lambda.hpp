@@ -130,16 +130,16 @@ struct td_lambda {
     core.refresh_offset(lo, hi);
     // φ_tᵀθ̃: the parked features that leave are materialised, those that stay come from S and C.
     v.setZero();
-    for (const column_visit& visit : plan.parked_visits) {
-      core.fold_visit(visit, true, lo, hi);
-      if (!visit.moves) continue;
+    for (const column_visit& visit : plan.parked_visits) {  // those that leave
+      core.fold_visit(visit, lo, hi);
       core.unpark(visit.j, lo, hi);
       v += core.column(visit.j, lo, hi);
     }
     v += core.parked_total(plan.staying, lo, hi);
+    core.add_parked_pending(core.v, lo, hi);
     // φ_t's other features take their keep directly, as in the full pass; those that stay are parked.
     for (const column_visit& visit : plan.direct_visits) {
-      core.fold_visit(visit, false, lo, hi);
+      core.fold_visit(visit, lo, hi);
       auto column = core.column(visit.j, lo, hi);
       column -= keep;
       v += column;
@@ -148,13 +148,14 @@ struct td_lambda {
     // φ_{t+1}ᵀθ̃: the parked features come from S and C, the features that enter are read (or parked).
     v_next.setZero();
     for (const column_visit& visit : plan.entering) {
-      core.fold_visit(visit, false, lo, hi);
+      core.fold_visit(visit, lo, hi);
       if (visit.moves)
         core.park(visit.j, lo, hi);
       else
         v_next += core.column(visit.j, lo, hi);
     }
     v_next += core.parked_total(plan.next_members.size(), lo, hi);
+    core.add_parked_pending(core.v_next, lo, hi);
     for (const auto& f : core.background_folds) core.apply_fold(f, lo, hi);
     if (plan.rebase) core.rebase_parked(lo, hi);
     update_from_sums(core, lo, hi);
