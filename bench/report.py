@@ -100,9 +100,8 @@ def main():
     for b in find(rows, "bank_10hz/"):
         p50, p99 = b["p50_us"] / 1e3, b["p99_us"] / 1e3
         ok = p50 <= 100 and p99 <= 2 * p50
-        print(f"  [{'ok' if ok else 'MISSED'}] {int(b['gvfs']):,} GVFs, {int(b['threads'])} threads, over "
-              f"{int(b['iterations'])} steps: median {p50:.1f} ms <= 100 ms, p99 {p99:.1f} ms <= 2x median "
-              f"({p99 / p50:.2f}x)")
+        print(f"  [{'ok' if ok else 'MISSED'}] {int(b['gvfs']):,} GVFs, {int(b['threads'])} threads (bank_10hz, about "
+              f"600 steps a repetition): median {p50:.1f} ms <= 100 ms, p99 {p99:.1f} ms <= 2x median ({p99 / p50:.2f}x)")
         if not ok:
             failed.append(f"{int(b['gvfs']):,} GVFs at 10 Hz")
 
