@@ -139,6 +139,19 @@ class step_timer {
   std::vector<double> us_;
 };
 
+/// One step of each, timed in turns: which goes first alternates with `turn`, so that neither always runs
+/// on the cache that the other left, and the machine's drift falls on both.
+template <class A, class B>
+void time_in_turns(std::size_t turn, step_timer& a_timer, A&& a, step_timer& b_timer, B&& b) {
+  if (turn % 2) {
+    a_timer.time(a);
+    b_timer.time(b);
+  } else {
+    b_timer.time(b);
+    a_timer.time(a);
+  }
+}
+
 template <class Scalar>
 void run_bank(benchmark::State& state, const std::vector<sparse_features>& stream, std::size_t p, std::size_t threads,
               bool divergence_guard = true, bool follow_changes = true) {
@@ -190,13 +203,7 @@ void run_following_vs_full(benchmark::State& state, const std::vector<sparse_fea
     const auto& r = ring[t % ring.size()];
     const auto step_fast = [&] { fast.step(stream[k], stream[k + 1], r); };
     const auto step_slow = [&] { slow.step(stream[k], stream[k + 1], r); };
-    if (t++ % 2) {
-      mine.time(step_fast);
-      reference.time(step_slow);
-    } else {
-      reference.time(step_slow);
-      mine.time(step_fast);
-    }
+    time_in_turns(t++, mine, step_fast, reference, step_slow);
     benchmark::DoNotOptimize(fast.predictions().data());
   }
   const double p50 = mine.median(), full_p50 = reference.median();
@@ -402,13 +409,7 @@ void bm_following_vs_bound(benchmark::State& state) {
     const std::size_t k = t % (stream.size() - 1);
     const auto step_bank = [&] { bank.step(stream[k], stream[k + 1], ring[t % ring.size()]); };
     const auto step_bound = [&] { bound.step(stream[k], stream[k + 1]); };
-    if (t++ % 2) {
-      mine.time(step_bank);
-      reference.time(step_bound);
-    } else {
-      reference.time(step_bound);
-      mine.time(step_bank);
-    }
+    time_in_turns(t++, mine, step_bank, reference, step_bound);
   }
   const double p50 = mine.median(), bound_p50 = reference.median();
   state.counters["following_p50_us"] = p50;
@@ -427,7 +428,9 @@ Learner paper_parameters() {
 
 /// One learner's step at the paper's size against TD(λ)'s, alternating step by step on the same stream
 /// (on-policy, ρ = 1), so that the machine's drift falls on both; the counters are each one's per-step
-/// median and their ratio. TDC gets λ = 0, the others the paper's λ.
+/// median and their ratio. TDC gets λ = 0, the others the paper's λ. TD(λ) runs its full pass, as these
+/// learners do (they do not have the change-following step yet), so that the ratio compares the
+/// learning rules and not the schemes.
 template <class Scalar, class Learner>
 void bm_learner_vs_td(benchmark::State& state) {
   const auto& stream = paper_stream();
@@ -435,7 +438,9 @@ void bm_learner_vs_td(benchmark::State& state) {
   auto groups = paper_groups();
   if constexpr (std::is_same_v<Learner, nexting::tdc>)
     for (auto& g : groups) g.lambda = 0.0;
-  nexting::learner_bank<Scalar> td(cb::paper_feature_count, paper_groups(), round_robin(p), cb::paper_td_lambda());
+  nexting::td_lambda full_pass = cb::paper_td_lambda();
+  full_pass.follow_changes = false;
+  nexting::learner_bank<Scalar> td(cb::paper_feature_count, paper_groups(), round_robin(p), full_pass);
   nexting::learner_bank<Scalar, Learner> other(cb::paper_feature_count, groups, round_robin(p),
                                                paper_parameters<Learner>());
   const auto ring = cumulant_ring<Scalar>(p);
@@ -450,13 +455,7 @@ void bm_learner_vs_td(benchmark::State& state) {
     const auto& r = ring[t % ring.size()];
     const auto step_other = [&] { other.step(stream[k], stream[k + 1], r); };
     const auto step_td = [&] { td.step(stream[k], stream[k + 1], r); };
-    if (t++ % 2) {
-      mine.time(step_other);
-      reference.time(step_td);
-    } else {
-      reference.time(step_td);
-      mine.time(step_other);
-    }
+    time_in_turns(t++, mine, step_other, reference, step_td);
     benchmark::DoNotOptimize(other.predictions().data());
   }
   const double p50 = mine.median(), td_p50 = reference.median();
@@ -517,13 +516,7 @@ void bm_pipeline_vs_hand_wired(benchmark::State& state) {
       bank.step(phi, phi_next, r, gammas);
       std::swap(phi, phi_next);
     };
-    if (t % 2) {
-      composed.time([&] { pipeline.step(x); });
-      by_hand.time(hand_wired);
-    } else {
-      by_hand.time(hand_wired);
-      composed.time([&] { pipeline.step(x); });
-    }
+    time_in_turns(t, composed, [&] { pipeline.step(x); }, by_hand, hand_wired);
   }
   if (!(pipeline.predictions() == bank.predictions())) state.SkipWithError("the pipeline and the hand-wired loop differ");
   const double p50 = composed.median(), reference = by_hand.median();

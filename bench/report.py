@@ -156,6 +156,34 @@ def main():
         print(f"  each on its own (bank/ and bank_full_pass/, not alternating): following p50 {f:.0f} us, full pass "
               f"p50 {full:.0f} us, {full / f:.2f}x")
 
+    composed = sorted(find(rows, "pipeline_vs_hand_wired/"), key=lambda b: b["run_name"])
+    if composed:
+        print("\nThe whole step through the pipeline against the same step wired by hand (alternating steps):")
+        for b in composed:
+            ratio = b["ratio"]
+            ok = ratio <= 1.05
+            print(f"  [{'ok' if ok else 'MISSED'}] {b['run_name'].split('/')[1]:6s}: pipeline p50 "
+                  f"{b['pipeline_p50_us']:.0f} us, hand-wired p50 {b['hand_wired_p50_us']:.0f} us, "
+                  f"ratio {ratio:.3f} (target <= 1.05: unchanged or better)")
+            if not ok:
+                failed.append(f"pipeline / hand-wired {b['run_name']}")
+
+    learners = sorted(find(rows, "learner_vs_td/"), key=lambda b: b["run_name"])
+    if learners:
+        print("\nEvery learner beside TD(lambda)'s full pass (they do not follow changes yet), float, one thread, "
+              "on-policy (alternating steps, per-step medians):")
+        for b in learners:
+            ratio, target = b["ratio"], b["target"]
+            ok = ratio <= target
+            print(f"  [{'ok' if ok else 'MISSED'}] {b['run_name'].split('/')[1]:22s}: p50 {b['learner_p50_us']:.0f} us, "
+                  f"TD(lambda) p50 {b['td_p50_us']:.0f} us, ratio {ratio:.2f} (target <= {target})")
+            if not ok:
+                failed.append(f"learner {b['run_name']}")
+        bound_td, bound_gradient = get("bound/float"), get("bound_gradient/float")
+        if bound_td and bound_gradient:
+            print(f"  lower bounds: TD-family {bound_td:.0f} us (read phi_t+1, update phi_t), gradient-TD "
+                  f"{bound_gradient:.0f} us (theta at phi_t and phi_t+1, w at phi_t): {bound_gradient / bound_td:.2f}x")
+
     for name in ("tile_coder/critterbot", "simulator/step"):
         b = rows.get(name)
         if b:
