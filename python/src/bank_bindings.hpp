@@ -218,9 +218,7 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
             const std::size_t p = b.bank.size(), n = b.bank.feature_dimension();
             auto w = as_private_array<Scalar>(weights, "set_weights: weights", {static_cast<long>(p), static_cast<long>(n)});
             const Scalar* rows = w.data();
-            for (std::size_t k = 0; k < p * n; ++k)
-              if (!std::isfinite(rows[k]))
-                detail::fail("set_weights: weights is not finite at row ", k / n, ", column ", k % n, " (", rows[k], ")");
+            require_finite(rows, p, n, "set_weights: weights");
             without_gil(b.busy, [&] {
               b.bank.synchronise();  // the lazy terms folded in: the stored matrix is theta
               auto& stored = b.bank.stored_weights();

@@ -101,7 +101,8 @@ py::array_t<T, py::array::c_style> as_private_array(const py::handle& obj, const
 }
 
 /// Every value of a float array finite, else ValueError naming the first bad one (row, column).
-inline void require_finite(const double* data, std::size_t rows, std::size_t cols, const char* what) {
+template <class T>
+void require_finite(const T* data, std::size_t rows, std::size_t cols, const char* what) {
   for (std::size_t r = 0; r < rows; ++r)
     for (std::size_t c = 0; c < cols; ++c)
       if (!std::isfinite(data[r * cols + c]))

@@ -96,6 +96,16 @@ struct active_columns {
     since_rebase = rebase ? 0 : since_rebase + 1;
   }
 
+  /// The state of `from`, a bank's of the same size, into this one's buffers (no reallocation).
+  void assign(const active_columns& from) {
+    reset();
+    members.assign(from.members.begin(), from.members.end());  // within the reserved n
+    for (feature_index j : members) parked[j] = 1;
+    since_rebase = from.since_rebase;
+    offset = from.offset;
+    sum = from.sum;
+  }
+
   /// Saved with the bank's state, so that a restored bank continues bit for bit.
   void save(io::byte_writer& out) const {
     out.put_vector(members);

@@ -434,9 +434,9 @@ struct bank_core {
 
   // ---- The change-following step (active_columns.hpp) ----
 
-  /// The step's plan: the stale parked features, then φ_t's parked features that leave or have folds,
-  /// φ_t's other features, and those of φ_{t+1} ∖ φ_t, each with its folds (taken in that order), and A
-  /// after the step.
+  /// The step's plan: the stale parked features, then φ_t's parked features that leave, φ_t's other
+  /// features, and those of φ_{t+1} ∖ φ_t, each with its folds (taken in that order), and A after the
+  /// step. A parked feature that stays is not visited: its fold waits (parked_pending).
   void plan_visits(const sparse_features& phi, const sparse_features& phi_next) {
     active_columns& a = active;
     a.stale.clear();
@@ -483,15 +483,14 @@ struct bank_core {
     a.rebase = a.since_rebase + 1 >= a.rebase_every;
   }
 
-  auto column(feature_index j, std::size_t lo, std::size_t hi) {
-    return theta.col(j).segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo));
+  /// Slots [lo, hi) of a P-vector (or of a column).
+  template <class V>
+  static auto slots(V&& x, std::size_t lo, std::size_t hi) {
+    return x.segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo));
   }
-  auto parked_sum(std::size_t lo, std::size_t hi) {
-    return active.sum.segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo));
-  }
-  auto parked_offset(std::size_t lo, std::size_t hi) {
-    return active.offset.segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo));
-  }
+  auto column(feature_index j, std::size_t lo, std::size_t hi) { return slots(theta.col(j), lo, hi); }
+  auto parked_sum(std::size_t lo, std::size_t hi) { return slots(active.sum, lo, hi); }
+  auto parked_offset(std::size_t lo, std::size_t hi) { return slots(active.offset, lo, hi); }
 
   /// The common part of this step's epoch folds for the parked columns: θ̃ += α Z D_old is C −= α Z D_old.
   void apply_common_folds(std::size_t lo, std::size_t hi) {
@@ -524,12 +523,9 @@ struct bank_core {
   /// C in the scalar type over [lo, hi), after each change of C: the column writes add or subtract it
   /// without a conversion per weight. A column then holds θ̃ + fl(C) rounded once, as it would hold θ̃ + C.
   void refresh_offset(std::size_t lo, std::size_t hi) {
-    offset_now.segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo)) =
-        parked_offset(lo, hi).template cast<Scalar>();
+    slots(offset_now, lo, hi) = parked_offset(lo, hi).template cast<Scalar>();
   }
-  auto scalar_offset(std::size_t lo, std::size_t hi) const {
-    return offset_now.segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo));
-  }
+  auto scalar_offset(std::size_t lo, std::size_t hi) const { return slots(offset_now, lo, hi); }
 
   /// Takes column j out of A: stored = θ̃, and S no longer counts it.
   void unpark(feature_index j, std::size_t lo, std::size_t hi) {
@@ -560,7 +556,7 @@ struct bank_core {
       sum += stored.template cast<double>();
     }
     parked_offset(lo, hi).setZero();
-    offset_now.segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo)).setZero();
+    slots(offset_now, lo, hi).setZero();
   }
 
   /// Outside a step: every parked column becomes θ̃ and A empty (for synchronise, and for a caller

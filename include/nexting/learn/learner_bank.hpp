@@ -548,13 +548,7 @@ class learner_bank {
       target.pending.assign(source.pending.begin(), source.pending.end());
       target.pending_cursor = source.pending_cursor;
     }
-    const active_columns& a = from.core_.active;
-    core_.active.reset();
-    core_.active.members.assign(a.members.begin(), a.members.end());  // within the reserved n
-    for (feature_index j : a.members) core_.active.parked[j] = 1;
-    core_.active.since_rebase = a.since_rebase;
-    copy_into(a.offset, core_.active.offset);
-    copy_into(a.sum, core_.active.sum);
+    core_.active.assign(from.core_.active);
     state_ = from.state_;
   }
 
