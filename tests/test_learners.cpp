@@ -5,6 +5,7 @@
 // from step to step also take their other path.
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <limits>
 #include <string>
 #include <cmath>
@@ -92,6 +93,7 @@ double weight_error(const Bank& bank, const Reference& reference, bool secondary
 struct comparison {
   double predictions = 0, td_errors = 0, weights = 0, secondary_weights = 0;
   double cut_share = 0;  // the share of group steps with ρ = 0
+  std::size_t parked = 0;  // the most parked features after a step (the change-following step)
 };
 
 // Runs a bank and its reference side by side. make_reference(n, lambdas) builds the reference for the
@@ -117,7 +119,7 @@ comparison compare(const Learner& params, const std::vector<trace_group>& groups
   vector r(p), gammas(group_count), rhos(group_count);
   std::vector<double> r_ref(p), gammas_ref(p), rhos_ref(p);
   error_tracker predictions(p), td_errors(p);
-  std::size_t cuts = 0;
+  std::size_t cuts = 0, parked = 0;
   sparse_features phi(stream.dimension());
   for (std::size_t t = 0; t < steps; ++t) {
     if (t % 97 == 50) stream.advance();  // now and then a φ_t that is not the last φ_{t+1}
@@ -139,6 +141,7 @@ comparison compare(const Learner& params, const std::vector<trace_group>& groups
     }
     bank.step(phi, stream.features(), r, gammas, rhos);
     reference.step(phi, stream.features(), r_ref, gammas_ref, rhos_ref);
+    parked = std::max(parked, bank.parked_features());
     for (std::size_t i = 0; i < p; ++i) {
       predictions.add(i, bank.predictions()[static_cast<Eigen::Index>(i)], reference.predictions()[i]);
       td_errors.add(i, bank.td_errors()[static_cast<Eigen::Index>(i)], reference.td_errors()[i]);
@@ -150,28 +153,46 @@ comparison compare(const Learner& params, const std::vector<trace_group>& groups
   c.weights = weight_error(bank, reference, false);
   if constexpr (Learner::two_weight_vectors) c.secondary_weights = weight_error(bank, reference, true);
   c.cut_share = static_cast<double>(cuts) / static_cast<double>(steps * group_count);
+  c.parked = parked;
   return c;
 }
 
 template <class Scalar>
-void check(const comparison& c) {
+void check(const comparison& c, bool follows_changes) {
   INFO("predictions " << c.predictions << ", TD errors " << c.td_errors << ", weights " << c.weights
                       << ", second weights " << c.secondary_weights << "; rho = 0 in " << c.cut_share
-                      << " of group steps");
+                      << " of group steps; at most " << c.parked << " parked features");
   CHECK(c.predictions <= tolerance<Scalar>);
   CHECK(c.td_errors <= tolerance<Scalar>);
   CHECK(c.weights <= tolerance<Scalar>);
   CHECK(c.secondary_weights <= tolerance<Scalar>);
   CHECK(c.cut_share > 0.02);  // the policy that never takes action 3 cuts its traces
+  if (follows_changes)
+    CHECK(c.parked > 8);  // of 17 active features: the step did follow the changes
+  else
+    CHECK(c.parked == 0);
 }
 
 // Each learner with its reference, over 6000 steps on one thread, and on two and three threads with 12
-// GVFs per trace group (uneven ranges that cut trace groups).
+// GVFs per trace group (uneven ranges that cut trace groups); with the change-following step where the
+// learner has it (rebasing every 1000 steps, and every 7), and with the full pass.
 template <class Scalar, class Learner, class MakeReference>
 void prove(const Learner& params, const std::vector<trace_group>& groups, MakeReference make_reference) {
+  const bool follows = Learner::changes_kernel && params.follow_changes;
   for (std::uint64_t seed : {1u, 2u}) {
     INFO("seed " << seed << ", 1 thread");
-    check<Scalar>(compare<Scalar>(params, groups, make_reference, 6000, seed));
+    check<Scalar>(compare<Scalar>(params, groups, make_reference, 6000, seed), follows);
+  }
+  if (follows) {
+    Learner often = params, full = params;
+    often.rebase_every = 7;
+    full.follow_changes = false;
+    {
+      INFO("rebasing every 7 steps");
+      check<Scalar>(compare<Scalar>(often, groups, make_reference, 3000, 4), true);
+    }
+    INFO("the full pass");
+    check<Scalar>(compare<Scalar>(full, groups, make_reference, 6000, 1), false);
   }
   if (learner_bank<Scalar, Learner>::max_threads() == 1) {
     WARN("this build has no OpenMP: only one thread to test");
@@ -179,7 +200,7 @@ void prove(const Learner& params, const std::vector<trace_group>& groups, MakeRe
   }
   for (std::size_t threads : {2u, 3u}) {
     INFO(threads << " threads, " << 12 * groups.size() << " GVFs");
-    check<Scalar>(compare<Scalar>(params, groups, make_reference, 6000, 3, threads, 4));
+    check<Scalar>(compare<Scalar>(params, groups, make_reference, 6000, 3, threads, 4), follows);
   }
 }
 

@@ -49,13 +49,23 @@ namespace nexting {
 struct column_visit {
   feature_index j;
   std::uint32_t fold_begin, fold_end;
+  std::uint32_t position;  // j's place in φ_t, for a feature of φ_t (where the replacing trace keeps its Δz)
   bool moves;
+};
+
+/// When the change-following step parks a feature that enters φ_{t+1}, so that the next step need not write
+/// it: a learner whose next step gives that feature its own change (the replacing trace) never does.
+enum class entering_policy {
+  when_most_stay,  ///< when fewer than half of φ_t's features leave (TD(λ), true-online TD(λ))
+  never,           ///< the replacing trace: an entering feature's next Δz(j) is its own
+  always,          ///< the gradient-TD learners, which write every column of φ_{t+1} anyway
 };
 
 struct active_columns {
   using accumulator = Eigen::VectorXd;
 
   bool enabled = false;            // the learner and its parameters use the change-following step
+  entering_policy park_entering = entering_policy::when_most_stay;
   std::uint64_t rebase_every = 0;  // steps between materialisations of A
   std::uint64_t since_rebase = 0;
   std::vector<std::uint8_t> parked;   // j ∈ A (n)
@@ -68,6 +78,7 @@ struct active_columns {
   std::vector<column_visit> direct_visits;  // φ_t ∖ A (moves = joins A)
   std::vector<column_visit> entering;       // φ_{t+1} ∖ φ_t (moves = parked at once)
   std::size_t staying = 0;                  // |A ∩ φ_t ∩ φ_{t+1}|
+  std::size_t shared = 0;                   // |φ_t ∩ φ_{t+1}|
   std::vector<feature_index> next_members;  // A after the step
   bool rebase = false;                      // materialise A at the end of this step
 

@@ -98,6 +98,7 @@ struct bank_core {
     std::vector<feature_index> support;  // a superset of the j with z(j) ≠ 0
     double z_squares = 0.0;              // Σ z(j)², so that ‖e‖² = B² z_squares
     double common = 0.0;       // Z: z of a feature active on every step since the last cut (parked columns)
+    double common_change = 0.0;  // this step's Δz at a feature of φ_t that was also in φ_{t−1}: what C takes
     double common_fold = 0.0;  // the Z of an epoch started this step, whose α Z D_old goes to C, or 0
     // Σ pending_z over the parked features: a parked column that stays is not visited, so its own fold
     // waits (for its leaving, or the background, spread over the epoch) and the sums over A take it from
@@ -331,7 +332,7 @@ struct bank_core {
     group.support.resize(kept);
     group.z_squares = squares;
     group.scale = 1.0;
-    group.common *= factor;
+    group.common = std::abs(group.common * factor) > trace_floor ? group.common * factor : 0.0;  // as z(j) above
   }
 
   /// The trace's step for every group: decay by ρ_t γ_t λ (a new epoch where that gets small), then take in
@@ -361,10 +362,13 @@ struct bank_core {
           group.changes.push_back(target - group.z[j]);
           add_to_trace(group, j, target - group.z[j]);
         }
+        group.common_change = group.increment - group.common;  // z(j) = Z at a feature of φ_{t−1}
         group.common = group.increment;
-      } else if (group.increment != 0.0) {
-        for (feature_index j : phi) add_to_trace(group, j, group.increment);
+      } else {
+        if (group.increment != 0.0)
+          for (feature_index j : phi) add_to_trace(group, j, group.increment);
         group.common += group.increment;
+        group.common_change = group.increment;
       }
       group.sum_phi = sum_over(group, phi);
       group.sum_next = sum_over(group, phi_next);
@@ -451,33 +455,43 @@ struct bank_core {
       a.parked[j] = 0;
       for (group_state& group : groups) group.parked_pending -= group.pending_z[j];
     }
-    const auto visit = [&](feature_index j, bool moves) {
+    const auto visit = [&](feature_index j, std::size_t position, bool moves) {
       const auto begin = static_cast<std::uint32_t>(column_folds.size());
       take_folds(j, column_folds);
-      return column_visit{j, begin, static_cast<std::uint32_t>(column_folds.size()), moves};
+      return column_visit{j, begin, static_cast<std::uint32_t>(column_folds.size()),
+                          static_cast<std::uint32_t>(position), moves};
     };
+    std::size_t position = 0;
     for (feature_index j : phi) {
-      if (!a.parked[j]) continue;
-      if (phi_next.contains(j)) {  // untouched: its fold, if any, waits (parked_pending)
-        ++a.staying;
-        a.next_members.push_back(j);
-      } else {
-        a.parked_visits.push_back(visit(j, true));
+      if (a.parked[j]) {
+        if (phi_next.contains(j)) {  // untouched: its fold, if any, waits (parked_pending)
+          ++a.staying;
+          a.next_members.push_back(j);
+        } else {
+          a.parked_visits.push_back(visit(j, position, true));
+        }
       }
+      ++position;
     }
+    position = 0;
     for (feature_index j : phi) {
-      if (a.parked[j]) continue;
-      const bool joins = phi_next.contains(j);
-      a.direct_visits.push_back(visit(j, joins));
-      if (joins) a.next_members.push_back(j);
+      if (!a.parked[j]) {
+        const bool joins = phi_next.contains(j);
+        a.direct_visits.push_back(visit(j, position, joins));
+        if (joins) a.next_members.push_back(j);
+      }
+      ++position;
     }
+    a.shared = a.next_members.size();
     // An entering feature parked at once costs a write now and saves the full-pass write of the next step,
     // which pays off if it then stays: when fewer than half of φ_t's features leave. Where everything
     // changes nothing is parked, and the step is the full pass.
-    const bool park_entering = 2 * (phi.active_count() - a.next_members.size()) < phi.active_count();
+    bool park_entering = a.park_entering == entering_policy::always;
+    if (a.park_entering == entering_policy::when_most_stay)
+      park_entering = 2 * (phi.active_count() - a.shared) < phi.active_count();
     for (feature_index j : phi_next)
       if (!phi.contains(j)) {
-        a.entering.push_back(visit(j, park_entering));
+        a.entering.push_back(visit(j, 0, park_entering));
         if (park_entering) a.next_members.push_back(j);
       }
     a.rebase = a.since_rebase + 1 >= a.rebase_every;
@@ -502,6 +516,30 @@ struct bank_core {
           (group.alpha * group.common_fold) *
           group.pending_d.segment(a - static_cast<Eigen::Index>(group.begin), m).template cast<double>();
     }
+  }
+
+  /// What a change-following step does first over [lo, hi): the common part of its epoch folds, and the
+  /// parked columns that φ_t does not have (stale) back to θ̃.
+  void begin_following_step(std::size_t lo, std::size_t hi) {
+    apply_common_folds(lo, hi);
+    if (active.stale.empty()) return;
+    refresh_offset(lo, hi);
+    for (feature_index j : active.stale) unpark(j, lo, hi);
+  }
+
+  /// sum_at_phi for the change-following step, after begin_following_step: φ_tᵀθ into out over [lo, hi),
+  /// the parked columns from S and C. It does the folds of φ_t's visits now (the pass must then skip them).
+  void sum_at_phi_following(std::size_t lo, std::size_t hi, vector& out) {
+    const active_columns& plan = active;
+    for (const column_visit& visit : plan.parked_visits) fold_visit(visit, lo, hi);
+    auto sums = slots(out, lo, hi);
+    sums = parked_total(plan.parked_visits.size() + plan.staying, lo, hi);
+    add_parked_pending(out, lo, hi);
+    for (const column_visit& visit : plan.direct_visits) {
+      fold_visit(visit, lo, hi);
+      sums += column(visit.j, lo, hi);
+    }
+    add_lazy_part_at_phi(false, plan.parked_visits.size() + plan.staying + plan.direct_visits.size(), lo, hi, out);
   }
 
   /// A visited column's folds over [lo, hi) (a parked column's also change S).
@@ -587,21 +625,28 @@ struct bank_core {
       fold_column(j, next_fold, lo, hi);
       sums += stored.col(j).segment(first, count);
     }
+    add_lazy_part_at_phi(second_matrix, phi.active_count(), lo, hi, out);
+  }
+
+  /// The lazy part of φ_tᵀθ (or of φ_tᵀw) before the trace took in φ_t, α (Σz − |φ| Δz) D, added to out.
+  void add_lazy_part_at_phi(bool second_matrix, std::size_t phi_count, std::size_t lo, std::size_t hi,
+                            vector& out) const {
     for (const group_state& group : groups) {
       const auto [a, m] = overlap(group, lo, hi);
       if (m == 0) continue;
-      const double before = group.sum_phi - static_cast<double>(phi.active_count()) * group.increment;
+      const double before = group.sum_phi - static_cast<double>(phi_count) * group.increment;
       const double step = second_matrix ? secondary_step : group.alpha;
       out.segment(a, m) += static_cast<Scalar>(step * before) * d.segment(a, m);
     }
   }
 
-  /// The keep vector of an accumulating or dutch trace: α Δz D in each group's slice of [lo, hi), what
-  /// θ̃ loses at each feature of φ_t so that θ stays the same while z grows there.
+  /// The keep vector: α Δz D in each group's slice of [lo, hi), what θ̃ loses at each feature of φ_t so that
+  /// θ stays the same while z grows there, with the Δz of every feature of an accumulating or dutch trace
+  /// (of the replacing trace, that of a feature of φ_t that was in φ_{t−1}).
   void set_keep(std::size_t lo, std::size_t hi) {
     for (const group_state& group : groups) {
       const auto [a, m] = overlap(group, lo, hi);
-      if (m) keep.segment(a, m) = static_cast<Scalar>(group.alpha * group.coefficient / group.scale) * d.segment(a, m);
+      if (m) keep.segment(a, m) = static_cast<Scalar>(group.alpha * group.common_change) * d.segment(a, m);
     }
   }
 };

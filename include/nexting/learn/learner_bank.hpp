@@ -133,6 +133,7 @@ class learner_bank {
     core_.active.resize(p, n_);
     core_.active.enabled = Learner::changes_kernel && params_.follow_changes;
     core_.active.rebase_every = params_.rebase_every;
+    core_.active.park_entering = Learner::park_entering;
     state_.resize(p, n_);
     reset();
   }

@@ -16,7 +16,8 @@ namespace nexting {
 
 /// TD(λ) with replacing traces; the same hyperparameters as td_lambda.
 struct replacing_td_lambda : td_lambda {
-  static constexpr bool changes_kernel = false;  // the full pass only, for now
+  static constexpr bool changes_kernel = true;
+  static constexpr entering_policy park_entering = entering_policy::never;
   static constexpr trace_kind trace = trace_kind::replacing;
 
   replacing_td_lambda() = default;
@@ -33,6 +34,7 @@ struct replacing_td_lambda : td_lambda {
                          std::size_t lo, std::size_t hi) {
     const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
     if (count <= 0) return;
+    if (core.active.enabled) return step_range_following(core, lo, hi);
     auto v = core.v.segment(first, count), v_next = core.v_next.segment(first, count);
     v.setZero();
     v_next.setZero();
@@ -51,6 +53,26 @@ struct replacing_td_lambda : td_lambda {
       if (phi_next.contains(j)) v_next += column;
     }
     read_rest_of_next(core, phi, phi_next, next_fold, lo, hi);
+    update_from_sums(core, lo, hi);
+  }
+
+ private:
+  /// The change-following step (active_columns.hpp). A parked feature was in φ_{t−1}, so its z(j) is the
+  /// group's Z and its Δz(j) the same for all of them: C takes it. The other features of φ_t keep their own
+  /// Δz(j) (so an entering feature is never parked at once).
+  template <class Scalar>
+  static void step_range_following(bank_core<Scalar>& core, std::size_t lo, std::size_t hi) {
+    core.begin_following_step(lo, hi);
+    core.set_keep(lo, hi);
+    following_pass(core, lo, hi, false, [&](const column_visit& visit, auto& column) {
+      for (const auto& group : core.groups) {
+        const auto [a, m] = core.overlap(group, lo, hi);
+        const double change = group.changes[visit.position];
+        if (m && change != 0.0)
+          column.segment(a - static_cast<Eigen::Index>(lo), m) -=
+              static_cast<Scalar>(group.alpha * change) * core.d.segment(a, m);
+      }
+    });
     update_from_sums(core, lo, hi);
   }
 };

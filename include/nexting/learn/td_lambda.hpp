@@ -31,6 +31,7 @@ struct td_lambda {
   static constexpr bool two_weight_vectors = false;
   /// Whether this learner's kernel has the change-following step (active_columns.hpp).
   static constexpr bool changes_kernel = true;
+  static constexpr entering_policy park_entering = entering_policy::when_most_stay;
   template <class Scalar>
   using state = no_learner_state;
 
@@ -116,22 +117,29 @@ struct td_lambda {
   /// bank_core::schedule_folds). Parked columns hold θ̃ + C: their keep is C += α Δz D.
   template <class Scalar>
   static void step_range_following(bank_core<Scalar>& core, std::size_t lo, std::size_t hi) {
-    const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
-    const active_columns& plan = core.active;
+    core.begin_following_step(lo, hi);
     core.set_keep(lo, hi);
-    auto keep = core.keep.segment(first, count), v = core.v.segment(first, count),
-         v_next = core.v_next.segment(first, count);
-    core.apply_common_folds(lo, hi);
-    if (!plan.stale.empty()) {
-      core.refresh_offset(lo, hi);
-      for (feature_index j : plan.stale) core.unpark(j, lo, hi);
-    }
-    core.parked_offset(lo, hi) += keep.template cast<double>();
+    const auto keep = core.slots(core.keep, lo, hi);
+    following_pass(core, lo, hi, false, [&](const column_visit&, auto& column) { column -= keep; });
+    update_from_sums(core, lo, hi);
+  }
+
+  /// The P-wide pass of a change-following step over [lo, hi), after begin_following_step, with core.keep
+  /// what every feature of φ_t that was parked loses: C += keep. direct_keep(visit, column) makes the
+  /// change of a column of φ_t that was not (the same keep, but for the replacing trace). It sums the stored
+  /// φ_tᵀθ̃ after the keep into core.v, and φ_{t+1}ᵀθ̃ into core.v_next; phi_folded says that
+  /// sum_at_phi_following has already done the folds of φ_t's visits.
+  template <class Scalar, class DirectKeep>
+  static void following_pass(bank_core<Scalar>& core, std::size_t lo, std::size_t hi, bool phi_folded,
+                             DirectKeep&& direct_keep) {
+    const active_columns& plan = core.active;
+    auto v = core.slots(core.v, lo, hi), v_next = core.slots(core.v_next, lo, hi);
+    core.parked_offset(lo, hi) += core.slots(core.keep, lo, hi).template cast<double>();
     core.refresh_offset(lo, hi);
     // φ_tᵀθ̃: the parked features that leave are materialised, those that stay come from S and C.
     v.setZero();
     for (const column_visit& visit : plan.parked_visits) {  // those that leave
-      core.fold_visit(visit, lo, hi);
+      if (!phi_folded) core.fold_visit(visit, lo, hi);
       core.unpark(visit.j, lo, hi);
       v += core.column(visit.j, lo, hi);
     }
@@ -139,9 +147,9 @@ struct td_lambda {
     core.add_parked_pending(core.v, lo, hi);
     // φ_t's other features take their keep directly, as in the full pass; those that stay are parked.
     for (const column_visit& visit : plan.direct_visits) {
-      core.fold_visit(visit, lo, hi);
+      if (!phi_folded) core.fold_visit(visit, lo, hi);
       auto column = core.column(visit.j, lo, hi);
-      column -= keep;
+      direct_keep(visit, column);
       v += column;
       if (visit.moves) core.park(visit.j, lo, hi);
     }
@@ -158,7 +166,6 @@ struct td_lambda {
     core.add_parked_pending(core.v_next, lo, hi);
     for (const auto& f : core.background_folds) core.apply_fold(f, lo, hi);
     if (plan.rebase) core.rebase_parked(lo, hi);
-    update_from_sums(core, lo, hi);
   }
 
   /// Sums φ_{t+1}ᵀθ̃ over the features of φ_{t+1} not in φ_t (folding them first), then does the

@@ -22,7 +22,8 @@ namespace nexting {
 
 /// True-online TD(λ) with dutch traces; the same hyperparameters as td_lambda.
 struct true_online_td_lambda : td_lambda {
-  static constexpr bool changes_kernel = false;  // the full pass only, for now
+  static constexpr bool changes_kernel = true;
+  static constexpr entering_policy park_entering = entering_policy::when_most_stay;
   static constexpr trace_kind trace = trace_kind::dutch;
 
   /// Carried (internal order): v_old and the last prediction with the features it was made at; and scratch.
@@ -83,13 +84,10 @@ struct true_online_td_lambda : td_lambda {
                          const sparse_features& phi_next, std::size_t lo, std::size_t hi) {
     const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
     if (count <= 0) return;
+    if (core.active.enabled) return step_range_following(core, s, lo, hi);
     std::size_t next_fold = 0;
     if (!s.continues) core.sum_at_phi(false, phi, next_fold, lo, hi, s.v_carried);
-    // The correction α ρ (v_t − v_old), known before the pass.
-    for (const auto& group : core.groups) {
-      const auto [a, m] = core.overlap(group, lo, hi);
-      if (m) s.correction.segment(a, m) = static_cast<Scalar>(group.alpha * group.rho) * (s.v_carried - s.v_old).segment(a, m);
-    }
+    set_correction(core, s, lo, hi);
     core.set_keep(lo, hi);
     auto keep = core.keep.segment(first, count), correction = s.correction.segment(first, count),
          v = core.v.segment(first, count), v_next = core.v_next.segment(first, count);
@@ -110,7 +108,44 @@ struct true_online_td_lambda : td_lambda {
       column -= correction;
     }
     read_rest_of_next(core, phi, phi_next, next_fold, lo, hi);
+    update_from_sums(core, s, shared, lo, hi);
+  }
 
+ private:
+  /// The correction α ρ (v_t − v_old), known before the pass.
+  template <class Scalar>
+  static void set_correction(bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
+    for (const auto& group : core.groups) {
+      const auto [a, m] = core.overlap(group, lo, hi);
+      if (m) s.correction.segment(a, m) = static_cast<Scalar>(group.alpha * group.rho) * (s.v_carried - s.v_old).segment(a, m);
+    }
+  }
+
+  /// The change-following step (active_columns.hpp): the correction is the same P-vector at every feature
+  /// of φ_t, so C takes it with the keep. The pass then sums φ_tᵀθ̃ and φ_{t+1}ᵀθ̃ after the correction,
+  /// which the sums add back (|φ_t| times, and at the |φ_t ∩ φ_{t+1}| shared features).
+  template <class Scalar>
+  static void step_range_following(bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
+    const active_columns& plan = core.active;
+    core.begin_following_step(lo, hi);
+    if (!s.continues) core.sum_at_phi_following(lo, hi, s.v_carried);
+    set_correction(core, s, lo, hi);
+    core.set_keep(lo, hi);
+    auto keep = core.slots(core.keep, lo, hi);
+    const auto correction = core.slots(s.correction, lo, hi);
+    keep += correction;
+    following_pass(core, lo, hi, !s.continues, [&](const column_visit&, auto& column) { column -= keep; });
+    const std::size_t phi_count = plan.parked_visits.size() + plan.staying + plan.direct_visits.size();
+    core.slots(core.v, lo, hi) += static_cast<Scalar>(phi_count) * correction;
+    core.slots(core.v_next, lo, hi) += static_cast<Scalar>(plan.shared) * correction;
+    update_from_sums(core, s, plan.shared, lo, hi);
+  }
+
+  /// From the stored sums before the correction, in core.v and core.v_next: δ, θ's trace term, and the
+  /// values carried to the next step.
+  template <class Scalar>
+  static void update_from_sums(bank_core<Scalar>& core, state<Scalar>& s, std::size_t shared, std::size_t lo,
+                               std::size_t hi) {
     for (const auto& group : core.groups) {
       const auto [a, m] = core.overlap(group, lo, hi);
       if (m == 0) continue;
@@ -128,7 +163,6 @@ struct true_online_td_lambda : td_lambda {
       s.v_carried.segment(a, m) = gv_next;  // the next step's v_t, if its φ_t is this φ_{t+1}
     }
   }
-
 };
 
 }  // namespace nexting
