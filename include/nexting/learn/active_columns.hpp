@@ -28,6 +28,9 @@
 // feature that has been active since the group's last cut, so the rest is zero for every feature that
 // has (a γ = 0 or ρ = 0 group folds only the features that entered).
 //
+// A learner with a second weight matrix (GTD(λ)'s w) parks the same features in both, with a C and an S
+// of its own for w.
+//
 // Rounding. stored = θ̃ + C and S are exact up to one rounding per write, but C grows with the steps:
 // every `rebase_every` steps the parked columns are materialised, C = 0 and S is summed afresh, so the
 // error stays bounded. docs/performance.md gives the measured error over 1,000,000 steps. C and S are
@@ -71,6 +74,7 @@ struct active_columns {
   std::vector<std::uint8_t> parked;   // j ∈ A (n)
   std::vector<feature_index> members;  // A
   accumulator offset, sum;             // C and S (P)
+  accumulator offset_w, sum_w;         // the same for a second weight matrix (P, or empty without one)
 
   // The plan of the current step, made on the calling thread (bank_core::schedule_folds).
   std::vector<feature_index> stale;        // A ∖ φ_t: the previous step's φ_{t+1} was not this φ_t
@@ -82,19 +86,21 @@ struct active_columns {
   std::vector<feature_index> next_members;  // A after the step
   bool rebase = false;                      // materialise A at the end of this step
 
-  void resize(std::size_t p, std::size_t n) {
+  void resize(std::size_t p, std::size_t n, bool second_matrix) {
     parked.assign(n, 0);
     for (auto* list : {&stale, &members, &next_members}) list->reserve(n);
     for (auto* list : {&parked_visits, &direct_visits, &entering}) list->reserve(n);
     offset.setZero(static_cast<Eigen::Index>(p));
     sum.setZero(static_cast<Eigen::Index>(p));
+    const auto p_second = static_cast<Eigen::Index>(second_matrix ? p : 0);
+    offset_w.setZero(p_second);
+    sum_w.setZero(p_second);
     members.clear();
   }
   void reset() {
     for (feature_index j : members) parked[j] = 0;
     members.clear();
-    offset.setZero();
-    sum.setZero();
+    for (accumulator* x : {&offset, &sum, &offset_w, &sum_w}) x->setZero();
     since_rebase = 0;
   }
   bool empty() const { return members.empty(); }
@@ -115,6 +121,8 @@ struct active_columns {
     since_rebase = from.since_rebase;
     offset = from.offset;
     sum = from.sum;
+    offset_w = from.offset_w;
+    sum_w = from.sum_w;
   }
 
   /// Saved with the bank's state, so that a restored bank continues bit for bit.
@@ -123,6 +131,9 @@ struct active_columns {
     out.put<std::uint64_t>(since_rebase);
     out.put_array(offset.data(), static_cast<std::size_t>(offset.size()));
     out.put_array(sum.data(), static_cast<std::size_t>(sum.size()));
+    if (offset_w.size() == 0) return;
+    out.put_array(offset_w.data(), static_cast<std::size_t>(offset_w.size()));
+    out.put_array(sum_w.data(), static_cast<std::size_t>(sum_w.size()));
   }
   void restore(io::byte_reader& in, std::size_t n) {
     for (feature_index j : members) parked[j] = 0;
@@ -136,7 +147,12 @@ struct active_columns {
     since_rebase = in.get<std::uint64_t>("the steps since the last rebase");
     in.get_array(offset.data(), static_cast<std::size_t>(offset.size()), "the parked columns' offset");
     in.get_array(sum.data(), static_cast<std::size_t>(sum.size()), "the parked columns' sum");
-    detail::require(offset.allFinite() && sum.allFinite(), "learner_bank state: the parked columns' sums are not finite");
+    if (offset_w.size() > 0) {
+      in.get_array(offset_w.data(), static_cast<std::size_t>(offset_w.size()), "the parked columns' second offset");
+      in.get_array(sum_w.data(), static_cast<std::size_t>(sum_w.size()), "the parked columns' second sum");
+    }
+    detail::require(offset.allFinite() && sum.allFinite() && offset_w.allFinite() && sum_w.allFinite(),
+                    "learner_bank state: the parked columns' sums are not finite");
   }
 };
 

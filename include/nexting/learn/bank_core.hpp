@@ -137,7 +137,7 @@ struct bank_core {
   std::vector<group_state> groups;
   matrix theta, secondary;               // θ̃ and w̃, P×n (secondary is empty for one weight vector)
   vector d, keep, v, v_next, r, delta;   // internal order: D, α Δz D, φ_tᵀθ, φ_{t+1}ᵀθ, r, δ
-  vector offset_now;                     // C (active_columns) in the scalar type, for the column writes
+  vector offset_now, offset_now_w;       // C (active_columns) in the scalar type, for the column writes
   std::vector<fold> column_folds, background_folds, urgent;  // reused each step
   active_columns active;                 // the parked columns of the change-following step
   std::size_t threads = 1;
@@ -228,16 +228,18 @@ struct bank_core {
     const auto [first, count] = overlap(g, lo, hi);
     if (count == 0) return;
     const auto pending = g.pending_d.segment(first - static_cast<Eigen::Index>(g.begin), count);
-    auto column = theta.col(f.j).segment(first, count);
-    if (f.parked) {
-      auto sum = active.sum.segment(first, count);
-      sum -= column.template cast<double>();
-      column += f.coefficient * pending;
-      sum += column.template cast<double>();
-    } else {
-      column += f.coefficient * pending;
-    }
-    if (has_secondary()) secondary.col(f.j).segment(first, count) += f.secondary_coefficient * pending;
+    const auto add = [&](auto column, Eigen::VectorXd& sums, Scalar coefficient) {
+      if (f.parked) {
+        auto sum = sums.segment(first, count);
+        sum -= column.template cast<double>();
+        column += coefficient * pending;
+        sum += column.template cast<double>();
+      } else {
+        column += coefficient * pending;
+      }
+    };
+    add(theta.col(f.j).segment(first, count), active.sum, f.coefficient);
+    if (has_secondary()) add(secondary.col(f.j).segment(first, count), active.sum_w, f.secondary_coefficient);
   }
 
   /// Applies, in order, the folds of column_folds from `next` on that belong to feature j.
@@ -503,18 +505,22 @@ struct bank_core {
     return x.segment(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo));
   }
   auto column(feature_index j, std::size_t lo, std::size_t hi) { return slots(theta.col(j), lo, hi); }
+  auto column_w(feature_index j, std::size_t lo, std::size_t hi) { return slots(secondary.col(j), lo, hi); }
   auto parked_sum(std::size_t lo, std::size_t hi) { return slots(active.sum, lo, hi); }
   auto parked_offset(std::size_t lo, std::size_t hi) { return slots(active.offset, lo, hi); }
+  auto parked_sum_w(std::size_t lo, std::size_t hi) { return slots(active.sum_w, lo, hi); }
+  auto parked_offset_w(std::size_t lo, std::size_t hi) { return slots(active.offset_w, lo, hi); }
 
-  /// The common part of this step's epoch folds for the parked columns: θ̃ += α Z D_old is C −= α Z D_old.
+  /// The common part of this step's epoch folds for the parked columns: θ̃ += α Z D_old is C −= α Z D_old
+  /// (and w̃ += β Z D_old the second C's).
   void apply_common_folds(std::size_t lo, std::size_t hi) {
     for (const group_state& group : groups) {
       if (group.common_fold == 0.0) continue;
       const auto [a, m] = overlap(group, lo, hi);
       if (m == 0) continue;
-      active.offset.segment(a, m) -=
-          (group.alpha * group.common_fold) *
-          group.pending_d.segment(a - static_cast<Eigen::Index>(group.begin), m).template cast<double>();
+      const auto pending = group.pending_d.segment(a - static_cast<Eigen::Index>(group.begin), m).template cast<double>();
+      active.offset.segment(a, m) -= (group.alpha * group.common_fold) * pending;
+      if (has_secondary()) active.offset_w.segment(a, m) -= (secondary_step * group.common_fold) * pending;
     }
   }
 
@@ -527,19 +533,21 @@ struct bank_core {
     for (feature_index j : active.stale) unpark(j, lo, hi);
   }
 
-  /// sum_at_phi for the change-following step, after begin_following_step: φ_tᵀθ into out over [lo, hi),
-  /// the parked columns from S and C. It does the folds of φ_t's visits now (the pass must then skip them).
-  void sum_at_phi_following(std::size_t lo, std::size_t hi, vector& out) {
+  /// sum_at_phi for the change-following step, after begin_following_step: φ_tᵀθ (or φ_tᵀw) into out over
+  /// [lo, hi), the parked columns from S and C. It does the folds of φ_t's visits now (the pass must then
+  /// skip them).
+  void sum_at_phi_following(bool second_matrix, std::size_t lo, std::size_t hi, vector& out) {
     const active_columns& plan = active;
     for (const column_visit& visit : plan.parked_visits) fold_visit(visit, lo, hi);
     auto sums = slots(out, lo, hi);
-    sums = parked_total(plan.parked_visits.size() + plan.staying, lo, hi);
-    add_parked_pending(out, lo, hi);
+    const std::size_t parked = plan.parked_visits.size() + plan.staying;
+    sums = second_matrix ? parked_total_w(parked, lo, hi) : parked_total(parked, lo, hi);
+    add_parked_pending(out, lo, hi, second_matrix);
     for (const column_visit& visit : plan.direct_visits) {
       fold_visit(visit, lo, hi);
-      sums += column(visit.j, lo, hi);
+      sums += second_matrix ? column_w(visit.j, lo, hi) : column(visit.j, lo, hi);
     }
-    add_lazy_part_at_phi(false, plan.parked_visits.size() + plan.staying + plan.direct_visits.size(), lo, hi, out);
+    add_lazy_part_at_phi(second_matrix, parked + plan.direct_visits.size(), lo, hi, out);
   }
 
   /// A visited column's folds over [lo, hi) (a parked column's also change S).
@@ -547,13 +555,15 @@ struct bank_core {
     for (std::uint32_t k = visit.fold_begin; k < visit.fold_end; ++k) apply_fold(column_folds[k], lo, hi);
   }
 
-  /// The folds that wait at parked columns, α Σ_{j∈A} pending_z(j) D_old per group, into out over [lo, hi).
-  void add_parked_pending(vector& out, std::size_t lo, std::size_t hi) const {
+  /// The folds that wait at parked columns, α Σ_{j∈A} pending_z(j) D_old per group (β for w), into out
+  /// over [lo, hi).
+  void add_parked_pending(vector& out, std::size_t lo, std::size_t hi, bool second_matrix = false) const {
     for (const group_state& group : groups) {
       if (group.parked_pending_now == 0.0) continue;
       const auto [a, m] = overlap(group, lo, hi);
       if (m == 0) continue;
-      out.segment(a, m) += static_cast<Scalar>(group.alpha * group.parked_pending_now) *
+      const double step = second_matrix ? secondary_step : group.alpha;
+      out.segment(a, m) += static_cast<Scalar>(step * group.parked_pending_now) *
                            group.pending_d.segment(a - static_cast<Eigen::Index>(group.begin), m);
     }
   }
@@ -562,39 +572,58 @@ struct bank_core {
   /// without a conversion per weight. A column then holds θ̃ + fl(C) rounded once, as it would hold θ̃ + C.
   void refresh_offset(std::size_t lo, std::size_t hi) {
     slots(offset_now, lo, hi) = parked_offset(lo, hi).template cast<Scalar>();
+    if (has_secondary()) slots(offset_now_w, lo, hi) = parked_offset_w(lo, hi).template cast<Scalar>();
   }
   auto scalar_offset(std::size_t lo, std::size_t hi) const { return slots(offset_now, lo, hi); }
+  auto scalar_offset_w(std::size_t lo, std::size_t hi) const { return slots(offset_now_w, lo, hi); }
 
-  /// Takes column j out of A: stored = θ̃, and S no longer counts it.
+  /// Takes column j out of A: stored = θ̃, and S no longer counts it (in both matrices).
   void unpark(feature_index j, std::size_t lo, std::size_t hi) {
     auto stored = column(j, lo, hi);
     parked_sum(lo, hi) -= stored.template cast<double>();
     stored -= scalar_offset(lo, hi);
+    if (!has_secondary()) return;
+    auto stored_w = column_w(j, lo, hi);
+    parked_sum_w(lo, hi) -= stored_w.template cast<double>();
+    stored_w -= scalar_offset_w(lo, hi);
   }
-  /// Puts column j into A: stored = θ̃ + C, counted in S.
+  /// Puts column j into A: stored = θ̃ + C, counted in S (in both matrices).
   void park(feature_index j, std::size_t lo, std::size_t hi) {
     auto stored = column(j, lo, hi);
     stored += scalar_offset(lo, hi);
     parked_sum(lo, hi) += stored.template cast<double>();
+    if (!has_secondary()) return;
+    auto stored_w = column_w(j, lo, hi);
+    stored_w += scalar_offset_w(lo, hi);
+    parked_sum_w(lo, hi) += stored_w.template cast<double>();
   }
 
-  /// Σ over the parked columns of θ̃ (count of them: `parked`), from S and C.
+  /// Σ over the parked columns of θ̃ (count of them: `parked`), from S and C; and of w̃.
   auto parked_total(std::size_t parked, std::size_t lo, std::size_t hi) {
     return (parked_sum(lo, hi) - static_cast<double>(parked) * parked_offset(lo, hi)).template cast<Scalar>();
+  }
+  auto parked_total_w(std::size_t parked, std::size_t lo, std::size_t hi) {
+    return (parked_sum_w(lo, hi) - static_cast<double>(parked) * parked_offset_w(lo, hi)).template cast<Scalar>();
   }
 
   /// The rebase at the end of a step: the parked columns (A after the step) become θ̃ + 0, C = 0, and S
   /// is summed afresh, so that neither C's growth nor S's rounding accumulates.
   void rebase_parked(std::size_t lo, std::size_t hi) {
-    auto sum = parked_sum(lo, hi);
+    rebase_matrix(theta, active.sum, active.offset, offset_now, lo, hi);
+    if (has_secondary()) rebase_matrix(secondary, active.sum_w, active.offset_w, offset_now_w, lo, hi);
+  }
+  void rebase_matrix(matrix& stored, Eigen::VectorXd& sums, Eigen::VectorXd& offset, vector& scalar_offset,
+                     std::size_t lo, std::size_t hi) {
+    auto sum = slots(sums, lo, hi);
+    const auto c = slots(scalar_offset, lo, hi);
     sum.setZero();
     for (feature_index j : active.next_members) {
-      auto stored = column(j, lo, hi);
-      stored -= scalar_offset(lo, hi);
-      sum += stored.template cast<double>();
+      auto column = slots(stored.col(j), lo, hi);
+      column -= c;
+      sum += column.template cast<double>();
     }
-    parked_offset(lo, hi).setZero();
-    slots(offset_now, lo, hi).setZero();
+    slots(offset, lo, hi).setZero();
+    slots(scalar_offset, lo, hi).setZero();
   }
 
   /// Outside a step: every parked column becomes θ̃ and A empty (for synchronise, and for a caller
@@ -606,6 +635,10 @@ struct bank_core {
       for (feature_index j : active.members) unpark(j, lo, hi);
       parked_offset(lo, hi).setZero();
       parked_sum(lo, hi).setZero();
+      if (has_secondary()) {
+        parked_offset_w(lo, hi).setZero();
+        parked_sum_w(lo, hi).setZero();
+      }
     });
     for (feature_index j : active.members) active.parked[j] = 0;
     active.members.clear();

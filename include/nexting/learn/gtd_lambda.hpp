@@ -28,7 +28,8 @@ namespace nexting {
 
 /// GTD(λ): td_lambda's hyperparameters (alpha is α, the step size of θ) and beta, that of w.
 struct gtd_lambda : td_lambda {
-  static constexpr bool changes_kernel = false;  // the full pass only, for now
+  static constexpr bool changes_kernel = true;
+  static constexpr entering_policy park_entering = entering_policy::always;
   static constexpr bool two_weight_vectors = true;
 
   /// β > 0, the step size of the second weight vector w. Smaller than α, typically by 10 to 100 times.
@@ -111,29 +112,14 @@ struct gtd_lambda : td_lambda {
                          const sparse_features& phi_next, std::size_t lo, std::size_t hi) {
     const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
     if (count <= 0) return;
+    if (core.active.enabled) return step_range_following(core, s, phi_next, lo, hi);
     std::size_t next_fold = 0;
     auto u = s.u.segment(first, count);
     if (s.continues)
       u = s.u_next.segment(first, count);
     else
       core.sum_at_phi(true, phi, next_fold, lo, hi, s.u);
-
-    // Before the pass: q_t = ρ_t(γ_t λ (q_{t−1} + β δ_{t−1} ‖e_{t−1}‖² − β u_{t−1} e_{t−1}ᵀφ_{t−1}) + u_t), and
-    // from it θ's correction α γ_{t+1}(1 − λ) q_t at φ_{t+1}; w's keep β Δz D and correction β u_t at φ_t.
-    core.set_keep(lo, hi);
-    const auto beta = static_cast<Scalar>(core.secondary_step);
-    for (const auto& group : core.groups) {
-      const auto [a, m] = core.overlap(group, lo, hi);
-      if (m == 0) continue;
-      auto q = s.q.segment(a, m), gu = s.u.segment(a, m);
-      const auto decay = static_cast<Scalar>(group.rho * group.gamma_t * group.spec.lambda);
-      q = static_cast<Scalar>(group.rho) * gu +
-          decay * (q + (beta * static_cast<Scalar>(group.previous_trace_norm2)) * s.delta_previous.segment(a, m) -
-                   (beta * static_cast<Scalar>(group.previous_trace_dot_phi)) * s.u_previous.segment(a, m));
-      s.correction_theta.segment(a, m) = static_cast<Scalar>(group.alpha * group.gamma_next * (1.0 - group.spec.lambda)) * q;
-      s.keep_w.segment(a, m) =
-          static_cast<Scalar>(core.secondary_step * group.coefficient / group.scale) * core.d.segment(a, m) + beta * gu;
-    }
+    set_changes(core, s, lo, hi);
     auto keep = core.keep.segment(first, count), keep_w = s.keep_w.segment(first, count),
          correction = s.correction_theta.segment(first, count), v = core.v.segment(first, count),
          v_next = core.v_next.segment(first, count), u_next = s.u_next.segment(first, count);
@@ -164,8 +150,102 @@ struct gtd_lambda : td_lambda {
       u_next += core.secondary.col(j).segment(first, count);
     }
     for (const auto& f : core.background_folds) core.apply_fold(f, lo, hi);
+    update_from_sums(core, s, phi_next.active_count(), lo, hi);
+  }
 
-    const auto next_count = static_cast<Scalar>(phi_next.active_count());
+ protected:
+  /// Before the pass: q_t = ρ_t(γ_t λ (q_{t−1} + β δ_{t−1} ‖e_{t−1}‖² − β u_{t−1} e_{t−1}ᵀφ_{t−1}) + u_t), and
+  /// from it θ's correction α γ_{t+1}(1 − λ) q_t at φ_{t+1}; θ's keep α Δz D, and w's keep β Δz D plus its
+  /// correction β u_t, at φ_t.
+  template <class Scalar>
+  static void set_changes(bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
+    core.set_keep(lo, hi);
+    const auto beta = static_cast<Scalar>(core.secondary_step);
+    for (const auto& group : core.groups) {
+      const auto [a, m] = core.overlap(group, lo, hi);
+      if (m == 0) continue;
+      auto q = s.q.segment(a, m), gu = s.u.segment(a, m);
+      const auto decay = static_cast<Scalar>(group.rho * group.gamma_t * group.spec.lambda);
+      q = static_cast<Scalar>(group.rho) * gu +
+          decay * (q + (beta * static_cast<Scalar>(group.previous_trace_norm2)) * s.delta_previous.segment(a, m) -
+                   (beta * static_cast<Scalar>(group.previous_trace_dot_phi)) * s.u_previous.segment(a, m));
+      s.correction_theta.segment(a, m) = static_cast<Scalar>(group.alpha * group.gamma_next * (1.0 - group.spec.lambda)) * q;
+      s.keep_w.segment(a, m) =
+          static_cast<Scalar>(core.secondary_step * group.common_change) * core.d.segment(a, m) + beta * gu;
+    }
+  }
+
+  /// The change-following step (active_columns.hpp). Every feature of φ_t takes θ's keep and w's, every
+  /// feature of φ_{t+1} θ's correction, and A after the step is φ_{t+1}: C takes keep + correction and the
+  /// second C w's keep. A parked feature that leaves gets its correction back; one of φ_t that was not
+  /// parked takes its keeps, and the correction if it stays; one that enters takes the correction and is
+  /// parked. The sums φ_tᵀθ̃ and φ_{t+1}ᵀθ̃ are those before the correction, w_{t+1}ᵀφ_{t+1} after the writes.
+  template <class Scalar>
+  static void step_range_following(bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi_next,
+                                   std::size_t lo, std::size_t hi) {
+    const active_columns& plan = core.active;
+    core.begin_following_step(lo, hi);
+    if (s.continues)
+      core.slots(s.u, lo, hi) = core.slots(s.u_next, lo, hi);
+    else
+      core.sum_at_phi_following(true, lo, hi, s.u);
+    set_changes(core, s, lo, hi);
+    const auto keep = core.slots(core.keep, lo, hi), keep_w = core.slots(s.keep_w, lo, hi),
+               correction = core.slots(s.correction_theta, lo, hi);
+    auto v = core.slots(core.v, lo, hi), v_next = core.slots(core.v_next, lo, hi), u_next = core.slots(s.u_next, lo, hi);
+    core.parked_offset(lo, hi) += (keep + correction).template cast<double>();
+    core.parked_offset_w(lo, hi) += keep_w.template cast<double>();
+    core.refresh_offset(lo, hi);
+    const bool phi_folded = !s.continues;
+    v.setZero();
+    for (const column_visit& visit : plan.parked_visits) {  // those that leave
+      if (!phi_folded) core.fold_visit(visit, lo, hi);
+      core.unpark(visit.j, lo, hi);
+      auto column = core.column(visit.j, lo, hi);
+      column += correction;
+      v += column;
+    }
+    v += core.parked_total(plan.staying, lo, hi) + static_cast<Scalar>(plan.staying) * correction;
+    core.add_parked_pending(core.v, lo, hi);
+    for (const column_visit& visit : plan.direct_visits) {
+      if (!phi_folded) core.fold_visit(visit, lo, hi);
+      auto column = core.column(visit.j, lo, hi);
+      column -= keep;
+      v += column;
+      core.column_w(visit.j, lo, hi) -= keep_w;
+      if (visit.moves) {
+        column -= correction;
+        core.park(visit.j, lo, hi);
+      }
+    }
+    v_next.setZero();
+    u_next.setZero();
+    for (const column_visit& visit : plan.entering) {
+      core.fold_visit(visit, lo, hi);
+      auto column = core.column(visit.j, lo, hi);
+      if (!visit.moves) {
+        v_next += column;
+        u_next += core.column_w(visit.j, lo, hi);
+      }
+      column -= correction;
+      if (visit.moves) core.park(visit.j, lo, hi);
+    }
+    const std::size_t parked_next = plan.next_members.size();
+    v_next += core.parked_total(parked_next, lo, hi) + static_cast<Scalar>(parked_next) * correction;
+    core.add_parked_pending(core.v_next, lo, hi);
+    u_next += core.parked_total_w(parked_next, lo, hi);
+    core.add_parked_pending(s.u_next, lo, hi, true);
+    for (const auto& f : core.background_folds) core.apply_fold(f, lo, hi);
+    if (plan.rebase) core.rebase_parked(lo, hi);
+    update_from_sums(core, s, phi_next.active_count(), lo, hi);
+  }
+
+  /// From the sums in core.v, core.v_next (before θ's correction) and s.u_next (stored part, after the
+  /// writes): δ, the trace's term, and the values carried to the next step.
+  template <class Scalar>
+  static void update_from_sums(bank_core<Scalar>& core, state<Scalar>& s, std::size_t phi_next_count, std::size_t lo,
+                               std::size_t hi) {
+    const auto next_count = static_cast<Scalar>(phi_next_count);
     for (const auto& group : core.groups) {
       const auto [a, m] = core.overlap(group, lo, hi);
       if (m == 0) continue;
@@ -183,7 +263,6 @@ struct gtd_lambda : td_lambda {
     }
   }
 
- protected:
   void validate_as(const char* name) const {
     td_lambda::validate_as(name);
     detail::require(!alpha_bound, name, ": the alpha-bound needs one D per weight vector; it is for td_lambda and "

@@ -130,7 +130,8 @@ class learner_bank {
     for (vector* v : {&core_.d, &core_.keep, &core_.v, &core_.v_next, &core_.r, &core_.delta, &core_.offset_now,
                       &predictions_, &td_errors_})
       v->setZero(p);
-    core_.active.resize(p, n_);
+    if constexpr (Learner::two_weight_vectors) core_.offset_now_w.setZero(p);
+    core_.active.resize(p, n_, Learner::two_weight_vectors);
     core_.active.enabled = Learner::changes_kernel && params_.follow_changes;
     core_.active.rebase_every = params_.rebase_every;
     core_.active.park_entering = Learner::park_entering;
@@ -458,9 +459,9 @@ class learner_bank {
     const auto& group = core_.groups[group_of_[i]];
     vector weights = stored.row(static_cast<Eigen::Index>(k)).transpose();
     const double d = static_cast<double>(core_.d[static_cast<Eigen::Index>(k)]);
-    if (&stored == &core_.theta)
-      for (feature_index j : core_.active.members)
-        weights[j] = static_cast<Scalar>(weights[j] - core_.active.offset[static_cast<Eigen::Index>(k)]);
+    const auto& offset = &stored == &core_.theta ? core_.active.offset : core_.active.offset_w;
+    for (feature_index j : core_.active.members)
+      weights[j] = static_cast<Scalar>(weights[j] - offset[static_cast<Eigen::Index>(k)]);
     for (feature_index j : group.support) weights[j] += static_cast<Scalar>(step_size * group.z[j] * d);
     const double pending_d = static_cast<double>(group.pending_d[static_cast<Eigen::Index>(k - group.begin)]);
     for (feature_index j : group.pending) weights[j] += static_cast<Scalar>(step_size * group.pending_z[j] * pending_d);

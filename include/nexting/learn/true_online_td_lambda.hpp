@@ -128,7 +128,7 @@ struct true_online_td_lambda : td_lambda {
   static void step_range_following(bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
     const active_columns& plan = core.active;
     core.begin_following_step(lo, hi);
-    if (!s.continues) core.sum_at_phi_following(lo, hi, s.v_carried);
+    if (!s.continues) core.sum_at_phi_following(false, lo, hi, s.v_carried);
     set_correction(core, s, lo, hi);
     core.set_keep(lo, hi);
     auto keep = core.slots(core.keep, lo, hi);
