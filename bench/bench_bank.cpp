@@ -428,21 +428,21 @@ Learner paper_parameters() {
 
 /// One learner's step at the paper's size against TD(λ)'s, alternating step by step on the same stream
 /// (on-policy, ρ = 1), so that the machine's drift falls on both; the counters are each one's per-step
-/// median and their ratio. TDC gets λ = 0, the others the paper's λ. TD(λ) runs its full pass, as these
-/// learners do (they do not have the change-following step yet), so that the ratio compares the
-/// learning rules and not the schemes.
-template <class Scalar, class Learner>
+/// median and their ratio. TDC gets λ = 0, the others the paper's λ. `follow_changes` applies to both, so
+/// that the ratio compares the learning rules within one scheme.
+template <class Scalar, class Learner, bool follow_changes>
 void bm_learner_vs_td(benchmark::State& state) {
   const auto& stream = paper_stream();
   const std::size_t p = cb::paper_gvf_count;
   auto groups = paper_groups();
   if constexpr (std::is_same_v<Learner, nexting::tdc>)
     for (auto& g : groups) g.lambda = 0.0;
-  nexting::td_lambda full_pass = cb::paper_td_lambda();
-  full_pass.follow_changes = false;
-  nexting::learner_bank<Scalar> td(cb::paper_feature_count, paper_groups(), round_robin(p), full_pass);
-  nexting::learner_bank<Scalar, Learner> other(cb::paper_feature_count, groups, round_robin(p),
-                                               paper_parameters<Learner>());
+  nexting::td_lambda td_params = cb::paper_td_lambda();
+  td_params.follow_changes = follow_changes;
+  Learner params = paper_parameters<Learner>();
+  params.follow_changes = follow_changes;
+  nexting::learner_bank<Scalar> td(cb::paper_feature_count, paper_groups(), round_robin(p), td_params);
+  nexting::learner_bank<Scalar, Learner> other(cb::paper_feature_count, groups, round_robin(p), params);
   const auto ring = cumulant_ring<Scalar>(p);
   for (std::size_t t = 0; t + 1 < 200; ++t) {
     td.step(stream[t], stream[t + 1], ring[t % ring.size()]);
@@ -463,6 +463,40 @@ void bm_learner_vs_td(benchmark::State& state) {
   state.counters["td_p50_us"] = td_p50;
   state.counters["ratio"] = p50 / td_p50;
   state.counters["target"] = Learner::two_weight_vectors ? 2.2 : 1.3;
+  state.counters["following"] = follow_changes;
+}
+
+/// One learner's change-following step against its own full pass at the paper's size, alternating step
+/// by step on the simulator's stream (on-policy): how much the scheme gives each learner.
+template <class Scalar, class Learner>
+void bm_learner_following_vs_full(benchmark::State& state) {
+  const auto& stream = paper_stream();
+  const std::size_t p = cb::paper_gvf_count;
+  auto groups = paper_groups();
+  if constexpr (std::is_same_v<Learner, nexting::tdc>)
+    for (auto& g : groups) g.lambda = 0.0;
+  Learner following = paper_parameters<Learner>(), full = following;
+  full.follow_changes = false;
+  nexting::learner_bank<Scalar, Learner> a(cb::paper_feature_count, groups, round_robin(p), following),
+      b(cb::paper_feature_count, groups, round_robin(p), full);
+  const auto ring = cumulant_ring<Scalar>(p);
+  for (std::size_t t = 0; t + 1 < 200; ++t) {
+    a.step(stream[t], stream[t + 1], ring[t % ring.size()]);
+    b.step(stream[t], stream[t + 1], ring[t % ring.size()]);
+  }
+  step_timer mine, reference;
+  std::size_t t = 0;
+  for (auto _ : state) {
+    const std::size_t k = t % (stream.size() - 1);
+    const auto& r = ring[t % ring.size()];
+    const auto step_a = [&] { a.step(stream[k], stream[k + 1], r); };
+    const auto step_b = [&] { b.step(stream[k], stream[k + 1], r); };
+    time_in_turns(t++, mine, step_a, reference, step_b);
+  }
+  state.counters["following_p50_us"] = mine.median();
+  state.counters["full_p50_us"] = reference.median();
+  state.counters["speedup"] = reference.median() / mine.median();
+  state.counters["change_rate"] = change_rate(stream);
 }
 
 /// 1,024 consecutive raw observations of the pen simulator, after 1,000 steps of warm-up.
@@ -561,15 +595,34 @@ BENCHMARK_TEMPLATE(bm_textbook, float)->Name("textbook/float")->Unit(benchmark::
 BENCHMARK_TEMPLATE(bm_textbook, double)->Name("textbook/double")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 // Everything else in the step loop.
 BENCHMARK_TEMPLATE(bm_bound_gradient, float)->Name("bound_gradient/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
-// Every other learner beside TD(λ), float, one thread; each iteration is two steps.
-BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::replacing_td_lambda)->Name("learner_vs_td/replacing_td_lambda")
+// Every other learner beside TD(λ), float, one thread, with the change-following step and with the full
+// pass; each iteration is two steps. Then each learner's change-following step against its full pass.
+BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::replacing_td_lambda, true)->Name("learner_vs_td/replacing_td_lambda")
     ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::true_online_td_lambda)->Name("learner_vs_td/true_online_td_lambda")
+BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::true_online_td_lambda, true)->Name("learner_vs_td/true_online_td_lambda")
     ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::gtd_lambda)->Name("learner_vs_td/gtd_lambda")
+BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::gtd_lambda, true)->Name("learner_vs_td/gtd_lambda")
     ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::tdc)->Name("learner_vs_td/tdc")
+BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::tdc, true)->Name("learner_vs_td/tdc")
     ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::replacing_td_lambda, false)
+    ->Name("learner_vs_td_full_pass/replacing_td_lambda")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::true_online_td_lambda, false)
+    ->Name("learner_vs_td_full_pass/true_online_td_lambda")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::gtd_lambda, false)->Name("learner_vs_td_full_pass/gtd_lambda")
+    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::tdc, false)->Name("learner_vs_td_full_pass/tdc")
+    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_learner_following_vs_full, float, nexting::td_lambda)
+    ->Name("learner_following_vs_full/td_lambda")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_learner_following_vs_full, float, nexting::replacing_td_lambda)
+    ->Name("learner_following_vs_full/replacing_td_lambda")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_learner_following_vs_full, float, nexting::true_online_td_lambda)
+    ->Name("learner_following_vs_full/true_online_td_lambda")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_learner_following_vs_full, float, nexting::gtd_lambda)
+    ->Name("learner_following_vs_full/gtd_lambda")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_learner_following_vs_full, float, nexting::tdc)
+    ->Name("learner_following_vs_full/tdc")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 // The change-following step against the full pass (float), on the simulator's stream and at set change
 // rates; each iteration is two steps. Then its lower bound, on the same streams.
 BENCHMARK_TEMPLATE(bm_following_vs_full, float)->Name("following_vs_full/float")->Args({2160, 1})->Args({100000, 2})

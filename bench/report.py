@@ -168,10 +168,12 @@ def main():
             if not ok:
                 failed.append(f"pipeline / hand-wired {b['run_name']}")
 
-    learners = sorted(find(rows, "learner_vs_td/"), key=lambda b: b["run_name"])
-    if learners:
-        print("\nEvery learner beside TD(lambda)'s full pass (they do not follow changes yet), float, one thread, "
-              "on-policy (alternating steps, per-step medians):")
+    for prefix, scheme in (("learner_vs_td/", "change-following steps"), ("learner_vs_td_full_pass/", "full passes")):
+        learners = sorted(find(rows, prefix), key=lambda b: b["run_name"])
+        if not learners:
+            continue
+        print(f"\nEvery learner beside TD(lambda), both with their {scheme}, float, one thread, on-policy "
+              "(alternating steps, per-step medians):")
         for b in learners:
             ratio, target = b["ratio"], b["target"]
             ok = ratio <= target
@@ -179,6 +181,14 @@ def main():
                   f"TD(lambda) p50 {b['td_p50_us']:.0f} us, ratio {ratio:.2f} (target <= {target})")
             if not ok:
                 failed.append(f"learner {b['run_name']}")
+    own = sorted(find(rows, "learner_following_vs_full/"), key=lambda b: b["run_name"])
+    if own:
+        print("\nEach learner's change-following step against its own full pass (paper's size, float, one thread, "
+              "simulator stream, alternating steps):")
+        for b in own:
+            print(f"  {b['run_name'].split('/')[1]:22s}: following p50 {b['following_p50_us']:.0f} us, full pass p50 "
+                  f"{b['full_p50_us']:.0f} us, {b['speedup']:.2f}x faster (change rate {b['change_rate']:.1%})")
+    if find(rows, "learner_vs_td"):
         bound_td, bound_gradient = get("bound/float"), get("bound_gradient/float")
         if bound_td and bound_gradient:
             print(f"  lower bounds: TD-family {bound_td:.0f} us (read phi_t+1, update phi_t), gradient-TD "

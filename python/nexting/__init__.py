@@ -105,7 +105,7 @@ def LearnerBank(
     ``alpha_bound`` adapts each trace group's step size (Dabney & Barto 2012; "td" and "replacing_td").
     Off-policy, ``step`` and ``run`` take ``rhos``: rho_t of every trace group's target policy.
     ``dtype`` is ``np.float32`` (the default, as fast as the paper needs) or ``np.float64``.
-    ``follow_changes`` (TD(lambda)) makes a step touch only the weight columns of the features that
+    ``follow_changes`` (every learner) makes a step touch only the weight columns of the features that
     change between phi_t and phi_{t+1}, with the same learning; ``rebase_every`` is the number of steps
     between its rebases, which bound its rounding.
     """

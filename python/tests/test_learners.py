@@ -35,31 +35,38 @@ LEARNERS = {
 }
 
 
-def make(learner, n, group_of, alpha, dtype, groups=None):
+def make(learner, n, group_of, alpha, dtype, groups=None, follow_changes=True):
     default_groups, _, extra = LEARNERS[learner]
     beta = alpha / 10 if extra.get("beta") else None
-    return nx.LearnerBank(n, groups or default_groups, group_of, alpha=alpha, learner=learner, beta=beta, dtype=dtype)
+    return nx.LearnerBank(n, groups or default_groups, group_of, alpha=alpha, learner=learner, beta=beta, dtype=dtype,
+                          follow_changes=follow_changes)
 
 
+@pytest.mark.parametrize("follow_changes", [True, False], ids=["following", "full_pass"])
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 @pytest.mark.parametrize("learner", list(LEARNERS))
-def test_every_learner_equals_its_numpy_textbook_off_policy(learner, dtype):
+def test_every_learner_equals_its_numpy_textbook_off_policy(learner, dtype, follow_changes):
     groups, make_reference, _ = LEARNERS[learner]
     phis, cumulants, gammas, group_of, n = problem(1200, seed=5)
     rho = rhos_for(len(cumulants), len(groups), seed=6)
     assert np.mean(rho == 0) > 0.01
     alpha = 0.1 / phis.shape[1]
-    bank = make(learner, n, group_of, alpha, dtype)
+    bank = make(learner, n, group_of, alpha, dtype, follow_changes=follow_changes)
     assert bank.learner == learner
+    assert bank.follow_changes == follow_changes
     reference = make_reference(n, [groups[g].lambda_ for g in group_of], alpha)
     v_ref = np.empty((len(cumulants), len(group_of)))
     v = np.empty_like(v_ref)
+    most_parked = 0
     for t in range(len(cumulants)):
         r, g, p = cumulants[t].astype(dtype), gammas[t].astype(dtype), rho[t].astype(dtype)
         bank.step(phis[t], phis[t + 1], r, g, p)
         v[t] = bank.predictions
+        most_parked = max(most_parked, bank.parked_features)
         v_ref[t], _ = reference.step(phis[t], phis[t + 1], r.astype(float), g.astype(float)[group_of],
                                      p.astype(float)[group_of])
+    # the change-following step parks the features that stay (most of phi's); the full pass none
+    assert (most_parked > phis.shape[1] // 2) if follow_changes else (most_parked == 0)
     scale = np.max(np.abs(v_ref))
     assert np.max(np.abs(v - v_ref)) / scale <= TOLERANCE[dtype]
     assert np.max(np.abs(bank.weights() - reference.theta)) / np.max(np.abs(reference.theta)) <= TOLERANCE[dtype]
