@@ -63,10 +63,15 @@ SOAK_STEPS ?= 1000000
 soak: bootstrap build
 	$(BUILD_DIR)/bench/soak --steps $(SOAK_STEPS) --json $(BUILD_DIR)/bench/soak.json
 
-# The change-following step's rounding over DRIFT_STEPS steps against a double bank (docs/performance.md).
+# The change-following step's rounding over DRIFT_STEPS steps against a double bank, for every learner
+# (docs/performance.md); every learner runs, and the target fails if any one misses.
 DRIFT_STEPS ?= 1000000
+DRIFT_LEARNERS ?= td replacing_td true_online_td gtd tdc
 drift: bootstrap build
-	$(BUILD_DIR)/bench/drift --steps $(DRIFT_STEPS) --csv $(BUILD_DIR)/bench/drift.csv
+	@status=0; for learner in $(DRIFT_LEARNERS); do \
+	  $(BUILD_DIR)/bench/drift --learner $$learner --steps $(DRIFT_STEPS) --block 20000 \
+	    --csv $(BUILD_DIR)/bench/drift_$$learner.csv || status=1; \
+	done; exit $$status
 
 # What driving the bank from Python costs, against the C++ bank in the same run.
 bench-python: build python

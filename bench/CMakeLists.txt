@@ -16,10 +16,12 @@ foreach(_src IN LISTS NEXTING_BENCH_SOURCES)
 endforeach()
 
 # The soak run (make soak): not a benchmark, a long check of memory, finiteness and step-time stability.
+# It and drift parse their command lines with CLI11, as the main job does.
+find_package(CLI11 2.1 CONFIG REQUIRED)
 add_executable(soak soak.cpp)
-target_link_libraries(soak PRIVATE nexting::critterbot)
+target_link_libraries(soak PRIVATE nexting::critterbot CLI11::CLI11)
 nexting_setup_target(soak)
 # The change-following step's rounding over a long run (make drift).
 add_executable(drift drift.cpp)
-target_link_libraries(drift PRIVATE nexting::critterbot)
+target_link_libraries(drift PRIVATE nexting::critterbot CLI11::CLI11)
 nexting_setup_target(drift)

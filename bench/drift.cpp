@@ -1,19 +1,22 @@
 // drift: does the change-following step's rounding grow over a long run? The pen simulator and the paper's
-// tile coder drive three banks of the same questions (each of the first 54 scaled sensors at the paper's
-// four timescales, 216 GVFs): float with the change-following step, float with the full pass, and double
-// with the full pass as the reference. Every block of steps it prints the worst and the median error of
-// each float bank's predictions against the reference's over that block, normalised as the paper does:
-// |v − v_ref| (1 − γ), since the cumulants lie in [0, 1] and the returns in [0, 1/(1 − γ)].
+// tile coder drive three banks of the same learner and questions (each of the first 54 scaled sensors at the
+// paper's four timescales, 216 GVFs; λ = 0 for TDC): float with the change-following step, float with the
+// full pass, and double with the full pass as the reference. Every block of steps it prints the worst and
+// the median error of each float bank's predictions against the reference's over that block, normalised
+// as the paper does: |v − v_ref| (1 − γ), since the cumulants lie in [0, 1] and the returns in
+// [0, 1/(1 − γ)].
 //
-//   build/bench/drift [--steps N] [--block B] [--rebase-every K] [--csv FILE]     (make drift)
+//   build/bench/drift [--learner NAME] [--steps N] [--block B] [--rebase-every K] [--csv FILE]   (make drift)
 //
 // Exit status 0 when the change-following bank's worst error in the last tenth of the blocks is at most
 // twice that of the first tenth (it does not grow) and within 1e-4, 1 otherwise.
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
+#include <limits>
+#include <map>
 #include <nexting/critterbot/adapter.hpp>
 #include <nexting/critterbot/pen_simulator.hpp>
 #include <nexting/nexting.hpp>
@@ -22,37 +25,32 @@
 
 namespace cb = nexting::critterbot;
 
-int main(int argc, char** argv) {
-  long steps = 1000000, block = 10000, rebase_every = 1000;
-  std::string csv;
-  for (int k = 1; k + 1 < argc; k += 2) {
-    const std::string flag = argv[k];
-    if (flag == "--steps") steps = std::atol(argv[k + 1]);
-    else if (flag == "--block") block = std::atol(argv[k + 1]);
-    else if (flag == "--rebase-every") rebase_every = std::atol(argv[k + 1]);
-    else if (flag == "--csv") csv = argv[k + 1];
-    else {
-      std::fprintf(stderr, "drift: unknown flag %s\n", flag.c_str());
-      return 2;
-    }
-  }
-  if (steps <= 0 || block <= 0 || rebase_every <= 0 || (argc - 1) % 2) {
-    std::fprintf(stderr, "usage: drift [--steps N] [--block B] [--rebase-every K] [--csv FILE] (all > 0)\n");
-    return 2;
-  }
+namespace {
 
+struct options {
+  long steps = 1000000, block = 10000, rebase_every = 1000;
+  std::string learner = "td", csv;
+};
+
+template <class Learner>
+int run(const options& o) {
   constexpr std::size_t sensors = 54, p = sensors * cb::paper_gammas.size();
   std::vector<nexting::trace_group> groups;
-  for (double gamma : cb::paper_gammas) groups.push_back(nexting::trace_group::constant(gamma, cb::paper_lambda));
+  const double lambda = std::is_same_v<Learner, nexting::tdc> ? 0.0 : cb::paper_lambda;
+  for (double gamma : cb::paper_gammas) groups.push_back(nexting::trace_group::constant(gamma, lambda));
   std::vector<std::size_t> group_of(p);
   for (std::size_t i = 0; i < p; ++i) group_of[i] = i % groups.size();
-  nexting::td_lambda following = cb::paper_td_lambda(), full = following;
-  following.rebase_every = static_cast<std::uint64_t>(rebase_every);
+  Learner following;
+  following.alpha = cb::paper_td_lambda().alpha;
+  if constexpr (Learner::two_weight_vectors) following.beta = following.alpha / 10;
+  following.rebase_every = static_cast<std::uint64_t>(o.rebase_every);
+  Learner full = following;
   full.follow_changes = false;
-  nexting::learner_bank<float> fast(cb::paper_feature_count, groups, group_of, following),
+  nexting::learner_bank<float, Learner> fast(cb::paper_feature_count, groups, group_of, following),
       slow(cb::paper_feature_count, groups, group_of, full);
-  nexting::learner_bank<double> reference(cb::paper_feature_count, groups, group_of, full);
-
+  nexting::learner_bank<double, Learner> reference(cb::paper_feature_count, groups, group_of, full);
+  const long steps = o.steps, block = o.block;
+  std::printf("learner %s, %ld steps, rebase every %ld\n", o.learner.c_str(), steps, o.rebase_every);
   cb::pen_simulator sim(1);
   nexting::tile_coder coder = cb::make_tile_coder(1);
   nexting::sparse_features phi = coder.encode(sim.step()), phi_next;
@@ -97,8 +95,8 @@ int main(int argc, char** argv) {
       slow_errors.clear();
     }
   }
-  if (!csv.empty()) {
-    std::ofstream out(csv);
+  if (!o.csv.empty()) {
+    std::ofstream out(o.csv);
     out << "step,following_max,following_p50,full_max,full_p50\n";
     for (const auto& row : rows) out << row[0] << ',' << row[1] << ',' << row[2] << ',' << row[3] << ',' << row[4] << '\n';
   }
@@ -116,4 +114,29 @@ int main(int argc, char** argv) {
   std::printf("change-following worst error: first tenth %.3g, last tenth %.3g: %s\n", first, last,
               flat ? "it does not grow" : "MISSED: it grows or exceeds 1e-4");
   return flat ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  options o;
+  const std::map<std::string, int (*)(const options&)> learners = {
+      {"td", run<nexting::td_lambda>},
+      {"replacing_td", run<nexting::replacing_td_lambda>},
+      {"true_online_td", run<nexting::true_online_td_lambda>},
+      {"gtd", run<nexting::gtd_lambda>},
+      {"tdc", run<nexting::tdc>}};
+  std::vector<std::string> names;
+  for (const auto& [name, _] : learners) names.push_back(name);
+  CLI::App app{"drift: the change-following step's rounding over a long run, against a double bank"};
+  const auto positive = CLI::Range(1L, std::numeric_limits<long>::max());
+  app.add_option("--learner", o.learner, "the learner of the three banks")->capture_default_str()
+      ->check(CLI::IsMember(names));
+  app.add_option("--steps", o.steps, "steps to run")->capture_default_str()->check(positive);
+  app.add_option("--block", o.block, "steps per block of errors")->capture_default_str()->check(positive);
+  app.add_option("--rebase-every", o.rebase_every, "the change-following step's rebase_every")
+      ->capture_default_str()->check(positive);
+  app.add_option("--csv", o.csv, "write the per-block errors here");
+  CLI11_PARSE(app, argc, argv);
+  return learners.at(o.learner)(o);
 }

@@ -8,6 +8,7 @@
 // Exit status 0 when memory stayed flat and every value was finite, 1 otherwise.
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -44,18 +45,13 @@ double quantile(std::vector<float>& v, double q) {
 int main(int argc, char** argv) {
   long steps = 1'000'000, block = 100'000;
   std::string json;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string arg = argv[i];
-    if (arg == "--steps") steps = std::atol(argv[i + 1]);
-    else if (arg == "--block") block = std::atol(argv[i + 1]);
-    else if (arg == "--json") json = argv[i + 1];
-    else {
-      std::fprintf(stderr, "usage: soak [--steps N] [--block B] [--json FILE]\n");
-      return 2;
-    }
-  }
-  if (steps < 2 * block || block < 1000) {
-    std::fprintf(stderr, "soak: need --block >= 1000 and --steps >= 2 blocks\n");
+  CLI::App app{"soak: the paper's workload for a long time, checking memory, finiteness and step times"};
+  app.add_option("--steps", steps, "steps to run (at least two blocks)")->capture_default_str();
+  app.add_option("--block", block, "steps per block (at least 1000)")->capture_default_str()->check(CLI::Range(1000L, 1L << 40));
+  app.add_option("--json", json, "write the per-block results here");
+  CLI11_PARSE(app, argc, argv);
+  if (steps < 2 * block) {
+    std::fprintf(stderr, "soak: --steps (%ld) must be at least two blocks (2 x %ld)\n", steps, block);
     return 2;
   }
 
