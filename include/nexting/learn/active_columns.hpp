@@ -77,7 +77,7 @@ struct active_columns {
   accumulator offset_w, sum_w;         // the same for a second weight matrix (P, or empty without one)
 
   // The plan of the current step, made on the calling thread (bank_core::schedule_folds).
-  std::vector<feature_index> stale;        // A ∖ φ_t: the previous step's φ_{t+1} was not this φ_t
+  std::vector<column_visit> stale;         // A ∖ φ_t: the previous step's φ_{t+1} was not this φ_t
   std::vector<column_visit> parked_visits;  // A ∩ φ_t that leave
   std::vector<column_visit> direct_visits;  // φ_t ∖ A (moves = joins A)
   std::vector<column_visit> entering;       // φ_{t+1} ∖ φ_t (moves = parked at once)
@@ -88,8 +88,8 @@ struct active_columns {
 
   void resize(std::size_t p, std::size_t n, bool second_matrix) {
     parked.assign(n, 0);
-    for (auto* list : {&stale, &members, &next_members}) list->reserve(n);
-    for (auto* list : {&parked_visits, &direct_visits, &entering}) list->reserve(n);
+    for (auto* list : {&members, &next_members}) list->reserve(n);
+    for (auto* list : {&stale, &parked_visits, &direct_visits, &entering}) list->reserve(n);
     offset.setZero(static_cast<Eigen::Index>(p));
     sum.setZero(static_cast<Eigen::Index>(p));
     const auto p_second = static_cast<Eigen::Index>(second_matrix ? p : 0);

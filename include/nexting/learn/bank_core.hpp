@@ -19,8 +19,11 @@
 // there. When B_t would drop below renormalise_below (or ρ_t γ_t λ = 0, which cuts the trace), or rise
 // above 1 (off-policy, ρ > 1), the group starts a new epoch: z is rescaled by B_t, B = 1 and D = 0, and the old epoch's (z, D) become "pending",
 // to be folded into θ̃ as θ̃(j) += α z_old(j) D_old. A feature of φ_t or φ_{t+1} is folded in the same pass
-// that reads it; the others a few per step, spread so that the old epoch is done before the next one
-// ends, so no step pays for the whole trace at once. This is exact in exact arithmetic; the tests hold
+// that reads it. The others may wait up to fold_epochs epochs (a fold_window): a feature that stays out of
+// φ only has its z scaled at each epoch, so its window sums every later epoch's D with that scale and
+// folds it once, while most features come back, and are folded by the visit that writes them anyway,
+// before the window must close. The folds of the oldest window are spread over its last epoch, so no
+// step pays for the whole trace at once. This is exact in exact arithmetic; the tests hold
 // every learner to a textbook dense implementation.
 //
 // Change-following. A learner whose step supports it (td_lambda's follow_changes) also keeps the parked
@@ -85,6 +88,20 @@ struct bank_core {
   using vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
   using matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
 
+  /// Ended epochs whose lazy part waits to be folded into θ̃ (and w̃). A feature j pending here still holds
+  /// α pending_z(j) h in θ (β pending_z(j) h in w), where h sums the D of every epoch that ended since the
+  /// window began, each times g_e, the scale of z since then: while j stays out of φ, z(j) = pending_z(j) g.
+  struct fold_window {
+    vector h;       // size: the group's
+    double g = 1.0;
+    std::vector<feature_index> members;  // the j that may still be pending here
+    std::size_t cursor = 0;              // members[0, cursor) are done
+    // Σ pending_z over the parked members: a parked column that stays is not visited, so its own fold
+    // waits (for its leaving, or the window's close) and the sums over A take it from here in O(P);
+    // parked_pending_now is its value for the current step's sums.
+    double parked_pending = 0.0, parked_pending_now = 0.0;
+  };
+
   struct group_state {
     trace_group spec;
     std::size_t begin = 0, size = 0;  // the group's internal slots
@@ -100,15 +117,11 @@ struct bank_core {
     double common = 0.0;       // Z: z of a feature active on every step since the last cut (parked columns)
     double common_change = 0.0;  // this step's Δz at a feature of φ_t that was also in φ_{t−1}: what C takes
     double common_fold = 0.0;  // the Z of an epoch started this step, whose α Z D_old goes to C, or 0
-    // Σ pending_z over the parked features: a parked column that stays is not visited, so its own fold
-    // waits (for its leaving, or the background, spread over the epoch) and the sums over A take it from
-    // here in O(P); parked_pending_now is its value for the current step's sums.
-    double parked_pending = 0.0, parked_pending_now = 0.0;
-    // The previous epoch, still being folded: θ(j) also holds α pending_z(j) pending_d.
-    vector pending_d;                    // D at the end of that epoch (size `size`)
-    std::vector<double> pending_z;       // its z where not yet folded, else 0 (dense, n)
-    std::vector<feature_index> pending;  // the j that may still have pending_z(j) ≠ 0
-    std::size_t pending_cursor = 0;      // pending[0, cursor) are folded
+    // The ended epochs still being folded: θ(j) also holds α pending_z(j) h of j's window.
+    std::vector<fold_window> windows;    // a ring of fold_epochs slots, `live` of them from `oldest` on
+    std::size_t oldest = 0, live = 0;
+    std::vector<double> pending_z;          // where not yet folded, else 0 (dense, n)
+    std::vector<std::uint8_t> window_of;    // the slot of j's window, where pending_z(j) ≠ 0 (dense, n)
 
     // Of the current step, after the trace took in φ_t:
     double coefficient = 0.0;           // what e_t adds at each feature of φ_t (ρ for accumulating traces)
@@ -122,11 +135,12 @@ struct bank_core {
     double previous_trace_dot_phi = 0.0, previous_trace_norm2 = 0.0;
   };
 
-  /// θ̃(j) += coefficient × pending_d over group g's slice (and the second matrix's own coefficient):
-  /// the fold of one feature's old epoch.
+  /// θ̃(j) += coefficient × h over group g's slice (and the second matrix's own coefficient), h that of
+  /// the window: the fold of one feature's ended epochs.
   struct fold {
     feature_index j;
     std::uint32_t group;
+    std::uint32_t window;
     Scalar coefficient, secondary_coefficient;
     bool parked;  // j's column is parked (active_columns.hpp): S follows the fold
   };
@@ -138,6 +152,7 @@ struct bank_core {
   matrix theta, secondary;               // θ̃ and w̃, P×n (secondary is empty for one weight vector)
   vector d, keep, v, v_next, r, delta;   // internal order: D, α Δz D, φ_tᵀθ, φ_{t+1}ᵀθ, r, δ
   vector offset_now, offset_now_w;       // C (active_columns) in the scalar type, for the column writes
+  vector pending_now;                    // the parked columns' waiting folds (parked_pending)
   std::vector<fold> column_folds, background_folds, urgent;  // reused each step
   active_columns active;                 // the parked columns of the change-following step
   std::size_t threads = 1;
@@ -177,14 +192,19 @@ struct bank_core {
         g.listed[j] = 0;
       }
       g.support.clear();
-      for (feature_index j : g.pending) g.pending_z[j] = 0.0;
-      g.pending.clear();
-      g.pending_cursor = 0;
+      for (fold_window& w : g.windows) {
+        for (feature_index j : w.members) g.pending_z[j] = 0.0;
+        w.members.clear();
+        w.cursor = 0;
+        w.g = 1.0;
+        w.parked_pending = w.parked_pending_now = 0.0;
+      }
+      g.oldest = g.live = 0;
       g.scale = 1.0;
       g.gamma_t = 0.0;  // e_{−1} = 0, so γ_0 never matters
       g.z_squares = 0.0;
       g.trace_dot_phi = g.trace_norm2 = 0.0;
-      g.common = g.common_fold = g.parked_pending = g.parked_pending_now = 0.0;
+      g.common = g.common_fold = 0.0;
     }
     active.reset();
   }
@@ -223,13 +243,14 @@ struct bank_core {
     return {static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b > a ? b - a : 0)};
   }
 
-  void apply_fold(const fold& f, std::size_t lo, std::size_t hi) {
+  /// (A parked column's fold also changes S, unless `follow_sum` is false: for a column just unparked.)
+  void apply_fold(const fold& f, std::size_t lo, std::size_t hi, bool follow_sum = true) {
     const group_state& g = groups[f.group];
     const auto [first, count] = overlap(g, lo, hi);
     if (count == 0) return;
-    const auto pending = g.pending_d.segment(first - static_cast<Eigen::Index>(g.begin), count);
+    const auto pending = g.windows[f.window].h.segment(first - static_cast<Eigen::Index>(g.begin), count);
     const auto add = [&](auto column, Eigen::VectorXd& sums, Scalar coefficient) {
-      if (f.parked) {
+      if (f.parked && follow_sum) {
         auto sum = sums.segment(first, count);
         sum -= column.template cast<double>();
         column += coefficient * pending;
@@ -247,82 +268,165 @@ struct bank_core {
     while (next < column_folds.size() && column_folds[next].j == j) apply_fold(column_folds[next++], lo, hi);
   }
 
-  /// The fold of feature j's old epoch in group g, marked done (and out of the parked pending sum).
+  /// The fold of feature j's ended epochs in group g, marked done (and out of its window's parked sum).
   fold take_fold(feature_index j, std::size_t g) {
     group_state& group = groups[g];
     double& pending = group.pending_z[j];
+    const std::uint8_t slot = group.window_of[j];
     const bool parked = active.parked[j] != 0;
-    if (parked) group.parked_pending -= pending;
-    const fold f{j, static_cast<std::uint32_t>(g), static_cast<Scalar>(group.alpha * pending),
+    if (parked) group.windows[slot].parked_pending -= pending;
+    const fold f{j, static_cast<std::uint32_t>(g), slot, static_cast<Scalar>(group.alpha * pending),
                  static_cast<Scalar>(secondary_step * pending), parked};
     pending = 0.0;
     return f;
   }
 
-  /// Queues the fold of feature j's old epoch in every group that has one, and marks it done.
+  /// Queues the fold of feature j's ended epochs in every group that has one, and marks it done.
   void take_folds(feature_index j, std::vector<fold>& into) {
     for (std::size_t g = 0; g < groups.size(); ++g)
       if (groups[g].pending_z[j] != 0.0) into.push_back(take_fold(j, g));
   }
 
-  /// Queues up to `budget` of group g's remaining folds.
+  /// The live window of group g that began `age` windows after the oldest.
+  static fold_window& window(group_state& group, std::size_t age) {
+    return group.windows[(group.oldest + age) % group.windows.size()];
+  }
+  static const fold_window& window(const group_state& group, std::size_t age) {
+    return group.windows[(group.oldest + age) % group.windows.size()];
+  }
+
+  /// Queues up to `budget` of the remaining folds of group g's oldest window; closes it when none remain.
+  /// (A closed window's h stays as it is until a new epoch takes its slot, after the step.)
   void take_background_folds(std::size_t g, std::size_t budget, std::vector<fold>& into) {
     group_state& group = groups[g];
-    while (group.pending_cursor < group.pending.size() && budget > 0) {
-      const feature_index j = group.pending[group.pending_cursor++];
-      if (group.pending_z[j] == 0.0) continue;  // already folded with an active feature
+    if (group.live == 0) return;
+    const std::size_t slot = group.oldest;
+    fold_window& w = group.windows[slot];
+    while (w.cursor < w.members.size() && budget > 0) {
+      const feature_index j = w.members[w.cursor++];
+      // already folded with an active feature, and perhaps pending again in a newer window
+      if (group.pending_z[j] == 0.0 || group.window_of[j] != slot) continue;
       into.push_back(take_fold(j, g));
       --budget;
     }
-    if (group.pending_cursor == group.pending.size()) {
-      group.pending.clear();
-      group.pending_cursor = 0;
-      group.parked_pending = 0.0;  // exactly, whatever the rounding of its updates
+    if (w.cursor == w.members.size()) {
+      w.members.clear();
+      w.cursor = 0;
+      w.parked_pending = 0.0;  // exactly, whatever the rounding of its updates
+      group.oldest = (group.oldest + 1) % group.windows.size();
+      --group.live;
     }
   }
 
-  /// Folds all of group g's unfinished old epoch into θ̃ now.
-  void finish_pending(std::size_t g) {
-    if (groups[g].pending.empty()) return;
+  /// Folds all of group g's oldest window into θ̃ now, and closes it.
+  void finish_oldest_window(std::size_t g) {
     urgent.clear();
-    take_background_folds(g, groups[g].pending.size(), urgent);
+    take_background_folds(g, groups[g].windows[groups[g].oldest].members.size(), urgent);
     for_each_range([&](std::size_t lo, std::size_t hi) {
       for (const fold& f : urgent) apply_fold(f, lo, hi);
     });
   }
 
-  /// A new epoch for the group: the current (z, D) become pending, z is multiplied by `factor` (B_t of the
-  /// old epoch), entries below the trace floor are dropped, and B = 1, D = 0. An unfinished older epoch is
-  /// folded first, all at once (the schedule in schedule_folds makes that rare).
+  /// Folds every window of group g into θ̃ now.
+  void finish_pending(std::size_t g) {
+    while (groups[g].live > 0) finish_oldest_window(g);
+  }
+
+  /// A group's fold windows, saved with the bank's state.
+  void save_windows(io::byte_writer& out, const group_state& group) const {
+    out.put<std::uint64_t>(group.windows.size());
+    out.put<std::uint64_t>(group.oldest);
+    out.put<std::uint64_t>(group.live);
+    for (const fold_window& w : group.windows) {
+      out.put_array(w.h.data(), static_cast<std::size_t>(w.h.size()));
+      out.put(w.g);
+      out.put_vector(w.members);
+      out.put<std::uint64_t>(w.cursor);
+      out.put(w.parked_pending);
+    }
+    out.put_vector(group.pending_z);
+    out.put_vector(group.window_of);
+  }
+  /// Reads what save_windows wrote into the group's own buffers, checking that it is consistent.
+  void restore_windows(io::byte_reader& in, group_state& group) const {
+    const std::size_t k = group.windows.size();
+    detail::require(in.get<std::uint64_t>("the fold windows") == k,
+                    "learner_bank state: it has another number of fold windows (fold_epochs)");
+    group.oldest = static_cast<std::size_t>(in.get<std::uint64_t>("the oldest fold window"));
+    group.live = static_cast<std::size_t>(in.get<std::uint64_t>("the live fold windows"));
+    detail::require(group.oldest < k && group.live <= k, "learner_bank state: the fold windows are out of range");
+    for (fold_window& w : group.windows) {
+      in.get_array(w.h.data(), static_cast<std::size_t>(w.h.size()), "a fold window's D");
+      w.g = in.get<double>("a fold window's scale");
+      w.members = in.get_vector<feature_index>(n, "a fold window's features");
+      w.members.reserve(n);
+      w.cursor = static_cast<std::size_t>(in.get<std::uint64_t>("a fold window's cursor"));
+      w.parked_pending = in.get<double>("a fold window's parked sum");
+      w.parked_pending_now = 0.0;
+      detail::require(w.cursor <= w.members.size() && std::isfinite(w.g) && std::isfinite(w.parked_pending),
+                      "learner_bank state: a fold window is out of range");
+      for (feature_index j : w.members) detail::require(j < n, "learner_bank state: a pending index is out of range");
+    }
+    in.get_array(group.pending_z.data(), n, "a pending trace");
+    in.get_array(group.window_of.data(), n, "the pending features' windows");
+    for (std::size_t j = 0; j < n; ++j)
+      detail::require(group.pending_z[j] == 0.0 || group.window_of[j] < k,
+                      "learner_bank state: a pending feature's window is out of range");
+  }
+
+  /// Makes feature j pending in group g's window `slot` with pending_z(j) = value.
+  static void join_window(group_state& group, std::size_t slot, feature_index j, double value) {
+    group.pending_z[j] = value;
+    group.window_of[j] = static_cast<std::uint8_t>(slot);
+    group.windows[slot].members.push_back(j);
+  }
+
+  /// A new epoch for the group: the current (z, D) end, z is multiplied by `factor` (B_t of the old epoch),
+  /// entries below the trace floor are dropped, and B = 1, D = 0. The ended D goes into every live window,
+  /// and a new window takes the features that have z ≠ 0 and no pending fold. When all fold_epochs
+  /// windows are live the oldest is folded first, all at once (schedule_folds makes that rare), before the
+  /// ended epoch goes into the others.
   void start_epoch(std::size_t g, double factor) {
     group_state& group = groups[g];
-    finish_pending(g);
     auto dg = segment(d, group);
-    const bool pending = (dg.array() != Scalar(0)).any();
-    if (pending) {
-      group.pending_d = dg;
+    const bool ended = (dg.array() != Scalar(0)).any();
+    std::size_t slot = 0;
+    if (ended) {
+      // A full ring's oldest window is folded first, without the ended epoch: its features then take that
+      // epoch's z D in the new window, as every feature without a pending fold does.
+      if (group.live == group.windows.size()) finish_oldest_window(g);
+      for (std::size_t k = 0; k < group.live; ++k) window(group, k).h += static_cast<Scalar>(window(group, k).g) * dg;
+      slot = (group.oldest + group.live) % group.windows.size();
+      ++group.live;
+      fold_window& w = group.windows[slot];
+      w.h = dg;
+      w.g = 1.0;
+      w.members.clear();
+      w.cursor = 0;
+      w.parked_pending = w.parked_pending_now = 0.0;
       dg.setZero();
-      // A parked column takes α Z D_old through C and only the rest, α (z(j) − Z) D_old, as its own fold.
+      // A parked column takes α Z D_old through C and only the rest, α (z(j) − Z) D_old, as its own fold
+      // (one that already waits in a window keeps waiting there: its rest only scales with z).
       if (!active.empty()) {
         group.common_fold = group.common;
         for (feature_index j : active.members) {
           const double own = group.z[j] - group.common;
-          if (own == 0.0) continue;
-          group.pending_z[j] = own;
-          group.pending.push_back(j);
-          group.parked_pending += own;
+          if (own == 0.0 || group.pending_z[j] != 0.0) continue;
+          join_window(group, slot, j, own);
+          w.parked_pending += own;
         }
       }
     }
+    for (std::size_t k = 0; k < group.live; ++k) window(group, k).g *= factor;
     std::size_t kept = 0;
     double squares = 0.0;
     for (feature_index j : group.support) {
-      if (pending && group.z[j] != 0.0 && !active.parked[j]) {
-        group.pending_z[j] = group.z[j];
-        group.pending.push_back(j);
-      }
+      if (ended && group.z[j] != 0.0 && !active.parked[j] && group.pending_z[j] == 0.0)
+        join_window(group, slot, j, group.z[j]);
       const double z = group.z[j] * factor;
-      if (std::abs(z) > trace_floor) {
+      // A feature pending in a window that still scales keeps its z, which the window's h follows.
+      const bool held = group.pending_z[j] != 0.0 && group.windows[group.window_of[j]].g != 0.0;
+      if (std::abs(z) > trace_floor || held) {
         group.z[j] = z;
         group.support[kept++] = j;
         squares += z * z;
@@ -391,7 +495,7 @@ struct bank_core {
       const auto ratio = static_cast<Scalar>(group.alpha * slope);  // α_{t−1} / α_t
       group.alpha = 1.0 / slope;
       segment(d, group) *= ratio;
-      group.pending_d *= ratio;
+      for (std::size_t k = 0; k < group.live; ++k) window(group, k).h *= ratio;
       group.z_phi = static_cast<Scalar>(group.alpha * group.sum_phi);
       group.z_next = static_cast<Scalar>(group.alpha * group.sum_next);
     }
@@ -419,16 +523,22 @@ struct bank_core {
     if (column_folds.capacity() < most_column_folds) column_folds.reserve(most_column_folds);  // once per size
     if (active.enabled) {
       plan_visits(phi, phi_next);
-      for (group_state& group : groups) group.parked_pending_now = group.parked_pending;  // before the background
+      for (group_state& group : groups)  // before the background folds, which may close a window
+        for (std::size_t slot = 0; slot < group.windows.size(); ++slot) group.windows[slot].parked_pending_now = 0.0;
+      for (group_state& group : groups)
+        for (std::size_t k = 0; k < group.live; ++k) window(group, k).parked_pending_now = window(group, k).parked_pending;
     } else {
       for (feature_index j : phi) take_folds(j, column_folds);
       for (feature_index j : phi_next)
         if (!phi.contains(j)) take_folds(j, column_folds);
     }
+    // Only the oldest window of a full ring must close, at the next epoch: its folds are spread over the
+    // steps left in this one. The others wait, and most of their features come back before then.
     for (std::size_t g = 0; g < groups.size(); ++g) {
       group_state& group = groups[g];
-      if (group.pending.empty()) continue;
-      const std::size_t remaining = group.pending.size() - group.pending_cursor;
+      if (group.live < group.windows.size()) continue;
+      const fold_window& oldest = group.windows[group.oldest];
+      const std::size_t remaining = oldest.members.size() - oldest.cursor;
       const double beta = group.gamma_next * group.spec.lambda;  // the next decay, if γ stays and ρ = 1
       const double steps_left =
           beta > 0.0 && beta < 1.0 ? std::floor(std::log(renormalise_below / group.scale) / std::log(beta)) : 0.0;
@@ -451,18 +561,19 @@ struct bank_core {
     a.entering.clear();
     a.next_members.clear();
     a.staying = 0;
-    for (feature_index j : a.members) {
-      if (phi.contains(j)) continue;
-      a.stale.push_back(j);  // unparked first thing in the step; its folds wait as any other feature's
-      a.parked[j] = 0;
-      for (group_state& group : groups) group.parked_pending -= group.pending_z[j];
-    }
     const auto visit = [&](feature_index j, std::size_t position, bool moves) {
       const auto begin = static_cast<std::uint32_t>(column_folds.size());
       take_folds(j, column_folds);
       return column_visit{j, begin, static_cast<std::uint32_t>(column_folds.size()),
                           static_cast<std::uint32_t>(position), moves};
     };
+    for (feature_index j : a.members) {
+      if (phi.contains(j)) continue;
+      // Unparked first thing in the step, with its folds: a window follows z(j) only of features whose
+      // z merely scales, and out of A this one's z is Z + its own part.
+      a.stale.push_back(visit(j, 0, true));
+      a.parked[j] = 0;
+    }
     std::size_t position = 0;
     for (feature_index j : phi) {
       if (a.parked[j]) {
@@ -518,7 +629,9 @@ struct bank_core {
       if (group.common_fold == 0.0) continue;
       const auto [a, m] = overlap(group, lo, hi);
       if (m == 0) continue;
-      const auto pending = group.pending_d.segment(a - static_cast<Eigen::Index>(group.begin), m).template cast<double>();
+      // the window the epoch's end just began, whose h is still that epoch's D
+      const fold_window& newest = window(group, group.live - 1);
+      const auto pending = newest.h.segment(a - static_cast<Eigen::Index>(group.begin), m).template cast<double>();
       active.offset.segment(a, m) -= (group.alpha * group.common_fold) * pending;
       if (has_secondary()) active.offset_w.segment(a, m) -= (secondary_step * group.common_fold) * pending;
     }
@@ -530,7 +643,7 @@ struct bank_core {
     apply_common_folds(lo, hi);
     if (active.stale.empty()) return;
     refresh_offset(lo, hi);
-    for (feature_index j : active.stale) unpark(j, lo, hi);
+    for (const column_visit& visit : active.stale) unpark_and_fold(visit, lo, hi);
   }
 
   /// sum_at_phi for the change-following step, after begin_following_step: φ_tᵀθ (or φ_tᵀw) into out over
@@ -542,7 +655,7 @@ struct bank_core {
     auto sums = slots(out, lo, hi);
     const std::size_t parked = plan.parked_visits.size() + plan.staying;
     sums = second_matrix ? parked_total_w(parked, lo, hi) : parked_total(parked, lo, hi);
-    add_parked_pending(out, lo, hi, second_matrix);
+    sums += parked_pending(lo, hi, second_matrix);
     for (const column_visit& visit : plan.direct_visits) {
       fold_visit(visit, lo, hi);
       sums += second_matrix ? column_w(visit.j, lo, hi) : column(visit.j, lo, hi);
@@ -554,18 +667,26 @@ struct bank_core {
   void fold_visit(const column_visit& visit, std::size_t lo, std::size_t hi) {
     for (std::uint32_t k = visit.fold_begin; k < visit.fold_end; ++k) apply_fold(column_folds[k], lo, hi);
   }
+  /// A parked column out of A, then its folds: θ̃ the same as folding first, without S following the folds.
+  void unpark_and_fold(const column_visit& visit, std::size_t lo, std::size_t hi) {
+    unpark(visit.j, lo, hi);
+    for (std::uint32_t k = visit.fold_begin; k < visit.fold_end; ++k) apply_fold(column_folds[k], lo, hi, false);
+  }
 
-  /// The folds that wait at parked columns, α Σ_{j∈A} pending_z(j) D_old per group (β for w), into out
-  /// over [lo, hi).
-  void add_parked_pending(vector& out, std::size_t lo, std::size_t hi, bool second_matrix = false) const {
+  /// The folds that wait at parked columns, α Σ_{j∈A} pending_z(j) h per group and window (β for w), over
+  /// [lo, hi): what the sums over A add, computed once a step into pending_now.
+  auto parked_pending(std::size_t lo, std::size_t hi, bool second_matrix = false) {
+    slots(pending_now, lo, hi).setZero();
     for (const group_state& group : groups) {
-      if (group.parked_pending_now == 0.0) continue;
       const auto [a, m] = overlap(group, lo, hi);
       if (m == 0) continue;
       const double step = second_matrix ? secondary_step : group.alpha;
-      out.segment(a, m) += static_cast<Scalar>(step * group.parked_pending_now) *
-                           group.pending_d.segment(a - static_cast<Eigen::Index>(group.begin), m);
+      for (const fold_window& w : group.windows)
+        if (w.parked_pending_now != 0.0)
+          pending_now.segment(a, m) += static_cast<Scalar>(step * w.parked_pending_now) *
+                                       w.h.segment(a - static_cast<Eigen::Index>(group.begin), m);
     }
+    return slots(std::as_const(pending_now), lo, hi);
   }
 
   /// C in the scalar type over [lo, hi), after each change of C: the column writes add or subtract it
@@ -630,7 +751,10 @@ struct bank_core {
   /// about to write the stored weights).
   void unpark_all() {
     if (active.empty()) return;
+    urgent.clear();  // their folds first (see plan_visits' stale features)
+    for (feature_index j : active.members) take_folds(j, urgent);
     for_each_range([&](std::size_t lo, std::size_t hi) {
+      for (const fold& f : urgent) apply_fold(f, lo, hi);
       refresh_offset(lo, hi);
       for (feature_index j : active.members) unpark(j, lo, hi);
       parked_offset(lo, hi).setZero();
@@ -642,7 +766,8 @@ struct bank_core {
     });
     for (feature_index j : active.members) active.parked[j] = 0;
     active.members.clear();
-    for (group_state& group : groups) group.parked_pending = group.parked_pending_now = 0.0;
+    for (group_state& group : groups)
+      for (fold_window& w : group.windows) w.parked_pending = w.parked_pending_now = 0.0;
   }
 
   /// φ_tᵀθ (or φ_tᵀw, for the second matrix) into out over slots [lo, hi), for a learner that needs it

@@ -199,14 +199,16 @@ struct gtd_lambda : td_lambda {
     const bool phi_folded = !s.continues;
     v.setZero();
     for (const column_visit& visit : plan.parked_visits) {  // those that leave
-      if (!phi_folded) core.fold_visit(visit, lo, hi);
-      core.unpark(visit.j, lo, hi);
+      if (phi_folded)
+        core.unpark(visit.j, lo, hi);
+      else
+        core.unpark_and_fold(visit, lo, hi);
       auto column = core.column(visit.j, lo, hi);
       column += correction;
       v += column;
     }
-    v += core.parked_total(plan.staying, lo, hi) + static_cast<Scalar>(plan.staying) * correction;
-    core.add_parked_pending(core.v, lo, hi);
+    const auto waiting = core.parked_pending(lo, hi);
+    v += core.parked_total(plan.staying, lo, hi) + static_cast<Scalar>(plan.staying) * correction + waiting;
     for (const column_visit& visit : plan.direct_visits) {
       if (!phi_folded) core.fold_visit(visit, lo, hi);
       auto column = core.column(visit.j, lo, hi);
@@ -231,10 +233,8 @@ struct gtd_lambda : td_lambda {
       if (visit.moves) core.park(visit.j, lo, hi);
     }
     const std::size_t parked_next = plan.next_members.size();
-    v_next += core.parked_total(parked_next, lo, hi) + static_cast<Scalar>(parked_next) * correction;
-    core.add_parked_pending(core.v_next, lo, hi);
-    u_next += core.parked_total_w(parked_next, lo, hi);
-    core.add_parked_pending(s.u_next, lo, hi, true);
+    v_next += core.parked_total(parked_next, lo, hi) + static_cast<Scalar>(parked_next) * correction + waiting;
+    u_next += core.parked_total_w(parked_next, lo, hi) + core.parked_pending(lo, hi, true);
     for (const auto& f : core.background_folds) core.apply_fold(f, lo, hi);
     if (plan.rebase) core.rebase_parked(lo, hi);
     update_from_sums(core, s, phi_next.active_count(), lo, hi);

@@ -112,10 +112,14 @@ class learner_bank {
       state.z.assign(n_, 0.0);
       state.listed.assign(n_, 0);
       state.pending_z.assign(n_, 0.0);
+      state.window_of.assign(n_, 0);
       state.support.reserve(n_);  // so that a step never grows them
-      state.pending.reserve(n_);
       state.changes.reserve(n_);
-      state.pending_d.setZero(static_cast<Eigen::Index>(state.size));
+      state.windows.resize(params_.fold_epochs);
+      for (auto& w : state.windows) {
+        w.h.setZero(static_cast<Eigen::Index>(state.size));
+        w.members.reserve(n_);
+      }
       core_.groups.push_back(std::move(state));
     }
     group_of_ = group_of;
@@ -128,7 +132,7 @@ class learner_bank {
     core_.background_folds.reserve(n_);
     core_.urgent.reserve(n_);
     for (vector* v : {&core_.d, &core_.keep, &core_.v, &core_.v_next, &core_.r, &core_.delta, &core_.offset_now,
-                      &predictions_, &td_errors_})
+                      &core_.pending_now, &predictions_, &td_errors_})
       v->setZero(p);
     if constexpr (Learner::two_weight_vectors) core_.offset_now_w.setZero(p);
     core_.active.resize(p, n_, Learner::two_weight_vectors);
@@ -255,7 +259,8 @@ class learner_bank {
       core_.segment(sums, group) += core_.segment(core_.d, group) * core::z_sum(group, phi);
       for (feature_index j : phi)
         if (group.pending_z[j] != 0.0)
-          core_.segment(sums, group) += static_cast<Scalar>(group.alpha * group.pending_z[j]) * group.pending_d;
+          core_.segment(sums, group) +=
+              static_cast<Scalar>(group.alpha * group.pending_z[j]) * group.windows[group.window_of[j]].h;
     }
     for (std::size_t k = 0; k < size(); ++k) out[static_cast<Eigen::Index>(user_of_[k])] = sums[static_cast<Eigen::Index>(k)];
   }
@@ -322,19 +327,13 @@ class learner_bank {
       out.put(g.gamma_t);
       out.put_vector(g.z);
       out.put_vector(g.support);
-      out.put_array(g.pending_d.data(), static_cast<std::size_t>(g.pending_d.size()));
-      out.put_vector(g.pending_z);
-      out.put_vector(g.pending);
-      out.put<std::uint64_t>(g.pending_cursor);
+      core_.save_windows(out, g);
     }
     if constexpr (Learner::two_weight_vectors)
       out.put_array(core_.secondary.data(), static_cast<std::size_t>(core_.secondary.size()));
     if (params_.alpha_bound)
       for (const auto& g : core_.groups) out.put(g.alpha);
-    for (const auto& g : core_.groups) {
-      out.put(g.common);
-      out.put(g.parked_pending);
-    }
+    for (const auto& g : core_.groups) out.put(g.common);
     core_.active.save(out);
     state_.save(out, core_);
     return std::move(out.bytes());
@@ -363,12 +362,7 @@ class learner_bank {
       in.get_array(g.z.data(), n_, "a trace");
       for (feature_index j : g.support) g.listed[j] = 0;
       g.support = in.get_vector<feature_index>(n_, "a trace's support");
-      in.get_array(g.pending_d.data(), static_cast<std::size_t>(g.pending_d.size()), "a pending D");
-      in.get_array(g.pending_z.data(), n_, "a pending trace");
-      g.pending = in.get_vector<feature_index>(n_, "the pending features");
-      g.pending_cursor = static_cast<std::size_t>(in.get<std::uint64_t>("the pending cursor"));
-      detail::require(g.pending_cursor <= g.pending.size(), "learner_bank state: the pending cursor is out of range");
-      for (feature_index j : g.pending) detail::require(j < n_, "learner_bank state: a pending index is out of range");
+      copy.core_.restore_windows(in, g);
       g.z_squares = 0.0;
       for (feature_index j : g.support) {
         detail::require(j < n_, "learner_bank state: a trace index is out of range");
@@ -377,7 +371,6 @@ class learner_bank {
         g.z_squares += g.z[j] * g.z[j];
       }
       g.support.reserve(n_);
-      g.pending.reserve(n_);
     }
     if constexpr (Learner::two_weight_vectors)
       in.get_array(copy.core_.secondary.data(), static_cast<std::size_t>(copy.core_.secondary.size()),
@@ -390,9 +383,7 @@ class learner_bank {
       }
     for (auto& g : copy.core_.groups) {
       g.common = in.get<double>("a trace's common value");
-      g.parked_pending = in.get<double>("a trace's pending sum at the parked features");
-      detail::require(std::isfinite(g.common) && std::isfinite(g.parked_pending),
-                      "learner_bank state: a trace's common value or parked pending sum is not finite");
+      detail::require(std::isfinite(g.common), "learner_bank state: a trace's common value is not finite");
     }
     copy.core_.active.restore(in, n_);
     copy.state_.restore(in, copy.core_);
@@ -463,8 +454,14 @@ class learner_bank {
     for (feature_index j : core_.active.members)
       weights[j] = static_cast<Scalar>(weights[j] - offset[static_cast<Eigen::Index>(k)]);
     for (feature_index j : group.support) weights[j] += static_cast<Scalar>(step_size * group.z[j] * d);
-    const double pending_d = static_cast<double>(group.pending_d[static_cast<Eigen::Index>(k - group.begin)]);
-    for (feature_index j : group.pending) weights[j] += static_cast<Scalar>(step_size * group.pending_z[j] * pending_d);
+    for (std::size_t age = 0; age < group.live; ++age) {
+      const std::size_t slot = (group.oldest + age) % group.windows.size();
+      const auto& window = group.windows[slot];
+      const double h = static_cast<double>(window.h[static_cast<Eigen::Index>(k - group.begin)]);
+      for (feature_index j : window.members)
+        if (group.pending_z[j] != 0.0 && group.window_of[j] == slot)
+          weights[j] += static_cast<Scalar>(step_size * group.pending_z[j] * h);
+    }
     return weights;
   }
 
@@ -541,14 +538,23 @@ class learner_bank {
       target.trace_dot_phi = source.trace_dot_phi;
       target.trace_norm2 = source.trace_norm2;
       target.common = source.common;
-      target.parked_pending = source.parked_pending;
       copy_into(source.z, target.z);
       copy_into(source.listed, target.listed);
       target.support.assign(source.support.begin(), source.support.end());  // within the reserved n
-      copy_into(source.pending_d, target.pending_d);
       copy_into(source.pending_z, target.pending_z);
-      target.pending.assign(source.pending.begin(), source.pending.end());
-      target.pending_cursor = source.pending_cursor;
+      copy_into(source.window_of, target.window_of);
+      target.oldest = source.oldest;
+      target.live = source.live;
+      for (std::size_t slot = 0; slot < source.windows.size(); ++slot) {
+        const auto& from_window = source.windows[slot];
+        auto& to_window = target.windows[slot];
+        copy_into(from_window.h, to_window.h);
+        to_window.g = from_window.g;
+        to_window.members.assign(from_window.members.begin(), from_window.members.end());  // within n
+        to_window.cursor = from_window.cursor;
+        to_window.parked_pending = from_window.parked_pending;
+        to_window.parked_pending_now = from_window.parked_pending_now;
+      }
     }
     core_.active.assign(from.core_.active);
     state_ = from.state_;

@@ -64,6 +64,12 @@ struct td_lambda {
   /// false gives the full pass (the benchmarks keep it as the baseline).
   bool follow_changes = true;
 
+  /// How many epochs a feature's fold of the ended epochs may wait (bank_core.hpp's fold windows): a
+  /// feature that comes back in the meantime is folded by the visit that writes it anyway, which most do.
+  /// 1 folds every feature's ended epoch before the next ends, the scheme before fold windows. In
+  /// [1, 64]; each costs one P-vector.
+  std::size_t fold_epochs = 8;
+
   /// Steps between the change-following step's rebases, each of which writes every parked column once
   /// so that the rounding of its running offset stays bounded.
   std::uint64_t rebase_every = 1000;
@@ -75,6 +81,7 @@ struct td_lambda {
     out.put(alpha);
     out.put(renormalise_below);
     out.put(trace_floor);
+    out.put<std::uint64_t>(fold_epochs);
     if (alpha_bound) out.put_string("alpha_bound");
   }
 
@@ -139,12 +146,14 @@ struct td_lambda {
     // φ_tᵀθ̃: the parked features that leave are materialised, those that stay come from S and C.
     v.setZero();
     for (const column_visit& visit : plan.parked_visits) {  // those that leave
-      if (!phi_folded) core.fold_visit(visit, lo, hi);
-      core.unpark(visit.j, lo, hi);
+      if (phi_folded)
+        core.unpark(visit.j, lo, hi);
+      else
+        core.unpark_and_fold(visit, lo, hi);
       v += core.column(visit.j, lo, hi);
     }
-    v += core.parked_total(plan.staying, lo, hi);
-    core.add_parked_pending(core.v, lo, hi);
+    const auto waiting = core.parked_pending(lo, hi);
+    v += core.parked_total(plan.staying, lo, hi) + waiting;
     // φ_t's other features take their keep directly, as in the full pass; those that stay are parked.
     for (const column_visit& visit : plan.direct_visits) {
       if (!phi_folded) core.fold_visit(visit, lo, hi);
@@ -162,8 +171,7 @@ struct td_lambda {
       else
         v_next += core.column(visit.j, lo, hi);
     }
-    v_next += core.parked_total(plan.next_members.size(), lo, hi);
-    core.add_parked_pending(core.v_next, lo, hi);
+    v_next += core.parked_total(plan.next_members.size(), lo, hi) + waiting;
     for (const auto& f : core.background_folds) core.apply_fold(f, lo, hi);
     if (plan.rebase) core.rebase_parked(lo, hi);
   }
@@ -207,6 +215,7 @@ struct td_lambda {
                     ": renormalise_below must be in (0, 1), or 0 for the default, got ", renormalise_below);
     detail::require(std::isfinite(trace_floor) && trace_floor >= 0.0 && trace_floor < 1.0, name,
                     ": trace_floor must be in [0, 1), got ", trace_floor);
+    detail::require(fold_epochs >= 1 && fold_epochs <= 64, name, ": fold_epochs must be in [1, 64], got ", fold_epochs);
     detail::require(rebase_every >= 1, name, ": rebase_every must be at least 1 step, got ", rebase_every);
   }
 };
