@@ -152,12 +152,21 @@ void time_in_turns(std::size_t turn, step_timer& a_timer, A&& a, step_timer& b_t
   }
 }
 
+/// The step before issue 14, the baseline of its targets: the full pass, with every feature's fold of
+/// an ended epoch done before the next epoch ends (fold_epochs = 1).
+template <class Learner>
+Learner as_full_pass(Learner params) {
+  params.follow_changes = false;
+  params.fold_epochs = 1;
+  return params;
+}
+
 template <class Scalar>
 void run_bank(benchmark::State& state, const std::vector<sparse_features>& stream, std::size_t p, std::size_t threads,
               bool divergence_guard = true, bool follow_changes = true) {
   nexting::td_lambda params = cb::paper_td_lambda();
   params.check_divergence = divergence_guard;
-  params.follow_changes = follow_changes;
+  if (!follow_changes) params = as_full_pass(params);
   nexting::learner_bank<Scalar> bank(cb::paper_feature_count, paper_groups(), round_robin(p), params);
   bank.set_threads(threads);
   const auto ring = cumulant_ring<Scalar>(p);
@@ -184,8 +193,7 @@ void run_bank(benchmark::State& state, const std::vector<sparse_features>& strea
 template <class Scalar>
 void run_following_vs_full(benchmark::State& state, const std::vector<sparse_features>& stream, std::size_t p,
                            std::size_t threads, double target) {
-  nexting::td_lambda following = cb::paper_td_lambda(), full = following;
-  full.follow_changes = false;
+  nexting::td_lambda following = cb::paper_td_lambda(), full = as_full_pass(following);
   nexting::learner_bank<Scalar> fast(cb::paper_feature_count, paper_groups(), round_robin(p), following),
       slow(cb::paper_feature_count, paper_groups(), round_robin(p), full);
   fast.set_threads(threads);
@@ -438,9 +446,11 @@ void bm_learner_vs_td(benchmark::State& state) {
   if constexpr (std::is_same_v<Learner, nexting::tdc>)
     for (auto& g : groups) g.lambda = 0.0;
   nexting::td_lambda td_params = cb::paper_td_lambda();
-  td_params.follow_changes = follow_changes;
   Learner params = paper_parameters<Learner>();
-  params.follow_changes = follow_changes;
+  if (!follow_changes) {
+    td_params = as_full_pass(td_params);
+    params = as_full_pass(params);
+  }
   nexting::learner_bank<Scalar> td(cb::paper_feature_count, paper_groups(), round_robin(p), td_params);
   nexting::learner_bank<Scalar, Learner> other(cb::paper_feature_count, groups, round_robin(p), params);
   const auto ring = cumulant_ring<Scalar>(p);
@@ -475,8 +485,7 @@ void bm_learner_following_vs_full(benchmark::State& state) {
   auto groups = paper_groups();
   if constexpr (std::is_same_v<Learner, nexting::tdc>)
     for (auto& g : groups) g.lambda = 0.0;
-  Learner following = paper_parameters<Learner>(), full = following;
-  full.follow_changes = false;
+  Learner following = paper_parameters<Learner>(), full = as_full_pass(following);
   nexting::learner_bank<Scalar, Learner> a(cb::paper_feature_count, groups, round_robin(p), following),
       b(cb::paper_feature_count, groups, round_robin(p), full);
   const auto ring = cumulant_ring<Scalar>(p);

@@ -1,10 +1,10 @@
 // drift: does the change-following step's rounding grow over a long run? The pen simulator and the paper's
 // tile coder drive three banks of the same learner and questions (each of the first 54 scaled sensors at the
 // paper's four timescales, 216 GVFs; λ = 0 for TDC): float with the change-following step, float with the
-// full pass, and double with the full pass as the reference. Every block of steps it prints the worst and
-// the median error of each float bank's predictions against the reference's over that block, normalised
-// as the paper does: |v − v_ref| (1 − γ), since the cumulants lie in [0, 1] and the returns in
-// [0, 1/(1 − γ)].
+// full pass as it was before issue 14 (fold_epochs = 1), and double with that full pass as the reference.
+// Every block of steps it prints the worst and the median error of each float bank's predictions against
+// the reference's over that block, normalised as the paper does: |v − v_ref| (1 − γ), since the cumulants
+// lie in [0, 1] and the returns in [0, 1/(1 − γ)].
 //
 //   build/bench/drift [--learner NAME] [--steps N] [--block B] [--rebase-every K] [--csv FILE]   (make drift)
 //
@@ -45,7 +45,8 @@ int run(const options& o) {
   if constexpr (Learner::two_weight_vectors) following.beta = following.alpha / 10;
   following.rebase_every = static_cast<std::uint64_t>(o.rebase_every);
   Learner full = following;
-  full.follow_changes = false;
+  full.follow_changes = false;  // the step before issue 14
+  full.fold_epochs = 1;
   nexting::learner_bank<float, Learner> fast(cb::paper_feature_count, groups, group_of, following),
       slow(cb::paper_feature_count, groups, group_of, full);
   nexting::learner_bank<double, Learner> reference(cb::paper_feature_count, groups, group_of, full);
