@@ -91,6 +91,23 @@ double change_rate(const std::vector<sparse_features>& stream) {
   return sum / static_cast<double>(stream.size() - 1);
 }
 
+/// Of the features that leave φ (in φ_t, not in φ_{t+1}), the share that is active again within
+/// `steps` steps (counting only the leavings that have that many steps after them in the stream).
+double share_back_within(const std::vector<sparse_features>& stream, std::size_t steps) {
+  std::size_t leavings = 0, back = 0;
+  for (std::size_t t = 0; t + 1 + steps < stream.size(); ++t)
+    for (auto j : stream[t]) {
+      if (stream[t + 1].contains(j)) continue;
+      ++leavings;
+      for (std::size_t k = t + 2; k <= t + 1 + steps; ++k)
+        if (stream[k].contains(j)) {
+          ++back;
+          break;
+        }
+    }
+  return leavings ? static_cast<double>(back) / static_cast<double>(leavings) : 0.0;
+}
+
 /// The paper's four timescales; GVF i uses γ_{i mod 4}.
 std::vector<nexting::trace_group> paper_groups() {
   std::vector<nexting::trace_group> groups;
@@ -413,12 +430,26 @@ void bm_following_vs_bound(benchmark::State& state) {
   }
   step_timer mine, reference;
   std::size_t t = 0;
+  double visited = 0, visit_folds = 0, background_folds = 0;
   for (auto _ : state) {
     const std::size_t k = t % (stream.size() - 1);
     const auto step_bank = [&] { bank.step(stream[k], stream[k + 1], ring[t % ring.size()]); };
     const auto step_bound = [&] { bound.step(stream[k], stream[k + 1]); };
     time_in_turns(t++, mine, step_bank, reference, step_bound);
+    const auto work = bank.last_step_work();
+    visited += static_cast<double>(work.visited_columns);
+    visit_folds += static_cast<double>(work.visit_folds);
+    background_folds += static_cast<double>(work.background_folds);
   }
+  // What the bank writes beside the changed columns: the folds of ended epochs, each one trace group's
+  // slice of a column (a quarter here), in the visits and in the background; and how many of the
+  // features that leave φ come back within 10 and 100 steps, which is what lets most folds wait.
+  const auto steps = static_cast<double>(std::max<std::size_t>(t, 1));
+  state.counters["visited_columns"] = visited / steps;
+  state.counters["visit_folds"] = visit_folds / steps;
+  state.counters["background_folds"] = background_folds / steps;
+  state.counters["back_within_10"] = share_back_within(stream, 10);
+  state.counters["back_within_100"] = share_back_within(stream, 100);
   const double p50 = mine.median(), bound_p50 = reference.median();
   state.counters["following_p50_us"] = p50;
   state.counters["bound_p50_us"] = bound_p50;

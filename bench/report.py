@@ -150,6 +150,11 @@ def main():
               f"(target <= 1.5)")
         if not ok:
             failed.append("change-following within 1.5x of its lower bound")
+        if "background_folds" in b:
+            print(f"         per step: {b['visited_columns']:.0f} columns visited, {b['visit_folds']:.0f} folds in the "
+                  f"visits and {b['background_folds']:.0f} in the background (each one group's slice of a column); "
+                  f"{b['back_within_10']:.0%} of the features that leave are back within 10 steps, "
+                  f"{b['back_within_100']:.0%} within 100")
     alone = {name.split("/")[0]: b for name, b in rows.items() if name.startswith(("bank/float/2160/1/", "bank_full_pass/float/2160/1/"))}
     if len(alone) == 2:
         f, full = alone["bank"]["p50_us"], alone["bank_full_pass"]["p50_us"]

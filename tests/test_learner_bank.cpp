@@ -214,6 +214,38 @@ TEMPLATE_TEST_CASE("the change-following step learns what the full pass learns",
   }
 }
 
+TEST_CASE("the change-following step visits the columns that change, the full pass every active one",
+          "[learner_bank]") {
+  // φ of 40 features out of 400; every step the first k of them are replaced by features not active before.
+  const std::size_t n = 400, active = 40;
+  std::vector<nexting::feature_index> current(active);
+  for (std::size_t k = 0; k < active; ++k) current[k] = static_cast<nexting::feature_index>(k);
+  nexting::feature_index next_new = active;
+  const auto features = [&] { return sparse_features(n, current.begin(), current.end()); };
+  td_lambda following, full;
+  following.alpha = full.alpha = 0.1 / static_cast<double>(active);
+  full.follow_changes = false;
+  learner_bank<float> a(n, 6, trace_group::constant(0.9, 0.9), following), b(n, 6, trace_group::constant(0.9, 0.9), full);
+  const Eigen::VectorXf r = Eigen::VectorXf::Constant(6, 0.5f);
+  a.step(features(), features(), r);  // from then on, the features of φ are parked
+  b.step(features(), features(), r);
+  for (std::size_t changes : {0u, 3u, 3u, 10u, 0u, 1u}) {
+    const sparse_features phi = features();
+    for (std::size_t k = 0; k < changes; ++k) current[k] = next_new++;
+    const sparse_features phi_next = features();
+    for (int repeat = 0; repeat < 3; ++repeat) {  // the same transition three times: then φ_t = φ_{t+1}
+      const sparse_features& from = repeat == 0 ? phi : phi_next;
+      a.step(from, phi_next, r);
+      b.step(from, phi_next, r);
+      const std::size_t changed = repeat == 0 ? changes : 0;
+      INFO(changes << " features change, repeat " << repeat);
+      CHECK(b.last_step_work().visited_columns == active + changed);
+      CHECK(a.last_step_work().visited_columns == 2 * changed);  // those that leave and those that enter
+    }
+  }
+  CHECK(a.predictions().isApprox(b.predictions(), 1e-4f));
+}
+
 TEMPLATE_TEST_CASE("the results do not depend on the block size or the threads", "[learner_bank][threads]", float,
                    double) {
   smooth_stream stream(4);

@@ -427,6 +427,23 @@ class learner_bank {
   /// the last step's φ_{t+1} (of φ_t ∩ φ_{t+1} where most features changed), which the next step does not
   /// touch unless they leave. 0 with follow_changes off.
   std::size_t parked_features() const noexcept { return core_.active.members.size(); }
+
+  /// What the last step wrote, for understanding its cost: the weight columns it visited, and the folds
+  /// of ended epochs (bank_core.hpp) it did in those visits and in the background. A fold touches one
+  /// trace group's slice of a column.
+  struct step_work {
+    std::size_t visited_columns = 0, visit_folds = 0, background_folds = 0;
+  };
+  step_work last_step_work() const noexcept {
+    step_work work;
+    const active_columns& plan = core_.active;
+    work.visited_columns = plan.enabled ? plan.stale.size() + plan.parked_visits.size() + plan.direct_visits.size() +
+                                              plan.entering.size()
+                                        : last_visited_;
+    work.visit_folds = core_.column_folds.size();
+    work.background_folds = core_.background_folds.size();
+    return work;
+  }
   /// Features on which trace group g's trace is currently nonzero.
   std::size_t trace_support(std::size_t g) const { return core_.groups[checked_group(g)].support.size(); }
 
@@ -502,7 +519,12 @@ class learner_bank {
     core_.for_each_range(
         [&](std::size_t lo, std::size_t hi) { Learner::step_range(core_, state_, phi, phi_next, lo, hi); });
     Learner::finish(core_, state_, phi, phi_next);
-    if (core_.active.enabled) core_.active.advance();
+    if (core_.active.enabled) {
+      core_.active.advance();
+    } else {
+      last_visited_ = phi.active_count();
+      for (feature_index j : phi_next) last_visited_ += !phi.contains(j);
+    }
 
     for (std::size_t k = 0; k < size(); ++k) {
       const auto i = static_cast<Eigen::Index>(user_of_[k]);
@@ -600,6 +622,7 @@ class learner_bank {
   std::vector<std::size_t> user_of_;   // internal slot → user GVF
   vector predictions_, td_errors_;     // user order
   std::uint64_t steps_ = 0;
+  std::size_t last_visited_ = 0;       // columns the last full pass visited (last_step_work)
 };
 
 }  // namespace nexting
