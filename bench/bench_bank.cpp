@@ -25,6 +25,7 @@
 #include <nexting/nexting.hpp>
 #include <random>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "../tests/reference_td_lambda.hpp"
@@ -465,13 +466,35 @@ Learner paper_parameters() {
   return params;
 }
 
+/// Two banks of the paper's size on the simulator's stream (on-policy), warmed up over 200 steps, then
+/// stepped in turns for the benchmark's iterations: each one's per-step median (µs).
+template <class Scalar, class A, class B>
+std::pair<double, double> alternate_on_paper_stream(benchmark::State& state, A& a, B& b) {
+  const auto& stream = paper_stream();
+  const auto ring = cumulant_ring<Scalar>(a.size());
+  for (std::size_t t = 0; t + 1 < 200; ++t) {
+    a.step(stream[t], stream[t + 1], ring[t % ring.size()]);
+    b.step(stream[t], stream[t + 1], ring[t % ring.size()]);
+  }
+  step_timer a_timer, b_timer;
+  std::size_t t = 0;
+  for (auto _ : state) {
+    const std::size_t k = t % (stream.size() - 1);
+    const auto& r = ring[t % ring.size()];
+    const auto step_a = [&] { a.step(stream[k], stream[k + 1], r); };
+    const auto step_b = [&] { b.step(stream[k], stream[k + 1], r); };
+    time_in_turns(t++, a_timer, step_a, b_timer, step_b);
+    benchmark::DoNotOptimize(a.predictions().data());
+  }
+  return {a_timer.median(), b_timer.median()};
+}
+
 /// One learner's step at the paper's size against TD(λ)'s, alternating step by step on the same stream
 /// (on-policy, ρ = 1), so that the machine's drift falls on both; the counters are each one's per-step
 /// median and their ratio. TDC gets λ = 0, the others the paper's λ. `follow_changes` applies to both, so
 /// that the ratio compares the learning rules within one scheme.
 template <class Scalar, class Learner, bool follow_changes>
 void bm_learner_vs_td(benchmark::State& state) {
-  const auto& stream = paper_stream();
   const std::size_t p = cb::paper_gvf_count;
   auto groups = paper_groups();
   if constexpr (std::is_same_v<Learner, nexting::tdc>)
@@ -484,22 +507,7 @@ void bm_learner_vs_td(benchmark::State& state) {
   }
   nexting::learner_bank<Scalar> td(cb::paper_feature_count, paper_groups(), round_robin(p), td_params);
   nexting::learner_bank<Scalar, Learner> other(cb::paper_feature_count, groups, round_robin(p), params);
-  const auto ring = cumulant_ring<Scalar>(p);
-  for (std::size_t t = 0; t + 1 < 200; ++t) {
-    td.step(stream[t], stream[t + 1], ring[t % ring.size()]);
-    other.step(stream[t], stream[t + 1], ring[t % ring.size()]);
-  }
-  step_timer mine, reference;
-  std::size_t t = 0;
-  for (auto _ : state) {
-    const std::size_t k = t % (stream.size() - 1);
-    const auto& r = ring[t % ring.size()];
-    const auto step_other = [&] { other.step(stream[k], stream[k + 1], r); };
-    const auto step_td = [&] { td.step(stream[k], stream[k + 1], r); };
-    time_in_turns(t++, mine, step_other, reference, step_td);
-    benchmark::DoNotOptimize(other.predictions().data());
-  }
-  const double p50 = mine.median(), td_p50 = reference.median();
+  const auto [p50, td_p50] = alternate_on_paper_stream<Scalar>(state, other, td);
   state.counters["learner_p50_us"] = p50;
   state.counters["td_p50_us"] = td_p50;
   state.counters["ratio"] = p50 / td_p50;
@@ -519,23 +527,10 @@ void bm_learner_following_vs_full(benchmark::State& state) {
   Learner following = paper_parameters<Learner>(), full = as_full_pass(following);
   nexting::learner_bank<Scalar, Learner> a(cb::paper_feature_count, groups, round_robin(p), following),
       b(cb::paper_feature_count, groups, round_robin(p), full);
-  const auto ring = cumulant_ring<Scalar>(p);
-  for (std::size_t t = 0; t + 1 < 200; ++t) {
-    a.step(stream[t], stream[t + 1], ring[t % ring.size()]);
-    b.step(stream[t], stream[t + 1], ring[t % ring.size()]);
-  }
-  step_timer mine, reference;
-  std::size_t t = 0;
-  for (auto _ : state) {
-    const std::size_t k = t % (stream.size() - 1);
-    const auto& r = ring[t % ring.size()];
-    const auto step_a = [&] { a.step(stream[k], stream[k + 1], r); };
-    const auto step_b = [&] { b.step(stream[k], stream[k + 1], r); };
-    time_in_turns(t++, mine, step_a, reference, step_b);
-  }
-  state.counters["following_p50_us"] = mine.median();
-  state.counters["full_p50_us"] = reference.median();
-  state.counters["speedup"] = reference.median() / mine.median();
+  const auto [following_p50, full_p50] = alternate_on_paper_stream<Scalar>(state, a, b);
+  state.counters["following_p50_us"] = following_p50;
+  state.counters["full_p50_us"] = full_p50;
+  state.counters["speedup"] = full_p50 / following_p50;
   state.counters["change_rate"] = change_rate(stream);
 }
 

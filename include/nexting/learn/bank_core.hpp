@@ -672,6 +672,13 @@ struct bank_core {
     unpark(visit.j, lo, hi);
     for (std::uint32_t k = visit.fold_begin; k < visit.fold_end; ++k) apply_fold(column_folds[k], lo, hi, false);
   }
+  /// A parked feature that leaves: out of A with its folds, unless sum_at_phi_following already did them.
+  void unpark_leaving(const column_visit& visit, std::size_t lo, std::size_t hi, bool phi_folded) {
+    if (phi_folded)
+      unpark(visit.j, lo, hi);
+    else
+      unpark_and_fold(visit, lo, hi);
+  }
 
   /// The folds that wait at parked columns, α Σ_{j∈A} pending_z(j) h per group and window (β for w), over
   /// [lo, hi): what the sums over A add, computed once a step into pending_now.

@@ -199,10 +199,7 @@ struct gtd_lambda : td_lambda {
     const bool phi_folded = !s.continues;
     v.setZero();
     for (const column_visit& visit : plan.parked_visits) {  // those that leave
-      if (phi_folded)
-        core.unpark(visit.j, lo, hi);
-      else
-        core.unpark_and_fold(visit, lo, hi);
+      core.unpark_leaving(visit, lo, hi, phi_folded);
       auto column = core.column(visit.j, lo, hi);
       column += correction;
       v += column;

@@ -146,10 +146,7 @@ struct td_lambda {
     // φ_tᵀθ̃: the parked features that leave are materialised, those that stay come from S and C.
     v.setZero();
     for (const column_visit& visit : plan.parked_visits) {  // those that leave
-      if (phi_folded)
-        core.unpark(visit.j, lo, hi);
-      else
-        core.unpark_and_fold(visit, lo, hi);
+      core.unpark_leaving(visit, lo, hi, phi_folded);
       v += core.column(visit.j, lo, hi);
     }
     const auto waiting = core.parked_pending(lo, hi);
