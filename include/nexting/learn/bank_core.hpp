@@ -363,15 +363,16 @@ struct bank_core {
       w.cursor = static_cast<std::size_t>(in.get<std::uint64_t>("a fold window's cursor"));
       w.parked_pending = in.get<double>("a fold window's parked sum");
       w.parked_pending_now = 0.0;
-      detail::require(w.cursor <= w.members.size() && std::isfinite(w.g) && std::isfinite(w.parked_pending),
-                      "learner_bank state: a fold window is out of range");
+      detail::require(w.cursor <= w.members.size() && std::isfinite(w.g) && std::isfinite(w.parked_pending) &&
+                          w.h.allFinite(),
+                      "learner_bank state: a fold window is out of range or not finite");
       for (feature_index j : w.members) detail::require(j < n, "learner_bank state: a pending index is out of range");
     }
     in.get_array(group.pending_z.data(), n, "a pending trace");
     in.get_array(group.window_of.data(), n, "the pending features' windows");
     for (std::size_t j = 0; j < n; ++j)
-      detail::require(group.pending_z[j] == 0.0 || group.window_of[j] < k,
-                      "learner_bank state: a pending feature's window is out of range");
+      detail::require(std::isfinite(group.pending_z[j]) && (group.pending_z[j] == 0.0 || group.window_of[j] < k),
+                      "learner_bank state: a pending feature's value or window is out of range");
   }
 
   /// Makes feature j pending in group g's window `slot` with pending_z(j) = value.
