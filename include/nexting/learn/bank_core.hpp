@@ -246,7 +246,8 @@ struct bank_core {
   /// (A parked column's fold also changes S, unless `follow_sum` is false: for a column just unparked.)
   void apply_fold(const fold& f, std::size_t lo, std::size_t hi, bool follow_sum = true) {
     const group_state& g = groups[f.group];
-    const auto [first, count] = overlap(g, lo, hi);
+    const auto range = overlap(g, lo, hi);  // not a structured binding: the lambda below captures it (C++17)
+    const Eigen::Index first = range.first, count = range.second;
     if (count == 0) return;
     const auto pending = g.windows[f.window].h.segment(first - static_cast<Eigen::Index>(g.begin), count);
     const auto add = [&](auto column, Eigen::VectorXd& sums, Scalar coefficient) {
