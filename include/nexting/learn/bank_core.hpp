@@ -154,6 +154,7 @@ struct bank_core {
   vector offset_now, offset_now_w;       // C (active_columns) in the scalar type, for the column writes
   vector pending_now;                    // the parked columns' waiting folds (parked_pending)
   std::vector<fold> column_folds, background_folds, urgent;  // reused each step
+  std::size_t full_pass_columns = 0;     // the columns the last full pass visited (φ_t ∪ φ_{t+1})
   active_columns active;                 // the parked columns of the change-following step
   std::size_t threads = 1;
   std::size_t block_slots = default_block_slots;  // see for_each_range
@@ -288,12 +289,13 @@ struct bank_core {
       if (groups[g].pending_z[j] != 0.0) into.push_back(take_fold(j, g));
   }
 
-  /// The live window of group g that began `age` windows after the oldest.
-  static fold_window& window(group_state& group, std::size_t age) {
-    return group.windows[(group.oldest + age) % group.windows.size()];
+  /// The slot of group g's window that began `age` windows after the oldest (live where age < live).
+  static std::size_t slot(const group_state& group, std::size_t age) {
+    return (group.oldest + age) % group.windows.size();
   }
+  static fold_window& window(group_state& group, std::size_t age) { return group.windows[slot(group, age)]; }
   static const fold_window& window(const group_state& group, std::size_t age) {
-    return group.windows[(group.oldest + age) % group.windows.size()];
+    return group.windows[slot(group, age)];
   }
 
   /// Queues up to `budget` of the remaining folds of group g's oldest window; closes it when none remain.
@@ -526,13 +528,16 @@ struct bank_core {
     if (active.enabled) {
       plan_visits(phi, phi_next);
       for (group_state& group : groups)  // before the background folds, which may close a window
-        for (std::size_t slot = 0; slot < group.windows.size(); ++slot) group.windows[slot].parked_pending_now = 0.0;
-      for (group_state& group : groups)
-        for (std::size_t k = 0; k < group.live; ++k) window(group, k).parked_pending_now = window(group, k).parked_pending;
+        for (std::size_t age = 0; age < group.windows.size(); ++age)
+          window(group, age).parked_pending_now = age < group.live ? window(group, age).parked_pending : 0.0;
     } else {
       for (feature_index j : phi) take_folds(j, column_folds);
+      full_pass_columns = phi.active_count();
       for (feature_index j : phi_next)
-        if (!phi.contains(j)) take_folds(j, column_folds);
+        if (!phi.contains(j)) {
+          take_folds(j, column_folds);
+          ++full_pass_columns;
+        }
     }
     // Only the oldest window of a full ring must close, at the next epoch: its folds are spread over the
     // steps left in this one. The others wait, and most of their features come back before then.
@@ -763,7 +768,7 @@ struct bank_core {
     urgent.clear();  // their folds first (see plan_visits' stale features)
     for (feature_index j : active.members) take_folds(j, urgent);
     for_each_range([&](std::size_t lo, std::size_t hi) {
-      for (const fold& f : urgent) apply_fold(f, lo, hi);
+      for (const fold& f : urgent) apply_fold(f, lo, hi, false);  // S is cleared below
       refresh_offset(lo, hi);
       for (feature_index j : active.members) unpark(j, lo, hi);
       parked_offset(lo, hi).setZero();

@@ -439,7 +439,7 @@ class learner_bank {
     const active_columns& plan = core_.active;
     work.visited_columns = plan.enabled ? plan.stale.size() + plan.parked_visits.size() + plan.direct_visits.size() +
                                               plan.entering.size()
-                                        : last_visited_;
+                                        : core_.full_pass_columns;
     work.visit_folds = core_.column_folds.size();
     work.background_folds = core_.background_folds.size();
     return work;
@@ -472,7 +472,7 @@ class learner_bank {
       weights[j] = static_cast<Scalar>(weights[j] - offset[static_cast<Eigen::Index>(k)]);
     for (feature_index j : group.support) weights[j] += static_cast<Scalar>(step_size * group.z[j] * d);
     for (std::size_t age = 0; age < group.live; ++age) {
-      const std::size_t slot = (group.oldest + age) % group.windows.size();
+      const std::size_t slot = core::slot(group, age);
       const auto& window = group.windows[slot];
       const double h = static_cast<double>(window.h[static_cast<Eigen::Index>(k - group.begin)]);
       for (feature_index j : window.members)
@@ -519,12 +519,7 @@ class learner_bank {
     core_.for_each_range(
         [&](std::size_t lo, std::size_t hi) { Learner::step_range(core_, state_, phi, phi_next, lo, hi); });
     Learner::finish(core_, state_, phi, phi_next);
-    if (core_.active.enabled) {
-      core_.active.advance();
-    } else {
-      last_visited_ = phi.active_count();
-      for (feature_index j : phi_next) last_visited_ += !phi.contains(j);
-    }
+    if (core_.active.enabled) core_.active.advance();
 
     for (std::size_t k = 0; k < size(); ++k) {
       const auto i = static_cast<Eigen::Index>(user_of_[k]);
@@ -622,7 +617,6 @@ class learner_bank {
   std::vector<std::size_t> user_of_;   // internal slot → user GVF
   vector predictions_, td_errors_;     // user order
   std::uint64_t steps_ = 0;
-  std::size_t last_visited_ = 0;       // columns the last full pass visited (last_step_work)
 };
 
 }  // namespace nexting

@@ -41,13 +41,7 @@ struct replacing_td_lambda : td_lambda {
     std::size_t next_fold = 0, k = 0;
     for (feature_index j : phi) {
       core.fold_column(j, next_fold, lo, hi);
-      for (const auto& group : core.groups) {  // θ stays the same while z(j) changes by Δz(j)
-        const auto [a, m] = core.overlap(group, lo, hi);
-        const double change = group.changes[k];
-        if (m && change != 0.0)
-          core.theta.col(j).segment(a, m) -= static_cast<Scalar>(group.alpha * change) * core.d.segment(a, m);
-      }
-      ++k;
+      keep_own(core, j, k++, lo, hi);
       const auto column = core.theta.col(j).segment(first, count);
       v += column;
       if (phi_next.contains(j)) v_next += column;
@@ -64,16 +58,22 @@ struct replacing_td_lambda : td_lambda {
   static void step_range_following(bank_core<Scalar>& core, std::size_t lo, std::size_t hi) {
     core.begin_following_step(lo, hi);
     core.set_keep(lo, hi);
-    following_pass(core, lo, hi, false, [&](const column_visit& visit, auto& column) {
-      for (const auto& group : core.groups) {
-        const auto [a, m] = core.overlap(group, lo, hi);
-        const double change = group.changes[visit.position];
-        if (m && change != 0.0)
-          column.segment(a - static_cast<Eigen::Index>(lo), m) -=
-              static_cast<Scalar>(group.alpha * change) * core.d.segment(a, m);
-      }
-    });
+    following_pass(core, lo, hi, false,
+                   [&](const column_visit& visit, auto&) { keep_own(core, visit.j, visit.position, lo, hi); });
     update_from_sums(core, lo, hi);
+  }
+
+  /// θ stays the same while z(j) changes by its own Δz(j): θ̃(j) −= α Δz(j) D in each group, for the
+  /// feature at `position` in φ_t.
+  template <class Scalar>
+  static void keep_own(bank_core<Scalar>& core, feature_index j, std::size_t position, std::size_t lo,
+                       std::size_t hi) {
+    for (const auto& group : core.groups) {
+      const auto [a, m] = core.overlap(group, lo, hi);
+      const double change = group.changes[position];
+      if (m && change != 0.0)
+        core.theta.col(j).segment(a, m) -= static_cast<Scalar>(group.alpha * change) * core.d.segment(a, m);
+    }
   }
 };
 
