@@ -330,3 +330,34 @@ TEST_CASE("an off-policy pipeline weights each trace by rho of its target policy
   CHECK(resumed.save_state() == again.save_state());
   CHECK(resumed.steps() == rows.size() - 1);
 }
+
+TEST_CASE("an off-policy pipeline given rho_t directly learns as one that evaluates its target policies",
+          "[pipeline][policy]") {
+  using off_pipeline = pipeline<tile_coder, off_horde, learner_bank<double, gtd_lambda>>;
+  const off_horde questions = make_off_policy_questions(make_coder().dimension());
+  off_pipeline evaluating(make_coder(), questions, gtd_lambda(0.05, 0.005));
+  off_pipeline given(make_coder(), questions, gtd_lambda(0.05, 0.005));
+  const auto rows = stream(300, 4);
+  std::mt19937_64 rng(6);
+  std::discrete_distribution<std::size_t> behaviour({0.5, 0.25, 0.25});
+  const double mu[3] = {0.5, 0.25, 0.25};
+  evaluating.start(rows[0]);
+  given.start(rows[0]);
+  for (std::size_t t = 1; t < rows.size(); ++t) {
+    const std::size_t a = behaviour(rng);
+    evaluating.step(rows[t], behaviour_action{a, mu[a]});
+    given.step_with_rhos(rows[t], evaluating.rhos());
+    REQUIRE(given.predictions() == evaluating.predictions());
+  }
+  CHECK(given.save_state() == evaluating.save_state());
+
+  // A bad rho, or the wrong count, is refused with nothing changed.
+  const std::string before = given.save_state();
+  Eigen::VectorXd rhos = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(questions.trace_groups().size()));
+  rhos[1] = -0.5;
+  CHECK_THROWS_WITH(given.step_with_rhos(rows[1], rhos), Catch::Contains("rho_t of trace group 1"));
+  rhos[1] = std::nan("");
+  CHECK_THROWS_WITH(given.step_with_rhos(rows[1], rhos), Catch::Contains("finite"));
+  CHECK_THROWS_WITH(given.step_with_rhos(rows[1], Eigen::VectorXd::Ones(1)), Catch::Contains("expected one per trace group"));
+  CHECK(given.save_state() == before);
+}

@@ -94,6 +94,7 @@ def LearnerBank(
     trace_floor: float = 1e-20,
     follow_changes: bool = True,
     rebase_every: int = 1000,
+    fold_epochs: int = 8,
 ):
     """A learner bank of P = len(group_of) GVFs over ``feature_dimension`` features.
 
@@ -107,7 +108,9 @@ def LearnerBank(
     ``dtype`` is ``np.float32`` (the default, as fast as the paper needs) or ``np.float64``.
     ``follow_changes`` (every learner) makes a step touch only the weight columns of the features that
     change between phi_t and phi_{t+1}, with the same learning; ``rebase_every`` is the number of steps
-    between its rebases, which bound its rounding.
+    between its rebases, which bound its rounding; ``fold_epochs`` (1 to 64) is how many ended trace
+    epochs a feature that left phi may wait before its weights are brought up to date (more: fewer
+    background folds; the learning is the same).
     """
     if not isinstance(learner, str):
         raise TypeError(f"LearnerBank: learner must be a name (str), got {type(learner).__name__}")
@@ -132,6 +135,7 @@ def LearnerBank(
         trace_floor=trace_floor,
         follow_changes=follow_changes,
         rebase_every=rebase_every,
+        fold_epochs=fold_epochs,
     )
 
 

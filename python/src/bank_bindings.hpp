@@ -6,6 +6,7 @@
 #include <string>
 
 #include "bank.hpp"
+#include "learner_options.hpp"
 
 namespace nexting::python {
 
@@ -27,29 +28,18 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
                             .c_str());
   cls.def(py::init([learner_name](count n, std::vector<trace_group> groups, const py::object& group_of, double alpha,
                                   const std::optional<double>& beta, bool alpha_bound, double renormalise_below,
-                                  double trace_floor, bool follow_changes, count rebase_every) {
+                                  double trace_floor, bool follow_changes, count rebase_every, count fold_epochs) {
              const std::vector<std::size_t> group_indices =
                  indices_from(group_of, "LearnerBank: group_of", groups.size(), "trace groups");
-             Learner params;
-             params.alpha = alpha;
-             params.alpha_bound = alpha_bound;
-             params.renormalise_below = renormalise_below;
-             params.trace_floor = trace_floor;
-             params.follow_changes = follow_changes;
-             params.rebase_every = rebase_every;
-             if constexpr (gradient) {
-               detail::require(beta.has_value(), "LearnerBank: learner '", learner_name,
-                               "' has a second weight vector: pass beta, its step size");
-               params.beta = *beta;
-             } else {
-               detail::require(!beta.has_value(), "LearnerBank: beta is the second step size of 'gtd' and 'tdc'; "
-                               "learner '", learner_name, "' has none");
-             }
+             const Learner params = learner_parameters<Learner>(
+                 {alpha, beta, alpha_bound, renormalise_below, trace_floor, follow_changes, rebase_every, fold_epochs},
+                 "LearnerBank", learner_name);
              return std::make_unique<bank_type>(typename bank_type::bank_type(n, std::move(groups), group_indices, params));
            }),
            py::arg("feature_dimension"), py::arg("groups"), py::arg("group_of"), py::kw_only(), py::arg("alpha"),
            py::arg("beta") = py::none(), py::arg("alpha_bound") = false, py::arg("renormalise_below") = 0.0,
-           py::arg("trace_floor") = 1e-20, py::arg("follow_changes") = true, py::arg("rebase_every") = count{1000})
+           py::arg("trace_floor") = 1e-20, py::arg("follow_changes") = true, py::arg("rebase_every") = count{1000},
+           py::arg("fold_epochs") = count{8})
       .def(
           "step",
           [](bank_type& b, const py::handle& phi, const py::handle& phi_next, const py::handle& cumulants,
@@ -328,9 +318,11 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
       .def_property_readonly("trace_floor", [](const bank_type& b) { return b.bank.params().trace_floor; },
                              "Trace entries below this magnitude are dropped when a trace is renormalised.")
       .def_property_readonly("follow_changes", [](const bank_type& b) { return b.bank.params().follow_changes; },
-                             "Whether a step touches only the weight columns of the features that change (TD(lambda)).")
+                             "Whether a step touches only the weight columns of the features that change.")
       .def_property_readonly("rebase_every", [](const bank_type& b) { return b.bank.params().rebase_every; },
                              "Steps between the change-following step's rebases.")
+      .def_property_readonly("fold_epochs", [](const bank_type& b) { return b.bank.params().fold_epochs; },
+                             "How many ended trace epochs a feature's fold may wait for (the change-following step).")
       .def_property_readonly(
           "parked_features",
           [](bank_type& b) { return without_gil(b.busy, [&] { return b.bank.parked_features(); }); },

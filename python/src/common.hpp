@@ -38,6 +38,7 @@ void bind_learn(py::module_& m);
 void bind_gradient_banks(py::module_& m);
 void bind_horde(py::module_& m);
 void bind_pipeline(py::module_& m);
+void bind_gradient_pipelines(py::module_& m);
 void bind_critterbot(py::module_& m);
 void bind_eval(py::module_& m);
 

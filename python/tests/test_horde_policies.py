@@ -126,5 +126,3 @@ def test_bad_policies_are_refused_naming_them_and_the_bank_is_unchanged():
         h.add_sensor(0, gamma=0.9, lambda_=0.7, policy=3)
     with pytest.raises(ValueError, match="appears twice"):
         nx.Horde(3, n, policies=["a", "a"])
-    with pytest.raises(ValueError, match="does not take yet"):
-        nx.Pipeline(nx.TileCoder([(0, 1)] * 3, [nx.strip(8, 8, [0, 1, 2])]), h, alpha=0.1)

@@ -111,6 +111,19 @@ class pipeline {
     learn(x_next, true, true);
   }
 
+  /// Off-policy, with ρ_t of every trace group already computed: for a caller that knows π(a_t|s_t) only
+  /// as a number, not as a function of the observation (Python's Pipeline, a policy learned elsewhere).
+  /// The questions' own target policies are not evaluated. Throws as step(x) does, and for a ρ that is
+  /// not finite or below 0, or not one per trace group.
+  void step_with_rhos(const Eigen::Ref<const Eigen::VectorXd>& x_next, const Eigen::Ref<const vector>& rhos) {
+    require(started_, "pipeline: call start(x_0) with the first observation before step()");
+    check_observation(x_next, "x_{t+1}");
+    learner_.check_rhos(rhos);
+    rhos_ = rhos;
+    encode(x_next, phi_next_, scaled_next_);
+    learn(x_next, true, true);
+  }
+
   /// start and step for features computed elsewhere (another feature constructor, a batch encoded
   /// before): φ is checked for its dimension and x as above. The coder is not used, so no clamps are
   /// counted, and the questions see the readings as given as their scaled form too.

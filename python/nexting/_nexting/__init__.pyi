@@ -149,7 +149,7 @@ class LearnerBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -220,9 +220,14 @@ class LearnerBankFloat32:
         n, the number of features.
         """
     @property
+    def fold_epochs(self) -> int:
+        """
+        How many ended trace epochs a feature's fold may wait for (the change-following step).
+        """
+    @property
     def follow_changes(self) -> bool:
         """
-        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        Whether a step touches only the weight columns of the features that change.
         """
     @property
     def group_count(self) -> int:
@@ -316,7 +321,7 @@ class LearnerBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -387,9 +392,14 @@ class LearnerBankFloat64:
         n, the number of features.
         """
     @property
+    def fold_epochs(self) -> int:
+        """
+        How many ended trace epochs a feature's fold may wait for (the change-following step).
+        """
+    @property
     def follow_changes(self) -> bool:
         """
-        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        Whether a step touches only the weight columns of the features that change.
         """
     @property
     def group_count(self) -> int:
@@ -483,7 +493,7 @@ class ReplacingTDBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -554,9 +564,14 @@ class ReplacingTDBankFloat32:
         n, the number of features.
         """
     @property
+    def fold_epochs(self) -> int:
+        """
+        How many ended trace epochs a feature's fold may wait for (the change-following step).
+        """
+    @property
     def follow_changes(self) -> bool:
         """
-        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        Whether a step touches only the weight columns of the features that change.
         """
     @property
     def group_count(self) -> int:
@@ -650,7 +665,7 @@ class ReplacingTDBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -721,9 +736,14 @@ class ReplacingTDBankFloat64:
         n, the number of features.
         """
     @property
+    def fold_epochs(self) -> int:
+        """
+        How many ended trace epochs a feature's fold may wait for (the change-following step).
+        """
+    @property
     def follow_changes(self) -> bool:
         """
-        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        Whether a step touches only the weight columns of the features that change.
         """
     @property
     def group_count(self) -> int:
@@ -817,7 +837,7 @@ class TrueOnlineTDBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -888,9 +908,14 @@ class TrueOnlineTDBankFloat32:
         n, the number of features.
         """
     @property
+    def fold_epochs(self) -> int:
+        """
+        How many ended trace epochs a feature's fold may wait for (the change-following step).
+        """
+    @property
     def follow_changes(self) -> bool:
         """
-        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        Whether a step touches only the weight columns of the features that change.
         """
     @property
     def group_count(self) -> int:
@@ -984,7 +1009,7 @@ class TrueOnlineTDBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1055,9 +1080,14 @@ class TrueOnlineTDBankFloat64:
         n, the number of features.
         """
     @property
+    def fold_epochs(self) -> int:
+        """
+        How many ended trace epochs a feature's fold may wait for (the change-following step).
+        """
+    @property
     def follow_changes(self) -> bool:
         """
-        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        Whether a step touches only the weight columns of the features that change.
         """
     @property
     def group_count(self) -> int:
@@ -1151,7 +1181,7 @@ class GTDBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1231,9 +1261,14 @@ class GTDBankFloat32:
         n, the number of features.
         """
     @property
+    def fold_epochs(self) -> int:
+        """
+        How many ended trace epochs a feature's fold may wait for (the change-following step).
+        """
+    @property
     def follow_changes(self) -> bool:
         """
-        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        Whether a step touches only the weight columns of the features that change.
         """
     @property
     def group_count(self) -> int:
@@ -1327,7 +1362,7 @@ class GTDBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1407,9 +1442,14 @@ class GTDBankFloat64:
         n, the number of features.
         """
     @property
+    def fold_epochs(self) -> int:
+        """
+        How many ended trace epochs a feature's fold may wait for (the change-following step).
+        """
+    @property
     def follow_changes(self) -> bool:
         """
-        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        Whether a step touches only the weight columns of the features that change.
         """
     @property
     def group_count(self) -> int:
@@ -1503,7 +1543,7 @@ class TDCBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1583,9 +1623,14 @@ class TDCBankFloat32:
         n, the number of features.
         """
     @property
+    def fold_epochs(self) -> int:
+        """
+        How many ended trace epochs a feature's fold may wait for (the change-following step).
+        """
+    @property
     def follow_changes(self) -> bool:
         """
-        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        Whether a step touches only the weight columns of the features that change.
         """
     @property
     def group_count(self) -> int:
@@ -1679,7 +1724,7 @@ class TDCBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000) -> None:
+    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1759,9 +1804,14 @@ class TDCBankFloat64:
         n, the number of features.
         """
     @property
+    def fold_epochs(self) -> int:
+        """
+        How many ended trace epochs a feature's fold may wait for (the change-following step).
+        """
+    @property
     def follow_changes(self) -> bool:
         """
-        Whether a step touches only the weight columns of the features that change (TD(lambda)).
+        Whether a step touches only the weight columns of the features that change.
         """
     @property
     def group_count(self) -> int:
@@ -1909,7 +1959,7 @@ class _Horde:
         """
         The distinct traces the questions need (TraceGroup list).
         """
-class _PipelineFloat32:
+class _PipelineTDFloat32:
     """
     The C++ part of nexting.Pipeline; use that class.
     """
@@ -1961,6 +2011,11 @@ class _PipelineFloat32:
         v_{t+1} of every GVF after the last step (a copy).
         """
     @property
+    def rhos(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        rho_t of every trace group at the last step (1 on-policy; a copy).
+        """
+    @property
     def scaled(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         The current observation as the coder scaled it to [0, 1], NaN past the coder's inputs (a copy).
@@ -1979,11 +2034,16 @@ class _PipelineFloat32:
         Steps learned since construction or reset.
         """
     @property
+    def td_errors(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        delta_t of every GVF at the last step (a copy).
+        """
+    @property
     def width(self) -> int:
         """
         The values of one observation row.
         """
-class _PipelineFloat64:
+class _PipelineTDFloat64:
     """
     The C++ part of nexting.Pipeline; use that class.
     """
@@ -2035,6 +2095,11 @@ class _PipelineFloat64:
         v_{t+1} of every GVF after the last step (a copy).
         """
     @property
+    def rhos(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        rho_t of every trace group at the last step (1 on-policy; a copy).
+        """
+    @property
     def scaled(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         The current observation as the coder scaled it to [0, 1], NaN past the coder's inputs (a copy).
@@ -2053,11 +2118,712 @@ class _PipelineFloat64:
         Steps learned since construction or reset.
         """
     @property
+    def td_errors(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        delta_t of every GVF at the last step (a copy).
+        """
+    @property
     def width(self) -> int:
         """
         The values of one observation row.
         """
-def _make_pipeline(coder: TileCoder, horde: _Horde, dtype: typing.Any, alpha: typing.SupportsFloat | typing.SupportsIndex, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex) -> typing.Any:
+class _PipelineReplacingTDFloat32:
+    """
+    The C++ part of nexting.Pipeline; use that class.
+    """
+    def _run(self, rows: numpy.typing.ArrayLike, record: numpy.typing.ArrayLike, td_errors: bool) -> typing.Any:
+        ...
+    def _start(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def _step(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Zero weights and traces and no current observation: start() comes next.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything the next step depends on, as bytes (for restore_state).
+        """
+    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        theta of one GVF, n values (a copy).
+        """
+    @property
+    def clamp_counts(self) -> numpy.typing.NDArray[numpy.uint64]:
+        """
+        How often each tiled input was outside its range and clamped (a copy).
+        """
+    @property
+    def cumulants(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        r_{t+1} of every GVF at the last step (a copy).
+        """
+    @property
+    def dimension(self) -> int:
+        """
+        n, the features of phi.
+        """
+    @property
+    def features(self) -> numpy.typing.NDArray[numpy.uint32]:
+        """
+        The active features of the current observation's phi (a copy).
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        v_{t+1} of every GVF after the last step (a copy).
+        """
+    @property
+    def rhos(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        rho_t of every trace group at the last step (1 on-policy; a copy).
+        """
+    @property
+    def scaled(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The current observation as the coder scaled it to [0, 1], NaN past the coder's inputs (a copy).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def started(self) -> bool:
+        ...
+    @property
+    def steps(self) -> int:
+        """
+        Steps learned since construction or reset.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        delta_t of every GVF at the last step (a copy).
+        """
+    @property
+    def width(self) -> int:
+        """
+        The values of one observation row.
+        """
+class _PipelineReplacingTDFloat64:
+    """
+    The C++ part of nexting.Pipeline; use that class.
+    """
+    def _run(self, rows: numpy.typing.ArrayLike, record: numpy.typing.ArrayLike, td_errors: bool) -> typing.Any:
+        ...
+    def _start(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def _step(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Zero weights and traces and no current observation: start() comes next.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything the next step depends on, as bytes (for restore_state).
+        """
+    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        theta of one GVF, n values (a copy).
+        """
+    @property
+    def clamp_counts(self) -> numpy.typing.NDArray[numpy.uint64]:
+        """
+        How often each tiled input was outside its range and clamped (a copy).
+        """
+    @property
+    def cumulants(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        r_{t+1} of every GVF at the last step (a copy).
+        """
+    @property
+    def dimension(self) -> int:
+        """
+        n, the features of phi.
+        """
+    @property
+    def features(self) -> numpy.typing.NDArray[numpy.uint32]:
+        """
+        The active features of the current observation's phi (a copy).
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        v_{t+1} of every GVF after the last step (a copy).
+        """
+    @property
+    def rhos(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        rho_t of every trace group at the last step (1 on-policy; a copy).
+        """
+    @property
+    def scaled(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The current observation as the coder scaled it to [0, 1], NaN past the coder's inputs (a copy).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def started(self) -> bool:
+        ...
+    @property
+    def steps(self) -> int:
+        """
+        Steps learned since construction or reset.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        delta_t of every GVF at the last step (a copy).
+        """
+    @property
+    def width(self) -> int:
+        """
+        The values of one observation row.
+        """
+class _PipelineTrueOnlineTDFloat32:
+    """
+    The C++ part of nexting.Pipeline; use that class.
+    """
+    def _run(self, rows: numpy.typing.ArrayLike, record: numpy.typing.ArrayLike, td_errors: bool) -> typing.Any:
+        ...
+    def _start(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def _step(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Zero weights and traces and no current observation: start() comes next.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything the next step depends on, as bytes (for restore_state).
+        """
+    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        theta of one GVF, n values (a copy).
+        """
+    @property
+    def clamp_counts(self) -> numpy.typing.NDArray[numpy.uint64]:
+        """
+        How often each tiled input was outside its range and clamped (a copy).
+        """
+    @property
+    def cumulants(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        r_{t+1} of every GVF at the last step (a copy).
+        """
+    @property
+    def dimension(self) -> int:
+        """
+        n, the features of phi.
+        """
+    @property
+    def features(self) -> numpy.typing.NDArray[numpy.uint32]:
+        """
+        The active features of the current observation's phi (a copy).
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        v_{t+1} of every GVF after the last step (a copy).
+        """
+    @property
+    def rhos(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        rho_t of every trace group at the last step (1 on-policy; a copy).
+        """
+    @property
+    def scaled(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The current observation as the coder scaled it to [0, 1], NaN past the coder's inputs (a copy).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def started(self) -> bool:
+        ...
+    @property
+    def steps(self) -> int:
+        """
+        Steps learned since construction or reset.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        delta_t of every GVF at the last step (a copy).
+        """
+    @property
+    def width(self) -> int:
+        """
+        The values of one observation row.
+        """
+class _PipelineTrueOnlineTDFloat64:
+    """
+    The C++ part of nexting.Pipeline; use that class.
+    """
+    def _run(self, rows: numpy.typing.ArrayLike, record: numpy.typing.ArrayLike, td_errors: bool) -> typing.Any:
+        ...
+    def _start(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def _step(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Zero weights and traces and no current observation: start() comes next.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything the next step depends on, as bytes (for restore_state).
+        """
+    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        theta of one GVF, n values (a copy).
+        """
+    @property
+    def clamp_counts(self) -> numpy.typing.NDArray[numpy.uint64]:
+        """
+        How often each tiled input was outside its range and clamped (a copy).
+        """
+    @property
+    def cumulants(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        r_{t+1} of every GVF at the last step (a copy).
+        """
+    @property
+    def dimension(self) -> int:
+        """
+        n, the features of phi.
+        """
+    @property
+    def features(self) -> numpy.typing.NDArray[numpy.uint32]:
+        """
+        The active features of the current observation's phi (a copy).
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        v_{t+1} of every GVF after the last step (a copy).
+        """
+    @property
+    def rhos(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        rho_t of every trace group at the last step (1 on-policy; a copy).
+        """
+    @property
+    def scaled(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The current observation as the coder scaled it to [0, 1], NaN past the coder's inputs (a copy).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def started(self) -> bool:
+        ...
+    @property
+    def steps(self) -> int:
+        """
+        Steps learned since construction or reset.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        delta_t of every GVF at the last step (a copy).
+        """
+    @property
+    def width(self) -> int:
+        """
+        The values of one observation row.
+        """
+class _PipelineGTDFloat32:
+    """
+    The C++ part of nexting.Pipeline; use that class.
+    """
+    def _run(self, rows: numpy.typing.ArrayLike, record: numpy.typing.ArrayLike, td_errors: bool) -> typing.Any:
+        ...
+    def _start(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def _step(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Zero weights and traces and no current observation: start() comes next.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything the next step depends on, as bytes (for restore_state).
+        """
+    def secondary_weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        w of one GVF, the second weight vector of GTD(lambda) and TDC, n values (a copy).
+        """
+    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        theta of one GVF, n values (a copy).
+        """
+    @property
+    def clamp_counts(self) -> numpy.typing.NDArray[numpy.uint64]:
+        """
+        How often each tiled input was outside its range and clamped (a copy).
+        """
+    @property
+    def cumulants(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        r_{t+1} of every GVF at the last step (a copy).
+        """
+    @property
+    def dimension(self) -> int:
+        """
+        n, the features of phi.
+        """
+    @property
+    def features(self) -> numpy.typing.NDArray[numpy.uint32]:
+        """
+        The active features of the current observation's phi (a copy).
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        v_{t+1} of every GVF after the last step (a copy).
+        """
+    @property
+    def rhos(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        rho_t of every trace group at the last step (1 on-policy; a copy).
+        """
+    @property
+    def scaled(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The current observation as the coder scaled it to [0, 1], NaN past the coder's inputs (a copy).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def started(self) -> bool:
+        ...
+    @property
+    def steps(self) -> int:
+        """
+        Steps learned since construction or reset.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        delta_t of every GVF at the last step (a copy).
+        """
+    @property
+    def width(self) -> int:
+        """
+        The values of one observation row.
+        """
+class _PipelineGTDFloat64:
+    """
+    The C++ part of nexting.Pipeline; use that class.
+    """
+    def _run(self, rows: numpy.typing.ArrayLike, record: numpy.typing.ArrayLike, td_errors: bool) -> typing.Any:
+        ...
+    def _start(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def _step(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Zero weights and traces and no current observation: start() comes next.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything the next step depends on, as bytes (for restore_state).
+        """
+    def secondary_weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        w of one GVF, the second weight vector of GTD(lambda) and TDC, n values (a copy).
+        """
+    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        theta of one GVF, n values (a copy).
+        """
+    @property
+    def clamp_counts(self) -> numpy.typing.NDArray[numpy.uint64]:
+        """
+        How often each tiled input was outside its range and clamped (a copy).
+        """
+    @property
+    def cumulants(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        r_{t+1} of every GVF at the last step (a copy).
+        """
+    @property
+    def dimension(self) -> int:
+        """
+        n, the features of phi.
+        """
+    @property
+    def features(self) -> numpy.typing.NDArray[numpy.uint32]:
+        """
+        The active features of the current observation's phi (a copy).
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        v_{t+1} of every GVF after the last step (a copy).
+        """
+    @property
+    def rhos(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        rho_t of every trace group at the last step (1 on-policy; a copy).
+        """
+    @property
+    def scaled(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The current observation as the coder scaled it to [0, 1], NaN past the coder's inputs (a copy).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def started(self) -> bool:
+        ...
+    @property
+    def steps(self) -> int:
+        """
+        Steps learned since construction or reset.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        delta_t of every GVF at the last step (a copy).
+        """
+    @property
+    def width(self) -> int:
+        """
+        The values of one observation row.
+        """
+class _PipelineTDCFloat32:
+    """
+    The C++ part of nexting.Pipeline; use that class.
+    """
+    def _run(self, rows: numpy.typing.ArrayLike, record: numpy.typing.ArrayLike, td_errors: bool) -> typing.Any:
+        ...
+    def _start(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def _step(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Zero weights and traces and no current observation: start() comes next.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything the next step depends on, as bytes (for restore_state).
+        """
+    def secondary_weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        w of one GVF, the second weight vector of GTD(lambda) and TDC, n values (a copy).
+        """
+    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        theta of one GVF, n values (a copy).
+        """
+    @property
+    def clamp_counts(self) -> numpy.typing.NDArray[numpy.uint64]:
+        """
+        How often each tiled input was outside its range and clamped (a copy).
+        """
+    @property
+    def cumulants(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        r_{t+1} of every GVF at the last step (a copy).
+        """
+    @property
+    def dimension(self) -> int:
+        """
+        n, the features of phi.
+        """
+    @property
+    def features(self) -> numpy.typing.NDArray[numpy.uint32]:
+        """
+        The active features of the current observation's phi (a copy).
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        v_{t+1} of every GVF after the last step (a copy).
+        """
+    @property
+    def rhos(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        rho_t of every trace group at the last step (1 on-policy; a copy).
+        """
+    @property
+    def scaled(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The current observation as the coder scaled it to [0, 1], NaN past the coder's inputs (a copy).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def started(self) -> bool:
+        ...
+    @property
+    def steps(self) -> int:
+        """
+        Steps learned since construction or reset.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        delta_t of every GVF at the last step (a copy).
+        """
+    @property
+    def width(self) -> int:
+        """
+        The values of one observation row.
+        """
+class _PipelineTDCFloat64:
+    """
+    The C++ part of nexting.Pipeline; use that class.
+    """
+    def _run(self, rows: numpy.typing.ArrayLike, record: numpy.typing.ArrayLike, td_errors: bool) -> typing.Any:
+        ...
+    def _start(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def _step(self, row: numpy.typing.ArrayLike) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Zero weights and traces and no current observation: start() comes next.
+        """
+    def restore_state(self, state: bytes) -> None:
+        """
+        Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
+        """
+    def save_state(self) -> bytes:
+        """
+        Everything the next step depends on, as bytes (for restore_state).
+        """
+    def secondary_weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        w of one GVF, the second weight vector of GTD(lambda) and TDC, n values (a copy).
+        """
+    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        theta of one GVF, n values (a copy).
+        """
+    @property
+    def clamp_counts(self) -> numpy.typing.NDArray[numpy.uint64]:
+        """
+        How often each tiled input was outside its range and clamped (a copy).
+        """
+    @property
+    def cumulants(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        r_{t+1} of every GVF at the last step (a copy).
+        """
+    @property
+    def dimension(self) -> int:
+        """
+        n, the features of phi.
+        """
+    @property
+    def features(self) -> numpy.typing.NDArray[numpy.uint32]:
+        """
+        The active features of the current observation's phi (a copy).
+        """
+    @property
+    def predictions(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        v_{t+1} of every GVF after the last step (a copy).
+        """
+    @property
+    def rhos(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        rho_t of every trace group at the last step (1 on-policy; a copy).
+        """
+    @property
+    def scaled(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The current observation as the coder scaled it to [0, 1], NaN past the coder's inputs (a copy).
+        """
+    @property
+    def size(self) -> int:
+        """
+        P, the number of GVFs.
+        """
+    @property
+    def started(self) -> bool:
+        ...
+    @property
+    def steps(self) -> int:
+        """
+        Steps learned since construction or reset.
+        """
+    @property
+    def td_errors(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        delta_t of every GVF at the last step (a copy).
+        """
+    @property
+    def width(self) -> int:
+        """
+        The values of one observation row.
+        """
+def _make_pipeline_gtd(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: int, fold_epochs: int) -> typing.Any:
+    ...
+def _make_pipeline_replacing_td(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: int, fold_epochs: int) -> typing.Any:
+    ...
+def _make_pipeline_td(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: int, fold_epochs: int) -> typing.Any:
+    ...
+def _make_pipeline_tdc(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: int, fold_epochs: int) -> typing.Any:
+    ...
+def _make_pipeline_true_online_td(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: int, fold_epochs: int) -> typing.Any:
     ...
 def joint(resolution: int, tilings: int, pairs: collections.abc.Sequence[typing.Annotated[collections.abc.Sequence[int], "FixedSize(2)"]]) -> TilingSpec:
     """

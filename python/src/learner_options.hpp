@@ -1,0 +1,45 @@
+#pragma once
+// A learner's parameters from the keyword arguments that nexting.LearnerBank and nexting.Pipeline share.
+#include <optional>
+#include <string>
+
+#include "common.hpp"
+
+namespace nexting::python {
+
+/// The keyword arguments every learner takes (beta only the gradient-TD ones).
+struct learner_options {
+  double alpha = 0.1;
+  std::optional<double> beta;
+  bool alpha_bound = false;
+  double renormalise_below = 0.0;
+  double trace_floor = 1e-20;
+  bool follow_changes = true;
+  count rebase_every{1000};
+  count fold_epochs{8};
+};
+
+/// Learner's parameters from the options; `who` and `learner_name` name the caller and the learner in errors.
+/// The learner itself checks the values' ranges when the bank is made.
+template <class Learner>
+Learner learner_parameters(const learner_options& o, const char* who, const std::string& learner_name) {
+  Learner params;
+  params.alpha = o.alpha;
+  params.alpha_bound = o.alpha_bound;
+  params.renormalise_below = o.renormalise_below;
+  params.trace_floor = o.trace_floor;
+  params.follow_changes = o.follow_changes;
+  params.rebase_every = o.rebase_every;
+  params.fold_epochs = o.fold_epochs;
+  if constexpr (Learner::two_weight_vectors) {
+    detail::require(o.beta.has_value(), who, ": learner '", learner_name,
+                    "' has a second weight vector: pass beta, its step size");
+    params.beta = *o.beta;
+  } else {
+    detail::require(!o.beta.has_value(), who, ": beta is the second step size of 'gtd' and 'tdc'; learner '",
+                    learner_name, "' has none");
+  }
+  return params;
+}
+
+}  // namespace nexting::python
