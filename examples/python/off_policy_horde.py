@@ -7,7 +7,8 @@ mu = 1/2 each). The question is off-policy: the discounted sum of its position's
 went clockwise* from now on (gamma = 0.9). GTD(lambda) and off-policy TD(lambda) learn it from the one
 stream (a Horde whose question names its target policy), each step weighted by rho = pi(a|s) / mu(a|s)
 (2 for clockwise, 0 otherwise), and are compared with the truth: the average return of roll-outs of the
-target policy from the same states. lambda is 0.5: the
+target policy from the same states. A Pipeline then learns the same GTD(lambda) in real time, one
+observation at a time, and ends where the batch did. lambda is 0.5: the
 trace multiplies by rho gamma lambda each step, and with E[rho^2] = 2 a lambda of 0.9 gives it unbounded
 variance, under which both learners diverge (the textbook equations do too).
 """
@@ -62,6 +63,17 @@ def main():
                 "off-policy TD(lambda)": horde.make_bank(alpha=alpha)}
     predictions = {name: horde.run(bank, x[:, None], phis, policies={"clockwise": pi}, behaviour=mu)[:, 0]
                    for name, bank in learners.items()}
+
+    # The same GTD(lambda) in real time: a Pipeline takes each observation as it comes, with pi and mu of
+    # the action just taken as numbers, and learns exactly what Horde.run learned from the whole batch.
+    live = nx.Pipeline(coder, horde, alpha=alpha, learner="gtd", beta=alpha / 10)
+    live.start(x[:1])
+    for t in range(args.steps):
+        live.step(x[t + 1:t + 2], policies={"clockwise": pi[t]}, behaviour=mu[t])
+    same = live.predictions[0] == predictions["GTD(lambda)"][-1]
+    print(f"a Pipeline stepped in real time ends where Horde.run's batch does: {same}")
+    if not same:
+        raise SystemExit("the real-time Pipeline and the batch disagree")
 
     # The truth at 300 sampled times of the last quarter; predictions[t] is v_{t+1}, the value at x[t + 1].
     times = np.sort(rng.choice(np.arange(3 * args.steps // 4, args.steps), 300, replace=False))
