@@ -250,19 +250,22 @@ struct bank_core {
     const auto range = overlap(g, lo, hi);  // not a structured binding: the lambda below captures it (C++17)
     const Eigen::Index first = range.first, count = range.second;
     if (count == 0) return;
-    const auto pending = g.windows[f.window].h.segment(first - static_cast<Eigen::Index>(g.begin), count);
-    const auto add = [&](auto column, Eigen::VectorXd& sums, Scalar coefficient) {
+    const Scalar* pending = g.windows[f.window].h.data() + (first - static_cast<Eigen::Index>(g.begin));
+    // One pass over the slice; where S follows, it loses the old weight and gains the new one.
+    const auto add = [&](Scalar* column, double* sum, Scalar coefficient) {
       if (f.parked && follow_sum) {
-        auto sum = sums.segment(first, count);
-        sum -= column.template cast<double>();
-        column += coefficient * pending;
-        sum += column.template cast<double>();
+        for (Eigen::Index i = 0; i < count; ++i) {
+          const Scalar x = column[i] + coefficient * pending[i];
+          sum[i] -= static_cast<double>(column[i]);
+          sum[i] += static_cast<double>(x);
+          column[i] = x;
+        }
       } else {
-        column += coefficient * pending;
+        for (Eigen::Index i = 0; i < count; ++i) column[i] += coefficient * pending[i];
       }
     };
-    add(theta.col(f.j).segment(first, count), active.sum, f.coefficient);
-    if (has_secondary()) add(secondary.col(f.j).segment(first, count), active.sum_w, f.secondary_coefficient);
+    add(theta.col(f.j).data() + first, active.sum.data() + first, f.coefficient);
+    if (has_secondary()) add(secondary.col(f.j).data() + first, active.sum_w.data() + first, f.secondary_coefficient);
   }
 
   /// Applies, in order, the folds of column_folds from `next` on that belong to feature j.
@@ -650,7 +653,12 @@ struct bank_core {
     apply_common_folds(lo, hi);
     if (active.stale.empty()) return;
     refresh_offset(lo, hi);
-    for (const column_visit& visit : active.stale) unpark_and_fold(visit, lo, hi);
+    for (const column_visit& visit : active.stale) {
+      if (fusable(visit, true))
+        pass_column<true, false>(visit, lo, hi, true, nullptr);
+      else
+        unpark_and_fold(visit, lo, hi);
+    }
   }
 
   /// sum_at_phi for the change-following step, after begin_following_step: φ_tᵀθ (or φ_tᵀw) into out over
@@ -685,6 +693,66 @@ struct bank_core {
       unpark(visit.j, lo, hi);
     else
       unpark_and_fold(visit, lo, hi);
+  }
+
+  /// What a column visit does to θ̃'s column (one weight vector only), fused into one read and one write
+  /// of the column: in this order, Leave: out of A (unpark); the visit's folds, if `with_folds`; `into`
+  /// += the column (if given); Join: into A (park). Each weight sees the same operations in the same
+  /// order as those calls one after another, so the result is the same to the bit; the column is read
+  /// once instead of once per call, which is most of a visit's cost.
+  template <bool Leave, bool Join>
+  void pass_column(const column_visit& visit, std::size_t lo, std::size_t hi, bool with_folds, Scalar* into) {
+    Scalar* column = theta.col(visit.j).data();
+    double* sum = active.sum.data();
+    const Scalar* c = offset_now.data();
+    std::uint32_t k = visit.fold_begin;  // the visit's folds, one per group at most, in group order
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      while (k < visit.fold_end && column_folds[k].group < g) ++k;
+      const auto [a, m] = overlap(groups[g], lo, hi);
+      if (m == 0) continue;
+      const fold* f = with_folds && k < visit.fold_end && column_folds[k].group == g ? &column_folds[k] : nullptr;
+      Scalar* out = into ? into + a : nullptr;
+      if (f) {
+        const Scalar* h = groups[g].windows[f->window].h.data() + (a - static_cast<Eigen::Index>(groups[g].begin));
+        pass_slice<Leave, true, Join>(column + a, sum + a, c + a, h, f->coefficient, out, m);
+      } else {
+        pass_slice<Leave, false, Join>(column + a, sum + a, c + a, nullptr, Scalar(0), out, m);
+      }
+    }
+  }
+  template <bool Leave, bool Fold, bool Join>
+  static void pass_slice(Scalar* column, double* sum, const Scalar* c, const Scalar* h, Scalar coefficient, Scalar* into,
+                         Eigen::Index m) {
+    if (into)
+      for (Eigen::Index i = 0; i < m; ++i) into[i] += pass_weight<Leave, Fold, Join>(column[i], sum[i], c[i], h, coefficient, i);
+    else
+      for (Eigen::Index i = 0; i < m; ++i) pass_weight<Leave, Fold, Join>(column[i], sum[i], c[i], h, coefficient, i);
+  }
+  /// One weight of pass_column; returns it as `into` adds it (before it joins A).
+  template <bool Leave, bool Fold, bool Join>
+  static Scalar pass_weight(Scalar& weight, double& sum, Scalar c, const Scalar* h, Scalar coefficient, Eigen::Index i) {
+    Scalar x = weight;
+    if constexpr (Leave) {
+      sum -= static_cast<double>(x);
+      x -= c;
+    }
+    if constexpr (Fold) x += coefficient * h[i];
+    const Scalar seen = x;
+    if constexpr (Join) {
+      x += c;
+      sum += static_cast<double>(x);
+    }
+    weight = x;
+    return seen;
+  }
+  /// Whether a visit's folds can be fused into pass_column: one weight vector, and no fold of a parked
+  /// column that is not leaving A first (S would have to follow it).
+  bool fusable(const column_visit& visit, bool leaves) const {
+    if (has_secondary()) return false;
+    if (leaves) return true;
+    for (std::uint32_t k = visit.fold_begin; k < visit.fold_end; ++k)
+      if (column_folds[k].parked) return false;
+    return true;
   }
 
   /// The folds that wait at parked columns, α Σ_{j∈A} pending_z(j) h per group and window (β for w), over

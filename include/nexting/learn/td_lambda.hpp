@@ -145,10 +145,9 @@ struct td_lambda {
     core.refresh_offset(lo, hi);
     // φ_tᵀθ̃: the parked features that leave are materialised, those that stay come from S and C.
     v.setZero();
-    for (const column_visit& visit : plan.parked_visits) {  // those that leave
-      core.unpark_leaving(visit, lo, hi, phi_folded);
-      v += core.column(visit.j, lo, hi);
-    }
+    Scalar* const sum = core.v.data();  // pass_column indexes by slot
+    for (const column_visit& visit : plan.parked_visits)  // those that leave
+      core.template pass_column<true, false>(visit, lo, hi, !phi_folded, sum);
     const auto waiting = core.parked_pending(lo, hi);
     v += core.parked_total(plan.staying, lo, hi) + waiting;
     // φ_t's other features take their keep directly, as in the full pass; those that stay are parked.
@@ -162,11 +161,17 @@ struct td_lambda {
     // φ_{t+1}ᵀθ̃: the parked features come from S and C, the features that enter are read (or parked).
     v_next.setZero();
     for (const column_visit& visit : plan.entering) {
-      core.fold_visit(visit, lo, hi);
-      if (visit.moves)
-        core.park(visit.j, lo, hi);
-      else
-        v_next += core.column(visit.j, lo, hi);
+      if (!core.fusable(visit, false)) {
+        core.fold_visit(visit, lo, hi);
+        if (visit.moves)
+          core.park(visit.j, lo, hi);
+        else
+          v_next += core.column(visit.j, lo, hi);
+      } else if (visit.moves) {
+        core.template pass_column<false, true>(visit, lo, hi, true, nullptr);
+      } else {
+        core.template pass_column<false, false>(visit, lo, hi, true, core.v_next.data());
+      }
     }
     v_next += core.parked_total(plan.next_members.size(), lo, hi) + waiting;
     for (const auto& f : core.background_folds) core.apply_fold(f, lo, hi);
