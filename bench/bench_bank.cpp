@@ -374,15 +374,27 @@ class change_bound {
   void step(const sparse_features& phi, const sparse_features& phi_next) {
     offset_ += sum_ * 1e-12;
     offset_now_ = offset_.template cast<Scalar>();
+    // One read and one write of each changed column (the bank's visits are fused the same way).
+    const Eigen::Index rows = p();
+    double* sum = sum_.data();
+    const Scalar* c = offset_now_.data();
     for (auto j : phi)
       if (!phi_next.contains(j)) {
-        sum_ -= theta_.col(j).template cast<double>();
-        theta_.col(j) -= offset_now_;
+        Scalar* column = theta_.col(j).data();
+        for (Eigen::Index i = 0; i < rows; ++i) {
+          const Scalar x = column[i];
+          sum[i] -= static_cast<double>(x);
+          column[i] = x - c[i];
+        }
       }
     for (auto j : phi_next)
       if (!phi.contains(j)) {
-        theta_.col(j) += offset_now_;
-        sum_ += theta_.col(j).template cast<double>();
+        Scalar* column = theta_.col(j).data();
+        for (Eigen::Index i = 0; i < rows; ++i) {
+          const Scalar x = column[i] + c[i];
+          column[i] = x;
+          sum[i] += static_cast<double>(x);
+        }
       }
     sums_ = (sum_ - 457.0 * offset_).template cast<Scalar>();
     benchmark::DoNotOptimize(sums_.data());

@@ -654,10 +654,8 @@ struct bank_core {
     if (active.stale.empty()) return;
     refresh_offset(lo, hi);
     for (const column_visit& visit : active.stale) {
-      if (fusable(visit, true))
-        pass_column<true, false>(visit, lo, hi, true, nullptr);
-      else
-        unpark_and_fold(visit, lo, hi);
+      pass_column<true, 0, 0, false>(visit, lo, hi, false, true, nullptr, nullptr);
+      if (has_secondary()) pass_column<true, 0, 0, false>(visit, lo, hi, true, true, nullptr, nullptr);
     }
   }
 
@@ -682,73 +680,79 @@ struct bank_core {
   void fold_visit(const column_visit& visit, std::size_t lo, std::size_t hi) {
     for (std::uint32_t k = visit.fold_begin; k < visit.fold_end; ++k) apply_fold(column_folds[k], lo, hi);
   }
-  /// A parked column out of A, then its folds: θ̃ the same as folding first, without S following the folds.
-  void unpark_and_fold(const column_visit& visit, std::size_t lo, std::size_t hi) {
-    unpark(visit.j, lo, hi);
-    for (std::uint32_t k = visit.fold_begin; k < visit.fold_end; ++k) apply_fold(column_folds[k], lo, hi, false);
-  }
-  /// A parked feature that leaves: out of A with its folds, unless sum_at_phi_following already did them.
-  void unpark_leaving(const column_visit& visit, std::size_t lo, std::size_t hi, bool phi_folded) {
-    if (phi_folded)
-      unpark(visit.j, lo, hi);
-    else
-      unpark_and_fold(visit, lo, hi);
-  }
-
-  /// What a column visit does to θ̃'s column (one weight vector only), fused into one read and one write
-  /// of the column: in this order, Leave: out of A (unpark); the visit's folds, if `with_folds`; `into`
-  /// += the column (if given); Join: into A (park). Each weight sees the same operations in the same
-  /// order as those calls one after another, so the result is the same to the bit; the column is read
-  /// once instead of once per call, which is most of a visit's cost.
-  template <bool Leave, bool Join>
-  void pass_column(const column_visit& visit, std::size_t lo, std::size_t hi, bool with_folds, Scalar* into) {
-    Scalar* column = theta.col(visit.j).data();
-    double* sum = active.sum.data();
-    const Scalar* c = offset_now.data();
+  /// What a column visit does to a column of θ̃ (or, `second`, of w̃), fused into one read and one write
+  /// of it: in this order, Leave: out of A (unpark); the visit's folds, if `with_folds`; Before = ±1: ±=
+  /// the P-vector `before`; `into` += the column (if given); After = ±1: ±= `after`; Join: into A (park).
+  /// Each weight sees the same operations in the same order as those calls one after another, so the
+  /// result is the same to the bit; the column is read once instead of once per call, which is most of
+  /// a visit's cost.
+  template <bool Leave, int Before, int After, bool Join>
+  void pass_column(const column_visit& visit, std::size_t lo, std::size_t hi, bool second, bool with_folds,
+                   const Scalar* before, Scalar* into, const Scalar* after = nullptr) {
+    Scalar* column = (second ? secondary : theta).col(visit.j).data();
+    double* sum = (second ? active.sum_w : active.sum).data();
+    const Scalar* c = (second ? offset_now_w : offset_now).data();
     std::uint32_t k = visit.fold_begin;  // the visit's folds, one per group at most, in group order
     for (std::size_t g = 0; g < groups.size(); ++g) {
       while (k < visit.fold_end && column_folds[k].group < g) ++k;
       const auto [a, m] = overlap(groups[g], lo, hi);
       if (m == 0) continue;
       const fold* f = with_folds && k < visit.fold_end && column_folds[k].group == g ? &column_folds[k] : nullptr;
-      Scalar* out = into ? into + a : nullptr;
+      const slice_pass<Before, After> pass{column + a, sum + a, c + a, nullptr, Scalar(0), before ? before + a : nullptr,
+                                           into ? into + a : nullptr, after ? after + a : nullptr};
       if (f) {
         const Scalar* h = groups[g].windows[f->window].h.data() + (a - static_cast<Eigen::Index>(groups[g].begin));
-        pass_slice<Leave, true, Join>(column + a, sum + a, c + a, h, f->coefficient, out, m);
+        auto folded = pass;
+        folded.h = h;
+        folded.coefficient = second ? f->secondary_coefficient : f->coefficient;
+        folded.template run<Leave, true, Join>(m);
       } else {
-        pass_slice<Leave, false, Join>(column + a, sum + a, c + a, nullptr, Scalar(0), out, m);
+        pass.template run<Leave, false, Join>(m);
       }
     }
   }
-  template <bool Leave, bool Fold, bool Join>
-  static void pass_slice(Scalar* column, double* sum, const Scalar* c, const Scalar* h, Scalar coefficient, Scalar* into,
-                         Eigen::Index m) {
-    if (into)
-      for (Eigen::Index i = 0; i < m; ++i) into[i] += pass_weight<Leave, Fold, Join>(column[i], sum[i], c[i], h, coefficient, i);
-    else
-      for (Eigen::Index i = 0; i < m; ++i) pass_weight<Leave, Fold, Join>(column[i], sum[i], c[i], h, coefficient, i);
-  }
-  /// One weight of pass_column; returns it as `into` adds it (before it joins A).
-  template <bool Leave, bool Fold, bool Join>
-  static Scalar pass_weight(Scalar& weight, double& sum, Scalar c, const Scalar* h, Scalar coefficient, Eigen::Index i) {
-    Scalar x = weight;
-    if constexpr (Leave) {
-      sum -= static_cast<double>(x);
-      x -= c;
+  /// pass_column over one group's slots: the pointers start at the slice.
+  template <int Before, int After>
+  struct slice_pass {
+    Scalar* column;
+    double* sum;
+    const Scalar *c, *h;
+    Scalar coefficient;
+    const Scalar* before;
+    Scalar* into;
+    const Scalar* after;
+    template <bool Leave, bool Fold, bool Join>
+    void run(Eigen::Index m) const {
+      if (into)
+        for (Eigen::Index i = 0; i < m; ++i) into[i] += weight<Leave, Fold, Join>(i);
+      else
+        for (Eigen::Index i = 0; i < m; ++i) weight<Leave, Fold, Join>(i);
     }
-    if constexpr (Fold) x += coefficient * h[i];
-    const Scalar seen = x;
-    if constexpr (Join) {
-      x += c;
-      sum += static_cast<double>(x);
+    /// Weight i; returns it as `into` adds it.
+    template <bool Leave, bool Fold, bool Join>
+    Scalar weight(Eigen::Index i) const {
+      Scalar x = column[i];
+      if constexpr (Leave) {
+        sum[i] -= static_cast<double>(x);
+        x -= c[i];
+      }
+      if constexpr (Fold) x += coefficient * h[i];
+      if constexpr (Before > 0) x += before[i];
+      if constexpr (Before < 0) x -= before[i];
+      const Scalar seen = x;
+      if constexpr (After > 0) x += after[i];
+      if constexpr (After < 0) x -= after[i];
+      if constexpr (Join) {
+        x += c[i];
+        sum[i] += static_cast<double>(x);
+      }
+      column[i] = x;
+      return seen;
     }
-    weight = x;
-    return seen;
-  }
-  /// Whether a visit's folds can be fused into pass_column: one weight vector, and no fold of a parked
-  /// column that is not leaving A first (S would have to follow it).
+  };
+  /// Whether a visit's folds can be fused into pass_column: no fold of a parked column that is not
+  /// leaving A first (S would have to follow it).
   bool fusable(const column_visit& visit, bool leaves) const {
-    if (has_secondary()) return false;
     if (leaves) return true;
     for (std::uint32_t k = visit.fold_begin; k < visit.fold_end; ++k)
       if (column_folds[k].parked) return false;

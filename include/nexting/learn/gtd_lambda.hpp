@@ -198,11 +198,10 @@ struct gtd_lambda : td_lambda {
     core.refresh_offset(lo, hi);
     const bool phi_folded = !s.continues;
     v.setZero();
-    for (const column_visit& visit : plan.parked_visits) {  // those that leave
-      core.unpark_leaving(visit, lo, hi, phi_folded);
-      auto column = core.column(visit.j, lo, hi);
-      column += correction;
-      v += column;
+    for (const column_visit& visit : plan.parked_visits) {  // those that leave, and get the correction back
+      core.template pass_column<true, 1, 0, false>(visit, lo, hi, false, !phi_folded, s.correction_theta.data(),
+                                                   core.v.data());
+      core.template pass_column<true, 0, 0, false>(visit, lo, hi, true, !phi_folded, nullptr, nullptr);
     }
     const auto waiting = core.parked_pending(lo, hi);
     v += core.parked_total(plan.staying, lo, hi) + static_cast<Scalar>(plan.staying) * correction + waiting;
@@ -220,14 +219,24 @@ struct gtd_lambda : td_lambda {
     v_next.setZero();
     u_next.setZero();
     for (const column_visit& visit : plan.entering) {
-      core.fold_visit(visit, lo, hi);
-      auto column = core.column(visit.j, lo, hi);
-      if (!visit.moves) {
-        v_next += column;
-        u_next += core.column_w(visit.j, lo, hi);
+      if (!core.fusable(visit, false)) {
+        core.fold_visit(visit, lo, hi);
+        auto column = core.column(visit.j, lo, hi);
+        if (!visit.moves) {
+          v_next += column;
+          u_next += core.column_w(visit.j, lo, hi);
+        }
+        column -= correction;
+        if (visit.moves) core.park(visit.j, lo, hi);
+      } else if (visit.moves) {
+        core.template pass_column<false, 0, -1, true>(visit, lo, hi, false, true, nullptr, nullptr,
+                                                      s.correction_theta.data());
+        core.template pass_column<false, 0, 0, true>(visit, lo, hi, true, true, nullptr, nullptr);
+      } else {
+        core.template pass_column<false, 0, -1, false>(visit, lo, hi, false, true, nullptr, core.v_next.data(),
+                                                       s.correction_theta.data());
+        core.template pass_column<false, 0, 0, false>(visit, lo, hi, true, true, nullptr, s.u_next.data());
       }
-      column -= correction;
-      if (visit.moves) core.park(visit.j, lo, hi);
     }
     const std::size_t parked_next = plan.next_members.size();
     v_next += core.parked_total(parked_next, lo, hi) + static_cast<Scalar>(parked_next) * correction + waiting;

@@ -147,7 +147,7 @@ struct td_lambda {
     v.setZero();
     Scalar* const sum = core.v.data();  // pass_column indexes by slot
     for (const column_visit& visit : plan.parked_visits)  // those that leave
-      core.template pass_column<true, false>(visit, lo, hi, !phi_folded, sum);
+      core.template pass_column<true, 0, 0, false>(visit, lo, hi, false, !phi_folded, nullptr, sum);
     const auto waiting = core.parked_pending(lo, hi);
     v += core.parked_total(plan.staying, lo, hi) + waiting;
     // φ_t's other features take their keep directly, as in the full pass; those that stay are parked.
@@ -168,9 +168,9 @@ struct td_lambda {
         else
           v_next += core.column(visit.j, lo, hi);
       } else if (visit.moves) {
-        core.template pass_column<false, true>(visit, lo, hi, true, nullptr);
+        core.template pass_column<false, 0, 0, true>(visit, lo, hi, false, true, nullptr, nullptr);
       } else {
-        core.template pass_column<false, false>(visit, lo, hi, true, core.v_next.data());
+        core.template pass_column<false, 0, 0, false>(visit, lo, hi, false, true, nullptr, core.v_next.data());
       }
     }
     v_next += core.parked_total(plan.next_members.size(), lo, hi) + waiting;
