@@ -118,10 +118,10 @@ sanitize-thread:
 	  TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp halt_on_error=1" $(TSAN_DIR)/tests/nexting_thread_tests "[threads]"
 
 # Bounded libFuzzer runs of tests/fuzz (the .crtrlog reader, the checkpoint loader, the tile coder's input
-# mapping), FUZZ_SECONDS each, from the committed seed corpora; new inputs go to $(FUZZ_DIR)/corpus.
+# mapping, the Disco drop decoder), FUZZ_SECONDS each, from the committed seed corpora; new inputs go to $(FUZZ_DIR)/corpus.
 FUZZ_DIR ?= build-fuzz
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS = crtrlog checkpoint tile_coder
+FUZZ_TARGETS = crtrlog checkpoint tile_coder disco
 fuzz:
 	@bash scripts/bootstrap.sh clang libclang-rt-14-dev
 	CXX=clang++ cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_FUZZ=ON -DNEXTING_OPENMP=OFF \

@@ -33,6 +33,10 @@ struct options {
   std::string resume;         // a run folder to continue from its checkpoint
   std::string ranges_from;    // a .crtrlog log to measure the tile coder's input ranges from
   bool off_policy = false;    // also learn the off-policy Horde and check it against Monte Carlo truth
+  std::string connect;        // HOST:PORT of a live robot (or pen_server); empty: not live
+  std::string connect_host;
+  int connect_port = 0;
+  bool robot_clock_drop = false;  // --robot-clock drop: bin the drops on their own Time slot
   // The tile coder's input ranges: empty for the sensor limits, else measured (main) or from the checkpoint.
   std::vector<nexting::input_range> ranges;
   std::vector<bool> measured_range;  // per sensor, when ranges is set: measured, or the sensor's limits kept
@@ -91,6 +95,15 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
                "also learn an off-policy Horde (84 questions under 3 target policies, by GTD(lambda), TDC and off-policy "
                "TD(lambda)) and check it against the simulator's Monte Carlo truth (simulator only; a whole run, without "
                "--resume or --checkpoint-every)");
+  app.add_option("--connect", o.connect,
+                 "learn live from a Critterbot, or pen_server, at HOST:PORT over the robot's Disco protocol (its 100 Hz "
+                 "drops resampled to 10 Hz); not with --log, --resume, --checkpoint-every or --off-policy");
+  std::string robot_clock = "arrival";
+  app.add_option("--robot-clock", robot_clock,
+                 "with --connect, bin the drops into 100 ms steps by their arrival (arrival, as RLPark does) or by "
+                 "their own Time slot (drop: pen_server's simulated time, the same steps whatever the timing)")
+      ->check(CLI::IsMember({"arrival", "drop"}))
+      ->capture_default_str();
   app.add_option("--resume", o.resume,
                  "continue the run folder RUN from its checkpoint, with its seed, source and precision, up to --steps "
                  "in all (default: the run's own); not evaluated");
@@ -108,6 +121,28 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
                          "Run with --help for the options.\n");
     return 2;
   }
+  if (!o.connect.empty()) {
+    const auto colon = o.connect.rfind(':');
+    int port = 0;
+    const bool parsed = colon != std::string::npos && colon > 0 &&
+                        std::sscanf(o.connect.c_str() + colon + 1, "%d", &port) == 1 &&
+                        std::to_string(port) == o.connect.substr(colon + 1) && port >= 1 && port <= 65535;
+    const char* clash = !o.log.empty() ? "--log" : !o.resume.empty() ? "--resume"
+                        : o.checkpoint_every > 0 ? "--checkpoint-every" : o.off_policy ? "--off-policy" : nullptr;
+    if (!parsed || clash) {
+      if (!parsed)
+        std::fprintf(stderr, "critterbot_nexting: --connect needs HOST:PORT with a port in [1, 65535], e.g. "
+                             "127.0.0.1:2330; got '%s'\n", o.connect.c_str());
+      else
+        std::fprintf(stderr, "critterbot_nexting: --connect learns live from a robot, which cannot go back or be "
+                             "replayed: it does not go with %s\n", clash);
+      std::fprintf(stderr, "Run with --help for the options.\n");
+      return 2;
+    }
+    o.connect_host = o.connect.substr(0, colon);
+    o.connect_port = port;
+  }
+  o.robot_clock_drop = robot_clock == "drop";
   o.steps_given = steps->count() > 0;
   o.hold_missing = missing == "hold";
   o.hold_long_gaps = long_gaps == "hold";

@@ -78,9 +78,15 @@ inline constexpr std::size_t off_policy_samples = 400;
 template <class Scalar>
 std::unique_ptr<job<Scalar>> make_job(const options& opt, bool resume, run_identity identity) {
   std::unique_ptr<source> input;
-  if (opt.log.empty())
+  if (!opt.connect.empty()) {
+    cb::link_options link;
+    link.host = opt.connect_host;
+    link.port = opt.connect_port;
+    link.stop_requested = [] { return stop_signal != 0; };
+    input = std::make_unique<live_source>(link, opt.robot_clock_drop ? robot_clock::drop : robot_clock::arrival);
+  } else if (opt.log.empty()) {
     input = std::make_unique<simulator_source>(opt.seed);
-  else
+  } else
     input = std::make_unique<log_source>(opt.log, opt.skip_malformed, opt.hold_long_gaps);
   if (!resume) identity = new_run_identity(opt);  // after the log is read: its errors name it first
   long steps = opt.steps;
@@ -204,7 +210,8 @@ std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::che
       std::printf("  (no evaluation: it needs the whole run in one process; a resumed run is not evaluated)\n");
     return j;
   }
-  j->input->next(j->raw, j->action);
+  nexting::require(j->input->next(j->raw, j->action), j->input->describe(),
+                   ": no first observation (the robot was not reached, or the run was stopped)", j->input->report());
   j->missing.apply(j->raw, 0);
   j->pipeline.start(j->raw);
   see(*j);
@@ -366,7 +373,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   summary.held = j->missing.held_counts();
   summary.light = j->light.evaluate();
   if (stopped_by != 0) summary.interrupted_by = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
-  std::string text = format_summary(summary, j->folder);
+  std::string text = format_summary(summary, j->folder) + j->input->report();
   std::string off_policy_section;
   if (j->off_policy && stopped_by == 0) {  // before the evaluation, whose figures script draws it too
     if (j->opt.progress) std::fprintf(stderr, "the off-policy Horde against its Monte Carlo truth...\n");

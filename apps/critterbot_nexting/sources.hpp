@@ -7,9 +7,15 @@
 #include <cstdio>
 #include <nexting/critterbot/adapter.hpp>
 #include <nexting/critterbot/crtrlog.hpp>
+#include <nexting/critterbot/live_resampler.hpp>
 #include <nexting/critterbot/pen_simulator.hpp>
+#include <nexting/critterbot/robot_link.hpp>
 #include <nexting/core/check.hpp>
 #include <nexting/gvf/policy.hpp>
+#include <chrono>
+#include <deque>
+#include <optional>
+#include <vector>
 #include <sstream>
 #include <string>
 
@@ -26,6 +32,8 @@ class source {
   /// How many more observations there are (after the first), or -1 for no limit.
   virtual long remaining() const = 0;
   virtual std::string describe() const = 0;
+  /// What the source met during the run, for the summary (empty: nothing to say).
+  virtual std::string report() const { return ""; }
   /// Where the source is, for a checkpoint, and going back there.
   virtual std::string save_state() const = 0;
   virtual void restore_state(const std::string& state) = 0;
@@ -118,6 +126,76 @@ class log_source : public source {
   cb::resampled_log resampled_;
   Eigen::Index next_ = 0, skipped_ = 0;
   std::size_t skipped_lines_ = 0;
+};
+
+/// Which clock bins a live robot's drops into 10 Hz samples.
+enum class robot_clock {
+  arrival,  ///< this computer's clock when each drop arrives (what RLPark does)
+  drop,     ///< the drop's own Time slot (pen_server's simulated time: the same samples whatever the timing)
+};
+
+/// A live robot, or pen_server, over the Disco protocol (robot_link): its 100 Hz state drops resampled to
+/// 10 Hz by the log reader's rule (live_resampler). The last action is the motors' command of the drop,
+/// as in a log. A new connection, or a gap of over 1 s, starts a new 100 ms grid: the step in progress is
+/// dropped and learning goes on from the next one. It ends when the robot stays out of reach for the
+/// link's give_up_after, or a signal asks the run to stop. A live robot cannot go back, so it is not
+/// checkpointed.
+class live_source : public source {
+ public:
+  live_source(cb::link_options options, robot_clock clock) : link_(std::move(options)), clock_(clock) {}
+
+  bool next(Eigen::VectorXd& raw, Eigen::Vector3d& action) override {
+    cb::disco::critter_state state;
+    cb::robot_link::clock::time_point at;
+    while (ready_.empty()) {
+      if (!link_.next_state(state, at)) return false;
+      if (link_.reconnected()) resampler_.restart();
+      if (!origin_) origin_ = at;
+      const double ms = clock_ == robot_clock::drop
+                            ? 1000.0 * state.time_seconds + state.time_microseconds / 1000.0
+                            : std::chrono::duration<double, std::milli>(at - *origin_).count();
+      std::array<double, 3> command{};
+      for (std::size_t m = 0; m < 3; ++m) command[m] = state.motors[m].command;
+      resampler_.add(ms, cb::disco::to_sensors(state, command), ready_buffer_);
+      for (auto& x : ready_buffer_) ready_.push_back(std::move(x));
+      ready_buffer_.clear();
+    }
+    raw = ready_.front();
+    ready_.pop_front();
+    action = raw.segment<3>(cb::index::last_action);
+    return true;
+  }
+  long remaining() const override { return -1; }
+  std::string describe() const override {
+    return "live robot at " + link_.options().host + ":" + std::to_string(link_.options().port) + " (Disco protocol, " +
+           (clock_ == robot_clock::drop ? "binned on the drops' clock" : "binned on their arrival") + ")";
+  }
+  std::string report() const override {
+    const cb::link_counters& c = link_.counters();
+    std::ostringstream s;
+    s << "  Live link: " << c.states << " state drops, " << c.connections << " connection(s), " << c.failed_connects
+      << " failed connection attempts, " << c.closed_by_robot << " closed by the robot, " << c.timeouts
+      << " timed out, " << c.framing_errors << " lost their framing; " << c.bad_size_drops
+      << " drops of the wrong size and " << c.other_drops << " of another name skipped; "
+      << static_cast<long long>(c.seconds_without_data * 1000) << " ms without data; " << resampler_.empty_bins()
+      << " empty 100 ms bins held, " << resampler_.restarts() << " new grids";
+    if (!c.last_fault.empty()) s << "; last fault: " << c.last_fault;
+    s << "\n";
+    return s.str();
+  }
+  std::string save_state() const override {
+    throw nexting::invalid_input("a live robot cannot be checkpointed: it cannot go back to where the checkpoint was");
+  }
+  void restore_state(const std::string&) override { save_state(); }
+  const cb::link_counters& counters() const { return link_.counters(); }
+
+ private:
+  cb::robot_link link_;
+  robot_clock clock_;
+  cb::live_resampler resampler_;
+  std::vector<Eigen::VectorXd> ready_buffer_;
+  std::deque<Eigen::VectorXd> ready_;
+  std::optional<cb::robot_link::clock::time_point> origin_;
 };
 
 /// The tile coder's input ranges measured from a .crtrlog log (--ranges-from), over its samples at 10 Hz;

@@ -1,6 +1,6 @@
 # libFuzzer targets (make fuzz): built with clang and -fsanitize=fuzzer,address,undefined, so that a
 # crash, a sanitizer report or a broken invariant (std::abort) is a finding.
-foreach(target crtrlog checkpoint tile_coder)
+foreach(target crtrlog checkpoint tile_coder disco)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE nexting::critterbot)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -g)

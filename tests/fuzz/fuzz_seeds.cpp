@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "fuzz_bank.hpp"
+#include "nexting/critterbot/disco.hpp"
 
 namespace {
 
@@ -52,6 +53,21 @@ int main(int argc, char** argv) {
   write(corpus / "crtrlog" / "real-skipping", "\x01" + real);
   std::ifstream small(logs / "unittesting01.crtrlog", std::ios::binary);
   write(corpus / "crtrlog" / "unittesting01", "\x00" + std::string(std::istreambuf_iterator<char>(small), {}));
+
+  // Disco streams (the first byte picks the piece size): state and control drops, another drop, a
+  // truncated one, a short state and a garbled header.
+  namespace disco = nexting::critterbot::disco;
+  disco::critter_state state;
+  for (std::size_t k = 0; k < 10; ++k) state.ir_distance[k] = static_cast<std::int32_t>(20 * k);
+  state.monitor_state = 1;
+  disco::critter_control control;
+  control.command = {10, -10, 0};
+  const std::string drops = disco::encode_state(state) + disco::encode_control(control) +
+                            disco::encode_frame("FftAudioDrop", std::string(72, '\x01')) + disco::encode_state(state);
+  write(corpus / "disco" / "drops", "\x07" + drops);
+  write(corpus / "disco" / "truncated", "\x3f" + drops.substr(0, drops.size() - 5));
+  write(corpus / "disco" / "short-state", "\x00" + disco::encode_frame(disco::state_drop_name, std::string(368, '\0')));
+  write(corpus / "disco" / "garbled", "\x01" + disco::encode_state(state).substr(3) + disco::encode_state(state));
 
   // Tile coder inputs: ordinary, clamped, huge, NaN and infinite values.
   const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();

@@ -150,6 +150,22 @@ class pen_simulator {
     return advance();
   }
 
+  /// Advances 100 ms with wheel commands from outside (a client of pen_server that drives): each a whole
+  /// number in [-25, 25], as the robot takes them; else invalid_input naming it, and nothing changes.
+  /// action_kind() is then the table's action with these commands, or stop if none has them.
+  const Eigen::VectorXd& step(const std::array<double, 3>& wheels) {
+    for (std::size_t i = 0; i < 3; ++i)
+      nexting::detail::require(std::isfinite(wheels[i]) && std::abs(wheels[i]) <= 25 && std::nearbyint(wheels[i]) == wheels[i],
+                               "pen_simulator: wheel command ", i, " is ", wheels[i],
+                               "; it must be a whole number in [-25, 25]");
+    command_ = {wheels[0] + 0.0, wheels[1] + 0.0, wheels[2] + 0.0};  // + 0.0: no -0
+    action_kind_ = pen_action::stop;
+    for (std::size_t a = 0; a < action_count; ++a)
+      if (action_table_[a] == command_) action_kind_ = static_cast<pen_action>(a);
+    action_random_ = false;
+    return advance();
+  }
+
   /// Advances 100 ms taking `forced` instead of the policy's choice: a target policy's roll-out.
   const Eigen::VectorXd& step(pen_action forced) {
     command_ = action_table_[static_cast<std::size_t>(forced)];
