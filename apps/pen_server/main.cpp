@@ -6,7 +6,7 @@
 // during that step, or, without one, its own wall-following policy, as the robot's on-board behaviour
 // would. The drops carry the simulated time in their Time slot. With --wait-for-client the simulation
 // begins when the first client connects, so that the client sees the stream of the in-process simulator
-// with the same seed, from its first observation on.
+// with the same seed, from its first observation on; --speed runs it faster than the robot, for tests.
 //
 // A client that sends bytes that cannot be a Disco frame, or stops reading for a second, is disconnected
 // and counted; the robot goes on. SIGINT or SIGTERM stops the server with a summary.
@@ -88,6 +88,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   long steps = 0;
   bool wait_for_client = false, quiet = false;
+  double speed = 1.0;
   app.add_option("--host", host, "the IPv4 address to listen on")->capture_default_str();
   app.add_option("--port", port, "the TCP port (0: any free one, printed)")->check(CLI::Range(0, 65535))->capture_default_str();
   app.add_option("--seed", seed, "the simulator's seed")->check(CLI::Range(1, 1000000000))->capture_default_str();
@@ -96,6 +97,11 @@ int main(int argc, char** argv) {
   app.add_flag("--wait-for-client", wait_for_client,
                "start the simulation when the first client connects, at time 0 (a client then sees the in-process "
                "simulator's stream)");
+  app.add_option("--speed", speed,
+                 "run this many times faster than the robot (for tests): a drop every 10 ms / SPEED, its Time slot "
+                 "still 10 ms after the last")
+      ->check(CLI::Range(0.1, 1000.0))
+      ->capture_default_str();
   app.add_flag("--quiet", quiet, "no message per client");
   CLI11_PARSE(app, argc, argv);
 
@@ -125,7 +131,7 @@ int main(int argc, char** argv) {
   bool started = !wait_for_client;
   long tick = 0;
   auto next_tick = clock_type::now();
-  const auto period = std::chrono::milliseconds(10);
+  const auto period = std::chrono::duration_cast<clock_type::duration>(std::chrono::duration<double, std::milli>(10.0 / speed));
   while (stop_signal == 0 && !(steps > 0 && tick > 10 * steps)) {
     for (tcp::socket_handle c = tcp::accept_now(listener); c.open(); c = tcp::accept_now(listener)) {
       clients.push_back({std::move(c), {}});
@@ -167,7 +173,8 @@ int main(int argc, char** argv) {
     // Until the next tick: the clients' commands, and new clients.
     std::vector<pollfd> fds{{listener.fd(), POLLIN, 0}};
     for (const client& c : clients) fds.push_back({c.socket.fd(), POLLIN, 0});
-    const auto wait = started ? std::chrono::duration_cast<std::chrono::milliseconds>(next_tick - clock_type::now())
+    const auto wait = started ? std::chrono::duration_cast<std::chrono::milliseconds>(next_tick - clock_type::now() +
+                                                                                     std::chrono::microseconds(999))
                               : std::chrono::milliseconds(100);
     if (::poll(fds.data(), fds.size(), static_cast<int>(std::max<long long>(0, wait.count()))) <= 0) continue;
     for (std::size_t k = clients.size(); k-- > 0;)
