@@ -37,6 +37,7 @@ struct options {
   std::string connect_host;
   int connect_port = 0;
   bool robot_clock_drop = false;  // --robot-clock drop: bin the drops on their own Time slot
+  double give_up_after = 30.0;    // seconds without a state drop before a live run ends
   // The tile coder's input ranges: empty for the sensor limits, else measured (main) or from the checkpoint.
   std::vector<nexting::input_range> ranges;
   std::vector<bool> measured_range;  // per sensor, when ranges is set: measured, or the sensor's limits kept
@@ -103,6 +104,11 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
                  "with --connect, bin the drops into 100 ms steps by their arrival (arrival, as RLPark does) or by "
                  "their own Time slot (drop: pen_server's simulated time, the same steps whatever the timing)")
       ->check(CLI::IsMember({"arrival", "drop"}))
+      ->capture_default_str();
+  app.add_option("--give-up-after", o.give_up_after,
+                 "with --connect, end the run after this many seconds without a state drop (the link reconnects "
+                 "with back-off until then)")
+      ->check(CLI::Range(0.1, 86400.0))
       ->capture_default_str();
   app.add_option("--resume", o.resume,
                  "continue the run folder RUN from its checkpoint, with its seed, source and precision, up to --steps "

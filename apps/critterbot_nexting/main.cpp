@@ -83,6 +83,7 @@ std::unique_ptr<job<Scalar>> make_job(const options& opt, bool resume, run_ident
     link.host = opt.connect_host;
     link.port = opt.connect_port;
     link.stop_requested = [] { return stop_signal != 0; };
+    link.give_up_after = std::chrono::milliseconds(static_cast<long long>(opt.give_up_after * 1000));
     input = std::make_unique<live_source>(link, opt.robot_clock_drop ? robot_clock::drop : robot_clock::arrival);
   } else if (opt.log.empty()) {
     input = std::make_unique<simulator_source>(opt.seed);
@@ -210,8 +211,9 @@ std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::che
       std::printf("  (no evaluation: it needs the whole run in one process; a resumed run is not evaluated)\n");
     return j;
   }
-  nexting::require(j->input->next(j->raw, j->action), j->input->describe(),
-                   ": no first observation (the robot was not reached, or the run was stopped)", j->input->report());
+  const bool first = j->input->next(j->raw, j->action);  // before report(), which says what it met
+  nexting::require(first, j->input->describe(), ": no first observation (the robot was not reached, or the run was "
+                   "stopped)\n", j->input->report());
   j->missing.apply(j->raw, 0);
   j->pipeline.start(j->raw);
   see(*j);
