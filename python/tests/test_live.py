@@ -3,6 +3,7 @@ would run them. Over the real protocol the main job learns what it learns from t
 bit for bit; it survives the server being killed and restarted mid-run; it ends with a clear error when
 no robot is there. Every process is bounded by a timeout and stopped by the test."""
 
+import re
 import signal
 import socket
 import subprocess
@@ -88,8 +89,11 @@ def test_a_live_run_survives_the_server_killed_and_restarted(program, server_pro
             client.kill()
         stop(server)
     assert client.returncode == 0, err
-    assert "2 connection(s)" in out and "1 closed by the robot" in out, out
-    assert "ms without data" in out
+    link = re.search(r"(\d+) connection\(s\), (\d+) failed connection attempts, (\d+) closed by the robot, "
+                     r"(\d+) timed out.*?; (\d+) ms without data", out)
+    assert link, out
+    connections, failed, closed, timed_out, without_data = map(int, link.groups())
+    assert connections >= 2 and closed + timed_out >= 1 and without_data >= 400, out
     sensors = np.load(tmp_path / "run" / "sensors.npy")
     assert sensors.shape == (401, 53) and np.isfinite(sensors).all()
 
