@@ -10,7 +10,7 @@ if(NOT pybind11_FOUND)
 endif()
 
 pybind11_add_module(_nexting MODULE
-  src/module.cpp src/features.cpp src/learn.cpp src/learn_gradient.cpp src/horde.cpp src/pipeline.cpp src/pipeline_gradient.cpp src/critterbot.cpp src/eval.cpp)
+  src/module.cpp src/features.cpp src/learn.cpp src/learn_gradient.cpp src/horde.cpp src/pipeline.cpp src/pipeline_gradient.cpp src/critterbot.cpp src/live.cpp src/eval.cpp)
 target_link_libraries(_nexting PRIVATE nexting::critterbot)
 nexting_setup_target(_nexting)
 # pybind11 code is full of intentional shadowing and unused-parameter patterns in lambdas; keep -Wall.

@@ -16,7 +16,9 @@ import numpy as np
 from . import _nexting
 from ._nexting import TileCoder
 from ._nexting.critterbot import (
+    LiveResampler,
     MissingValues,
+    RobotLink,
     PenSimulator,
     choose_feature_targets,
     feature_gvf,
@@ -40,17 +42,18 @@ from ._nexting.critterbot import (
     sensor_index,
     sensor_limits,
     sensor_names,
+    state_labels,
 )
 from .horde import Horde
 from .pipeline import Pipeline
 
 __all__ = [
-    "CrtrLog", "MissingValues", "PenSimulator", "ResampledLog", "SensorLog", "choose_feature_targets",
+    "CrtrLog", "LiveObservation", "LiveResampler", "LiveStream", "MissingValues", "PenSimulator", "RobotLink", "ResampledLog", "SensorLog", "choose_feature_targets",
     "feature_gvf", "light_saturation_gamma", "load_log", "log_columns", "measure_ranges", "motor_power", "normalise",
     "paper_active_count", "paper_pipeline", "paper_alpha", "paper_feature_count", "paper_feature_targets", "paper_gammas", "paper_gvf_count",
     "paper_horde", "paper_lambda", "paper_layout", "power_gvf", "read_crtrlog", "resample_10hz",
     "sensor_count", "sensor_groups", "sensor_gvf", "sensor_index", "sensor_limits", "sensor_names",
-    "tile_coder", "to_sensors",
+    "tile_coder", "to_sensors", "connect", "state_labels",
 ]
 
 #: The names of section 6's signal and gamma function in ``paper_horde``.
@@ -204,3 +207,73 @@ def load_log(path, *, skip_malformed: bool = False, long_gaps: str = "error") ->
     ``long_gaps="hold"`` with --long-gaps hold)."""
     return resample_10hz(read_crtrlog(path, skip_malformed=skip_malformed), long_gaps=long_gaps).complete_rows()
 
+
+
+@dataclass
+class LiveObservation:
+    """One 10 Hz observation of a live robot: the last state drop of its 100 ms step."""
+
+    step: int  #: 0, 1, 2, ... since the stream began
+    sensors: np.ndarray  #: the paper's 53 readings (float64, in sensor_names order), as a log row maps them
+    fields: dict  #: all 91 fields of the drop by their RLPark label (state_labels), bumps and batteries included
+
+
+class LiveStream:
+    """Observations of a live Critterbot, or pen_server, at 10 Hz: iterate over it (see :func:`connect`)."""
+
+    def __init__(self, link: RobotLink, clock: str, steps):
+        self._link, self._clock, self._steps = link, clock, steps
+        self._resampler = LiveResampler()
+        self._ready: list = []
+        self._origin = None
+        self._step = 0
+
+    def __iter__(self):
+        return self
+
+    def __next__(self) -> LiveObservation:
+        if self._steps is not None and self._step >= self._steps:
+            raise StopIteration
+        while not self._ready:
+            drop = self._link.next_state()
+            if drop is None:  # the robot stayed out of reach for give_up_after
+                raise StopIteration
+            if drop["reconnected"]:
+                self._resampler.restart()
+            if self._origin is None:
+                self._origin = drop["arrival_ms"]
+            t = drop["time_ms"] if self._clock == "drop" else drop["arrival_ms"] - self._origin
+            self._ready.extend(self._resampler.add(t, np.concatenate([drop["sensors"], drop["fields"]])))
+        values = self._ready.pop(0)
+        observation = LiveObservation(self._step, values[:sensor_count].copy(),
+                                      dict(zip(state_labels, values[sensor_count:].astype(np.int64).tolist())))
+        self._step += 1
+        return observation
+
+    def send(self, command, mode: str = "wheel_space") -> bool:
+        """Sends three commands to the robot (wheel velocities in "wheel_space"): a CritterControlDrop."""
+        return self._link.send(command, mode)
+
+    counters = property(lambda self: self._link.counters, doc="What the link met (RobotLink.counters).")
+    empty_bins = property(lambda self: self._resampler.empty_bins, doc="100 ms steps without a drop, held.")
+
+
+def connect(host: str = "127.0.0.1", port: int = 2330, *, clock: str = "arrival", steps=None,
+            give_up_after: float = 30.0, receive_timeout: float = 1.0, connect_timeout: float = 1.0) -> LiveStream:
+    """Connects to a Critterbot, or to pen_server, over the robot's Disco protocol, and yields its
+    observations at 10 Hz (:class:`LiveObservation`), resampled from its 100 Hz drops as the log reader
+    does. ``clock`` bins the drops by their arrival ("arrival", as RLPark does) or by their own Time slot
+    ("drop": pen_server's simulated time, the same steps whatever the timing). The stream ends after
+    ``steps`` observations, or when the robot stays out of reach for ``give_up_after`` seconds; faults in
+    between are reconnected, skipped and counted (``counters``)::
+
+        for obs in nexting.critterbot.connect("127.0.0.1", 2330, steps=100):
+            pipeline.step(obs.sensors)
+    """
+    if clock not in ("arrival", "drop"):
+        raise ValueError(f"connect: clock must be 'arrival' or 'drop', got {clock!r}")
+    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0):
+        raise ValueError(f"connect: steps must be None or an integer >= 0, got {steps!r}")
+    link = RobotLink(host, port, connect_timeout=connect_timeout, receive_timeout=receive_timeout,
+                     give_up_after=give_up_after)
+    return LiveStream(link, clock, steps)

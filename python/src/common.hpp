@@ -40,6 +40,7 @@ void bind_horde(py::module_& m);
 void bind_pipeline(py::module_& m);
 void bind_gradient_pipelines(py::module_& m);
 void bind_critterbot(py::module_& m);
+void bind_live(py::module_& m);
 void bind_eval(py::module_& m);
 
 /// Raises TypeError unless the array holds numbers (bool, integer or floating point).

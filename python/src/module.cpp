@@ -31,6 +31,7 @@ PYBIND11_MODULE(_nexting, m) {
   auto critterbot = m.def_submodule("critterbot", "The Critterbot robot of the paper: its sensors, tile coding, "
                                                   "questions, .crtrlog logs and the pen simulator.");
   nexting::python::bind_critterbot(critterbot);
+  nexting::python::bind_live(critterbot);
   auto eval = m.def_submodule("eval", "Offline evaluation: returns, the least-squares optimum, learning curves.");
   nexting::python::bind_eval(eval);
 }

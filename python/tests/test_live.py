@@ -133,3 +133,53 @@ def test_pen_server_refuses_a_taken_port_and_stops_on_a_signal(server_program):
     finally:
         out, _ = stop(server)
     assert server.returncode == 0 and "(stopped by a signal)" in out
+
+
+def test_python_connect_yields_the_simulators_observations_with_every_field(server_program):
+    import nexting as nx
+
+    port = free_port()
+    server = start_server(server_program, port, "--wait-for-client", "--speed", "20", "--seed", "5")
+    try:
+        stream = nx.critterbot.connect("127.0.0.1", port, clock="drop", steps=150, give_up_after=10)
+        observations = list(stream)
+        assert stream.send([5, -5, 0])  # the robot takes a command while connected
+        counters = stream.counters
+    finally:
+        stop(server)
+    sim = nx.critterbot.PenSimulator(5)
+    expected = [sim.sensors.copy()] + [sim.step().copy() for _ in range(149)]
+    assert [o.step for o in observations] == list(range(150))
+    np.testing.assert_array_equal(np.array([o.sensors for o in observations]), np.array(expected))
+    fields = observations[-1].fields
+    assert len(fields) == 91 and set(fields) == set(nx.critterbot.state_labels)
+    assert fields["DataSource"] == 1 and fields["Bat0"] == 140 and fields["Bump31"] == 0
+    assert fields["IRDistance3"] == expected[-1][nx.critterbot.sensor_index("IRDistance3")]
+    assert counters["connections"] == 1 and counters["states"] >= 1500 and counters["controls_sent"] == 1
+
+
+def test_python_connect_refuses_bad_arguments_and_ends_without_a_robot():
+    import nexting as nx
+
+    with pytest.raises(ValueError, match="clock must be"):
+        nx.critterbot.connect(clock="sundial")
+    with pytest.raises(ValueError, match="steps must be"):
+        nx.critterbot.connect(steps=-1)
+    with pytest.raises(ValueError, match="not an IPv4 address"):
+        nx.critterbot.connect("robot.local")
+    with pytest.raises(ValueError, match="port 0"):
+        nx.critterbot.connect(port=0)
+    with pytest.raises(ValueError, match="give_up_after must be"):
+        nx.critterbot.connect(give_up_after=float("nan"))
+    with pytest.raises(TypeError):
+        nx.critterbot.connect(port="2330")
+    stream = nx.critterbot.connect("127.0.0.1", free_port(), give_up_after=0.5)
+    started = time.monotonic()
+    assert list(stream) == []
+    assert time.monotonic() - started < 10
+    assert stream.counters["failed_connects"] >= 1 and "refused" in stream.counters["last_fault"]
+    with pytest.raises(ValueError, match="mode must be"):
+        stream.send([0, 0, 0], mode="fly")
+    with pytest.raises(ValueError, match="not finite|finite number"):
+        stream.send([np.nan, 0, 0])
+    assert stream.send([1, 2, 3]) is False  # not connected

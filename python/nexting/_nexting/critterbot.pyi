@@ -7,7 +7,7 @@ import nexting._nexting
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['MissingValues', 'PenSimulator', 'choose_feature_targets', 'feature_gvf', 'light_saturation_gamma', 'log_columns', 'measure_ranges', 'motor_power', 'normalise', 'paper_active_count', 'paper_alpha', 'paper_feature_count', 'paper_feature_targets', 'paper_gammas', 'paper_gvf_count', 'paper_lambda', 'paper_layout', 'power_gvf', 'sensor_count', 'sensor_groups', 'sensor_gvf', 'sensor_index', 'sensor_limits', 'sensor_names']
+__all__: list[str] = ['LiveResampler', 'MissingValues', 'PenSimulator', 'RobotLink', 'choose_feature_targets', 'default_port', 'feature_gvf', 'light_saturation_gamma', 'log_columns', 'measure_ranges', 'motor_power', 'normalise', 'paper_active_count', 'paper_alpha', 'paper_feature_count', 'paper_feature_targets', 'paper_gammas', 'paper_gvf_count', 'paper_lambda', 'paper_layout', 'power_gvf', 'sensor_count', 'sensor_groups', 'sensor_gvf', 'sensor_index', 'sensor_limits', 'sensor_names', 'state_labels']
 class MissingValues:
     """
     What to do with NaN or infinite raw readings: policy 'error' (raise, naming the sensor and the step) or 'hold' (keep the sensor's last finite reading, and count it).
@@ -107,6 +107,54 @@ class PenSimulator:
         """
         Steps taken so far.
         """
+class RobotLink:
+    """
+    A connection to a Critterbot, or to pen_server, over the robot's Disco protocol: it reads the CritterStateDrops the robot streams (about 100 Hz) and sends CritterControlDrops. A robot that goes away, goes silent for receive_timeout or sends bytes that are not a Disco frame is reconnected with back-off; drops of another name or the wrong size are skipped and counted (counters). Use nexting.critterbot.connect for 10 Hz observations.
+    """
+    def __init__(self, host: str = '127.0.0.1', port: typing.SupportsInt | typing.SupportsIndex = 2330, *, connect_timeout: typing.SupportsFloat | typing.SupportsIndex = 1.0, receive_timeout: typing.SupportsFloat | typing.SupportsIndex = 1.0, give_up_after: typing.SupportsFloat | typing.SupportsIndex = 30.0) -> None:
+        ...
+    def next_state(self) -> typing.Any:
+        """
+        The next state drop: a dict with 'fields' (the 91 values of state_labels, int64), 'sensors' (the paper's 53 readings, as a log row maps them), 'time_ms' (the drop's Time slot), 'arrival_ms' and 'reconnected' (a new connection came before it); None after give_up_after seconds without one.
+        """
+    def send(self, command: typing.Any, mode: str = 'wheel_space') -> bool:
+        """
+        Sends a CritterControlDrop with three commands (wheel velocities in wheel_space). False when not connected (the next next_state reconnects).
+        """
+    @property
+    def connected(self) -> bool:
+        """
+        Whether a connection is open now.
+        """
+    @property
+    def counters(self) -> dict:
+        """
+        What the link met: drops, connections, faults (a new dict).
+        """
+class LiveResampler:
+    """
+    The log reader's 10 Hz rule for a live stream: add(time_ms, values) returns the 100 ms samples it completes (the last values of each bin; an empty bin holds).
+    """
+    def __init__(self, max_gap_ms: typing.SupportsFloat | typing.SupportsIndex = 1000.0) -> None:
+        ...
+    def add(self, time_ms: typing.SupportsFloat | typing.SupportsIndex, values: numpy.typing.ArrayLike) -> list:
+        """
+        One observation at time_ms: returns the 100 ms samples it completes (a list of arrays, usually none or one).
+        """
+    def restart(self) -> None:
+        """
+        The next observation starts a new grid (a new connection).
+        """
+    @property
+    def empty_bins(self) -> int:
+        """
+        100 ms bins without an observation, held.
+        """
+    @property
+    def restarts(self) -> int:
+        """
+        New grids: new connections, a clock that went back, gaps over max_gap_ms.
+        """
 def _read_crtrlog(path: str, skip_malformed: bool, max_skip_reasons: int) -> dict:
     ...
 def _resample_10hz(source: str, times: numpy.typing.ArrayLike, values: numpy.typing.ArrayLike, line_numbers: numpy.typing.ArrayLike | None = None, long_gaps: str = 'error', max_gap_ms: typing.SupportsFloat | typing.SupportsIndex = 1000.0) -> dict:
@@ -149,6 +197,7 @@ def sensor_index(name: str) -> int:
     """
     The index of the sensor with this name (as in sensor_names).
     """
+default_port: int = 2330
 log_columns: tuple = ('IRDistance0', 'IRDistance1', 'IRDistance2', 'IRDistance3', 'IRDistance4', 'IRDistance5', 'IRDistance6', 'IRDistance7', 'IRDistance8', 'IRDistance9', 'Light0', 'Light1', 'Light2', 'Light3', 'IRLight0', 'IRLight1', 'IRLight2', 'IRLight3', 'IRLight4', 'IRLight5', 'IRLight6', 'IRLight7', 'Thermal0', 'Thermal1', 'Thermal2', 'Thermal3', 'Thermal4', 'Thermal5', 'Thermal6', 'Thermal7', 'RotationVel', 'MagX', 'MagY', 'MagZ', 'AccelX', 'AccelY', 'AccelZ', 'MotorSpeed0', 'MotorSpeed1', 'MotorSpeed2', 'MotorCommand0', 'MotorCommand1', 'MotorCommand2', 'MotorCurrent0', 'MotorCurrent1', 'MotorCurrent2', 'MotorTemperature0', 'MotorTemperature1', 'MotorTemperature2', 'MonitorState', 'a[0]', 'a[1]', 'a[2]')
 paper_active_count: int = 457
 paper_alpha: float = 0.0002188183807439825
@@ -162,3 +211,4 @@ sensor_count: int = 53
 sensor_groups: dict = {'IRDistance': (0, 10), 'Light': (10, 4), 'IRLight': (14, 8), 'Thermal': (22, 8), 'RotationalVelocity': (30, 1), 'Mag': (31, 3), 'Accel': (34, 3), 'MotorSpeed': (37, 3), 'MotorVoltage': (40, 3), 'MotorCurrent': (43, 3), 'MotorTemperature': (46, 3), 'OverheatingFlag': (49, 1), 'LastAction': (50, 3)}
 sensor_limits: numpy.ndarray
 sensor_names: tuple = ('IRDistance0', 'IRDistance1', 'IRDistance2', 'IRDistance3', 'IRDistance4', 'IRDistance5', 'IRDistance6', 'IRDistance7', 'IRDistance8', 'IRDistance9', 'Light0', 'Light1', 'Light2', 'Light3', 'IRLight0', 'IRLight1', 'IRLight2', 'IRLight3', 'IRLight4', 'IRLight5', 'IRLight6', 'IRLight7', 'Thermal0', 'Thermal1', 'Thermal2', 'Thermal3', 'Thermal4', 'Thermal5', 'Thermal6', 'Thermal7', 'RotationalVelocity', 'MagX', 'MagY', 'MagZ', 'AccelX', 'AccelY', 'AccelZ', 'MotorSpeed0', 'MotorSpeed1', 'MotorSpeed2', 'MotorVoltage0', 'MotorVoltage1', 'MotorVoltage2', 'MotorCurrent0', 'MotorCurrent1', 'MotorCurrent2', 'MotorTemperature0', 'MotorTemperature1', 'MotorTemperature2', 'OverheatingFlag', 'LastAction0', 'LastAction1', 'LastAction2')
+state_labels: list = ['DataSource', 'PowerSource', 'ChargeState', 'BusVoltage', 'Bat0', 'Bat1', 'Bat2', 'MotorCommand0', 'MotorSpeed0', 'MotorCurrent0', 'MotorTemperature0', 'MotorCommand1', 'MotorSpeed1', 'MotorCurrent1', 'MotorTemperature1', 'MotorCommand2', 'MotorSpeed2', 'MotorCurrent2', 'MotorTemperature2', 'AccelX', 'AccelY', 'AccelZ', 'MagX', 'MagY', 'MagZ', 'RotationVel', 'IRDistance0', 'IRDistance1', 'IRDistance2', 'IRDistance3', 'IRDistance4', 'IRDistance5', 'IRDistance6', 'IRDistance7', 'IRDistance8', 'IRDistance9', 'IRLight0', 'IRLight1', 'IRLight2', 'IRLight3', 'IRLight4', 'IRLight5', 'IRLight6', 'IRLight7', 'Light0', 'Light1', 'Light2', 'Light3', 'Thermal0', 'Thermal1', 'Thermal2', 'Thermal3', 'Thermal4', 'Thermal5', 'Thermal6', 'Thermal7', 'Bump0', 'Bump1', 'Bump2', 'Bump3', 'Bump4', 'Bump5', 'Bump6', 'Bump7', 'Bump8', 'Bump9', 'Bump10', 'Bump11', 'Bump12', 'Bump13', 'Bump14', 'Bump15', 'Bump16', 'Bump17', 'Bump18', 'Bump19', 'Bump20', 'Bump21', 'Bump22', 'Bump23', 'Bump24', 'Bump25', 'Bump26', 'Bump27', 'Bump28', 'Bump29', 'Bump30', 'Bump31', 'ErrorFlags', 'CycleTime', 'MonitorState']
