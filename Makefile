@@ -41,7 +41,9 @@ python: bootstrap
 # benchmarks keep the default.
 TEST_ENV = OMP_WAIT_POLICY=PASSIVE
 
+# The live view's browser test (python/tests/test_live_view.py) opens the page in Debian's chromium.
 test: bootstrap build python
+	@bash scripts/bootstrap.sh chromium
 	$(TEST_ENV) ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 	$(TEST_ENV) PYTHONPATH=$(abspath $(PY_SITE)) NEXTING_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PYTHON) -m pytest -q python/tests
 

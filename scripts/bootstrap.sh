@@ -3,8 +3,10 @@
 # Installs only what is missing; prints nothing when everything is already present.
 set -euo pipefail
 
-# CLI11 and nlohmann-json: the main job's command line and JSON files.
-APT_PACKAGES=(cmake g++ make libeigen3-dev catch2 libbenchmark-dev python3 libcli11-dev nlohmann-json3-dev)
+# CLI11 and nlohmann-json: the main job's command line and JSON files; cpp-httplib and Chart.js: its
+# live view (--serve).
+APT_PACKAGES=(cmake g++ make libeigen3-dev catch2 libbenchmark-dev python3 libcli11-dev nlohmann-json3-dev
+              libcpp-httplib-dev libjs-chart.js)
 # numpy and matplotlib: the evaluation and its plots; pybind11, scikit-build-core: building the Python
 # package (pip install .); pytest: its tests.
 PIP_PACKAGES=(numpy matplotlib pybind11 scikit-build-core pytest)

@@ -72,11 +72,11 @@ TEST_CASE("monte_carlo_returns: the target policy's returns from a state, with t
   // own choices with other noise, estimate the same value.
   double sum = 0.0, sum_squares = 0.0;
   const int copies = 400;
+  Eigen::VectorXd c(2);  // sized once (GCC 12 warns, wrongly, of a use after free when it is resized in the loop)
   for (int k = 0; k < copies; ++k) {
     pen_simulator copy = sim;
     copy.reseed(10000 + static_cast<std::uint64_t>(k));
     double g = 0.0, discount = 1.0;
-    Eigen::VectorXd c;
     for (int h = 0; h < 40; ++h) {
       light_and_distance(copy.step(), c);
       g += discount * c[1];

@@ -3,8 +3,14 @@
 # nlohmann-json3-dev, installed by scripts/bootstrap.sh); the library itself needs neither.
 find_package(CLI11 2.1 CONFIG REQUIRED)
 find_package(nlohmann_json 3.10 CONFIG REQUIRED)
+# The live view (--serve): cpp-httplib serves it (libcpp-httplib-dev), Chart.js draws it (libjs-chart.js).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+set(NEXTING_CHART_JS "/usr/share/javascript/chart.js/chart.min.js" CACHE FILEPATH "Chart.js, as Debian's libjs-chart.js installs it")
 add_executable(critterbot_nexting main.cpp)
-target_link_libraries(critterbot_nexting PRIVATE nexting::critterbot CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(critterbot_nexting PRIVATE nexting::critterbot CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
+target_compile_definitions(critterbot_nexting PRIVATE NEXTING_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web"
+                                                      NEXTING_CHART_JS="${NEXTING_CHART_JS}")
 nexting_setup_target(critterbot_nexting)
 # The figures of the evaluation are drawn by figures.py (matplotlib), which the program calls at the end.
 target_compile_definitions(critterbot_nexting PRIVATE NEXTING_FIGURES_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/figures.py")

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nexting/features/tiling.hpp>
@@ -38,6 +39,9 @@ struct options {
   int connect_port = 0;
   bool robot_clock_drop = false;  // --robot-clock drop: bin the drops on their own Time slot
   double give_up_after = 30.0;    // seconds without a state drop before a live run ends
+  std::string serve;              // HOST:PORT of the live web view; empty: none
+  std::string serve_host;
+  int serve_port = 0;
   // The tile coder's input ranges: empty for the sensor limits, else measured (main) or from the checkpoint.
   std::vector<nexting::input_range> ranges;
   std::vector<bool> measured_range;  // per sensor, when ranges is set: measured, or the sensor's limits kept
@@ -105,6 +109,9 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
                  "their own Time slot (drop: pen_server's simulated time, the same steps whatever the timing)")
       ->check(CLI::IsMember({"arrival", "drop"}))
       ->capture_default_str();
+  app.add_option("--serve", o.serve,
+                 "while the run goes, serve a live view of it at http://HOST:PORT/ (e.g. 127.0.0.1:8080): sensors with "
+                 "their predictions, the step time, the learning curve, any recorded GVF by name");
   app.add_option("--give-up-after", o.give_up_after,
                  "with --connect, end the run after this many seconds without a state drop (the link reconnects "
                  "with back-off until then)")
@@ -127,12 +134,28 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
                          "Run with --help for the options.\n");
     return 2;
   }
-  if (!o.connect.empty()) {
-    const auto colon = o.connect.rfind(':');
+  // HOST:PORT with a port in [1, 65535]: the host and the port, or nothing.
+  const auto host_port = [](const std::string& text) -> std::optional<std::pair<std::string, int>> {
+    const auto colon = text.rfind(':');
     int port = 0;
-    const bool parsed = colon != std::string::npos && colon > 0 &&
-                        std::sscanf(o.connect.c_str() + colon + 1, "%d", &port) == 1 &&
-                        std::to_string(port) == o.connect.substr(colon + 1) && port >= 1 && port <= 65535;
+    if (colon == std::string::npos || colon == 0 || std::sscanf(text.c_str() + colon + 1, "%d", &port) != 1 ||
+        std::to_string(port) != text.substr(colon + 1) || port < 1 || port > 65535)
+      return std::nullopt;
+    return std::pair{text.substr(0, colon), port};
+  };
+  if (!o.serve.empty()) {
+    const auto address = host_port(o.serve);
+    if (!address) {
+      std::fprintf(stderr, "critterbot_nexting: --serve needs HOST:PORT with a port in [1, 65535], e.g. "
+                           "127.0.0.1:8080; got '%s'\nRun with --help for the options.\n", o.serve.c_str());
+      return 2;
+    }
+    o.serve_host = address->first;
+    o.serve_port = address->second;
+  }
+  if (!o.connect.empty()) {
+    const auto address = host_port(o.connect);
+    const bool parsed = address.has_value();
     const char* clash = !o.log.empty() ? "--log" : !o.resume.empty() ? "--resume"
                         : o.checkpoint_every > 0 ? "--checkpoint-every" : o.off_policy ? "--off-policy" : nullptr;
     if (!parsed || clash) {
@@ -145,8 +168,8 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
       std::fprintf(stderr, "Run with --help for the options.\n");
       return 2;
     }
-    o.connect_host = o.connect.substr(0, colon);
-    o.connect_port = port;
+    o.connect_host = address->first;
+    o.connect_port = address->second;
   }
   o.robot_clock_drop = robot_clock == "drop";
   o.steps_given = steps->count() > 0;

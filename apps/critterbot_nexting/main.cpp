@@ -26,6 +26,7 @@
 #include "analysis.hpp"
 #include "checkpointing.hpp"
 #include "cli.hpp"
+#include "live_view.hpp"
 #include "off_policy.hpp"
 #include "run_control.hpp"
 #include "run_report.hpp"
@@ -69,6 +70,7 @@ struct job {
   long overruns = 0;
   std::unique_ptr<online_analysis<Scalar>> analysis;
   std::unique_ptr<off_policy_experiment<Scalar>> off_policy;  // with --off-policy (on the simulator)
+  std::unique_ptr<live_view> view;                           // with --serve
 };
 
 /// How many sampled times the off-policy Horde's truth is computed at.
@@ -269,6 +271,28 @@ void save_checkpoint(job<Scalar>& j, long steps_done) {
   c.save((j.folder / checkpoint_file_name).string());
 }
 
+/// Step t's record for the live view: the recorded predictions, the scaled readings, the step time and the
+/// RMS TD error of the sensor GVFs at each timescale (a few hundred values; publish never waits).
+template <class Scalar>
+void publish_view(job<Scalar>& j, long t) {
+  const auto& p = j.pipeline;
+  view_record r;
+  r.step = t;
+  r.step_us = j.step_us.back();
+  r.predictions = j.row;
+  r.scaled.resize(cb::sensor_count);
+  for (std::size_t s = 0; s < cb::sensor_count; ++s) r.scaled[s] = static_cast<float>(p.scaled()[static_cast<Eigen::Index>(s)]);
+  for (std::size_t k = 0; k < cb::paper_gammas.size(); ++k) {
+    double squares = 0;
+    for (std::size_t s = 0; s < cb::sensor_count; ++s) {
+      const double e = static_cast<double>(p.learner().td_errors()[static_cast<Eigen::Index>(cb::sensor_gvf(s, k))]);
+      squares += e * e;
+    }
+    r.td_rms[k] = static_cast<float>(std::sqrt(squares / cb::sensor_count));
+  }
+  j.view->publish(std::move(r));
+}
+
 /// The step loop, until the steps are done, the log ends or a signal asks it to stop. Returns the wall time.
 template <class Scalar>
 double learn(job<Scalar>& j) {
@@ -297,6 +321,7 @@ double learn(job<Scalar>& j) {
                              static_cast<double>(p.next_gammas()[p.learner().group_of(cb::power_gvf)])};
     j.power_file.append(power);
     j.light.observe(p.scaled(), j.row);
+    if (j.view) publish_view(j, t + 1);
     bar.update(t + 1);
     if (opt.checkpoint_every > 0 && ((t + 1) % opt.checkpoint_every == 0 || t + 1 == j.steps)) save_checkpoint(j, t + 1);
     if (opt.realtime) {
@@ -353,11 +378,18 @@ template <class Scalar>
 int run(const options& opt, const nexting::io::checkpoint* resume, run_identity identity) {
   stop_signals signals;
   std::unique_ptr<job<Scalar>> j = open_run<Scalar>(opt, resume, std::move(identity));
+  if (!opt.serve.empty()) {
+    j->view = std::make_unique<live_view>(opt.serve_host, opt.serve_port, j->folder.filename().string());
+    j->view->start();
+    std::printf("  live view: http://%s:%d/\n", opt.serve_host.c_str(), opt.serve_port);
+    std::fflush(stdout);
+  }
   const double wall = learn(*j);
+  if (j->view) j->view->stop();
   signals.restore();
   const int stopped_by = stop_signal;  // a signal from here on ends the program at once
   const long reached = static_cast<long>(j->step_us.size());
-  if (stopped_by != 0) save_checkpoint(*j, reached);  // so that --resume can go on from here
+  if (stopped_by != 0 && j->input->resumable()) save_checkpoint(*j, reached);  // so that --resume can go on from here
   finish_files(*j);
 
   run_summary summary;

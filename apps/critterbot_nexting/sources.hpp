@@ -34,6 +34,8 @@ class source {
   virtual std::string describe() const = 0;
   /// What the source met during the run, for the summary (empty: nothing to say).
   virtual std::string report() const { return ""; }
+  /// Whether save_state can say where the source is (a live robot cannot).
+  virtual bool resumable() const { return true; }
   /// Where the source is, for a checkpoint, and going back there.
   virtual std::string save_state() const = 0;
   virtual void restore_state(const std::string& state) = 0;
@@ -183,6 +185,7 @@ class live_source : public source {
     s << "\n";
     return s.str();
   }
+  bool resumable() const override { return false; }
   std::string save_state() const override {
     throw nexting::invalid_input("a live robot cannot be checkpointed: it cannot go back to where the checkpoint was");
   }

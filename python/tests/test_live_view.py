@@ -1,0 +1,100 @@
+"""The live view (--serve) in a real browser: Debian's chromium, headless, opens the page against a short
+run and the charts hold the predictions that the run writes to predictions.npy for the same steps; a
+screenshot is taken. Skipped, saying why, only where the browser cannot start."""
+
+import json
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import time
+import urllib.error
+import urllib.request
+
+import numpy as np
+import pytest
+
+from conftest import UNDER_ASAN
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_for(url, seconds):
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        try:
+            with urllib.request.urlopen(url, timeout=2) as r:
+                return r.read()
+        except (urllib.error.URLError, ConnectionError):
+            time.sleep(0.1)
+    raise AssertionError(f"nothing served at {url} within {seconds} s")
+
+
+def browser():
+    path = shutil.which("chromium") or shutil.which("chromium-browser")
+    if path is None:
+        pytest.skip("chromium is not installed (make test installs it through scripts/bootstrap.sh)")
+    return path
+
+
+def headless(path, *args, timeout=90):
+    return subprocess.run([path, "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                           "--virtual-time-budget=4000", *args], capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.mark.skipif(UNDER_ASAN, reason="the browser is not run under the sanitizers")
+def test_the_live_view_shows_the_predictions_of_the_run_in_a_real_browser(program, tmp_path):
+    chromium = browser()
+    port = free_port()
+    run = subprocess.Popen([program, "--no-analyze", "--no-progress", "--realtime", "--steps", "3000", "--out",
+                            str(tmp_path), "--name", "run", "--serve", f"127.0.0.1:{port}"],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        meta = json.loads(wait_for(f"http://127.0.0.1:{port}/meta.json", 30))
+        assert "Light0 gamma=0.9875" in meta["gvfs"] and meta["budget_ms"] == 100
+        with pytest.raises(urllib.error.HTTPError):
+            urllib.request.urlopen(f"http://127.0.0.1:{port}/data.json?since=x", timeout=5)
+        time.sleep(4)  # some steps to show
+        url = f"http://127.0.0.1:{port}/?gvf=IRDistance3%20gamma%3D0.95&sensor=Light1&events=5"
+        page = headless(chromium, "--dump-dom", url)
+        if "<pre" not in page.stdout:
+            pytest.skip(f"chromium could not start here: {page.stderr[-500:]}")
+        shot = headless(chromium, "--window-size=1280,900", f"--screenshot={tmp_path / 'live.png'}", url)
+        run.send_signal(signal.SIGINT)  # the run stops with its files written
+        out, err = run.communicate(timeout=120)
+    finally:
+        if run.poll() is None:
+            run.kill()
+    assert run.returncode == 128 + signal.SIGINT, err
+    assert f"live view: http://127.0.0.1:{port}/" in out
+    data = json.loads(re.search(r'<pre id="chart-data">(.*?)</pre>', page.stdout, re.S).group(1))
+    assert data["gvf"] == "IRDistance3 gamma=0.95" and data["sensor"] == "Light1"
+    steps = np.array(data["steps"])
+    assert len(steps) >= 10 and (np.diff(steps) == 1).all()  # consecutive steps at 10 Hz
+    predictions = np.load(tmp_path / "run" / "predictions.npy")  # row t: the recorded predictions after step t
+    columns = meta["gvfs"]
+    chosen = predictions[steps, columns.index("IRDistance3 gamma=0.95")]
+    np.testing.assert_array_equal(np.array(data["chosen"], dtype=np.float32), chosen)
+    for k, gamma in enumerate(meta["gammas"]):
+        expected = predictions[steps, columns.index(f"Light1 gamma={gamma:g}")] * (1 - gamma)
+        np.testing.assert_allclose(data["predictions"][k], expected, rtol=1e-6, atol=1e-9)
+    assert shot.returncode == 0 and (tmp_path / "live.png").stat().st_size > 20000
+
+
+def test_serve_refuses_a_bad_address_and_a_taken_port(program, tmp_path):
+    result = subprocess.run([program, "--no-analyze", "--no-progress", "--steps", "5", "--out", str(tmp_path),
+                             "--serve", "8080"], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and "--serve needs HOST:PORT" in result.stderr
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        result = subprocess.run([program, "--no-analyze", "--no-progress", "--steps", "5", "--out", str(tmp_path),
+                                 "--name", "taken", "--serve", f"127.0.0.1:{port}"], capture_output=True, text=True,
+                                timeout=60)
+    assert result.returncode != 0 and f"cannot listen on 127.0.0.1:{port}" in result.stderr
