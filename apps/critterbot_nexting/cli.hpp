@@ -39,6 +39,7 @@ struct options {
   int connect_port = 0;
   bool robot_clock_drop = false;  // --robot-clock drop: bin the drops on their own Time slot
   double give_up_after = 30.0;    // seconds without a state drop before a live run ends
+  bool drive = false;             // --drive: send the pen behaviour's action each step
   std::string serve;              // HOST:PORT of the live web view; empty: none
   std::string serve_host;
   int serve_port = 0;
@@ -112,6 +113,9 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
   app.add_option("--serve", o.serve,
                  "while the run goes, serve a live view of it at http://HOST:PORT/ (e.g. 127.0.0.1:8080): sensors with "
                  "their predictions, the step time, the learning curve, any recorded GVF by name");
+  app.add_flag("--drive", o.drive,
+               "with --connect, drive the robot: send the pen's wall-following behaviour's action (exploration 0.05) "
+               "as a CritterControlDrop at each step; without it the robot follows its own behaviour");
   app.add_option("--give-up-after", o.give_up_after,
                  "with --connect, end the run after this many seconds without a state drop (the link reconnects "
                  "with back-off until then)")
@@ -170,6 +174,11 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
     }
     o.connect_host = address->first;
     o.connect_port = address->second;
+  }
+  if (o.drive && o.connect.empty()) {
+    std::fprintf(stderr, "critterbot_nexting: --drive sends actions to a live robot: it needs --connect\n"
+                         "Run with --help for the options.\n");
+    return 2;
   }
   o.robot_clock_drop = robot_clock == "drop";
   o.steps_given = steps->count() > 0;

@@ -8,6 +8,7 @@
 #include <nexting/critterbot/adapter.hpp>
 #include <nexting/critterbot/crtrlog.hpp>
 #include <nexting/critterbot/live_resampler.hpp>
+#include <nexting/critterbot/pen_policies.hpp>
 #include <nexting/critterbot/pen_simulator.hpp>
 #include <nexting/critterbot/robot_link.hpp>
 #include <nexting/core/check.hpp>
@@ -15,6 +16,7 @@
 #include <chrono>
 #include <deque>
 #include <optional>
+#include <random>
 #include <vector>
 #include <sstream>
 #include <string>
@@ -144,7 +146,10 @@ enum class robot_clock {
 /// checkpointed.
 class live_source : public source {
  public:
-  live_source(cb::link_options options, robot_clock clock) : link_(std::move(options)), clock_(clock) {}
+  /// drive: send, at each step, the pen's behaviour's action (the wall-following rule with exploration p,
+  /// random draws from `seed`; stop while the overheating flag is on) as a CritterControlDrop.
+  live_source(cb::link_options options, robot_clock clock, bool drive = false, std::uint64_t seed = 1)
+      : link_(std::move(options)), clock_(clock), drive_(drive), rng_(seed) {}
 
   bool next(Eigen::VectorXd& raw, Eigen::Vector3d& action) override {
     cb::disco::critter_state state;
@@ -165,6 +170,7 @@ class live_source : public source {
     raw = ready_.front();
     ready_.pop_front();
     action = raw.segment<3>(cb::index::last_action);
+    if (drive_) send_behaviour_action(raw);
     return true;
   }
   long remaining() const override { return -1; }
@@ -175,7 +181,7 @@ class live_source : public source {
   std::string report() const override {
     const cb::link_counters& c = link_.counters();
     std::ostringstream s;
-    s << "  Live link: " << c.states << " state drops, " << c.connections << " connection(s), " << c.failed_connects
+    s << "  Live link: " << c.states << " state drops, " << c.controls_sent << " control drops sent, " << c.connections << " connection(s), " << c.failed_connects
       << " failed connection attempts, " << c.closed_by_robot << " closed by the robot, " << c.timeouts
       << " timed out, " << c.framing_errors << " lost their framing; " << c.bad_size_drops
       << " drops of the wrong size and " << c.other_drops << " of another name skipped; "
@@ -186,6 +192,8 @@ class live_source : public source {
     return s.str();
   }
   bool resumable() const override { return false; }
+  /// Control drops sent (with --drive).
+  std::uint64_t sent() const { return link_.counters().controls_sent; }
   std::string save_state() const override {
     throw nexting::invalid_input("a live robot cannot be checkpointed: it cannot go back to where the checkpoint was");
   }
@@ -193,8 +201,21 @@ class live_source : public source {
   const cb::link_counters& counters() const { return link_.counters(); }
 
  private:
+  void send_behaviour_action(const Eigen::VectorXd& raw) {
+    const cb::pen_options pen;
+    const cb::exploring_rule behaviour{pen.random_action_probability, pen};
+    const double u = std::uniform_real_distribution<double>(0.0, 1.0)(rng_);
+    const cb::pen_action a = raw[cb::index::overheating_flag] != 0.0 ? cb::pen_action::stop : behaviour.sample(raw, u);
+    cb::disco::critter_control control;
+    const auto commands = cb::pen_simulator::action_commands(a, pen);
+    for (std::size_t m = 0; m < 3; ++m) control.command[m] = static_cast<std::int32_t>(commands[m]);
+    link_.send(control);  // not connected: the robot follows its own behaviour meanwhile
+  }
+
   cb::robot_link link_;
   robot_clock clock_;
+  bool drive_;
+  std::mt19937_64 rng_;
   cb::live_resampler resampler_;
   std::vector<Eigen::VectorXd> ready_buffer_;
   std::deque<Eigen::VectorXd> ready_;

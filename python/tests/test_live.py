@@ -183,3 +183,26 @@ def test_python_connect_refuses_bad_arguments_and_ends_without_a_robot():
     with pytest.raises(ValueError, match="not finite|finite number"):
         stream.send([np.nan, 0, 0])
     assert stream.send([1, 2, 3]) is False  # not connected
+
+
+def test_a_driving_client_sends_the_behaviours_actions_which_the_server_applies(program, server_program, tmp_path):
+    port = free_port()
+    server = start_server(server_program, port, "--wait-for-client", "--speed", "10")
+    try:
+        run = main_job(program, tmp_path, "drive", "--connect", f"127.0.0.1:{port}", "--robot-clock", "drop",
+                       "--drive", "--steps", "200")
+    finally:
+        out, _ = stop(server)
+    assert run.returncode == 0, run.stderr
+    sent = int(re.search(r"(\d+) control drops sent", run.stdout).group(1))
+    applied = int(re.search(r"(\d+) control\s+drops applied", out).group(1))
+    assert sent >= 199 and applied >= 150, (run.stdout, out)
+    # The robot's motor commands are the behaviour's actions: whole wheel commands, several of them.
+    commands = np.load(tmp_path / "drive" / "actions.npy")
+    assert commands.shape == (200, 3) and (np.abs(commands) <= 25).all() and (commands == np.round(commands)).all()
+    assert len({tuple(c) for c in commands}) >= 3  # it follows the wall: several actions
+
+
+def test_drive_needs_connect(program, tmp_path):
+    result = main_job(program, tmp_path, "x", "--drive", "--steps", "3", timeout=30)
+    assert result.returncode == 2 and "--drive sends actions to a live robot: it needs --connect" in result.stderr

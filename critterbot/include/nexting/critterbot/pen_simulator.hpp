@@ -183,6 +183,21 @@ class pen_simulator {
     return (a == rule_action() ? 1.0 - p : 0.0) + (a == pen_action::stop ? 0.0 : p / moving_action_count);
   }
 
+  /// The wheel commands of an action under these options (what a client that drives pen_server sends).
+  static std::array<double, 3> action_commands(pen_action a, const pen_options& o) {
+    switch (a) {
+      case pen_action::stop: return {0, 0, 0};
+      case pen_action::forward: return wheel_commands(o, o.forward_speed, 0, 0);
+      case pen_action::slide_left: return wheel_commands(o, 0, o.slide_speed, 0);
+      case pen_action::slide_right: return wheel_commands(o, 0, -o.slide_speed, 0);
+      case pen_action::backup_turn_left: return wheel_commands(o, -o.backup_speed, 0, o.turn_rate);
+      case pen_action::backup_turn_right: return wheel_commands(o, -o.backup_speed, 0, -o.turn_rate);
+      case pen_action::turn_left: return wheel_commands(o, 0, 0, o.turn_rate);
+      case pen_action::turn_right: return wheel_commands(o, 0, 0, -o.turn_rate);
+    }
+    nexting::detail::fail("pen_simulator: no action ", static_cast<int>(a));
+  }
+
   /// The wall-following rule's action for the current sensors (what the policy takes when it neither
   /// cools nor explores).
   pen_action rule_action() const { return rule_action(sensors_, options_); }
@@ -476,17 +491,7 @@ class pen_simulator {
 
   void build_tables() {
     const pen_options& o = options_;
-    action_table_[static_cast<std::size_t>(pen_action::stop)] = {0, 0, 0};
-    action_table_[static_cast<std::size_t>(pen_action::forward)] = wheel_commands(o, o.forward_speed, 0, 0);
-    action_table_[static_cast<std::size_t>(pen_action::slide_left)] = wheel_commands(o, 0, o.slide_speed, 0);
-    action_table_[static_cast<std::size_t>(pen_action::slide_right)] =
-        wheel_commands(o, 0, -o.slide_speed, 0);
-    action_table_[static_cast<std::size_t>(pen_action::backup_turn_left)] =
-        wheel_commands(o, -o.backup_speed, 0, o.turn_rate);
-    action_table_[static_cast<std::size_t>(pen_action::backup_turn_right)] =
-        wheel_commands(o, -o.backup_speed, 0, -o.turn_rate);
-    action_table_[static_cast<std::size_t>(pen_action::turn_left)] = wheel_commands(o, 0, 0, o.turn_rate);
-    action_table_[static_cast<std::size_t>(pen_action::turn_right)] = wheel_commands(o, 0, 0, -o.turn_rate);
+    for (std::size_t a = 0; a < action_count; ++a) action_table_[a] = action_commands(static_cast<pen_action>(a), o);
     for (std::size_t k = 0; k < 10; ++k) ray_dir_[k] = unit(two_pi * static_cast<double>(k) / 10.0);
     for (std::size_t k = 0; k < 4; ++k) light_dir_[k] = unit(0.5 * pi * static_cast<double>(k));
     for (std::size_t k = 0; k < 8; ++k) ir_light_dir_[k] = unit(0.25 * pi * static_cast<double>(k));
