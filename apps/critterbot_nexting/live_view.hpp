@@ -8,6 +8,7 @@
 
 #include <httplib.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cstdlib>
@@ -32,6 +33,8 @@ struct view_record {
   std::vector<float> predictions;  // recorded_gvfs() order
   std::vector<float> scaled;       // the 53 readings as the coder scaled them
   std::array<float, 4> td_rms{};   // RMS TD error of the sensor GVFs at each timescale
+  long chosen_gvf = -1;            // the GVF the page asked for (any of the Horde's), and its prediction
+  float chosen = 0;
 };
 
 /// The records of the last `capacity` steps. publish() never waits: if a reader holds the lock, the
@@ -75,7 +78,8 @@ class view_ring {
 inline nlohmann::json to_json(const std::vector<view_record>& records) {
   nlohmann::json out = nlohmann::json::array();
   for (const view_record& r : records)
-    out.push_back({{"step", r.step}, {"step_us", r.step_us}, {"v", r.predictions}, {"x", r.scaled}, {"td_rms", r.td_rms}});
+    out.push_back({{"step", r.step}, {"step_us", r.step_us}, {"v", r.predictions}, {"x", r.scaled}, {"td_rms", r.td_rms},
+                   {"chosen_gvf", r.chosen_gvf}, {"chosen", r.chosen}});
   return out;
 }
 
@@ -83,10 +87,23 @@ inline nlohmann::json to_json(const std::vector<view_record>& records) {
 class live_view {
  public:
   /// host:port to listen on; what the page needs to know of the run.
-  live_view(std::string host, int port, std::string run_name) : host_(std::move(host)), port_(port), ring_(3000) {
+  /// targets: the feature targets of the paper's Horde, which name its feature GVFs.
+  live_view(std::string host, int port, std::string run_name, const std::vector<std::size_t>& targets)
+      : host_(std::move(host)), port_(port), ring_(3000) {
     meta_["run"] = std::move(run_name);
     meta_["budget_ms"] = 100;
     for (std::size_t gvf : recorded_gvfs()) meta_["gvfs"].push_back(gvf_name(gvf));
+    // Every GVF of the Horde by name, in its order: the sensors', the features', the power GVF.
+    for (std::size_t s = 0; s < cb::sensor_count; ++s)
+      for (std::size_t k = 0; k < cb::paper_gammas.size(); ++k) all_names_.push_back(gvf_name(cb::sensor_gvf(s, k)));
+    for (std::size_t f = 0; f < targets.size(); ++f)
+      for (std::size_t k = 0; k < cb::paper_gammas.size(); ++k) {
+        std::ostringstream name;
+        name << "feature " << targets[f] << " gamma=" << cb::paper_gammas[k];
+        all_names_.push_back(name.str());
+      }
+    all_names_.push_back(gvf_name(cb::power_gvf));
+    meta_["all_gvfs"] = all_names_;
     for (const auto& s : cb::sensors()) meta_["sensors"].push_back(std::string(s.name));
     for (double g : cb::paper_gammas) meta_["gammas"].push_back(g);
     page_ = read_file(NEXTING_WEB_DIR "/index.html");
@@ -115,6 +132,17 @@ class live_view {
         }
       }
       res.set_content(to_json(ring_.since(after, 3000)).dump(), "application/json");
+    });
+    server_.Get("/select", [this](const httplib::Request& req, httplib::Response& res) {
+      const std::string name = req.get_param_value("gvf");
+      const auto it = std::find(all_names_.begin(), all_names_.end(), name);
+      if (it == all_names_.end()) {
+        res.status = 404;
+        res.set_content("no GVF named '" + name + "'", "text/plain");
+        return;
+      }
+      selected_ = static_cast<long>(it - all_names_.begin());
+      res.set_content(std::to_string(selected_.load()), "text/plain");
     });
     server_.Get("/events", [this](const httplib::Request&, httplib::Response& res) {
       res.set_header("Cache-Control", "no-cache");
@@ -147,6 +175,8 @@ class live_view {
   ~live_view() { stop(); }
 
   std::uint64_t deferred() const { return ring_.deferred(); }
+  /// The GVF the page asked for (-1: none yet); the learning thread records its prediction.
+  long selected() const { return selected_.load(std::memory_order_relaxed); }
 
  private:
   static std::string read_file(const std::string& path) {
@@ -165,6 +195,8 @@ class live_view {
   httplib::Server server_;
   std::thread thread_;
   std::atomic<bool> stopping_{false};
+  std::vector<std::string> all_names_;
+  std::atomic<long> selected_{-1};
 };
 
 }  // namespace critterbot_nexting

@@ -291,6 +291,8 @@ void publish_view(job<Scalar>& j, long t) {
     }
     r.td_rms[k] = static_cast<float>(std::sqrt(squares / cb::sensor_count));
   }
+  r.chosen_gvf = j.view->selected();
+  if (r.chosen_gvf >= 0) r.chosen = static_cast<float>(p.predictions()[static_cast<Eigen::Index>(r.chosen_gvf)]);
   j.view->publish(std::move(r));
 }
 
@@ -380,7 +382,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   stop_signals signals;
   std::unique_ptr<job<Scalar>> j = open_run<Scalar>(opt, resume, std::move(identity));
   if (!opt.serve.empty()) {
-    j->view = std::make_unique<live_view>(opt.serve_host, opt.serve_port, j->folder.filename().string());
+    j->view = std::make_unique<live_view>(opt.serve_host, opt.serve_port, j->folder.filename().string(), j->targets);
     j->view->start();
     std::printf("  live view: http://%s:%d/\n", opt.serve_host.c_str(), opt.serve_port);
     std::fflush(stdout);

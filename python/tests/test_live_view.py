@@ -10,6 +10,7 @@ import socket
 import subprocess
 import time
 import urllib.error
+import urllib.parse
 import urllib.request
 
 import numpy as np
@@ -59,6 +60,17 @@ def test_the_live_view_shows_the_predictions_of_the_run_in_a_real_browser(progra
         assert "Light0 gamma=0.9875" in meta["gvfs"] and meta["budget_ms"] == 100
         with pytest.raises(urllib.error.HTTPError):
             urllib.request.urlopen(f"http://127.0.0.1:{port}/data.json?since=x", timeout=5)
+        # Any GVF of the Horde by name, beyond the recorded ones: the run records it once asked.
+        assert len(meta["all_gvfs"]) == 2161 and meta["all_gvfs"][-1] == meta["gvfs"][-1]
+        feature = next(name for name in meta["all_gvfs"] if name.startswith("feature ") and name.endswith("=0.95"))
+        index = int(wait_for(f"http://127.0.0.1:{port}/select?gvf={urllib.parse.quote(feature)}", 5))
+        assert index == meta["all_gvfs"].index(feature)
+        with pytest.raises(urllib.error.HTTPError):
+            urllib.request.urlopen(f"http://127.0.0.1:{port}/select?gvf=nothing", timeout=5)
+        time.sleep(1)
+        recent = json.loads(wait_for(f"http://127.0.0.1:{port}/data.json", 5))
+        chosen = [r["chosen"] for r in recent if r["chosen_gvf"] == index]
+        assert len(chosen) >= 5 and np.isfinite(chosen).all()
         time.sleep(4)  # some steps to show
         url = f"http://127.0.0.1:{port}/?gvf=IRDistance3%20gamma%3D0.95&sensor=Light1&events=5"
         page = headless(chromium, "--dump-dom", url)
