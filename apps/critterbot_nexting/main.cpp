@@ -380,10 +380,16 @@ std::string evaluate(const job<Scalar>& j, const std::string& summary_text) {
 template <class Scalar>
 int run(const options& opt, const nexting::io::checkpoint* resume, run_identity identity) {
   stop_signals signals;
-  std::unique_ptr<job<Scalar>> j = open_run<Scalar>(opt, resume, std::move(identity));
+  // The view listens before the run folder is made, so that a taken port leaves nothing behind.
+  std::unique_ptr<live_view> view;
   if (!opt.serve.empty()) {
-    j->view = std::make_unique<live_view>(opt.serve_host, opt.serve_port, j->folder.filename().string(), j->targets);
-    j->view->start();
+    view = std::make_unique<live_view>(opt.serve_host, opt.serve_port, opt.name.empty() ? opt.out : opt.name,
+                                       cb::choose_feature_targets(cb::paper_feature_count, opt.seed));
+    view->start();
+  }
+  std::unique_ptr<job<Scalar>> j = open_run<Scalar>(opt, resume, std::move(identity));
+  if (view) {
+    j->view = std::move(view);
     std::printf("  live view: http://%s:%d/\n", opt.serve_host.c_str(), opt.serve_port);
     std::fflush(stdout);
   }

@@ -110,3 +110,4 @@ def test_serve_refuses_a_bad_address_and_a_taken_port(program, tmp_path):
                                  "--name", "taken", "--serve", f"127.0.0.1:{port}"], capture_output=True, text=True,
                                 timeout=60)
     assert result.returncode != 0 and f"cannot listen on 127.0.0.1:{port}" in result.stderr
+    assert not (tmp_path / "taken").exists()  # nothing was made
