@@ -77,12 +77,12 @@ def test_the_live_view_shows_the_predictions_of_the_run_in_a_real_browser(progra
         if "<pre" not in page.stdout:
             pytest.skip(f"chromium could not start here: {page.stderr[-500:]}")
         shot = headless(chromium, "--window-size=1280,900", f"--screenshot={tmp_path / 'live.png'}", url)
-        run.send_signal(signal.SIGINT)  # the run stops with its files written
+        run.send_signal(signal.SIGTERM)  # the run stops with its files written (SIGINT may be ignored in CI)
         out, err = run.communicate(timeout=120)
     finally:
         if run.poll() is None:
             run.kill()
-    assert run.returncode == 128 + signal.SIGINT, err
+    assert run.returncode == 128 + signal.SIGTERM, err
     assert f"live view: http://127.0.0.1:{port}/" in out
     data = json.loads(re.search(r'<pre id="chart-data">(.*?)</pre>', page.stdout, re.S).group(1))
     assert data["gvf"] == "IRDistance3 gamma=0.95" and data["sensor"] == "Light1"
