@@ -161,9 +161,7 @@ class live_source : public source {
       const double ms = clock_ == robot_clock::drop
                             ? 1000.0 * state.time_seconds + state.time_microseconds / 1000.0
                             : std::chrono::duration<double, std::milli>(at - *origin_).count();
-      std::array<double, 3> command{};
-      for (std::size_t m = 0; m < 3; ++m) command[m] = state.motors[m].command;
-      resampler_.add(ms, cb::disco::to_sensors(state, command), ready_buffer_);
+      resampler_.add(ms, cb::disco::to_sensors(state), ready_buffer_);
       for (auto& x : ready_buffer_) ready_.push_back(std::move(x));
       ready_buffer_.clear();
     }
@@ -192,13 +190,10 @@ class live_source : public source {
     return s.str();
   }
   bool resumable() const override { return false; }
-  /// Control drops sent (with --drive).
-  std::uint64_t sent() const { return link_.counters().controls_sent; }
   std::string save_state() const override {
     throw nexting::invalid_input("a live robot cannot be checkpointed: it cannot go back to where the checkpoint was");
   }
   void restore_state(const std::string&) override { save_state(); }
-  const cb::link_counters& counters() const { return link_.counters(); }
 
  private:
   void send_behaviour_action(const Eigen::VectorXd& raw) {

@@ -246,6 +246,11 @@ class py_horde {
   const std::vector<std::string>& signals() const { return signals_; }
   const std::vector<std::string>& gamma_functions() const { return gamma_functions_; }
   const std::vector<std::string>& policies() const { return policies_; }
+  /// Where the gamma values' columns start, the target policies', and the behaviour's μ column (when there
+  /// are policies).
+  std::size_t gamma_column() const { return sensors_ + signals_.size(); }
+  std::size_t policy_column() const { return gamma_column() + gamma_functions_.size(); }
+  std::size_t behaviour_column() const { return policy_column() + policies_.size(); }
 
  private:
   /// Under the lock, before the first step: a question added by another thread since the call began
@@ -293,15 +298,12 @@ class py_horde {
   behaviour_action taken_at(const batch& b, std::size_t t) const {
     return behaviour_action{0, b.rows.data()[t * b.width + behaviour_column()]};
   }
-  /// Where the target policies' columns start, and the behaviour's μ column (when there are policies).
-  std::size_t policy_column() const { return sensors_ + signals_.size() + gamma_functions_.size(); }
-  std::size_t behaviour_column() const { return policy_column() + policies_.size(); }
 
   /// Every value finite, every gamma value in [0, 1] (only from row first_gamma_row on: row 0's γ is never
   /// used), every target policy's probability in [0, 1] and the behaviour's in (0, 1], else ValueError
   /// naming the row and the column.
   void check_rows(const double* rows, std::size_t count, std::size_t first_gamma_row) const {
-    const std::size_t first_gamma = sensors_ + signals_.size();
+    const std::size_t first_gamma = gamma_column();
     for (std::size_t t = 0; t < count; ++t)
       for (std::size_t c = 0; c < width(); ++c) {
         const double x = rows[t * width() + c];

@@ -53,9 +53,7 @@ struct py_link {
     d["time_ms"] = 1000.0 * s.time_seconds + s.time_microseconds / 1000.0;
     d["arrival_ms"] = std::chrono::duration<double, std::milli>(at.time_since_epoch()).count();
     d["reconnected"] = link.reconnected();
-    std::array<double, 3> command{};
-    for (std::size_t m = 0; m < 3; ++m) command[m] = s.motors[m].command;
-    d["sensors"] = array_of(Eigen::VectorXd(disco::to_sensors(s, command)));
+    d["sensors"] = array_of(disco::to_sensors(s));
     return d;
   }
 };

@@ -159,8 +159,6 @@ template <class Scalar, class Learner>
 std::unique_ptr<py_pipeline<Scalar, Learner>> make_pipeline(py_tile_coder& coder, const py_horde& horde, const Learner& params) {
   tile_coder c = without_gil(coder.busy, [&] { return coder.coder; });
   runtime_horde q = horde.questions_copy();
-  const std::size_t first_gamma = horde.sensor_count() + horde.signals().size();
-  const std::size_t first_policy = first_gamma + horde.gamma_functions().size();
   std::vector<long> policy_of_group;
   for (std::size_t g = 0; g < q.trace_groups().size(); ++g) {
     const std::string name = q.policy_of_group(g);
@@ -171,8 +169,8 @@ std::unique_ptr<py_pipeline<Scalar, Learner>> make_pipeline(py_tile_coder& coder
   }
   py::gil_scoped_release release;  // the bank is allocated here: P x n weights
   return std::unique_ptr<py_pipeline<Scalar, Learner>>(new py_pipeline<Scalar, Learner>{
-      typename py_pipeline<Scalar, Learner>::type(std::move(c), std::move(q), params), horde.width(), first_gamma,
-      first_policy, horde.policies().size(), horde.gamma_functions(), horde.policies(), std::move(policy_of_group), {}});
+      typename py_pipeline<Scalar, Learner>::type(std::move(c), std::move(q), params), horde.width(), horde.gamma_column(),
+      horde.policy_column(), horde.policies().size(), horde.gamma_functions(), horde.policies(), std::move(policy_of_group), {}});
 }
 
 /// Binds Learner's float32 and float64 pipelines as `_Pipeline<Suffix>Float32/64` and their factory

@@ -685,7 +685,9 @@ struct bank_core {
   /// the P-vector `before`; `into` += the column (if given); After = ±1: ±= `after`; Join: into A (park).
   /// Each weight sees the same operations in the same order as those calls one after another, so the
   /// result is the same to the bit; the column is read once instead of once per call, which is most of
-  /// a visit's cost.
+  /// a visit's cost. S does not follow the folds: a column that leaves A takes them after leaving, and
+  /// one that is not in A is not counted in S (plan_visits unparks every parked feature outside φ_t before
+  /// it takes any fold of φ_{t+1}'s, so no fold of an entering feature is of a parked column).
   template <bool Leave, int Before, int After, bool Join>
   void pass_column(const column_visit& visit, std::size_t lo, std::size_t hi, bool second, bool with_folds,
                    const Scalar* before, Scalar* into, const Scalar* after = nullptr) {
@@ -750,14 +752,6 @@ struct bank_core {
       return seen;
     }
   };
-  /// Whether a visit's folds can be fused into pass_column: no fold of a parked column that is not
-  /// leaving A first (S would have to follow it).
-  bool fusable(const column_visit& visit, bool leaves) const {
-    if (leaves) return true;
-    for (std::uint32_t k = visit.fold_begin; k < visit.fold_end; ++k)
-      if (column_folds[k].parked) return false;
-    return true;
-  }
 
   /// The folds that wait at parked columns, α Σ_{j∈A} pending_z(j) h per group and window (β for w), over
   /// [lo, hi): what the sums over A add, computed once a step into pending_now.

@@ -219,16 +219,7 @@ struct gtd_lambda : td_lambda {
     v_next.setZero();
     u_next.setZero();
     for (const column_visit& visit : plan.entering) {
-      if (!core.fusable(visit, false)) {
-        core.fold_visit(visit, lo, hi);
-        auto column = core.column(visit.j, lo, hi);
-        if (!visit.moves) {
-          v_next += column;
-          u_next += core.column_w(visit.j, lo, hi);
-        }
-        column -= correction;
-        if (visit.moves) core.park(visit.j, lo, hi);
-      } else if (visit.moves) {
+      if (visit.moves) {
         core.template pass_column<false, 0, -1, true>(visit, lo, hi, false, true, nullptr, nullptr,
                                                       s.correction_theta.data());
         core.template pass_column<false, 0, 0, true>(visit, lo, hi, true, true, nullptr, nullptr);

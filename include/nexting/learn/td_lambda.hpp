@@ -145,9 +145,8 @@ struct td_lambda {
     core.refresh_offset(lo, hi);
     // φ_tᵀθ̃: the parked features that leave are materialised, those that stay come from S and C.
     v.setZero();
-    Scalar* const sum = core.v.data();  // pass_column indexes by slot
-    for (const column_visit& visit : plan.parked_visits)  // those that leave
-      core.template pass_column<true, 0, 0, false>(visit, lo, hi, false, !phi_folded, nullptr, sum);
+    for (const column_visit& visit : plan.parked_visits)  // those that leave (pass_column indexes v by slot)
+      core.template pass_column<true, 0, 0, false>(visit, lo, hi, false, !phi_folded, nullptr, core.v.data());
     const auto waiting = core.parked_pending(lo, hi);
     v += core.parked_total(plan.staying, lo, hi) + waiting;
     // φ_t's other features take their keep directly, as in the full pass; those that stay are parked.
@@ -161,17 +160,10 @@ struct td_lambda {
     // φ_{t+1}ᵀθ̃: the parked features come from S and C, the features that enter are read (or parked).
     v_next.setZero();
     for (const column_visit& visit : plan.entering) {
-      if (!core.fusable(visit, false)) {
-        core.fold_visit(visit, lo, hi);
-        if (visit.moves)
-          core.park(visit.j, lo, hi);
-        else
-          v_next += core.column(visit.j, lo, hi);
-      } else if (visit.moves) {
+      if (visit.moves)
         core.template pass_column<false, 0, 0, true>(visit, lo, hi, false, true, nullptr, nullptr);
-      } else {
+      else
         core.template pass_column<false, 0, 0, false>(visit, lo, hi, false, true, nullptr, core.v_next.data());
-      }
     }
     v_next += core.parked_total(plan.next_members.size(), lo, hi) + waiting;
     for (const auto& f : core.background_folds) core.apply_fold(f, lo, hi);

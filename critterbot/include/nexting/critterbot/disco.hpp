@@ -331,6 +331,13 @@ inline Eigen::VectorXd to_sensors(const critter_state& s, const std::array<doubl
   return x;
 }
 
+/// The 53 readings of a drop on its own, as a live link sees them: the last action is the drop's motor
+/// command fields, as a log's a[0..2] are when the robot drives itself (in pen_server they are the same).
+inline Eigen::VectorXd to_sensors(const critter_state& s) {
+  return to_sensors(s, {static_cast<double>(s.motors[0].command), static_cast<double>(s.motors[1].command),
+                        static_cast<double>(s.motors[2].command)});
+}
+
 /// The observation drop of 53 sensor readings (to_sensors' inverse, each rounded to a whole count; the last
 /// action is not part of an observation drop): what a robot with these readings would send. The fields
 /// the readings do not hold keep the values of `base` (its DataSource, time, batteries, bumps, flags).
