@@ -86,7 +86,7 @@ std::unique_ptr<job<Scalar>> make_job(const options& opt, bool resume, run_ident
     link.port = opt.connect_port;
     link.stop_requested = [] { return stop_signal != 0; };
     link.give_up_after = std::chrono::milliseconds(static_cast<long long>(opt.give_up_after * 1000));
-    input = std::make_unique<live_source>(link, opt.robot_clock_drop ? robot_clock::drop : robot_clock::arrival,
+    input = std::make_unique<live_source>(link, opt.robot_clock_drop ? cb::robot_clock::drop : cb::robot_clock::arrival,
                                           opt.drive, opt.seed);
   } else if (opt.log.empty()) {
     input = std::make_unique<simulator_source>(opt.seed);

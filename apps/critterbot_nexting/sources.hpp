@@ -7,17 +7,12 @@
 #include <cstdio>
 #include <nexting/critterbot/adapter.hpp>
 #include <nexting/critterbot/crtrlog.hpp>
-#include <nexting/critterbot/live_resampler.hpp>
+#include <nexting/critterbot/live_stream.hpp>
 #include <nexting/critterbot/pen_policies.hpp>
 #include <nexting/critterbot/pen_simulator.hpp>
-#include <nexting/critterbot/robot_link.hpp>
 #include <nexting/core/check.hpp>
 #include <nexting/gvf/policy.hpp>
-#include <chrono>
-#include <deque>
-#include <optional>
 #include <random>
-#include <vector>
 #include <sstream>
 #include <string>
 
@@ -132,59 +127,41 @@ class log_source : public source {
   std::size_t skipped_lines_ = 0;
 };
 
-/// Which clock bins a live robot's drops into 10 Hz samples.
-enum class robot_clock {
-  arrival,  ///< this computer's clock when each drop arrives (what RLPark does)
-  drop,     ///< the drop's own Time slot (pen_server's simulated time: the same samples whatever the timing)
-};
-
-/// A live robot, or pen_server, over the Disco protocol (robot_link): its 100 Hz state drops resampled to
-/// 10 Hz by the log reader's rule (live_resampler). The last action is the motors' command of the drop,
-/// as in a log. A new connection, or a gap of over 1 s, starts a new 100 ms grid: the step in progress is
-/// dropped and learning goes on from the next one. It ends when the robot stays out of reach for the
+/// A live robot, or pen_server, over the Disco protocol: its observations at 10 Hz (cb::live_stream). A
+/// new connection, or a gap of over 1 s, starts a new 100 ms grid: the step in progress is dropped and
+/// learning goes on from the next one. It ends when the robot stays out of reach for the
 /// link's give_up_after, or a signal asks the run to stop. A live robot cannot go back, so it is not
 /// checkpointed.
 class live_source : public source {
  public:
   /// drive: send, at each step, the pen's behaviour's action (the wall-following rule with exploration p,
   /// random draws from `seed`; stop while the overheating flag is on) as a CritterControlDrop.
-  live_source(cb::link_options options, robot_clock clock, bool drive = false, std::uint64_t seed = 1)
-      : link_(std::move(options)), clock_(clock), drive_(drive), rng_(seed) {}
+  live_source(cb::link_options options, cb::robot_clock clock, bool drive = false, std::uint64_t seed = 1)
+      : stream_(std::move(options), clock), drive_(drive), rng_(seed) {}
 
   bool next(Eigen::VectorXd& raw, Eigen::Vector3d& action) override {
-    cb::disco::critter_state state;
-    cb::robot_link::clock::time_point at;
-    while (ready_.empty()) {
-      if (!link_.next_state(state, at)) return false;
-      if (link_.reconnected()) resampler_.restart();
-      if (!origin_) origin_ = at;
-      const double ms = clock_ == robot_clock::drop
-                            ? 1000.0 * state.time_seconds + state.time_microseconds / 1000.0
-                            : std::chrono::duration<double, std::milli>(at - *origin_).count();
-      resampler_.add(ms, cb::disco::to_sensors(state), ready_buffer_);
-      for (auto& x : ready_buffer_) ready_.push_back(std::move(x));
-      ready_buffer_.clear();
-    }
-    raw = ready_.front();
-    ready_.pop_front();
+    if (!stream_.next(sample_)) return false;
+    raw = sample_.sensors;
     action = raw.segment<3>(cb::index::last_action);
     if (drive_) send_behaviour_action(raw);
     return true;
   }
   long remaining() const override { return -1; }
   std::string describe() const override {
-    return "live robot at " + link_.options().host + ":" + std::to_string(link_.options().port) + " (Disco protocol, " +
-           (clock_ == robot_clock::drop ? "binned on the drops' clock" : "binned on their arrival") + ")";
+    const cb::link_options& o = stream_.link().options();
+    return "live robot at " + o.host + ":" + std::to_string(o.port) + " (Disco protocol, " +
+           (stream_.clock() == cb::robot_clock::drop ? "binned on the drops' clock" : "binned on their arrival") + ")";
   }
   std::string report() const override {
-    const cb::link_counters& c = link_.counters();
+    const cb::link_counters& c = stream_.link().counters();
+    const cb::live_resampler& resampler = stream_.resampler();
     std::ostringstream s;
     s << "  Live link: " << c.states << " state drops, " << c.controls_sent << " control drops sent, " << c.connections << " connection(s), " << c.failed_connects
       << " failed connection attempts, " << c.closed_by_robot << " closed by the robot, " << c.timeouts
       << " timed out, " << c.framing_errors << " lost their framing; " << c.bad_size_drops
       << " drops of the wrong size and " << c.other_drops << " of another name skipped; "
-      << static_cast<long long>(c.seconds_without_data * 1000) << " ms without data; " << resampler_.empty_bins()
-      << " empty 100 ms bins held, " << resampler_.restarts() << " new grids";
+      << static_cast<long long>(c.seconds_without_data * 1000) << " ms without data; " << resampler.empty_bins()
+      << " empty 100 ms bins held, " << resampler.restarts() << " new grids";
     if (!c.last_fault.empty()) s << "; last fault: " << c.last_fault;
     s << "\n";
     return s.str();
@@ -204,17 +181,13 @@ class live_source : public source {
     cb::disco::critter_control control;
     const auto commands = cb::pen_simulator::action_commands(a, pen);
     for (std::size_t m = 0; m < 3; ++m) control.command[m] = static_cast<std::int32_t>(commands[m]);
-    link_.send(control);  // not connected: the robot follows its own behaviour meanwhile
+    stream_.link().send(control);  // not connected: the robot follows its own behaviour meanwhile
   }
 
-  cb::robot_link link_;
-  robot_clock clock_;
+  cb::live_stream stream_;
+  cb::live_stream::sample sample_;
   bool drive_;
   std::mt19937_64 rng_;
-  cb::live_resampler resampler_;
-  std::vector<Eigen::VectorXd> ready_buffer_;
-  std::deque<Eigen::VectorXd> ready_;
-  std::optional<cb::robot_link::clock::time_point> origin_;
 };
 
 /// The tile coder's input ranges measured from a .crtrlog log (--ranges-from), over its samples at 10 Hz;

@@ -16,9 +16,7 @@ import numpy as np
 from . import _nexting
 from ._nexting import TileCoder
 from ._nexting.critterbot import (
-    LiveResampler,
     MissingValues,
-    RobotLink,
     PenSimulator,
     choose_feature_targets,
     feature_gvf,
@@ -48,7 +46,7 @@ from .horde import Horde
 from .pipeline import Pipeline
 
 __all__ = [
-    "CrtrLog", "LiveObservation", "LiveResampler", "LiveStream", "MissingValues", "PenSimulator", "RobotLink", "ResampledLog", "SensorLog", "choose_feature_targets",
+    "CrtrLog", "LiveObservation", "LiveStream", "MissingValues", "PenSimulator", "ResampledLog", "SensorLog", "choose_feature_targets",
     "feature_gvf", "light_saturation_gamma", "load_log", "log_columns", "measure_ranges", "motor_power", "normalise",
     "paper_active_count", "paper_pipeline", "paper_alpha", "paper_feature_count", "paper_feature_targets", "paper_gammas", "paper_gvf_count",
     "paper_horde", "paper_lambda", "paper_layout", "power_gvf", "read_crtrlog", "resample_10hz",
@@ -221,12 +219,8 @@ class LiveObservation:
 class LiveStream:
     """Observations of a live Critterbot, or pen_server, at 10 Hz: iterate over it (see :func:`connect`)."""
 
-    def __init__(self, link: RobotLink, clock: str, steps):
-        self._link, self._clock, self._steps = link, clock, steps
-        self._resampler = LiveResampler()
-        self._ready: list = []
-        self._origin = None
-        self._step = 0
+    def __init__(self, stream: "_nexting.critterbot._LiveStream", steps):
+        self._stream, self._steps, self._step = stream, steps, 0
 
     def __iter__(self):
         return self
@@ -234,28 +228,21 @@ class LiveStream:
     def __next__(self) -> LiveObservation:
         if self._steps is not None and self._step >= self._steps:
             raise StopIteration
-        while not self._ready:
-            drop = self._link.next_state()
-            if drop is None:  # the robot stayed out of reach for give_up_after
-                raise StopIteration
-            if drop["reconnected"]:
-                self._resampler.restart()
-            if self._origin is None:
-                self._origin = drop["arrival_ms"]
-            t = drop["time_ms"] if self._clock == "drop" else drop["arrival_ms"] - self._origin
-            self._ready.extend(self._resampler.add(t, np.concatenate([drop["sensors"], drop["fields"]])))
-        values = self._ready.pop(0)
-        observation = LiveObservation(self._step, values[:sensor_count].copy(),
-                                      dict(zip(state_labels, values[sensor_count:].astype(np.int64).tolist())))
+        sample = self._stream.next()
+        if sample is None:  # the robot stayed out of reach for give_up_after
+            raise StopIteration
+        sensors, fields = sample
+        observation = LiveObservation(self._step, sensors, dict(zip(state_labels, fields.tolist())))
         self._step += 1
         return observation
 
     def send(self, command, mode: str = "wheel_space") -> bool:
         """Sends three commands to the robot (wheel velocities in "wheel_space"): a CritterControlDrop."""
-        return self._link.send(command, mode)
+        return self._stream.send(command, mode)
 
-    counters = property(lambda self: self._link.counters, doc="What the link met (RobotLink.counters).")
-    empty_bins = property(lambda self: self._resampler.empty_bins, doc="100 ms steps without a drop, held.")
+    counters = property(lambda self: self._stream.counters,
+                        doc="What the link met: drops, connections, faults, empty 100 ms steps (a new dict).")
+    empty_bins = property(lambda self: self._stream.counters["empty_bins"], doc="100 ms steps without a drop, held.")
 
 
 def connect(host: str = "127.0.0.1", port: int = 2330, *, clock: str = "arrival", steps=None,
@@ -270,10 +257,8 @@ def connect(host: str = "127.0.0.1", port: int = 2330, *, clock: str = "arrival"
         for obs in nexting.critterbot.connect("127.0.0.1", 2330, steps=100):
             pipeline.step(obs.sensors)
     """
-    if clock not in ("arrival", "drop"):
-        raise ValueError(f"connect: clock must be 'arrival' or 'drop', got {clock!r}")
     if steps is not None and (isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0):
         raise ValueError(f"connect: steps must be None or an integer >= 0, got {steps!r}")
-    link = RobotLink(host, port, connect_timeout=connect_timeout, receive_timeout=receive_timeout,
-                     give_up_after=give_up_after)
-    return LiveStream(link, clock, steps)
+    stream = _nexting.critterbot._LiveStream(host, port, clock=clock, connect_timeout=connect_timeout,
+                                             receive_timeout=receive_timeout, give_up_after=give_up_after)
+    return LiveStream(stream, steps)

@@ -7,7 +7,7 @@ import nexting._nexting
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['LiveResampler', 'MissingValues', 'PenSimulator', 'RobotLink', 'choose_feature_targets', 'default_port', 'feature_gvf', 'light_saturation_gamma', 'log_columns', 'measure_ranges', 'motor_power', 'normalise', 'paper_active_count', 'paper_alpha', 'paper_feature_count', 'paper_feature_targets', 'paper_gammas', 'paper_gvf_count', 'paper_lambda', 'paper_layout', 'power_gvf', 'sensor_count', 'sensor_groups', 'sensor_gvf', 'sensor_index', 'sensor_limits', 'sensor_names', 'state_labels']
+__all__: list[str] = ['MissingValues', 'PenSimulator', 'choose_feature_targets', 'default_port', 'feature_gvf', 'light_saturation_gamma', 'log_columns', 'measure_ranges', 'motor_power', 'normalise', 'paper_active_count', 'paper_alpha', 'paper_feature_count', 'paper_feature_targets', 'paper_gammas', 'paper_gvf_count', 'paper_lambda', 'paper_layout', 'power_gvf', 'sensor_count', 'sensor_groups', 'sensor_gvf', 'sensor_index', 'sensor_limits', 'sensor_names', 'state_labels']
 class MissingValues:
     """
     What to do with NaN or infinite raw readings: policy 'error' (raise, naming the sensor and the step) or 'hold' (keep the sensor's last finite reading, and count it).
@@ -107,19 +107,19 @@ class PenSimulator:
         """
         Steps taken so far.
         """
-class RobotLink:
+class _LiveStream:
     """
-    A connection to a Critterbot, or to pen_server, over the robot's Disco protocol: it reads the CritterStateDrops the robot streams (about 100 Hz) and sends CritterControlDrops. A robot that goes away, goes silent for receive_timeout or sends bytes that are not a Disco frame is reconnected with back-off; drops of another name or the wrong size are skipped and counted (counters). Use nexting.critterbot.connect for 10 Hz observations.
+    The C++ part of nexting.critterbot.LiveStream; use connect().
     """
-    def __init__(self, host: str = '127.0.0.1', port: typing.SupportsInt | typing.SupportsIndex = 2330, *, connect_timeout: typing.SupportsFloat | typing.SupportsIndex = 1.0, receive_timeout: typing.SupportsFloat | typing.SupportsIndex = 1.0, give_up_after: typing.SupportsFloat | typing.SupportsIndex = 30.0) -> None:
+    def __init__(self, host: str = '127.0.0.1', port: typing.SupportsInt | typing.SupportsIndex = 2330, *, clock: str = 'arrival', connect_timeout: typing.SupportsFloat | typing.SupportsIndex = 1.0, receive_timeout: typing.SupportsFloat | typing.SupportsIndex = 1.0, give_up_after: typing.SupportsFloat | typing.SupportsIndex = 30.0) -> None:
         ...
-    def next_state(self) -> typing.Any:
+    def next(self) -> typing.Any:
         """
-        The next state drop: a dict with 'fields' (the 91 values of state_labels, int64), 'sensors' (the paper's 53 readings, as a log row maps them), 'time_ms' (the drop's Time slot), 'arrival_ms' and 'reconnected' (a new connection came before it); None after give_up_after seconds without one.
+        The next 10 Hz sample as (sensors, fields): the 53 readings (float64) and the 91 fields of state_labels (int64) of the last drop of its 100 ms step; None once give_up_after passes without a drop.
         """
     def send(self, command: typing.Any, mode: str = 'wheel_space') -> bool:
         """
-        Sends a CritterControlDrop with three commands (wheel velocities in wheel_space). False when not connected (the next next_state reconnects).
+        Sends a CritterControlDrop with three commands (wheel velocities in wheel_space). False when not connected (the next next() reconnects).
         """
     @property
     def connected(self) -> bool:
@@ -129,31 +129,7 @@ class RobotLink:
     @property
     def counters(self) -> dict:
         """
-        What the link met: drops, connections, faults (a new dict).
-        """
-class LiveResampler:
-    """
-    The log reader's 10 Hz rule for a live stream: add(time_ms, values) returns the 100 ms samples it completes (the last values of each bin; an empty bin holds).
-    """
-    def __init__(self, max_gap_ms: typing.SupportsFloat | typing.SupportsIndex = 1000.0) -> None:
-        ...
-    def add(self, time_ms: typing.SupportsFloat | typing.SupportsIndex, values: numpy.typing.ArrayLike) -> list:
-        """
-        One observation at time_ms: returns the 100 ms samples it completes (a list of arrays, usually none or one).
-        """
-    def restart(self) -> None:
-        """
-        The next observation starts a new grid (a new connection).
-        """
-    @property
-    def empty_bins(self) -> int:
-        """
-        100 ms bins without an observation, held.
-        """
-    @property
-    def restarts(self) -> int:
-        """
-        New grids: new connections, a clock that went back, gaps over max_gap_ms.
+        What the link met: drops, connections, faults, 100 ms steps without a drop (held), new grids (a new dict).
         """
 def _read_crtrlog(path: str, skip_malformed: bool, max_skip_reasons: int) -> dict:
     ...
