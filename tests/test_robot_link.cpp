@@ -4,6 +4,7 @@
 #include "nexting/critterbot/robot_link.hpp"
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <stdexcept>
@@ -13,6 +14,7 @@
 #include <thread>
 
 #include "nexting/critterbot/live_resampler.hpp"
+#include "nexting/critterbot/live_stream.hpp"
 
 namespace cb = nexting::critterbot;
 namespace disco = cb::disco;
@@ -240,6 +242,55 @@ TEST_CASE("the live resampler keeps the last observation of each 100 ms bin, as 
   r.add(1100, x(1100), ready);
   REQUIRE(ready.size() == 4);
   CHECK(ready[3][0] == 1000);
+  Eigen::VectorXd part = x(1150);
+  part[1] = std::nan("");  // a missing value: the bin's last non-missing one is taken
+  r.add(1150, part, ready);
+  r.add(1210, x(1210), ready);
+  REQUIRE(ready.size() == 5);
+  CHECK(ready[4][0] == 1150);
+  CHECK(ready[4][1] == 1100);
+  CHECK_THROWS_WITH(r.add(1220, x(0).head(1), ready), Catch::Contains("1 values, expected 2"));
   CHECK_THROWS_WITH(r.add(std::nan(""), x(0), ready), Catch::Contains("not finite"));
   CHECK_THROWS_WITH(cb::live_resampler(50), Catch::Contains("at least 100"));
+}
+
+TEST_CASE("a live stream takes -1 as missing where a sensor cannot be negative, and skips samples until every "
+          "sensor has had a reading", "[live]") {
+  // On the drops' clock: IRDistance0 (never negative) is -1 = missing in bin 0 and at 200 ms; RotationVel
+  // (which may be negative) reads -1.
+  const auto drop = [](int ms, int ir0, int rotation) {
+    disco::critter_state s;
+    s.time_seconds = ms / 1000;
+    s.time_microseconds = (ms % 1000) * 1000;
+    s.ir_distance[0] = ir0;
+    s.rotation_velocity = rotation;
+    return s;
+  };
+  scripted_robot robot([&](scripted_robot& r) {
+    tcp::socket_handle c = accept_one(r.listener);
+    for (int ms = 0; ms <= 50; ms += 10) send(c, disco::encode_state(drop(ms, -1, -1)));  // bin 0: no IRDistance0
+    send(c, disco::encode_state(drop(100, 7, 3)));
+    send(c, disco::encode_state(drop(200, -1, -1)));  // bin 2: IRDistance0 held at 7
+    send(c, disco::encode_state(drop(300, 7, 0)));
+  });
+  cb::link_options o = fast_link(robot.port);
+  o.give_up_after = 300ms;
+  cb::live_stream stream(o, cb::robot_clock::drop);
+  cb::live_stream::sample s;
+  const auto ir0 = static_cast<Eigen::Index>(cb::index::ir_distance),
+             rotation = static_cast<Eigen::Index>(cb::index::rotational_velocity);
+  REQUIRE(stream.next(s));  // bin 1: bin 0 is skipped
+  CHECK(s.sensors.allFinite());
+  CHECK(s.sensors[ir0] == 7);
+  CHECK(s.sensors[rotation] == 3);
+  REQUIRE(stream.next(s));
+  CHECK(s.sensors[ir0] == 7);
+  CHECK(s.sensors[rotation] == -1);
+  const auto& labels = disco::state_labels();
+  const auto label = std::find(labels.begin(), labels.end(), "IRDistance0") - labels.begin();
+  CHECK(s.fields[static_cast<std::size_t>(label)] == -1);  // the fields stay the drop's own
+  CHECK_FALSE(stream.next(s));  // the robot went away and stayed away
+  CHECK(stream.incomplete_samples() == 1);
+  CHECK(stream.missing_readings() == 7);
+  robot.join();
 }

@@ -161,7 +161,9 @@ class live_source : public source {
       << " timed out, " << c.framing_errors << " lost their framing; " << c.bad_size_drops
       << " drops of the wrong size and " << c.other_drops << " of another name skipped; "
       << static_cast<long long>(c.seconds_without_data * 1000) << " ms without data; " << resampler.empty_bins()
-      << " empty 100 ms bins held, " << resampler.restarts() << " new grids";
+      << " empty 100 ms bins held, " << resampler.restarts() << " new grids, " << stream_.missing_readings()
+      << " -1 readings taken as missing, " << stream_.incomplete_samples()
+      << " samples skipped before every sensor had a reading";
     if (!c.last_fault.empty()) s << "; last fault: " << c.last_fault;
     s << "\n";
     return s.str();

@@ -1,6 +1,7 @@
 // nexting.critterbot's live link: the C++ part of LiveStream, a Critterbot (or pen_server) over the
 // Disco protocol at 10 Hz (critterbot/live_stream.hpp). Waiting for a drop releases the GIL; Ctrl-C is seen
 // within 100 ms (the link asks Python for signals while it waits) and raises KeyboardInterrupt.
+#include <array>
 #include <chrono>
 
 #include "common.hpp"
@@ -109,13 +110,18 @@ void bind_live(py::module_& m) {
             d["controls_sent"] = c.controls_sent;
             d["seconds_without_data"] = c.seconds_without_data;
             d["last_fault"] = c.last_fault;
-            const auto [empty, grids] = without_gil(
-                l.busy, [&] { return std::pair{l.stream.resampler().empty_bins(), l.stream.resampler().restarts()}; });
-            d["empty_bins"] = empty;
-            d["new_grids"] = grids;
+            const std::array<std::uint64_t, 4> more = without_gil(l.busy, [&] {
+              return std::array<std::uint64_t, 4>{l.stream.resampler().empty_bins(), l.stream.resampler().restarts(),
+                                                  l.stream.missing_readings(), l.stream.incomplete_samples()};
+            });
+            d["empty_bins"] = more[0];
+            d["new_grids"] = more[1];
+            d["missing_readings"] = more[2];
+            d["incomplete_samples"] = more[3];
             return d;
           },
-          "What the link met: drops, connections, faults, 100 ms steps without a drop (held), new grids (a new dict).")
+          "What the link met: drops, connections, faults, 100 ms steps without a drop (held), new grids, -1 readings "
+          "taken as missing, samples skipped before every sensor had a reading (a new dict).")
       .def_property_readonly("connected",
                              [](py_stream& l) { return without_gil(l.busy, [&] { return l.stream.link().connected(); }); },
                              "Whether a connection is open now.");

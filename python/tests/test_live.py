@@ -156,6 +156,7 @@ def test_python_connect_yields_the_simulators_observations_with_every_field(serv
     assert fields["DataSource"] == 1 and fields["Bat0"] == 140 and fields["Bump31"] == 0
     assert fields["IRDistance3"] == expected[-1][nx.critterbot.sensor_index("IRDistance3")]
     assert counters["connections"] == 1 and counters["states"] >= 1500 and counters["controls_sent"] == 1
+    assert counters["missing_readings"] == 0 and counters["incomplete_samples"] == 0  # pen_server sends no -1
 
 
 def test_python_connect_refuses_bad_arguments_and_ends_without_a_robot():

@@ -129,7 +129,7 @@ class _LiveStream:
     @property
     def counters(self) -> dict:
         """
-        What the link met: drops, connections, faults, 100 ms steps without a drop (held), new grids (a new dict).
+        What the link met: drops, connections, faults, 100 ms steps without a drop (held), new grids, -1 readings taken as missing, samples skipped before every sensor had a reading (a new dict).
         """
 def _read_crtrlog(path: str, skip_malformed: bool, max_skip_reasons: int) -> dict:
     ...

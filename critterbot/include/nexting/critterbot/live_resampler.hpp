@@ -1,13 +1,14 @@
 #pragma once
 // The log reader's 10 Hz rule (crtrlog.hpp's resample_10hz) for a live stream of observations: sample k
-// is the last observation in [t0 + 100k, t0 + 100(k + 1)) ms, and a bin that gets none holds the previous
-// sample. A sample is complete when the first observation of a later bin arrives. A stream that starts
+// takes, per value, the last non-missing (non-NaN) one in [t0 + 100k, t0 + 100(k + 1)) ms, and holds the
+// previous sample's where the bin has none (NaN while it never had one). A sample is complete when the first observation of a later bin arrives. A stream that starts
 // again (a new connection, or the robot's clock going back) starts a new grid, and a gap longer than
 // max_gap_ms starts one too instead of holding the readings over it: learning pauses during a gap.
 
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "nexting/core/check.hpp"
@@ -22,9 +23,12 @@ class live_resampler {
                     "live_resampler: max_gap_ms must be at least ", resample_period_ms, ", got ", max_gap_ms);
   }
 
-  /// An observation at time_ms (finite); appends the samples it completes to `ready` (usually none or one).
+  /// An observation at time_ms (finite), NaN where a value is missing; appends the samples it completes to
+  /// `ready` (usually none or one).
   void add(double time_ms, const Eigen::VectorXd& x, std::vector<Eigen::VectorXd>& ready) {
     detail::require(std::isfinite(time_ms), "live_resampler: time ", time_ms, " is not finite");
+    detail::require(!started_ || x.size() == last_.size(), "live_resampler: an observation has ", x.size(),
+                    " values, expected ", last_.size());
     if (!started_ || time_ms < last_time_ || time_ms - last_time_ > max_gap_ms_) {
       if (started_) ++restarts_;
       start(time_ms, x);
@@ -40,7 +44,7 @@ class live_resampler {
       }
       bin_ = bin;
     }
-    last_ = x;
+    take(x);
   }
 
   /// The next observation starts a new grid (a new connection).
@@ -57,7 +61,13 @@ class live_resampler {
     started_ = true;
     t0_ = last_time_ = time_ms;
     bin_ = 0;
-    last_ = x;
+    last_ = Eigen::VectorXd::Constant(x.size(), std::numeric_limits<double>::quiet_NaN());
+    take(x);
+  }
+  /// The later value wins where it is not missing; a missing one holds what the sample had.
+  void take(const Eigen::VectorXd& x) {
+    for (Eigen::Index i = 0; i < x.size(); ++i)
+      if (!std::isnan(x[i])) last_[i] = x[i];
   }
 
   double max_gap_ms_;
