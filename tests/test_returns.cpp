@@ -270,3 +270,61 @@ TEST_CASE("returns: a return beyond the output type is an error, before anything
   // Large but within range: computed as before.
   CHECK_NOTHROW(compute_returns(row_matrix<double>::Constant(3, 1, 1e300), {0.9}));
 }
+
+TEST_CASE("streamed returns, rows given forward and then backward, equal compute_returns bit for bit", "[returns]") {
+  const Eigen::Index steps = 600, groups = 3;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Eigen::MatrixXd gammas(steps, groups);
+  for (Eigen::Index t = 0; t < steps; ++t) {
+    gammas(t, 0) = 0.9;
+    gammas(t, 1) = unit(rng) < 0.2 ? 0.0 : 0.97;
+    gammas(t, 2) = unit(rng) < 0.5 ? 0.1 : 0.99;
+  }
+  const std::vector<std::size_t> group_of = {0, 1, 2, 1, 0};
+  row_matrix<float> r = random_cumulants(steps, 5, 9, 0.0, 1.0).cast<float>();
+  r.col(4).setZero();  // a GVF whose cumulant is always 0: defined everywhere
+  const auto table = compute_returns<float>(r, gammas, group_of);
+  nexting::eval::streamed_returns<float> streamed(group_of, groups);
+  for (Eigen::Index t = 0; t < steps; ++t) streamed.forward(r.row(t), gammas.row(t));
+  row_matrix<float> values(steps, 5);
+  Eigen::VectorXd g;
+  std::size_t first_all_defined = 0;
+  for (Eigen::Index t = steps; t-- > 0;) {
+    const bool all = streamed.backward(r.row(t), gammas.row(t), g);
+    values.row(t) = g.cast<float>().transpose();
+    if (all && first_all_defined == 0) first_all_defined = static_cast<std::size_t>(t) + 1;
+  }
+  CHECK(values == table.values);
+  CHECK(streamed.tails().defined_until == table.tails.defined_until);
+  CHECK(streamed.tails().bound == table.tails.bound);
+  CHECK(streamed.tails().tolerance == table.tails.tolerance);
+  CHECK(first_all_defined == defined_steps(table.tails));
+  CHECK(first_all_defined > 0);
+
+  SECTION("bad rows are refused, naming what was wrong") {
+    nexting::eval::streamed_returns<float> s(group_of, groups);
+    Eigen::RowVectorXf bad = r.row(0);
+    bad[2] = std::numeric_limits<float>::quiet_NaN();
+    CHECK_THROWS_WITH(s.forward(bad, gammas.row(0)), Catch::Contains("cumulant of GVF 2 at step 0 is not finite"));
+    CHECK_THROWS_WITH(s.forward(r.row(0).head(4), gammas.row(0)), Catch::Contains("4 cumulants, expected one per GVF (5)"));
+    Eigen::RowVectorXd over = gammas.row(0);
+    over[1] = 1.5;
+    CHECK_THROWS_WITH(s.forward(r.row(0), over), Catch::Contains("gamma of sequence 1 at step 0"));
+    CHECK(s.steps() == 0);  // nothing taken
+    CHECK_THROWS_WITH(s.backward(r.row(0), gammas.row(0), g), Catch::Contains("no steps"));
+    s.forward(r.row(0), gammas.row(0));
+    s.backward(r.row(0), gammas.row(0), g);
+    CHECK_THROWS_WITH(s.backward(r.row(0), gammas.row(0), g), Catch::Contains("more rows than forward() (1)"));
+    CHECK_THROWS_WITH(s.forward(r.row(0), gammas.row(0)), Catch::Contains("after the backward pass began"));
+    CHECK_THROWS_WITH(nexting::eval::streamed_returns<float>({0, 3}, 3), Catch::Contains("names gamma sequence 3"));
+  }
+  SECTION("a return beyond float is an error at its step") {
+    nexting::eval::streamed_returns<float> s({0}, 1);
+    const Eigen::Matrix<double, 1, 1> big(3e38), gamma(0.9);
+    s.forward(big, gamma);
+    s.forward(big, gamma);
+    CHECK_NOTHROW(s.backward(big, gamma, g));
+    CHECK_THROWS_WITH(s.backward(big, gamma, g), Catch::Contains("return of GVF 0 at step 0") && Catch::Contains("float"));
+  }
+}

@@ -33,6 +33,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <type_traits>
 #include <vector>
 
@@ -116,19 +117,10 @@ inline void check_gamma(double gamma, const char* what, std::size_t index, Eigen
                " must be a finite number in [0, 1], got ", gamma);
 }
 
-/// The tail rule's B_i and ε S_i from the run's cumulants (column-wise extremes) and γmax of each GVF.
-template <class Derived>
-void tail_bounds(const Eigen::MatrixBase<Derived>& cumulants, const std::vector<double>& gamma_max,
-                 const return_options& options, return_tails& tails) {
-  const auto p = static_cast<std::size_t>(cumulants.cols());
-  std::vector<double> lo(p, std::numeric_limits<double>::infinity()),
-      hi(p, -std::numeric_limits<double>::infinity());
-  for (Eigen::Index t = 0; t < cumulants.rows(); ++t)
-    for (std::size_t i = 0; i < p; ++i) {
-      const double r = static_cast<double>(cumulants(t, static_cast<Eigen::Index>(i)));
-      lo[i] = std::min(lo[i], r);
-      hi[i] = std::max(hi[i], r);
-    }
+/// The tail rule's B_i and ε S_i from each GVF's smallest and largest cumulant and γmax.
+inline void tail_bounds_from(const std::vector<double>& lo, const std::vector<double>& hi,
+                             const std::vector<double>& gamma_max, const return_options& options, return_tails& tails) {
+  const std::size_t p = lo.size();
   tails.bound.resize(p);
   tails.tolerance.resize(p);
   for (std::size_t i = 0; i < p; ++i) {
@@ -144,36 +136,79 @@ void tail_bounds(const Eigen::MatrixBase<Derived>& cumulants, const std::vector<
   }
 }
 
-/// The backward recursion. gamma_row(t, out) writes γ_{t+1} of each discount group into out (size G);
-/// group_of maps GVF → group. Writes G_t through write(t, i, value) and fills tails.defined_until.
+/// The same from the run's cumulants (column-wise extremes).
+template <class Derived>
+void tail_bounds(const Eigen::MatrixBase<Derived>& cumulants, const std::vector<double>& gamma_max,
+                 const return_options& options, return_tails& tails) {
+  const auto p = static_cast<std::size_t>(cumulants.cols());
+  std::vector<double> lo(p, std::numeric_limits<double>::infinity()),
+      hi(p, -std::numeric_limits<double>::infinity());
+  for (Eigen::Index t = 0; t < cumulants.rows(); ++t)
+    for (std::size_t i = 0; i < p; ++i) {
+      const double r = static_cast<double>(cumulants(t, static_cast<Eigen::Index>(i)));
+      lo[i] = std::min(lo[i], r);
+      hi[i] = std::max(hi[i], r);
+    }
+  tail_bounds_from(lo, hi, gamma_max, options, tails);
+}
+
+/// The backward recursion one step at a time, from t = T−1 down: G_t = r_{t+1} + γ_{t+1} G_{t+1} in
+/// double, and where each GVF's returns become defined (tails.defined_until, from tails' bounds).
+class recursion {
+ public:
+  recursion(std::size_t steps, std::size_t group_count, const std::vector<std::size_t>& group_of, return_tails& tails)
+      : group_of_(group_of), tails_(tails), threshold_(group_of.size()), found_(group_of.size(), false),
+        tail_(group_count, 1.0), value_(group_of.size(), 0.0) {
+    // Defined iff D_t ≤ tolerance / bound: the threshold on the group's tail product.
+    for (std::size_t i = 0; i < threshold_.size(); ++i)
+      threshold_[i] =
+          tails.bound[i] == 0.0 ? std::numeric_limits<double>::infinity() : tails.tolerance[i] / tails.bound[i];
+    tails.steps = steps;
+    tails.defined_until.assign(group_of.size(), 0);
+  }
+  /// Step t: cumulant(i) is r^i_{t+1}, gamma[g] is γ_{t+1} of group g; write(i, G^i_t) for each GVF.
+  template <class Cumulant, class Write>
+  void step(std::size_t t, Cumulant&& cumulant, const std::vector<double>& gamma, Write&& write) {
+    for (std::size_t g = 0; g < tail_.size(); ++g) tail_[g] *= gamma[g];  // D_t
+    for (std::size_t i = 0; i < value_.size(); ++i) {
+      const std::size_t g = group_of_[i];
+      value_[i] = static_cast<double>(cumulant(i)) + gamma[g] * value_[i];
+      write(i, value_[i]);
+      if (!found_[i] && tail_[g] <= threshold_[i]) {
+        found_[i] = true;
+        ++defined_;
+        tails_.defined_until[i] = t + 1;
+      }
+    }
+  }
+  /// Whether every GVF's return is defined at the last step taken (and so at every earlier one).
+  bool all_defined() const { return defined_ == value_.size(); }
+
+ private:
+  const std::vector<std::size_t>& group_of_;
+  return_tails& tails_;
+  std::vector<double> threshold_;
+  std::vector<bool> found_;
+  std::vector<double> tail_, value_;
+  std::size_t defined_ = 0;
+};
+
+/// The backward recursion over a T×P cumulant matrix. gamma_row(t, out) writes γ_{t+1} of each discount
+/// group into out (size G); group_of maps GVF → group. Writes G_t through write(t, i, value) and fills
+/// tails.defined_until.
 template <class Derived, class GammaRow, class Write>
 void backward(const Eigen::MatrixBase<Derived>& cumulants, std::size_t group_count,
               const std::vector<std::size_t>& group_of, GammaRow&& gamma_row, Write&& write,
               return_tails& tails) {
   const auto steps = static_cast<std::size_t>(cumulants.rows());
-  const std::size_t p = group_of.size();
-  // Defined iff D_t ≤ tolerance / bound: the threshold on the group's tail product.
-  std::vector<double> threshold(p);
-  for (std::size_t i = 0; i < p; ++i)
-    threshold[i] =
-        tails.bound[i] == 0.0 ? std::numeric_limits<double>::infinity() : tails.tolerance[i] / tails.bound[i];
-  tails.steps = steps;
-  tails.defined_until.assign(p, 0);
-  std::vector<bool> found(p, false);
-  std::vector<double> tail(group_count, 1.0), gamma(group_count), value(p, 0.0);
+  recursion r(steps, group_count, group_of, tails);
+  std::vector<double> gamma(group_count);
   for (std::size_t t = steps; t-- > 0;) {
     gamma_row(t, gamma);
-    for (std::size_t g = 0; g < group_count; ++g) tail[g] *= gamma[g];  // D_t
-    for (std::size_t i = 0; i < p; ++i) {
-      const std::size_t g = group_of[i];
-      value[i] = static_cast<double>(cumulants(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i))) +
-                 gamma[g] * value[i];
-      write(t, i, value[i]);
-      if (!found[i] && tail[g] <= threshold[i]) {
-        found[i] = true;
-        tails.defined_until[i] = t + 1;
-      }
-    }
+    const auto row = static_cast<Eigen::Index>(t);
+    r.step(
+        t, [&](std::size_t i) { return cumulants(row, static_cast<Eigen::Index>(i)); }, gamma,
+        [&](std::size_t i, double g) { write(t, i, g); });
   }
 }
 
@@ -350,5 +385,105 @@ return_tails compute_returns_in_place(row_matrix<Scalar>& data, const Eigen::Mat
         data(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = static_cast<Scalar>(g);
       });
 }
+
+/// The returns of a run too long to hold as a T×P table (120,000 × 2161 floats is 1 GB), with O(P)
+/// memory: the caller gives each row of cumulants r_{t+1} and discounts γ_{t+1} twice, first forward
+/// (t = 0, ..., T−1, for the tail rule's extremes and γmax) and then backward (t = T−1, ..., 0, the same
+/// rows), and gets G_t in the backward pass. The returns and tails are those of compute_returns, bit for
+/// bit. A return beyond Scalar's largest value is an error there too, but at its step of the backward
+/// pass rather than before the first.
+template <class Scalar = double>
+class streamed_returns {
+ public:
+  /// group_of maps each GVF to one of group_count γ sequences (horde::group_of()).
+  streamed_returns(std::vector<std::size_t> group_of, std::size_t group_count, const return_options& options = {})
+      : group_of_(std::move(group_of)), group_count_(group_count), options_(options),
+        lo_(group_of_.size(), std::numeric_limits<double>::infinity()),
+        hi_(group_of_.size(), -std::numeric_limits<double>::infinity()), gamma_max_(group_count, 0.0),
+        gamma_(group_count) {
+    options.validate();  // (the recursion holds references to the members: neither copied nor moved)
+    detail::require(!group_of_.empty(), "returns: there must be at least one GVF");
+    detail::require(group_count > 0, "returns: there must be at least one gamma sequence");
+    for (std::size_t i = 0; i < group_of_.size(); ++i)
+      detail::require(group_of_[i] < group_count, "returns: GVF ", i, " names gamma sequence ", group_of_[i],
+                      " but there are only ", group_count);
+  }
+
+  streamed_returns(const streamed_returns&) = delete;
+  streamed_returns& operator=(const streamed_returns&) = delete;
+
+  /// The forward pass, row t = steps so far. Throws invalid_input, taking nothing, on a wrong size, a
+  /// non-finite cumulant or a γ outside [0, 1].
+  template <class Cumulants, class Gammas>
+  void forward(const Eigen::MatrixBase<Cumulants>& r, const Eigen::MatrixBase<Gammas>& gamma) {
+    detail::require(!recursion_, "returns: forward() after the backward pass began");
+    check_row(r, gamma, static_cast<Eigen::Index>(steps_));
+    for (std::size_t i = 0; i < group_of_.size(); ++i) {
+      const double v = static_cast<double>(r[static_cast<Eigen::Index>(i)]);
+      lo_[i] = std::min(lo_[i], v);
+      hi_[i] = std::max(hi_[i], v);
+    }
+    for (std::size_t g = 0; g < group_count_; ++g)
+      gamma_max_[g] = std::max(gamma_max_[g], static_cast<double>(gamma[static_cast<Eigen::Index>(g)]));
+    ++steps_;
+  }
+
+  /// The backward pass, row t = T−1 first: writes G_t into out (P values) and says whether every GVF's
+  /// return is defined at t (then at every earlier step too).
+  template <class Cumulants, class Gammas>
+  bool backward(const Eigen::MatrixBase<Cumulants>& r, const Eigen::MatrixBase<Gammas>& gamma,
+                Eigen::VectorXd& out) {
+    if (!recursion_) begin_backward();
+    detail::require(left_ > 0, "returns: backward() was given more rows than forward() (", steps_, ")");
+    const std::size_t t = left_ - 1;
+    check_row(r, gamma, static_cast<Eigen::Index>(t));
+    for (std::size_t g = 0; g < group_count_; ++g) gamma_[g] = static_cast<double>(gamma[static_cast<Eigen::Index>(g)]);
+    out.resize(static_cast<Eigen::Index>(group_of_.size()));
+    recursion_->step(
+        t, [&](std::size_t i) { return r[static_cast<Eigen::Index>(i)]; }, gamma_,
+        [&](std::size_t i, double g) {
+          detail::require(std::abs(g) <= returns_detail::largest_of<Scalar>, "returns: the return of GVF ", i,
+                          " at step ", t, " is ", g, ", beyond the largest ", returns_detail::type_name<Scalar>,
+                          "; scale its cumulants down");
+          out[static_cast<Eigen::Index>(i)] = g;
+        });
+    --left_;
+    return recursion_->all_defined();
+  }
+
+  /// Where the returns are defined: complete once the backward pass has reached t = 0.
+  const return_tails& tails() const { return tails_; }
+  std::size_t steps() const { return steps_; }
+
+ private:
+  void begin_backward() {
+    detail::require(steps_ > 0, "returns: the cumulants have no steps (0 rows)");
+    std::vector<double> per_gvf(group_of_.size());
+    for (std::size_t i = 0; i < group_of_.size(); ++i) per_gvf[i] = gamma_max_[group_of_[i]];
+    returns_detail::tail_bounds_from(lo_, hi_, per_gvf, options_, tails_);
+    recursion_.emplace(steps_, group_count_, group_of_, tails_);
+    left_ = steps_;
+  }
+  template <class Cumulants, class Gammas>
+  void check_row(const Eigen::MatrixBase<Cumulants>& r, const Eigen::MatrixBase<Gammas>& gamma, Eigen::Index t) const {
+    detail::require(r.size() == static_cast<Eigen::Index>(group_of_.size()), "returns: step ", t, " has ", r.size(),
+                    " cumulants, expected one per GVF (", group_of_.size(), ")");
+    detail::require(gamma.size() == static_cast<Eigen::Index>(group_count_), "returns: step ", t, " has ",
+                    gamma.size(), " gammas, expected one per sequence (", group_count_, ")");
+    for (Eigen::Index i = 0; i < r.size(); ++i)
+      detail::require(std::isfinite(static_cast<double>(r[i])), "returns: the cumulant of GVF ", i, " at step ", t,
+                      " is not finite (", r[i], ")");
+    for (Eigen::Index g = 0; g < gamma.size(); ++g)
+      returns_detail::check_gamma(static_cast<double>(gamma[g]), "sequence", static_cast<std::size_t>(g), t);
+  }
+
+  std::vector<std::size_t> group_of_;
+  std::size_t group_count_;
+  return_options options_;
+  std::vector<double> lo_, hi_, gamma_max_, gamma_;
+  std::size_t steps_ = 0, left_ = 0;
+  return_tails tails_;
+  std::optional<returns_detail::recursion> recursion_;
+};
 
 }  // namespace nexting::eval
