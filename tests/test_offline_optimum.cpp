@@ -247,6 +247,35 @@ TEST_CASE("offline optimum: equal to the dense least-squares solution", "[offlin
       CHECK((single.predict(p.data.phis[t]).cast<double>() - expected).cwiseAbs().maxCoeff() <= 1e-5 * scale);
     }
   }
+  SECTION("solve_and_release: the same solution from the statistics in place, which are then gone") {
+    const offline_solution<double> kept = accumulator.solve();
+    for (std::size_t threads : {1, 2}) {
+      offline_accumulator once = accumulate(p.data, p.returns.values, p.steps, {}, threads);
+      const offline_solution<double> released = once.solve_and_release();
+      CHECK(released.ridge == kept.ridge);
+      CHECK(released.rank == kept.rank);
+      CHECK(released.steps == kept.steps);
+      // The same factorisation; the solve with a row-major right-hand side rounds differently, which the
+      // ridge's condition number (about 1e8 here) shows in the weights; predictions agree closely.
+      CHECK((released.weights - kept.weights).cwiseAbs().maxCoeff() <= 1e-6 * kept.weights.cwiseAbs().maxCoeff());
+      CHECK((p.phi * (released.weights - kept.weights)).cwiseAbs().maxCoeff() <= 1e-9 * scale);
+      CHECK_THROWS_WITH(once.solve(), Catch::Contains("freed the statistics; reset() to start again"));
+      CHECK_THROWS_WITH(once.add(p.data.phis[0], p.returns.values.row(0)), Catch::Contains("freed the statistics"));
+      CHECK_THROWS_WITH(once.gram_count(0, 0), Catch::Contains("freed the statistics"));
+      once.reset();  // usable again
+      CHECK(nexting::eval::add_defined(once, p.data.phis, p.returns) == p.steps);
+      CHECK(once.solve().weights == kept.weights);
+    }
+    offline_options options;
+    options.method = offline_method::min_norm;
+    offline_accumulator once = accumulate(p.data, p.returns.values, p.steps, {}, 1);
+    CHECK(once.solve_and_release(options).weights == accumulator.solve(options).weights);
+    offline_options tiny;
+    tiny.relative_ridge = 1e-300;  // too small for the rounding: the factorisation fails
+    offline_accumulator failing = accumulate(p.data, p.returns.values, p.steps, {}, 1);
+    CHECK_THROWS_WITH(failing.solve_and_release(tiny), Catch::Contains("Cholesky factorisation"));
+    CHECK_THROWS_WITH(failing.solve(), Catch::Contains("freed the statistics"));
+  }
   SECTION("two threads give the same solution") {
     offline_accumulator threaded = accumulate(p.data, p.returns.values, p.steps, {}, 2);
     const Eigen::MatrixXd one = accumulator.solve().weights, two = threaded.solve().weights;

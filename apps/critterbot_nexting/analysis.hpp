@@ -56,27 +56,28 @@ class online_analysis {
  public:
   using vector = typename nexting::learner_bank<Scalar>::vector;
 
-  online_analysis(const cb::nexting_horde& questions, std::size_t feature_dimension)
+  /// steps: how many the run will learn (its readings are reserved for, up to 200,000).
+  online_analysis(const cb::nexting_horde& questions, std::size_t feature_dimension, std::size_t steps)
       : curves_(make_gvf_curves<Scalar>(questions)),
         td0_(feature_dimension, 1, nexting::trace_group::constant(0.9875, 0.0), cb::paper_td_lambda()),
         td1_(feature_dimension, 1, nexting::trace_group::constant(0.9875, 1.0), cb::paper_td_lambda()),
         bias_(1, 1, nexting::trace_group::constant(0.9875, cb::paper_lambda), nexting::td_lambda{0.1}),
         comparison_curves_({nexting::eval::discount::constant(0.9875)}, {0, 0, 0}, {},
                            nexting::eval::learning_curve_options{curve_window, 1e-3}),
-        bias_phi_(1, {0}) {}
+        bias_phi_(1, {0}) {
+    raws_.reserve((std::min<std::size_t>(steps, 200000) + 1) * cb::sensor_count);  // longer runs grow it
+  }
 
   /// The observation at t = 0 (before the first step): raw and as the coder scaled it.
-  void first_observation(const Eigen::VectorXd& raw, const Eigen::VectorXd& scaled) {
-    raws_.push_back(raw);
-    units_.push_back(scaled);
+  void first_observation(const Eigen::VectorXd& raw) {
+    keep(raw);
     previous_.setZero(static_cast<Eigen::Index>(cb::paper_gvf_count + 1));  // v_0 = 0: θ starts at zero
   }
 
   /// Called after each step of the pipeline, with the raw observation at t+1 it learned from.
   template <class Pipeline>
   void after_step(const Pipeline& p, const Eigen::VectorXd& raw_next) {
-    raws_.push_back(raw_next);
-    units_.push_back(p.scaled());
+    keep(raw_next);
     const vector& r = p.cumulants();
     td_light_.push_back(static_cast<double>(previous_[light_8s]));
     td_power_.push_back(static_cast<double>(previous_[cb::power_gvf]));
@@ -92,8 +93,11 @@ class online_analysis {
   }
 
   const nexting::eval::learning_curve<Scalar>& curves() const { return curves_; }
-  const std::vector<Eigen::VectorXd>& units() const { return units_; }
-  const std::vector<Eigen::VectorXd>& raws() const { return raws_; }
+  /// The steps learned, T, and the raw readings at t = 0..T (the evaluation recomputes the rest from them).
+  std::size_t steps() const { return raws_.size() / cb::sensor_count - 1; }
+  Eigen::Map<const Eigen::VectorXd> raw(std::size_t t) const {
+    return {raws_.data() + t * cb::sensor_count, static_cast<Eigen::Index>(cb::sensor_count)};
+  }
   const std::vector<double>& td_light() const { return td_light_; }
   const std::vector<double>& td_power() const { return td_power_; }
   const nexting::eval::learning_curve<Scalar>& comparison_curves() const { return comparison_curves_; }
@@ -122,7 +126,8 @@ class online_analysis {
   nexting::learner_bank<Scalar> td0_, td1_, bias_;
   nexting::eval::learning_curve<Scalar> comparison_curves_;
   nexting::sparse_features bias_phi_;
-  std::vector<Eigen::VectorXd> raws_, units_;  // the observations, raw and scaled, t = 0..T
+  std::vector<double> raws_;  // the raw readings, t = 0..T, 53 a step (51 MB for the paper's run)
+  void keep(const Eigen::VectorXd& raw) { raws_.insert(raws_.end(), raw.data(), raw.data() + raw.size()); }
   vector previous_;                            // the pipeline's predictions before the last step
   std::vector<double> td_light_, td_power_;  // v_t of the 8-s Light0 and the power GVF, t = 0..T−1
 };
@@ -152,38 +157,71 @@ evaluation evaluate_run(const std::filesystem::path& analysis_dir, const online_
                         const nexting::learner_bank<Scalar>& bank) {
   using clock = std::chrono::steady_clock;
   evaluation e;
-  const auto& units = online.units();
-  const auto& raws = online.raws();
-  const std::size_t steps = units.size() - 1, p = bank.size(), n = coder.dimension();
+  const std::size_t steps = online.steps(), p = bank.size(), n = coder.dimension();
   e.steps = static_cast<long>(steps);
-
-  // φ_t and the cumulants r_{t+1} and γ_{t+1} of every GVF, recomputed from the logged observations.
-  auto start = clock::now();
-  std::vector<nexting::sparse_features> phis(units.size());
-  for (std::size_t t = 0; t < units.size(); ++t) coder.encode(raws[t], phis[t]);
-  nexting::eval::row_matrix<float> data(static_cast<Eigen::Index>(steps), static_cast<Eigen::Index>(p));
-  Eigen::MatrixXd gammas(static_cast<Eigen::Index>(steps), static_cast<Eigen::Index>(bank.group_count()));
+  // φ_t, the scaled readings, the cumulants r_{t+1} and γ_{t+1} of every GVF, recomputed from the logged
+  // raw readings at each pass: keeping them, or the T×P returns, would take 1.5 GB at the paper's size.
+  struct recomputed {
+    nexting::sparse_features phi;
+    Eigen::VectorXd unit;
+  };
+  const auto encode = [&](std::size_t t, recomputed& out) {
+    coder.encode(online.raw(t), out.phi);
+    out.unit = coder.scaled();
+  };
   Eigen::VectorXd r, g;
-  for (std::size_t t = 0; t < steps; ++t) {
-    questions.evaluate(nexting::observation{raws[t + 1], units[t + 1], phis[t + 1]}, r, g);
-    data.row(static_cast<Eigen::Index>(t)) = r.transpose().cast<float>();
-    gammas.row(static_cast<Eigen::Index>(t)) = g.transpose();
-  }
-  std::vector<double> power_cumulant(steps), power_gamma(steps);
-  for (std::size_t t = 0; t < steps; ++t) {
-    power_cumulant[t] = data(static_cast<Eigen::Index>(t), cb::power_gvf);
-    power_gamma[t] = gammas(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(bank.group_of(cb::power_gvf)));
-  }
-  const nexting::eval::return_tails tails = nexting::eval::compute_returns_in_place(data, gammas, questions.group_of());
-  e.seconds_returns = std::chrono::duration<double>(clock::now() - start).count();
+  Eigen::VectorXf r_float;  // the cumulants as the bank's float, as the returns were always computed from
+  const auto evaluate_at = [&](std::size_t t, const recomputed& at) {  // r_t and γ_t from the readings at t
+    questions.evaluate(nexting::observation{online.raw(t), at.unit, at.phi}, r, g);
+    r_float = r.cast<float>();
+  };
 
-  // Equation 5 for all P GVFs at once.
-  start = clock::now();
+  // The returns (equation 1 and section 6), streamed: a forward pass for the tail rule, then a backward
+  // pass that feeds equation 5's statistics at the steps where every return is defined.
+  auto start = clock::now();
+  nexting::eval::streamed_returns<float> returns(questions.group_of(), bank.group_count());
+  std::vector<double> light(steps + 1), power_cumulant(steps), power_gamma(steps);
+  recomputed now, next;
+  encode(0, now);
+  light[0] = now.unit[cb::index::light];
+  for (std::size_t t = 0; t < steps; ++t) {
+    encode(t + 1, next);
+    light[t + 1] = next.unit[cb::index::light];
+    evaluate_at(t + 1, next);
+    returns.forward(r_float, g);
+    power_cumulant[t] = r_float[cb::power_gvf];
+    power_gamma[t] = g[static_cast<Eigen::Index>(bank.group_of(cb::power_gvf))];
+  }
+  const std::size_t light_2s = cb::sensor_gvf(cb::index::light, 2);
+  std::vector<double> return_light_2s(steps), return_light_8s(steps), return_power(steps);
   nexting::eval::offline_accumulator accumulator(n, p);
-  const std::size_t fitted = nexting::eval::defined_steps(tails);
-  for (std::size_t t = 0; t < fitted; ++t) accumulator.add(phis[t], data.row(static_cast<Eigen::Index>(t)));
+  Eigen::VectorXd returns_t;
+  std::size_t fitted = 0;
+  clock::duration adding{};
+  encode(steps, next);
+  for (std::size_t t = steps; t-- > 0;) {
+    encode(t, now);
+    evaluate_at(t + 1, next);
+    const bool all_defined = returns.backward(r_float, g, returns_t);
+    const Eigen::VectorXf returns_float = returns_t.cast<float>();
+    return_light_2s[t] = returns_float[static_cast<Eigen::Index>(light_2s)];
+    return_light_8s[t] = returns_float[light_8s];
+    return_power[t] = returns_float[cb::power_gvf];
+    if (all_defined) {
+      const auto before = clock::now();
+      accumulator.add(now.phi, returns_float);
+      adding += clock::now() - before;  // counted as the optimum's time, as before the passes were streamed
+      ++fitted;
+    }
+    std::swap(now, next);
+  }
+  const nexting::eval::return_tails& tails = returns.tails();
+  e.seconds_returns = std::chrono::duration<double>(clock::now() - start - adding).count();
+
+  // Equation 5 for all P GVFs at once: its statistics were gathered in the backward pass.
+  start = clock::now() - adding;
   e.fitted_steps = static_cast<long>(fitted);
-  const nexting::eval::offline_solution<float> optimum = accumulator.template solve<float>();
+  const nexting::eval::offline_solution<float> optimum = accumulator.template solve_and_release<float>();
   e.ridge = optimum.ridge;
   e.seconds_optimum = std::chrono::duration<double>(clock::now() - start).count();
 
@@ -193,28 +231,32 @@ evaluation evaluate_run(const std::filesystem::path& analysis_dir, const online_
   const Eigen::MatrixXf theta_t = optimum.weights.transpose();  // P×n: feature j's weights contiguous
   using vector = typename nexting::learner_bank<Scalar>::vector;
   vector v(static_cast<Eigen::Index>(p)), cumulants(static_cast<Eigen::Index>(p)), next_gammas;
-  std::vector<double> optimal_light(units.size()), optimal_power(units.size());
-  Eigen::VectorXd r2, g2;
+  std::vector<double> optimal_light(steps + 1), optimal_power(steps + 1);
   Eigen::VectorXd exact(static_cast<Eigen::Index>(p));
+  recomputed previous;
+  encode(0, now);
   for (std::size_t t = 0; t < steps; ++t) {
     // φ_tᵀθ* changes only where φ changes (10-20% of the active features a step); recomputed in full
     // every 1,000 steps so that rounding cannot accumulate.
     if (t % 1000 == 0) {
       exact.setZero();
-      for (auto j : phis[t]) exact += theta_t.col(j).template cast<double>();
+      for (auto j : now.phi) exact += theta_t.col(j).template cast<double>();
     } else {
-      for (auto j : phis[t])
-        if (!phis[t - 1].contains(j)) exact += theta_t.col(j).template cast<double>();
-      for (auto j : phis[t - 1])
-        if (!phis[t].contains(j)) exact -= theta_t.col(j).template cast<double>();
+      for (auto j : now.phi)
+        if (!previous.phi.contains(j)) exact += theta_t.col(j).template cast<double>();
+      for (auto j : previous.phi)
+        if (!now.phi.contains(j)) exact -= theta_t.col(j).template cast<double>();
     }
     v = exact.cast<Scalar>();
     optimal_light[t] = static_cast<double>(v[light_8s]);
     optimal_power[t] = static_cast<double>(v[cb::power_gvf]);
-    questions.evaluate(nexting::observation{raws[t + 1], units[t + 1], phis[t + 1]}, r2, g2);
-    cumulants = r2.cast<Scalar>();
-    next_gammas = g2.cast<Scalar>();
+    encode(t + 1, next);
+    evaluate_at(t + 1, next);
+    cumulants = r.cast<Scalar>();
+    next_gammas = g.cast<Scalar>();
     optimal_curves.step(v, cumulants, next_gammas);
+    std::swap(previous, now);
+    std::swap(now, next);
   }
   e.seconds_replay = std::chrono::duration<double>(clock::now() - start).count();
 
@@ -265,25 +307,20 @@ evaluation evaluate_run(const std::filesystem::path& analysis_dir, const online_
   // The series of figures 2-5.
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const auto defined = [&](std::size_t i, std::size_t t) { return t < tails.defined_until[i]; };
-  std::vector<double> light(units.size()), light_returns(units.size() * 2, nan), light_predictions(units.size() * 2, nan),
-      power(units.size() * 5, nan);
-  for (std::size_t t = 0; t < units.size(); ++t) {
-    light[t] = units[t][cb::index::light];
-    if (t < steps) {
-      const auto row = static_cast<Eigen::Index>(t);
-      const std::size_t light_2s = cb::sensor_gvf(cb::index::light, 2);
-      if (defined(light_2s, t)) light_returns[2 * t] = data(row, static_cast<Eigen::Index>(light_2s));
-      if (defined(light_8s, t)) light_returns[2 * t + 1] = data(row, light_8s);
-      light_predictions[2 * t] = online.td_light()[t];
-      light_predictions[2 * t + 1] = optimal_light[t];
-      power[5 * t] = power_cumulant[t];
-      power[5 * t + 1] = power_gamma[t];
-      if (defined(cb::power_gvf, t)) power[5 * t + 2] = data(row, cb::power_gvf);
-      power[5 * t + 3] = online.td_power()[t];
-      power[5 * t + 4] = optimal_power[t];
-    }
+  std::vector<double> light_returns((steps + 1) * 2, nan), light_predictions((steps + 1) * 2, nan),
+      power((steps + 1) * 5, nan);
+  for (std::size_t t = 0; t < steps; ++t) {
+    if (defined(light_2s, t)) light_returns[2 * t] = return_light_2s[t];
+    if (defined(light_8s, t)) light_returns[2 * t + 1] = return_light_8s[t];
+    light_predictions[2 * t] = online.td_light()[t];
+    light_predictions[2 * t + 1] = optimal_light[t];
+    power[5 * t] = power_cumulant[t];
+    power[5 * t + 1] = power_gamma[t];
+    if (defined(cb::power_gvf, t)) power[5 * t + 2] = return_power[t];
+    power[5 * t + 3] = online.td_power()[t];
+    power[5 * t + 4] = optimal_power[t];
   }
-  const std::size_t rows = units.size();
+  const std::size_t rows = steps + 1;
   nexting::io::write_npy((analysis_dir / "light0.npy").string(), light, {rows});
   nexting::io::write_npy((analysis_dir / "light0_returns.npy").string(), light_returns, {rows, 2});
   nexting::io::write_npy((analysis_dir / "light0_8s_predictions.npy").string(), light_predictions, {rows, 2});

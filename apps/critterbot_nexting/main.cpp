@@ -227,8 +227,9 @@ std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::che
     std::printf("  (no evaluation: it needs at least %ld steps, two 5-minute windows and the 8-s return's horizon)\n",
                 minimum_evaluation_steps);
   if (opt.analyze && j->steps >= minimum_evaluation_steps) {
-    j->analysis = std::make_unique<online_analysis<Scalar>>(j->pipeline.questions(), coder.dimension());
-    j->analysis->first_observation(j->raw, j->pipeline.scaled());
+    j->analysis = std::make_unique<online_analysis<Scalar>>(j->pipeline.questions(), coder.dimension(),
+                                                            static_cast<std::size_t>(j->steps));
+    j->analysis->first_observation(j->raw);
   }
   if (opt.off_policy) {
     j->off_policy = std::make_unique<off_policy_experiment<Scalar>>(opt.seed, j->steps, off_policy_samples);

@@ -40,8 +40,9 @@
 // unblocked work: use it for n up to a few thousand. training_rmse() measures a solution's fit on the
 // accumulated steps, from the same statistics.
 //
-// Memory: the counts (4n² bytes), the n×P sums (8nP) and one batch; solve() adds an n×n double matrix
-// and the n×P right-hand side.
+// Memory: the counts (8n² bytes: whole numbers in double, so that solve_and_release can factor them in
+// place), the n×P sums (8nP) and one batch; solve() adds an n×n double matrix and the n×P right-hand
+// side, solve_and_release() nothing (it factors the counts and solves into the sums, which it frees).
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -180,7 +181,7 @@ class offline_accumulator {
     detail::require(p_ > 0, "offline optimum: there must be at least one GVF");
     // Every size product below must fit before it is formed (2^61 GVFs once wrapped sizeof(double) x P to 0).
     detail::checked_bytes("offline optimum: Phi'G (features x GVFs)", sizeof(double), {n_, p_});
-    detail::checked_bytes("offline optimum: Phi'Phi (features x features)", sizeof(count_type), {n_, n_});
+    detail::checked_bytes("offline optimum: Phi'Phi (features x features)", sizeof(double), {n_, n_});
     batch_steps_ = layout.batch_steps
                        ? layout.batch_steps
                        : std::clamp<std::size_t>((std::size_t{32} << 20) / (sizeof(double) * p_), 64, 4096);
@@ -193,9 +194,9 @@ class offline_accumulator {
       while (panel_ > 8 && panel_ / 2 >= p_) panel_ /= 2;  // few GVFs: one narrow panel
     }
     // Rows padded to whole cache lines (and whole panels): no two threads write the same line.
-    count_stride_ = offline_detail::round_up(n_, 64 / sizeof(count_type));
+    count_stride_ = offline_detail::round_up(n_, 64 / sizeof(double));
     stride_ = offline_detail::round_up(offline_detail::round_up(p_, panel_), 64 / sizeof(double));
-    counts_.assign(n_ * count_stride_, 0);
+    counts_.assign(n_ * count_stride_, 0.0);
     cross_.assign(n_ * stride_, 0.0);
     prefix_.assign(stride_, 0.0);
     sum_squares_.assign(p_, 0.0);
@@ -208,6 +209,7 @@ class offline_accumulator {
   /// finite; add only steps at which every return is defined (see the header comment and add_defined).
   template <class Derived>
   void add(const sparse_features& phi, const Eigen::MatrixBase<Derived>& returns) {
+    require_held();
     detail::require(phi.dimension() == n_, "offline optimum: phi has dimension ", phi.dimension(),
                     ", the accumulator has ", n_, " features");
     detail::require(
@@ -245,8 +247,10 @@ class offline_accumulator {
 
   /// Empties the statistics, as at construction.
   void reset() {
-    std::fill(counts_.begin(), counts_.end(), 0);
-    std::fill(cross_.begin(), cross_.end(), 0.0);
+    counts_.assign(n_ * count_stride_, 0.0);  // (re)allocated after solve_and_release
+    cross_.assign(n_ * stride_, 0.0);
+    batch_returns_.assign(batch_steps_ * stride_, 0.0);
+    released_ = false;
     std::fill(prefix_.begin(), prefix_.end(), 0.0);
     std::fill(sum_squares_.begin(), sum_squares_.end(), 0.0);
     current_.clear();
@@ -259,7 +263,7 @@ class offline_accumulator {
     detail::require(i < n_ && j < n_, "offline optimum: feature index (", i, ", ", j,
                     ") is out of range for ", n_, " features");
     flush();
-    return counts_[std::min(i, j) * count_stride_ + std::max(i, j)];
+    return static_cast<count_type>(counts_[std::min(i, j) * count_stride_ + std::max(i, j)]);
   }
 
   /// ΦᵀΦ as a dense symmetric n×n matrix (n² doubles: for inspection and small n).
@@ -270,7 +274,7 @@ class offline_accumulator {
       for (std::size_t j = i; j < n_; ++j)
         a(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
             a(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i)) =
-                static_cast<double>(counts_[i * count_stride_ + j]);
+                counts_[i * count_stride_ + j];
     return a;
   }
 
@@ -320,9 +324,7 @@ class offline_accumulator {
     Eigen::MatrixXd a(n, n);
     parallel_for(n_, [&](std::size_t i) {
       const auto k = static_cast<Eigen::Index>(i);
-      a.col(k).tail(n - k) = Eigen::Map<const Eigen::Matrix<count_type, Eigen::Dynamic, 1>>(
-                                 &counts_[i * count_stride_ + i], n - k)
-                                 .cast<double>();
+      a.col(k).tail(n - k) = Eigen::Map<const Eigen::VectorXd>(&counts_[i * count_stride_ + i], n - k);
     });
 
     if (options.method == offline_method::min_norm) {
@@ -349,6 +351,65 @@ class offline_accumulator {
       solution.weights = std::move(b);
     else
       solution.weights = b.cast<Scalar>();
+    return solution;
+  }
+
+  /// solve() for a run too large to hold its statistics twice: ΦᵀΦ + εI is factored in place in the counts
+  /// and ΦᵀG solved in place in the sums, which are freed as soon as they have served, so that the solve
+  /// needs no memory beyond the statistics. The accumulator then holds nothing but its step count: any
+  /// other use is an error until reset(), also after a failed factorisation, which has overwritten the
+  /// counts. (min_norm needs the copies: it is solve() followed by the release.)
+  template <class Scalar = double>
+  offline_solution<Scalar> solve_and_release(const offline_options& options = {}) {
+    static_assert(std::is_floating_point_v<Scalar>, "solve_and_release: Scalar must be float or double");
+    options.validate();
+    detail::require(steps_ > 0, "offline optimum: no steps have been added; nothing to solve");
+    if (options.method == offline_method::min_norm) {
+      offline_solution<Scalar> solution = solve<Scalar>(options);
+      release();
+      return solution;
+    }
+    flush();
+    const auto n = static_cast<Eigen::Index>(n_), p = static_cast<Eigen::Index>(p_);
+    offline_solution<Scalar> solution;
+    solution.method = options.method;
+    solution.steps = steps_;
+    double trace = 0.0;
+    for (std::size_t i = 0; i < n_; ++i) trace += counts_[i * count_stride_ + i];
+    if (trace == 0.0) {  // as in solve(): θ = 0
+      solution.weights.setZero(n, p);
+      solution.rank = 0;
+      release();
+      return solution;
+    }
+    free_memory(batch_returns_);
+    // ΦᵀG in place: the interval sums plus the prefix at the features still active (as cross() adds it).
+    Eigen::Map<row_matrix<double>, 0, Eigen::OuterStride<>> b(cross_.data(), n, p,
+                                                               Eigen::OuterStride<>(static_cast<Eigen::Index>(stride_)));
+    const Eigen::Map<const Eigen::RowVectorXd> prefix(prefix_.data(), p);
+    for (feature_index j : current_) b.row(static_cast<Eigen::Index>(j)) += prefix;
+    // The counts' upper triangle, row by row, is the lower triangle of the same memory read column-major.
+    Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>> a(counts_.data(), n, n,
+                                                            Eigen::OuterStride<>(static_cast<Eigen::Index>(count_stride_)));
+    solution.ridge = options.relative_ridge * trace / static_cast<double>(n_);
+    a.diagonal().array() += solution.ridge;
+    {
+      const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd, 0, Eigen::OuterStride<>>, Eigen::Lower> llt(a);
+      if (llt.info() != Eigen::Success) {
+        release();
+        detail::fail("offline optimum: the Cholesky factorisation of PhiT Phi + ", solution.ridge,
+                     " I failed; use a larger relative_ridge or offline_method::min_norm");
+      }
+      const std::size_t blocks = std::min(threads_, p_);
+      parallel_for(blocks, [&](std::size_t k) {
+        const std::size_t lo = p_ * k / blocks, hi = p_ * (k + 1) / blocks;
+        llt.solveInPlace(b.middleCols(static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo)));
+      });
+    }
+    free_memory(counts_);
+    solution.rank = n_;
+    solution.weights = b.template cast<Scalar>();
+    release();
     return solution;
   }
 
@@ -423,6 +484,23 @@ class offline_accumulator {
     for (std::size_t k = 0; k < count; ++k) work(k);
   }
 
+  template <class Vector>
+  static void free_memory(Vector& v) {
+    Vector().swap(v);  // clear() would keep the capacity
+  }
+  void require_held() const {
+    detail::require(!released_, "offline optimum: solve_and_release() has freed the statistics; reset() to start again");
+  }
+  /// Frees the statistics (solve_and_release).
+  void release() {
+    free_memory(counts_);
+    free_memory(cross_);
+    free_memory(batch_returns_);
+    free_memory(current_);
+    clear_batch();
+    released_ = true;
+  }
+
   void clear_batch() const {
     batch_active_.clear();
     batch_offsets_.assign(1, 0);
@@ -431,6 +509,7 @@ class offline_accumulator {
 
   /// Adds the pending batch to the counts and the interval sums.
   void flush() const {
+    require_held();
     if (batch_size_ == 0) return;
     const std::size_t steps = batch_size_;
     const feature_index* active = batch_active_.data();
@@ -489,14 +568,14 @@ class offline_accumulator {
     while (column_tile >= tiles - row_tile) column_tile -= tiles - row_tile++;
     column_tile += row_tile;
     const feature_index* active = batch_active_.data();
-    count_type* counts = counts_.data();
+    double* counts = counts_.data();
     for (std::size_t s = 0; s < steps; ++s) {
       const std::size_t* offsets = &tile_offsets_[s * (tiles + 1)];
       const std::size_t row_end = offsets[row_tile + 1], column_end = offsets[column_tile + 1];
       for (std::size_t a = offsets[row_tile]; a < row_end; ++a) {
-        count_type* row = counts + static_cast<std::size_t>(active[a]) * count_stride_;
+        double* row = counts + static_cast<std::size_t>(active[a]) * count_stride_;
         for (std::size_t b = row_tile == column_tile ? a : offsets[column_tile]; b < column_end; ++b)
-          ++row[active[b]];
+          row[active[b]] += 1.0;  // exact: counts stay far below 2^53
       }
     }
   }
@@ -543,7 +622,8 @@ class offline_accumulator {
   std::uint64_t steps_ = 0;
   // The statistics. counts_: n×n, upper triangle used; cross_: n×P row-major, the interval sums;
   // prefix_: C_N; current_: the sorted active features of the last step added to them.
-  mutable offline_detail::aligned_vector<count_type> counts_;
+  mutable offline_detail::aligned_vector<double> counts_;
+  bool released_ = false;  // solve_and_release freed the statistics
   mutable offline_detail::aligned_vector<double> cross_, prefix_;
   std::vector<double> sum_squares_;
   mutable std::vector<feature_index> current_;
