@@ -50,8 +50,11 @@ def main():
     for gamma, error in zip(cb.paper_gammas, rmse):
         print(f"Light0, gamma = {gamma:<6}: normalised RMSE over the last 5 minutes {error:.4f}")
 
-    import matplotlib
-
+    try:
+        import matplotlib
+    except ImportError:  # the plot is optional: the figures above are the result
+        print("no plot: matplotlib is not installed (pip install 'nexting[plot]', or pip install matplotlib)")
+        return
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

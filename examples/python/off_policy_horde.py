@@ -84,8 +84,11 @@ def main():
     constant = np.sqrt(np.mean((true - true.mean()) ** 2)) * (1 - GAMMA)
     print(f"{'best constant':22s}: normalised RMSE {constant:.4f}")
 
-    import matplotlib
-
+    try:
+        import matplotlib
+    except ImportError:  # the plot is optional: the figures above are the result
+        print("no plot: matplotlib is not installed (pip install 'nexting[plot]', or pip install matplotlib)")
+        return
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

@@ -20,7 +20,14 @@ See docs/python.md for the guide.
 
 from __future__ import annotations
 
-import numpy as np
+import abc as _abc
+from typing import Any as _Any
+from typing import Iterable as _Iterable
+
+import numpy as _np
+from numpy.typing import ArrayLike as _ArrayLike
+from numpy.typing import DTypeLike as _DTypeLike
+from numpy.typing import NDArray as _NDArray
 
 from . import _nexting
 from ._nexting import (
@@ -40,8 +47,8 @@ from ._nexting import (
     joint,
     strip,
 )
-from .horde import Horde
-from .pipeline import Pipeline
+from ._horde import Horde
+from ._pipeline import Pipeline
 
 __version__: str = _nexting.__version__
 
@@ -80,22 +87,7 @@ LEARNERS = {
 }
 
 
-def LearnerBank(
-    feature_dimension: int,
-    groups,
-    group_of,
-    *,
-    alpha: float,
-    learner: str = "td",
-    beta: float | None = None,
-    alpha_bound: bool = False,
-    dtype=np.float32,
-    renormalise_below: float = 0.0,
-    trace_floor: float = 1e-20,
-    follow_changes: bool = True,
-    rebase_every: int = 1000,
-    fold_epochs: int = 8,
-):
+class LearnerBank(_abc.ABC):
     """A learner bank of P = len(group_of) GVFs over ``feature_dimension`` features.
 
     ``groups`` is a list of :class:`TraceGroup` (one eligibility trace each); GVF i uses
@@ -111,32 +103,137 @@ def LearnerBank(
     between its rebases, which bound its rounding; ``fold_epochs`` (1 to 64) is how many ended trace
     epochs a feature that left phi may wait before its weights are brought up to date (more: fewer
     background folds; the learning is the same).
+
+    ``LearnerBank(...)`` makes the bank of the learner and dtype asked for, one of the classes in
+    :data:`LEARNERS`; each is registered as a subclass, so ``isinstance(bank, nx.LearnerBank)`` holds for
+    all of them. The methods below are their common interface, for type checkers.
     """
-    if not isinstance(learner, str):
-        raise TypeError(f"LearnerBank: learner must be a name (str), got {type(learner).__name__}")
-    if learner not in LEARNERS:
-        raise ValueError(f"LearnerBank: learner must be one of {', '.join(LEARNERS)}, got {learner!r}")
-    dt = np.dtype(dtype)
-    if dt == np.float32:
-        cls = LEARNERS[learner][0]
-    elif dt == np.float64:
-        cls = LEARNERS[learner][1]
-    else:
-        raise TypeError(f"LearnerBank: dtype must be float32 or float64, got {dt}")
-    # group_of goes to C++ as given: it checks each index there (never truncating a float).
-    return cls(
-        feature_dimension,
-        list(groups),
-        group_of,
-        alpha=alpha,
-        beta=beta,
-        alpha_bound=alpha_bound,
-        renormalise_below=renormalise_below,
-        trace_floor=trace_floor,
-        follow_changes=follow_changes,
-        rebase_every=rebase_every,
-        fold_epochs=fold_epochs,
-    )
+
+    def __new__(  # type: ignore[misc]  (returns one of the registered C++ classes)
+        cls,
+        feature_dimension: int,
+        groups: _Iterable[TraceGroup],
+        group_of: _ArrayLike,
+        *,
+        alpha: float,
+        learner: str = "td",
+        beta: float | None = None,
+        alpha_bound: bool = False,
+        dtype: _DTypeLike = _np.float32,
+        renormalise_below: float = 0.0,
+        trace_floor: float = 1e-20,
+        follow_changes: bool = True,
+        rebase_every: int = 1000,
+        fold_epochs: int = 8,
+    ) -> LearnerBank:
+        if not isinstance(learner, str):
+            raise TypeError(f"LearnerBank: learner must be a name (str), got {type(learner).__name__}")
+        if learner not in LEARNERS:
+            raise ValueError(f"LearnerBank: learner must be one of {', '.join(LEARNERS)}, got {learner!r}")
+        dt = _np.dtype(dtype)
+        if dt == _np.float32:
+            concrete = LEARNERS[learner][0]
+        elif dt == _np.float64:
+            concrete = LEARNERS[learner][1]
+        else:
+            raise TypeError(f"LearnerBank: dtype must be float32 or float64, got {dt}")
+        # group_of goes to C++ as given: it checks each index there (never truncating a float).
+        return concrete(  # type: ignore[no-any-return]
+            feature_dimension,
+            list(groups),
+            group_of,
+            alpha=alpha,
+            beta=beta,
+            alpha_bound=alpha_bound,
+            renormalise_below=renormalise_below,
+            trace_floor=trace_floor,
+            follow_changes=follow_changes,
+            rebase_every=rebase_every,
+            fold_epochs=fold_epochs,
+        )
+
+    # The common interface of the registered classes (each defines them in C++; see their docstrings).
+    @property
+    @_abc.abstractmethod
+    def size(self) -> int:
+        """P, the number of GVFs."""
+
+    @property
+    @_abc.abstractmethod
+    def dtype(self) -> _np.dtype[_Any]:
+        """The numpy dtype of the weights, predictions and TD errors."""
+
+    @property
+    @_abc.abstractmethod
+    def learner(self) -> str:
+        """The learner's name, a key of LEARNERS."""
+
+    @property
+    @_abc.abstractmethod
+    def feature_dimension(self) -> int:
+        """n, the number of features."""
+
+    @property
+    @_abc.abstractmethod
+    def group_count(self) -> int:
+        """The number of trace groups."""
+
+    @property
+    @_abc.abstractmethod
+    def steps(self) -> int:
+        """The steps learned so far."""
+
+    @property
+    @_abc.abstractmethod
+    def predictions(self) -> _NDArray[_Any]:
+        """v_{t+1} of every GVF after the last step (a read-only view)."""
+
+    @property
+    @_abc.abstractmethod
+    def td_errors(self) -> _NDArray[_Any]:
+        """delta_t of every GVF at the last step (a read-only view)."""
+
+    @_abc.abstractmethod
+    def __len__(self) -> int:
+        """P, the number of GVFs."""
+
+    @_abc.abstractmethod
+    def step(self, phi: _ArrayLike, phi_next: _ArrayLike, cumulants: _ArrayLike, gammas: _ArrayLike | None = None,
+             rhos: _ArrayLike | None = None) -> None:
+        """One step from phi_t to phi_{t+1} with the cumulants r_{t+1}."""
+
+    @_abc.abstractmethod
+    def run(self, phis: _ArrayLike, cumulants: _ArrayLike, gammas: _ArrayLike | None = None,
+            rhos: _ArrayLike | None = None, *, record: _ArrayLike | None = None, td_errors: bool = False) -> _Any:
+        """T steps over T + 1 rows of phi, in C++."""
+
+    @_abc.abstractmethod
+    def predict(self, phi: _ArrayLike) -> _NDArray[_Any]:
+        """phi' theta of every GVF, for one phi (P values) or a T x k batch (T x P)."""
+
+    @_abc.abstractmethod
+    def weights(self, gvf: int | None = None) -> _NDArray[_Any]:
+        """The true weights, of one GVF or all."""
+
+    @_abc.abstractmethod
+    def save_state(self) -> bytes:
+        """Everything a step depends on, as bytes."""
+
+    @_abc.abstractmethod
+    def restore_state(self, state: bytes) -> None:
+        """Restores a save_state() of a bank of the same configuration."""
+
+    @_abc.abstractmethod
+    def reset(self) -> None:
+        """Zero weights and traces, as at construction."""
+
+
+for _classes in LEARNERS.values():
+    for _class in _classes:
+        LearnerBank.register(_class)
+del _classes, _class
 
 
 from . import critterbot, eval  # noqa: E402  (they use the names above)
+
+del annotations  # the __future__ import's name: not part of the package

@@ -42,8 +42,8 @@ from ._nexting.critterbot import (
     sensor_names,
     state_labels,
 )
-from .horde import Horde
-from .pipeline import Pipeline
+from ._horde import Horde
+from ._pipeline import Pipeline
 
 __all__ = [
     "CrtrLog", "LiveObservation", "LiveStream", "MissingValues", "PenSimulator", "ResampledLog", "SensorLog", "choose_feature_targets",

@@ -10,6 +10,38 @@
 
 namespace nexting::python {
 
+/// The first item of a pickled learner bank's state (its layout's version).
+inline constexpr const char* pickle_tag = "nexting.LearnerBank/1";
+
+/// A learner bank from its pickled state (bind_bank's __setstate__).
+template <class Scalar, class Learner>
+std::unique_ptr<py_bank<Scalar, Learner>> unpickle_bank(const py::tuple& t, const std::string& learner_name,
+                                                        const char* name) {
+  using bank_type = py_bank<Scalar, Learner>;
+  detail::require(t.size() == 15 && py::isinstance<py::str>(t[0]) && t[0].cast<std::string>() == pickle_tag,
+                  name, ": not a pickled learner bank of this version of nexting");
+  detail::require(t[1].cast<std::string>() == learner_name, name, ": the pickled bank learns '",
+                  t[1].cast<std::string>(), "', not '", learner_name, "'");
+  learner_options o;
+  o.alpha = t[5].cast<double>();
+  o.beta = t[6].cast<std::optional<double>>();
+  o.alpha_bound = t[7].cast<bool>();
+  o.renormalise_below = t[8].cast<double>();
+  o.trace_floor = t[9].cast<double>();
+  o.follow_changes = t[10].cast<bool>();
+  o.rebase_every = count{t[11].cast<std::size_t>()};
+  o.fold_epochs = count{t[12].cast<std::size_t>()};
+  auto groups = t[3].cast<std::vector<trace_group>>();
+  const auto group_of = t[4].cast<std::vector<std::size_t>>();
+  for (std::size_t g : group_of)
+    detail::require(g < groups.size(), name, ": a pickled GVF names trace group ", g, " of ", groups.size());
+  auto b = std::make_unique<bank_type>(typename bank_type::bank_type(
+      t[2].cast<std::size_t>(), std::move(groups), group_of, learner_parameters<Learner>(o, name, learner_name)));
+  b->bank.restore_state(t[14].cast<std::string>());  // checks the state against the configuration
+  b->bank.set_threads(t[13].cast<std::size_t>());
+  return b;
+}
+
 /// Binds learner_bank<Scalar, Learner> as `name`. learner: the name nexting.LearnerBank takes for it;
 /// description: what it learns, for the docstring.
 template <class Scalar, class Learner>
@@ -137,16 +169,31 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
           "before the first step: on error nothing has changed.")
       .def(
           "predict",
-          [](bank_type& b, const py::handle& phi) {
+          [](bank_type& b, const py::handle& phi) -> py::object {
             index_array active(phi, "phi");
-            active.require_ndim(1);
-            sparse_features features(b.bank.feature_dimension());
-            active.row(0, features);
-            vector out(static_cast<Eigen::Index>(b.bank.size()));
-            without_gil(b.busy, [&] { b.bank.predict(features, out); });
-            return array_of(out);
+            const std::size_t rows = active.rows(), p = b.bank.size();
+            // Every row is checked before any prediction is made.
+            std::vector<sparse_features> features(rows, sparse_features(b.bank.feature_dimension()));
+            for (std::size_t r = 0; r < rows; ++r) active.row(r, features[r]);
+            if (active.ndim() == 1) {
+              vector out(static_cast<Eigen::Index>(p));
+              without_gil(b.busy, [&] { b.bank.predict(features[0], out); });
+              return array_of(out);
+            }
+            py::array_t<Scalar> out({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(p)});
+            Scalar* data = out.mutable_data();
+            without_gil(b.busy, [&] {
+              vector v(static_cast<Eigen::Index>(p));
+              for (std::size_t r = 0; r < rows; ++r) {
+                b.bank.predict(features[r], v);
+                std::copy(v.data(), v.data() + p, data + r * p);
+              }
+            });
+            return std::move(out);
           },
-          py::arg("phi"), "phi' theta^i of every GVF for one feature vector (a new array of P values).")
+          py::arg("phi"),
+          "phi' theta^i of every GVF: for one feature vector (k active indices) a new array of P values, for a "
+          "T x k batch of them a new T x P array.")
       .def_property_readonly(
           "predictions",
           [item](py::object self) {
@@ -264,6 +311,27 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
           py::arg("state"),
           "Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, "
           "inconsistent or from a bank of another configuration.")
+      .def(py::pickle(
+          // The configuration and save_state(): pickle and copy.deepcopy give a bank that continues bit for bit.
+          [learner_name](bank_type& b) {
+            std::string state;
+            without_gil(b.busy, [&] { state = b.bank.save_state(); });
+            const learner_options o = options_of(b.bank.params());
+            std::vector<trace_group> groups;
+            std::vector<std::size_t> group_of;
+            for (std::size_t g = 0; g < b.bank.group_count(); ++g) groups.push_back(b.bank.group(g));
+            for (std::size_t i = 0; i < b.bank.size(); ++i) group_of.push_back(b.bank.group_of(i));
+            return py::make_tuple(pickle_tag, learner_name, b.bank.feature_dimension(), groups, group_of, o.alpha,
+                                  o.beta, o.alpha_bound, o.renormalise_below, o.trace_floor, o.follow_changes,
+                                  o.rebase_every.value, o.fold_epochs.value, b.bank.threads(), py::bytes(state));
+          },
+          [learner_name, name](const py::tuple& t) {
+            try {
+              return unpickle_bank<Scalar, Learner>(t, learner_name, name);
+            } catch (const py::cast_error&) {
+              throw py::type_error(std::string(name) + ": a pickled state whose items have the wrong types");
+            }
+          }))
       .def("reset", [](bank_type& b) { without_gil(b.busy, [&] { b.bank.reset(); }); },
            "Zero weights and traces, as at construction.")
       .def_property(

@@ -3,7 +3,7 @@
 // policies read columns of one observation row. The row is [sensors (d) | named signals | named gamma
 // values | named target policies' π(a_t|s_t) | the behaviour's μ(a_t|s_t)], the last two only when target
 // policies are declared; the
-// Python Horde class (nexting/horde.py) builds it from arrays or vectorised functions, once per batch,
+// Python Horde class (nexting/_horde.py) builds it from arrays or vectorised functions, once per batch,
 // so no Python code runs per GVF or per step. A sensor question predicts the reading as given, or
 // (scaled) as a pipeline's tile coder scaled it to [0, 1].
 #include <optional>

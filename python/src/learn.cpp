@@ -12,12 +12,12 @@ namespace {
 
 std::string describe(const trace_group& g) {
   std::ostringstream out;
-  out << "TraceGroup(lambda_=" << g.lambda << ", gamma=";
+  out << "TraceGroup(gamma=";
   if (g.constant_gamma)
     out << *g.constant_gamma;
   else
     out << "None";
-  out << ")";
+  out << ", lambda_=" << g.lambda << ")";
   return out.str();
 }
 
@@ -25,20 +25,28 @@ std::string describe(const trace_group& g) {
 
 void bind_learn(py::module_& m) {
   py::class_<trace_group>(m, "TraceGroup",
-                          "One eligibility trace, shared by the GVFs with the same lambda and the same gamma: a "
-                          "constant, or (gamma=None) a state-dependent gamma whose values gamma_{t+1} are passed "
-                          "to every step.")
-      .def(py::init([](double lambda, std::optional<double> gamma) {
+                          "One eligibility trace, shared by the GVFs with the same gamma and the same lambda: "
+                          "TraceGroup(gamma, lambda_), in the order of C++'s trace_group::constant(gamma, lambda). "
+                          "gamma is a constant, or None for a state-dependent gamma whose values gamma_{t+1} are "
+                          "passed to every step.")
+      .def(py::init([](std::optional<double> gamma, double lambda) {
              trace_group g{lambda, gamma};
              g.validate();
              return g;
            }),
-           py::arg("lambda_"), py::arg("gamma") = py::none())
+           py::arg("gamma"), py::arg("lambda_"))
       .def_readonly("lambda_", &trace_group::lambda, "lambda, the trace decay.")
       .def_readonly("gamma", &trace_group::constant_gamma, "The constant gamma, or None if state-dependent.")
       // is_operator: against another type Python gets NotImplemented (so `g in [None]` is False), not TypeError.
       .def("__eq__", [](const trace_group& a, const trace_group& b) { return a == b; }, py::is_operator())
-      .def("__repr__", &describe);
+      .def("__repr__", &describe)
+      .def(py::pickle([](const trace_group& g) { return py::make_tuple(g.constant_gamma, g.lambda); },
+                      [](const py::tuple& t) {
+                        detail::require(t.size() == 2, "TraceGroup: a pickled state has 2 items, got ", t.size());
+                        trace_group g{t[1].cast<double>(), t[0].cast<std::optional<double>>()};
+                        g.validate();
+                        return g;
+                      }));
 
   bind_bank<float, td_lambda>(m, "LearnerBankFloat32", "td", "linear TD(lambda) with accumulating traces");
   bind_bank<double, td_lambda>(m, "LearnerBankFloat64", "td", "linear TD(lambda) with accumulating traces");

@@ -42,4 +42,19 @@ Learner learner_parameters(const learner_options& o, const char* who, const std:
   return params;
 }
 
+/// The options that make a learner with these parameters (learner_parameters' inverse): for pickling.
+template <class Learner>
+learner_options options_of(const Learner& params) {
+  learner_options o;
+  o.alpha = params.alpha;
+  o.alpha_bound = params.alpha_bound;
+  o.renormalise_below = params.renormalise_below;
+  o.trace_floor = params.trace_floor;
+  o.follow_changes = params.follow_changes;
+  o.rebase_every = count{params.rebase_every};
+  o.fold_epochs = count{params.fold_epochs};
+  if constexpr (Learner::two_weight_vectors) o.beta = params.beta;
+  return o;
+}
+
 }  // namespace nexting::python

@@ -5,8 +5,8 @@ import numpy as np
 import nexting as nx
 
 # Five traces: gamma = 0; gamma near 1; lambda = 0; and two state-dependent gammas, one sometimes exactly 0.
-GROUPS = [nx.TraceGroup(0.9, 0.0), nx.TraceGroup(0.9, 0.95), nx.TraceGroup(0.0, 0.5), nx.TraceGroup(0.9, 0.99),
-          nx.TraceGroup(0.9), nx.TraceGroup(0.5)]
+GROUPS = [nx.TraceGroup(0.0, 0.9), nx.TraceGroup(0.95, 0.9), nx.TraceGroup(0.5, 0.0), nx.TraceGroup(0.99, 0.9),
+          nx.TraceGroup(None, 0.9), nx.TraceGroup(None, 0.5)]
 
 
 def walk(steps, seed, d=3):

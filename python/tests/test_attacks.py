@@ -349,7 +349,7 @@ def test_a_bank_that_does_not_fit_its_horde_is_told_what_differs():
     for bank, message in [
         (nx.LearnerBank(11, h.trace_groups, h.group_of, alpha=0.1), "the bank does not fit this horde: it has 11 features, the questions 10"),
         (nx.LearnerBank(10, h.trace_groups, [0, 1, 1], alpha=0.1), "it has 3 GVFs, the questions 2"),
-        (nx.LearnerBank(10, [nx.TraceGroup(0.5, 0.5), nx.TraceGroup(0.5, 0.8)], [0, 1], alpha=0.1),
+        (nx.LearnerBank(10, [nx.TraceGroup(0.5, 0.5), nx.TraceGroup(0.8, 0.5)], [0, 1], alpha=0.1),
          "its trace group 1 has lambda 0.5 and gamma 0.8, the questions' lambda 0.5 and gamma 0.9"),
         (nx.LearnerBank(10, h.trace_groups, [1, 0], alpha=0.1), "its GVF 0 uses trace group 1, the questions' 0"),
     ]:

@@ -64,7 +64,7 @@ def canonical(value, kind):
 
 # --- the objects, small and fresh for every call ------------------------------------------------------
 N, P = 20, 4
-GROUPS = [nx.TraceGroup(0.9, 0.9), nx.TraceGroup(0.5)]
+GROUPS = [nx.TraceGroup(0.9, 0.9), nx.TraceGroup(None, 0.5)]
 GROUP_OF = [0, 1, 0, 1]
 PHIS = np.array([[0, 5, 19], [1, 5, 18], [2, 6, 17]], np.int64)
 CUMULANTS = np.array([[0.25, 1.0, 0.0, 0.5], [0.75, 0.0, 1.0, 0.5]])

@@ -101,9 +101,9 @@ def test_bad_bank_parameters(trained):
     with pytest.raises(TypeError, match="float32 or float64"):
         nx.LearnerBank(n, GROUPS, [0], alpha=0.1, dtype=np.int32)
     with pytest.raises(ValueError, match="lambda"):
-        nx.TraceGroup(1.5)
+        nx.TraceGroup(None, 1.5)
     with pytest.raises(ValueError, match="gamma"):
-        nx.TraceGroup(0.9, -0.2)
+        nx.TraceGroup(-0.2, 0.9)
     with pytest.raises(ValueError, match="out of range"):
         bank.weights(len(bank))
     with pytest.raises(ValueError, match="group 99"):
@@ -180,7 +180,7 @@ def test_horde_rejects_bad_questions_and_batches():
         h.run(bank, bad_x, phis, gammas={"g": g})
     with pytest.raises(ValueError, match="phis has 20 rows"):
         h.run(bank, x, phis[:-1], gammas={"g": g})
-    other = nx.LearnerBank(c.dimension, [nx.TraceGroup(0.9, 0.5)], [0, 0], alpha=0.1)
+    other = nx.LearnerBank(c.dimension, [nx.TraceGroup(0.5, 0.9)], [0, 0], alpha=0.1)
     with pytest.raises(ValueError, match="Horde.run: the bank does not fit this horde: it has 1 trace groups, the questions 2"):
         h.run(other, x, phis, gammas={"g": g})
     with pytest.raises(TypeError, match="bank must be a LearnerBank .*got str"):
@@ -315,7 +315,7 @@ def test_negative_and_mistyped_indices_have_clear_messages():
 def test_divergence_is_reported_with_the_gvf_index():
     """alpha |phi|^2 far above 2: GVF 1 (cumulant 1) blows up; GVF 0 (cumulant 0) stays at 0."""
     n, k = 40, 10
-    bank = nx.LearnerBank(n, [nx.TraceGroup(0.0, 0.9)], [0, 0], alpha=1.5, dtype=np.float32)
+    bank = nx.LearnerBank(n, [nx.TraceGroup(0.9, 0.0)], [0, 0], alpha=1.5, dtype=np.float32)
     phis = np.array([[(t + j) % n for j in range(k)] for t in range(2001)])
     cumulants = np.tile([0.0, 1.0], (2000, 1))
     with pytest.raises(FloatingPointError, match=r"GVF 1 diverged at step \d+"):

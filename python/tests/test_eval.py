@@ -116,6 +116,6 @@ def test_learning_curve_against_numpy(rng):
 
 
 def test_discounts_for_a_horde():
-    groups = [nx.TraceGroup(0.9, 0.5), nx.TraceGroup(0.9)]
+    groups = [nx.TraceGroup(0.5, 0.9), nx.TraceGroup(None, 0.9)]
     d = ev.discounts_for(groups, 0.95)
     assert d[0] == ev.Discount.constant(0.5) and d[1] == ev.Discount.state_dependent(0.95)

@@ -26,5 +26,22 @@ def test_example_runs_and_saves_its_plot(repo, tmp_path, name):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10_000
 
 
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_example_without_matplotlib_prints_its_figures_and_says_how_to_get_the_plot(repo, tmp_path, name):
+    blocked = tmp_path / "blocked"  # a matplotlib that cannot be imported, first on the path
+    (blocked / "matplotlib").mkdir(parents=True)
+    (blocked / "matplotlib" / "__init__.py").write_text("raise ImportError('matplotlib is blocked by the test')\n")
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(blocked), str(pathlib.Path(nexting.__file__).parents[1]), env.get("PYTHONPATH", "")])
+    script = repo / "examples" / "python" / name
+    result = subprocess.run([sys.executable, str(script), "--steps", "2500", "--out", str(tmp_path / "plot.png")],
+                            capture_output=True, text=True, cwd=tmp_path, env=env)
+    assert result.returncode == 0, result.stderr
+    assert "normalised RMSE" in result.stdout
+    assert "no plot: matplotlib is not installed (pip install 'nexting[plot]'" in result.stdout
+    assert not (tmp_path / "plot.png").exists()
+
+
 def test_every_example_is_listed(repo):
     assert sorted(p.name for p in (repo / "examples" / "python").glob("*.py")) == sorted(EXAMPLES)

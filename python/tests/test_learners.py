@@ -9,8 +9,8 @@ from reference import NumpyGTD, NumpyOffPolicyTD, NumpyReplacingTD, NumpyTDC, Nu
 from streams import GROUPS, problem
 
 TOLERANCE = {np.float32: 1e-4, np.float64: 1e-9}
-TDC_GROUPS = [nx.TraceGroup(0.0, 0.0), nx.TraceGroup(0.0, 0.95), nx.TraceGroup(0.0, 0.5), nx.TraceGroup(0.0, 0.99),
-              nx.TraceGroup(0.0), nx.TraceGroup(0.0)]
+TDC_GROUPS = [nx.TraceGroup(0.0, 0.0), nx.TraceGroup(0.95, 0.0), nx.TraceGroup(0.5, 0.0), nx.TraceGroup(0.99, 0.0),
+              nx.TraceGroup(None, 0.0), nx.TraceGroup(None, 0.0)]
 
 
 def rhos_for(steps, groups, seed):

@@ -72,4 +72,4 @@ def test_reprs_are_informative():
     c = nexting.TileCoder([(0, 1)], [nexting.strip(4, 2, [0])])
     assert "dimension=8" in repr(c) or "dimension=9" in repr(c)
     assert repr(nexting.strip(4, 2, [0])) == "strip(resolution=4, tilings=2, inputs=[0])"
-    assert repr(nexting.TraceGroup(0.9, 0.5)) == "TraceGroup(lambda_=0.9, gamma=0.5)"
+    assert repr(nexting.TraceGroup(0.5, 0.9)) == "TraceGroup(gamma=0.5, lambda_=0.9)"

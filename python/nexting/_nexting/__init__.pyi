@@ -121,14 +121,18 @@ class TileCoder:
         """
 class TraceGroup:
     """
-    One eligibility trace, shared by the GVFs with the same lambda and the same gamma: a constant, or (gamma=None) a state-dependent gamma whose values gamma_{t+1} are passed to every step.
+    One eligibility trace, shared by the GVFs with the same gamma and the same lambda: TraceGroup(gamma, lambda_), in the order of C++'s trace_group::constant(gamma, lambda). gamma is a constant, or None for a state-dependent gamma whose values gamma_{t+1} are passed to every step.
     """
     __hash__: typing.ClassVar[None] = None
     def __eq__(self, arg0: TraceGroup) -> bool:
         ...
-    def __init__(self, lambda_: typing.SupportsFloat | typing.SupportsIndex, gamma: typing.SupportsFloat | typing.SupportsIndex | None = None) -> None:
+    def __getstate__(self) -> tuple[float | None, float]:
+        ...
+    def __init__(self, gamma: typing.SupportsFloat | typing.SupportsIndex | None, lambda_: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     @property
     def gamma(self) -> float | None:
@@ -149,15 +153,19 @@ class LearnerBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
+    def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
+        ...
     def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
         ...
-    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float32]:
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> typing.Any:
         """
-        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        phi' theta^i of every GVF: for one feature vector (k active indices) a new array of P values, for a T x k batch of them a new T x P array.
         """
     def reset(self) -> None:
         """
@@ -321,15 +329,19 @@ class LearnerBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
+    def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
+        ...
     def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
         ...
-    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> typing.Any:
         """
-        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        phi' theta^i of every GVF: for one feature vector (k active indices) a new array of P values, for a T x k batch of them a new T x P array.
         """
     def reset(self) -> None:
         """
@@ -493,15 +505,19 @@ class ReplacingTDBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
+    def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
+        ...
     def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
         ...
-    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float32]:
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> typing.Any:
         """
-        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        phi' theta^i of every GVF: for one feature vector (k active indices) a new array of P values, for a T x k batch of them a new T x P array.
         """
     def reset(self) -> None:
         """
@@ -665,15 +681,19 @@ class ReplacingTDBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
+    def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
+        ...
     def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
         ...
-    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> typing.Any:
         """
-        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        phi' theta^i of every GVF: for one feature vector (k active indices) a new array of P values, for a T x k batch of them a new T x P array.
         """
     def reset(self) -> None:
         """
@@ -837,15 +857,19 @@ class TrueOnlineTDBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
+    def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
+        ...
     def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
         ...
-    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float32]:
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> typing.Any:
         """
-        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        phi' theta^i of every GVF: for one feature vector (k active indices) a new array of P values, for a T x k batch of them a new T x P array.
         """
     def reset(self) -> None:
         """
@@ -1009,15 +1033,19 @@ class TrueOnlineTDBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
+    def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
+        ...
     def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
         ...
-    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> typing.Any:
         """
-        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        phi' theta^i of every GVF: for one feature vector (k active indices) a new array of P values, for a T x k batch of them a new T x P array.
         """
     def reset(self) -> None:
         """
@@ -1181,15 +1209,19 @@ class GTDBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
+    def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
+        ...
     def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
         ...
-    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float32]:
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> typing.Any:
         """
-        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        phi' theta^i of every GVF: for one feature vector (k active indices) a new array of P values, for a T x k batch of them a new T x P array.
         """
     def reset(self) -> None:
         """
@@ -1362,15 +1394,19 @@ class GTDBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
+    def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
+        ...
     def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
         ...
-    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> typing.Any:
         """
-        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        phi' theta^i of every GVF: for one feature vector (k active indices) a new array of P values, for a T x k batch of them a new T x P array.
         """
     def reset(self) -> None:
         """
@@ -1543,15 +1579,19 @@ class TDCBankFloat32:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
+    def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
+        ...
     def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
         ...
-    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float32]:
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> typing.Any:
         """
-        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        phi' theta^i of every GVF: for one feature vector (k active indices) a new array of P values, for a T x k batch of them a new T x P array.
         """
     def reset(self) -> None:
         """
@@ -1724,15 +1764,19 @@ class TDCBankFloat64:
         """
         The most threads a bank accepts: 256 in a build with OpenMP, else 1.
         """
+    def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
+        ...
     def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
         ...
-    def predict(self, phi: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def predict(self, phi: numpy.typing.ArrayLike) -> typing.Any:
         """
-        phi' theta^i of every GVF for one feature vector (a new array of P values).
+        phi' theta^i of every GVF: for one feature vector (k active indices) a new array of P values, for a T x k batch of them a new T x P array.
         """
     def reset(self) -> None:
         """

@@ -7,7 +7,7 @@ from typing import Mapping, Optional
 import numpy as np
 
 from . import _nexting
-from .horde import Horde, Source
+from ._horde import Horde, Source
 
 
 class Pipeline:

@@ -1,0 +1,140 @@
+"""The API as Python users expect it (issue 16): a LearnerBank type, pickling and deep copies, batches of
+phi for predict, one argument order for trace groups, and a package namespace without stray names."""
+
+import copy
+import multiprocessing
+import pickle
+
+import numpy as np
+import pytest
+
+import nexting as nx
+from streams import GROUPS, problem
+
+DTYPES = [np.float32, np.float64]
+
+
+def learned_bank(learner, dtype, steps=300, seed=3):
+    phis, cumulants, gammas, group_of, n = problem(steps + 200, seed=seed)
+    groups = GROUPS
+    kwargs = {}
+    if learner in ("gtd", "tdc"):
+        kwargs["beta"] = 0.002
+    if learner == "tdc":
+        groups = [nx.TraceGroup(g.gamma, 0.0) for g in GROUPS]
+    bank = nx.LearnerBank(n, groups, group_of, alpha=0.02, learner=learner, dtype=dtype, **kwargs)
+    rhos = np.ones((len(cumulants), len(groups)), dtype=dtype)
+    off_policy = learner in ("gtd", "tdc")
+    for t in range(steps):
+        bank.step(phis[t], phis[t + 1], cumulants[t].astype(dtype), gammas[t].astype(dtype),
+                  rhos[t] if off_policy else None)
+    rest = (phis[steps:], cumulants[steps:].astype(dtype), gammas[steps:].astype(dtype),
+            rhos[steps:] if off_policy else None)
+    return bank, rest
+
+
+@pytest.mark.parametrize("learner", list(nx.LEARNERS))
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_a_bank_is_a_learner_bank(learner, dtype):
+    bank, _ = learned_bank(learner, dtype, steps=5)
+    assert isinstance(bank, nx.LearnerBank)
+    assert issubclass(type(bank), nx.LearnerBank)
+    assert type(bank) is nx.LEARNERS[learner][DTYPES.index(dtype)]
+    assert not isinstance(nx.TraceGroup(0.5, 0.9), nx.LearnerBank)
+
+
+@pytest.mark.parametrize("learner", list(nx.LEARNERS))
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_pickle_and_deepcopy_give_a_bank_that_continues_bit_for_bit(learner, dtype):
+    bank, (phis, cumulants, gammas, rhos) = learned_bank(learner, dtype)
+    bank.threads = min(2, type(bank).max_threads())
+    for copied in (pickle.loads(pickle.dumps(bank)), copy.deepcopy(bank), copy.copy(bank)):
+        assert type(copied) is type(bank) and copied is not bank
+        assert copied.steps == bank.steps and copied.threads == bank.threads
+        assert copied.groups == bank.groups and np.array_equal(copied.group_of, bank.group_of)
+        assert (copied.alpha, copied.learner, copied.fold_epochs) == (bank.alpha, bank.learner, bank.fold_epochs)
+        assert np.array_equal(copied.weights(), bank.weights())
+        assert np.array_equal(copied.predictions, bank.predictions)
+        # Learning on from the copy is learning on from the original: the same bits.
+        a = copied.run(phis, cumulants, gammas, rhos)
+        b = pickle.loads(pickle.dumps(bank)).run(phis, cumulants, gammas, rhos)
+        assert np.array_equal(a, b)
+    copied = copy.deepcopy(bank)
+    copied.run(phis, cumulants, gammas, rhos)
+    assert copied.steps > bank.steps  # the copies share no memory with the original
+    assert not np.array_equal(copied.weights(), bank.weights())
+
+
+def _predictions_after_pickling(bank):
+    return bank.predictions.copy()
+
+
+def test_a_bank_goes_through_multiprocessing():
+    bank, _ = learned_bank("td", np.float32)
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        out = pool.apply(_predictions_after_pickling, (bank,))
+    assert np.array_equal(out, bank.predictions)
+
+
+def test_a_bad_pickled_state_is_an_error_that_names_it():
+    bank, _ = learned_bank("td", np.float32, steps=20)
+    state = bank.__getstate__()
+
+    def restore(cls, s):
+        fresh = cls.__new__(cls)
+        fresh.__setstate__(s)
+        return fresh
+
+    assert np.array_equal(restore(type(bank), state).weights(), bank.weights())
+    with pytest.raises(ValueError, match="not a pickled learner bank"):
+        restore(type(bank), ("something else",) + tuple(state[1:]))
+    with pytest.raises(ValueError, match="not a pickled learner bank"):
+        restore(type(bank), state[:5])
+    with pytest.raises(ValueError, match="learns 'td', not 'gtd'"):
+        restore(nx.GTDBankFloat32, state)
+    with pytest.raises(TypeError, match="wrong types"):
+        restore(type(bank), state[:2] + ("many",) + tuple(state[3:]))
+    with pytest.raises(ValueError):
+        restore(type(bank), tuple(state[:14]) + (state[14][:100],))  # truncated
+    other = list(state)
+    other[4] = [0] * (len(state[4]) + 1)  # another number of GVFs than the learned state has
+    with pytest.raises(ValueError):
+        restore(type(bank), tuple(other))
+    other = list(state)
+    other[4] = [len(state[3])] * len(state[4])  # a trace group that is not there
+    with pytest.raises(ValueError, match="names trace group"):
+        restore(type(bank), tuple(other))
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_predict_takes_one_phi_or_a_batch_of_them(dtype):
+    bank, (phis, _, _, _) = learned_bank("td", dtype)
+    batch = bank.predict(phis[:7])
+    assert batch.shape == (7, bank.size) and batch.dtype == dtype
+    for t in range(7):
+        assert np.array_equal(batch[t], bank.predict(phis[t]))
+    assert bank.predict(phis[:0]).shape == (0, bank.size)
+    bad = phis[:3].copy()
+    bad[2, 0] = bank.feature_dimension  # out of range: nothing is predicted
+    with pytest.raises(ValueError, match=str(bank.feature_dimension)):
+        bank.predict(bad)
+    with pytest.raises(ValueError, match="dimension"):
+        bank.predict(phis[:2, :, None])
+
+
+def test_trace_groups_take_gamma_then_lambda_as_in_cpp_and_pickle():
+    g = nx.TraceGroup(0.95, 0.9)
+    assert (g.gamma, g.lambda_) == (0.95, 0.9)
+    assert nx.TraceGroup(gamma=0.95, lambda_=0.9) == g
+    assert nx.TraceGroup(None, 0.5).gamma is None
+    assert repr(g) == "TraceGroup(gamma=0.95, lambda_=0.9)"
+    assert pickle.loads(pickle.dumps(g)) == g and copy.deepcopy(nx.TraceGroup(None, 0.5)) == nx.TraceGroup(None, 0.5)
+    with pytest.raises(ValueError, match="lambda"):
+        nx.TraceGroup(0.9, 1.5)
+    with pytest.raises(TypeError):
+        nx.TraceGroup(0.9)  # both are needed: which one a lone number is would be a guess
+
+
+def test_the_package_namespace_holds_only_what_it_exports():
+    public = {name for name in dir(nx) if not name.startswith("_")}
+    assert public == set(nx.__all__), public ^ set(nx.__all__)
