@@ -49,12 +49,14 @@ from ._nexting import (
 )
 from ._horde import Horde
 from ._pipeline import Pipeline
+from ._run_result import RunResult
 
 __version__: str = _nexting.__version__
 
 __all__ = [
     "Horde",
     "Pipeline",
+    "RunResult",
     "LEARNERS",
     "LearnerBank",
     "LearnerBankFloat32",
@@ -204,8 +206,13 @@ class LearnerBank(_abc.ABC):
 
     @_abc.abstractmethod
     def run(self, phis: _ArrayLike, cumulants: _ArrayLike, gammas: _ArrayLike | None = None,
-            rhos: _ArrayLike | None = None, *, record: _ArrayLike | None = None, td_errors: bool = False) -> _Any:
-        """T steps over T + 1 rows of phi, in C++."""
+            rhos: _ArrayLike | None = None, *, record: _ArrayLike | None = None) -> _NDArray[_Any]:
+        """T steps over T + 1 rows of phi, in C++: the predictions after each."""
+
+    @_abc.abstractmethod
+    def run_with_td_errors(self, phis: _ArrayLike, cumulants: _ArrayLike, gammas: _ArrayLike | None = None,
+                           rhos: _ArrayLike | None = None, *, record: _ArrayLike | None = None) -> RunResult:
+        """run(), returning RunResult(predictions, td_errors)."""
 
     @_abc.abstractmethod
     def predict(self, phi: _ArrayLike) -> _NDArray[_Any]:

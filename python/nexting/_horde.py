@@ -6,6 +6,7 @@ from typing import Callable, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
+from ._run_result import RunResult
 from ._nexting import _Horde
 
 #: A signal or gamma source: values per observation row, or a vectorised function of the sensor rows.
@@ -151,19 +152,27 @@ class Horde(_Horde):
 
     def run(self, bank, sensors, phis, *, signals: Optional[Mapping[str, Source]] = None,
             gammas: Optional[Mapping[str, Source]] = None, policies: Optional[Mapping[str, Source]] = None,
-            behaviour: Optional[Source] = None, record=None, td_errors: bool = False):
+            behaviour: Optional[Source] = None, record=None) -> np.ndarray:
         """T learning steps of every question, looped in C++ without the GIL.
 
         ``sensors``: (T+1) x d observations and ``phis``: (T+1) x k their active feature indices (rows
         0 ... T). Step t learns from phi_t to phi_{t+1} with the cumulants and gammas of row t+1. Returns
         the predictions after each step, T x len(record) (row t is v_{t+1}, as ``bank.predictions``
-        after step t); with ``td_errors=True`` also the TD errors, as a tuple. ``record`` chooses the
-        GVFs (default all). Off-policy, ``policies`` and ``behaviour`` give pi(a_t|s_t) and mu(a_t|s_t) per
+        after step t); ``run_with_td_errors`` also gives the TD errors. ``record`` chooses the GVFs
+        (default all). Off-policy, ``policies`` and ``behaviour`` give pi(a_t|s_t) and mu(a_t|s_t) per
         row (see the class). ``bank`` is any learner bank made for this horde (``make_bank``). All input is
         checked first: on error the bank is unchanged.
         """
         rows = self.observation_rows(sensors, signals=signals, gammas=gammas, policies=policies, behaviour=behaviour)
-        return self._run(bank, rows, phis, record, bool(td_errors))
+        return self._run(bank, rows, phis, record, False)
+
+    def run_with_td_errors(self, bank, sensors, phis, *, signals: Optional[Mapping[str, Source]] = None,
+                           gammas: Optional[Mapping[str, Source]] = None,
+                           policies: Optional[Mapping[str, Source]] = None, behaviour: Optional[Source] = None,
+                           record=None) -> RunResult:
+        """``run``, returning ``RunResult(predictions, td_errors)``, both T x len(record)."""
+        rows = self.observation_rows(sensors, signals=signals, gammas=gammas, policies=policies, behaviour=behaviour)
+        return self._run(bank, rows, phis, record, True)
 
     def rhos(self, sensors, phis, *, policies: Optional[Mapping[str, Source]] = None,
              behaviour: Optional[Source] = None, signals: Optional[Mapping[str, Source]] = None,

@@ -8,6 +8,7 @@ import numpy as np
 
 from . import _nexting
 from ._horde import Horde, Source
+from ._run_result import RunResult
 
 
 class Pipeline:
@@ -102,14 +103,22 @@ class Pipeline:
 
     def run(self, sensors, *, signals: Optional[Mapping[str, Source]] = None,
             gammas: Optional[Mapping[str, Source]] = None, policies: Optional[Mapping[str, Source]] = None,
-            behaviour: Optional[Source] = None, record=None, td_errors: bool = False):
+            behaviour: Optional[Source] = None, record=None) -> np.ndarray:
         """One step per row of ``sensors`` (T x d), after ``start``. Returns the predictions after each
-        step, T x len(record) (row t is v_{t+1}, as ``predictions`` after step t); with
-        ``td_errors=True`` also the TD errors. ``record`` chooses the GVFs (default all). Off-policy,
-        ``policies`` and ``behaviour`` give T values each, one per step. Every row is checked first: on
-        error nothing changes."""
+        step, T x len(record) (row t is v_{t+1}, as ``predictions`` after step t); ``run_with_td_errors``
+        also gives the TD errors. ``record`` chooses the GVFs (default all). Off-policy, ``policies`` and
+        ``behaviour`` give T values each, one per step. Every row is checked first: on error nothing
+        changes."""
         rows = self._rows(sensors, signals, gammas, policies, behaviour, step=True)
-        return self._p._run(rows, record, bool(td_errors))
+        return self._p._run(rows, record, False)
+
+    def run_with_td_errors(self, sensors, *, signals: Optional[Mapping[str, Source]] = None,
+                           gammas: Optional[Mapping[str, Source]] = None,
+                           policies: Optional[Mapping[str, Source]] = None, behaviour: Optional[Source] = None,
+                           record=None) -> RunResult:
+        """``run``, returning ``RunResult(predictions, td_errors)``, both T x len(record)."""
+        rows = self._rows(sensors, signals, gammas, policies, behaviour, step=True)
+        return self._p._run(rows, record, True)
 
     def reset(self) -> None:
         """Zero weights and traces, and no current observation: ``start`` comes next."""

@@ -91,9 +91,9 @@ class run_record {
     }
   }
 
-  /// The predictions, or (predictions, TD errors).
+  /// The predictions, or nexting.RunResult(predictions, td_errors).
   py::object result() const {
-    if (td_errors_) return py::make_tuple(predictions_, errors_);
+    if (td_errors_) return py::module_::import("nexting._run_result").attr("RunResult")(predictions_, errors_);
     return predictions_;
   }
 

@@ -52,6 +52,55 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
   const std::size_t item = sizeof(Scalar);
   const std::string learner_name = learner;
 
+  // The batched run, with or without the TD errors (bound as run and run_with_td_errors).
+  const auto run = [](bank_type& b, const py::handle& phis, const py::handle& cumulants, const py::object& gammas,
+                   const py::object& rhos, const py::object& record, bool td_errors) -> py::object {
+    // Private copies of the inputs: checked whole, then read without the GIL, they cannot change
+    // in between (another thread writing them would make a batch fail or apply in part).
+    index_array rows(phis, "phis", true);
+    rows.require_ndim(2);
+    detail::require(rows.rows() >= 1, "phis must have at least one row (phi_0)");
+    const std::size_t steps = rows.rows() - 1, p = b.bank.size(), groups = b.bank.group_count();
+    auto r = as_private_array<Scalar>(cumulants, "cumulants", {static_cast<long>(steps), static_cast<long>(p)});
+    const bool has_gammas = !gammas.is_none();
+    py::array_t<Scalar, py::array::c_style> g;
+    if (has_gammas)
+      g = as_private_array<Scalar>(gammas, "gammas", {static_cast<long>(steps), static_cast<long>(groups)});
+    else
+      detail::require(!b.needs_gammas(), "gammas: the bank has a trace group with a state-dependent gamma; "
+                                         "pass gamma_{t+1} of every group (a T x group_count array)");
+    const bool has_rhos = !rhos.is_none();
+    py::array_t<Scalar, py::array::c_style> rho;
+    if (has_rhos)
+      rho = as_private_array<Scalar>(rhos, "rhos", {static_cast<long>(steps), static_cast<long>(groups)});
+    run_record<Scalar> result(record, p, steps, td_errors);
+    without_gil(b.busy, [&] {
+      // Everything is checked before the first step, so a batch runs whole or not at all.
+      for (std::size_t t = 0; t <= steps; ++t) rows.row(t, b.phi);
+      for (std::size_t t = 0; t < steps; ++t)
+        for (std::size_t i = 0; i < p; ++i)
+          detail::require(std::isfinite(r.data()[t * p + i]), "cumulants: the cumulant of GVF ", i,
+                          " at step ", t, " is not finite (", r.data()[t * p + i], ")");
+      if (has_gammas) b.check_gamma_table(g.data(), steps);
+      if (has_rhos) b.check_rho_table(rho.data(), steps);
+      const vector constant = has_rhos && !has_gammas ? b.constant_gammas() : vector();
+      run_steps(b, rows, steps, result, [&](std::size_t t) {
+        const Eigen::Map<const vector> rv(r.data() + t * p, static_cast<Eigen::Index>(p));
+        const auto G = static_cast<Eigen::Index>(groups);
+        if (has_rhos)
+          b.bank.step(b.phi, b.phi_next, rv,
+                      Eigen::Map<const vector>(has_gammas ? g.data() + t * groups : constant.data(), G),
+                      Eigen::Map<const vector>(rho.data() + t * groups, G));
+        else if (has_gammas)
+          b.bank.step(b.phi, b.phi_next, rv,
+                      Eigen::Map<const vector>(g.data() + t * groups, static_cast<Eigen::Index>(groups)));
+        else
+          b.bank.step(b.phi, b.phi_next, rv);
+      });
+    });
+    return result.result();
+  };
+
   auto cls = py::class_<bank_type>(m, name,
                         ("P GVFs learned in parallel by " + std::string(description) + " over n binary features, in " +
                          std::string(sizeof(Scalar) == 4 ? "float32" : "float64") +
@@ -111,62 +160,27 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
           "Raises ValueError, leaving the bank unchanged, on bad input. Runs without the GIL.")
       .def(
           "run",
-          [](bank_type& b, const py::handle& phis, const py::handle& cumulants, const py::object& gammas,
-             const py::object& rhos, const py::object& record, bool td_errors) -> py::object {
-            // Private copies of the inputs: checked whole, then read without the GIL, they cannot change
-            // in between (another thread writing them would make a batch fail or apply in part).
-            index_array rows(phis, "phis", true);
-            rows.require_ndim(2);
-            detail::require(rows.rows() >= 1, "phis must have at least one row (phi_0)");
-            const std::size_t steps = rows.rows() - 1, p = b.bank.size(), groups = b.bank.group_count();
-            auto r = as_private_array<Scalar>(cumulants, "cumulants", {static_cast<long>(steps), static_cast<long>(p)});
-            const bool has_gammas = !gammas.is_none();
-            py::array_t<Scalar, py::array::c_style> g;
-            if (has_gammas)
-              g = as_private_array<Scalar>(gammas, "gammas", {static_cast<long>(steps), static_cast<long>(groups)});
-            else
-              detail::require(!b.needs_gammas(), "gammas: the bank has a trace group with a state-dependent gamma; "
-                                                 "pass gamma_{t+1} of every group (a T x group_count array)");
-            const bool has_rhos = !rhos.is_none();
-            py::array_t<Scalar, py::array::c_style> rho;
-            if (has_rhos)
-              rho = as_private_array<Scalar>(rhos, "rhos", {static_cast<long>(steps), static_cast<long>(groups)});
-            run_record<Scalar> result(record, p, steps, td_errors);
-            without_gil(b.busy, [&] {
-              // Everything is checked before the first step, so a batch runs whole or not at all.
-              for (std::size_t t = 0; t <= steps; ++t) rows.row(t, b.phi);
-              for (std::size_t t = 0; t < steps; ++t)
-                for (std::size_t i = 0; i < p; ++i)
-                  detail::require(std::isfinite(r.data()[t * p + i]), "cumulants: the cumulant of GVF ", i,
-                                  " at step ", t, " is not finite (", r.data()[t * p + i], ")");
-              if (has_gammas) b.check_gamma_table(g.data(), steps);
-              if (has_rhos) b.check_rho_table(rho.data(), steps);
-              const vector constant = has_rhos && !has_gammas ? b.constant_gammas() : vector();
-              run_steps(b, rows, steps, result, [&](std::size_t t) {
-                const Eigen::Map<const vector> rv(r.data() + t * p, static_cast<Eigen::Index>(p));
-                const auto G = static_cast<Eigen::Index>(groups);
-                if (has_rhos)
-                  b.bank.step(b.phi, b.phi_next, rv,
-                              Eigen::Map<const vector>(has_gammas ? g.data() + t * groups : constant.data(), G),
-                              Eigen::Map<const vector>(rho.data() + t * groups, G));
-                else if (has_gammas)
-                  b.bank.step(b.phi, b.phi_next, rv,
-                              Eigen::Map<const vector>(g.data() + t * groups, static_cast<Eigen::Index>(groups)));
-                else
-                  b.bank.step(b.phi, b.phi_next, rv);
-              });
-            });
-            return result.result();
+          [run](bank_type& b, const py::handle& phis, const py::handle& cumulants, const py::object& gammas,
+                const py::object& rhos, const py::object& record) -> py::array {
+            return run(b, phis, cumulants, gammas, rhos, record, false).template cast<py::array>();
           },
           py::arg("phis"), py::arg("cumulants"), py::arg("gammas") = py::none(), py::arg("rhos") = py::none(),
-          py::kw_only(), py::arg("record") = py::none(), py::arg("td_errors") = false,
+          py::kw_only(), py::arg("record") = py::none(),
           "T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); "
           "cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a "
           "state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), "
           "off-policy. Returns the predictions after each step, T x len(record) (row t is "
-          "v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also "
-          "the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked "
-          "before the first step: on error nothing has changed.")
+          "v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return "
+          "(default all). All input is checked before the first step: on error nothing has changed.")
+      .def(
+          "run_with_td_errors",
+          [run](bank_type& b, const py::handle& phis, const py::handle& cumulants, const py::object& gammas,
+                const py::object& rhos, const py::object& record) -> py::tuple {
+            return run(b, phis, cumulants, gammas, rhos, record, true).template cast<py::tuple>();
+          },
+          py::arg("phis"), py::arg("cumulants"), py::arg("gammas") = py::none(), py::arg("rhos") = py::none(),
+          py::kw_only(), py::arg("record") = py::none(),
+          "run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.")
       .def(
           "predict",
           [](bank_type& b, const py::handle& phi) -> py::object {

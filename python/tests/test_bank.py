@@ -45,7 +45,7 @@ def test_run_equals_the_step_loop_exactly(dtype):
         one.step(phis[t], phis[t + 1], cumulants[t], gammas[t])
         stepped[t], errors[t] = one.predictions, one.td_errors
     # Two batches, the second continuing the first.
-    v1, d1 = batch.run(phis[:401], cumulants[:400], gammas[:400], td_errors=True)
+    v1, d1 = batch.run_with_td_errors(phis[:401], cumulants[:400], gammas[:400])
     v2 = batch.run(phis[400:], cumulants[400:], gammas[400:])
     assert v1.dtype == np.dtype(dtype)
     np.testing.assert_array_equal(np.vstack([v1, v2]), stepped)

@@ -37,11 +37,11 @@ def test_an_off_policy_pipeline_learns_as_the_coder_then_horde_run(learner, dtyp
     p = nx.Pipeline(coder, h, alpha=alpha, learner=learner, dtype=dtype, **OPTIONS[learner])
     assert p.learner == learner and learner in repr(p)
     p.start(sensors[0])
-    predictions, errors = p.run(sensors[1:], policies=pi, behaviour=mu, td_errors=True)
+    predictions, errors = p.run_with_td_errors(sensors[1:], policies=pi, behaviour=mu)
 
     bank = h.make_bank(dtype, alpha=alpha, learner=learner, **OPTIONS[learner])
     phis = coder.encode_batch(sensors)
-    expected, expected_errors = h.run(bank, sensors, phis, policies=pi, behaviour=mu, td_errors=True)
+    expected, expected_errors = h.run_with_td_errors(bank, sensors, phis, policies=pi, behaviour=mu)
     np.testing.assert_array_equal(predictions, expected)
     np.testing.assert_array_equal(errors, expected_errors)
     rhos = h.rhos(sensors, phis, policies=pi, behaviour=mu)

@@ -138,3 +138,18 @@ def test_trace_groups_take_gamma_then_lambda_as_in_cpp_and_pickle():
 def test_the_package_namespace_holds_only_what_it_exports():
     public = {name for name in dir(nx) if not name.startswith("_")}
     assert public == set(nx.__all__), public ^ set(nx.__all__)
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_run_returns_an_array_and_run_with_td_errors_a_run_result(dtype):
+    bank, (phis, cumulants, gammas, _) = learned_bank("td", dtype)
+    twin = copy.deepcopy(bank)
+    v = bank.run(phis, cumulants, gammas)
+    result = twin.run_with_td_errors(phis, cumulants, gammas)
+    assert isinstance(v, np.ndarray) and isinstance(result, nx.RunResult)
+    assert np.array_equal(result.predictions, v) and result.td_errors.shape == v.shape
+    assert np.array_equal(result.td_errors[-1], bank.td_errors)
+    predictions, td_errors = result  # a named tuple
+    assert predictions is result.predictions and td_errors is result.td_errors
+    with pytest.raises(TypeError):
+        bank.run(phis, cumulants, gammas, td_errors=True)  # the flag is gone: one result type per method

@@ -175,9 +175,13 @@ class LearnerBankFloat32:
         """
         Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
         """
-    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
-        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+        """
+        run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
     def save_state(self) -> bytes:
         """
@@ -351,9 +355,13 @@ class LearnerBankFloat64:
         """
         Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
         """
-    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
-        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+        """
+        run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
     def save_state(self) -> bytes:
         """
@@ -527,9 +535,13 @@ class ReplacingTDBankFloat32:
         """
         Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
         """
-    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
-        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+        """
+        run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
     def save_state(self) -> bytes:
         """
@@ -703,9 +715,13 @@ class ReplacingTDBankFloat64:
         """
         Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
         """
-    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
-        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+        """
+        run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
     def save_state(self) -> bytes:
         """
@@ -879,9 +895,13 @@ class TrueOnlineTDBankFloat32:
         """
         Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
         """
-    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
-        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+        """
+        run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
     def save_state(self) -> bytes:
         """
@@ -1055,9 +1075,13 @@ class TrueOnlineTDBankFloat64:
         """
         Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
         """
-    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
-        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+        """
+        run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
     def save_state(self) -> bytes:
         """
@@ -1231,9 +1255,13 @@ class GTDBankFloat32:
         """
         Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
         """
-    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
-        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+        """
+        run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
     def save_state(self) -> bytes:
         """
@@ -1416,9 +1444,13 @@ class GTDBankFloat64:
         """
         Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
         """
-    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
-        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+        """
+        run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
     def save_state(self) -> bytes:
         """
@@ -1601,9 +1633,13 @@ class TDCBankFloat32:
         """
         Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
         """
-    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
-        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+        """
+        run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
     def save_state(self) -> bytes:
         """
@@ -1786,9 +1822,13 @@ class TDCBankFloat64:
         """
         Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
         """
-    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None, td_errors: bool = False) -> typing.Any:
+    def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
-        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t), and with td_errors=True also the TD errors delta_t, as a tuple. record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
+        """
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+        """
+        run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
     def save_state(self) -> bytes:
         """
