@@ -47,7 +47,7 @@ test: bootstrap build python
 	$(TEST_ENV) ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 	$(TEST_ENV) PYTHONPATH=$(abspath $(PY_SITE)) NEXTING_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PYTHON) -m pytest -q python/tests
 
-# Builds only what the demo runs: the main job (its figures are drawn by figures.py, not built).
+# Builds only what the demo runs: the main job (its figures are drawn by python/nexting/plot.py, not built).
 demo: bootstrap configure
 	cmake --build $(BUILD_DIR) -j $(JOBS) --target critterbot_nexting
 	$(BUILD_DIR)/apps/critterbot_nexting/critterbot_nexting $(ARGS)

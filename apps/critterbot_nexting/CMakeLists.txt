@@ -12,5 +12,6 @@ target_link_libraries(critterbot_nexting PRIVATE nexting::critterbot CLI11::CLI1
 target_compile_definitions(critterbot_nexting PRIVATE NEXTING_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web"
                                                       NEXTING_CHART_JS="${NEXTING_CHART_JS}")
 nexting_setup_target(critterbot_nexting)
-# The figures of the evaluation are drawn by figures.py (matplotlib), which the program calls at the end.
-target_compile_definitions(critterbot_nexting PRIVATE NEXTING_FIGURES_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/figures.py")
+# The figures of the evaluation are drawn by nexting.plot (python/nexting/plot.py: numpy and matplotlib only),
+# which the program runs by its path at the end.
+target_compile_definitions(critterbot_nexting PRIVATE NEXTING_FIGURES_SCRIPT="${PROJECT_SOURCE_DIR}/python/nexting/plot.py")
