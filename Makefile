@@ -20,17 +20,19 @@ MAKEFLAGS += --no-print-directory
 all: build
 
 bootstrap:
-	@bash scripts/bootstrap.sh
+	@NEXTING_VENV=$(VENV) bash scripts/bootstrap.sh
 
 configure:
-	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) $(CMAKE_ARGS)
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DNEXTING_PYTHON=$(PYTHON) $(CMAKE_ARGS)
 
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
-# The Python package, installed by pip (scikit-build-core, as `pip install .` does) into a folder of the
-# build, not into the user's site-packages; pytest runs against it.
-PYTHON ?= python3
+# Everything Python runs in a virtual environment of the build (made by the bootstrap, with the versions
+# of python/constraints.txt), not in the system's Python. The package is installed by pip
+# (scikit-build-core, as `pip install .` does) into a folder of the build; pytest runs against it.
+VENV ?= $(BUILD_DIR)/venv
+PYTHON ?= $(abspath $(VENV))/bin/python
 PY_SITE ?= $(BUILD_DIR)/python-site
 python: bootstrap
 	$(PYTHON) -m pip install --quiet --no-build-isolation --no-deps --upgrade --target $(PY_SITE) .
@@ -43,7 +45,7 @@ TEST_ENV = OMP_WAIT_POLICY=PASSIVE
 
 # The live view's browser test (python/tests/test_live_view.py) opens the page in Debian's chromium.
 test: bootstrap build python
-	@bash scripts/bootstrap.sh chromium
+	@NEXTING_VENV=$(VENV) bash scripts/bootstrap.sh chromium
 	$(TEST_ENV) ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 	$(TEST_ENV) PYTHONPATH=$(abspath $(PY_SITE)) NEXTING_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PYTHON) -m pytest -q python/tests
 
@@ -58,7 +60,7 @@ bench: bootstrap build
 	$(BUILD_DIR)/bench/bench_memory --benchmark_out_format=json --benchmark_out=$(BUILD_DIR)/bench/bench_memory.json
 	$(BUILD_DIR)/bench/bench_bank --benchmark_repetitions=$(BENCH_REPETITIONS) --benchmark_report_aggregates_only=true \
 	  --benchmark_out_format=json --benchmark_out=$(BUILD_DIR)/bench/bench_bank.json $(BENCH_ARGS)
-	python3 bench/report.py $(BUILD_DIR)/bench/bench_bank.json $(BUILD_DIR)/bench/bench_memory.json \
+	$(PYTHON) bench/report.py $(BUILD_DIR)/bench/bench_bank.json $(BUILD_DIR)/bench/bench_memory.json \
 	  --plot $(BUILD_DIR)/bench/scaling.png
 	$(MAKE) bench-python
 
@@ -96,7 +98,8 @@ sanitize: bootstrap sanitize-address sanitize-thread
 sanitize-address: bootstrap
 	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_SANITIZE=address,undefined \
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(SANITIZE_OPTIMISE)" \
-	  -DNEXTING_BUILD_BENCHMARKS=OFF -DNEXTING_BUILD_PYTHON=ON -DNEXTING_HEADER_CHECKS=OFF $(CMAKE_ARGS)
+	  -DNEXTING_BUILD_BENCHMARKS=OFF -DNEXTING_BUILD_PYTHON=ON -DNEXTING_HEADER_CHECKS=OFF \
+	  -DPython_EXECUTABLE=$(PYTHON) -DNEXTING_PYTHON=$(PYTHON) $(CMAKE_ARGS)
 	cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	$(TEST_ENV) ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j$(JOBS) -LE 'install|full_optimum'
 	$(MAKE) sanitize-python
@@ -114,7 +117,7 @@ sanitize-python:
 	  $(PYTHON) -m pytest -q -p no:cacheprovider python/tests $(SANITIZE_PYTEST_SKIP)
 
 sanitize-thread:
-	@bash scripts/bootstrap.sh clang libomp-14-dev
+	@NEXTING_VENV=$(VENV) bash scripts/bootstrap.sh clang libomp-14-dev
 	CXX=clang++ cmake -S . -B $(TSAN_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_SANITIZE=thread \
 	  -DNEXTING_BUILD_BENCHMARKS=OFF $(CMAKE_ARGS)
 	cmake --build $(TSAN_DIR) -j $(JOBS) --target nexting_thread_tests
@@ -127,7 +130,7 @@ FUZZ_DIR ?= build-fuzz
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS = crtrlog checkpoint tile_coder disco
 fuzz:
-	@bash scripts/bootstrap.sh clang libclang-rt-14-dev
+	@NEXTING_VENV=$(VENV) bash scripts/bootstrap.sh clang libclang-rt-14-dev
 	CXX=clang++ cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_FUZZ=ON -DNEXTING_OPENMP=OFF \
 	  -DNEXTING_BUILD_TESTS=OFF -DNEXTING_BUILD_EXAMPLES=OFF -DNEXTING_BUILD_APPS=OFF -DNEXTING_BUILD_BENCHMARKS=OFF -DNEXTING_INSTALL=OFF
 	cmake --build $(FUZZ_DIR) -j $(JOBS)

@@ -1,14 +1,20 @@
 #!/usr/bin/env bash
 # Idempotent installer for nexting's build/test dependencies (Debian/Ubuntu).
 # Installs only what is missing; prints nothing when everything is already present.
+# Debian packages come from apt; the Python packages go into a virtual environment of the build
+# ($NEXTING_VENV, default build/venv; the Makefile passes its own), at the versions pinned in
+# python/constraints.txt, so that nothing is pip-installed into the system's Python.
 set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+VENV=${NEXTING_VENV:-build/venv}
+CONSTRAINTS=python/constraints.txt
 
 # CLI11 and nlohmann-json: the main job's command line and JSON files; cpp-httplib and Chart.js: its
 # live view (--serve).
-APT_PACKAGES=(cmake g++ make libeigen3-dev catch2 libbenchmark-dev python3 libcli11-dev nlohmann-json3-dev
-              libcpp-httplib-dev libjs-chart.js)
+APT_PACKAGES=(cmake g++ make libeigen3-dev catch2 libbenchmark-dev python3 python3-venv libcli11-dev
+              nlohmann-json3-dev libcpp-httplib-dev libjs-chart.js)
 # numpy and matplotlib: the evaluation and its plots; pybind11, scikit-build-core: building the Python
-# package (pip install .); pytest: its tests.
+# package (pip install .); pytest: its tests. Their versions: python/constraints.txt.
 PIP_PACKAGES=(numpy matplotlib pybind11 scikit-build-core pytest)
 
 log() { echo "[bootstrap] $*" >&2; }
@@ -50,25 +56,24 @@ ensure_apt_packages() {
 }
 
 pip_is_installed() {
-  python3 -m pip show --quiet "$1" >/dev/null 2>&1
+  "$VENV/bin/python" -m pip show --quiet "$1" >/dev/null 2>&1
 }
 
-# ensure_pip_packages NAME... : pip-install the given Python packages that are not installed yet.
-# Extra pip flags can be passed through $PIP_INSTALL_FLAGS (e.g. "--user" or, on Debian 12 outside a
-# virtualenv, "--break-system-packages").
+# ensure_pip_packages NAME... : pip-install the given Python packages that are not installed yet into the
+# virtual environment $VENV (made first if it is not there), pinned by $CONSTRAINTS.
 ensure_pip_packages() {
   [[ $# -eq 0 ]] && return 0
   local missing=() pkg
-  if ! python3 -m pip --version >/dev/null 2>&1; then
-    ensure_apt_packages python3-pip
+  if [[ ! -x "$VENV/bin/python" ]]; then
+    log "creating the virtual environment $VENV"
+    python3 -m venv "$VENV"
   fi
   for pkg in "$@"; do
     pip_is_installed "$pkg" || missing+=("$pkg")
   done
   [[ ${#missing[@]} -eq 0 ]] && return 0
-  log "pip installing: ${missing[*]}"
-  # shellcheck disable=SC2086  # PIP_INSTALL_FLAGS is intentionally word-split
-  python3 -m pip install ${PIP_INSTALL_FLAGS:-} "${missing[@]}"
+  log "pip installing into $VENV: ${missing[*]}"
+  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -c "$CONSTRAINTS" "${missing[@]}"
 }
 
 main() {

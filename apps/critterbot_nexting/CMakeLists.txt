@@ -14,4 +14,7 @@ target_compile_definitions(critterbot_nexting PRIVATE NEXTING_WEB_DIR="${CMAKE_C
 nexting_setup_target(critterbot_nexting)
 # The figures of the evaluation are drawn by nexting.plot (python/nexting/plot.py: numpy and matplotlib only),
 # which the program runs by its path at the end.
-target_compile_definitions(critterbot_nexting PRIVATE NEXTING_FIGURES_SCRIPT="${PROJECT_SOURCE_DIR}/python/nexting/plot.py")
+# NEXTING_PYTHON: the Python that runs it (make passes the build's virtual environment's).
+set(NEXTING_PYTHON "python3" CACHE STRING "The Python (with numpy and matplotlib) that draws the main job's figures")
+target_compile_definitions(critterbot_nexting PRIVATE NEXTING_FIGURES_SCRIPT="${PROJECT_SOURCE_DIR}/python/nexting/plot.py"
+                                                      NEXTING_PYTHON="${NEXTING_PYTHON}")

@@ -369,9 +369,9 @@ std::string evaluate(const job<Scalar>& j, const std::string& summary_text) {
   const std::string text = summary_text + "  Evaluation (report.md):\n" + format_evaluation(results, false);
   bool figures = false;
 #ifdef NEXTING_FIGURES_SCRIPT
-  figures = run_program({"python3", NEXTING_FIGURES_SCRIPT, j.folder.string()});
+  figures = run_program({NEXTING_PYTHON, NEXTING_FIGURES_SCRIPT, j.folder.string()});
   if (!figures)
-    std::fprintf(stderr, "critterbot_nexting: the figures were not made (python3 %s '%s' failed)\n",
+    std::fprintf(stderr, "critterbot_nexting: the figures were not made (" NEXTING_PYTHON " %s '%s' failed)\n",
                  NEXTING_FIGURES_SCRIPT, j.folder.string().c_str());
 #endif
   write_report(j.folder, results, text, figures);
@@ -426,7 +426,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
     for (std::size_t at; (at = own.find("](off_policy/")) != std::string::npos;) own.erase(at + 2, 11);
     write_file_atomically(j->folder / "off_policy" / "report.md", own);
 #ifdef NEXTING_FIGURES_SCRIPT
-    if (!run_program({"python3", NEXTING_FIGURES_SCRIPT, j->folder.string(), "--off-policy"}))
+    if (!run_program({NEXTING_PYTHON, NEXTING_FIGURES_SCRIPT, j->folder.string(), "--off-policy"}))
       std::fprintf(stderr, "critterbot_nexting: the off-policy figures were not made\n");
 #endif
   }
