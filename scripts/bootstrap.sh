@@ -14,8 +14,9 @@ CONSTRAINTS=python/constraints.txt
 APT_PACKAGES=(cmake g++ make libeigen3-dev catch2 libbenchmark-dev python3 python3-venv libcli11-dev
               nlohmann-json3-dev libcpp-httplib-dev libjs-chart.js)
 # numpy and matplotlib: the evaluation and its plots; pybind11, scikit-build-core: building the Python
-# package (pip install .); pytest: its tests. Their versions: python/constraints.txt.
-PIP_PACKAGES=(numpy matplotlib pybind11 scikit-build-core pytest)
+# package (pip install .); pytest: its tests; pandas and xarray: the tests of its optional labelled
+# results; mypy: the type check of the examples. Their versions: python/constraints.txt.
+PIP_PACKAGES=(numpy matplotlib pybind11 scikit-build-core pytest pandas xarray mypy)
 
 log() { echo "[bootstrap] $*" >&2; }
 

@@ -198,6 +198,91 @@ class Horde(_Horde):
                                      signals=wrap(signals), gammas=wrap(gammas), need_policies=False)
         return self._evaluate(rows[0], phi_next)
 
+    # --- labelled results ----------------------------------------------------------------------------
+    _sensor_names: Optional[list] = None
+
+    @property
+    def sensor_names(self) -> Optional[list]:
+        """Names of the sensors, for ``names``, ``to_pandas`` and ``to_xarray`` (None: "sensor i")."""
+        return self._sensor_names
+
+    @sensor_names.setter
+    def sensor_names(self, names: Optional[Sequence[str]]) -> None:
+        if names is not None:
+            names = [str(n) for n in names]
+            if len(names) != self.sensor_count:
+                raise ValueError(f"Horde.sensor_names: got {len(names)} names for {self.sensor_count} sensors")
+        self._sensor_names = names
+
+    def names(self, sensor_names: Optional[Sequence[str]] = None) -> list:
+        """A name for each question, in GVF order: what it predicts, its gamma and lambda, and its target
+        policy if it has one, e.g. ``"Light0 gamma=0.9875 lambda=0.9"``. Sensors are named by
+        ``sensor_names`` (default the horde's ``sensor_names``, else ``"sensor i"``)."""
+        sensor_names = self.sensor_names if sensor_names is None else sensor_names
+        if sensor_names is not None and len(sensor_names) != self.sensor_count:
+            raise ValueError(f"Horde.names: got {len(sensor_names)} sensor names for {self.sensor_count} sensors")
+
+        def target(q) -> str:
+            if q["kind"] in ("sensor", "scaled_sensor"):
+                name = f"sensor {q['target']}" if sensor_names is None else str(sensor_names[q["target"]])
+                return name + (" (scaled)" if q["kind"] == "scaled_sensor" else "")
+            if q["kind"] == "feature":
+                return f"phi[{q['target']}]"
+            return str(q["target"])
+
+        out = []
+        for q in self.questions:
+            gamma = q["gamma"] if isinstance(q["gamma"], str) else f"{q['gamma']:g}"
+            name = f"{target(q)} gamma={gamma} lambda={q['lambda_']:g}"
+            out.append(name if q["policy"] is None else f"{name} policy={q['policy']}")
+        return out
+
+    def _labels(self, values, record, first_step: int, step_seconds: float, sensor_names):
+        values = np.asarray(values)
+        if values.ndim != 2:
+            raise ValueError(f"Horde: expected a T x GVFs array (as run returns), got {values.ndim} dimensions")
+        names = self.names(sensor_names)
+        gvfs = list(range(len(self))) if record is None else [int(i) for i in np.asarray(record).reshape(-1)]
+        if len(gvfs) != values.shape[1]:
+            raise ValueError(f"Horde: the array has {values.shape[1]} columns, but record names {len(gvfs)} GVFs")
+        for i in gvfs:
+            if not 0 <= i < len(self):
+                raise ValueError(f"Horde: record names GVF {i}, but the horde has {len(self)}")
+        if not (np.isfinite(step_seconds) and step_seconds > 0):
+            raise ValueError(f"Horde: step_seconds must be a finite number > 0, got {step_seconds}")
+        steps = np.arange(first_step, first_step + values.shape[0])
+        return values, [names[i] for i in gvfs], gvfs, steps, steps * step_seconds
+
+    def to_pandas(self, values, *, record=None, first_step: int = 1, step_seconds: float = 0.1,
+                  sensor_names: Optional[Sequence[str]] = None):
+        """A ``pandas.DataFrame`` of a T x GVFs array (``run``'s predictions or TD errors): one column per
+        GVF, named by ``names``, and an index of the time in seconds of each row (row t is step
+        ``first_step + t``: 1 for ``run``'s v_{t+1}). ``record``: the GVFs of the columns, as given to
+        ``run``. Needs pandas (an optional dependency)."""
+        try:
+            import pandas as pd
+        except ImportError as error:
+            raise ImportError("Horde.to_pandas needs pandas: pip install pandas") from error
+        values, columns, _, _, seconds = self._labels(values, record, first_step, step_seconds, sensor_names)
+        return pd.DataFrame(values, columns=columns, index=pd.Index(seconds, name="time (s)"))
+
+    def to_xarray(self, values, *, record=None, first_step: int = 1, step_seconds: float = 0.1,
+                  sensor_names: Optional[Sequence[str]] = None):
+        """The same as an ``xarray.DataArray`` with dimensions (time, gvf): coordinates time (s), step,
+        and per GVF its name, index, gamma, lambda and policy. Needs xarray (an optional dependency)."""
+        try:
+            import xarray as xr
+        except ImportError as error:
+            raise ImportError("Horde.to_xarray needs xarray: pip install xarray") from error
+        values, names, gvfs, steps, seconds = self._labels(values, record, first_step, step_seconds, sensor_names)
+        questions = self.questions
+        return xr.DataArray(values, dims=("time", "gvf"), coords={
+            "time": seconds, "step": ("time", steps), "gvf": names, "index": ("gvf", gvfs),
+            "gamma": ("gvf", [str(questions[i]["gamma"]) for i in gvfs]),
+            "lambda_": ("gvf", [questions[i]["lambda_"] for i in gvfs]),
+            "policy": ("gvf", ["" if questions[i]["policy"] is None else questions[i]["policy"] for i in gvfs]),
+        })
+
     def __repr__(self) -> str:
         return (f"Horde(questions={len(self)}, sensors={self.sensor_count}, features={self.feature_dimension}, "
                 f"trace_groups={len(self.trace_groups)}, signals={list(self.signals)}, "

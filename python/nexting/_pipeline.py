@@ -149,6 +149,7 @@ class Pipeline:
     cumulants = property(lambda self: self._p.cumulants, doc="r_{t+1} of every GVF at the last step.")
     rhos = property(lambda self: self._p.rhos, doc="rho_t of every trace group at the last step (1 on-policy).")
     learner = property(lambda self: self._learner, doc="The learner's name, as nexting.LearnerBank takes it.")
+    horde = property(lambda self: self._horde, doc="The questions (the Horde this pipeline was made with).")
     features = property(lambda self: self._p.features, doc="The active features of the current phi.")
     scaled = property(lambda self: self._p.scaled, doc="The current observation as the coder scaled it.")
     clamp_counts = property(lambda self: self._p.clamp_counts, doc="Per tiled input, the readings clamped.")

@@ -105,6 +105,7 @@ def paper_pipeline(seed: int = 0, *, dtype=np.float32, ranges=None, with_power: 
 
 
 def _add_paper_questions(horde: Horde, feature_targets, with_power: bool, scaled: bool) -> None:
+    horde.sensor_names = list(sensor_names)  # labels for Horde.names, to_pandas and to_xarray
     for s in range(sensor_count):
         for gamma in paper_gammas:
             horde.add_sensor(s, gamma=gamma, lambda_=paper_lambda, scaled=scaled)

@@ -136,7 +136,8 @@ def test_trace_groups_take_gamma_then_lambda_as_in_cpp_and_pickle():
 
 
 def test_the_package_namespace_holds_only_what_it_exports():
-    public = {name for name in dir(nx) if not name.startswith("_")}
+    # nexting.plot, a public submodule that needs matplotlib, appears once it is imported (not by *).
+    public = {name for name in dir(nx) if not name.startswith("_")} - {"plot"}
     assert public == set(nx.__all__), public ^ set(nx.__all__)
 
 
@@ -153,3 +154,57 @@ def test_run_returns_an_array_and_run_with_td_errors_a_run_result(dtype):
     assert predictions is result.predictions and td_errors is result.td_errors
     with pytest.raises(TypeError):
         bank.run(phis, cumulants, gammas, td_errors=True)  # the flag is gone: one result type per method
+
+
+def small_pipeline_run(steps=300):
+    cb = nx.critterbot
+    sim = cb.PenSimulator(1)
+    raw = np.vstack([sim.sensors, sim.run(steps)[0]])
+    pipeline = cb.paper_pipeline(1)
+    pipeline.start(raw[0])
+    record = [cb.sensor_gvf(cb.sensor_index("Light0"), k) for k in range(4)] + [cb.power_gvf]
+    return pipeline, pipeline.run(raw[1:], record=record), record
+
+
+def test_horde_names_its_questions():
+    pipeline, _, record = small_pipeline_run(steps=5)
+    names = pipeline.horde.names()
+    assert len(names) == len(pipeline.horde)
+    assert names[record[3]] == "Light0 (scaled) gamma=0.9875 lambda=0.9"
+    assert names[record[4]] == f"{nx.critterbot.POWER_SIGNAL} gamma={nx.critterbot.LIGHT_GAMMA} lambda=0.9"
+    assert any(n.startswith("phi[") for n in names)
+    plain = nx.Horde(2, 8, policies=["pi"])
+    plain.add_sensor(1, gamma=0.5, lambda_=0.0, policy="pi")
+    assert plain.names() == ["sensor 1 gamma=0.5 lambda=0 policy=pi"]
+    assert plain.names(["a", "b"]) == ["b gamma=0.5 lambda=0 policy=pi"]
+    with pytest.raises(ValueError, match="3 sensor names for 2 sensors"):
+        plain.names(["a", "b", "c"])
+    with pytest.raises(ValueError, match="got 1 names for 2 sensors"):
+        plain.sensor_names = ["a"]
+    plain.sensor_names = ("x", "y")
+    assert plain.names()[0].startswith("y gamma")
+
+
+def test_predictions_as_a_labelled_pandas_frame_and_xarray():
+    pd = pytest.importorskip("pandas")
+    xr = pytest.importorskip("xarray")
+    pipeline, v, record = small_pipeline_run()
+    horde = pipeline.horde
+    frame = horde.to_pandas(v, record=record)
+    assert isinstance(frame, pd.DataFrame) and frame.shape == v.shape
+    assert list(frame.columns) == [horde.names()[i] for i in record]
+    assert frame.index.name == "time (s)" and frame.index[0] == pytest.approx(0.1) and frame.index[-1] == pytest.approx(30.0)
+    assert np.array_equal(frame.to_numpy(), v)
+    array = horde.to_xarray(v, record=record, first_step=0, step_seconds=0.5)
+    assert isinstance(array, xr.DataArray) and array.dims == ("time", "gvf")
+    assert np.array_equal(array.values, v) and list(array["index"].values) == record
+    assert array["time"].values[1] == 0.5 and array["step"].values[0] == 0
+    assert array["lambda_"].values[0] == 0.9 and array["gamma"].values[3] == "0.9875"
+    with pytest.raises(ValueError, match="5 columns, but record names 2"):
+        horde.to_pandas(v, record=record[:2])
+    with pytest.raises(ValueError, match="record names GVF"):
+        horde.to_pandas(v[:, :1], record=[len(horde)])
+    with pytest.raises(ValueError, match="T x GVFs"):
+        horde.to_xarray(v[0])
+    with pytest.raises(ValueError, match="step_seconds"):
+        horde.to_pandas(v, record=record, step_seconds=0)
