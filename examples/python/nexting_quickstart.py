@@ -16,7 +16,7 @@ import nexting as nx
 cb = nx.critterbot
 
 
-def main():
+def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=6000, help="steps of 100 ms (default 6000: 10 minutes)")
     parser.add_argument("--seed", type=int, default=1)

@@ -16,27 +16,29 @@ variance, under which both learners diverge (the textbook equations do too).
 import argparse
 
 import numpy as np
+from numpy.typing import NDArray
 
 import nexting as nx
 
 GAMMA, STEP, NOISE = 0.9, 0.03, 0.01
 
 
-def height(x):
+def height(x: NDArray[np.float64]) -> NDArray[np.float64]:
     return 0.5 + 0.5 * np.sin(2 * np.pi * x)
 
 
-def truth(x, rng, rollouts=200, horizon=80):
+def truth(x: NDArray[np.float64], rng: np.random.Generator, rollouts: int = 200, horizon: int = 80) -> NDArray[np.float64]:
     """Monte Carlo value of 'always clockwise' from each position in x."""
     pos = np.repeat(x[:, None], rollouts, axis=1)
     total = np.zeros_like(pos)
     for k in range(horizon):
         pos = (pos + STEP + rng.normal(0, NOISE, pos.shape)) % 1.0
         total += GAMMA ** k * height(pos)
-    return total.mean(axis=1)
+    mean: NDArray[np.float64] = total.mean(axis=1)
+    return mean
 
 
-def main():
+def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20000)
     parser.add_argument("--out", default="off_policy_horde.png")

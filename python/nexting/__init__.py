@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import abc as _abc
 from typing import Any as _Any
+from typing import cast as _cast
 from typing import Iterable as _Iterable
 
 import numpy as _np
@@ -111,7 +112,8 @@ class LearnerBank(_abc.ABC):
     all of them. The methods below are their common interface, for type checkers.
     """
 
-    def __new__(  # type: ignore[misc]  (returns one of the registered C++ classes)
+    # It returns one of the registered C++ classes, not an instance of this one.
+    def __new__(  # type: ignore[misc]
         cls,
         feature_dimension: int,
         groups: _Iterable[TraceGroup],
@@ -140,7 +142,7 @@ class LearnerBank(_abc.ABC):
         else:
             raise TypeError(f"LearnerBank: dtype must be float32 or float64, got {dt}")
         # group_of goes to C++ as given: it checks each index there (never truncating a float).
-        return concrete(  # type: ignore[no-any-return]
+        return _cast(LearnerBank, concrete(
             feature_dimension,
             list(groups),
             group_of,
@@ -152,7 +154,7 @@ class LearnerBank(_abc.ABC):
             follow_changes=follow_changes,
             rebase_every=rebase_every,
             fold_epochs=fold_epochs,
-        )
+        ))
 
     # The common interface of the registered classes (each defines them in C++; see their docstrings).
     @property

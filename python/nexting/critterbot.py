@@ -9,9 +9,10 @@ power question, with the same GVF indices as the C++ main job (``sensor_gvf``, `
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import List, Sequence
+from typing import Any, List, Sequence, Union
 
 import numpy as np
+from numpy.typing import NDArray
 
 from . import _nexting
 from ._nexting import TileCoder
@@ -66,7 +67,7 @@ def tile_coder(seed: int = 0, ranges=None) -> TileCoder:
     return TileCoder(sensor_limits if ranges is None else ranges, paper_layout(), seed=seed, bias=True)
 
 
-def paper_horde(feature_targets: Sequence[int], *, with_power: bool = True,
+def paper_horde(feature_targets: Union[Sequence[int], NDArray[Any]], *, with_power: bool = True,
                 feature_dimension: int = paper_feature_count) -> Horde:
     """The paper's questions over the sensors scaled to [0, 1] (rows of ``normalise(raw)``): 53 sensors and
     the given features (normally ``choose_feature_targets(n, seed)``, 487 of them), each at the four ``paper_gammas`` with lambda 0.9, in
