@@ -15,7 +15,7 @@ CXX_FOR_SANITIZE ?= g++
 .NOTPARALLEL:
 MAKEFLAGS += --no-print-directory
 
-.PHONY: all bootstrap configure build python test demo bench bench-python soak drift sanitize sanitize-address sanitize-python sanitize-thread fuzz format clean
+.PHONY: all bootstrap configure build python test demo wheel test-wheel bench bench-python soak drift sanitize sanitize-address sanitize-python sanitize-thread fuzz format clean
 
 all: build
 
@@ -50,6 +50,19 @@ test: bootstrap build python
 	$(TEST_ENV) PYTHONPATH=$(abspath $(PY_SITE)) NEXTING_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PYTHON) -m pytest -q python/tests
 
 # Builds only what the demo runs: the main job (its figures are drawn by python/nexting/plot.py, not built).
+# A binary wheel for users without a compiler: an sdist, the wheel built from it (which proves the sdist
+# builds), then auditwheel's repair to a manylinux tag (it bundles libgomp, as the policy allows), in
+# $(WHEEL_DIR). test-wheel installs it into a fresh environment with no compiler and runs the quickstart.
+WHEEL_DIR ?= $(BUILD_DIR)/dist
+wheel: bootstrap
+	rm -rf $(WHEEL_DIR)
+	$(PYTHON) -m build --no-isolation --sdist --wheel --outdir $(WHEEL_DIR)/raw .
+	PATH=$(abspath $(VENV))/bin:$$PATH $(PYTHON) -m auditwheel repair --wheel-dir $(WHEEL_DIR) $(WHEEL_DIR)/raw/*.whl
+	cp $(WHEEL_DIR)/raw/*.tar.gz $(WHEEL_DIR)/
+
+test-wheel: wheel
+	bash scripts/test_wheel.sh $(WHEEL_DIR)
+
 demo: bootstrap configure
 	cmake --build $(BUILD_DIR) -j $(JOBS) --target critterbot_nexting
 	$(BUILD_DIR)/apps/critterbot_nexting/critterbot_nexting $(ARGS)
