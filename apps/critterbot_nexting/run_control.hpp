@@ -78,6 +78,7 @@ extern "C" void on_stop_signal(int signal) {
 class stop_signals {
  public:
   stop_signals() {
+    stop_signal = 0;  // a run of its own (python -m nexting may run several in one process)
     struct sigaction action {};
     action.sa_handler = on_stop_signal;
     sigemptyset(&action.sa_mask);

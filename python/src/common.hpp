@@ -42,6 +42,7 @@ void bind_gradient_pipelines(py::module_& m);
 void bind_critterbot(py::module_& m);
 void bind_live(py::module_& m);
 void bind_eval(py::module_& m);
+void bind_main_job(py::module_& m);
 
 /// Raises TypeError unless the array holds numbers (bool, integer or floating point).
 inline void require_numeric(const py::array& a, const char* what) {

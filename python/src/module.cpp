@@ -34,4 +34,5 @@ PYBIND11_MODULE(_nexting, m) {
   nexting::python::bind_live(critterbot);
   auto eval = m.def_submodule("eval", "Offline evaluation: returns, the least-squares optimum, learning curves.");
   nexting::python::bind_eval(eval);
+  nexting::python::bind_main_job(m);
 }

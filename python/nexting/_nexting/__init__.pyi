@@ -2899,6 +2899,10 @@ class _PipelineTDCFloat64:
         """
         The values of one observation row.
         """
+def _main_job(args: collections.abc.Sequence[str], draw_figures: typing.Any) -> int:
+    """
+    The critterbot_nexting main job with these arguments (args[0] is the program's name); returns its exit status. draw_figures(folder, off_policy) -> bool draws a run folder's figures (or None).
+    """
 def _make_pipeline_gtd(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: int, fold_epochs: int) -> typing.Any:
     ...
 def _make_pipeline_replacing_td(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: int, fold_epochs: int) -> typing.Any:
