@@ -39,6 +39,9 @@ else()
   set_target_properties(_nexting PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${site}")
   file(GLOB package_files CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/nexting/*.py" "${CMAKE_CURRENT_SOURCE_DIR}/nexting/*.pyi"
        "${CMAKE_CURRENT_SOURCE_DIR}/nexting/py.typed")
+  file(GLOB module_stubs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/nexting/_nexting/*.pyi")
   add_custom_command(TARGET _nexting POST_BUILD
-                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${package_files} "${site}")
+                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${package_files} "${site}"
+                     COMMAND ${CMAKE_COMMAND} -E make_directory "${site}/_nexting"
+                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${module_stubs} "${site}/_nexting")
 endif()

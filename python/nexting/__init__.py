@@ -156,83 +156,67 @@ class LearnerBank(_abc.ABC):
             fold_epochs=fold_epochs,
         ))
 
-    # The common interface of the registered classes (each defines them in C++; see their docstrings).
+    # The common interface of the registered classes (each defines them in C++; see their docstrings), for
+    # type checkers. Not abstract: a type checker would then refuse LearnerBank(...) itself.
     @property
-    @_abc.abstractmethod
     def size(self) -> int:
         """P, the number of GVFs."""
 
     @property
-    @_abc.abstractmethod
     def dtype(self) -> _np.dtype[_Any]:
         """The numpy dtype of the weights, predictions and TD errors."""
 
     @property
-    @_abc.abstractmethod
     def learner(self) -> str:
         """The learner's name, a key of LEARNERS."""
 
     @property
-    @_abc.abstractmethod
     def feature_dimension(self) -> int:
         """n, the number of features."""
 
     @property
-    @_abc.abstractmethod
     def group_count(self) -> int:
         """The number of trace groups."""
 
     @property
-    @_abc.abstractmethod
     def steps(self) -> int:
         """The steps learned so far."""
 
     @property
-    @_abc.abstractmethod
     def predictions(self) -> _NDArray[_Any]:
         """v_{t+1} of every GVF after the last step (a read-only view)."""
 
     @property
-    @_abc.abstractmethod
     def td_errors(self) -> _NDArray[_Any]:
         """delta_t of every GVF at the last step (a read-only view)."""
 
-    @_abc.abstractmethod
     def __len__(self) -> int:
         """P, the number of GVFs."""
 
-    @_abc.abstractmethod
     def step(self, phi: _ArrayLike, phi_next: _ArrayLike, cumulants: _ArrayLike, gammas: _ArrayLike | None = None,
              rhos: _ArrayLike | None = None) -> None:
         """One step from phi_t to phi_{t+1} with the cumulants r_{t+1}."""
 
-    @_abc.abstractmethod
     def run(self, phis: _ArrayLike, cumulants: _ArrayLike, gammas: _ArrayLike | None = None,
             rhos: _ArrayLike | None = None, *, record: _ArrayLike | None = None) -> _NDArray[_Any]:
         """T steps over T + 1 rows of phi, in C++: the predictions after each."""
 
-    @_abc.abstractmethod
     def run_with_td_errors(self, phis: _ArrayLike, cumulants: _ArrayLike, gammas: _ArrayLike | None = None,
                            rhos: _ArrayLike | None = None, *, record: _ArrayLike | None = None) -> RunResult:
         """run(), returning RunResult(predictions, td_errors)."""
 
-    @_abc.abstractmethod
     def predict(self, phi: _ArrayLike) -> _NDArray[_Any]:
         """phi' theta of every GVF, for one phi (P values) or a T x k batch (T x P)."""
 
-    @_abc.abstractmethod
     def weights(self, gvf: int | None = None) -> _NDArray[_Any]:
         """The true weights, of one GVF or all."""
 
-    @_abc.abstractmethod
     def save_state(self) -> bytes:
         """Everything a step depends on, as bytes."""
 
-    @_abc.abstractmethod
     def restore_state(self, state: bytes) -> None:
         """Restores a save_state() of a bank of the same configuration."""
 
-    @_abc.abstractmethod
     def reset(self) -> None:
         """Zero weights and traces, as at construction."""
 

@@ -39,3 +39,4 @@ def test_mypy_finds_a_type_error_in_a_use_of_the_package(repo, tmp_path):
                             capture_output=True, text=True, env={"MYPYPATH": str(site), "PATH": "/usr/bin:/bin"},
                             cwd=tmp_path)
     assert result.returncode == 1 and "wrong.py:3" in result.stdout and "wrong.py:4" in result.stdout, result.stdout
+    assert "abstract" not in result.stdout, result.stdout  # LearnerBank(...) itself is a valid call
