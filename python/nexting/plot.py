@@ -45,7 +45,7 @@ def loop_onsets(light: ArrayLike, saturated: float = 0.99, min_gap: int = 200) -
     return np.array(onsets, dtype=np.int64)
 
 
-def _legend_below(fig: Figure, ax: Any, ncol: int) -> None:
+def _legend_below(ax: Any, ncol: int) -> None:
     """The legend under the axes, where it hides no data."""
     ax.legend(fontsize=8, ncol=ncol, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
 
@@ -76,7 +76,7 @@ def fig2(light: ArrayLike, returns: ArrayLike, predictions: ArrayLike, onsets: A
     ax.set_title("8-s predictions against the return (× (1−γ))")
     for ax in axes:
         ax.set_xlabel("time (s)")
-        _legend_below(fig, ax, 3)
+        _legend_below(ax, 3)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("light, normalised (× (1−γ) for returns)")
     fig.tight_layout()
@@ -116,7 +116,7 @@ def fig3(light: ArrayLike, returns: ArrayLike, predictions: ArrayLike, onsets: A
     ax.set_xlabel("time from the onset of saturation (s)")
     ax.set_ylabel("normalised light (returns × (1−γ))")
     if keep:
-        _legend_below(fig, ax, 2)
+        _legend_below(ax, 2)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig
@@ -135,7 +135,7 @@ def fig4(curve_steps: ArrayLike, light_curves: ArrayLike, all_curves: ArrayLike,
     for k, name in enumerate(names):
         ax.plot(minutes, light_curves[:, k], marker="o", ms=3, label=name)
     ax.set_title("8-s Light0 prediction")
-    _legend_below(fig, ax, 3)
+    _legend_below(ax, 3)
     ax = axes[1]
     rng = np.random.default_rng(seed)
     finite = np.flatnonzero(np.isfinite(all_curves).all(0))
@@ -177,7 +177,7 @@ def fig5(power: ArrayLike, onsets: ArrayLike | None = None, light: ArrayLike | N
     ax.set_xlabel("time (s)")
     ax.set_ylabel("discounted sum of motor power\n(grey: the power itself)")
     ax.set_title("Power until the light saturates or about 2 s pass")
-    _legend_below(fig, ax, 3)
+    _legend_below(ax, 3)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig
@@ -226,14 +226,15 @@ def off_policy_figures(folder: str) -> str:
     def smooth(x: NDArray[Any]) -> NDArray[Any]:  # a moving mean over `window` samples, no padding at the ends
         return np.convolve(x, kernel, mode="valid")
 
+    predictions = {name: np.load(os.path.join(data, f"{name}.npy")) for name, _ in _OFF_LEARNERS}
+    smooth_times = smooth(times)
     fig = Figure(figsize=(8, 4.5), dpi=110)
     ax = fig.subplots()
     for name, label in _OFF_LEARNERS:
-        v = np.load(os.path.join(data, f"{name}.npy"))
-        per_sample = np.sqrt(np.nanmean(((v - truth) * scale) ** 2, axis=1))
-        ax.plot(smooth(times), smooth(per_sample), label=label)
+        per_sample = np.sqrt(np.nanmean(((predictions[name] - truth) * scale) ** 2, axis=1))
+        ax.plot(smooth_times, smooth(per_sample), label=label)
     constant = np.sqrt(np.mean(((truth - truth.mean(axis=0)) * scale) ** 2, axis=1))
-    ax.plot(smooth(times), smooth(constant), "k--", label="best constant (mean of the truth)")
+    ax.plot(smooth_times, smooth(constant), "k--", label="best constant (mean of the truth)")
     ax.set_xlabel("time (minutes)")
     ax.set_ylabel("normalised RMSE against the truth")
     ax.set_title("Off-policy Horde: 84 light and IR-distance questions under 3 target policies")
@@ -249,8 +250,7 @@ def off_policy_figures(folder: str) -> str:
     ax.errorbar(times[last], truth[last, i], yerr=2 * se[last, i], fmt="k.", ms=4, lw=0.8,
                 label="Monte Carlo truth (± 2 standard errors)")
     for (name, label), marker in zip(_OFF_LEARNERS, ["o", "s", "^"]):  # samples, not a series: no lines
-        v = np.load(os.path.join(data, f"{name}.npy"))
-        ax.plot(times[last], v[last, i], marker, ms=4, mfc="none", label=label)
+        ax.plot(times[last], predictions[name][last, i], marker, ms=4, mfc="none", label=label)
     ax.set_xlabel("time (minutes)")
     ax.set_ylabel("value of Light0, gamma 0.95")
     ax.set_title("Light0 at gamma 0.95 if the robot explored 15%: predictions beside the truth")
