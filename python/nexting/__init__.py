@@ -190,6 +190,82 @@ class LearnerBank(_abc.ABC):
     def td_errors(self) -> _NDArray[_Any]:
         """delta_t of every GVF at the last step (a read-only view)."""
 
+    @property
+    def groups(self) -> list[TraceGroup]:
+        """The trace groups."""
+
+    @property
+    def group_of(self) -> _NDArray[_np.int64]:
+        """The trace group of each GVF."""
+
+    @property
+    def alpha(self) -> float:
+        """The step size (the first, where the alpha-bound lowers it: see step_sizes)."""
+
+    @property
+    def alpha_bound(self) -> bool:
+        """Whether each trace group's step size follows the alpha-bound (Dabney & Barto 2012)."""
+
+    @property
+    def step_sizes(self) -> _NDArray[_np.float64]:
+        """The step size of each trace group now (a new array)."""
+
+    @property
+    def renormalise_below(self) -> float:
+        """The trace scale below which a trace is folded back into the weights."""
+
+    @property
+    def trace_floor(self) -> float:
+        """Trace entries below this magnitude are dropped when a trace is renormalised."""
+
+    @property
+    def follow_changes(self) -> bool:
+        """Whether a step touches only the weight columns of the features that change."""
+
+    @property
+    def rebase_every(self) -> int:
+        """Steps between the change-following step's rebases."""
+
+    @property
+    def fold_epochs(self) -> int:
+        """How many ended trace epochs a feature's fold may wait for."""
+
+    @property
+    def parked_features(self) -> int:
+        """Features whose weight columns the change-following step left untouched."""
+
+    @property
+    def threads(self) -> int:
+        """Threads for the P-wide work of each step (1 to max_threads())."""
+
+    @threads.setter
+    def threads(self, threads: int) -> None: ...
+
+    @staticmethod
+    def max_threads() -> int:
+        """The most threads a bank accepts: 256 in a build with OpenMP, else 1."""
+        return int(LearnerBankFloat32.max_threads())  # the same for every class of one build
+
+    @property
+    def storage_slots(self) -> _NDArray[_np.int64]:
+        """The row of stored_weights that holds each GVF."""
+
+    @property
+    def stored_weights(self) -> _NDArray[_Any]:
+        """A read-only P x n view of the stored weight matrix (theta right after synchronise())."""
+
+    def trace(self, group: int) -> _NDArray[_Any]:
+        """A read-only view of trace group g's stored trace z (the trace is trace_scale(g) * z)."""
+
+    def trace_scale(self, group: int) -> float:
+        """B, the scale of trace group g's stored trace."""
+
+    def synchronise(self) -> None:
+        """Folds the lazy trace terms into the stored state; learning is unchanged."""
+
+    def set_weights(self, weights: _ArrayLike) -> None:
+        """Sets theta of every GVF (P x n, every value finite); the traces are kept."""
+
     def __len__(self) -> int:
         """P, the number of GVFs."""
 

@@ -9,12 +9,12 @@ SHARED_LOGS = REPO.parent / "shared" / "data" / "critterbot"
 
 
 @pytest.fixture(scope="session")
-def repo():
+def repo() -> pathlib.Path:
     return REPO
 
 
 @pytest.fixture(scope="session")
-def critterbot_log():
+def critterbot_log() -> pathlib.Path:
     path = SHARED_LOGS / "wandering-first-50s.crtrlog"
     if not path.exists():
         pytest.skip(f"the shared Critterbot log is not at {path}")
@@ -22,14 +22,14 @@ def critterbot_log():
 
 
 @pytest.fixture(scope="session")
-def build_dir():
+def build_dir() -> pathlib.Path:
     """The CMake build folder (make test sets NEXTING_BUILD_DIR), for the C++ programs."""
     path = pathlib.Path(os.environ.get("NEXTING_BUILD_DIR", REPO / "build"))
     return path
 
 
 @pytest.fixture
-def rng():
+def rng() -> np.random.Generator:
     return np.random.default_rng(12345)
 
 
@@ -38,7 +38,7 @@ def rng():
 UNDER_ASAN = "libasan" in os.environ.get("LD_PRELOAD", "")
 
 
-def limit_memory(gib=2):
+def limit_memory(gib: int = 2) -> None:
     """Caps the address space of this process (call it in a child: preexec_fn), so that a test of a
     memory bound cannot eat the machine when the bound fails. A no-op under AddressSanitizer."""
     if not UNDER_ASAN:
@@ -47,7 +47,7 @@ def limit_memory(gib=2):
 
 
 @pytest.fixture
-def program(build_dir):
+def program(build_dir: pathlib.Path) -> str:
     """The C++ main job, critterbot_nexting."""
     path = build_dir / "apps" / "critterbot_nexting" / "critterbot_nexting"
     if not path.exists():
@@ -56,7 +56,7 @@ def program(build_dir):
 
 
 @pytest.fixture
-def gap_log(critterbot_log, tmp_path):
+def gap_log(critterbot_log: pathlib.Path, tmp_path: pathlib.Path) -> pathlib.Path:
     """The shared log with every row from line 2501 on 999,000,000 ms later: one gap of 11.6 days."""
     lines = critterbot_log.read_text().splitlines()
     for i in range(2500, len(lines)):

@@ -6,25 +6,30 @@ section 6's state-dependent gamma, one dense weight vector and one dense trace p
     theta_{t+1} = theta_t + alpha delta_t e_t
 """
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike, DTypeLike, NDArray
+
+Array = NDArray[Any]
 
 
 class NumpyTDLambda:
-    def __init__(self, n, lambdas, alpha, dtype=np.float64):
+    def __init__(self, n: int, lambdas: ArrayLike, alpha: float, dtype: DTypeLike = np.float64) -> None:
         self.lambdas = np.asarray(lambdas, dtype=np.float64)
         p = self.lambdas.shape[0]
         self.alpha = alpha
-        self.theta = np.zeros((p, n), dtype=dtype)
-        self.trace = np.zeros((p, n), dtype=dtype)
-        self.gamma_t = np.zeros(p)  # gamma_0 never matters: e_{-1} = 0
+        self.theta: Array = np.zeros((p, n), dtype=dtype)
+        self.trace: Array = np.zeros((p, n), dtype=dtype)
+        self.gamma_t: Array = np.zeros(p)  # gamma_0 never matters: e_{-1} = 0
         self.n = n
 
-    def dense(self, phi):
+    def dense(self, phi: ArrayLike) -> Array:
         x = np.zeros(self.n, dtype=self.theta.dtype)
         x[np.asarray(phi)] = 1
         return x
 
-    def step(self, phi, phi_next, r, gamma_next):
+    def step(self, phi: ArrayLike, phi_next: ArrayLike, r: ArrayLike, gamma_next: ArrayLike) -> tuple[Array, Array]:
         """r, gamma_next: P values r^i_{t+1} and gamma^i_{t+1}. Returns (v_{t+1} after the update, delta)."""
         x, x_next = self.dense(phi), self.dense(phi_next)
         dt = self.theta.dtype
@@ -39,7 +44,7 @@ class NumpyTDLambda:
 # The other learners, each a literal transcription of its paper's equations, per GVF and dense. All take
 # rho: rho^i_t of each GVF (1 on-policy).
 
-def _dense(n, phi, dtype):
+def _dense(n: int, phi: ArrayLike, dtype: DTypeLike) -> Array:
     x = np.zeros(n, dtype=dtype)
     x[np.asarray(phi)] = 1
     return x
@@ -48,12 +53,15 @@ def _dense(n, phi, dtype):
 class NumpyOffPolicyTD:
     """TD(lambda) with per-decision rho-weighted accumulating traces: e = rho (gamma lambda e + phi)."""
 
-    def __init__(self, n, lambdas, alpha):
+    def __init__(self, n: int, lambdas: ArrayLike, alpha: float) -> None:
         self.lambdas, self.alpha, self.n = np.asarray(lambdas, float), alpha, n
         p = self.lambdas.shape[0]
-        self.theta, self.trace, self.gamma_t = np.zeros((p, n)), np.zeros((p, n)), np.zeros(p)
+        self.theta: Array = np.zeros((p, n))
+        self.trace: Array = np.zeros((p, n))
+        self.gamma_t: Array = np.zeros(p)
 
-    def step(self, phi, phi_next, r, gamma_next, rho):
+    def step(self, phi: ArrayLike, phi_next: ArrayLike, r: Array, gamma_next: Array,
+             rho: Array) -> tuple[Array, Array]:
         x, x_next = _dense(self.n, phi, float), _dense(self.n, phi_next, float)
         self.trace = rho[:, None] * ((self.gamma_t * self.lambdas)[:, None] * self.trace + x[None, :])
         delta = r + gamma_next * (self.theta @ x_next) - self.theta @ x
@@ -65,7 +73,8 @@ class NumpyOffPolicyTD:
 class NumpyReplacingTD(NumpyOffPolicyTD):
     """Replacing traces (Singh & Sutton 1996): e(j) = rho at active features, rho gamma lambda e(j) elsewhere."""
 
-    def step(self, phi, phi_next, r, gamma_next, rho):
+    def step(self, phi: ArrayLike, phi_next: ArrayLike, r: Array, gamma_next: Array,
+             rho: Array) -> tuple[Array, Array]:
         x, x_next = _dense(self.n, phi, float), _dense(self.n, phi_next, float)
         decayed = (rho * self.gamma_t * self.lambdas)[:, None] * self.trace
         self.trace = np.where(x[None, :] == 1, rho[:, None], decayed)
@@ -80,11 +89,12 @@ class NumpyTrueOnlineTD(NumpyOffPolicyTD):
     e = rho (gamma lambda e + alpha (1 - rho gamma lambda e'phi) phi),
     theta += delta e + (e - alpha rho phi)(theta'phi - V_old), V_old = the last step's theta'phi_{t+1}."""
 
-    def __init__(self, n, lambdas, alpha):
+    def __init__(self, n: int, lambdas: ArrayLike, alpha: float) -> None:
         super().__init__(n, lambdas, alpha)
-        self.v_old = np.zeros(self.lambdas.shape[0])
+        self.v_old: Array = np.zeros(self.lambdas.shape[0])
 
-    def step(self, phi, phi_next, r, gamma_next, rho):
+    def step(self, phi: ArrayLike, phi_next: ArrayLike, r: Array, gamma_next: Array,
+             rho: Array) -> tuple[Array, Array]:
         x, x_next = _dense(self.n, phi, float), _dense(self.n, phi_next, float)
         v, v_next = self.theta @ x, self.theta @ x_next
         delta = r + gamma_next * v_next - v
@@ -103,12 +113,13 @@ class NumpyGTD(NumpyOffPolicyTD):
     """GTD(lambda) (Maei 2011; the Horde paper): e = rho (phi + gamma lambda e),
     theta += alpha (delta e - gamma' (1 - lambda) (e'w) phi'), w += beta (delta e - (w'phi) phi)."""
 
-    def __init__(self, n, lambdas, alpha, beta):
+    def __init__(self, n: int, lambdas: ArrayLike, alpha: float, beta: float) -> None:
         super().__init__(n, lambdas, alpha)
         self.beta = beta
-        self.w = np.zeros_like(self.theta)
+        self.w: Array = np.zeros_like(self.theta)
 
-    def step(self, phi, phi_next, r, gamma_next, rho):
+    def step(self, phi: ArrayLike, phi_next: ArrayLike, r: Array, gamma_next: Array,
+             rho: Array) -> tuple[Array, Array]:
         x, x_next = _dense(self.n, phi, float), _dense(self.n, phi_next, float)
         delta = r + gamma_next * (self.theta @ x_next) - self.theta @ x
         self.trace = rho[:, None] * (x[None, :] + (self.gamma_t * self.lambdas)[:, None] * self.trace)
@@ -125,7 +136,8 @@ class NumpyTDC(NumpyGTD):
     """TDC (Sutton et al. 2009), off-policy: theta += alpha rho (delta phi - gamma' (phi'w) phi'),
     w += beta (rho delta - phi'w) phi. No trace."""
 
-    def step(self, phi, phi_next, r, gamma_next, rho):
+    def step(self, phi: ArrayLike, phi_next: ArrayLike, r: Array, gamma_next: Array,
+             rho: Array) -> tuple[Array, Array]:
         x, x_next = _dense(self.n, phi, float), _dense(self.n, phi_next, float)
         delta = r + gamma_next * (self.theta @ x_next) - self.theta @ x
         w_phi = self.w @ x

@@ -1,6 +1,9 @@
 """Test streams: a smooth random walk in [0, 1]^3, tile-coded, with mixed trace groups."""
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import NDArray
 
 import nexting as nx
 
@@ -9,7 +12,7 @@ GROUPS = [nx.TraceGroup(0.0, 0.9), nx.TraceGroup(0.95, 0.9), nx.TraceGroup(0.5, 
           nx.TraceGroup(None, 0.9), nx.TraceGroup(None, 0.5)]
 
 
-def walk(steps, seed, d=3):
+def walk(steps: int, seed: int, d: int = 3) -> NDArray[np.float64]:
     rng = np.random.default_rng(seed)
     x = np.empty((steps + 1, d))
     x[0] = rng.uniform(size=d)
@@ -18,12 +21,12 @@ def walk(steps, seed, d=3):
     return x
 
 
-def coder(seed=3):
+def coder(seed: int = 3) -> nx.TileCoder:
     return nx.TileCoder([(0.0, 1.0)] * 3, [nx.strip(6, 4, [0, 1, 2]), nx.joint(4, 2, [(0, 1), (1, 2)])],
                         seed=seed)
 
 
-def group_gammas(x_next):
+def group_gammas(x_next: NDArray[np.float64]) -> NDArray[np.float64]:
     """gamma_{t+1} of every group for rows of next observations: T x len(GROUPS)."""
     t = x_next.shape[0]
     g = np.empty((t, len(GROUPS)))
@@ -35,7 +38,10 @@ def group_gammas(x_next):
     return g
 
 
-def problem(steps, seed, copies=2):
+Problem = tuple[NDArray[Any], NDArray[np.float64], NDArray[np.float64], list[int], int]
+
+
+def problem(steps: int, seed: int, copies: int = 2) -> Problem:
     """(phis, cumulants, gammas, group_of, n): 3 cumulants per group and copy, interleaved over groups."""
     x = walk(steps, seed)
     c = coder()
