@@ -7,20 +7,25 @@ held more widely by test_boundary.py (every dtype and shape into every method) a
 
 import threading
 import time
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 import nexting as nx
 from streams import GROUPS, problem
 
+T = TypeVar("T")
 
-def small_bank(n=100, p=8):
+
+def small_bank(n: int = 100, p: int = 8) -> nx.LearnerBank:
     return nx.LearnerBank(n, [nx.TraceGroup(0.9, 0.9)], [0] * p, alpha=0.01)
 
 
 # 1. A view must not outlive its buffer: restore_state keeps every buffer where it was.
-def test_views_stay_valid_and_current_after_restore_state():
+def test_views_stay_valid_and_current_after_restore_state() -> None:
     phis, cumulants, gammas, group_of, n = problem(40, seed=3)
     bank = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02, dtype=np.float64)
     bank.run(phis[:21], cumulants[:20], gammas[:20])
@@ -39,7 +44,7 @@ def test_views_stay_valid_and_current_after_restore_state():
     assert np.shares_memory(views["stored_weights"], bank.stored_weights) and not views["stored_weights"].any()
 
 
-def test_the_issues_reproduction_reads_the_restored_weights():
+def test_the_issues_reproduction_reads_the_restored_weights() -> None:
     bank = nx.LearnerBank(2_000_000, [nx.TraceGroup(0.9, 0.9)], [0] * 8, alpha=0.01)
     w = bank.stored_weights
     theta = np.zeros((8, 2_000_000), np.float32)
@@ -51,7 +56,7 @@ def test_the_issues_reproduction_reads_the_restored_weights():
 
 # 7. Error messages print numbers as numbers, whatever the integer type.
 @pytest.mark.parametrize("dtype", [np.uint8, np.int8, np.uint16, np.int16, np.uint32, np.int32, np.uint64, np.int64])
-def test_small_integer_indices_are_reported_as_numbers(dtype):
+def test_small_integer_indices_are_reported_as_numbers(dtype: type[np.integer[Any]]) -> None:
     bank = small_bank()
     bad = 120 if np.iinfo(dtype).max < 200 else 200
     with pytest.raises(ValueError, match=f"feature index {bad} at position 1 is out of range for dimension 100"):
@@ -63,7 +68,7 @@ def test_small_integer_indices_are_reported_as_numbers(dtype):
 
 
 @pytest.mark.parametrize("index", [2**63, 2**64, 2**70, -1])
-def test_huge_and_negative_gvf_indices_are_named(index):
+def test_huge_and_negative_gvf_indices_are_named(index: int) -> None:
     bank = small_bank()
     with pytest.raises(ValueError, match=f"weights: GVF index {index} is out of range for 8 GVFs"):
         bank.weights(index)
@@ -73,7 +78,7 @@ def test_huge_and_negative_gvf_indices_are_named(index):
 
 # 11. 0-d and 3-d feature arrays are refused, never read as a shape they do not have.
 @pytest.mark.parametrize("phis", [np.int64(5), np.array(5), np.zeros((2, 3, 4), np.int64) + np.arange(4)])
-def test_feature_arrays_of_the_wrong_dimension_are_refused(phis):
+def test_feature_arrays_of_the_wrong_dimension_are_refused(phis: np.int64 | NDArray[np.int64]) -> None:
     optimum = nx.eval.OfflineOptimum(50, 2)
     with pytest.raises(ValueError, match="must have 1 dimension .* or 2"):
         optimum.add(phis, np.ones(2))
@@ -91,7 +96,7 @@ def test_feature_arrays_of_the_wrong_dimension_are_refused(phis):
 
 # 13. Every size product is checked before anything is allocated.
 @pytest.mark.parametrize("gvfs", [2**61, 2**60, 2**62 + 3])
-def test_absurd_offline_sizes_are_clear_errors(gvfs):
+def test_absurd_offline_sizes_are_clear_errors(gvfs: int) -> None:
     with pytest.raises(ValueError, match="offline optimum: Phi'G .* more than one array can hold"):
         nx.eval.OfflineOptimum(1, gvfs)
     with pytest.raises(ValueError, match="more than one array can hold"):
@@ -99,16 +104,16 @@ def test_absurd_offline_sizes_are_clear_errors(gvfs):
 
 
 # 14. Waiting for an object's lock never holds the GIL: the interpreter keeps running meanwhile.
-def _ticks_while(blocked_call, busy_call):
+def _ticks_while(blocked_call: Callable[[], object], busy_call: Callable[[], object]) -> tuple[int, float, float]:
     """(Ticks of a third thread in the middle half of the wait, the time waited) while blocked_call waits
     for the lock that busy_call holds. A call that waits holding the GIL freezes the ticker for all its
     wait, so none falls in the middle; a busy machine delays ticks, but not for the whole middle half."""
     begin = time.perf_counter()
     busy_call()  # once alone: how long it holds the lock
     length = time.perf_counter() - begin
-    started, failure = threading.Event(), []
+    started, failure = threading.Event(), list[Exception]()
 
-    def busy():
+    def busy() -> None:
         started.set()
         try:
             busy_call()
@@ -116,8 +121,13 @@ def _ticks_while(blocked_call, busy_call):
             failure.append(e)
 
     worker = threading.Thread(target=busy)
-    ticks, stop = [], threading.Event()
-    ticker = threading.Thread(target=lambda: [ticks.append(time.perf_counter()) for _ in iter(stop.is_set, True)])
+    ticks, stop = list[float](), threading.Event()
+
+    def tick() -> None:
+        for _ in iter(stop.is_set, True):
+            ticks.append(time.perf_counter())
+
+    ticker = threading.Thread(target=tick)
     worker.start()
     started.wait()
     time.sleep(length / 3)  # the batch has taken the lock (its input was copied, with the GIL, first)
@@ -133,7 +143,7 @@ def _ticks_while(blocked_call, busy_call):
     return sum(begin + quarter < t < end - quarter for t in ticks), end - begin, length
 
 
-def test_waiting_for_a_busy_object_does_not_freeze_python():
+def test_waiting_for_a_busy_object_does_not_freeze_python() -> None:
     phis, cumulants, gammas, group_of, n = problem(6000, seed=8, copies=60)
     bank = nx.LearnerBank(n, GROUPS, group_of, alpha=0.01, dtype=np.float64)
     h = nx.Horde(3, n)
@@ -145,7 +155,7 @@ def test_waiting_for_a_busy_object_does_not_freeze_python():
     returns = np.ones((3000, 400))
     observations = np.random.default_rng(1).random((400_000, 4))
     values = np.zeros((3000, 4000))
-    cases = [
+    cases: list[tuple[str, Callable[[], object], Callable[[], object]]] = [
         ("bank.weights", lambda: bank.weights(0), lambda: bank.run(phis, cumulants, gammas)),
         ("bank.threads", lambda: setattr(bank, "threads", 1), lambda: bank.run(phis, cumulants, gammas)),
         ("bank.reset", bank.reset, lambda: bank.run(phis, cumulants, gammas)),
@@ -173,17 +183,19 @@ def test_waiting_for_a_busy_object_does_not_freeze_python():
 
 
 # 15. Inputs written by another thread during a batch: the batch works on what it was given.
-def _race(call, mutate, restore, reference, check_unchanged, rounds=6):
+def _race(call: Callable[[], T], mutate: Callable[[], object], restore: Callable[[], object],
+          reference: Callable[[T], object], check_unchanged: Callable[[], object], rounds: int = 6) -> None:
     for _ in range(rounds):
         stop = threading.Event()
 
-        def writer():
+        def writer() -> None:
             while not stop.is_set():
                 mutate()
                 restore()
 
         w = threading.Thread(target=writer)
         w.start()
+        result: T | None
         try:
             result = call()
         except ValueError:
@@ -198,12 +210,12 @@ def _race(call, mutate, restore, reference, check_unchanged, rounds=6):
             reference(result)
 
 
-def test_a_batch_is_not_changed_by_writes_during_it():
+def test_a_batch_is_not_changed_by_writes_during_it() -> None:
     phis, cumulants, gammas, group_of, n = problem(3000, seed=4, copies=10)
     ref = nx.LearnerBank(n, GROUPS, group_of, alpha=0.01).run(phis, cumulants, gammas)
-    banks = []
+    banks: list[nx.LearnerBank] = []
 
-    def run_bank():
+    def run_bank() -> NDArray[Any]:
         banks.append(nx.LearnerBank(n, GROUPS, group_of, alpha=0.01))
         return banks[-1].run(phis, cumulants, gammas)
 
@@ -219,9 +231,9 @@ def test_a_batch_is_not_changed_by_writes_during_it():
     returns = np.ones((20000, 3))
     optimum_ref = nx.eval.OfflineOptimum(2400, 3)
     optimum_ref.add(rows, returns)
-    optima = []
+    optima: list[nx.eval.OfflineOptimum] = []
 
-    def add():
+    def add() -> nx.eval.OfflineOptimum:
         optima.append(nx.eval.OfflineOptimum(2400, 3))
         optima[-1].add(rows, returns)
         return optima[-1]
@@ -238,7 +250,7 @@ def test_a_batch_is_not_changed_by_writes_during_it():
 
 
 # 16. LearningCurve.run steps the curve in place: one step at a time gives the batched result.
-def test_learning_curve_step_by_step_equals_batched():
+def test_learning_curve_step_by_step_equals_batched() -> None:
     rng = np.random.default_rng(7)
     v, r = rng.random((300, 20)), rng.random((300, 20))
     discounts = [nx.eval.Discount.constant(0.5), nx.eval.Discount.constant(0.8)]
@@ -258,7 +270,7 @@ def test_learning_curve_step_by_step_equals_batched():
 
 
 # 17. An absurd tile layout fails at once, before drawing its random offsets.
-def test_an_absurd_tile_layout_fails_at_once():
+def test_an_absurd_tile_layout_fails_at_once() -> None:
     begin = time.perf_counter()
     with pytest.raises(ValueError, match="spec 0 \\(strip\\) has 2000 x 65536 tilings of 65536 tiles"):
         nx.TileCoder([(0, 1)], [nx.strip(65536, 65536, [0] * 2000)])
@@ -268,7 +280,7 @@ def test_an_absurd_tile_layout_fails_at_once():
 
 
 # 18. Overflow in the evaluation is an error, never a silent 0 or inf.
-def test_overflowing_returns_and_training_rmse_are_errors():
+def test_overflowing_returns_and_training_rmse_are_errors() -> None:
     with pytest.raises(ValueError, match="return of GVF 0 at step 1 is inf, beyond the largest double"):
         nx.eval.returns(np.full((3, 2), 1e308), [0.9, 0.9])
     with pytest.raises(ValueError, match="return of GVF 1"):
@@ -282,11 +294,11 @@ def test_overflowing_returns_and_training_rmse_are_errors():
 
 
 # 19. Messages and types.
-def test_index_lists_name_the_bad_entry():
+def test_index_lists_name_the_bad_entry() -> None:
     with pytest.raises(ValueError, match="returns: group_of: index 18446744073709551616 at position 0"):
         nx.eval.returns(np.ones((3, 2)), np.full((3, 1), 0.5), group_of=[2**64, 0])
     with pytest.raises(TypeError, match="group_of must hold integer indices, got float 0.7 at position 0"):
-        nx.eval.returns(np.ones((3, 2)), np.full((3, 1), 0.5), group_of=[0.7, 0])
+        nx.eval.returns(np.ones((3, 2)), np.full((3, 1), 0.5), group_of=[0.7, 0])  # type: ignore[list-item]
     with pytest.raises(TypeError, match="group_of must hold integer indices, got dtype float64"):
         nx.LearnerBank(10, GROUPS, np.array([0.7, 0.0]), alpha=0.1)
     with pytest.raises(TypeError, match="got float 0.7 at position 1"):
@@ -303,21 +315,21 @@ def test_index_lists_name_the_bad_entry():
 
 
 @pytest.mark.parametrize("call", [
-    lambda: nx.strip(np.float32(4.7), 2, [0]),
-    lambda: nx.strip(4, 2, np.array([0.7], np.float32)),
-    lambda: nx.joint(4, 2, [(0.0, 1.0)]),
-    lambda: nx.eval.OfflineOptimum(np.float32(3.5), 2),
-    lambda: nx.eval.LearningCurve([nx.eval.Discount.constant(0.5)], [0], window=2.5),
-    lambda: nx.Horde(3.5, 10),
-    lambda: nx.TileCoder([(0, 1)], [nx.strip(2, 1, [0])], seed=1.5),
-    lambda: nx.LearnerBank(10.0, GROUPS, [0], alpha=0.1),
+    lambda: nx.strip(np.float32(4.7), 2, [0]),  # type: ignore[arg-type]
+    lambda: nx.strip(4, 2, np.array([0.7], np.float32)),  # type: ignore[arg-type]
+    lambda: nx.joint(4, 2, [(0.0, 1.0)]),  # type: ignore[list-item]
+    lambda: nx.eval.OfflineOptimum(np.float32(3.5), 2),  # type: ignore[arg-type]
+    lambda: nx.eval.LearningCurve([nx.eval.Discount.constant(0.5)], [0], window=2.5),  # type: ignore[arg-type]
+    lambda: nx.Horde(3.5, 10),  # type: ignore[arg-type]
+    lambda: nx.TileCoder([(0, 1)], [nx.strip(2, 1, [0])], seed=1.5),  # type: ignore[arg-type]
+    lambda: nx.LearnerBank(10.0, GROUPS, [0], alpha=0.1),  # type: ignore[arg-type]
 ])
-def test_a_float_is_never_truncated_to_an_integer(call):
+def test_a_float_is_never_truncated_to_an_integer(call: Callable[[], object]) -> None:
     with pytest.raises(TypeError):
         call()
 
 
-def test_numpy_integers_are_accepted_where_python_ints_are():
+def test_numpy_integers_are_accepted_where_python_ints_are() -> None:
     spec = nx.strip(np.int64(4), np.uint8(2), np.array([0, 1]))
     assert spec == nx.strip(4, 2, [0, 1])
     assert nx.joint(np.int32(4), 2, np.array([[0, 1]])) == nx.joint(4, 2, [(0, 1)])
@@ -326,7 +338,7 @@ def test_numpy_integers_are_accepted_where_python_ints_are():
     assert bank.weights(np.uint8(3)).shape == (100,)
 
 
-def test_gamma_and_signal_errors_name_them():
+def test_gamma_and_signal_errors_name_them() -> None:
     h = nx.Horde(2, 10, signals=["power"], gamma_functions=["light"])
     h.add_signal("power", gamma="light", lambda_=0.5)
     bank = h.make_bank(alpha=0.1)
@@ -341,7 +353,7 @@ def test_gamma_and_signal_errors_name_them():
     assert bank.steps == 0
 
 
-def test_a_bank_that_does_not_fit_its_horde_is_told_what_differs():
+def test_a_bank_that_does_not_fit_its_horde_is_told_what_differs() -> None:
     h = nx.Horde(2, 10)
     h.add_sensor(0, gamma=0.5, lambda_=0.5)
     h.add_sensor(1, gamma=0.9, lambda_=0.5)
@@ -357,7 +369,7 @@ def test_a_bank_that_does_not_fit_its_horde_is_told_what_differs():
             h.run(bank, x, phis)
 
 
-def test_value_types_compare_unequal_to_other_types():
+def test_value_types_compare_unequal_to_other_types() -> None:
     for value in [nx.TraceGroup(0.9, 0.9), nx.eval.Discount.constant(0.5), nx.strip(4, 2, [0])]:
         assert value not in [None, 3, "x"]
         assert value != object() and not (value == None)  # noqa: E711

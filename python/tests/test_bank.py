@@ -1,19 +1,23 @@
+import pathlib
+from typing import Any
+
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 import nexting as nx
 from reference import NumpyTDLambda
 from streams import GROUPS, problem
 
-TOLERANCE = {np.float32: 1e-4, np.float64: 1e-9}
+TOLERANCE: dict[type[np.floating[Any]], float] = {np.float32: 1e-4, np.float64: 1e-9}
 
 
-def relative(a, b):
-    return np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300)
+def relative(a: NDArray[Any], b: NDArray[Any]) -> float:
+    return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
-def test_bank_equals_numpy_td_lambda_on_a_random_stream(dtype):
+def test_bank_equals_numpy_td_lambda_on_a_random_stream(dtype: type[np.floating[Any]]) -> None:
     phis, cumulants, gammas, group_of, n = problem(1500, seed=1)
     alpha = 0.1 / phis.shape[1]
     bank = nx.LearnerBank(n, GROUPS, group_of, alpha=alpha, dtype=dtype)
@@ -35,7 +39,7 @@ def test_bank_equals_numpy_td_lambda_on_a_random_stream(dtype):
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
-def test_run_equals_the_step_loop_exactly(dtype):
+def test_run_equals_the_step_loop_exactly(dtype: type[np.floating[Any]]) -> None:
     phis, cumulants, gammas, group_of, n = problem(800, seed=2)
     one = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02, dtype=dtype)
     batch = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02, dtype=dtype)
@@ -56,7 +60,7 @@ def test_run_equals_the_step_loop_exactly(dtype):
     np.testing.assert_array_equal(again.run(phis, cumulants, gammas, record=record), stepped[:, record])
 
 
-def test_bank_on_the_critterbot_log_equals_numpy(critterbot_log):
+def test_bank_on_the_critterbot_log_equals_numpy(critterbot_log: pathlib.Path) -> None:
     """The shared log through the whole Python pipeline (reader, normaliser, tile coder, horde with the
     power signal and light gamma), against numpy cumulants and the numpy TD(lambda)."""
     cb = nx.critterbot
@@ -98,7 +102,7 @@ def test_bank_on_the_critterbot_log_equals_numpy(critterbot_log):
     np.testing.assert_allclose(bank.weights(power_gvf), reference.theta[-1], rtol=0, atol=1e-9)
 
 
-def test_synchronise_makes_the_stored_views_exact():
+def test_synchronise_makes_the_stored_views_exact() -> None:
     phis, cumulants, gammas, group_of, n = problem(300, seed=4)
     bank = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02, dtype=np.float64)
     reference = NumpyTDLambda(n, [GROUPS[g].lambda_ for g in group_of], 0.02)
@@ -117,7 +121,7 @@ def test_synchronise_makes_the_stored_views_exact():
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
-def test_save_and_restore_state_continue_bit_for_bit(dtype):
+def test_save_and_restore_state_continue_bit_for_bit(dtype: type[np.floating[Any]]) -> None:
     phis, cumulants, gammas, group_of, n = problem(600, seed=12)
     whole = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02, dtype=dtype)
     expected = whole.run(phis, cumulants, gammas)

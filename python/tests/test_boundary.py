@@ -7,24 +7,26 @@ exception. make sanitize runs this file under AddressSanitizer too.
 """
 
 import itertools
+from typing import Any, Callable, cast
 
 import numpy as np
 import pytest
+from numpy.typing import ArrayLike, DTypeLike, NDArray
 
 import nexting as nx
 
-INTEGERS = [np.int8, np.uint8, np.int16, np.uint16, np.int32, np.uint32, np.int64, np.uint64]
-FLOATS = [np.float16, np.float32, np.float64]
-DTYPES = INTEGERS + FLOATS + [np.bool_, np.complex64, object, "U3"]
+INTEGERS: list[DTypeLike] = [np.int8, np.uint8, np.int16, np.uint16, np.int32, np.uint32, np.int64, np.uint64]
+FLOATS: list[DTypeLike] = [np.float16, np.float32, np.float64]
+DTYPES: list[DTypeLike] = INTEGERS + FLOATS + [np.bool_, np.complex64, object, "U3"]
 
 ODD = [None, True, 0, -1, 2**64, 2**70, 3.5, float("nan"), float("inf"), "abc", b"x", [], [[1, 2], [3]], object(),
        {"a": 1}, np.int64(3), np.float32(0.5), np.array(7), np.zeros((2, 3, 4)), np.zeros((0, 3)), np.zeros(0)]
 
 
-def variants(valid):
+def variants(valid: object) -> list[object]:
     """The valid argument in every dtype, order, stride and number of dimensions, then odd objects."""
     a = np.asarray(valid)
-    out = []
+    out: list[object] = []
     for dtype in DTYPES:
         try:
             out.append(a.astype(dtype))
@@ -40,7 +42,7 @@ def variants(valid):
     return out + ODD
 
 
-def canonical(value, kind):
+def canonical(value: object, kind: str) -> NDArray[Any] | np.generic | None:
     """The same numbers as int64 indices or float64 values, or None when they have no exact such form
     (a float or a bool is never an index, however integral)."""
     try:
@@ -72,8 +74,11 @@ GAMMAS = np.array([[0.9, 0.3], [0.9, 0.7]])
 CURVE_GAMMAS = np.array([[0.5, 0.3], [0.5, 0.7]])
 PIPE_X = np.array([[0.25, 0.5], [0.75, 0.125], [1.5, 0.0], [0.5, 0.5]])  # row 2 is clamped
 
+#: A bank's weights, predictions and steps.
+BankState = tuple[NDArray[Any], NDArray[Any], int]
 
-def bank(dtype=np.float64):
+
+def bank(dtype: type[np.floating[Any]] = np.float64) -> nx.LearnerBank:
     b = nx.LearnerBank(N, GROUPS, GROUP_OF, alpha=0.05, dtype=dtype)
     b.run(PHIS, CUMULANTS, GAMMAS)
     return b
@@ -82,28 +87,29 @@ def bank(dtype=np.float64):
 RHOS = np.array([[1.0, 0.5], [0.0, 2.0]])
 
 
-def gtd(beta=0.005):
+def gtd(beta: float = 0.005) -> nx.GTDBankFloat64:
     b = nx.LearnerBank(N, GROUPS, GROUP_OF, alpha=0.05, beta=beta, learner="gtd", dtype=np.float64)
     b.run(PHIS, CUMULANTS, GAMMAS, RHOS)
-    return b
+    return cast(nx.GTDBankFloat64, b)  # the class that learner="gtd" and dtype=np.float64 make
 
 
-def _gtd_step(rhos):
+def _gtd_step(rhos: ArrayLike) -> tuple[BankState, NDArray[Any]]:
     b = gtd()
     b.step(PHIS[1], PHIS[2], CUMULANTS[0], GAMMAS[0], rhos)
     return bank_state(b), b.secondary_weights()
 
 
-def _gtd_run(rhos):
-    b = nx.LearnerBank(N, GROUPS, GROUP_OF, alpha=0.05, beta=0.005, learner="gtd", dtype=np.float64)
+def _gtd_run(rhos: ArrayLike) -> tuple[NDArray[Any], NDArray[Any]]:
+    b = cast(nx.GTDBankFloat64,
+             nx.LearnerBank(N, GROUPS, GROUP_OF, alpha=0.05, beta=0.005, learner="gtd", dtype=np.float64))
     return b.run(PHIS, CUMULANTS, GAMMAS, rhos), b.secondary_weights()
 
 
-def bank_state(b):
+def bank_state(b: nx.LearnerBank | nx.GTDBankFloat64) -> BankState:
     return b.weights(), b.predictions.copy(), b.steps
 
 
-def horde():
+def horde() -> nx.Horde:
     h = nx.Horde(3, N, signals=["s"], gamma_functions=["g"])
     h.add_sensor(0, gamma=0.5, lambda_=0.5)
     h.add_feature(3, gamma=0.9, lambda_=0.9)
@@ -116,7 +122,9 @@ SIGNAL = np.array([0.0, 1.0, 0.5])
 GAMMA_VALUES = np.array([0.5, 0.2, 0.9])
 
 
-def horde_run(sensors=SENSORS, phis=PHIS, signal=SIGNAL, gamma=GAMMA_VALUES, record=None):
+def horde_run(sensors: ArrayLike = SENSORS, phis: ArrayLike = PHIS, signal: NDArray[np.float64] = SIGNAL,
+              gamma: NDArray[np.float64] = GAMMA_VALUES,
+              record: ArrayLike | None = None) -> tuple[NDArray[Any], BankState]:
     h = horde()
     b = h.make_bank(alpha=0.05, dtype=np.float64)
     out = h.run(b, sensors, phis, signals={"s": signal}, gammas={"g": gamma}, record=record)
@@ -127,77 +135,78 @@ POLICY_VALUES = np.array([0.5, 1.0, 0.25])
 BEHAVIOUR_VALUES = np.array([0.5, 0.5, 1.0])
 
 
-def off_policy_horde():
+def off_policy_horde() -> nx.Horde:
     h = nx.Horde(3, N, policies=["p"])
     h.add_sensor(0, gamma=0.5, lambda_=0.5, policy="p")
     h.add_feature(3, gamma=0.9, lambda_=0.9)
     return h
 
 
-def off_policy_run(policy=POLICY_VALUES, behaviour=BEHAVIOUR_VALUES):
+def off_policy_run(policy: NDArray[np.float64] = POLICY_VALUES,
+                   behaviour: NDArray[np.float64] = BEHAVIOUR_VALUES) -> tuple[NDArray[Any], BankState, NDArray[Any]]:
     h = off_policy_horde()
     b = h.make_bank(alpha=0.05, dtype=np.float64, learner="gtd", beta=0.005)
     out = h.run(b, SENSORS, PHIS, policies={"p": policy}, behaviour=behaviour)
     return out, bank_state(b), b.secondary_weights()
 
 
-def curve():
+def curve() -> nx.eval.LearningCurve:
     return nx.eval.LearningCurve([nx.eval.Discount.constant(0.5), nx.eval.Discount.state_dependent(0.9)],
                                  GROUP_OF, window=1)
 
 
-def curve_run(v, r, g):
+def curve_run(v: ArrayLike, r: ArrayLike, g: ArrayLike) -> tuple[NDArray[np.float64], int]:
     c = curve()
     c.run(v, r, g)
     return c.rmse, c.steps
 
 
-def optimum_add(phis, returns):
+def optimum_add(phis: ArrayLike, returns: ArrayLike) -> tuple[NDArray[Any], int]:
     o = nx.eval.OfflineOptimum(N, 2)
     o.add(phis, returns)
     return o.solve().weights, o.steps
 
 
-def solution():
+def solution() -> nx.eval.OfflineSolution:
     o = nx.eval.OfflineOptimum(N, 2)
     o.add(PHIS, np.ones((3, 2)))
     return o.solve()
 
 
-def coder(ranges=((0.0, 1.0),) * 3, seed=0, hash_memory=0):
+def coder(ranges: ArrayLike = ((0.0, 1.0),) * 3, seed: int = 0, hash_memory: int = 0) -> nx.TileCoder:
     return nx.TileCoder(ranges, [nx.strip(4, 2, [0, 1, 2])], seed=seed, hash_memory=hash_memory)
 
 
-def coder_state(c):
+def coder_state(c: nx.TileCoder) -> tuple[int, int, NDArray[np.uint32]]:
     return c.dimension, c.active_count, c.encode_batch(SENSORS)
 
 
 RAW = np.linspace(0.0, 200.0, 53)
 
 
-def missing_apply(raw, first_step=0):
+def missing_apply(raw: ArrayLike, first_step: int = 0) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     m = nx.critterbot.MissingValues("hold")
     return m.apply(raw, first_step=first_step), m.held_counts
 
 
-def _forced_step(action):
+def _forced_step(action: int) -> tuple[NDArray[np.float64], int]:
     s = nx.critterbot.PenSimulator(1)
     return s.step(action), s.action_index
 
 
-def _reseeded(seed):
+def _reseeded(seed: int) -> NDArray[np.float64]:
     s = nx.critterbot.PenSimulator(1)
     s.reseed(seed)
     return s.step()
 
 
-def simulator_run(seed=1, steps=5):
+def simulator_run(seed: int = 1, steps: int = 5) -> tuple[tuple[Any, ...], int]:
     s = nx.critterbot.PenSimulator(seed)
     return s.run(steps), s.steps
 
 
 # (name, kind of the argument, its valid value, the call with that argument replaced)
-SITES = [
+SITES: list[tuple[str, str, object, Callable[[Any], object]]] = [
     ("LearnerBank.step phi", "index", PHIS[0], lambda v: bank_state(_step(phi=v))),
     ("LearnerBank.step phi_next", "index", PHIS[1], lambda v: bank_state(_step(phi_next=v))),
     ("LearnerBank.step cumulants", "value", CUMULANTS[0], lambda v: bank_state(_step(cumulants=v))),
@@ -279,12 +288,13 @@ SITES = [
     ("Pipeline.step", "value", PIPE_X[1], lambda v: _pipeline(step=v)),
     ("Pipeline.run", "value", PIPE_X[1:], lambda v: _pipeline(rows=v)),
     ("Pipeline.run record", "index", np.array([0, 2]), lambda v: _pipeline(record=v)),
-    ("Pipeline.weights", "index", np.int64(1), lambda v: _pipeline().weights(v)),
-    ("Pipeline.restore_state", "bytes", None, lambda v: _pipeline().restore_state(v)),
+    ("Pipeline.weights", "index", np.int64(1), lambda v: cast(nx.Pipeline, _pipeline()).weights(v)),
+    ("Pipeline.restore_state", "bytes", None, lambda v: cast(nx.Pipeline, _pipeline()).restore_state(v)),
 ]
 
 
-def _pipeline(start=None, step=None, rows=None, record=None):
+def _pipeline(start: ArrayLike | None = None, step: ArrayLike | None = None, rows: ArrayLike | None = None,
+              record: ArrayLike | None = None) -> nx.Pipeline | bytes | tuple[NDArray[Any], bytes]:
     coder = nx.TileCoder([(0.0, 1.0)] * 2, [nx.strip(4, 2, [0, 1])], seed=1)
     horde = nx.Horde(2, coder.dimension)
     for gamma in (0.0, 0.5, 0.9):
@@ -298,44 +308,47 @@ def _pipeline(start=None, step=None, rows=None, record=None):
     return p if start is None and step is None else p.save_state()
 
 
-def _step(phi=PHIS[0], phi_next=PHIS[1], cumulants=CUMULANTS[0], gammas=GAMMAS[0]):
+def _step(phi: ArrayLike = PHIS[0], phi_next: ArrayLike = PHIS[1], cumulants: ArrayLike = CUMULANTS[0],
+          gammas: ArrayLike = GAMMAS[0]) -> nx.LearnerBank:
     b = bank()
     b.step(phi, phi_next, cumulants, gammas)
     return b
 
 
-def _run(phis=PHIS, cumulants=CUMULANTS, gammas=GAMMAS, record=None, dtype=np.float64):
+def _run(phis: ArrayLike = PHIS, cumulants: ArrayLike = CUMULANTS, gammas: ArrayLike = GAMMAS,
+         record: ArrayLike | None = None,
+         dtype: type[np.floating[Any]] = np.float64) -> tuple[NDArray[Any], BankState]:
     b = nx.LearnerBank(N, GROUPS, GROUP_OF, alpha=0.05, dtype=dtype)
     out = b.run(phis, cumulants, gammas, record=record)
     return out, bank_state(b)
 
 
-def _threads(v):
+def _threads(v: int) -> int:
     b = bank()
     b.threads = v
     return b.threads
 
 
-def _bank_with(group_of=GROUP_OF, n=N, rebase_every=1000):
+def _bank_with(group_of: ArrayLike = GROUP_OF, n: int = N, rebase_every: int = 1000) -> nx.LearnerBank:
     b = nx.LearnerBank(n, GROUPS, group_of, alpha=0.05, rebase_every=rebase_every)
     b.run(PHIS, CUMULANTS, GAMMAS)
     return b
 
 
-def _set_weights(weights):
+def _set_weights(weights: ArrayLike) -> BankState:
     b = bank()
     b.set_weights(weights)
     b.step(PHIS[1], PHIS[2], CUMULANTS[0], GAMMAS[0])
     return bank_state(b)
 
 
-def _finished_curve():
+def _finished_curve() -> nx.eval.LearningCurve:
     c = curve()
     c.run(np.zeros((200, P)), np.tile(CUMULANTS, (100, 1)), np.tile(CURVE_GAMMAS, (100, 1)))
     return c
 
 
-def same(a, b):
+def same(a: object, b: object) -> bool:
     if isinstance(a, tuple):
         return isinstance(b, tuple) and len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
     if isinstance(a, (np.ndarray, list)) or isinstance(b, (np.ndarray, list)):
@@ -347,7 +360,8 @@ def same(a, b):
 
 
 @pytest.mark.parametrize("name,kind,valid,call", SITES, ids=[s[0] for s in SITES])
-def test_every_argument_takes_any_value_without_harm(name, kind, valid, call):
+def test_every_argument_takes_any_value_without_harm(name: str, kind: str, valid: object,
+                                                    call: Callable[[Any], object]) -> None:
     values = variants(valid) if valid is not None else ODD + [bytearray(b"\x00" * 8), np.zeros(8, np.uint8)]
     reference = call(valid) if valid is not None else None
     for value in values:
@@ -368,7 +382,7 @@ def test_every_argument_takes_any_value_without_harm(name, kind, valid, call):
         assert same(call(valid), reference)  # the valid call still works, the same way
 
 
-def test_the_sites_cover_every_class():
+def test_the_sites_cover_every_class() -> None:
     covered = {name.split(" ")[0].split(".")[0] for name, *_ in SITES}
     for cls in ["LearnerBank", "TileCoder", "Horde", "OfflineOptimum", "OfflineSolution", "LearningCurve",
                 "MissingValues", "PenSimulator", "returns", "strip", "joint", "critterbot", "Pipeline"]:

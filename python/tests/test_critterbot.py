@@ -4,16 +4,18 @@ import json
 import pathlib
 import subprocess
 import sys
+from typing import Any
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 import nexting as nx
 
 cb = nx.critterbot
 
 
-def test_the_paper_layout_and_questions():
+def test_the_paper_layout_and_questions() -> None:
     coder = cb.tile_coder(seed=1)
     assert (coder.dimension, coder.active_count) == (cb.paper_feature_count, cb.paper_active_count) == (6065, 457)
     assert len(cb.paper_layout()) == 21 and sum(s.active_count for s in cb.paper_layout()) == 456
@@ -30,7 +32,7 @@ def test_the_paper_layout_and_questions():
     assert cb.sensor_limits.shape == (53, 2) and not cb.sensor_limits.flags.writeable
 
 
-def test_section_6_power_and_gamma_match_their_definitions():
+def test_section_6_power_and_gamma_match_their_definitions() -> None:
     rng = np.random.default_rng(2)
     unit = rng.uniform(size=(200, 53))
     unit[::7, 12] = 0.995  # some saturated light readings
@@ -41,7 +43,7 @@ def test_section_6_power_and_gamma_match_their_definitions():
     assert isinstance(cb.motor_power(unit[0]), float)
 
 
-def test_the_coder_scales_sensor_limits_to_the_unit_interval_and_counts_clamps():
+def test_the_coder_scales_sensor_limits_to_the_unit_interval_and_counts_clamps() -> None:
     lo, hi = cb.sensor_limits[:, 0], cb.sensor_limits[:, 1]
     raw = np.vstack([lo, hi, (lo + hi) / 2, hi + 1])
     unit = cb.normalise(raw)
@@ -56,7 +58,7 @@ def test_the_coder_scales_sensor_limits_to_the_unit_interval_and_counts_clamps()
     np.testing.assert_array_equal(unit_coder.encode_batch(unit), phis)  # one mapping, the same features
 
 
-def test_the_simulator_is_deterministic_and_resumes_bit_identically():
+def test_the_simulator_is_deterministic_and_resumes_bit_identically() -> None:
     a, b = cb.PenSimulator(4), cb.PenSimulator(4)
     xa, ua = a.run(500)
     state = a.save_state()
@@ -75,7 +77,7 @@ def test_the_simulator_is_deterministic_and_resumes_bit_identically():
         other.restore_state(state)
 
 
-def test_reading_the_shared_log(critterbot_log):
+def test_reading_the_shared_log(critterbot_log: pathlib.Path) -> None:
     log = cb.read_crtrlog(critterbot_log)
     assert "time" in log.columns[0].lower()  # the time column (LocalTime in RLPark logs)
     assert log.values.shape == (log.rows, len(log.columns)) and log.skipped_lines == 0
@@ -91,7 +93,8 @@ def test_reading_the_shared_log(critterbot_log):
     assert complete.shape[1] == 53 and np.isfinite(complete).all() and len(complete) > 400
 
 
-def run_main_job(build_dir, tmp_path, *args):
+def run_main_job(build_dir: pathlib.Path, tmp_path: pathlib.Path,
+                 *args: str) -> tuple[pathlib.Path, dict[str, Any]]:
     program = build_dir / "apps" / "critterbot_nexting" / "critterbot_nexting"
     if not program.exists():
         pytest.skip(f"the C++ main job is not built at {program}")
@@ -101,7 +104,7 @@ def run_main_job(build_dir, tmp_path, *args):
     return folder, json.loads((folder / "manifest.json").read_text())
 
 
-def python_run(raw, seed):
+def python_run(raw: NDArray[np.float64], seed: int) -> tuple[nx.Horde, nx.LearnerBank, NDArray[Any]]:
     unit = cb.normalise(raw)
     coder = cb.tile_coder(seed)
     horde = cb.paper_horde(cb.choose_feature_targets(coder.dimension, seed))
@@ -109,7 +112,8 @@ def python_run(raw, seed):
     return horde, bank, horde.run(bank, unit, coder.encode_batch(raw))
 
 
-def test_python_gives_the_cpp_main_jobs_predictions_bit_for_bit(build_dir, tmp_path):
+def test_python_gives_the_cpp_main_jobs_predictions_bit_for_bit(build_dir: pathlib.Path,
+                                                                tmp_path: pathlib.Path) -> None:
     steps, seed = 250, 3
     folder, manifest = run_main_job(build_dir, tmp_path, "--steps", str(steps), "--seed", str(seed))
     sim = cb.PenSimulator(seed)
@@ -126,7 +130,8 @@ def test_python_gives_the_cpp_main_jobs_predictions_bit_for_bit(build_dir, tmp_p
         np.testing.assert_array_equal(bank.weights(i), weights[i])
 
 
-def test_python_replays_a_log_as_the_main_job_does(build_dir, tmp_path, critterbot_log):
+def test_python_replays_a_log_as_the_main_job_does(build_dir: pathlib.Path, tmp_path: pathlib.Path,
+                                                   critterbot_log: pathlib.Path) -> None:
     folder, manifest = run_main_job(build_dir, tmp_path, "--log", str(critterbot_log), "--seed", "2")
     raw = cb.load_log(critterbot_log)
     np.testing.assert_array_equal(raw, np.load(folder / "sensors.npy"))
@@ -134,7 +139,7 @@ def test_python_replays_a_log_as_the_main_job_does(build_dir, tmp_path, critterb
     np.testing.assert_array_equal(predictions[:, manifest["prediction_gvfs"]], np.load(folder / "predictions.npy")[1:])
 
 
-def test_a_long_gap_in_a_log_is_an_error_or_held_in_little_memory(gap_log):
+def test_a_long_gap_in_a_log_is_an_error_or_held_in_little_memory(gap_log: pathlib.Path) -> None:
     log = gap_log
     # In a child limited to 2 GiB, so that resampling into millions of frozen samples cannot eat the machine.
     script = f"""
@@ -158,14 +163,15 @@ assert r.long_gaps == 1 and r.cut_ms > 998e6 and r.times[-1] > 1e12 and (np.diff
     assert result.returncode == 0, result.stderr + result.stdout
 
 
-def test_ranges_measured_on_one_half_of_the_log_use_the_features_of_the_other(critterbot_log):
+def test_ranges_measured_on_one_half_of_the_log_use_the_features_of_the_other(
+        critterbot_log: pathlib.Path) -> None:
     """The sensor limits waste features on the real log: with them, over 100 of the 457 active slots never
     change in its second half. Ranges measured on the first half (RLPark's extractRanges) leave a handful,
     at the cost of clamping the readings that leave them."""
     raw = cb.load_log(critterbot_log)
     first, second = raw[: len(raw) // 2], raw[len(raw) // 2:]
 
-    def frozen_slots(coder):
+    def frozen_slots(coder: nx.TileCoder) -> int:
         phis = coder.encode_batch(second)
         return int((phis == phis[0]).all(axis=0).sum())
 

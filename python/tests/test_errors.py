@@ -1,17 +1,35 @@
 """Every bad input raises ValueError or TypeError with a clear message, and changes nothing."""
 
+import pathlib
+from collections.abc import Callable, Mapping
+from typing import Any, TypedDict
+
 import numpy as np
 import pytest
+from numpy.typing import ArrayLike, NDArray
 
 import nexting as nx
 from streams import GROUPS, coder, problem
 
+Snapshot = tuple[NDArray[Any], NDArray[Any], NDArray[Any], int]
+Trained = tuple[nx.LearnerBank, NDArray[Any], NDArray[np.float64], NDArray[np.float64]]
 
-def snapshot(bank):
+
+class BankOptions(TypedDict, total=False):
+    alpha: float
+    renormalise_below: float
+    trace_floor: float
+
+
+class HordeRunOptions(TypedDict, total=False):
+    gammas: Mapping[str, NDArray[Any]]
+
+
+def snapshot(bank: nx.LearnerBank) -> Snapshot:
     return bank.weights().copy(), bank.predictions.copy(), bank.td_errors.copy(), bank.steps
 
 
-def assert_unchanged(bank, before):
+def assert_unchanged(bank: nx.LearnerBank, before: Snapshot) -> None:
     weights, predictions, errors, steps = before
     np.testing.assert_array_equal(bank.weights(), weights)
     np.testing.assert_array_equal(bank.predictions, predictions)
@@ -20,14 +38,15 @@ def assert_unchanged(bank, before):
 
 
 @pytest.fixture
-def trained():
+def trained() -> Trained:
     phis, cumulants, gammas, group_of, n = problem(60, seed=9)
     bank = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02)
     bank.run(phis[:51], cumulants[:50], gammas[:50])
     return bank, phis[50:], cumulants[50:], gammas[50:]
 
 
-def bad_steps(phis, cumulants, gammas, n):
+def bad_steps(phis: NDArray[Any], cumulants: NDArray[np.float64], gammas: NDArray[np.float64],
+              n: int) -> list[tuple[tuple[ArrayLike, ArrayLike, ArrayLike, ArrayLike | None], type[Exception], str]]:
     p, g = cumulants.shape[1], gammas.shape[1]
     duplicate = phis[0].copy()
     duplicate[1] = duplicate[0]
@@ -53,7 +72,7 @@ def bad_steps(phis, cumulants, gammas, n):
     ]
 
 
-def test_bad_steps_raise_and_change_nothing(trained):
+def test_bad_steps_raise_and_change_nothing(trained: Trained) -> None:
     bank, phis, cumulants, gammas = trained
     before = snapshot(bank)
     for args, error, message in bad_steps(phis, cumulants, gammas, bank.feature_dimension):
@@ -64,7 +83,7 @@ def test_bad_steps_raise_and_change_nothing(trained):
     assert bank.steps == before[3] + 1
 
 
-def test_a_bad_last_row_stops_the_whole_batch(trained):
+def test_a_bad_last_row_stops_the_whole_batch(trained: Trained) -> None:
     bank, phis, cumulants, gammas = trained
     before = snapshot(bank)
     bad_phis = phis.copy()
@@ -86,12 +105,13 @@ def test_a_bad_last_row_stops_the_whole_batch(trained):
     assert_unchanged(bank, before)
 
 
-def test_bad_bank_parameters(trained):
+def test_bad_bank_parameters(trained: Trained) -> None:
     bank = trained[0]
     n = bank.feature_dimension
-    for kwargs, message in [(dict(alpha=0.0), "alpha"), (dict(alpha=np.nan), "alpha"),
-                            (dict(alpha=0.1, renormalise_below=1.0), "renormalise_below"),
-                            (dict(alpha=0.1, trace_floor=-1.0), "trace_floor")]:
+    cases: list[tuple[BankOptions, str]] = [(dict(alpha=0.0), "alpha"), (dict(alpha=np.nan), "alpha"),
+                                            (dict(alpha=0.1, renormalise_below=1.0), "renormalise_below"),
+                                            (dict(alpha=0.1, trace_floor=-1.0), "trace_floor")]
+    for kwargs, message in cases:
         with pytest.raises(ValueError, match=message):
             nx.LearnerBank(n, GROUPS, [0, 1], **kwargs)
     with pytest.raises(ValueError, match="group_of: index 7 at position 1 is out of range for 6 trace groups"):
@@ -113,7 +133,7 @@ def test_bad_bank_parameters(trained):
     assert bank.threads == 1
 
 
-def test_tile_coder_rejects_bad_input():
+def test_tile_coder_rejects_bad_input() -> None:
     with pytest.raises(ValueError, match="lo < hi"):
         nx.TileCoder([(1.0, 0.0)], [nx.strip(4, 1, [0])])
     with pytest.raises(ValueError, match="names input 3"):
@@ -137,7 +157,7 @@ def test_tile_coder_rejects_bad_input():
     np.testing.assert_array_equal(c.clamp_counts, counts)  # nothing was counted by the failed calls
 
 
-def test_horde_rejects_bad_questions_and_batches():
+def test_horde_rejects_bad_questions_and_batches() -> None:
     c = coder()
     h = nx.Horde(3, c.dimension, gamma_functions=["g"])
     with pytest.raises(ValueError, match="sensor 3 is out of range"):
@@ -151,7 +171,7 @@ def test_horde_rejects_bad_questions_and_batches():
     with pytest.raises(ValueError, match="feature 99999 is out of range"):
         h.add_feature(99999, gamma=0.5, lambda_=0.5)
     with pytest.raises(TypeError, match="integer"):
-        h.add_sensor(1.5, gamma=0.5, lambda_=0.5)
+        h.add_sensor(1.5, gamma=0.5, lambda_=0.5)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="no signal named 'power'"):
         h.add_signal("power", gamma=0.5, lambda_=0.5)
     assert len(h) == 0
@@ -169,10 +189,12 @@ def test_horde_rejects_bad_questions_and_batches():
     bad_g[-1] = 1.2
     bad_x = x.copy()
     bad_x[-1, 2] = np.nan
-    for kwargs, error, message in [(dict(gammas={"g": bad_g}), ValueError, "'g' is 1.2 at row 20"),
-                                   (dict(gammas={"g": g[:-1]}), ValueError, "20 values"),
-                                   (dict(), ValueError, "'g' has no values"),
-                                   (dict(gammas={"g": g, "z": g}), ValueError, "no gamma function named")]:
+    cases: list[tuple[HordeRunOptions, type[Exception], str]] = [
+        (dict(gammas={"g": bad_g}), ValueError, "'g' is 1.2 at row 20"),
+        (dict(gammas={"g": g[:-1]}), ValueError, "20 values"),
+        (dict(), ValueError, "'g' has no values"),
+        (dict(gammas={"g": g, "z": g}), ValueError, "no gamma function named")]
+    for kwargs, error, message in cases:
         with pytest.raises(error, match=message):
             h.run(bank, x, phis, **kwargs)
         assert_unchanged(bank, before)
@@ -188,7 +210,7 @@ def test_horde_rejects_bad_questions_and_batches():
     assert_unchanged(bank, before)
 
 
-def test_critterbot_inputs(tmp_path, critterbot_log):
+def test_critterbot_inputs(tmp_path: pathlib.Path, critterbot_log: pathlib.Path) -> None:
     cb = nx.critterbot
     raw = np.full((2, 53), 10.0)
     raw[1, 10] = np.nan
@@ -226,7 +248,7 @@ def test_critterbot_inputs(tmp_path, critterbot_log):
     assert sim.save_state() == state
 
 
-def test_eval_inputs():
+def test_eval_inputs() -> None:
     ev = nx.eval
     r = np.ones((10, 2))
     with pytest.raises(ValueError, match="not finite"):
@@ -260,7 +282,7 @@ GARBAGE = [None, "abc", 3.5, [], [[1, 2], [3]], np.zeros((2, 2, 2)), np.array([1
            np.zeros(0), np.array([True, False])]
 
 
-def test_garbage_never_crashes():
+def test_garbage_never_crashes() -> None:
     """Arbitrary objects in every array argument raise ValueError or TypeError (or are valid), never crash."""
     phis, cumulants, gammas, group_of, n = problem(5, seed=1)
     bank = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02)
@@ -269,7 +291,7 @@ def test_garbage_never_crashes():
     h.add_sensor(0, gamma=0.5, lambda_=0.5)
     hbank = h.make_bank(alpha=0.1)
     opt = nx.eval.OfflineOptimum(n, 2)
-    calls = [
+    calls: list[Callable[[Any], object]] = [
         lambda g: bank.step(g, phis[1], cumulants[0], gammas[0]),
         lambda g: bank.step(phis[0], phis[1], g, gammas[0]),
         lambda g: bank.step(phis[0], phis[1], cumulants[0], g),
@@ -302,17 +324,17 @@ def test_garbage_never_crashes():
     assert bank.steps <= 10  # record=None and record=[] are valid; and the interpreter is still here
 
 
-def test_negative_and_mistyped_indices_have_clear_messages():
+def test_negative_and_mistyped_indices_have_clear_messages() -> None:
     with pytest.raises(ValueError, match="group_of: index -1 at position 1 is out of range for 6 trace groups"):
         nx.LearnerBank(10, GROUPS, [0, -1], alpha=0.1)
     with pytest.raises(ValueError, match="group_of: index -2 at position 1 is out of range"):
         nx.eval.returns(np.ones((3, 2)), np.ones((3, 1)) * 0.5, [0, -2])
     bank = nx.LearnerBank(10, GROUPS, [0, 1], alpha=0.1)
     with pytest.raises(TypeError, match="GVF index must be an integer, got str"):
-        bank.weights("first")
+        bank.weights("first")  # type: ignore[arg-type]
 
 
-def test_divergence_is_reported_with_the_gvf_index():
+def test_divergence_is_reported_with_the_gvf_index() -> None:
     """alpha |phi|^2 far above 2: GVF 1 (cumulant 1) blows up; GVF 0 (cumulant 0) stays at 0."""
     n, k = 40, 10
     bank = nx.LearnerBank(n, [nx.TraceGroup(0.9, 0.0)], [0, 0], alpha=1.5, dtype=np.float32)
@@ -323,7 +345,7 @@ def test_divergence_is_reported_with_the_gvf_index():
     assert 0 < bank.steps < 2000 and bank.predictions[0] == 0.0
 
 
-def test_missing_readings_policy():
+def test_missing_readings_policy() -> None:
     raw = np.full((4, 53), 5.0)
     raw[2, 12] = np.nan
     strict = nx.critterbot.MissingValues()

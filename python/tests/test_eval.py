@@ -2,13 +2,14 @@
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 import nexting as nx
 
 ev = nx.eval
 
 
-def numpy_returns(r, g):
+def numpy_returns(r: NDArray[np.float64], g: NDArray[np.float64]) -> NDArray[np.float64]:
     """G_t = r_{t+1} + gamma_{t+1} G_{t+1}, G_T = 0; r and g are T x P."""
     out = np.zeros_like(r)
     following = np.zeros(r.shape[1])
@@ -18,7 +19,7 @@ def numpy_returns(r, g):
     return out
 
 
-def test_returns_with_constant_and_state_dependent_gammas(rng):
+def test_returns_with_constant_and_state_dependent_gammas(rng: np.random.Generator) -> None:
     steps = 3000
     r = rng.uniform(size=(steps, 3))
     table = ev.returns(r, [0.0, 0.9, 0.9875])
@@ -39,7 +40,7 @@ def test_returns_with_constant_and_state_dependent_gammas(rng):
     np.testing.assert_allclose(table.values, numpy_returns(r, gammas[:, [1, 0, 1]]), rtol=1e-12)
 
 
-def test_returns_of_a_horde_fit_directly(rng):
+def test_returns_of_a_horde_fit_directly(rng: np.random.Generator) -> None:
     c = nx.TileCoder([(0.0, 1.0)] * 2, [nx.strip(4, 2, [0, 1])])
     x = rng.uniform(size=(101, 2))
     h = nx.Horde(2, c.dimension, gamma_functions={"g": lambda rows: np.where(rows[:, 0] > 0.5, 0.2, 0.8)})
@@ -52,7 +53,7 @@ def test_returns_of_a_horde_fit_directly(rng):
     np.testing.assert_allclose(table.values, numpy_returns(r, g[:, h.group_of]), rtol=1e-12)
 
 
-def test_offline_optimum_against_numpy_least_squares(rng):
+def test_offline_optimum_against_numpy_least_squares(rng: np.random.Generator) -> None:
     p, steps = 3, 600
     c = nx.TileCoder([(0.0, 1.0)] * 2, [nx.strip(5, 2, [0, 1])], seed=2)
     assert c.dimension == 21
@@ -80,14 +81,14 @@ def test_offline_optimum_against_numpy_least_squares(rng):
     assert not exact.weights.flags.writeable
 
 
-def horizon(gamma, width=1.0, magnitude=1.0, tolerance=1e-3):
+def horizon(gamma: float, width: float = 1.0, magnitude: float = 1.0, tolerance: float = 1e-3) -> int:
     h = 1
     while gamma ** h * magnitude / (1 - gamma) > tolerance * width:
         h += 1
     return h
 
 
-def test_learning_curve_against_numpy(rng):
+def test_learning_curve_against_numpy(rng: np.random.Generator) -> None:
     window, steps = 50, 600
     gammas = [0.0, 0.5, 0.8]
     curve = ev.LearningCurve([ev.Discount.constant(g) for g in gammas], [0, 1, 2, 1], window=window)
@@ -106,16 +107,16 @@ def test_learning_curve_against_numpy(rng):
     expected = np.empty((windows, 4))
     for i, (g, hi) in enumerate(zip(per_gvf, h)):
         for k in range(windows):
-            t = np.arange(k * window, (k + 1) * window)
-            truncated = sum(g ** j * r[t + j, i] for j in range(hi))
-            expected[k, i] = np.sqrt(np.mean((v[t, i] - truncated) ** 2))
+            in_window = np.arange(k * window, (k + 1) * window)
+            truncated = sum(g ** j * r[in_window + j, i] for j in range(hi))
+            expected[k, i] = np.sqrt(np.mean((v[in_window, i] - truncated) ** 2))
     np.testing.assert_allclose(curve.rmse, expected, rtol=1e-10)
     np.testing.assert_allclose(curve.normalised_rmse, expected * (1 - np.array(per_gvf)), rtol=1e-10)
     span = 2 * window
     np.testing.assert_allclose(curve.final_rmse(span), np.sqrt(np.mean(expected[-2:] ** 2, axis=0)), rtol=1e-10)
 
 
-def test_discounts_for_a_horde():
+def test_discounts_for_a_horde() -> None:
     groups = [nx.TraceGroup(0.5, 0.9), nx.TraceGroup(None, 0.9)]
     d = ev.discounts_for(groups, 0.95)
     assert d[0] == ev.Discount.constant(0.5) and d[1] == ev.Discount.state_dependent(0.95)

@@ -13,7 +13,7 @@ EXAMPLES = ["nexting_quickstart.py", "off_policy_horde.py"]
 
 
 @pytest.mark.parametrize("name", EXAMPLES)
-def test_example_runs_and_saves_its_plot(repo, tmp_path, name):
+def test_example_runs_and_saves_its_plot(repo: pathlib.Path, tmp_path: pathlib.Path, name: str) -> None:
     pytest.importorskip("matplotlib")
     script = repo / "examples" / "python" / name
     out = tmp_path / "plot.png"
@@ -27,7 +27,8 @@ def test_example_runs_and_saves_its_plot(repo, tmp_path, name):
 
 
 @pytest.mark.parametrize("name", EXAMPLES)
-def test_example_without_matplotlib_prints_its_figures_and_says_how_to_get_the_plot(repo, tmp_path, name):
+def test_example_without_matplotlib_prints_its_figures_and_says_how_to_get_the_plot(
+        repo: pathlib.Path, tmp_path: pathlib.Path, name: str) -> None:
     blocked = tmp_path / "blocked"  # a matplotlib that cannot be imported, first on the path
     (blocked / "matplotlib").mkdir(parents=True)
     (blocked / "matplotlib" / "__init__.py").write_text("raise ImportError('matplotlib is blocked by the test')\n")
@@ -43,5 +44,5 @@ def test_example_without_matplotlib_prints_its_figures_and_says_how_to_get_the_p
     assert not (tmp_path / "plot.png").exists()
 
 
-def test_every_example_is_listed(repo):
+def test_every_example_is_listed(repo: pathlib.Path) -> None:
     assert sorted(p.name for p in (repo / "examples" / "python").glob("*.py")) == sorted(EXAMPLES)

@@ -2,8 +2,11 @@
 arrays or functions, learned by every learner through Horde.run, against the numpy textbook GTD(lambda) and
 against the bank's own run with the horde's rhos; and the errors of bad policies."""
 
+from typing import Any
+
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 import nexting as nx
 from reference import NumpyGTD
@@ -12,7 +15,10 @@ MU = np.array([0.4, 0.3, 0.2, 0.1])  # the behaviour over four actions
 TARGETS = {"cautious": np.array([0.5, 0.3, 0.1, 0.1]), "never_3": np.array([0.45, 0.35, 0.2, 0.0])}
 
 
-def stream(steps, seed):
+Stream = tuple[NDArray[np.float64], NDArray[np.int64], dict[str, NDArray[np.float64]], NDArray[np.float64], int]
+
+
+def stream(steps: int, seed: int) -> Stream:
     """Sensors (T+1) x 3 of a slow random walk, their phi (5 tilings of the first two sensors) and the
     behaviour's actions, with pi and mu of each action taken."""
     rng = np.random.default_rng(seed)
@@ -28,7 +34,7 @@ def stream(steps, seed):
     return sensors, phis, pi, MU[actions], 5 * tiles * tiles
 
 
-def horde(n):
+def horde(n: int) -> nx.Horde:
     h = nx.Horde(3, n, policies=["cautious", "never_3"])
     h.add_sensor(2, gamma=0.9, lambda_=0.7)  # on-policy
     h.add_sensor(2, gamma=0.9, lambda_=0.7, policy="cautious")
@@ -38,7 +44,7 @@ def horde(n):
     return h
 
 
-def test_questions_share_a_trace_only_under_the_same_policy():
+def test_questions_share_a_trace_only_under_the_same_policy() -> None:
     sensors, phis, pi, mu, n = stream(10, seed=1)
     h = horde(n)
     assert h.policies == ["cautious", "never_3"]
@@ -53,7 +59,7 @@ def test_questions_share_a_trace_only_under_the_same_policy():
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
-def test_an_off_policy_horde_learns_by_gtd_as_the_numpy_textbook(dtype):
+def test_an_off_policy_horde_learns_by_gtd_as_the_numpy_textbook(dtype: type[np.floating[Any]]) -> None:
     steps = 1500
     sensors, phis, pi, mu, n = stream(steps, seed=2)
     h = horde(n)
@@ -76,7 +82,7 @@ def test_an_off_policy_horde_learns_by_gtd_as_the_numpy_textbook(dtype):
 
 
 @pytest.mark.parametrize("learner", ["td", "replacing_td", "true_online_td", "gtd"])
-def test_horde_run_equals_the_banks_own_run_with_the_hordes_rhos(learner):
+def test_horde_run_equals_the_banks_own_run_with_the_hordes_rhos(learner: str) -> None:
     sensors, phis, pi, mu, n = stream(400, seed=3)
     h = horde(n)
     extra = {"beta": 0.001} if learner == "gtd" else {}
@@ -89,7 +95,7 @@ def test_horde_run_equals_the_banks_own_run_with_the_hordes_rhos(learner):
     np.testing.assert_array_equal(mine.weights(), theirs.weights())
 
 
-def test_policies_as_functions_of_the_rows_and_one_value_per_step():
+def test_policies_as_functions_of_the_rows_and_one_value_per_step() -> None:
     sensors, phis, pi, mu, n = stream(50, seed=4)
     h = nx.Horde(3, n, policies={"near": lambda rows: np.where(rows[:, 0] < 0.5, 0.9, 0.1)})
     h.add_sensor(2, gamma=0.8, lambda_=0.5, policy="near")
@@ -98,7 +104,7 @@ def test_policies_as_functions_of_the_rows_and_one_value_per_step():
     np.testing.assert_array_equal(h.rhos(sensors, phis, behaviour=np.full(50, 0.5)), rho)  # one per step
 
 
-def test_bad_policies_are_refused_naming_them_and_the_bank_is_unchanged():
+def test_bad_policies_are_refused_naming_them_and_the_bank_is_unchanged() -> None:
     sensors, phis, pi, mu, n = stream(30, seed=5)
     h = horde(n)
     bank = h.make_bank(alpha=0.02, learner="gtd", beta=0.002)
@@ -123,6 +129,6 @@ def test_bad_policies_are_refused_naming_them_and_the_bank_is_unchanged():
     with pytest.raises(ValueError, match="no target policy named 'bold'"):
         h.add_sensor(0, gamma=0.9, lambda_=0.7, policy="bold")
     with pytest.raises(TypeError, match="policy must be"):
-        h.add_sensor(0, gamma=0.9, lambda_=0.7, policy=3)
+        h.add_sensor(0, gamma=0.9, lambda_=0.7, policy=3)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="appears twice"):
         nx.Horde(3, n, policies=["a", "a"])

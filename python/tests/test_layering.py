@@ -1,7 +1,9 @@
 """The include graph keeps the layering of docs/architecture.md: core (features, gvf, learn, io, eval)
 -> pipeline -> robot (critterbot/) -> apps, with no include back up."""
 
+import pathlib
 import re
+from typing import Iterator
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"](nexting/[^">]+)[">]', re.MULTILINE)
 
@@ -19,7 +21,7 @@ def layer_of_include(path: str) -> int:
     return LAYERS[part]
 
 
-def sources(repo):
+def sources(repo: pathlib.Path) -> Iterator[tuple[pathlib.Path, int]]:
     for header in (repo / "include" / "nexting").rglob("*.hpp"):
         part = header.relative_to(repo / "include" / "nexting").parts[0]
         yield header, LAYERS["core"] if part in CORE else LAYERS[part] if part in LAYERS else LAYERS["pipeline"]
@@ -29,7 +31,7 @@ def sources(repo):
         yield source, LAYERS["apps"]
 
 
-def test_no_header_includes_a_layer_above_its_own(repo):
+def test_no_header_includes_a_layer_above_its_own(repo: pathlib.Path) -> None:
     checked, upward = 0, []
     for path, layer in sources(repo):
         for included in INCLUDE.findall(path.read_text()):
@@ -40,7 +42,7 @@ def test_no_header_includes_a_layer_above_its_own(repo):
     assert not upward, "includes that reach up a layer:\n" + "\n".join(upward)
 
 
-def test_the_core_does_not_know_the_pipeline(repo):
+def test_the_core_does_not_know_the_pipeline(repo: pathlib.Path) -> None:
     # The umbrella header may gather the pipeline; no core header includes it or the robot's.
     for path, layer in sources(repo):
         if layer == LAYERS["core"] and path.name != "nexting.hpp":

@@ -1,19 +1,22 @@
 """Every learner of nx.LearnerBank against its own numpy textbook (reference.py), off-policy with rho per
 trace group (sometimes 0, sometimes above 1), through step and run; and their errors."""
 
+from typing import Any, Callable
+
 import numpy as np
 import pytest
+from numpy.typing import ArrayLike, DTypeLike, NDArray
 
 import nexting as nx
 from reference import NumpyGTD, NumpyOffPolicyTD, NumpyReplacingTD, NumpyTDC, NumpyTrueOnlineTD
 from streams import GROUPS, problem
 
-TOLERANCE = {np.float32: 1e-4, np.float64: 1e-9}
+TOLERANCE: dict[type[np.floating[Any]], float] = {np.float32: 1e-4, np.float64: 1e-9}
 TDC_GROUPS = [nx.TraceGroup(0.0, 0.0), nx.TraceGroup(0.95, 0.0), nx.TraceGroup(0.5, 0.0), nx.TraceGroup(0.99, 0.0),
               nx.TraceGroup(None, 0.0), nx.TraceGroup(None, 0.0)]
 
 
-def rhos_for(steps, groups, seed):
+def rhos_for(steps: int, groups: int, seed: int) -> NDArray[np.float64]:
     """rho_t of each group: the behaviour picks one of four actions with mu = (0.4, 0.3, 0.2, 0.1); group 0 is
     on-policy, the others follow one of three target policies, one of which never takes action 3."""
     rng = np.random.default_rng(seed)
@@ -26,7 +29,8 @@ def rhos_for(steps, groups, seed):
     return rho
 
 
-LEARNERS = {
+Reference = Callable[[int, ArrayLike, float], NumpyOffPolicyTD]
+LEARNERS: dict[str, tuple[list[nx.TraceGroup], Reference, dict[str, bool]]] = {
     "td": (GROUPS, lambda n, lambdas, alpha: NumpyOffPolicyTD(n, lambdas, alpha), {}),
     "replacing_td": (GROUPS, lambda n, lambdas, alpha: NumpyReplacingTD(n, lambdas, alpha), {}),
     "true_online_td": (GROUPS, lambda n, lambdas, alpha: NumpyTrueOnlineTD(n, lambdas, alpha), {}),
@@ -35,7 +39,8 @@ LEARNERS = {
 }
 
 
-def make(learner, n, group_of, alpha, dtype, groups=None, follow_changes=True):
+def make(learner: str, n: int, group_of: list[int], alpha: float, dtype: DTypeLike,
+         groups: list[nx.TraceGroup] | None = None, follow_changes: bool = True) -> nx.LearnerBank:
     default_groups, _, extra = LEARNERS[learner]
     beta = alpha / 10 if extra.get("beta") else None
     return nx.LearnerBank(n, groups or default_groups, group_of, alpha=alpha, learner=learner, beta=beta, dtype=dtype,
@@ -45,7 +50,8 @@ def make(learner, n, group_of, alpha, dtype, groups=None, follow_changes=True):
 @pytest.mark.parametrize("follow_changes", [True, False], ids=["following", "full_pass"])
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 @pytest.mark.parametrize("learner", list(LEARNERS))
-def test_every_learner_equals_its_numpy_textbook_off_policy(learner, dtype, follow_changes):
+def test_every_learner_equals_its_numpy_textbook_off_policy(learner: str, dtype: type[np.floating[Any]],
+                                                            follow_changes: bool) -> None:
     groups, make_reference, _ = LEARNERS[learner]
     phis, cumulants, gammas, group_of, n = problem(1200, seed=5)
     rho = rhos_for(len(cumulants), len(groups), seed=6)
@@ -71,13 +77,17 @@ def test_every_learner_equals_its_numpy_textbook_off_policy(learner, dtype, foll
     assert np.max(np.abs(v - v_ref)) / scale <= TOLERANCE[dtype]
     assert np.max(np.abs(bank.weights() - reference.theta)) / np.max(np.abs(reference.theta)) <= TOLERANCE[dtype]
     if learner in ("gtd", "tdc"):
-        w = bank.secondary_weights()
+        # nx.LearnerBank declares no secondary_weights; mypy finds no common subclass with the gradient-TD classes
+        gradient: object = bank
+        assert isinstance(gradient, (nx.GTDBankFloat32, nx.GTDBankFloat64, nx.TDCBankFloat32, nx.TDCBankFloat64))
+        assert isinstance(reference, NumpyGTD)  # NumpyTDC is one too
+        w = gradient.secondary_weights()
         assert np.max(np.abs(w - reference.w)) / np.max(np.abs(reference.w)) <= TOLERANCE[dtype]
-        np.testing.assert_array_equal(bank.secondary_weights(3), w[3])
+        np.testing.assert_array_equal(gradient.secondary_weights(3), w[3])
 
 
 @pytest.mark.parametrize("learner", list(LEARNERS))
-def test_run_with_rhos_equals_the_step_loop_and_resumes_bit_for_bit(learner):
+def test_run_with_rhos_equals_the_step_loop_and_resumes_bit_for_bit(learner: str) -> None:
     groups = LEARNERS[learner][0]
     phis, cumulants, gammas, group_of, n = problem(500, seed=8)
     rho = rhos_for(len(cumulants), len(groups), seed=9).astype(np.float32)
@@ -94,7 +104,7 @@ def test_run_with_rhos_equals_the_step_loop_and_resumes_bit_for_bit(learner):
     np.testing.assert_array_equal(batch, looped[250:])
 
 
-def test_the_alpha_bound_lowers_the_step_sizes():
+def test_the_alpha_bound_lowers_the_step_sizes() -> None:
     phis, cumulants, gammas, group_of, n = problem(300, seed=3)
     bank = nx.LearnerBank(n, GROUPS, group_of, alpha=1.0, alpha_bound=True)
     assert bank.alpha_bound and list(bank.step_sizes) == [1.0] * len(GROUPS)
@@ -103,7 +113,7 @@ def test_the_alpha_bound_lowers_the_step_sizes():
     assert np.all(np.isfinite(bank.predictions))
 
 
-def test_learner_errors_name_what_is_wrong_and_change_nothing():
+def test_learner_errors_name_what_is_wrong_and_change_nothing() -> None:
     phis, cumulants, gammas, group_of, n = problem(20, seed=4)
     with pytest.raises(ValueError, match="learner must be one of td, replacing_td, true_online_td, gtd, tdc"):
         nx.LearnerBank(n, GROUPS, group_of, alpha=0.1, learner="gtd2")
@@ -121,9 +131,11 @@ def test_learner_errors_name_what_is_wrong_and_change_nothing():
     bank.run(phis[:11], cumulants[:10], gammas[:10])
     before = bank.save_state()
     good = np.ones(len(GROUPS), dtype=np.float32)
-    for bad, message in [(-good, "rho_t of trace group 0 must be a finite number >= 0"),
-                         (np.full(len(GROUPS), np.nan, dtype=np.float32), "rho_t of trace group 0"),
-                         (good[:2], "rhos"), ("x", "rhos")]:
+    bad_rhos: list[tuple[ArrayLike, str]] = [(-good, "rho_t of trace group 0 must be a finite number >= 0"),
+                                             (np.full(len(GROUPS), np.nan, dtype=np.float32),
+                                              "rho_t of trace group 0"),
+                                             (good[:2], "rhos"), ("x", "rhos")]
+    for bad, message in bad_rhos:
         with pytest.raises((ValueError, TypeError), match=message):
             bank.step(phis[10], phis[11], cumulants[10], gammas[10], bad)
     table = np.ones((9, len(GROUPS)), dtype=np.float32)
@@ -149,4 +161,4 @@ def test_learner_errors_name_what_is_wrong_and_change_nothing():
     assert horde.run(gtd, np.zeros((3, 3)), phis[:3]).shape == (2, 1)
     assert gtd.steps == 2
     with pytest.raises(TypeError, match="learner must be a name"):
-        nx.LearnerBank(n, GROUPS, group_of, alpha=0.1, learner=3)
+        nx.LearnerBank(n, GROUPS, group_of, alpha=0.1, learner=3)  # type: ignore[arg-type]

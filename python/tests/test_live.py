@@ -3,6 +3,7 @@ would run them. Over the real protocol the main job learns what it learns from t
 bit for bit; it survives the server being killed and restarted mid-run; it ends with a clear error when
 no robot is there. Every process is bounded by a timeout and stopped by the test."""
 
+import pathlib
 import re
 import signal
 import socket
@@ -18,28 +19,30 @@ SLOW = 4 if UNDER_ASAN else 1
 
 
 @pytest.fixture
-def server_program(build_dir):
+def server_program(build_dir: pathlib.Path) -> str:
     path = build_dir / "apps" / "pen_server" / "pen_server"
     if not path.exists():
         pytest.skip(f"pen_server is not built at {path}")
     return str(path)
 
 
-def free_port():
+def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+        port: int = s.getsockname()[1]
+        return port
 
 
-def start_server(server_program, port, *args):
+def start_server(server_program: str, port: int, *args: str) -> subprocess.Popen[str]:
     p = subprocess.Popen([server_program, "--port", str(port), "--quiet", *args], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)
+    assert p.stdout is not None and p.stderr is not None  # both are pipes
     line = p.stdout.readline()  # "listening on ..." once the socket is bound
     assert "listening on 127.0.0.1:" in line, (line, p.stderr.read() if p.poll() is not None else "")
     return p
 
 
-def stop(p):
+def stop(p: subprocess.Popen[str]) -> tuple[str, str]:
     if p.poll() is None:
         p.send_signal(signal.SIGTERM)
         try:
@@ -49,12 +52,14 @@ def stop(p):
     return p.communicate()
 
 
-def main_job(program, out, name, *args, timeout=120):
+def main_job(program: str, out: pathlib.Path, name: str, *args: str, timeout: float = 120
+             ) -> subprocess.CompletedProcess[str]:
     return subprocess.run([program, "--no-analyze", "--no-progress", "--out", str(out), "--name", name, *args],
                           capture_output=True, text=True, timeout=timeout * SLOW)
 
 
-def test_a_live_run_over_the_protocol_learns_as_the_in_process_simulator(program, server_program, tmp_path):
+def test_a_live_run_over_the_protocol_learns_as_the_in_process_simulator(program: str, server_program: str,
+                                                                         tmp_path: pathlib.Path) -> None:
     port = free_port()
     server = start_server(server_program, port, "--wait-for-client", "--speed", "20", "--seed", "3")
     try:
@@ -71,7 +76,8 @@ def test_a_live_run_over_the_protocol_learns_as_the_in_process_simulator(program
     assert "state drops sent" in out
 
 
-def test_a_live_run_survives_the_server_killed_and_restarted(program, server_program, tmp_path):
+def test_a_live_run_survives_the_server_killed_and_restarted(program: str, server_program: str,
+                                                             tmp_path: pathlib.Path) -> None:
     port = free_port()
     server = start_server(server_program, port, "--speed", "10")
     client = subprocess.Popen([program, "--no-analyze", "--no-progress", "--out", str(tmp_path), "--name", "run",
@@ -98,7 +104,7 @@ def test_a_live_run_survives_the_server_killed_and_restarted(program, server_pro
     assert sensors.shape == (401, 53) and np.isfinite(sensors).all()
 
 
-def test_a_live_run_without_a_robot_ends_with_a_clear_error(program, tmp_path):
+def test_a_live_run_without_a_robot_ends_with_a_clear_error(program: str, tmp_path: pathlib.Path) -> None:
     port = free_port()  # nothing listens there
     started = time.monotonic()
     result = main_job(program, tmp_path, "none", "--connect", f"127.0.0.1:{port}", "--give-up-after", "1",
@@ -118,13 +124,14 @@ def test_a_live_run_without_a_robot_ends_with_a_clear_error(program, tmp_path):
     (["--connect", "127.0.0.1:2330", "--off-policy"], "does not go with --off-policy"),
     (["--connect", "127.0.0.1:2330", "--robot-clock", "sundial"], "--robot-clock: sundial not in"),
 ])
-def test_bad_connect_options_are_usage_errors(program, tmp_path, args, message):
+def test_bad_connect_options_are_usage_errors(program: str, tmp_path: pathlib.Path, args: list[str], message: str
+                                              ) -> None:
     result = main_job(program, tmp_path, "bad", *args, timeout=30)
     assert result.returncode == 2 and message in result.stderr, result.stderr
     assert not (tmp_path / "bad").exists()
 
 
-def test_pen_server_refuses_a_taken_port_and_stops_on_a_signal(server_program):
+def test_pen_server_refuses_a_taken_port_and_stops_on_a_signal(server_program: str) -> None:
     port = free_port()
     server = start_server(server_program, port)
     try:
@@ -135,7 +142,7 @@ def test_pen_server_refuses_a_taken_port_and_stops_on_a_signal(server_program):
     assert server.returncode == 0 and "(stopped by a signal)" in out
 
 
-def test_python_connect_yields_the_simulators_observations_with_every_field(server_program):
+def test_python_connect_yields_the_simulators_observations_with_every_field(server_program: str) -> None:
     import nexting as nx
 
     port = free_port()
@@ -159,7 +166,7 @@ def test_python_connect_yields_the_simulators_observations_with_every_field(serv
     assert counters["missing_readings"] == 0 and counters["incomplete_samples"] == 0  # pen_server sends no -1
 
 
-def test_python_connect_refuses_bad_arguments_and_ends_without_a_robot():
+def test_python_connect_refuses_bad_arguments_and_ends_without_a_robot() -> None:
     import nexting as nx
 
     with pytest.raises(ValueError, match="clock must be"):
@@ -173,7 +180,7 @@ def test_python_connect_refuses_bad_arguments_and_ends_without_a_robot():
     with pytest.raises(ValueError, match="give_up_after must be"):
         nx.critterbot.connect(give_up_after=float("nan"))
     with pytest.raises(TypeError):
-        nx.critterbot.connect(port="2330")
+        nx.critterbot.connect(port="2330")  # type: ignore[arg-type]
     stream = nx.critterbot.connect("127.0.0.1", free_port(), give_up_after=0.5)
     started = time.monotonic()
     assert list(stream) == []
@@ -186,7 +193,8 @@ def test_python_connect_refuses_bad_arguments_and_ends_without_a_robot():
     assert stream.send([1, 2, 3]) is False  # not connected
 
 
-def test_a_driving_client_sends_the_behaviours_actions_which_the_server_applies(program, server_program, tmp_path):
+def test_a_driving_client_sends_the_behaviours_actions_which_the_server_applies(program: str, server_program: str,
+                                                                                tmp_path: pathlib.Path) -> None:
     port = free_port()
     server = start_server(server_program, port, "--wait-for-client", "--speed", "10")
     try:
@@ -195,8 +203,11 @@ def test_a_driving_client_sends_the_behaviours_actions_which_the_server_applies(
     finally:
         out, _ = stop(server)
     assert run.returncode == 0, run.stderr
-    sent = int(re.search(r"(\d+) control drops sent", run.stdout).group(1))
-    applied = int(re.search(r"(\d+) control\s+drops applied", out).group(1))
+    sent_match = re.search(r"(\d+) control drops sent", run.stdout)
+    applied_match = re.search(r"(\d+) control\s+drops applied", out)
+    assert sent_match and applied_match, (run.stdout, out)
+    sent = int(sent_match.group(1))
+    applied = int(applied_match.group(1))
     assert sent >= 199 and applied >= 150, (run.stdout, out)
     # The robot's motor commands are the behaviour's actions: whole wheel commands, several of them.
     commands = np.load(tmp_path / "drive" / "actions.npy")
@@ -204,6 +215,6 @@ def test_a_driving_client_sends_the_behaviours_actions_which_the_server_applies(
     assert len({tuple(c) for c in commands}) >= 3  # it follows the wall: several actions
 
 
-def test_drive_needs_connect(program, tmp_path):
+def test_drive_needs_connect(program: str, tmp_path: pathlib.Path) -> None:
     result = main_job(program, tmp_path, "x", "--drive", "--steps", "3", timeout=30)
     assert result.returncode == 2 and "--drive sends actions to a live robot: it needs --connect" in result.stderr

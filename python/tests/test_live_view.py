@@ -3,6 +3,7 @@ run and the charts hold the predictions that the run writes to predictions.npy f
 screenshot is taken. Skipped, saying why, only where the browser cannot start."""
 
 import json
+import pathlib
 import re
 import shutil
 import signal
@@ -19,37 +20,39 @@ import pytest
 from conftest import UNDER_ASAN
 
 
-def free_port():
+def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+        port: int = s.getsockname()[1]
+        return port
 
 
-def wait_for(url, seconds):
+def wait_for(url: str, seconds: float) -> bytes:
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
         try:
             with urllib.request.urlopen(url, timeout=2) as r:
-                return r.read()
+                body: bytes = r.read()
+                return body
         except (urllib.error.URLError, ConnectionError):
             time.sleep(0.1)
     raise AssertionError(f"nothing served at {url} within {seconds} s")
 
 
-def browser():
+def browser() -> str:
     path = shutil.which("chromium") or shutil.which("chromium-browser")
     if path is None:
         pytest.skip("chromium is not installed (make test installs it through scripts/bootstrap.sh)")
     return path
 
 
-def headless(path, *args, timeout=90):
+def headless(path: str, *args: str, timeout: float = 90) -> subprocess.CompletedProcess[str]:
     return subprocess.run([path, "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                            "--virtual-time-budget=4000", *args], capture_output=True, text=True, timeout=timeout)
 
 
 @pytest.mark.skipif(UNDER_ASAN, reason="the browser is not run under the sanitizers")
-def test_the_live_view_shows_the_predictions_of_the_run_in_a_real_browser(program, tmp_path):
+def test_the_live_view_shows_the_predictions_of_the_run_in_a_real_browser(program: str, tmp_path: pathlib.Path) -> None:
     chromium = browser()
     port = free_port()
     run = subprocess.Popen([program, "--no-analyze", "--no-progress", "--realtime", "--steps", "3000", "--out",
@@ -84,7 +87,9 @@ def test_the_live_view_shows_the_predictions_of_the_run_in_a_real_browser(progra
             run.kill()
     assert run.returncode == 128 + signal.SIGTERM, err
     assert f"live view: http://127.0.0.1:{port}/" in out
-    data = json.loads(re.search(r'<pre id="chart-data">(.*?)</pre>', page.stdout, re.S).group(1))
+    chart = re.search(r'<pre id="chart-data">(.*?)</pre>', page.stdout, re.S)
+    assert chart, page.stdout
+    data = json.loads(chart.group(1))
     assert data["gvf"] == "IRDistance3 gamma=0.95" and data["sensor"] == "Light1"
     steps = np.array(data["steps"])
     assert len(steps) >= 10 and (np.diff(steps) == 1).all()  # consecutive steps at 10 Hz
@@ -98,7 +103,7 @@ def test_the_live_view_shows_the_predictions_of_the_run_in_a_real_browser(progra
     assert shot.returncode == 0 and (tmp_path / "live.png").stat().st_size > 20000
 
 
-def test_serve_refuses_a_bad_address_and_a_taken_port(program, tmp_path):
+def test_serve_refuses_a_bad_address_and_a_taken_port(program: str, tmp_path: pathlib.Path) -> None:
     result = subprocess.run([program, "--no-analyze", "--no-progress", "--steps", "5", "--out", str(tmp_path),
                              "--serve", "8080"], capture_output=True, text=True, timeout=60)
     assert result.returncode == 2 and "--serve needs HOST:PORT" in result.stderr

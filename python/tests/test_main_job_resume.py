@@ -3,6 +3,7 @@ interrupted, bit for bit; a damaged checkpoint is refused."""
 
 import json
 import os
+import pathlib
 import shutil
 import signal
 import subprocess
@@ -14,12 +15,12 @@ import pytest
 FILES = ["sensors.npy", "actions.npy", "predictions.npy", "power.npy", "weights.npy"]
 
 
-def main_job(program, tmp_path, *args):
+def main_job(program: str, tmp_path: pathlib.Path, *args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([program, "--no-analyze", "--no-progress", "--out", str(tmp_path), *args],
                           capture_output=True, text=True)
 
 
-def test_a_killed_run_resumes_bit_for_bit(program, tmp_path):
+def test_a_killed_run_resumes_bit_for_bit(program: str, tmp_path: pathlib.Path) -> None:
     steps = 2500
     assert main_job(program, tmp_path, "--name", "full", "--steps", str(steps), "--seed", "4").returncode == 0
     killed = tmp_path / "killed"
@@ -41,7 +42,7 @@ def test_a_killed_run_resumes_bit_for_bit(program, tmp_path):
         np.testing.assert_array_equal(np.load(killed / name), np.load(tmp_path / "full" / name), err_msg=name)
 
 
-def test_resume_refuses_a_damaged_or_missing_checkpoint(program, tmp_path):
+def test_resume_refuses_a_damaged_or_missing_checkpoint(program: str, tmp_path: pathlib.Path) -> None:
     assert main_job(program, tmp_path, "--name", "run", "--steps", "120", "--checkpoint-every", "100").returncode == 0
     path = tmp_path / "run" / "checkpoint.ckpt"
     data = bytearray(path.read_bytes())
@@ -56,12 +57,12 @@ def test_resume_refuses_a_damaged_or_missing_checkpoint(program, tmp_path):
     assert result.returncode == 2 and "--checkpoint-every: Value 0 not in range 1 to 1000000000" in result.stderr
 
 
-def file_bytes(folder):
+def file_bytes(folder: pathlib.Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.suffix == ".npy"}
 
 
 @pytest.fixture
-def seed_1_run(program, tmp_path):
+def seed_1_run(program: str, tmp_path: pathlib.Path) -> pathlib.Path:
     """A seed-1 run of 120 steps with its checkpoint, to be resumed up to 200."""
     assert main_job(program, tmp_path, "--name", "seed1", "--steps", "120", "--checkpoint-every", "50").returncode == 0
     return tmp_path / "seed1"
@@ -73,7 +74,8 @@ def seed_1_run(program, tmp_path):
     (["--log", "LOG"], "source: log LOG in the checkpoint, simulator in the run folder"),
     ([], "run id"),  # the same options, another run
 ])
-def test_resume_refuses_another_runs_checkpoint(program, tmp_path, seed_1_run, critterbot_log, other, differs):
+def test_resume_refuses_another_runs_checkpoint(program: str, tmp_path: pathlib.Path, seed_1_run: pathlib.Path,
+                                                critterbot_log: pathlib.Path, other: list[str], differs: str) -> None:
     other = [str(critterbot_log) if a == "LOG" else a for a in other]
     differs = differs.replace("LOG", str(critterbot_log))
     assert main_job(program, tmp_path, "--name", "other", "--steps", "120", "--checkpoint-every", "50",
@@ -86,7 +88,7 @@ def test_resume_refuses_another_runs_checkpoint(program, tmp_path, seed_1_run, c
     assert file_bytes(seed_1_run) == before  # nothing changed
 
 
-def test_resume_refuses_another_runs_npy_file(program, tmp_path, seed_1_run):
+def test_resume_refuses_another_runs_npy_file(program: str, tmp_path: pathlib.Path, seed_1_run: pathlib.Path) -> None:
     assert main_job(program, tmp_path, "--name", "seed2", "--steps", "120", "--seed", "2").returncode == 0
     shutil.copy(tmp_path / "seed2" / "predictions.npy", seed_1_run / "predictions.npy")
     result = main_job(program, tmp_path, "--resume", str(seed_1_run), "--steps", "200")
@@ -94,7 +96,8 @@ def test_resume_refuses_another_runs_npy_file(program, tmp_path, seed_1_run):
     assert "predictions.npy" in result.stderr and "not the rows this checkpoint was saved with" in result.stderr
 
 
-def test_resume_refuses_a_log_edited_since_the_run_started(program, tmp_path, critterbot_log):
+def test_resume_refuses_a_log_edited_since_the_run_started(program: str, tmp_path: pathlib.Path,
+                                                           critterbot_log: pathlib.Path) -> None:
     log = tmp_path / "copy.crtrlog"
     shutil.copy(critterbot_log, log)
     assert main_job(program, tmp_path, "--name", "log", "--log", str(log), "--steps", "120",
@@ -107,14 +110,15 @@ def test_resume_refuses_a_log_edited_since_the_run_started(program, tmp_path, cr
     assert f"the log {log} has changed since the run started" in result.stderr, result.stderr
 
 
-def test_a_fresh_run_refuses_a_folder_holding_a_run(program, tmp_path, seed_1_run):
+def test_a_fresh_run_refuses_a_folder_holding_a_run(program: str, tmp_path: pathlib.Path,
+                                                    seed_1_run: pathlib.Path) -> None:
     before = file_bytes(seed_1_run)
     result = main_job(program, tmp_path, "--name", "seed1", "--steps", "50")
     assert result.returncode == 1 and "already holds a run" in result.stderr and "--resume" in result.stderr
     assert file_bytes(seed_1_run) == before
 
 
-def test_a_run_killed_after_its_last_checkpoint_is_finished_by_resume(program, tmp_path):
+def test_a_run_killed_after_its_last_checkpoint_is_finished_by_resume(program: str, tmp_path: pathlib.Path) -> None:
     steps = 300
     assert main_job(program, tmp_path, "--name", "full", "--steps", str(steps), "--seed", "5").returncode == 0
     # A real kill just after the last checkpoint appears, while the weights are written (best effort: the
@@ -149,7 +153,8 @@ def test_a_run_killed_after_its_last_checkpoint_is_finished_by_resume(program, t
 
 
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_a_signal_stops_the_run_cleanly_and_it_resumes_bit_for_bit(program, tmp_path, sig, code):
+def test_a_signal_stops_the_run_cleanly_and_it_resumes_bit_for_bit(program: str, tmp_path: pathlib.Path,
+                                                                    sig: signal.Signals, code: int) -> None:
     steps = 2000
     assert main_job(program, tmp_path, "--name", "full", "--steps", str(steps), "--seed", "6").returncode == 0
     stopped = tmp_path / "stopped"
@@ -181,7 +186,8 @@ def test_a_signal_stops_the_run_cleanly_and_it_resumes_bit_for_bit(program, tmp_
     assert json.loads((stopped / "manifest.json").read_text())["status"] == "complete"
 
 
-def test_ranges_measured_from_a_log_are_used_recorded_and_kept_by_a_resumed_run(program, tmp_path, critterbot_log):
+def test_ranges_measured_from_a_log_are_used_recorded_and_kept_by_a_resumed_run(program: str, tmp_path: pathlib.Path,
+                                                                                 critterbot_log: pathlib.Path) -> None:
     log = str(critterbot_log)
     assert main_job(program, tmp_path, "--name", "limits", "--steps", "400").returncode == 0
     assert main_job(program, tmp_path, "--name", "full", "--steps", "400", "--ranges-from", log).returncode == 0
@@ -211,7 +217,7 @@ def test_ranges_measured_from_a_log_are_used_recorded_and_kept_by_a_resumed_run(
     assert json.loads((tmp_path / "part" / "manifest.json").read_text())["sensors"] == full["sensors"]
 
 
-def test_ranges_from_a_bad_log_are_refused_before_the_run_starts(program, tmp_path):
+def test_ranges_from_a_bad_log_are_refused_before_the_run_starts(program: str, tmp_path: pathlib.Path) -> None:
     bad = tmp_path / "bad.crtrlog"
     bad.write_text("not a log\n")
     result = main_job(program, tmp_path, "--name", "r", "--steps", "50", "--ranges-from", str(bad))

@@ -2,13 +2,14 @@
 against the simulator's Monte Carlo truth at sampled times; and its usage errors."""
 
 import json
+import pathlib
 import subprocess
 
 import numpy as np
 import pytest
 
 
-def test_off_policy_run_writes_the_truth_the_predictions_and_the_report(program, tmp_path):
+def test_off_policy_run_writes_the_truth_the_predictions_and_the_report(program: str, tmp_path: pathlib.Path) -> None:
     result = subprocess.run([program, "--steps", "3000", "--off-policy", "--no-analyze", "--no-progress",
                              "--out", str(tmp_path), "--name", "off"], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
@@ -42,7 +43,7 @@ def test_off_policy_run_writes_the_truth_the_predictions_and_the_report(program,
 
 
 @pytest.mark.parametrize("other", [["--checkpoint-every", "10"], ["--resume", "x"], ["--log", "x.crtrlog"]])
-def test_off_policy_refuses_what_it_cannot_do(program, tmp_path, other):
+def test_off_policy_refuses_what_it_cannot_do(program: str, tmp_path: pathlib.Path, other: list[str]) -> None:
     result = subprocess.run([program, "--off-policy", "--steps", "10", "--no-progress", "--out", str(tmp_path), *other],
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2

@@ -9,7 +9,7 @@ import nexting as nx
 cb = nx.critterbot
 
 
-def test_behaviour_probabilities_are_those_of_the_actions_taken():
+def test_behaviour_probabilities_are_those_of_the_actions_taken() -> None:
     sim = cb.PenSimulator(3)
     names = cb.PenSimulator.action_names()
     assert len(names) == 8 and names[0] == "stop" and names[1] == "forward"
@@ -28,7 +28,7 @@ def test_behaviour_probabilities_are_those_of_the_actions_taken():
     np.testing.assert_array_equal(a2, actions)
 
 
-def test_a_forced_action_and_a_reseeded_copy():
+def test_a_forced_action_and_a_reseeded_copy() -> None:
     sim = cb.PenSimulator(5)
     sim.run(300)
     state = sim.save_state()

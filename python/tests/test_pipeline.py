@@ -1,18 +1,20 @@
 """nexting.Pipeline: the C++ pipeline template with the runtime coder and questions, from Python."""
 
 import json
+import pathlib
 import subprocess
 import threading
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 import nexting as nx
 
 cb = nx.critterbot
 
 
-def small_setup(seed=3):
+def small_setup(seed: int = 3) -> tuple[nx.TileCoder, nx.Horde, NDArray[np.float64], NDArray[np.float64]]:
     """Three sensors in [-2, 2] and one gamma signal: a coder on the sensors, questions on all of it."""
     coder = nx.TileCoder([(-2.0, 2.0)] * 3, [nx.strip(5, 3, [0, 1, 2]), nx.joint(3, 2, [(0, 1), (1, 2)])], seed=seed)
     horde = nx.Horde(3, coder.dimension, gamma_functions=["g"])
@@ -26,7 +28,7 @@ def small_setup(seed=3):
     return coder, horde, x, g
 
 
-def test_the_pipeline_equals_the_coder_then_horde_run_bit_for_bit():
+def test_the_pipeline_equals_the_coder_then_horde_run_bit_for_bit() -> None:
     coder, horde, x, g = small_setup()
     p = nx.Pipeline(coder, horde, alpha=0.05, dtype=np.float64)
     p.start(x[0], gammas={"g": g[0]})
@@ -51,7 +53,8 @@ def test_the_pipeline_equals_the_coder_then_horde_run_bit_for_bit():
     np.testing.assert_array_equal(p.weights(4), bank.weights(4))
 
 
-def test_the_paper_pipeline_gives_the_cpp_main_jobs_predictions_bit_for_bit(build_dir, tmp_path):
+def test_the_paper_pipeline_gives_the_cpp_main_jobs_predictions_bit_for_bit(build_dir: pathlib.Path,
+                                                                          tmp_path: pathlib.Path) -> None:
     program = build_dir / "apps" / "critterbot_nexting" / "critterbot_nexting"
     if not program.exists():
         pytest.skip(f"the C++ main job is not built at {program}")
@@ -70,7 +73,7 @@ def test_the_paper_pipeline_gives_the_cpp_main_jobs_predictions_bit_for_bit(buil
     assert manifest["sensors"][0]["clamped"] == int(p.clamp_counts[0])
 
 
-def test_bad_input_is_refused_and_changes_nothing():
+def test_bad_input_is_refused_and_changes_nothing() -> None:
     coder, horde, x, g = small_setup()
     p = nx.Pipeline(coder, horde, alpha=0.05)
     with pytest.raises(ValueError, match="call start"):
@@ -93,12 +96,12 @@ def test_bad_input_is_refused_and_changes_nothing():
     with pytest.raises(TypeError):
         p.run("rows", gammas={"g": g[50:60]})
     with pytest.raises(TypeError):
-        p.restore_state("not bytes")
+        p.restore_state("not bytes")  # type: ignore[arg-type]
     with pytest.raises(ValueError):
         p.restore_state(before[:-5])
     assert p.save_state() == before
     with pytest.raises(TypeError, match="coder must be a TileCoder"):
-        nx.Pipeline("coder", horde, alpha=0.1)
+        nx.Pipeline("coder", horde, alpha=0.1)  # type: ignore[arg-type]
     with pytest.raises(TypeError, match="float32 or float64"):
         nx.Pipeline(coder, horde, alpha=0.1, dtype=np.int32)
     with pytest.raises(ValueError, match="alpha"):
@@ -108,10 +111,10 @@ def test_bad_input_is_refused_and_changes_nothing():
     with pytest.raises(ValueError, match="questions are empty"):
         nx.Pipeline(coder, nx.Horde(3, coder.dimension), alpha=0.1)
     with pytest.raises(TypeError, match="scaled must be True or False"):
-        horde.add_sensor(0, gamma=0.5, lambda_=0.5, scaled="yes")
+        horde.add_sensor(0, gamma=0.5, lambda_=0.5, scaled="yes")  # type: ignore[arg-type]
 
 
-def test_state_round_trips_and_later_changes_to_the_coder_or_horde_do_not_reach_it():
+def test_state_round_trips_and_later_changes_to_the_coder_or_horde_do_not_reach_it() -> None:
     coder, horde, x, g = small_setup()
     a = nx.Pipeline(coder, horde, alpha=0.05)
     a.start(x[0], gammas={"g": g[0]})
@@ -129,13 +132,13 @@ def test_state_round_trips_and_later_changes_to_the_coder_or_horde_do_not_reach_
     assert not a.started and a.steps == 0
 
 
-def test_two_threads_share_one_pipeline_without_tearing_it():
+def test_two_threads_share_one_pipeline_without_tearing_it() -> None:
     coder, horde, x, g = small_setup()
     p = nx.Pipeline(coder, horde, alpha=0.05)
     p.start(x[0], gammas={"g": g[0]})
-    errors = []
+    errors: list[Exception] = []
 
-    def runner():
+    def runner() -> None:
         try:
             for _ in range(5):
                 p.run(x[1:], gammas={"g": g[1:]})
@@ -152,7 +155,7 @@ def test_two_threads_share_one_pipeline_without_tearing_it():
     assert not errors and p.steps == 3000
 
 
-def test_horde_run_refuses_values_too_large_for_a_float32_bank_before_any_step():
+def test_horde_run_refuses_values_too_large_for_a_float32_bank_before_any_step() -> None:
     coder, horde, x, g = small_setup()
     bank = horde.make_bank(alpha=0.05)  # float32
     phis = coder.encode_batch(x[:5])

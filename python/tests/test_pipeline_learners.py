@@ -1,17 +1,31 @@
 """nx.Pipeline with every learner and with target policies: bit for bit the coder followed by Horde.run
 with the same bank, streamed or batched, through save and restore; and the errors of bad policies."""
 
+from typing import Any, TypedDict
+
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 import nexting as nx
 
+
+class Options(TypedDict, total=False):
+    beta: float
+
+
 MU = np.array([0.4, 0.3, 0.2, 0.1])  # the behaviour over four actions
 TARGETS = {"cautious": np.array([0.5, 0.3, 0.1, 0.1]), "never_3": np.array([0.45, 0.35, 0.2, 0.0])}
-OPTIONS = {"td": {}, "replacing_td": {}, "true_online_td": {}, "gtd": {"beta": 0.002}, "tdc": {"beta": 0.002}}
+OPTIONS: dict[str, Options] = {"td": {}, "replacing_td": {}, "true_online_td": {}, "gtd": {"beta": 0.002},
+                               "tdc": {"beta": 0.002}}
 
 
-def setup(steps=400, seed=4, lambda_=0.7):
+# A coder, a horde, the sensors, pi of each target policy and mu.
+Setup = tuple[nx.TileCoder, nx.Horde, NDArray[np.float64], dict[str, NDArray[np.float64]],
+              NDArray[np.float64]]
+
+
+def setup(steps: int = 400, seed: int = 4, lambda_: float = 0.7) -> Setup:
     """A coder on three sensors in [0, 1], an off-policy horde over them and a stream: sensors (T+1) x 3,
     and pi and mu of each action the behaviour took (T values)."""
     coder = nx.TileCoder([(0.0, 1.0)] * 3, [nx.strip(6, 4, [0, 1, 2]), nx.joint(4, 3, [(0, 1)])], seed=seed)
@@ -30,7 +44,8 @@ def setup(steps=400, seed=4, lambda_=0.7):
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 @pytest.mark.parametrize("learner", list(OPTIONS))
-def test_an_off_policy_pipeline_learns_as_the_coder_then_horde_run(learner, dtype):
+def test_an_off_policy_pipeline_learns_as_the_coder_then_horde_run(learner: str,
+                                                                   dtype: type[np.floating[Any]]) -> None:
     lambda_ = 0.0 if learner == "tdc" else 0.7
     coder, h, sensors, pi, mu = setup(lambda_=lambda_)
     alpha = 0.1 / coder.active_count
@@ -55,9 +70,12 @@ def test_an_off_policy_pipeline_learns_as_the_coder_then_horde_run(learner, dtyp
 
 
 @pytest.mark.parametrize("learner", ["td", "gtd"])
-def test_streamed_steps_and_a_restored_state_continue_as_one_batch(learner):
+def test_streamed_steps_and_a_restored_state_continue_as_one_batch(learner: str) -> None:
     coder, h, sensors, pi, mu = setup(steps=300)
-    make = lambda: nx.Pipeline(coder, h, alpha=0.02, learner=learner, dtype=np.float64, **OPTIONS[learner])  # noqa: E731
+
+    def make() -> nx.Pipeline:
+        return nx.Pipeline(coder, h, alpha=0.02, learner=learner, dtype=np.float64, **OPTIONS[learner])
+
     batch, streamed = make(), make()
     batch.start(sensors[0])
     whole = batch.run(sensors[1:], policies=pi, behaviour=mu)
@@ -72,7 +90,7 @@ def test_streamed_steps_and_a_restored_state_continue_as_one_batch(learner):
     assert resumed.steps == 300
 
 
-def test_bad_policies_and_learner_options_are_named_and_change_nothing():
+def test_bad_policies_and_learner_options_are_named_and_change_nothing() -> None:
     coder, h, sensors, pi, mu = setup(steps=40)
     p = nx.Pipeline(coder, h, alpha=0.02, learner="gtd", beta=0.002)
     p.start(sensors[0])
@@ -92,11 +110,11 @@ def test_bad_policies_and_learner_options_are_named_and_change_nothing():
     with pytest.raises(ValueError, match="not finite"):
         p.step(x, policies={**one_pi, "never_3": np.nan}, behaviour=0.4)
     with pytest.raises(TypeError, match="not a function"):
-        p.step(x, policies={**one_pi, "cautious": lambda rows: 0.5}, behaviour=0.4)
+        p.step(x, policies={**one_pi, "cautious": lambda rows: 0.5}, behaviour=0.4)  # type: ignore[dict-item]
     with pytest.raises(TypeError, match="must be a dict"):
-        p.step(x, policies=[0.5, 0.5], behaviour=0.4)
+        p.step(x, policies=[0.5, 0.5], behaviour=0.4)  # type: ignore[arg-type]
     with pytest.raises(TypeError, match="real numbers"):
-        p.step(x, policies={**one_pi, "cautious": "half"}, behaviour=0.4)
+        p.step(x, policies={**one_pi, "cautious": "half"}, behaviour=0.4)  # type: ignore[dict-item]
     with pytest.raises(ValueError, match="'behaviour' has 9 values, expected one per step \\(10\\)"):
         p.run(sensors[11:21], policies={k: v[10:20] for k, v in pi.items()}, behaviour=mu[10:19])
     late = mu[10:20].copy()
@@ -118,7 +136,7 @@ def test_bad_policies_and_learner_options_are_named_and_change_nothing():
     with pytest.raises(ValueError, match="learner must be one of td, replacing_td"):
         nx.Pipeline(coder, on, alpha=0.02, learner="sarsa")
     with pytest.raises(TypeError, match="learner must be a name"):
-        nx.Pipeline(coder, on, alpha=0.02, learner=3)
+        nx.Pipeline(coder, on, alpha=0.02, learner=3)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="pass beta"):
         nx.Pipeline(coder, on, alpha=0.02, learner="gtd")
     with pytest.raises(ValueError, match="has none"):
@@ -128,12 +146,12 @@ def test_bad_policies_and_learner_options_are_named_and_change_nothing():
     with pytest.raises(ValueError, match="TDC|lambda"):
         nx.Pipeline(coder, h, alpha=0.02, learner="tdc", beta=0.002)  # TDC is lambda = 0 only
     with pytest.raises(TypeError):
-        nx.Pipeline(coder, on, alpha=0.02, fold_epochs=2.5)
+        nx.Pipeline(coder, on, alpha=0.02, fold_epochs=2.5)  # type: ignore[arg-type]
 
 
-def test_fold_epochs_reaches_the_bank_and_does_not_change_learning():
+def test_fold_epochs_reaches_the_bank_and_does_not_change_learning() -> None:
     coder, h, sensors, pi, mu = setup(steps=500)
-    out = []
+    out: list[NDArray[Any]] = []
     for epochs in (1, 8, 64):
         p = nx.Pipeline(coder, h, alpha=0.02, dtype=np.float64, fold_epochs=epochs)
         p.start(sensors[0])

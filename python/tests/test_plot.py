@@ -8,13 +8,20 @@ import sys
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 pytest.importorskip("matplotlib")
 import nexting  # noqa: E402
 import nexting.plot as nplot  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.legend import Legend  # noqa: E402
+
+F64 = NDArray[np.float64]
 
 
-def synthetic_run(steps=9000, seed=0):
+def synthetic_run(steps: int = 9000, seed: int = 0
+                  ) -> tuple[F64, F64, F64, F64, NDArray[np.int64], F64, F64]:
     """Series shaped like the analysis files: a light that saturates once a loop (every 400 steps)."""
     rng = np.random.default_rng(seed)
     t = np.arange(steps + 1)
@@ -36,13 +43,13 @@ def synthetic_run(steps=9000, seed=0):
 NAMES = ["TD(lambda)", "offline optimum", "TD(0)", "TD(1)", "bias-only"]
 
 
-def overlaps(fig, ax, legend):
+def overlaps(fig: Figure, ax: Axes, legend: Legend) -> bool:
     fig.draw_without_rendering()
     a, b = ax.get_window_extent(), legend.get_window_extent()
-    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+    return bool(a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1)  # Bbox.x0... are Any in the stubs
 
 
-def test_each_figure_is_a_figure_whose_legends_hide_no_data():
+def test_each_figure_is_a_figure_whose_legends_hide_no_data() -> None:
     light, returns, predictions, power, windows, light_curves, all_curves = synthetic_run()
     figures = {
         "fig2": nplot.fig2(light, returns, predictions),
@@ -64,7 +71,7 @@ def test_each_figure_is_a_figure_whose_legends_hide_no_data():
     assert len(nplot.aligned_loops(light, returns)) > 5
 
 
-def test_run_figures_writes_the_four_pngs_of_a_run_folder(tmp_path):
+def test_run_figures_writes_the_four_pngs_of_a_run_folder(tmp_path: pathlib.Path) -> None:
     light, returns, predictions, power, windows, light_curves, all_curves = synthetic_run()
     analysis = tmp_path / "analysis"
     analysis.mkdir()
@@ -87,7 +94,7 @@ def test_run_figures_writes_the_four_pngs_of_a_run_folder(tmp_path):
     assert usage.returncode == 2 and "RUN_FOLDER" in usage.stderr
 
 
-def test_without_matplotlib_nexting_plot_says_what_to_install(tmp_path):
+def test_without_matplotlib_nexting_plot_says_what_to_install(tmp_path: pathlib.Path) -> None:
     blocked = tmp_path / "blocked"
     (blocked / "matplotlib").mkdir(parents=True)
     (blocked / "matplotlib" / "__init__.py").write_text("raise ImportError('blocked by the test')\n")

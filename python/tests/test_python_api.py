@@ -4,20 +4,30 @@ phi for predict, one argument order for trace groups, and a package namespace wi
 import copy
 import multiprocessing
 import pickle
+from typing import Any, TypedDict, cast
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 import nexting as nx
 from streams import GROUPS, problem
 
-DTYPES = [np.float32, np.float64]
+DTYPES: list[type[np.floating[Any]]] = [np.float32, np.float64]
+
+# What learned_bank leaves to learn on: phis, cumulants, gammas and rhos (None on-policy).
+Rest = tuple[NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any] | None]
 
 
-def learned_bank(learner, dtype, steps=300, seed=3):
+class Options(TypedDict, total=False):
+    beta: float
+
+
+def learned_bank(learner: str, dtype: type[np.floating[Any]], steps: int = 300,
+                 seed: int = 3) -> tuple[nx.LearnerBank, Rest]:
     phis, cumulants, gammas, group_of, n = problem(steps + 200, seed=seed)
     groups = GROUPS
-    kwargs = {}
+    kwargs: Options = {}
     if learner in ("gtd", "tdc"):
         kwargs["beta"] = 0.002
     if learner == "tdc":
@@ -35,7 +45,7 @@ def learned_bank(learner, dtype, steps=300, seed=3):
 
 @pytest.mark.parametrize("learner", list(nx.LEARNERS))
 @pytest.mark.parametrize("dtype", DTYPES)
-def test_a_bank_is_a_learner_bank(learner, dtype):
+def test_a_bank_is_a_learner_bank(learner: str, dtype: type[np.floating[Any]]) -> None:
     bank, _ = learned_bank(learner, dtype, steps=5)
     assert isinstance(bank, nx.LearnerBank)
     assert issubclass(type(bank), nx.LearnerBank)
@@ -45,7 +55,8 @@ def test_a_bank_is_a_learner_bank(learner, dtype):
 
 @pytest.mark.parametrize("learner", list(nx.LEARNERS))
 @pytest.mark.parametrize("dtype", DTYPES)
-def test_pickle_and_deepcopy_give_a_bank_that_continues_bit_for_bit(learner, dtype):
+def test_pickle_and_deepcopy_give_a_bank_that_continues_bit_for_bit(learner: str,
+                                                                    dtype: type[np.floating[Any]]) -> None:
     bank, (phis, cumulants, gammas, rhos) = learned_bank(learner, dtype)
     bank.threads = min(2, type(bank).max_threads())
     for copied in (pickle.loads(pickle.dumps(bank)), copy.deepcopy(bank), copy.copy(bank)):
@@ -65,22 +76,25 @@ def test_pickle_and_deepcopy_give_a_bank_that_continues_bit_for_bit(learner, dty
     assert not np.array_equal(copied.weights(), bank.weights())
 
 
-def _predictions_after_pickling(bank):
+def _predictions_after_pickling(bank: nx.LearnerBank) -> NDArray[Any]:
     return bank.predictions.copy()
 
 
-def test_a_bank_goes_through_multiprocessing():
+def test_a_bank_goes_through_multiprocessing() -> None:
     bank, _ = learned_bank("td", np.float32)
     with multiprocessing.get_context("spawn").Pool(1) as pool:
         out = pool.apply(_predictions_after_pickling, (bank,))
     assert np.array_equal(out, bank.predictions)
 
 
-def test_a_bad_pickled_state_is_an_error_that_names_it():
-    bank, _ = learned_bank("td", np.float32, steps=20)
+def test_a_bad_pickled_state_is_an_error_that_names_it() -> None:
+    # LearnerBank(learner="td", dtype=np.float32) makes a LearnerBankFloat32 (as the first test checks).
+    bank = cast(nx.LearnerBankFloat32, learned_bank("td", np.float32, steps=20)[0])
+    assert type(bank) is nx.LearnerBankFloat32
     state = bank.__getstate__()
 
-    def restore(cls, s):
+    def restore(cls: type[nx.LearnerBankFloat32] | type[nx.GTDBankFloat32],
+                s: tuple[object, ...]) -> nx.LearnerBankFloat32 | nx.GTDBankFloat32:
         fresh = cls.__new__(cls)
         fresh.__setstate__(s)
         return fresh
@@ -107,7 +121,7 @@ def test_a_bad_pickled_state_is_an_error_that_names_it():
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
-def test_predict_takes_one_phi_or_a_batch_of_them(dtype):
+def test_predict_takes_one_phi_or_a_batch_of_them(dtype: type[np.floating[Any]]) -> None:
     bank, (phis, _, _, _) = learned_bank("td", dtype)
     batch = bank.predict(phis[:7])
     assert batch.shape == (7, bank.size) and batch.dtype == dtype
@@ -122,7 +136,7 @@ def test_predict_takes_one_phi_or_a_batch_of_them(dtype):
         bank.predict(phis[:2, :, None])
 
 
-def test_trace_groups_take_gamma_then_lambda_as_in_cpp_and_pickle():
+def test_trace_groups_take_gamma_then_lambda_as_in_cpp_and_pickle() -> None:
     g = nx.TraceGroup(0.95, 0.9)
     assert (g.gamma, g.lambda_) == (0.95, 0.9)
     assert nx.TraceGroup(gamma=0.95, lambda_=0.9) == g
@@ -131,18 +145,18 @@ def test_trace_groups_take_gamma_then_lambda_as_in_cpp_and_pickle():
     assert pickle.loads(pickle.dumps(g)) == g and copy.deepcopy(nx.TraceGroup(None, 0.5)) == nx.TraceGroup(None, 0.5)
     with pytest.raises(ValueError, match="lambda"):
         nx.TraceGroup(0.9, 1.5)
-    with pytest.raises(TypeError):
-        nx.TraceGroup(0.9)  # both are needed: which one a lone number is would be a guess
+    with pytest.raises(TypeError):  # both are needed: which one a lone number is would be a guess
+        nx.TraceGroup(0.9)  # type: ignore[call-arg]
 
 
-def test_the_package_namespace_holds_only_what_it_exports():
+def test_the_package_namespace_holds_only_what_it_exports() -> None:
     # nexting.plot, a public submodule that needs matplotlib, appears once it is imported (not by *).
     public = {name for name in dir(nx) if not name.startswith("_")} - {"plot"}
     assert public == set(nx.__all__), public ^ set(nx.__all__)
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
-def test_run_returns_an_array_and_run_with_td_errors_a_run_result(dtype):
+def test_run_returns_an_array_and_run_with_td_errors_a_run_result(dtype: type[np.floating[Any]]) -> None:
     bank, (phis, cumulants, gammas, _) = learned_bank("td", dtype)
     twin = copy.deepcopy(bank)
     v = bank.run(phis, cumulants, gammas)
@@ -152,11 +166,11 @@ def test_run_returns_an_array_and_run_with_td_errors_a_run_result(dtype):
     assert np.array_equal(result.td_errors[-1], bank.td_errors)
     predictions, td_errors = result  # a named tuple
     assert predictions is result.predictions and td_errors is result.td_errors
-    with pytest.raises(TypeError):
-        bank.run(phis, cumulants, gammas, td_errors=True)  # the flag is gone: one result type per method
+    with pytest.raises(TypeError):  # the flag is gone: one result type per method
+        bank.run(phis, cumulants, gammas, td_errors=True)  # type: ignore[call-arg]
 
 
-def small_pipeline_run(steps=300):
+def small_pipeline_run(steps: int = 300) -> tuple[nx.Pipeline, NDArray[Any], list[int]]:
     cb = nx.critterbot
     sim = cb.PenSimulator(1)
     raw = np.vstack([sim.sensors, sim.run(steps)[0]])
@@ -166,7 +180,7 @@ def small_pipeline_run(steps=300):
     return pipeline, pipeline.run(raw[1:], record=record), record
 
 
-def test_horde_names_its_questions():
+def test_horde_names_its_questions() -> None:
     pipeline, _, record = small_pipeline_run(steps=5)
     names = pipeline.horde.names()
     assert len(names) == len(pipeline.horde)
@@ -185,7 +199,7 @@ def test_horde_names_its_questions():
     assert plain.names()[0].startswith("y gamma")
 
 
-def test_predictions_as_a_labelled_pandas_frame_and_xarray():
+def test_predictions_as_a_labelled_pandas_frame_and_xarray() -> None:
     pd = pytest.importorskip("pandas")
     xr = pytest.importorskip("xarray")
     pipeline, v, record = small_pipeline_run()

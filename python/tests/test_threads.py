@@ -2,25 +2,28 @@
 
 import threading
 import time
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 import nexting as nx
 from streams import GROUPS, problem
 
 
-def test_python_runs_while_a_batch_runs_in_cpp():
+def test_python_runs_while_a_batch_runs_in_cpp() -> None:
     phis, cumulants, gammas, group_of, n = problem(8000, seed=8, copies=80)
     bank = nx.LearnerBank(n, GROUPS, group_of, alpha=0.01, dtype=np.float64)
-    inside = {}
+    inside: dict[str, float] = {}
 
-    def learn():
+    def learn() -> None:
         inside["start"] = time.perf_counter()
         bank.run(phis, cumulants, gammas)
         inside["end"] = time.perf_counter()
 
     worker = threading.Thread(target=learn)
-    ticks = []
+    ticks: list[float] = []
     worker.start()
     while worker.is_alive():
         ticks.append(time.perf_counter())
@@ -34,13 +37,13 @@ def test_python_runs_while_a_batch_runs_in_cpp():
     assert middle > 1000, f"only {middle} ticks in the middle of a {length:.3f} s C++ call"
 
 
-def test_two_banks_learn_at_once_and_give_the_single_thread_results():
+def test_two_banks_learn_at_once_and_give_the_single_thread_results() -> None:
     """Two threads, two banks: both run at once (no lock is shared) and neither disturbs the other."""
     phis, cumulants, gammas, group_of, n = problem(300, seed=10, copies=20)
     banks = [nx.LearnerBank(n, GROUPS, group_of, alpha=0.01) for _ in range(2)]
-    results = [None, None]
+    results: list[NDArray[Any] | None] = [None, None]
 
-    def learn(k):
+    def learn(k: int) -> None:
         results[k] = banks[k].run(phis, cumulants, gammas)
 
     threads = [threading.Thread(target=learn, args=(k,)) for k in range(2)]
@@ -53,7 +56,7 @@ def test_two_banks_learn_at_once_and_give_the_single_thread_results():
     np.testing.assert_array_equal(results[1], alone)
 
 
-def test_one_bank_used_from_two_threads_stays_consistent():
+def test_one_bank_used_from_two_threads_stays_consistent() -> None:
     """Calls on the same bank from two threads are serialised by its lock, never interleaved."""
     phis, cumulants, gammas, group_of, n = problem(200, seed=11)
     shared = nx.LearnerBank(n, GROUPS, group_of, alpha=0.01)
@@ -69,13 +72,14 @@ def test_one_bank_used_from_two_threads_stays_consistent():
     np.testing.assert_array_equal(shared.weights(), serial.weights())
 
 
-def _read_while(batch, readers, rounds=3):
+def _read_while(batch: Callable[[], object], readers: Sequence[Callable[[], object]], rounds: int = 3) -> int:
     """Calls every reader over and over while another thread runs batch() `rounds` times; any exception
     in either thread fails the test. (Under ASan, in make sanitize, a reader that touched freed or
     half-written memory is reported too.)"""
-    failures, done = [], threading.Event()
+    failures: list[Exception] = []
+    done = threading.Event()
 
-    def work():
+    def work() -> None:
         try:
             for _ in range(rounds):
                 batch()
@@ -96,7 +100,7 @@ def _read_while(batch, readers, rounds=3):
     return reads
 
 
-def test_every_bank_accessor_is_safe_while_a_batch_runs():
+def test_every_bank_accessor_is_safe_while_a_batch_runs() -> None:
     phis, cumulants, gammas, group_of, n = problem(3000, seed=12, copies=20)
     bank = nx.LearnerBank(n, GROUPS, group_of, alpha=0.01, dtype=np.float64)
     state = bank.save_state()
@@ -106,12 +110,17 @@ def test_every_bank_accessor_is_safe_while_a_batch_runs():
     assert _read_while(lambda: bank.run(phis, cumulants, gammas), readers) > 0
     # restore_state and reset from another thread while the views are read: the buffers stay put
     views = [bank.stored_weights, bank.predictions, bank.trace(0)]
-    _read_while(lambda: [bank.restore_state(state), bank.reset()], [lambda: [v.sum() for v in views]], rounds=50)
+
+    def restore_and_reset() -> None:
+        bank.restore_state(state)
+        bank.reset()
+
+    _read_while(restore_and_reset, [lambda: [v.sum() for v in views]], rounds=50)
     bank.run(phis, cumulants, gammas)
     np.testing.assert_array_equal(views[1], bank.predictions)
 
 
-def test_every_evaluation_accessor_is_safe_while_a_batch_runs():
+def test_every_evaluation_accessor_is_safe_while_a_batch_runs() -> None:
     rng = np.random.default_rng(13)
     # Many short batches: each one used to end by moving a whole new curve in under the readers' feet.
     curve = nx.eval.LearningCurve([nx.eval.Discount.constant(0.9)], [0] * 20000, window=2)
@@ -125,9 +134,9 @@ def test_every_evaluation_accessor_is_safe_while_a_batch_runs():
     optimum = nx.eval.OfflineOptimum(600, 50)
     rows = np.arange(20) * 30 + rng.integers(0, 30, (5000, 1))
     returns = rng.random((5000, 50))
-    solution = [None]
+    solution: list[nx.eval.OfflineSolution | None] = [None]
 
-    def add_and_solve():
+    def add_and_solve() -> None:
         optimum.add(rows, returns)
         solution[0] = optimum.solve()
 
@@ -137,7 +146,7 @@ def test_every_evaluation_accessor_is_safe_while_a_batch_runs():
     assert optimum.steps == 15000
 
 
-def test_every_coder_and_horde_accessor_is_safe_while_a_batch_runs():
+def test_every_coder_and_horde_accessor_is_safe_while_a_batch_runs() -> None:
     coder = nx.TileCoder([(0, 1)] * 4, [nx.strip(8, 8, [0, 1, 2, 3])])
     x = np.random.default_rng(14).random((100_000, 4)) * 1.2  # some clamps
     readers = [lambda: coder.clamp_counts, lambda: coder.encode(np.full(4, 0.5)), lambda: repr(coder)]
@@ -159,7 +168,7 @@ def test_every_coder_and_horde_accessor_is_safe_while_a_batch_runs():
     assert len(grow) == 2000 and len(grow.trace_groups) == 2000
 
 
-def test_every_simulator_accessor_is_safe_while_it_runs():
+def test_every_simulator_accessor_is_safe_while_it_runs() -> None:
     sim = nx.critterbot.PenSimulator(3)
     readers = [lambda: sim.sensors, lambda: sim.action, lambda: sim.pose, lambda: sim.cooling, lambda: sim.steps,
                sim.save_state, lambda: repr(sim)]

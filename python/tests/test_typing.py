@@ -11,7 +11,7 @@ import pytest
 import nexting
 
 
-def test_the_examples_and_the_readme_pass_mypy_strict(repo, tmp_path):
+def test_the_examples_and_the_readme_pass_mypy_strict(repo: pathlib.Path, tmp_path: pathlib.Path) -> None:
     pytest.importorskip("mypy")
     readme = (repo / "README.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", readme, flags=re.S)
@@ -27,7 +27,7 @@ def test_the_examples_and_the_readme_pass_mypy_strict(repo, tmp_path):
     assert result.returncode == 0, result.stdout + result.stderr
 
 
-def test_mypy_finds_a_type_error_in_a_use_of_the_package(repo, tmp_path):
+def test_mypy_finds_a_type_error_in_a_use_of_the_package(repo: pathlib.Path, tmp_path: pathlib.Path) -> None:
     """The check above can fail: a wrong use of the package's types is an error."""
     pytest.importorskip("mypy")
     wrong = tmp_path / "wrong.py"

@@ -2,22 +2,27 @@
 
 import gc
 import weakref
+from typing import Any
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 import nexting as nx
 from streams import GROUPS, problem
 
 
+BankAndStream = tuple[nx.LearnerBank, NDArray[Any], NDArray[np.float32], NDArray[np.float32]]
+
+
 @pytest.fixture
-def bank_and_stream():
+def bank_and_stream() -> BankAndStream:
     phis, cumulants, gammas, group_of, n = problem(40, seed=6)
     bank = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02)
     return bank, phis, cumulants.astype(np.float32), gammas.astype(np.float32)
 
 
-def test_predictions_and_td_errors_are_live_read_only_views(bank_and_stream):
+def test_predictions_and_td_errors_are_live_read_only_views(bank_and_stream: BankAndStream) -> None:
     bank, phis, cumulants, gammas = bank_and_stream
     predictions, errors = bank.predictions, bank.td_errors
     assert np.shares_memory(predictions, bank.predictions)
@@ -32,7 +37,7 @@ def test_predictions_and_td_errors_are_live_read_only_views(bank_and_stream):
     np.testing.assert_allclose(predictions, bank.predict(phis[2]), rtol=1e-5, atol=1e-6)
 
 
-def test_views_keep_the_bank_alive():
+def test_views_keep_the_bank_alive() -> None:
     phis, cumulants, gammas, group_of, n = problem(40, seed=6)
     bank = nx.LearnerBank(n, GROUPS, group_of, alpha=0.02)
     bank.run(phis[:11], cumulants[:10], gammas[:10])
@@ -51,7 +56,7 @@ def test_views_keep_the_bank_alive():
     assert alive() is None  # and let it go with the last view
 
 
-def test_stored_weights_are_a_read_only_view_and_set_weights_writes_theta(bank_and_stream):
+def test_stored_weights_are_a_read_only_view_and_set_weights_writes_theta(bank_and_stream: BankAndStream) -> None:
     bank, phis, cumulants, gammas = bank_and_stream
     bank.run(phis[:21], cumulants[:20], gammas[:20])
     bank.synchronise()
@@ -77,7 +82,7 @@ def test_stored_weights_are_a_read_only_view_and_set_weights_writes_theta(bank_a
     assert np.isfinite(bank.predictions).all()
 
 
-def test_set_weights_refuses_bad_weights_and_changes_nothing(bank_and_stream):
+def test_set_weights_refuses_bad_weights_and_changes_nothing(bank_and_stream: BankAndStream) -> None:
     bank, phis, cumulants, gammas = bank_and_stream
     bank.run(phis[:11], cumulants[:10], gammas[:10])
     theta = bank.weights()
@@ -93,7 +98,7 @@ def test_set_weights_refuses_bad_weights_and_changes_nothing(bank_and_stream):
     assert bank.save_state() == state
 
 
-def test_trace_view_is_read_only_and_float64(bank_and_stream):
+def test_trace_view_is_read_only_and_float64(bank_and_stream: BankAndStream) -> None:
     bank, phis, cumulants, gammas = bank_and_stream
     bank.run(phis[:6], cumulants[:5], gammas[:5])
     z = bank.trace(1)
@@ -101,7 +106,7 @@ def test_trace_view_is_read_only_and_float64(bank_and_stream):
     assert np.shares_memory(z, bank.trace(1))
 
 
-def test_inputs_of_the_right_dtype_are_not_copied(bank_and_stream):
+def test_inputs_of_the_right_dtype_are_not_copied(bank_and_stream: BankAndStream) -> None:
     """A float32 C-contiguous table is read in place; any other layout or dtype is converted once and
     gives the same result."""
     bank, phis, cumulants, gammas = bank_and_stream
@@ -112,7 +117,7 @@ def test_inputs_of_the_right_dtype_are_not_copied(bank_and_stream):
     np.testing.assert_array_equal(a, b)
 
 
-def test_encode_batch_and_predict_accept_views():
+def test_encode_batch_and_predict_accept_views() -> None:
     c = nx.TileCoder([(0.0, 1.0)] * 2, [nx.strip(4, 2, [0, 1])], seed=1)
     x = np.random.default_rng(1).uniform(size=(50, 4))
     strided = x[:, ::2]  # not contiguous: converted once
