@@ -15,9 +15,10 @@ APT_PACKAGES=(cmake g++ make libeigen3-dev catch2 libbenchmark-dev python3 pytho
               nlohmann-json3-dev libcpp-httplib-dev libjs-chart.js)
 # numpy and matplotlib: the evaluation and its plots; pybind11, scikit-build-core: building the Python
 # package (pip install .); pytest: its tests; pandas and xarray: the tests of its optional labelled
-# results; mypy: the type check of the examples; build, auditwheel and patchelf: the binary wheel (make
-# wheel). Their versions: python/constraints.txt.
-PIP_PACKAGES=(numpy matplotlib pybind11 scikit-build-core pytest pandas xarray mypy build auditwheel patchelf)
+# results; tqdm: python -m nexting's progress bar; mypy: the type check of the examples and tests;
+# build, auditwheel and patchelf: the binary wheel (make wheel). Their versions: python/constraints.txt.
+PIP_PACKAGES=(numpy matplotlib pybind11 scikit-build-core pytest pandas xarray tqdm mypy build auditwheel
+              patchelf)
 
 log() { echo "[bootstrap] $*" >&2; }
 

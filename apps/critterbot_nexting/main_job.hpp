@@ -42,6 +42,9 @@ namespace critterbot_nexting {
 /// draw_figures(folder, off_policy); true when they were. Empty: no figures.
 struct main_hooks {
   std::function<bool(const std::string& folder, bool off_policy)> draw_figures;
+  /// Where set, the step loop reports its progress here (steps done, steps asked for; at most every
+  /// 100 ms and at the end) instead of drawing its own bar on stderr. Not called with --no-progress.
+  std::function<void(long done, long total)> progress;
 };
 
 /// The four row files a checkpoint covers, in the order of its section "files".
@@ -309,9 +312,9 @@ void publish_view(job<Scalar>& j, long t) {
 
 /// The step loop, until the steps are done, the log ends or a signal asks it to stop. Returns the wall time.
 template <class Scalar>
-double learn(job<Scalar>& j) {
+double learn(job<Scalar>& j, const main_hooks& hooks) {
   const options& opt = j.opt;
-  progress_bar bar(j.steps, opt.progress);
+  progress_bar bar(j.steps, opt.progress, hooks.progress);
   const auto start = clock_type::now();
   auto& p = j.pipeline;
   for (long t = static_cast<long>(j.step_us.size()); t < j.steps; ++t) {
@@ -400,7 +403,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
     std::printf("  live view: http://%s:%d/\n", opt.serve_host.c_str(), opt.serve_port);
     std::fflush(stdout);
   }
-  const double wall = learn(*j);
+  const double wall = learn(*j, hooks);
   if (j->view) j->view->stop();
   signals.restore();
   const int stopped_by = stop_signal;  // a signal from here on ends the program at once

@@ -14,7 +14,9 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "run_report.hpp"
@@ -24,14 +26,21 @@ namespace critterbot_nexting {
 using clock_type = std::chrono::steady_clock;
 
 /// A progress bar on stderr with steps/s and the time left; plain lines when stderr is not a terminal.
+/// Given a `report` (python -m nexting's tqdm), it calls that instead of drawing.
 class progress_bar {
  public:
-  progress_bar(long total, bool enabled) : total_(total), enabled_(enabled), tty_(isatty(fileno(stderr)) != 0) {}
+  progress_bar(long total, bool enabled, std::function<void(long, long)> report = {})
+      : total_(total), enabled_(enabled), tty_(isatty(fileno(stderr)) != 0), report_(std::move(report)) {}
   void update(long done) {
     if (!enabled_) return;
     const auto now = clock_type::now();
-    if (done < total_ && now - last_ < std::chrono::milliseconds(tty_ ? 200 : 10000)) return;
+    const auto every = std::chrono::milliseconds(report_ ? 100 : tty_ ? 200 : 10000);
+    if (done < total_ && now - last_ < every) return;
     last_ = now;
+    if (report_) {
+      report_(done, total_);
+      return;
+    }
     const double seconds = std::chrono::duration<double>(now - start_).count();
     const double rate = done / std::max(seconds, 1e-9), eta = (total_ - done) / std::max(rate, 1e-9);
     const int width = 30, filled = static_cast<int>(width * done / total_);
@@ -44,6 +53,7 @@ class progress_bar {
  private:
   long total_;
   bool enabled_, tty_;
+  std::function<void(long, long)> report_;
   clock_type::time_point start_ = clock_type::now(), last_{};
 };
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import abc as _abc
 from typing import Any as _Any
+from typing import SupportsIndex as _SupportsIndex
 from typing import cast as _cast
 from typing import Iterable as _Iterable
 
@@ -239,7 +240,7 @@ class LearnerBank(_abc.ABC):
         """Threads for the P-wide work of each step (1 to max_threads())."""
 
     @threads.setter
-    def threads(self, threads: int) -> None: ...
+    def threads(self, threads: _SupportsIndex) -> None: ...
 
     @staticmethod
     def max_threads() -> int:
@@ -254,10 +255,10 @@ class LearnerBank(_abc.ABC):
     def stored_weights(self) -> _NDArray[_Any]:
         """A read-only P x n view of the stored weight matrix (theta right after synchronise())."""
 
-    def trace(self, group: int) -> _NDArray[_Any]:
+    def trace(self, group: _SupportsIndex) -> _NDArray[_Any]:
         """A read-only view of trace group g's stored trace z (the trace is trace_scale(g) * z)."""
 
-    def trace_scale(self, group: int) -> float:
+    def trace_scale(self, group: _SupportsIndex) -> float:
         """B, the scale of trace group g's stored trace."""
 
     def synchronise(self) -> None:
@@ -284,7 +285,7 @@ class LearnerBank(_abc.ABC):
     def predict(self, phi: _ArrayLike) -> _NDArray[_Any]:
         """phi' theta of every GVF, for one phi (P values) or a T x k batch (T x P)."""
 
-    def weights(self, gvf: int | None = None) -> _NDArray[_Any]:
+    def weights(self, gvf: _SupportsIndex | None = None) -> _NDArray[_Any]:
         """The true weights, of one GVF or all."""
 
     def save_state(self) -> bytes:

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _nexting
 from ._nexting.eval import Discount, LearningCurve, OfflineOptimum, OfflineSolution, discounts_for
@@ -30,7 +30,7 @@ class ReturnTable:
     defined_steps: int
 
 
-def returns(cumulants, gammas, group_of: Optional[Sequence[int]] = None, *,
+def returns(cumulants: ArrayLike, gammas: ArrayLike, group_of: ArrayLike | None = None, *,
             relative_tolerance: float = 1e-3) -> ReturnTable:
     """G_t = r_{t+1} + gamma_{t+1} G_{t+1} for every GVF, by the backward recursion in C++.
 

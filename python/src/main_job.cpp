@@ -12,7 +12,7 @@ namespace nexting::python {
 void bind_main_job(py::module_& m) {
   m.def(
       "_main_job",
-      [](const std::vector<std::string>& args, const py::object& draw_figures) {
+      [](const std::vector<std::string>& args, const py::object& draw_figures, const py::object& progress) {
         std::vector<std::string> owned = args;
         std::vector<char*> argv;
         for (std::string& a : owned) argv.push_back(a.data());
@@ -29,15 +29,29 @@ void bind_main_job(py::module_& m) {
               return false;
             }
           };
+        bool progress_failed = false;
+        if (!progress.is_none())
+          hooks.progress = [&progress, &progress_failed](long done, long total) {
+            if (progress_failed) return;
+            py::gil_scoped_acquire gil;
+            try {
+              progress(done, total);
+            } catch (py::error_already_set& e) {  // a broken bar is reported once and never stops the run
+              progress_failed = true;
+              e.discard_as_unraisable("nexting: the progress bar");
+            }
+          };
         py::gil_scoped_release release;
         const int status = critterbot_nexting::main_job(static_cast<int>(owned.size()), argv.data(), hooks);
         std::fflush(stdout);
         std::fflush(stderr);
         return status;
       },
-      py::arg("args"), py::arg("draw_figures"),
+      py::arg("args"), py::arg("draw_figures"), py::arg("progress") = py::none(),
       "The critterbot_nexting main job with these arguments (args[0] is the program's name); returns its "
-      "exit status. draw_figures(folder, off_policy) -> bool draws a run folder's figures (or None).");
+      "exit status. draw_figures(folder, off_policy) -> bool draws a run folder's figures (or None); "
+      "progress(done, total), where given, is called instead of the job's own progress bar (at most every "
+      "100 ms, never with --no-progress).");
 }
 
 }  // namespace nexting::python
