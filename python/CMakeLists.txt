@@ -11,13 +11,14 @@ endif()
 
 # python -m nexting runs the main job of apps/critterbot_nexting through the module (src/main_job.cpp), with
 # what that program needs: CLI11, nlohmann-json and cpp-httplib (Debian's libcli11-dev, nlohmann-json3-dev
-# and libcpp-httplib-dev, all header-only here), and the live view's page and Chart.js, read at run time
-# from where they are at build time.
+# and libcpp-httplib-dev, all header-only here), and the live view's page and Chart.js: read at run time
+# from where they are at build time, or from the installed package's copies (below).
 find_package(CLI11 2.1 CONFIG REQUIRED)
 find_package(nlohmann_json 3.10 CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 set(NEXTING_CHART_JS "/usr/share/javascript/chart.js/chart.min.js" CACHE FILEPATH "Chart.js, as Debian's libjs-chart.js installs it")
+set(NEXTING_CHART_JS_LICENSE "/usr/share/doc/libjs-chart.js/copyright" CACHE FILEPATH "Chart.js's copyright and licence (MIT)")
 set(main_job_dir "${PROJECT_SOURCE_DIR}/apps/critterbot_nexting")
 
 pybind11_add_module(_nexting MODULE
@@ -33,6 +34,17 @@ target_compile_options(_nexting PRIVATE -Wno-pedantic)
 
 if(SKBUILD)
   install(TARGETS _nexting LIBRARY DESTINATION nexting)
+  # The live view's page and Chart.js (with its licence) go into the package, so that python -m nexting
+  # --serve works where neither the source tree nor libjs-chart.js is.
+  install(FILES "${main_job_dir}/web/index.html" DESTINATION nexting/web)
+  if(EXISTS "${NEXTING_CHART_JS}")
+    install(FILES "${NEXTING_CHART_JS}" DESTINATION nexting/web RENAME chart.min.js)
+    if(EXISTS "${NEXTING_CHART_JS_LICENSE}")
+      install(FILES "${NEXTING_CHART_JS_LICENSE}" DESTINATION nexting/web RENAME chart.js.copyright)
+    endif()
+  else()
+    message(WARNING "Chart.js is not at ${NEXTING_CHART_JS}: the package's --serve will not find it")
+  endif()
 else()
   # In a build tree: the package next to the module, so PYTHONPATH=<build>/python/site works.
   set(site "${CMAKE_CURRENT_BINARY_DIR}/site/nexting")

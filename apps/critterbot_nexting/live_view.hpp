@@ -83,12 +83,20 @@ inline nlohmann::json to_json(const std::vector<view_record>& records) {
   return out;
 }
 
+/// Where the page and Chart.js are read from: by default where they were at build time (the source
+/// tree's web/ and Debian's libjs-chart.js); an installed Python package names its own copies.
+struct web_files {
+  std::string page = NEXTING_WEB_DIR "/index.html";
+  std::string chart_js = NEXTING_CHART_JS;
+};
+
 /// The HTTP side: started with the run, stopped with it.
 class live_view {
  public:
   /// host:port to listen on; what the page needs to know of the run.
   /// targets: the feature targets of the paper's Horde, which name its feature GVFs.
-  live_view(std::string host, int port, std::string run_name, const std::vector<std::size_t>& targets)
+  live_view(std::string host, int port, std::string run_name, const std::vector<std::size_t>& targets,
+            const web_files& files = {})
       : host_(std::move(host)), port_(port), ring_(3000) {
     meta_["run"] = std::move(run_name);
     meta_["budget_ms"] = 100;
@@ -106,8 +114,8 @@ class live_view {
     meta_["all_gvfs"] = all_names_;
     for (const auto& s : cb::sensors()) meta_["sensors"].push_back(std::string(s.name));
     for (double g : cb::paper_gammas) meta_["gammas"].push_back(g);
-    page_ = read_file(NEXTING_WEB_DIR "/index.html");
-    chart_js_ = read_file(NEXTING_CHART_JS);
+    page_ = read_file(files.page);
+    chart_js_ = read_file(files.chart_js);
   }
 
   /// Starts serving; throws runtime_error naming the address if it cannot listen there.

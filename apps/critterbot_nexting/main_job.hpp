@@ -45,6 +45,8 @@ struct main_hooks {
   /// Where set, the step loop reports its progress here (steps done, steps asked for; at most every
   /// 100 ms and at the end) instead of drawing its own bar on stderr. Not called with --no-progress.
   std::function<void(long done, long total)> progress;
+  /// The live view's page and Chart.js (default: where they were at build time).
+  web_files web;
 };
 
 /// The four row files a checkpoint covers, in the order of its section "files".
@@ -394,7 +396,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   std::unique_ptr<live_view> view;
   if (!opt.serve.empty()) {
     view = std::make_unique<live_view>(opt.serve_host, opt.serve_port, opt.name.empty() ? opt.out : opt.name,
-                                       cb::choose_feature_targets(cb::paper_feature_count, opt.seed));
+                                       cb::choose_feature_targets(cb::paper_feature_count, opt.seed), hooks.web);
     view->start();
   }
   std::unique_ptr<job<Scalar>> j = open_run<Scalar>(opt, resume, std::move(identity));

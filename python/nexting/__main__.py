@@ -9,6 +9,7 @@ is installed, and its progress bar is tqdm's where tqdm is installed (else the p
 
 from __future__ import annotations
 
+import pathlib
 import sys
 from typing import Any, Callable, Sequence
 
@@ -55,13 +56,20 @@ def _tqdm_progress() -> _TqdmProgress | None:
     return _TqdmProgress(tqdm)
 
 
+def _web_dir() -> str | None:
+    """The live view's page and Chart.js as the package installs them (None: a build tree's, read from where
+    they were at build time)."""
+    web = pathlib.Path(__file__).with_name("web")
+    return str(web) if (web / "index.html").is_file() else None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the main job with these arguments (default: the command line's); returns its exit status."""
     args = list(sys.argv[1:] if argv is None else argv)
     sys.stdout.flush()  # the job writes to the same file descriptors from C++
     progress = _tqdm_progress()
     try:
-        status: int = _nexting._main_job(["python -m nexting", *args], _draw_figures, progress)
+        status: int = _nexting._main_job(["python -m nexting", *args], _draw_figures, progress, _web_dir())
     finally:
         if progress is not None:
             progress.close()  # a run that stopped early (Ctrl-C, the log's end) leaves its bar as it was

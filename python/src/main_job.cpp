@@ -3,6 +3,8 @@
 // instead of a subprocess. The GIL is released while the job runs; its Ctrl-C and SIGTERM handling is
 // the program's, and Python's handlers are put back when it returns.
 #include <cstdio>
+#include <optional>
+#include <string>
 
 #include "common.hpp"
 #include "main_job.hpp"
@@ -12,7 +14,8 @@ namespace nexting::python {
 void bind_main_job(py::module_& m) {
   m.def(
       "_main_job",
-      [](const std::vector<std::string>& args, const py::object& draw_figures, const py::object& progress) {
+      [](const std::vector<std::string>& args, const py::object& draw_figures, const py::object& progress,
+         const std::optional<std::string>& web_dir) {
         std::vector<std::string> owned = args;
         std::vector<char*> argv;
         for (std::string& a : owned) argv.push_back(a.data());
@@ -29,6 +32,7 @@ void bind_main_job(py::module_& m) {
               return false;
             }
           };
+        if (web_dir) hooks.web = {*web_dir + "/index.html", *web_dir + "/chart.min.js"};
         bool progress_failed = false;
         if (!progress.is_none())
           hooks.progress = [&progress, &progress_failed](long done, long total) {
@@ -48,10 +52,12 @@ void bind_main_job(py::module_& m) {
         return status;
       },
       py::arg("args"), py::arg("draw_figures"), py::arg("progress") = py::none(),
+      py::arg("web_dir") = py::none(),
       "The critterbot_nexting main job with these arguments (args[0] is the program's name); returns its "
       "exit status. draw_figures(folder, off_policy) -> bool draws a run folder's figures (or None); "
       "progress(done, total), where given, is called instead of the job's own progress bar (at most every "
-      "100 ms, never with --no-progress).");
+      "100 ms, never with --no-progress). web_dir: where --serve reads index.html and chart.min.js (default: "
+      "where they were at build time).");
 }
 
 }  // namespace nexting::python

@@ -298,7 +298,7 @@ def test_index_lists_name_the_bad_entry() -> None:
     with pytest.raises(ValueError, match="returns: group_of: index 18446744073709551616 at position 0"):
         nx.eval.returns(np.ones((3, 2)), np.full((3, 1), 0.5), group_of=[2**64, 0])
     with pytest.raises(TypeError, match="group_of must hold integer indices, got float 0.7 at position 0"):
-        nx.eval.returns(np.ones((3, 2)), np.full((3, 1), 0.5), group_of=[0.7, 0])  # type: ignore[list-item]
+        nx.eval.returns(np.ones((3, 2)), np.full((3, 1), 0.5), group_of=[0.7, 0])
     with pytest.raises(TypeError, match="group_of must hold integer indices, got dtype float64"):
         nx.LearnerBank(10, GROUPS, np.array([0.7, 0.0]), alpha=0.1)
     with pytest.raises(TypeError, match="got float 0.7 at position 1"):
@@ -316,7 +316,7 @@ def test_index_lists_name_the_bad_entry() -> None:
 
 @pytest.mark.parametrize("call", [
     lambda: nx.strip(np.float32(4.7), 2, [0]),  # type: ignore[arg-type]
-    lambda: nx.strip(4, 2, np.array([0.7], np.float32)),  # type: ignore[arg-type]
+    lambda: nx.strip(4, 2, np.array([0.7], np.float32)),
     lambda: nx.joint(4, 2, [(0.0, 1.0)]),  # type: ignore[list-item]
     lambda: nx.eval.OfflineOptimum(np.float32(3.5), 2),  # type: ignore[arg-type]
     lambda: nx.eval.LearningCurve([nx.eval.Discount.constant(0.5)], [0], window=2.5),  # type: ignore[arg-type]

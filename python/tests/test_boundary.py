@@ -90,7 +90,8 @@ RHOS = np.array([[1.0, 0.5], [0.0, 2.0]])
 def gtd(beta: float = 0.005) -> nx.GTDBankFloat64:
     b = nx.LearnerBank(N, GROUPS, GROUP_OF, alpha=0.05, beta=beta, learner="gtd", dtype=np.float64)
     b.run(PHIS, CUMULANTS, GAMMAS, RHOS)
-    return cast(nx.GTDBankFloat64, b)  # the class that learner="gtd" and dtype=np.float64 make
+    assert isinstance(b, nx.GTDBankFloat64)  # the class that learner="gtd" and dtype=np.float64 make
+    return b
 
 
 def _gtd_step(rhos: ArrayLike) -> tuple[BankState, NDArray[Any]]:
@@ -100,8 +101,8 @@ def _gtd_step(rhos: ArrayLike) -> tuple[BankState, NDArray[Any]]:
 
 
 def _gtd_run(rhos: ArrayLike) -> tuple[NDArray[Any], NDArray[Any]]:
-    b = cast(nx.GTDBankFloat64,
-             nx.LearnerBank(N, GROUPS, GROUP_OF, alpha=0.05, beta=0.005, learner="gtd", dtype=np.float64))
+    b = nx.LearnerBank(N, GROUPS, GROUP_OF, alpha=0.05, beta=0.005, learner="gtd", dtype=np.float64)
+    assert isinstance(b, nx.GTDBankFloat64)
     return b.run(PHIS, CUMULANTS, GAMMAS, rhos), b.secondary_weights()
 
 

@@ -77,13 +77,11 @@ def test_every_learner_equals_its_numpy_textbook_off_policy(learner: str, dtype:
     assert np.max(np.abs(v - v_ref)) / scale <= TOLERANCE[dtype]
     assert np.max(np.abs(bank.weights() - reference.theta)) / np.max(np.abs(reference.theta)) <= TOLERANCE[dtype]
     if learner in ("gtd", "tdc"):
-        # nx.LearnerBank declares no secondary_weights; mypy finds no common subclass with the gradient-TD classes
-        gradient: object = bank
-        assert isinstance(gradient, (nx.GTDBankFloat32, nx.GTDBankFloat64, nx.TDCBankFloat32, nx.TDCBankFloat64))
+        assert isinstance(bank, (nx.GTDBankFloat32, nx.GTDBankFloat64, nx.TDCBankFloat32, nx.TDCBankFloat64))
         assert isinstance(reference, NumpyGTD)  # NumpyTDC is one too
-        w = gradient.secondary_weights()
+        w = bank.secondary_weights()
         assert np.max(np.abs(w - reference.w)) / np.max(np.abs(reference.w)) <= TOLERANCE[dtype]
-        np.testing.assert_array_equal(gradient.secondary_weights(3), w[3])
+        np.testing.assert_array_equal(bank.secondary_weights(3), w[3])
 
 
 @pytest.mark.parametrize("learner", list(LEARNERS))

@@ -4,7 +4,7 @@ phi for predict, one argument order for trace groups, and a package namespace wi
 import copy
 import multiprocessing
 import pickle
-from typing import Any, TypedDict, cast
+from typing import Any, TypedDict
 
 import numpy as np
 import pytest
@@ -89,8 +89,8 @@ def test_a_bank_goes_through_multiprocessing() -> None:
 
 def test_a_bad_pickled_state_is_an_error_that_names_it() -> None:
     # LearnerBank(learner="td", dtype=np.float32) makes a LearnerBankFloat32 (as the first test checks).
-    bank = cast(nx.LearnerBankFloat32, learned_bank("td", np.float32, steps=20)[0])
-    assert type(bank) is nx.LearnerBankFloat32
+    bank = learned_bank("td", np.float32, steps=20)[0]
+    assert isinstance(bank, nx.LearnerBankFloat32)
     state = bank.__getstate__()
 
     def restore(cls: type[nx.LearnerBankFloat32] | type[nx.GTDBankFloat32],

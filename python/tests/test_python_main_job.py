@@ -101,7 +101,7 @@ def test_the_job_reports_its_steps_to_the_bar_up_to_the_total(tmp_path: pathlib.
         return entry._TqdmProgress(make)
 
     reported: list[str] = []
-    monkeypatch.setattr(sys, "unraisablehook", lambda u: reported.append(f"{u.err_msg}: {u.exc_value}"))
+    monkeypatch.setattr(sys, "unraisablehook", lambda u: reported.append(f"{u.object}: {u.exc_value}"))
     monkeypatch.setattr(entry, "_tqdm_progress", broken)
     assert entry.main(["--steps", "500", "--out", str(tmp_path), "--no-analyze"]) == 0
     assert len(reported) == 1 and "progress bar" in reported[0] and "no terminal" in reported[0], reported

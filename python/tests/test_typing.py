@@ -1,5 +1,5 @@
-"""mypy --strict passes on the examples and on the README's Python, against the package's types (the
-configuration is pyproject.toml's [tool.mypy])."""
+"""mypy --strict passes on the examples, on the README's Python and on these tests, against the package's
+types (the configuration is pyproject.toml's [tool.mypy])."""
 
 import pathlib
 import re
@@ -25,6 +25,19 @@ def test_the_examples_and_the_readme_pass_mypy_strict(repo: pathlib.Path, tmp_pa
                             capture_output=True, text=True, env={"MYPYPATH": str(site), "PATH": "/usr/bin:/bin"},
                             cwd=tmp_path)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_the_tests_pass_mypy_strict(repo: pathlib.Path, tmp_path: pathlib.Path) -> None:
+    pytest.importorskip("mypy")
+    tests = pathlib.Path(__file__).resolve().parent
+    site = pathlib.Path(nexting.__file__).parents[1]
+    result = subprocess.run([sys.executable, "-m", "mypy", "--config-file", str(repo / "pyproject.toml"),
+                             "--no-incremental", "--cache-dir", str(tmp_path / "cache"),
+                             *sorted(str(p) for p in tests.glob("*.py"))],
+                            capture_output=True, text=True, cwd=tmp_path, env={
+                                "MYPYPATH": f"{site}:{tests}", "PATH": "/usr/bin:/bin"})
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert f"in {len(list(tests.glob('*.py')))} source files" in result.stdout  # all of them
 
 
 def test_mypy_finds_a_type_error_in_a_use_of_the_package(repo: pathlib.Path, tmp_path: pathlib.Path) -> None:

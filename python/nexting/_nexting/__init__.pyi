@@ -3,6 +3,7 @@ C++ core of nexting: tile coders, GVF questions, the TD(lambda) learner bank, th
 """
 from __future__ import annotations
 import collections.abc
+import nexting._run_result
 import numpy
 import numpy.typing
 import typing
@@ -52,7 +53,7 @@ class TileCoder:
     """
     A tile coder built from a runtime layout (a list of TilingSpec). Maps an observation x (d values, each linearly mapped from its range to [0, 1] and clamped there) to the active indices of a binary feature vector phi of dimension n.
     """
-    def __init__(self, ranges: numpy.typing.ArrayLike, layout: collections.abc.Sequence[TilingSpec], *, seed: int = 0, bias: bool = True, hash_memory: int = 0) -> None:
+    def __init__(self, ranges: numpy.typing.ArrayLike, layout: collections.abc.Sequence[TilingSpec], *, seed: typing.SupportsIndex = 0, bias: bool = True, hash_memory: typing.SupportsIndex = 0) -> None:
         """
         ranges: d (lo, hi) pairs, one per input. layout: TilingSpec list. seed: the random tiling offsets (the same seed gives the same features). bias: add one always-active feature, the last index. hash_memory: 0 for the exact layout, else hash the tiles into this many features.
         """
@@ -155,7 +156,7 @@ class LearnerBankFloat32:
         """
     def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
         ...
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
+    def __init__(self, feature_dimension: typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: typing.SupportsIndex = 1000, fold_epochs: typing.SupportsIndex = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -179,7 +180,7 @@ class LearnerBankFloat32:
         """
         T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
         """
-    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> nexting._run_result.RunResult:
         """
         run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
@@ -317,7 +318,7 @@ class LearnerBankFloat32:
         Threads for the P-wide work of each step (1 to max_threads).
         """
     @threads.setter
-    def threads(self, threads: int) -> None:
+    def threads(self, threads: typing.SupportsIndex) -> None:
         ...
     @property
     def trace_floor(self) -> float:
@@ -335,7 +336,7 @@ class LearnerBankFloat64:
         """
     def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
         ...
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
+    def __init__(self, feature_dimension: typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: typing.SupportsIndex = 1000, fold_epochs: typing.SupportsIndex = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -359,7 +360,7 @@ class LearnerBankFloat64:
         """
         T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
         """
-    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> nexting._run_result.RunResult:
         """
         run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
@@ -497,7 +498,7 @@ class LearnerBankFloat64:
         Threads for the P-wide work of each step (1 to max_threads).
         """
     @threads.setter
-    def threads(self, threads: int) -> None:
+    def threads(self, threads: typing.SupportsIndex) -> None:
         ...
     @property
     def trace_floor(self) -> float:
@@ -515,7 +516,7 @@ class ReplacingTDBankFloat32:
         """
     def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
         ...
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
+    def __init__(self, feature_dimension: typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: typing.SupportsIndex = 1000, fold_epochs: typing.SupportsIndex = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -539,7 +540,7 @@ class ReplacingTDBankFloat32:
         """
         T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
         """
-    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> nexting._run_result.RunResult:
         """
         run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
@@ -677,7 +678,7 @@ class ReplacingTDBankFloat32:
         Threads for the P-wide work of each step (1 to max_threads).
         """
     @threads.setter
-    def threads(self, threads: int) -> None:
+    def threads(self, threads: typing.SupportsIndex) -> None:
         ...
     @property
     def trace_floor(self) -> float:
@@ -695,7 +696,7 @@ class ReplacingTDBankFloat64:
         """
     def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
         ...
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
+    def __init__(self, feature_dimension: typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: typing.SupportsIndex = 1000, fold_epochs: typing.SupportsIndex = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -719,7 +720,7 @@ class ReplacingTDBankFloat64:
         """
         T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
         """
-    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> nexting._run_result.RunResult:
         """
         run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
@@ -857,7 +858,7 @@ class ReplacingTDBankFloat64:
         Threads for the P-wide work of each step (1 to max_threads).
         """
     @threads.setter
-    def threads(self, threads: int) -> None:
+    def threads(self, threads: typing.SupportsIndex) -> None:
         ...
     @property
     def trace_floor(self) -> float:
@@ -875,7 +876,7 @@ class TrueOnlineTDBankFloat32:
         """
     def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
         ...
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
+    def __init__(self, feature_dimension: typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: typing.SupportsIndex = 1000, fold_epochs: typing.SupportsIndex = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -899,7 +900,7 @@ class TrueOnlineTDBankFloat32:
         """
         T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
         """
-    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> nexting._run_result.RunResult:
         """
         run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
@@ -1037,7 +1038,7 @@ class TrueOnlineTDBankFloat32:
         Threads for the P-wide work of each step (1 to max_threads).
         """
     @threads.setter
-    def threads(self, threads: int) -> None:
+    def threads(self, threads: typing.SupportsIndex) -> None:
         ...
     @property
     def trace_floor(self) -> float:
@@ -1055,7 +1056,7 @@ class TrueOnlineTDBankFloat64:
         """
     def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
         ...
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
+    def __init__(self, feature_dimension: typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: typing.SupportsIndex = 1000, fold_epochs: typing.SupportsIndex = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1079,7 +1080,7 @@ class TrueOnlineTDBankFloat64:
         """
         T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
         """
-    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> nexting._run_result.RunResult:
         """
         run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
@@ -1217,7 +1218,7 @@ class TrueOnlineTDBankFloat64:
         Threads for the P-wide work of each step (1 to max_threads).
         """
     @threads.setter
-    def threads(self, threads: int) -> None:
+    def threads(self, threads: typing.SupportsIndex) -> None:
         ...
     @property
     def trace_floor(self) -> float:
@@ -1235,7 +1236,7 @@ class GTDBankFloat32:
         """
     def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
         ...
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
+    def __init__(self, feature_dimension: typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: typing.SupportsIndex = 1000, fold_epochs: typing.SupportsIndex = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1259,7 +1260,7 @@ class GTDBankFloat32:
         """
         T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
         """
-    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> nexting._run_result.RunResult:
         """
         run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
@@ -1406,7 +1407,7 @@ class GTDBankFloat32:
         Threads for the P-wide work of each step (1 to max_threads).
         """
     @threads.setter
-    def threads(self, threads: int) -> None:
+    def threads(self, threads: typing.SupportsIndex) -> None:
         ...
     @property
     def trace_floor(self) -> float:
@@ -1424,7 +1425,7 @@ class GTDBankFloat64:
         """
     def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
         ...
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
+    def __init__(self, feature_dimension: typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: typing.SupportsIndex = 1000, fold_epochs: typing.SupportsIndex = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1448,7 +1449,7 @@ class GTDBankFloat64:
         """
         T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
         """
-    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> nexting._run_result.RunResult:
         """
         run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
@@ -1595,7 +1596,7 @@ class GTDBankFloat64:
         Threads for the P-wide work of each step (1 to max_threads).
         """
     @threads.setter
-    def threads(self, threads: int) -> None:
+    def threads(self, threads: typing.SupportsIndex) -> None:
         ...
     @property
     def trace_floor(self) -> float:
@@ -1613,7 +1614,7 @@ class TDCBankFloat32:
         """
     def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
         ...
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
+    def __init__(self, feature_dimension: typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: typing.SupportsIndex = 1000, fold_epochs: typing.SupportsIndex = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1637,7 +1638,7 @@ class TDCBankFloat32:
         """
         T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
         """
-    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> nexting._run_result.RunResult:
         """
         run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
@@ -1784,7 +1785,7 @@ class TDCBankFloat32:
         Threads for the P-wide work of each step (1 to max_threads).
         """
     @threads.setter
-    def threads(self, threads: int) -> None:
+    def threads(self, threads: typing.SupportsIndex) -> None:
         ...
     @property
     def trace_floor(self) -> float:
@@ -1802,7 +1803,7 @@ class TDCBankFloat64:
         """
     def __getstate__(self) -> tuple[str, str, int, list[TraceGroup], list[int], float, float | None, bool, float, float, bool, int, int, int, bytes]:
         ...
-    def __init__(self, feature_dimension: int, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: int = 1000, fold_epochs: int = 8) -> None:
+    def __init__(self, feature_dimension: typing.SupportsIndex, groups: collections.abc.Sequence[TraceGroup], group_of: numpy.typing.ArrayLike, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None = None, alpha_bound: bool = False, renormalise_below: typing.SupportsFloat | typing.SupportsIndex = 0.0, trace_floor: typing.SupportsFloat | typing.SupportsIndex = 1e-20, follow_changes: bool = True, rebase_every: typing.SupportsIndex = 1000, fold_epochs: typing.SupportsIndex = 8) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -1826,7 +1827,7 @@ class TDCBankFloat64:
         """
         T steps in one call, looped in C++ without the GIL. phis: (T+1) x k active indices (phi_0 ... phi_T); cumulants: T x P (row t is r_{t+1}); gammas: T x group_count (row t is gamma_{t+1}), needed for a state-dependent gamma; rhos: T x group_count (row t is rho_t of each group's target policy), off-policy. Returns the predictions after each step, T x len(record) (row t is v_{t+1} = phi_{t+1}' theta_{t+1}, as `predictions` after step t). record: the GVFs to return (default all). All input is checked before the first step: on error nothing has changed.
         """
-    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> tuple:
+    def run_with_td_errors(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> nexting._run_result.RunResult:
         """
         run(), returning nexting.RunResult(predictions, td_errors): both T x len(record), row t after step t.
         """
@@ -1973,7 +1974,7 @@ class TDCBankFloat64:
         Threads for the P-wide work of each step (1 to max_threads).
         """
     @threads.setter
-    def threads(self, threads: int) -> None:
+    def threads(self, threads: typing.SupportsIndex) -> None:
         ...
     @property
     def trace_floor(self) -> float:
@@ -1984,7 +1985,7 @@ class _Horde:
     """
     The C++ part of nexting.Horde; use that class.
     """
-    def __init__(self, sensor_count: int, feature_dimension: int, signals: collections.abc.Sequence[str], gamma_functions: collections.abc.Sequence[str], policies: collections.abc.Sequence[str] = []) -> None:
+    def __init__(self, sensor_count: typing.SupportsIndex, feature_dimension: typing.SupportsIndex, signals: collections.abc.Sequence[str], gamma_functions: collections.abc.Sequence[str], policies: collections.abc.Sequence[str] = []) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -2065,7 +2066,7 @@ class _PipelineTDFloat32:
         """
         Everything the next step depends on, as bytes (for restore_state).
         """
-    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+    def weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float32]:
         """
         theta of one GVF, n values (a copy).
         """
@@ -2149,7 +2150,7 @@ class _PipelineTDFloat64:
         """
         Everything the next step depends on, as bytes (for restore_state).
         """
-    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+    def weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
         """
         theta of one GVF, n values (a copy).
         """
@@ -2233,7 +2234,7 @@ class _PipelineReplacingTDFloat32:
         """
         Everything the next step depends on, as bytes (for restore_state).
         """
-    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+    def weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float32]:
         """
         theta of one GVF, n values (a copy).
         """
@@ -2317,7 +2318,7 @@ class _PipelineReplacingTDFloat64:
         """
         Everything the next step depends on, as bytes (for restore_state).
         """
-    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+    def weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
         """
         theta of one GVF, n values (a copy).
         """
@@ -2401,7 +2402,7 @@ class _PipelineTrueOnlineTDFloat32:
         """
         Everything the next step depends on, as bytes (for restore_state).
         """
-    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+    def weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float32]:
         """
         theta of one GVF, n values (a copy).
         """
@@ -2485,7 +2486,7 @@ class _PipelineTrueOnlineTDFloat64:
         """
         Everything the next step depends on, as bytes (for restore_state).
         """
-    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+    def weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
         """
         theta of one GVF, n values (a copy).
         """
@@ -2569,11 +2570,11 @@ class _PipelineGTDFloat32:
         """
         Everything the next step depends on, as bytes (for restore_state).
         """
-    def secondary_weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+    def secondary_weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float32]:
         """
         w of one GVF, the second weight vector of GTD(lambda) and TDC, n values (a copy).
         """
-    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+    def weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float32]:
         """
         theta of one GVF, n values (a copy).
         """
@@ -2657,11 +2658,11 @@ class _PipelineGTDFloat64:
         """
         Everything the next step depends on, as bytes (for restore_state).
         """
-    def secondary_weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+    def secondary_weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
         """
         w of one GVF, the second weight vector of GTD(lambda) and TDC, n values (a copy).
         """
-    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+    def weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
         """
         theta of one GVF, n values (a copy).
         """
@@ -2745,11 +2746,11 @@ class _PipelineTDCFloat32:
         """
         Everything the next step depends on, as bytes (for restore_state).
         """
-    def secondary_weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+    def secondary_weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float32]:
         """
         w of one GVF, the second weight vector of GTD(lambda) and TDC, n values (a copy).
         """
-    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float32]:
+    def weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float32]:
         """
         theta of one GVF, n values (a copy).
         """
@@ -2833,11 +2834,11 @@ class _PipelineTDCFloat64:
         """
         Everything the next step depends on, as bytes (for restore_state).
         """
-    def secondary_weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+    def secondary_weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
         """
         w of one GVF, the second weight vector of GTD(lambda) and TDC, n values (a copy).
         """
-    def weights(self, gvf: int) -> numpy.typing.NDArray[numpy.float64]:
+    def weights(self, gvf: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
         """
         theta of one GVF, n values (a copy).
         """
@@ -2899,25 +2900,25 @@ class _PipelineTDCFloat64:
         """
         The values of one observation row.
         """
-def _main_job(args: collections.abc.Sequence[str], draw_figures: typing.Any) -> int:
+def _main_job(args: collections.abc.Sequence[str], draw_figures: typing.Any, progress: typing.Any = None) -> int:
     """
-    The critterbot_nexting main job with these arguments (args[0] is the program's name); returns its exit status. draw_figures(folder, off_policy) -> bool draws a run folder's figures (or None).
+    The critterbot_nexting main job with these arguments (args[0] is the program's name); returns its exit status. draw_figures(folder, off_policy) -> bool draws a run folder's figures (or None); progress(done, total), where given, is called instead of the job's own progress bar (at most every 100 ms, never with --no-progress).
     """
-def _make_pipeline_gtd(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: int, fold_epochs: int) -> typing.Any:
+def _make_pipeline_gtd(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: typing.SupportsIndex, fold_epochs: typing.SupportsIndex) -> typing.Any:
     ...
-def _make_pipeline_replacing_td(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: int, fold_epochs: int) -> typing.Any:
+def _make_pipeline_replacing_td(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: typing.SupportsIndex, fold_epochs: typing.SupportsIndex) -> typing.Any:
     ...
-def _make_pipeline_td(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: int, fold_epochs: int) -> typing.Any:
+def _make_pipeline_td(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: typing.SupportsIndex, fold_epochs: typing.SupportsIndex) -> typing.Any:
     ...
-def _make_pipeline_tdc(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: int, fold_epochs: int) -> typing.Any:
+def _make_pipeline_tdc(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: typing.SupportsIndex, fold_epochs: typing.SupportsIndex) -> typing.Any:
     ...
-def _make_pipeline_true_online_td(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: int, fold_epochs: int) -> typing.Any:
+def _make_pipeline_true_online_td(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: typing.SupportsIndex, fold_epochs: typing.SupportsIndex) -> typing.Any:
     ...
-def joint(resolution: int, tilings: int, pairs: collections.abc.Sequence[typing.Annotated[collections.abc.Sequence[int], "FixedSize(2)"]]) -> TilingSpec:
+def joint(resolution: typing.SupportsIndex, tilings: typing.SupportsIndex, pairs: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsIndex] | numpy.typing.NDArray[numpy.integer[typing.Any]]] | numpy.typing.NDArray[numpy.integer[typing.Any]]) -> TilingSpec:
     """
     Joint tilings: each listed pair of inputs gets `tilings` tilings of a resolution x resolution grid.
     """
-def strip(resolution: int, tilings: int, inputs: collections.abc.Sequence[int]) -> TilingSpec:
+def strip(resolution: typing.SupportsIndex, tilings: typing.SupportsIndex, inputs: collections.abc.Sequence[typing.SupportsIndex] | numpy.typing.NDArray[numpy.integer[typing.Any]]) -> TilingSpec:
     """
     Strip tilings: each listed input gets `tilings` tilings of `resolution` intervals over its range.
     """

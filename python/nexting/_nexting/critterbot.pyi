@@ -14,7 +14,7 @@ class MissingValues:
     """
     def __init__(self, policy: str = 'error') -> None:
         ...
-    def apply(self, raw: numpy.typing.ArrayLike, first_step: int = 0) -> numpy.typing.NDArray[numpy.float64]:
+    def apply(self, raw: numpy.typing.ArrayLike, first_step: typing.SupportsIndex = 0) -> numpy.typing.NDArray[numpy.float64]:
         """
         The readings (53, or T x 53, row t being step first_step + t) with the policy applied: a new array.
         """
@@ -42,7 +42,7 @@ class PenSimulator:
         """
         Every option and its default (lengths in m, times in s, sensor values in raw units).
         """
-    def __init__(self, seed: int = 0, options: dict = {}) -> None:
+    def __init__(self, seed: typing.SupportsIndex = 0, options: dict = {}) -> None:
         """
         seed: the random generator. options: a dict overriding any of PenSimulator.default_options().
         """
@@ -52,7 +52,7 @@ class PenSimulator:
         """
         mu(a|s) of each action at the coming step (8 values summing to 1): stop for certain while the motors cool, otherwise the wall-following rule's action with 1 - p and each moving action with p/7.
         """
-    def reseed(self, seed: int) -> None:
+    def reseed(self, seed: typing.SupportsIndex) -> None:
         """
         Restarts the random numbers from seed, keeping the state: a copy (restore_state of save_state) then continues from the same state with fresh noise.
         """
@@ -60,7 +60,7 @@ class PenSimulator:
         """
         Restores a save_state(); raises ValueError, leaving the simulator unchanged, for a malformed state or one saved with other options.
         """
-    def run(self, steps: int, *, behaviour: bool = False) -> tuple:
+    def run(self, steps: typing.SupportsIndex, *, behaviour: bool = False) -> tuple:
         """
         `steps` steps in C++ without the GIL: (sensors, actions), steps x 53 raw readings after each step and steps x 3 wheel commands that led to them. With behaviour=True also the index of each action taken and its probability mu(a_t|s_t) under the behaviour (for off-policy rho = pi / mu).
         """
@@ -131,17 +131,17 @@ class _LiveStream:
         """
         What the link met: drops, connections, faults, 100 ms steps without a drop (held), new grids, -1 readings taken as missing, samples skipped before every sensor had a reading (a new dict).
         """
-def _read_crtrlog(path: str, skip_malformed: bool, max_skip_reasons: int) -> dict:
+def _read_crtrlog(path: str, skip_malformed: bool, max_skip_reasons: typing.SupportsIndex) -> dict:
     ...
 def _resample_10hz(source: str, times: numpy.typing.ArrayLike, values: numpy.typing.ArrayLike, line_numbers: numpy.typing.ArrayLike | None = None, long_gaps: str = 'error', max_gap_ms: typing.SupportsFloat | typing.SupportsIndex = 1000.0) -> dict:
     ...
 def _to_sensors(source: str, columns: collections.abc.Sequence[str], values: numpy.typing.ArrayLike, line_numbers: numpy.typing.ArrayLike) -> dict:
     ...
-def choose_feature_targets(feature_dimension: int, seed: int) -> numpy.typing.NDArray[numpy.int64]:
+def choose_feature_targets(feature_dimension: typing.SupportsIndex, seed: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.int64]:
     """
     The 487 feature components the paper predicts, drawn from the n - 1 non-bias features with this seed.
     """
-def feature_gvf(target: int, timescale: int) -> int:
+def feature_gvf(target: typing.SupportsIndex, timescale: typing.SupportsIndex) -> int:
     """
     The index of the GVF predicting the target-th chosen feature at paper_gammas[timescale].
     """
@@ -165,7 +165,7 @@ def paper_layout() -> list[nexting._nexting.TilingSpec]:
     """
     The paper's tile-coding table as TilingSpec over the 53 normalised sensors (n = 6065, 457 active).
     """
-def sensor_gvf(sensor: int, timescale: int) -> int:
+def sensor_gvf(sensor: typing.SupportsIndex, timescale: typing.SupportsIndex) -> int:
     """
     The index of the GVF predicting sensor `sensor` at paper_gammas[timescale].
     """

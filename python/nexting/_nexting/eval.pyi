@@ -47,7 +47,7 @@ class OfflineOptimum:
     """
     Accumulates Phi'Phi and Phi'G over a recorded run, step by step, and solves for the least-squares weights theta* = argmin sum_t (phi_t' theta - G_t)^2 of every GVF.
     """
-    def __init__(self, feature_dimension: int, gvf_count: int) -> None:
+    def __init__(self, feature_dimension: typing.SupportsIndex, gvf_count: typing.SupportsIndex) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -88,7 +88,7 @@ class OfflineOptimum:
         Threads for adding batches and solving (1 to 256 with OpenMP).
         """
     @threads.setter
-    def threads(self, threads: int) -> None:
+    def threads(self, threads: typing.SupportsIndex) -> None:
         ...
 class Discount:
     """
@@ -119,7 +119,7 @@ class LearningCurve:
     """
     Online learning curves, as Horde's verifier computes them: each prediction v_t waits until its return is known to within tolerance x the cumulant's range, then its squared error is summed per window of `window` steps. Nothing of size T x P is stored.
     """
-    def __init__(self, discounts: collections.abc.Sequence[Discount], discount_of: numpy.typing.ArrayLike, *, ranges: numpy.typing.ArrayLike | None = None, window: int = 3000, tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
+    def __init__(self, discounts: collections.abc.Sequence[Discount], discount_of: numpy.typing.ArrayLike, *, ranges: numpy.typing.ArrayLike | None = None, window: typing.SupportsIndex = 3000, tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
         """
         discounts: Discount list; discount_of: each GVF's discount; ranges: P x 2 (low, high) cumulant ranges (default [0, 1] each).
         """
@@ -127,11 +127,11 @@ class LearningCurve:
         ...
     def __repr__(self) -> str:
         ...
-    def final_normalised_rmse(self, span: int) -> numpy.typing.NDArray[numpy.float64]:
+    def final_normalised_rmse(self, span: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
         """
         final_rmse(span) x (1 - the mean gamma_{t+1} over the span), per GVF.
         """
-    def final_rmse(self, span: int) -> numpy.typing.NDArray[numpy.float64]:
+    def final_rmse(self, span: typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
         """
         The RMSE of each GVF over the last `span` steps of finished windows (a multiple of window).
         """
