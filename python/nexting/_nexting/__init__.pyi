@@ -2900,9 +2900,9 @@ class _PipelineTDCFloat64:
         """
         The values of one observation row.
         """
-def _main_job(args: collections.abc.Sequence[str], draw_figures: typing.Any, progress: typing.Any = None) -> int:
+def _main_job(args: collections.abc.Sequence[str], draw_figures: typing.Any, progress: typing.Any = None, web_dir: str | None = None) -> int:
     """
-    The critterbot_nexting main job with these arguments (args[0] is the program's name); returns its exit status. draw_figures(folder, off_policy) -> bool draws a run folder's figures (or None); progress(done, total), where given, is called instead of the job's own progress bar (at most every 100 ms, never with --no-progress).
+    The critterbot_nexting main job with these arguments (args[0] is the program's name); returns its exit status. draw_figures(folder, off_policy) -> bool draws a run folder's figures (or None); progress(done, total), where given, is called instead of the job's own progress bar (at most every 100 ms, never with --no-progress). web_dir: where --serve reads index.html and chart.min.js (default: where they were at build time).
     """
 def _make_pipeline_gtd(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: typing.SupportsIndex, fold_epochs: typing.SupportsIndex) -> typing.Any:
     ...
