@@ -49,20 +49,22 @@ test: bootstrap build python
 	$(TEST_ENV) ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 	$(TEST_ENV) PYTHONPATH=$(abspath $(PY_SITE)) NEXTING_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PYTHON) -m pytest -q python/tests
 
-# Builds only what the demo runs: the main job (its figures are drawn by python/nexting/plot.py, not built).
-# A binary wheel for users without a compiler: an sdist, the wheel built from it (which proves the sdist
-# builds), then auditwheel's repair to a manylinux tag (it bundles libgomp, as the policy allows), in
-# $(WHEEL_DIR). test-wheel installs it into a fresh environment with no compiler and runs the quickstart.
+# A binary wheel for users without a compiler: an sdist, the wheel built from it in a folder of its own
+# (python -m build with neither --sdist nor --wheel does that, which proves the sdist builds), then
+# auditwheel's repair to a manylinux tag (it bundles libgomp and Debian's cpp-httplib with what that links,
+# as the policy allows), in $(WHEEL_DIR). test-wheel installs it into a fresh environment with no
+# compiler and runs the quickstart and python -m nexting --serve.
 WHEEL_DIR ?= $(BUILD_DIR)/dist
 wheel: bootstrap
 	rm -rf $(WHEEL_DIR)
-	$(PYTHON) -m build --no-isolation --sdist --wheel --outdir $(WHEEL_DIR)/raw .
+	$(PYTHON) -m build --no-isolation --outdir $(WHEEL_DIR)/raw .
 	PATH=$(abspath $(VENV))/bin:$$PATH $(PYTHON) -m auditwheel repair --wheel-dir $(WHEEL_DIR) $(WHEEL_DIR)/raw/*.whl
 	cp $(WHEEL_DIR)/raw/*.tar.gz $(WHEEL_DIR)/
 
 test-wheel: wheel
 	bash scripts/test_wheel.sh $(WHEEL_DIR)
 
+# Builds only what the demo runs: the main job (its figures are drawn by python/nexting/plot.py, not built).
 demo: bootstrap configure
 	cmake --build $(BUILD_DIR) -j $(JOBS) --target critterbot_nexting
 	$(BUILD_DIR)/apps/critterbot_nexting/critterbot_nexting $(ARGS)

@@ -54,7 +54,7 @@ web = pathlib.Path(nexting.__file__).with_name("web")
 assert page == (web / "index.html").read_bytes() and chart == (web / "chart.min.js").read_bytes(), err
 assert b"<html" in page.lower() and len(chart) > 100_000 and (web / "chart.js.copyright").is_file()
 import numpy as np
-assert np.load("runs/served/predictions.npy").shape[0] == 80
+assert np.load("runs/served/predictions.npy").shape[0] == 81  # the first row and one per step
 print(f"python -m nexting --serve from the wheel: page {len(page)} bytes, Chart.js {len(chart)} bytes")
 PY
 echo "test_wheel: the wheel installs and runs in a fresh environment with no compiler"
