@@ -82,6 +82,16 @@ if(NEXTING_OPENMP)
   find_package(OpenMP COMPONENTS CXX)
 endif()
 
+# MPI, for the Horde sharded over processes (include/nexting/distributed/sharded_pipeline.hpp, its tests
+# under mpirun). Only those use it; without MPI they are left out, saying so.
+option(NEXTING_MPI "Build the MPI parts (the sharded Horde's tests), where MPI is found" ON)
+if(NEXTING_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(STATUS "nexting: MPI not found; the sharded Horde's tests are left out (apt install libopenmpi-dev openmpi-bin)")
+  endif()
+endif()
+
 # Sanitizers for the project's own targets, e.g. -DNEXTING_SANITIZE=address,undefined or =thread
 # (make sanitize). Empty: none.
 set(NEXTING_SANITIZE "" CACHE STRING "Sanitizers for the project's own targets (address,undefined | thread)")

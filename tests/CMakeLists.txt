@@ -42,6 +42,9 @@ function(nexting_header_checks name include_root target)
   list(SORT _headers)
   set(_sources "")
   foreach(_header IN LISTS _headers)
+    if(_header MATCHES "^nexting/distributed/sharded_pipeline.hpp$" AND NOT MPI_CXX_FOUND)
+      continue()  # it needs <mpi.h>
+    endif()
     string(REGEX REPLACE "[/\\.]" "_" _stem "${_header}")
     set(_tu "${CMAKE_CURRENT_BINARY_DIR}/header_check/${_stem}.cpp")
     string(CONCAT _content
@@ -60,6 +63,9 @@ function(nexting_header_checks name include_root target)
   endforeach()
   add_library(${name} OBJECT ${_sources})
   target_link_libraries(${name} PRIVATE ${target})
+  if(MPI_CXX_FOUND)
+    target_link_libraries(${name} PRIVATE MPI::MPI_CXX)
+  endif()
   nexting_setup_target(${name})
 endfunction()
 # The sanitizer builds skip them: they compile, run nothing, and would only lengthen CI.
@@ -75,6 +81,22 @@ if(NEXTING_HEADER_CHECKS)
     LABELS headers
     RESOURCE_LOCK nexting_build_tree
     TIMEOUT 900)
+endif()
+
+# --- The sharded Horde under mpirun: 1, 2 and 3 ranks (3 oversubscribes a 2-core machine) ---------------
+if(MPI_CXX_FOUND)
+  add_executable(nexting_mpi_tests mpi/test_sharded_pipeline.cpp)
+  target_link_libraries(nexting_mpi_tests PRIVATE nexting::critterbot MPI::MPI_CXX)
+  nexting_setup_target(nexting_mpi_tests)
+  foreach(_ranks 1 2 3)
+    add_test(NAME sharded_horde_bit_identical_${_ranks}_ranks
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${_ranks} --oversubscribe ${MPIEXEC_PREFLAGS}
+                     $<TARGET_FILE:nexting_mpi_tests> ${MPIEXEC_POSTFLAGS})
+    # Open MPI refuses to start as root (a CI container) unless told it may.
+    set_tests_properties(sharded_horde_bit_identical_${_ranks}_ranks PROPERTIES
+      LABELS mpi TIMEOUT 300
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  endforeach()
 endif()
 
 # --- Install + find_package consumer test -------------------------------------------------------------

@@ -201,3 +201,34 @@ TEST_CASE("questions with target policies get traces of their own and rho from t
   CHECK(bank.size() == 4);
   CHECK(bank.group_count() == 3);
 }
+
+TEST_CASE("a subset of a horde holds its questions in order, each learning as in the whole", "[horde][shards]") {
+  smooth_stream stream(7);
+  test_horde h(smooth_stream::sensor_count, stream.dimension());
+  for (double gamma : paper_gammas)
+    for (std::size_t s = 0; s < smooth_stream::sensor_count; ++s) h.add(sensor_gvf{{s}, {gamma}, 0.9});
+  h.add(power_gvf(0.9));
+  for (std::size_t j : {3u, 50u}) h.add(feature_gvf{{j}, {0.8}, 0.9});
+  const test_horde part = h.subset(14, 19);  // the last two at γ = 0.9875, the power GVF, two features
+  REQUIRE(part.size() == 5);
+  REQUIRE(part.trace_groups().size() == 3);
+  for (std::size_t k = 0; k < part.size(); ++k)
+    CHECK(part.trace_groups()[part.group_of()[k]] == h.trace_groups()[h.group_of()[14 + k]]);
+
+  Eigen::VectorXd whole_r, whole_g, part_r, part_g;
+  for (int t = 0; t < 50; ++t) {
+    stream.advance();
+    const observation next{stream.sensors(), stream.features()};
+    h.evaluate(next, whole_r, whole_g);
+    part.evaluate(next, part_r, part_g);
+    for (std::size_t k = 0; k < part.size(); ++k) {
+      CHECK(part_r[static_cast<Eigen::Index>(k)] == whole_r[static_cast<Eigen::Index>(14 + k)]);
+      CHECK(part_g[static_cast<Eigen::Index>(part.group_of()[k])] ==
+            whole_g[static_cast<Eigen::Index>(h.group_of()[14 + k])]);
+    }
+  }
+  CHECK(h.subset(3, 3).size() == 0);
+  CHECK(h.subset(0, h.size()).group_of() == h.group_of());
+  CHECK_THROWS_WITH(h.subset(5, 4), Catch::Contains("the subset [5, 4) is out of range for 19 questions"));
+  CHECK_THROWS_WITH(h.subset(0, 20), Catch::Contains("out of range"));
+}

@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <tuple>
 #include <type_traits>
@@ -140,6 +141,19 @@ class horde {
     std::apply([&](const auto&... lists) { (evaluate_list(lists, next, cumulants, next_gammas), ...); }, questions_);
   }
 
+  /// The questions [first, last) as a horde of their own, GVF first + k as its GVF k, with the trace groups
+  /// of those questions in the order they first appear there. A shard of a Horde split across processes
+  /// (distributed/): its questions learn exactly as in the whole, since GVFs are independent given φ.
+  horde subset(std::size_t first, std::size_t last) const {
+    detail::require(first <= last && last <= size(), "horde: the subset [", first, ", ", last,
+                    ") is out of range for ", size(), " questions");
+    horde out(sensor_count_, feature_dimension_);
+    std::vector<std::function<void()>> adds(last - first);
+    std::apply([&](const auto&... lists) { (collect(lists, first, last, out, adds), ...); }, questions_);
+    for (const auto& add : adds) add();  // in GVF order, so that the indices and groups follow it
+    return out;
+  }
+
   /// A learner bank for these questions over n = feature_dimension() features, learning by any learner
   /// (TD(λ) by default).
   template <class Scalar, class Learner = td_lambda>
@@ -196,6 +210,13 @@ class horde {
         }
       }
     }
+  }
+
+  template <class List>
+  static void collect(const List& list, std::size_t first, std::size_t last, horde& out,
+                      std::vector<std::function<void()>>& adds) {
+    for (const auto& e : list)
+      if (e.index >= first && e.index < last) adds[e.index - first] = [&out, q = e.question] { out.add(q); };
   }
 
   template <class List, class Scalar>

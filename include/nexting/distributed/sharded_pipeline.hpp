@@ -1,0 +1,234 @@
+#pragma once
+// A Horde sharded over the ranks of an MPI communicator. Each rank learns a contiguous range of the GVFs
+// (shards.hpp) as a pipeline of its own, over horde::subset: GVFs are independent given φ, so each learns
+// exactly as in one process, bit for bit. A step's input is tiny: rank 0's observation (and the
+// behaviour's action) is broadcast, and every rank tile-codes it itself, since recomputing φ is cheaper
+// than sending it. Predictions, TD errors and weights reach rank 0 only when they are gathered.
+// Needs MPI (<mpi.h>); the rest of the library does not.
+#ifndef OMPI_SKIP_MPICXX
+#define OMPI_SKIP_MPICXX 1  // the C API only: Open MPI's deprecated C++ bindings warn under -Wextra
+#endif
+#include <mpi.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "nexting/core/check.hpp"
+#include "nexting/distributed/shards.hpp"
+#include "nexting/gvf/policy.hpp"
+
+namespace nexting::distributed {
+
+/// An MPI call that failed, or a step that some ranks refused and others took (the shards are then out of
+/// step: restore a checkpoint on every rank).
+class shard_error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Throws shard_error naming the call when an MPI call does not return MPI_SUCCESS.
+inline void check_mpi(int code, const char* call) {
+  if (code == MPI_SUCCESS) return;
+  char text[MPI_MAX_ERROR_STRING];
+  int length = 0;
+  MPI_Error_string(code, text, &length);
+  throw shard_error(std::string("MPI: ") + call + " failed: " + std::string(text, static_cast<std::size_t>(length)));
+}
+
+/// What one rank has sent and waited for: the figures of docs/scale-out.md.
+struct communication_counts {
+  std::uint64_t broadcasts = 0, broadcast_bytes = 0, gathers = 0, gather_bytes = 0;
+  double broadcast_seconds = 0.0, agreement_seconds = 0.0, gather_seconds = 0.0;
+};
+
+/// `Pipeline` is this rank's pipeline (pipeline<Coder, Horde, learner_bank<...>>), made by
+/// make(horde_subset) from its range of the whole Horde. Every call below is collective: each rank makes
+/// it, in the same order.
+template <class Pipeline>
+class sharded_pipeline {
+ public:
+  using scalar_type = typename Pipeline::scalar_type;
+  using vector = Eigen::Matrix<scalar_type, Eigen::Dynamic, 1>;
+
+  template <class Horde, class Make>
+  sharded_pipeline(MPI_Comm comm, const Horde& whole, Make&& make) : comm_(comm) {
+    check_mpi(MPI_Comm_rank(comm, &rank_), "MPI_Comm_rank");
+    check_mpi(MPI_Comm_size(comm, &ranks_), "MPI_Comm_size");
+    ranges_ = shard_ranges(whole.group_of(), static_cast<std::size_t>(ranks_));
+    size_ = whole.size();
+    sensor_count_ = whole.sensor_count();
+    const gvf_range mine = range();
+    local_.emplace(make(whole.subset(mine.first, mine.last)));
+    buffer_.resize(header + sensor_count_);
+  }
+
+  int rank() const noexcept { return rank_; }
+  int ranks() const noexcept { return ranks_; }
+  /// P, the GVFs of the whole Horde.
+  std::size_t size() const noexcept { return size_; }
+  /// The GVFs this rank learns, and those of every rank.
+  gvf_range range() const { return ranges_[static_cast<std::size_t>(rank_)]; }
+  const std::vector<gvf_range>& ranges() const noexcept { return ranges_; }
+  /// This rank's pipeline: its GVF k is the whole Horde's GVF range().first + k.
+  const Pipeline& local() const { return *local_; }
+  Pipeline& local() { return *local_; }
+  const communication_counts& counts() const noexcept { return counts_; }
+
+  /// The first observation, as given on rank 0 (the others' x0 is not read).
+  void start(const Eigen::Ref<const Eigen::VectorXd>& x0) {
+    const Eigen::VectorXd& x = broadcast(x0, nullptr);
+    agree([&] { local_->start(x); });
+  }
+  /// One step to rank 0's x_{t+1}, on-policy.
+  void step(const Eigen::Ref<const Eigen::VectorXd>& x_next) {
+    const Eigen::VectorXd& x = broadcast(x_next, nullptr);
+    agree([&] { local_->step(x); });
+  }
+  /// One step to rank 0's x_{t+1} with the action the behaviour took (rank 0's), off-policy.
+  void step(const Eigen::Ref<const Eigen::VectorXd>& x_next, const behaviour_action& taken) {
+    behaviour_action a = taken;
+    const Eigen::VectorXd& x = broadcast(x_next, &a);
+    agree([&] { local_->step(x, a); });
+  }
+
+  /// Every GVF's prediction v_{t+1} in the whole Horde's order, at rank 0 (elsewhere `out` is left as it is).
+  void gather_predictions(vector& out) { gather(local_->predictions(), out); }
+  /// Every GVF's TD error δ_t, at rank 0.
+  void gather_td_errors(vector& out) { gather(local_->learner().td_errors(), out); }
+  /// The true weights θ^i of GVFs [first, last) as rows of `out` (last − first × n), at rank 0: each
+  /// rank sends the rows it owns. Gather a large Horde in blocks, so that rank 0 never holds it whole.
+  void gather_weights(std::size_t first, std::size_t last, Eigen::Matrix<scalar_type, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& out) {
+    detail::require(first <= last && last <= size_, "sharded_pipeline: weights [", first, ", ", last,
+                    ") are out of range for ", size_, " GVFs");
+    const std::size_t n = local_->learner().feature_dimension();
+    const gvf_range mine = range();
+    const std::size_t lo = std::max(first, mine.first), hi = std::min(last, mine.last);
+    std::vector<scalar_type> rows(lo < hi ? (hi - lo) * n : 0);
+    for (std::size_t i = lo; i < hi; ++i) {
+      const auto theta = local_->learner().weights(i - mine.first);
+      for (std::size_t k = 0; k < n; ++k) rows[(i - lo) * n + k] = theta[static_cast<Eigen::Index>(k)];
+    }
+    std::vector<int> counts(static_cast<std::size_t>(ranks_)), offsets(static_cast<std::size_t>(ranks_));
+    for (std::size_t r = 0; r < ranges_.size(); ++r) {
+      const std::size_t a = std::max(first, ranges_[r].first), b = std::min(last, ranges_[r].last);
+      counts[r] = count_of(a < b ? (b - a) * n : 0);
+      offsets[r] = count_of(a < b ? (a - first) * n : 0);
+    }
+    if (rank_ == 0) out.resize(static_cast<Eigen::Index>(last - first), static_cast<Eigen::Index>(n));
+    timed(counts_.gather_seconds, [&] {
+      check_mpi(MPI_Gatherv(rows.data(), count_of(rows.size()), mpi_type(), rank_ == 0 ? out.data() : nullptr,
+                            counts.data(), offsets.data(), mpi_type(), 0, comm_),
+                "MPI_Gatherv (weights)");
+    });
+    ++counts_.gathers;
+    counts_.gather_bytes += rows.size() * sizeof(scalar_type);
+  }
+
+ private:
+  static constexpr std::size_t header = 3;  // the observation's size, the action, μ
+
+  static MPI_Datatype mpi_type() { return sizeof(scalar_type) == sizeof(float) ? MPI_FLOAT : MPI_DOUBLE; }
+  static int count_of(std::size_t n) {
+    detail::require(n <= static_cast<std::size_t>(std::numeric_limits<int>::max()),
+                    "sharded_pipeline: ", n, " values are more than one MPI message holds; gather fewer at a time");
+    return static_cast<int>(n);
+  }
+  template <class F>
+  static void timed(double& seconds, F&& f) {
+    const auto start = std::chrono::steady_clock::now();
+    f();
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+
+  /// Rank 0's observation (and action) to every rank in one message. An observation of the wrong size
+  /// still goes out, as its size alone, so that every rank refuses it alike.
+  const Eigen::VectorXd& broadcast(const Eigen::Ref<const Eigen::VectorXd>& x, behaviour_action* taken) {
+    if (rank_ == 0) {
+      buffer_[0] = static_cast<double>(x.size());
+      buffer_[1] = taken ? static_cast<double>(taken->action) : 0.0;
+      buffer_[2] = taken ? taken->probability : 0.0;
+      if (static_cast<std::size_t>(x.size()) == sensor_count_)
+        for (std::size_t k = 0; k < sensor_count_; ++k) buffer_[header + k] = x[static_cast<Eigen::Index>(k)];
+    }
+    timed(counts_.broadcast_seconds, [&] {
+      check_mpi(MPI_Bcast(buffer_.data(), count_of(buffer_.size()), MPI_DOUBLE, 0, comm_), "MPI_Bcast (observation)");
+    });
+    ++counts_.broadcasts;
+    if (rank_ == 0) counts_.broadcast_bytes += buffer_.size() * sizeof(double);
+    detail::require(buffer_[0] == static_cast<double>(sensor_count_), "sharded_pipeline: the observation has ",
+                    buffer_[0], " readings, expected ", sensor_count_);
+    if (taken) *taken = {static_cast<std::size_t>(buffer_[1]), buffer_[2]};
+    x_ = Eigen::Map<const Eigen::VectorXd>(buffer_.data() + header, static_cast<Eigen::Index>(sensor_count_));
+    return x_;
+  }
+
+  /// Runs this rank's part of a step, then agrees with the others on how it went: where every rank
+  /// refused it (a bad observation: each checks the same values), each rethrows its own error, its state
+  /// unchanged; where only some did, every rank throws shard_error naming the first that refused.
+  template <class F>
+  void agree(F&& part) {
+    int failed = 0;
+    std::string message;
+    std::exception_ptr error;
+    try {
+      part();
+    } catch (const std::exception& e) {
+      failed = 1;
+      message = e.what();
+      error = std::current_exception();
+    }
+    int failures = 0;
+    timed(counts_.agreement_seconds, [&] {
+      check_mpi(MPI_Allreduce(&failed, &failures, 1, MPI_INT, MPI_SUM, comm_), "MPI_Allreduce (step status)");
+    });
+    if (failures == 0) return;
+    if (failures == ranks_) std::rethrow_exception(error);
+    // Some ranks took the step: the lowest rank that refused it says why, to all.
+    int first = failed ? rank_ : ranks_, lowest = 0;
+    check_mpi(MPI_Allreduce(&first, &lowest, 1, MPI_INT, MPI_MIN, comm_), "MPI_Allreduce (refusing rank)");
+    int length = rank_ == lowest ? static_cast<int>(message.size()) : 0;
+    check_mpi(MPI_Bcast(&length, 1, MPI_INT, lowest, comm_), "MPI_Bcast (refusal)");
+    message.resize(static_cast<std::size_t>(length));
+    check_mpi(MPI_Bcast(message.data(), length, MPI_CHAR, lowest, comm_), "MPI_Bcast (refusal)");
+    throw shard_error("sharded_pipeline: rank " + std::to_string(lowest) + " refused the step (" + message +
+                      ") and others took it: the shards are out of step; restore a checkpoint on every rank");
+  }
+
+  /// This rank's values (a segment of the whole, in order) to rank 0's `out`.
+  void gather(const vector& mine, vector& out) {
+    std::vector<int> counts, offsets;
+    for (const gvf_range& r : ranges_) {
+      counts.push_back(count_of(r.size()));
+      offsets.push_back(count_of(r.first));
+    }
+    if (rank_ == 0) out.resize(static_cast<Eigen::Index>(size_));
+    timed(counts_.gather_seconds, [&] {
+      check_mpi(MPI_Gatherv(mine.data(), count_of(static_cast<std::size_t>(mine.size())), mpi_type(),
+                            rank_ == 0 ? out.data() : nullptr, counts.data(), offsets.data(), mpi_type(), 0, comm_),
+                "MPI_Gatherv");
+    });
+    ++counts_.gathers;
+    counts_.gather_bytes += static_cast<std::size_t>(mine.size()) * sizeof(scalar_type);
+  }
+
+  MPI_Comm comm_;
+  int rank_ = 0, ranks_ = 1;
+  std::vector<gvf_range> ranges_;
+  std::size_t size_ = 0, sensor_count_ = 0;
+  std::optional<Pipeline> local_;
+  std::vector<double> buffer_;
+  Eigen::VectorXd x_;
+  communication_counts counts_;
+};
+
+}  // namespace nexting::distributed
