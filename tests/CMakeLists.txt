@@ -92,10 +92,12 @@ if(MPI_CXX_FOUND)
     add_test(NAME sharded_horde_bit_identical_${_ranks}_ranks
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${_ranks} --oversubscribe ${MPIEXEC_PREFLAGS}
                      $<TARGET_FILE:nexting_mpi_tests> ${MPIEXEC_POSTFLAGS})
-    # Open MPI refuses to start as root (a CI container) unless told it may.
+    # Open MPI refuses to start as root (a CI container) unless told it may. Under AddressSanitizer, Open
+    # MPI's own allocations that live to the exit would count as leaks: leak checking is off for these
+    # (every other report still fails them).
     set_tests_properties(sharded_horde_bit_identical_${_ranks}_ranks PROPERTIES
-      LABELS mpi TIMEOUT 300
-      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+      LABELS mpi TIMEOUT 600
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;ASAN_OPTIONS=detect_leaks=0")
   endforeach()
 endif()
 

@@ -9,7 +9,8 @@ INCLUDE = re.compile(r'^\s*#\s*include\s*[<"](nexting/[^">]+)[">]', re.MULTILINE
 
 # The layer of each folder below nexting/; a header may include its own layer and those below it.
 CORE = {"core", "features", "gvf", "learn", "io", "eval", "config.hpp"}
-LAYERS = {"core": 0, "pipeline": 1, "critterbot": 2, "apps": 3}
+# distributed/ shards a pipeline over MPI ranks: the pipeline's layer.
+LAYERS = {"core": 0, "pipeline": 1, "distributed": 1, "critterbot": 2, "apps": 3}
 
 
 def layer_of_include(path: str) -> int:
