@@ -40,11 +40,12 @@ int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  std::size_t gvfs = 100000, threads = 1;
+  std::size_t gvfs = 100000, threads = 1, timescales = 0;
   long steps = 1000, gather_every = 10;
   CLI::App app{"The sharded Horde's cost per step, under mpirun"};
   app.add_option("--gvfs", gvfs, "GVFs of the wide Horde")->check(CLI::PositiveNumber);
   app.add_option("--steps", steps, "steps (the first fifth, at most 200, are a warm-up)")->check(CLI::PositiveNumber);
+  app.add_option("--timescales", timescales, "timescales of the wide Horde, cut to --gvfs (default: the fewest that give --gvfs)");
   app.add_option("--threads", threads, "OpenMP threads of each rank's bank")->check(CLI::Range(1, 256));
   app.add_option("--gather-every", gather_every, "steps between gathers of the predictions (0: none)")
       ->check(CLI::NonNegativeNumber);
@@ -57,7 +58,8 @@ int main(int argc, char** argv) {
   }
   const long warmup = std::min(200L, steps / 5);
 
-  const cb::nexting_horde whole = cb::make_wide_horde(cb::wide_timescales_for(gvfs), gvfs);
+  // One shard of a larger Horde: --timescales of that Horde, cut to this rank's share of it.
+  const cb::nexting_horde whole = cb::make_wide_horde(timescales > 0 ? timescales : cb::wide_timescales_for(gvfs), gvfs);
   const auto make = [&](cb::nexting_horde questions) {
     auto p = nexting::make_pipeline<float>(cb::make_tile_coder(1), std::move(questions), cb::paper_td_lambda());
     p.learner().set_threads(threads);
@@ -106,12 +108,14 @@ int main(int argc, char** argv) {
   MPI_Reduce(&resident_kb, &peak_kb, 1, MPI_LONG, MPI_MAX, 0, MPI_COMM_WORLD);
   if (rank == 0) {
     const double bytes_per_step = static_cast<double>(sharded.counts().broadcast_bytes) / static_cast<double>(steps + 1);
-    std::printf("{\"ranks\": %d, \"threads\": %zu, \"gvfs\": %zu, \"timescales\": %zu, \"steps\": %ld, "
+    std::printf("{\"ranks\": %d, \"threads\": %zu, \"gvfs\": %zu, \"timescales\": %zu, \"rank0_gvfs\": %zu, "
+                "\"rank0_trace_groups\": %zu, \"steps\": %ld, "
                 "\"step_p50_us\": %.1f, \"step_p99_us\": %.1f, \"learn_p50_us_slowest_rank\": %.1f, "
                 "\"broadcast_p50_us\": %.2f, \"agreement_p50_us_rank0\": %.2f, \"gather_predictions_p50_us\": %.1f, "
                 "\"broadcast_bytes_per_step\": %.0f, \"gather_bytes_per_gather\": %zu, \"peak_rss_mb_per_rank\": %.0f, "
                 "\"setup_s\": %.1f}\n",
-                sharded.ranks(), threads, sharded.size(), whole.trace_groups().size(), steps, median(step_us),
+                sharded.ranks(), threads, sharded.size(), whole.trace_groups().size(), sharded.range().size(),
+                sharded.local().learner().group_count(), steps, median(step_us),
                 percentile(step_us, 0.99), slowest[0], median(broadcast_us), median(agreement_us), median(gather_us),
                 bytes_per_step, sharded.size() * sizeof(float), static_cast<double>(peak_kb) / 1024.0, setup);
   }

@@ -1,4 +1,6 @@
 #include "nexting/critterbot/adapter.hpp"
+#include "nexting/critterbot/wide_horde.hpp"
+#include "nexting/distributed/shards.hpp"
 #include "nexting/critterbot/pen_simulator.hpp"
 
 #include <algorithm>
@@ -199,4 +201,25 @@ TEST_CASE("measure_ranges: each sensor's span in the readings, or its limits whe
   coder.encode(x);
   CHECK(coder.scaled()[cb::index::thermal] == Approx(0.5));
   CHECK_THROWS_WITH(cb::measure_ranges(Eigen::MatrixXd::Zero(3, 52)), Catch::Contains("52 columns, expected one per sensor"));
+}
+
+TEST_CASE("the wide Horde asks the paper's kinds of questions at many timescales, one block per trace", "[adapter][shards]") {
+  const auto gammas = nexting::critterbot::wide_gammas(5);
+  REQUIRE(gammas.size() == 5);
+  CHECK(gammas.front() == 0.0);
+  CHECK(gammas.back() == Approx(0.999));
+  CHECK(std::is_sorted(gammas.begin(), gammas.end()));
+  const std::size_t per = nexting::critterbot::sensor_count + nexting::critterbot::paper_feature_count;
+  CHECK(nexting::critterbot::wide_timescales_for(1'000'000) == 164);  // 164 × 6118 ≥ 10^6 > 163 × 6118
+  const auto whole = nexting::critterbot::make_wide_horde(5);
+  CHECK(whole.size() == 5 * per);
+  REQUIRE(whole.trace_groups().size() == 5);
+  for (std::size_t i = 0; i < whole.size(); ++i) REQUIRE(whole.group_of()[i] == i / per);  // contiguous blocks
+  const auto cut = nexting::critterbot::make_wide_horde(5, 2 * per + 10);
+  CHECK(cut.size() == 2 * per + 10);
+  CHECK(cut.trace_groups().size() == 3);
+  // Shards of it cut at the blocks' edges.
+  const auto ranges = nexting::distributed::shard_ranges(whole.group_of(), 5);
+  for (std::size_t r = 0; r < 5; ++r) CHECK(ranges[r].first == r * per);
+  CHECK_THROWS_WITH(nexting::critterbot::wide_gammas(0), Catch::Contains("timescales must be > 0"));
 }

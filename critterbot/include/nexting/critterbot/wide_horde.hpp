@@ -29,20 +29,21 @@ inline std::size_t wide_timescales_for(std::size_t gvf_count, std::size_t featur
   return (gvf_count + per_timescale - 1) / per_timescale;
 }
 
-/// Every sensor, then every feature, each at every γ of wide_gammas(timescales), λ = 0.9, in that order
-/// (question by question: sensor 0 at each γ, sensor 1 at each γ, ...): (53 + n) × timescales GVFs in
-/// `timescales` trace groups. Cut to the first gvf_count questions where given.
+/// Every sensor and every feature at each γ of wide_gammas(timescales), λ = 0.9: (53 + n) × timescales
+/// GVFs in `timescales` trace groups, one timescale after another (at each γ: the sensors, then the
+/// features). Each trace group is then one contiguous block, so that shards cut at group boundaries and
+/// each rank keeps only the traces of its own blocks. Cut to the first gvf_count questions where given.
 inline nexting_horde make_wide_horde(std::size_t timescales, std::size_t gvf_count = 0,
                                      std::size_t feature_dimension = paper_feature_count) {
   const std::vector<double> gammas = wide_gammas(timescales);
   nexting_horde questions(sensor_count, feature_dimension);
   const std::size_t limit = gvf_count > 0 ? gvf_count : (sensor_count + feature_dimension) * timescales;
-  for (std::size_t s = 0; s < sensor_count && questions.size() < limit; ++s)
-    for (std::size_t k = 0; k < gammas.size() && questions.size() < limit; ++k)
-      questions.add(sensor_question{{s}, {gammas[k]}, paper_lambda});
-  for (std::size_t f = 0; f < feature_dimension && questions.size() < limit; ++f)
-    for (std::size_t k = 0; k < gammas.size() && questions.size() < limit; ++k)
-      questions.add(feature_question{{f}, {gammas[k]}, paper_lambda});
+  for (double gamma : gammas) {
+    for (std::size_t s = 0; s < sensor_count && questions.size() < limit; ++s)
+      questions.add(sensor_question{{s}, {gamma}, paper_lambda});
+    for (std::size_t f = 0; f < feature_dimension && questions.size() < limit; ++f)
+      questions.add(feature_question{{f}, {gamma}, paper_lambda});
+  }
   return questions;
 }
 
