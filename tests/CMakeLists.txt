@@ -99,6 +99,17 @@ if(MPI_CXX_FOUND)
       LABELS mpi TIMEOUT 600
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;ASAN_OPTIONS=detect_leaks=0")
   endforeach()
+  add_executable(nexting_mpi_lost_rank mpi/test_lost_rank.cpp)
+  target_link_libraries(nexting_mpi_lost_rank PRIVATE nexting::critterbot MPI::MPI_CXX)
+  nexting_setup_target(nexting_mpi_lost_rank)
+  add_test(NAME sharded_horde_stops_when_a_rank_is_killed
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe ${MPIEXEC_PREFLAGS}
+                   $<TARGET_FILE:nexting_mpi_lost_rank> ${MPIEXEC_POSTFLAGS})
+  set_tests_properties(sharded_horde_stops_when_a_rank_is_killed PROPERTIES
+    LABELS mpi TIMEOUT 120
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;ASAN_OPTIONS=detect_leaks=0"
+    PASS_REGULAR_EXPRESSION "rank 1 with PID [0-9]+ on node .* exited on signal 9"
+    FAIL_REGULAR_EXPRESSION "the job went on without rank 1")
 endif()
 
 # --- Install + find_package consumer test -------------------------------------------------------------
