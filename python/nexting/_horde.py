@@ -87,6 +87,21 @@ class Horde(_Horde):
         """Predict a declared signal (for example the paper's motor power). Returns the GVF index."""
         return self._add("signal", 0, str(signal), gamma, float(lambda_), _policy(policy))
 
+    def subset(self, first: int, last: int) -> "Horde":
+        """Questions [first, last) as a horde of their own, with the same declared signals, gamma functions,
+        policies and sensor names: GVF first + k is its GVF k, and learns as it does in the whole (a shard
+        of a Horde split across processes, nexting.mpi)."""
+        first, last = _integer(first, "Horde.subset: first"), _integer(last, "Horde.subset: last")
+        if not 0 <= first <= last <= len(self):
+            raise ValueError(f"Horde.subset: [{first}, {last}) is out of range for {len(self)} questions")
+        out = Horde(self.sensor_count, self.feature_dimension, signals=self._signal_sources,
+                    gamma_functions=self._gamma_sources, policies=self._policy_sources)
+        out.sensor_names = self.sensor_names
+        for q in self.questions[first:last]:
+            out._add(q["kind"], q["target"] if q["kind"] != "signal" else 0,
+                     q["target"] if q["kind"] == "signal" else "", q["gamma"], q["lambda_"], _policy(q["policy"]))
+        return out
+
     def make_bank(self, dtype=np.float32, *, alpha: float, learner: str = "td", **options):
         """A learner bank for these questions (float32 or float64): their trace groups and group_of, with
         step size ``alpha``, by ``learner`` (see :func:`nexting.LearnerBank` for it and ``options``)."""

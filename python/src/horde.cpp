@@ -1,5 +1,9 @@
 // nexting.Horde's C++ part (horde.hpp), bound.
 #include "horde.hpp"
+#include <limits>
+#include <utility>
+
+#include "nexting/distributed/shards.hpp"
 #include "nexting/learn/gtd_lambda.hpp"
 #include "nexting/learn/replacing_td_lambda.hpp"
 #include "nexting/learn/tdc.hpp"
@@ -25,6 +29,19 @@ py::object run_with(const py_horde& h, const py::object& bank, const py::handle&
 }  // namespace
 
 void bind_horde(py::module_& m) {
+  m.def(
+      "_shard_ranges",
+      [](const py::handle& group_of, count shards) {
+        const std::vector<std::size_t> groups =
+            indices_from(group_of, "shard_ranges: group_of", std::numeric_limits<std::size_t>::max(), "groups");
+        std::vector<std::pair<std::size_t, std::size_t>> out;
+        for (const auto& r : nexting::distributed::shard_ranges(groups, shards)) out.emplace_back(r.first, r.last);
+        return out;
+      },
+      py::arg("group_of"), py::arg("shards"),
+      "The GVFs [first, last) of each of `shards` processes for a Horde whose GVF i has trace group "
+      "group_of[i]: contiguous, as even as can be, cut at a trace-group boundary when one is within P / 4K "
+      "(C++ nexting::distributed::shard_ranges; use nexting.mpi.shard_ranges).");
   py::class_<py_horde>(m, "_Horde", "The C++ part of nexting.Horde; use that class.")
       .def(py::init([](count sensors, count features, std::vector<std::string> signals,
                        std::vector<std::string> gamma_functions, std::vector<std::string> policies) {

@@ -10,6 +10,7 @@ import pytest
 import nexting
 
 EXAMPLES = ["nexting_quickstart.py", "off_policy_horde.py"]
+MPI_EXAMPLES = ["sharded_horde.py"]  # run under mpirun by test_mpi.py
 
 
 @pytest.mark.parametrize("name", EXAMPLES)
@@ -45,4 +46,4 @@ def test_example_without_matplotlib_prints_its_figures_and_says_how_to_get_the_p
 
 
 def test_every_example_is_listed(repo: pathlib.Path) -> None:
-    assert sorted(p.name for p in (repo / "examples" / "python").glob("*.py")) == sorted(EXAMPLES)
+    assert sorted(p.name for p in (repo / "examples" / "python").glob("*.py")) == sorted(EXAMPLES + MPI_EXAMPLES)

@@ -150,8 +150,9 @@ def test_trace_groups_take_gamma_then_lambda_as_in_cpp_and_pickle() -> None:
 
 
 def test_the_package_namespace_holds_only_what_it_exports() -> None:
-    # nexting.plot, a public submodule that needs matplotlib, appears once it is imported (not by *).
-    public = {name for name in dir(nx) if not name.startswith("_")} - {"plot"}
+    # nexting.plot and nexting.mpi, public submodules that need matplotlib and mpi4py, appear once they are
+    # imported (not by *).
+    public = {name for name in dir(nx) if not name.startswith("_")} - {"plot", "mpi"}
     assert public == set(nx.__all__), public ^ set(nx.__all__)
 
 
