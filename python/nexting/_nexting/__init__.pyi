@@ -9,7 +9,7 @@ import numpy.typing
 import typing
 from . import critterbot
 from . import eval
-__all__: list[str] = ['GTDBankFloat32', 'GTDBankFloat64', 'LearnerBankFloat32', 'LearnerBankFloat64', 'ReplacingTDBankFloat32', 'ReplacingTDBankFloat64', 'TDCBankFloat32', 'TDCBankFloat64', 'TileCoder', 'TilingSpec', 'TraceGroup', 'TrueOnlineTDBankFloat32', 'TrueOnlineTDBankFloat64', 'critterbot', 'eval', 'joint', 'shard_ranges', 'strip']
+__all__: list[str] = ['GTDBankFloat32', 'GTDBankFloat64', 'LearnerBankFloat32', 'LearnerBankFloat64', 'ReplacingTDBankFloat32', 'ReplacingTDBankFloat64', 'TDCBankFloat32', 'TDCBankFloat64', 'TileCoder', 'TilingSpec', 'TraceGroup', 'TrueOnlineTDBankFloat32', 'TrueOnlineTDBankFloat64', 'critterbot', 'eval', 'joint', 'strip']
 class TilingSpec:
     """
     One tiling specification: R intervals per dimension and T tilings for each listed input (strip) or pair of inputs (joint). Make one with nexting.strip or nexting.joint.
@@ -2914,13 +2914,13 @@ def _make_pipeline_tdc(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, al
     ...
 def _make_pipeline_true_online_td(coder: TileCoder, horde: _Horde, dtype: typing.Any, *, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex | None, alpha_bound: bool, renormalise_below: typing.SupportsFloat | typing.SupportsIndex, trace_floor: typing.SupportsFloat | typing.SupportsIndex, follow_changes: bool, rebase_every: typing.SupportsIndex, fold_epochs: typing.SupportsIndex) -> typing.Any:
     ...
+def _shard_ranges(group_of: numpy.typing.ArrayLike, shards: typing.SupportsIndex) -> list[tuple[int, int]]:
+    """
+    The GVFs [first, last) of each of `shards` processes for a Horde whose GVF i has trace group group_of[i]: contiguous, as even as can be, cut at a trace-group boundary when one is within P / 4K (C++ nexting::distributed::shard_ranges; use nexting.mpi.shard_ranges).
+    """
 def joint(resolution: typing.SupportsIndex, tilings: typing.SupportsIndex, pairs: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsIndex] | numpy.typing.NDArray[numpy.integer[typing.Any]]] | numpy.typing.NDArray[numpy.integer[typing.Any]]) -> TilingSpec:
     """
     Joint tilings: each listed pair of inputs gets `tilings` tilings of a resolution x resolution grid.
-    """
-def shard_ranges(group_of: numpy.typing.ArrayLike, shards: typing.SupportsIndex) -> list[tuple[int, int]]:
-    """
-    The GVFs [first, last) of each of `shards` processes for a Horde whose GVF i has trace group group_of[i]: contiguous, as even as can be, cut at a trace-group boundary when one is within P / 4K (C++ nexting::distributed::shard_ranges; nexting.mpi shards a Pipeline with it).
     """
 def strip(resolution: typing.SupportsIndex, tilings: typing.SupportsIndex, inputs: collections.abc.Sequence[typing.SupportsIndex] | numpy.typing.NDArray[numpy.integer[typing.Any]]) -> TilingSpec:
     """
