@@ -20,6 +20,9 @@ import nexting.mpi
 cb = nx.critterbot
 
 
+RECORD = [1764, 0, 1000, 0]  # the GVFs whose predictions are recorded: any, in any order, repeats too
+
+
 def make_horde(dimension: int, lambda_: float) -> nx.Horde:
     horde = nx.Horde(cb.sensor_count, dimension)
     for gamma in (0.0, 0.5, 0.8, 0.95, 0.9875):  # one timescale after another: each trace one block
@@ -50,7 +53,7 @@ def main() -> int:
 
     sharded = nexting.mpi.ShardedPipeline(comm, coder, horde, **options)
     sharded.start(rows[0] if rows is not None else None)
-    predictions = sharded.run(rows[1:] if rows is not None else None, record=[0, 1000, len(horde) - 1])
+    predictions = sharded.run(rows[1:] if rows is not None else None, record=RECORD)
     last = sharded.gather_predictions()
     weights = sharded.gather_weights(0, len(horde))
     print(f"rank {comm.rank}: GVFs {sharded.range[0]}-{sharded.range[1]} of {sharded.size}", flush=True)
@@ -60,7 +63,7 @@ def main() -> int:
 
     single = nx.Pipeline(coder, horde, **options)
     single.start(rows[0])
-    expected = single.run(rows[1:], record=[0, 1000, len(horde) - 1])
+    expected = single.run(rows[1:], record=RECORD)
     same = (np.array_equal(predictions, expected) and np.array_equal(last, single.predictions)
             and all(np.array_equal(weights[i], single.weights(i)) for i in range(len(horde))))
     print(f"{args.learner} on {comm.size} rank(s), {args.steps} steps: the sharded Horde "

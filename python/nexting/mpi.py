@@ -87,11 +87,10 @@ class ShardedPipeline:
         parts = self.comm.gather((mine, values[0]), root=0)
         if self.rank != 0:
             return None
+        column = {int(g): block[:, j] for gvfs, block in parts for j, g in enumerate(gvfs)}
         out = np.empty((values[0].shape[0], wanted.size), dtype=values[0].dtype)
-        position = {int(g): k for k, g in enumerate(wanted)}
-        for gvfs, block in parts:
-            for j, g in enumerate(gvfs):
-                out[:, position[int(g)]] = block[:, j]
+        for k, g in enumerate(wanted):  # in record's order, repeats included
+            out[:, k] = column[int(g)]
         return out
 
     # --- gathers, to rank 0 -----------------------------------------------------------------------------
