@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nexting/critterbot/pen_simulator.hpp>
@@ -18,21 +19,21 @@
 #include <nexting/distributed/sharded_pipeline.hpp>
 #include <nexting/nexting.hpp>
 
+#include "peak_memory.hpp"
+
 namespace cb = nexting::critterbot;
 namespace nd = nexting::distributed;
 
 namespace {
 
-double median(std::vector<double> v) {
+/// The q-quantile of v (0.5: the median).
+double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
 }
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
+double median(std::vector<double> v) { return quantile(std::move(v), 0.5); }
 
 }  // namespace
 
@@ -97,15 +98,9 @@ int main(int argc, char** argv) {
   // The slowest rank's learning is what a step waits for.
   double mine[3] = {median(learn_us), median(broadcast_us), median(agreement_us)}, slowest[3] = {};
   MPI_Reduce(mine, slowest, 3, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
-  long resident_kb = 0;
-  if (FILE* f = std::fopen("/proc/self/status", "r")) {
-    char line[256];
-    while (std::fgets(line, sizeof line, f))
-      if (std::sscanf(line, "VmHWM: %ld kB", &resident_kb) == 1) break;
-    std::fclose(f);
-  }
-  long peak_kb = 0;
-  MPI_Reduce(&resident_kb, &peak_kb, 1, MPI_LONG, MPI_MAX, 0, MPI_COMM_WORLD);
+  const double resident_mb = peak_rss_mb();
+  double peak_mb = 0.0;
+  MPI_Reduce(&resident_mb, &peak_mb, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
   if (rank == 0) {
     const double bytes_per_step = static_cast<double>(sharded.counts().broadcast_bytes) / static_cast<double>(steps + 1);
     std::printf("{\"ranks\": %d, \"threads\": %zu, \"gvfs\": %zu, \"timescales\": %zu, \"rank0_gvfs\": %zu, "
@@ -116,8 +111,8 @@ int main(int argc, char** argv) {
                 "\"setup_s\": %.1f}\n",
                 sharded.ranks(), threads, sharded.size(), whole.trace_groups().size(), sharded.range().size(),
                 sharded.local().learner().group_count(), steps, median(step_us),
-                percentile(step_us, 0.99), slowest[0], median(broadcast_us), median(agreement_us), median(gather_us),
-                bytes_per_step, sharded.size() * sizeof(float), static_cast<double>(peak_kb) / 1024.0, setup);
+                quantile(step_us, 0.99), slowest[0], median(broadcast_us), median(agreement_us), median(gather_us),
+                bytes_per_step, sharded.size() * sizeof(float), peak_mb, setup);
   }
   MPI_Finalize();
   return 0;

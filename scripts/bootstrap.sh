@@ -16,8 +16,8 @@ APT_PACKAGES=(cmake g++ make libeigen3-dev catch2 libbenchmark-dev python3 pytho
 # numpy and matplotlib: the evaluation and its plots; pybind11, scikit-build-core: building the Python
 # package (pip install .); pytest: its tests; pandas and xarray: the tests of its optional labelled
 # results; tqdm: python -m nexting's progress bar; mpi4py: nexting.mpi (over the apt's Open MPI); mypy:
-# the type check of the examples and tests;
-# build, auditwheel and patchelf: the binary wheel (make wheel). Their versions: python/constraints.txt.
+# the type check of the examples and tests; build, auditwheel and patchelf: the binary wheel (make
+# wheel). Their versions: python/constraints.txt.
 PIP_PACKAGES=(numpy matplotlib pybind11 scikit-build-core pytest pandas xarray tqdm mpi4py mypy build
               auditwheel patchelf)
 

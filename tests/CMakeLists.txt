@@ -85,6 +85,11 @@ endif()
 
 # --- The sharded Horde under mpirun: 1, 2 and 3 ranks (3 oversubscribes a 2-core machine) ---------------
 if(MPI_CXX_FOUND)
+  # Open MPI refuses to start as root (a CI container) unless told it may. Under AddressSanitizer, Open
+  # MPI's own allocations that live to the exit would count as leaks: leak checking is off for these
+  # (every other report still fails them).
+  set(_mpi_test_environment
+      "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;ASAN_OPTIONS=detect_leaks=0")
   add_executable(nexting_mpi_tests mpi/test_sharded_pipeline.cpp)
   target_link_libraries(nexting_mpi_tests PRIVATE nexting::critterbot MPI::MPI_CXX)
   nexting_setup_target(nexting_mpi_tests)
@@ -92,12 +97,8 @@ if(MPI_CXX_FOUND)
     add_test(NAME sharded_horde_bit_identical_${_ranks}_ranks
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${_ranks} --oversubscribe ${MPIEXEC_PREFLAGS}
                      $<TARGET_FILE:nexting_mpi_tests> ${MPIEXEC_POSTFLAGS})
-    # Open MPI refuses to start as root (a CI container) unless told it may. Under AddressSanitizer, Open
-    # MPI's own allocations that live to the exit would count as leaks: leak checking is off for these
-    # (every other report still fails them).
     set_tests_properties(sharded_horde_bit_identical_${_ranks}_ranks PROPERTIES
-      LABELS mpi TIMEOUT 600
-      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;ASAN_OPTIONS=detect_leaks=0")
+      LABELS mpi TIMEOUT 600 ENVIRONMENT "${_mpi_test_environment}")
   endforeach()
   add_executable(nexting_mpi_lost_rank mpi/test_lost_rank.cpp)
   target_link_libraries(nexting_mpi_lost_rank PRIVATE nexting::critterbot MPI::MPI_CXX)
@@ -106,8 +107,7 @@ if(MPI_CXX_FOUND)
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe ${MPIEXEC_PREFLAGS}
                    $<TARGET_FILE:nexting_mpi_lost_rank> ${MPIEXEC_POSTFLAGS})
   set_tests_properties(sharded_horde_stops_when_a_rank_is_killed PROPERTIES
-    LABELS mpi TIMEOUT 120
-    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;ASAN_OPTIONS=detect_leaks=0"
+    LABELS mpi TIMEOUT 120 ENVIRONMENT "${_mpi_test_environment}"
     PASS_REGULAR_EXPRESSION "rank 1 with PID [0-9]+ on node .* exited on signal 9"
     FAIL_REGULAR_EXPRESSION "the job went on without rank 1")
 endif()

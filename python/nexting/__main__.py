@@ -2,7 +2,8 @@
 
 The C++ main job itself, through the bindings (the same code as the ``critterbot_nexting`` program, so
 the same options, run folder and results); its figures are drawn by ``nexting.plot`` when matplotlib
-is installed, and its progress bar is tqdm's where tqdm is installed (else the program's own). ``python -m nexting --help`` lists the options, e.g.::
+is installed, and its progress bar is tqdm's where tqdm is installed (else the program's own).
+``python -m nexting --help`` lists the options, e.g.::
 
     python -m nexting --steps 20000 --out runs
 """

@@ -96,11 +96,11 @@ class ShardedPipeline:
     # --- gathers, to rank 0 -----------------------------------------------------------------------------
     def gather_predictions(self) -> Optional[NDArray[Any]]:
         """v_{t+1} of every GVF in the whole Horde's order, at rank 0 (None elsewhere)."""
-        return self._gather(np.ascontiguousarray(self.local.predictions))
+        return self._gather(self.local.predictions)
 
     def gather_td_errors(self) -> Optional[NDArray[Any]]:
         """delta_t of every GVF, at rank 0 (None elsewhere)."""
-        return self._gather(np.ascontiguousarray(self.local.td_errors))
+        return self._gather(self.local.td_errors)
 
     def gather_weights(self, first: int, last: int) -> Optional[NDArray[Any]]:
         """theta of GVFs [first, last) as rows, (last - first) x n, at rank 0 (None elsewhere). Gather a
@@ -108,20 +108,28 @@ class ShardedPipeline:
         if not 0 <= first <= last <= self.size:
             raise ValueError(f"ShardedPipeline.gather_weights: [{first}, {last}) is out of range for {self.size} GVFs")
         lo, hi = self.range
-        rows = [self.local.weights(i - lo) for i in range(max(first, lo), min(last, hi))]
-        parts = self.comm.gather(rows, root=0)
-        if self.rank != 0:
-            return None
-        flat = [row for part in parts for row in part]
-        return np.stack(flat) if flat else np.empty((0, self.local.dimension))
+        width = self.local.dimension
+        rows = np.empty((max(0, min(last, hi) - max(first, lo)), width), dtype=self.local.predictions.dtype)
+        for k, i in enumerate(range(max(first, lo), min(last, hi))):
+            rows[k] = self.local.weights(i - lo)
+        out = self._gather_rows(rows, first, last, width)
+        return None if out is None else out.reshape(last - first, width)
 
     def _gather(self, mine: NDArray[Any]) -> Optional[NDArray[Any]]:
+        return self._gather_rows(mine, 0, self.size, 1)
+
+    def _gather_rows(self, mine: NDArray[Any], first: int, last: int, width: int) -> Optional[NDArray[Any]]:
+        """Rows [first, last) of the whole, ``width`` values each, to rank 0 (flat); each rank sends
+        ``mine``, the rows of its range among them, in order."""
         from mpi4py import MPI
 
-        counts = [b - a for a, b in self.ranges]
-        out = np.empty(self.size, dtype=mine.dtype) if self.rank == 0 else None
+        spans = [(max(first, a), max(max(first, a), min(last, b))) for a, b in self.ranges]
+        counts = [(b - a) * width for a, b in spans]
+        offsets = [(a - first) * width for a, _ in spans]
+        out = np.empty((last - first) * width, dtype=mine.dtype) if self.rank == 0 else None
         kind = MPI.FLOAT if mine.dtype == np.float32 else MPI.DOUBLE
-        self.comm.Gatherv(mine, [out, counts, [a for a, _ in self.ranges], kind] if self.rank == 0 else None, root=0)
+        self.comm.Gatherv(np.ascontiguousarray(mine), [out, counts, offsets, kind] if self.rank == 0 else None,
+                          root=0)
         return out
 
     def _agree(self, part: Any) -> None:
@@ -138,17 +146,12 @@ class ShardedPipeline:
             return
         if failures == self.ranks and error is not None:
             raise error
-        lowest = self.comm.allreduce(self.rank if error is not None else self.ranks, op=_min())
+        from mpi4py import MPI
+
+        lowest = self.comm.allreduce(self.rank if error is not None else self.ranks, op=MPI.MIN)
         message = self.comm.bcast(str(error) if self.rank == lowest else None, root=lowest)
         raise ShardError(f"ShardedPipeline: rank {lowest} refused the step ({message}) and others took it: the "
                          "shards are out of step")
 
     def __repr__(self) -> str:
         return f"ShardedPipeline(rank {self.rank} of {self.ranks}, GVFs {self.range[0]}-{self.range[1]} of {self.size})"
-
-
-def _min() -> Any:
-    from mpi4py import MPI
-
-    return MPI.MIN
-

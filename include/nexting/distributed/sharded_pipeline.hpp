@@ -65,7 +65,6 @@ class sharded_pipeline {
     check_mpi(MPI_Comm_rank(comm, &rank_), "MPI_Comm_rank");
     check_mpi(MPI_Comm_size(comm, &ranks_), "MPI_Comm_size");
     ranges_ = shard_ranges(whole.group_of(), static_cast<std::size_t>(ranks_));
-    size_ = whole.size();
     sensor_count_ = whole.sensor_count();
     const gvf_range mine = range();
     local_.emplace(make(whole.subset(mine.first, mine.last)));
@@ -75,7 +74,7 @@ class sharded_pipeline {
   int rank() const noexcept { return rank_; }
   int ranks() const noexcept { return ranks_; }
   /// P, the GVFs of the whole Horde.
-  std::size_t size() const noexcept { return size_; }
+  std::size_t size() const noexcept { return ranges_.back().last; }
   /// The GVFs this rank learns, and those of every rank.
   gvf_range range() const { return ranges_[static_cast<std::size_t>(rank_)]; }
   const std::vector<gvf_range>& ranges() const noexcept { return ranges_; }
@@ -86,18 +85,18 @@ class sharded_pipeline {
 
   /// The first observation, as given on rank 0 (the others' x0 is not read).
   void start(const Eigen::Ref<const Eigen::VectorXd>& x0) {
-    const Eigen::VectorXd& x = broadcast(x0, nullptr);
+    const auto x = broadcast(x0, nullptr);
     agree([&] { local_->start(x); });
   }
   /// One step to rank 0's x_{t+1}, on-policy.
   void step(const Eigen::Ref<const Eigen::VectorXd>& x_next) {
-    const Eigen::VectorXd& x = broadcast(x_next, nullptr);
+    const auto x = broadcast(x_next, nullptr);
     agree([&] { local_->step(x); });
   }
   /// One step to rank 0's x_{t+1} with the action the behaviour took (rank 0's), off-policy.
   void step(const Eigen::Ref<const Eigen::VectorXd>& x_next, const behaviour_action& taken) {
     behaviour_action a = taken;
-    const Eigen::VectorXd& x = broadcast(x_next, &a);
+    const auto x = broadcast(x_next, &a);
     agree([&] { local_->step(x, a); });
   }
 
@@ -108,30 +107,18 @@ class sharded_pipeline {
   /// The true weights θ^i of GVFs [first, last) as rows of `out` (last − first × n), at rank 0: each
   /// rank sends the rows it owns. Gather a large Horde in blocks, so that rank 0 never holds it whole.
   void gather_weights(std::size_t first, std::size_t last, Eigen::Matrix<scalar_type, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& out) {
-    detail::require(first <= last && last <= size_, "sharded_pipeline: weights [", first, ", ", last,
-                    ") are out of range for ", size_, " GVFs");
+    detail::require(first <= last && last <= size(), "sharded_pipeline: weights [", first, ", ", last,
+                    ") are out of range for ", size(), " GVFs");
     const std::size_t n = local_->learner().feature_dimension();
     const gvf_range mine = range();
-    const std::size_t lo = std::max(first, mine.first), hi = std::min(last, mine.last);
-    std::vector<scalar_type> rows(lo < hi ? (hi - lo) * n : 0);
+    const std::size_t lo = std::max(first, mine.first), hi = std::max(lo, std::min(last, mine.last));
+    std::vector<scalar_type> rows((hi - lo) * n);
     for (std::size_t i = lo; i < hi; ++i) {
       const auto theta = local_->learner().weights(i - mine.first);
       for (std::size_t k = 0; k < n; ++k) rows[(i - lo) * n + k] = theta[static_cast<Eigen::Index>(k)];
     }
-    std::vector<int> counts(static_cast<std::size_t>(ranks_)), offsets(static_cast<std::size_t>(ranks_));
-    for (std::size_t r = 0; r < ranges_.size(); ++r) {
-      const std::size_t a = std::max(first, ranges_[r].first), b = std::min(last, ranges_[r].last);
-      counts[r] = count_of(a < b ? (b - a) * n : 0);
-      offsets[r] = count_of(a < b ? (a - first) * n : 0);
-    }
     if (rank_ == 0) out.resize(static_cast<Eigen::Index>(last - first), static_cast<Eigen::Index>(n));
-    timed(counts_.gather_seconds, [&] {
-      check_mpi(MPI_Gatherv(rows.data(), count_of(rows.size()), mpi_type(), rank_ == 0 ? out.data() : nullptr,
-                            counts.data(), offsets.data(), mpi_type(), 0, comm_),
-                "MPI_Gatherv (weights)");
-    });
-    ++counts_.gathers;
-    counts_.gather_bytes += rows.size() * sizeof(scalar_type);
+    gather_rows(rows.data(), first, last, n, out.data());
   }
 
  private:
@@ -152,7 +139,7 @@ class sharded_pipeline {
 
   /// Rank 0's observation (and action) to every rank in one message. An observation of the wrong size
   /// still goes out, as its size alone, so that every rank refuses it alike.
-  const Eigen::VectorXd& broadcast(const Eigen::Ref<const Eigen::VectorXd>& x, behaviour_action* taken) {
+  Eigen::Map<const Eigen::VectorXd> broadcast(const Eigen::Ref<const Eigen::VectorXd>& x, behaviour_action* taken) {
     if (rank_ == 0) {
       buffer_[0] = static_cast<double>(x.size());
       buffer_[1] = taken ? static_cast<double>(taken->action) : 0.0;
@@ -168,8 +155,7 @@ class sharded_pipeline {
     detail::require(buffer_[0] == static_cast<double>(sensor_count_), "sharded_pipeline: the observation has ",
                     buffer_[0], " readings, expected ", sensor_count_);
     if (taken) *taken = {static_cast<std::size_t>(buffer_[1]), buffer_[2]};
-    x_ = Eigen::Map<const Eigen::VectorXd>(buffer_.data() + header, static_cast<Eigen::Index>(sensor_count_));
-    return x_;
+    return {buffer_.data() + header, static_cast<Eigen::Index>(sensor_count_)};
   }
 
   /// Runs this rank's part of a step, then agrees with the others on how it went: where every rank
@@ -204,30 +190,37 @@ class sharded_pipeline {
                       ") and others took it: the shards are out of step; restore a checkpoint on every rank");
   }
 
-  /// This rank's values (a segment of the whole, in order) to rank 0's `out`.
+  /// This rank's values (its range of the whole, in order) to rank 0's `out`.
   void gather(const vector& mine, vector& out) {
+    if (rank_ == 0) out.resize(static_cast<Eigen::Index>(size()));
+    gather_rows(mine.data(), 0, size(), 1, out.data());
+  }
+
+  /// Rows [first, last) of the whole, `width` values each, to rank 0's `out`: each rank sends `mine`, the
+  /// rows of its range among them, in order.
+  void gather_rows(const scalar_type* mine, std::size_t first, std::size_t last, std::size_t width, scalar_type* out) {
     std::vector<int> counts, offsets;
     for (const gvf_range& r : ranges_) {
-      counts.push_back(count_of(r.size()));
-      offsets.push_back(count_of(r.first));
+      const std::size_t a = std::max(first, r.first), b = std::max(a, std::min(last, r.last));
+      counts.push_back(count_of((b - a) * width));
+      offsets.push_back(count_of((a - first) * width));
     }
-    if (rank_ == 0) out.resize(static_cast<Eigen::Index>(size_));
+    const int sent = counts[static_cast<std::size_t>(rank_)];
     timed(counts_.gather_seconds, [&] {
-      check_mpi(MPI_Gatherv(mine.data(), count_of(static_cast<std::size_t>(mine.size())), mpi_type(),
-                            rank_ == 0 ? out.data() : nullptr, counts.data(), offsets.data(), mpi_type(), 0, comm_),
+      check_mpi(MPI_Gatherv(mine, sent, mpi_type(), rank_ == 0 ? out : nullptr, counts.data(), offsets.data(),
+                            mpi_type(), 0, comm_),
                 "MPI_Gatherv");
     });
     ++counts_.gathers;
-    counts_.gather_bytes += static_cast<std::size_t>(mine.size()) * sizeof(scalar_type);
+    counts_.gather_bytes += static_cast<std::size_t>(sent) * sizeof(scalar_type);
   }
 
   MPI_Comm comm_;
   int rank_ = 0, ranks_ = 1;
   std::vector<gvf_range> ranges_;
-  std::size_t size_ = 0, sensor_count_ = 0;
+  std::size_t sensor_count_ = 0;
   std::optional<Pipeline> local_;
-  std::vector<double> buffer_;
-  Eigen::VectorXd x_;
+  std::vector<double> buffer_;  // the broadcast: a header, then the observation
   communication_counts counts_;
 };
 
