@@ -82,13 +82,13 @@ if(NEXTING_OPENMP)
   find_package(OpenMP COMPONENTS CXX)
 endif()
 
-# MPI, for the Horde sharded over processes (include/nexting/distributed/sharded_pipeline.hpp, its tests
-# under mpirun). Only those use it; without MPI they are left out, saying so.
-option(NEXTING_MPI "Build the MPI parts (the sharded Horde's tests), where MPI is found" ON)
+# MPI, for the Horde sharded over processes (include/nexting/distributed/, its tests under mpirun, and
+# critterbot_nexting --gvfs). Only those use it; without MPI they are left out, saying so.
+option(NEXTING_MPI "Build the MPI parts (the sharded Horde, its tests, the main job's --gvfs), where MPI is found" ON)
 if(NEXTING_MPI)
   find_package(MPI COMPONENTS CXX)
   if(NOT MPI_CXX_FOUND)
-    message(STATUS "nexting: MPI not found; the sharded Horde's tests are left out (apt install libopenmpi-dev openmpi-bin)")
+    message(STATUS "nexting: MPI not found; the sharded Horde's tests and --gvfs are left out (apt install libopenmpi-dev openmpi-bin)")
   endif()
 endif()
 

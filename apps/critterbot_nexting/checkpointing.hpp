@@ -32,6 +32,8 @@
 namespace critterbot_nexting {
 
 inline const char* checkpoint_file_name = "checkpoint.ckpt";
+/// The section that marks the checkpoint of a sharded run (--gvfs): its ranks, its shards and its options.
+inline const char* shards_section = "shards";
 
 /// The experiment a checkpoint belongs to, as text: its hash is the checkpoint's layout hash.
 inline std::string experiment_identity(const options& opt, const nexting::tile_coder& coder,

@@ -43,6 +43,12 @@ struct options {
   std::string serve;              // HOST:PORT of the live web view; empty: none
   std::string serve_host;
   int serve_port = 0;
+  // --gvfs: a wide Horde of this many GVFs (sharded_job.hpp, under mpirun or in one process); 0: the paper's.
+  std::size_t gvfs = 0;
+  long record_every = 10;     // with --gvfs: steps between the recorded rows of predictions.npy
+  bool weights = true;        // with --gvfs, --no-weights leaves out weights.npy
+  std::size_t threads = 1;    // with --gvfs: OpenMP threads of each rank's bank
+  bool threads_given = false; // (a resumed wide run takes --threads too)
   // The tile coder's input ranges: empty for the sensor limits, else measured (main) or from the checkpoint.
   std::vector<nexting::input_range> ranges;
   std::vector<bool> measured_range;  // per sensor, when ranges is set: measured, or the sensor's limits kept
@@ -124,6 +130,19 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
   app.add_option("--resume", o.resume,
                  "continue the run folder RUN from its checkpoint, with its seed, source and precision, up to --steps "
                  "in all (default: the run's own); not evaluated");
+  app.add_option("--gvfs", o.gvfs,
+                 "learn a wide Horde of this many GVFs instead of the paper's (every sensor and every feature at as many "
+                 "timescales as it takes, 1 to 1000 steps), sharded over the ranks when run by mpirun -np K; no evaluation")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000000}));
+  const auto* record_every = app.add_option("--record-every", o.record_every,
+                 "with --gvfs: record the sensor GVFs' predictions every N steps (gathered to rank 0 then only)")
+      ->check(count)
+      ->capture_default_str();
+  const auto* no_weights = app.add_flag_callback("--no-weights", [&o] { o.weights = false; },
+                 "with --gvfs: leave out weights.npy (P x n float32: 24 GB at a million GVFs)");
+  const auto* threads = app.add_option("--threads", o.threads, "with --gvfs (or --resume of such a run): OpenMP threads of each rank's learner bank")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{256}))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -137,6 +156,23 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
                          "and runs whole: it does not go with --log, --resume or --checkpoint-every\n"
                          "Run with --help for the options.\n");
     return 2;
+  }
+  o.threads_given = threads->count() > 0;
+  if (o.gvfs == 0) {
+    for (const CLI::Option* needs_gvfs : {record_every, no_weights, threads})
+      if (needs_gvfs->count() > 0 && !(needs_gvfs == threads && !o.resume.empty())) {
+        std::fprintf(stderr, "critterbot_nexting: %s goes with --gvfs (the wide Horde)\nRun with --help for the options.\n",
+                     needs_gvfs->get_name().c_str());
+        return 2;
+      }
+  } else {
+    const char* clash = o.off_policy ? "--off-policy" : !o.serve.empty() ? "--serve" : !o.connect.empty() ? "--connect"
+                        : !o.resume.empty() ? "--resume" : nullptr;
+    if (clash) {
+      std::fprintf(stderr, "critterbot_nexting: --gvfs (the wide Horde) does not go with %s%s\nRun with --help for the "
+                           "options.\n", clash, !o.resume.empty() ? " (a resumed run keeps its own --gvfs)" : "");
+      return 2;
+    }
   }
   // HOST:PORT with a port in [1, 65535]: the host and the port, or nothing.
   const auto host_port = [](const std::string& text) -> std::optional<std::pair<std::string, int>> {

@@ -20,6 +20,7 @@
 #include <functional>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <nexting/critterbot/adapter.hpp>
 #include <nexting/io/npy.hpp>
 #include <nexting/nexting.hpp>
@@ -47,6 +48,12 @@ struct main_hooks {
   std::function<void(long done, long total)> progress;
   /// The live view's page and Chart.js (default: where they were at build time).
   web_files web;
+  /// The wide Horde's job (--gvfs, sharded over MPI ranks: sharded_job.hpp), where this program has MPI.
+  std::function<int(const options&)> sharded;
+  /// The ranks mpirun started this program as (1: not under mpirun). With more, the job is sharded.
+  int launched_ranks = 1;
+  /// Say nothing while parsing the command line (an MPI rank other than 0: rank 0 says it).
+  bool quiet = false;
 };
 
 /// The four row files a checkpoint covers, in the order of its section "files".
@@ -125,27 +132,33 @@ std::unique_ptr<job<Scalar>> make_job(const options& opt, bool resume, run_ident
 }
 
 /// Widens each sensor's seen range by the readings of one observation (for the manifest's share used).
-template <class Scalar>
-void see(job<Scalar>& j) {
+inline void widen_seen(std::vector<double>& lo, std::vector<double>& hi, const Eigen::VectorXd& raw) {
   for (std::size_t s = 0; s < cb::sensor_count; ++s) {
-    j.seen_lo[s] = std::min(j.seen_lo[s], j.raw[static_cast<Eigen::Index>(s)]);
-    j.seen_hi[s] = std::max(j.seen_hi[s], j.raw[static_cast<Eigen::Index>(s)]);
+    lo[s] = std::min(lo[s], raw[static_cast<Eigen::Index>(s)]);
+    hi[s] = std::max(hi[s], raw[static_cast<Eigen::Index>(s)]);
   }
 }
 
-/// Before a resumed run cuts its row files back: each must start with the rows its checkpoint was saved with.
-template <class Scalar>
-void check_row_files(const job<Scalar>& j, const nexting::io::checkpoint& resume, std::uint64_t steps_done) {
+/// A row file that a checkpoint covers: its name, its row width, the rows the checkpoint was saved with,
+/// and whether its rows are float32 (else float64).
+struct covered_file {
+  const char* name;
+  std::size_t width, rows;
+  bool float32;
+};
+
+/// Before a resumed run cuts its row files back: each must start with the rows its checkpoint was saved
+/// with, as the checkpoint's section "files" lists them, in this order.
+inline void check_row_files(const std::filesystem::path& folder, const nexting::io::checkpoint& resume,
+                            const std::vector<covered_file>& files) {
   nexting::io::byte_reader in(resume.section("files"), "checkpoint section 'files'");
-  const std::size_t widths[4] = {cb::sensor_count, 3, j.recorded.size(), 2}, extra_rows[4] = {1, 0, 1, 0};
-  for (std::size_t k = 0; k < 4; ++k) {
+  for (const covered_file& f : files) {
     const std::string name = in.get_string(64, "a file name");
     const auto rows = in.get<std::uint64_t>("the rows"), hash = in.get<std::uint64_t>("the rows' hash");
-    const std::string path = (j.folder / row_file_names[k]).string();
-    nexting::require(name == row_file_names[k] && rows == steps_done + extra_rows[k],
-                     "checkpoint section 'files' is inconsistent at ", row_file_names[k]);
-    const std::uint64_t found = k == 2 ? nexting::io::npy_row_writer<float>::prefix_hash(path, widths[k], rows)
-                                       : nexting::io::npy_row_writer<double>::prefix_hash(path, widths[k], rows);
+    const std::string path = (folder / f.name).string();
+    nexting::require(name == f.name && rows == f.rows, "checkpoint section 'files' is inconsistent at ", f.name);
+    const std::uint64_t found = f.float32 ? nexting::io::npy_row_writer<float>::prefix_hash(path, f.width, rows)
+                                          : nexting::io::npy_row_writer<double>::prefix_hash(path, f.width, rows);
     nexting::require(found == hash, "--resume: ", path, ": its first ", rows,
                      " rows are not the rows this checkpoint was saved with (a file of another run, or edited); "
                      "nothing was changed");
@@ -153,30 +166,43 @@ void check_row_files(const job<Scalar>& j, const nexting::io::checkpoint& resume
   in.finish();
 }
 
+/// A run's folder, ready for its row files: a fresh one below --out (never one that holds a run), with
+/// its identity written; or, resumed, --resume's, its row files checked against the checkpoint's `files`,
+/// and the temporaries and the manifest of its last run removed.
+inline std::filesystem::path prepare_run_folder(const options& opt, const run_identity& identity,
+                                                const nexting::io::checkpoint* resume,
+                                                const std::vector<covered_file>& files) {
+  const std::filesystem::path folder =
+      resume ? std::filesystem::path(opt.resume)
+             : opt.name.empty() ? new_timestamped_folder(opt.out) : std::filesystem::path(opt.out) / opt.name;
+  if (resume) {
+    check_row_files(folder, *resume, files);
+    remove_temporaries(folder);  // left by a kill during a save
+    // The run is not complete again until it ends: an old manifest would not match the files meanwhile.
+    std::error_code error;
+    std::filesystem::remove(folder / "manifest.json", error);
+    nexting::require(!error, "cannot remove ", (folder / "manifest.json").string(), " (", error.message(), ")");
+    return folder;
+  }
+  // A fresh run never mixes its files with an earlier run's.
+  for (const char* held : {identity_file_name, "manifest.json", checkpoint_file_name})
+    nexting::require(!std::filesystem::exists(folder / held), folder.string(), " already holds a run (", held,
+                     "): continue it with --resume ", folder.string(), ", or choose another --name");
+  std::filesystem::create_directories(folder);
+  write_file_atomically(folder / identity_file_name, identity.json());
+  return folder;
+}
+
 /// The run folder, made or checked, with its row files open: fresh, or a resumed run's cut back to the
 /// rows of its checkpoint.
 template <class Scalar>
 void open_folder(job<Scalar>& j, const nexting::io::checkpoint* resume, std::uint64_t steps_done) {
   const options& opt = j.opt;
-  j.folder = resume ? std::filesystem::path(opt.resume)
-                    : opt.name.empty() ? new_timestamped_folder(opt.out) : std::filesystem::path(opt.out) / opt.name;
-  if (resume) {
-    check_row_files(j, *resume, steps_done);
-  } else {
-    // A fresh run never mixes its files with an earlier run's.
-    for (const char* held : {identity_file_name, "manifest.json", checkpoint_file_name})
-      nexting::require(!std::filesystem::exists(j.folder / held), j.folder.string(), " already holds a run (", held,
-                       "): continue it with --resume ", j.folder.string(), ", or choose another --name");
-  }
-  std::filesystem::create_directories(j.folder);
-  if (!resume) write_file_atomically(j.folder / identity_file_name, j.identity.json());
-  if (resume) {
-    remove_temporaries(j.folder);  // left by a kill during a save
-    // The run is not complete again until it ends: an old manifest would not match the files meanwhile.
-    std::error_code error;
-    std::filesystem::remove(j.folder / "manifest.json", error);
-    nexting::require(!error, "cannot remove ", (j.folder / "manifest.json").string(), " (", error.message(), ")");
-  }
+  j.folder = prepare_run_folder(opt, j.identity, resume,
+                                {{row_file_names[0], cb::sensor_count, steps_done + 1, false},
+                                 {row_file_names[1], 3, steps_done, false},
+                                 {row_file_names[2], j.recorded.size(), steps_done + 1, true},
+                                 {row_file_names[3], 2, steps_done, false}});
   const auto open = [&](auto element, const char* name, std::size_t width, std::size_t rows_done) {
     using writer = nexting::io::npy_row_writer<decltype(element)>;
     const std::string path = (j.folder / name).string();
@@ -234,7 +260,7 @@ std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::che
                    "stopped)\n", j->input->report());
   j->missing.apply(j->raw, 0);
   j->pipeline.start(j->raw);
-  see(*j);
+  widen_seen(j->seen_lo, j->seen_hi, j->raw);
   j->sensor_file.append(j->raw.data());
   j->prediction_file.append(j->row.data());  // v_0 = 0: θ starts at zero
   j->light.observe(j->pipeline.scaled(), j->row);
@@ -330,7 +356,7 @@ double learn(job<Scalar>& j, const main_hooks& hooks) {
     j.step_us.push_back(static_cast<float>(std::chrono::duration<double, std::micro>(after - before).count()));
     if (j.analysis) j.analysis->after_step(p, j.raw);  // not part of the step's time
     if (simulator) j.off_policy->step(t, j.raw, simulator->last_action());
-    see(j);
+    widen_seen(j.seen_lo, j.seen_hi, j.raw);
 
     for (std::size_t k = 0; k < j.recorded.size(); ++k) j.row[k] = static_cast<float>(p.predictions()[j.recorded[k]]);
     j.sensor_file.append(j.raw.data());
@@ -456,26 +482,44 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   return 128 + stopped_by;  // as a shell reports a program ended by the signal
 }
 
+/// With --ranges-from LOG, the tile coder's input ranges measured from the log (a fresh run's).
+inline void measure_ranges_from(options& opt) {
+  if (opt.ranges_from.empty()) return;
+  const cb::measured_ranges measured = ranges_from_log(opt.ranges_from, opt.skip_malformed);
+  opt.ranges = measured.ranges;
+  opt.measured_range = measured.measured_from;
+}
+
 /// The program: parses argv (CLI11: --help, usage errors) and runs the job; returns the exit status.
 inline int main_job(int argc, char** argv, const main_hooks& hooks) {
   options opt;
-  if (const std::optional<int> exit_code = parse(argc, argv, opt)) return *exit_code;
+  {
+    std::optional<silenced_output> silence;
+    if (hooks.quiet) silence.emplace();
+    if (const std::optional<int> exit_code = parse(argc, argv, opt)) return *exit_code;
+  }
   try {
-    if (!opt.resume.empty()) {
-      const nexting::io::checkpoint resume = read_run_checkpoint(opt.resume);
-      opt = resumed_options(opt, resume);
+    std::optional<nexting::io::checkpoint> resume;
+    if (!opt.resume.empty()) resume = read_run_checkpoint(opt.resume);
+    if (opt.gvfs > 0 || hooks.launched_ranks > 1 || (resume && resume->has(shards_section))) {
+      nexting::require(static_cast<bool>(hooks.sharded), opt.gvfs > 0 ? "--gvfs" : hooks.launched_ranks > 1 ? "mpirun" : "a sharded run",
+                       " runs the wide Horde sharded over MPI ranks, which this build of the main job lacks: run the "
+                       "critterbot_nexting program built with MPI (apt install libopenmpi-dev openmpi-bin, then "
+                       "configure again), or nexting.mpi from Python");
+      return hooks.sharded(opt);
+    }
+    nexting::require(!opt.threads_given, "--threads goes with a wide run (--gvfs); ", opt.resume,
+                     " holds a run of the paper's Horde");
+    if (resume) {
+      opt = resumed_options(opt, *resume);
       const run_identity identity = read_run_identity(opt.resume);
-      require_same_run(identity, run_identity::decode(resume.section("identity")), opt.resume);
-      return opt.use_double ? run<double>(opt, &resume, identity, hooks) : run<float>(opt, &resume, identity, hooks);
+      require_same_run(identity, run_identity::decode(resume->section("identity")), opt.resume);
+      return opt.use_double ? run<double>(opt, &*resume, identity, hooks) : run<float>(opt, &*resume, identity, hooks);
     }
-    if (!opt.ranges_from.empty()) {
-      const cb::measured_ranges measured = ranges_from_log(opt.ranges_from, opt.skip_malformed);
-      opt.ranges = measured.ranges;
-      opt.measured_range = measured.measured_from;
-    }
+    measure_ranges_from(opt);
     return opt.use_double ? run<double>(opt, nullptr, {}, hooks) : run<float>(opt, nullptr, {}, hooks);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "\ncritterbot_nexting: error: %s\n", e.what());
+    if (!hooks.quiet) std::fprintf(stderr, "\ncritterbot_nexting: error: %s\n", e.what());
     return 1;
   }
 }

@@ -2,6 +2,7 @@
 // What the main job needs from the process around it: a progress bar, a fresh run folder, a clean stop
 // on Ctrl-C or SIGTERM, running the figure script, and the peak memory.
 
+#include <fcntl.h>
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -107,6 +108,36 @@ class stop_signals {
  private:
   int signals_[2] = {SIGINT, SIGTERM};
   struct sigaction previous_[2] {};
+};
+
+/// While it lives, this process's stdout and stderr go to /dev/null (for one piece of work that must
+/// say nothing; they are restored after).
+class silenced_output {
+ public:
+  silenced_output() {
+    std::fflush(stdout);
+    std::fflush(stderr);
+    const int null = open("/dev/null", O_WRONLY);
+    for (int k = 0; k < 2; ++k) {
+      saved_[k] = dup(k + 1);
+      if (null >= 0) dup2(null, k + 1);
+    }
+    if (null >= 0) close(null);
+  }
+  ~silenced_output() {
+    std::fflush(stdout);
+    std::fflush(stderr);
+    for (int k = 0; k < 2; ++k)
+      if (saved_[k] >= 0) {
+        dup2(saved_[k], k + 1);
+        close(saved_[k]);
+      }
+  }
+  silenced_output(const silenced_output&) = delete;
+  silenced_output& operator=(const silenced_output&) = delete;
+
+ private:
+  int saved_[2] = {-1, -1};
 };
 
 /// Runs a program with these arguments, without a shell (a folder name may hold quotes or spaces); true

@@ -44,6 +44,9 @@ def test_python_m_nexting_takes_the_programs_options_and_errors(tmp_path: pathli
     assert not any(tmp_path.iterdir())
     missing = python_job("--log", str(tmp_path / "nothing.crtrlog"), "--out", str(tmp_path), "--no-progress")
     assert missing.returncode == 1 and "nothing.crtrlog" in missing.stderr
+    wide = python_job("--gvfs", "1000", "--steps", "10", "--out", str(tmp_path), "--no-progress")
+    assert wide.returncode == 1 and "--gvfs runs the wide Horde sharded over MPI ranks" in wide.stderr
+    assert "nexting.mpi" in wide.stderr and not any(tmp_path.iterdir())
 
 
 def test_main_returns_the_exit_status_in_process(capfd: pytest.CaptureFixture[str]) -> None:

@@ -5,11 +5,6 @@
 // behaviour's action) is broadcast, and every rank tile-codes it itself, since recomputing φ is cheaper
 // than sending it. Predictions, TD errors and weights reach rank 0 only when they are gathered.
 // Needs MPI (<mpi.h>); the rest of the library does not.
-#ifndef OMPI_SKIP_MPICXX
-#define OMPI_SKIP_MPICXX 1  // the C API only: Open MPI's deprecated C++ bindings warn under -Wextra
-#endif
-#include <mpi.h>
-
 #include <Eigen/Core>
 #include <algorithm>
 #include <chrono>
@@ -24,26 +19,11 @@
 #include <vector>
 
 #include "nexting/core/check.hpp"
+#include "nexting/distributed/agreement.hpp"
 #include "nexting/distributed/shards.hpp"
 #include "nexting/gvf/policy.hpp"
 
 namespace nexting::distributed {
-
-/// An MPI call that failed, or a step that some ranks refused and others took (the shards are then out of
-/// step: restore a checkpoint on every rank).
-class shard_error : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// Throws shard_error naming the call when an MPI call does not return MPI_SUCCESS.
-inline void check_mpi(int code, const char* call) {
-  if (code == MPI_SUCCESS) return;
-  char text[MPI_MAX_ERROR_STRING];
-  int length = 0;
-  MPI_Error_string(code, text, &length);
-  throw shard_error(std::string("MPI: ") + call + " failed: " + std::string(text, static_cast<std::size_t>(length)));
-}
 
 /// What one rank has sent and waited for: the figures of docs/scale-out.md.
 struct communication_counts {
@@ -102,6 +82,33 @@ class sharded_pipeline {
 
   /// Every GVF's prediction v_{t+1} in the whole Horde's order, at rank 0 (elsewhere `out` is left as it is).
   void gather_predictions(vector& out) { gather(local_->predictions(), out); }
+  /// The predictions of the GVFs `gvfs` (whole-Horde indices, in any order, repeats allowed) as out[j]
+  /// for gvfs[j], at rank 0: each rank sends only those it owns. What a run records every k steps.
+  void gather_predictions(const std::vector<std::size_t>& gvfs, vector& out) {
+    const gvf_range mine = range();
+    std::vector<scalar_type> sent;
+    std::vector<int> counts(ranges_.size(), 0);
+    for (std::size_t gvf : gvfs) {
+      detail::require(gvf < size(), "sharded_pipeline: GVF ", gvf, " is out of range for ", size(), " GVFs");
+      const std::size_t owner = owner_of(gvf);
+      ++counts[owner];
+      if (owner == static_cast<std::size_t>(rank_)) sent.push_back(local_->predictions()[static_cast<Eigen::Index>(gvf - mine.first)]);
+    }
+    std::vector<int> offsets(ranges_.size(), 0);
+    for (std::size_t r = 1; r < ranges_.size(); ++r) offsets[r] = offsets[r - 1] + counts[r - 1];
+    std::vector<scalar_type> received(rank_ == 0 ? gvfs.size() : 0);
+    timed(counts_.gather_seconds, [&] {
+      check_mpi(MPI_Gatherv(sent.data(), static_cast<int>(sent.size()), mpi_type(), received.data(), counts.data(),
+                            offsets.data(), mpi_type(), 0, comm_),
+                "MPI_Gatherv (predictions)");
+    });
+    ++counts_.gathers;
+    counts_.gather_bytes += sent.size() * sizeof(scalar_type);
+    if (rank_ != 0) return;
+    out.resize(static_cast<Eigen::Index>(gvfs.size()));
+    for (std::size_t j = 0; j < gvfs.size(); ++j)  // each rank's values came in the order of gvfs
+      out[static_cast<Eigen::Index>(j)] = received[static_cast<std::size_t>(offsets[owner_of(gvfs[j])]++)];
+  }
   /// Every GVF's TD error δ_t, at rank 0.
   void gather_td_errors(vector& out) { gather(local_->learner().td_errors(), out); }
   /// The true weights θ^i of GVFs [first, last) as rows of `out` (last − first × n), at rank 0: each
@@ -124,6 +131,12 @@ class sharded_pipeline {
  private:
   static constexpr std::size_t header = 3;  // the observation's size, the action, μ
 
+  /// The rank whose range holds GVF i.
+  std::size_t owner_of(std::size_t i) const {
+    const auto after = std::upper_bound(ranges_.begin(), ranges_.end(), i,
+                                        [](std::size_t gvf, const gvf_range& r) { return gvf < r.last; });
+    return static_cast<std::size_t>(after - ranges_.begin());
+  }
   static MPI_Datatype mpi_type() { return sizeof(scalar_type) == sizeof(float) ? MPI_FLOAT : MPI_DOUBLE; }
   static int count_of(std::size_t n) {
     detail::require(n <= static_cast<std::size_t>(std::numeric_limits<int>::max()),
@@ -163,30 +176,10 @@ class sharded_pipeline {
   /// unchanged; where only some did, every rank throws shard_error naming the first that refused.
   template <class F>
   void agree(F&& part) {
-    int failed = 0;
-    std::string message;
-    std::exception_ptr error;
-    try {
-      part();
-    } catch (const std::exception& e) {
-      failed = 1;
-      message = e.what();
-      error = std::current_exception();
-    }
-    int failures = 0;
-    timed(counts_.agreement_seconds, [&] {
-      check_mpi(MPI_Allreduce(&failed, &failures, 1, MPI_INT, MPI_SUM, comm_), "MPI_Allreduce (step status)");
-    });
-    if (failures == 0) return;
-    if (failures == ranks_) std::rethrow_exception(error);
-    // Some ranks took the step: the lowest rank that refused it says why, to all.
-    int first = failed ? rank_ : ranks_, lowest = 0;
-    check_mpi(MPI_Allreduce(&first, &lowest, 1, MPI_INT, MPI_MIN, comm_), "MPI_Allreduce (refusing rank)");
-    int length = rank_ == lowest ? static_cast<int>(message.size()) : 0;
-    check_mpi(MPI_Bcast(&length, 1, MPI_INT, lowest, comm_), "MPI_Bcast (refusal)");
-    message.resize(static_cast<std::size_t>(length));
-    check_mpi(MPI_Bcast(message.data(), length, MPI_CHAR, lowest, comm_), "MPI_Bcast (refusal)");
-    throw shard_error("sharded_pipeline: rank " + std::to_string(lowest) + " refused the step (" + message +
+    const outcome o = run_and_agree(comm_, part, &counts_.agreement_seconds);
+    if (o) return;
+    if (o.failures == ranks_) std::rethrow_exception(o.mine);
+    throw shard_error("sharded_pipeline: rank " + std::to_string(o.lowest) + " refused the step (" + o.message +
                       ") and others took it: the shards are out of step; restore a checkpoint on every rank");
   }
 

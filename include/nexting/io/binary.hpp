@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -46,6 +47,16 @@ class byte_writer {
     put_array(v.data(), v.size());
   }
   void put_string(const std::string& s) { put_array(s.data(), s.size()); }
+  /// A count, then what `write` appends to this writer: a large nested record written in place, not
+  /// built apart and copied in. Reads back as get_string.
+  template <class Write>
+  void put_nested(Write&& write) {
+    const std::size_t at = out_.size();
+    put<std::uint64_t>(0);
+    write(*this);
+    const std::uint64_t count = out_.size() - at - sizeof(std::uint64_t);
+    std::memcpy(out_.data() + at, &count, sizeof count);
+  }
   const std::string& bytes() const noexcept { return out_; }
   std::string& bytes() noexcept { return out_; }
 
@@ -57,7 +68,7 @@ class byte_reader {
  public:
   /// Reads from [data, data + size); `what` names the input in error messages.
   byte_reader(const char* data, std::size_t size, std::string what) : data_(data), size_(size), what_(std::move(what)) {}
-  explicit byte_reader(const std::string& bytes, std::string what) : byte_reader(bytes.data(), bytes.size(), std::move(what)) {}
+  explicit byte_reader(std::string_view bytes, std::string what) : byte_reader(bytes.data(), bytes.size(), std::move(what)) {}
 
   template <class T>
   T get(const char* field) {
@@ -84,6 +95,13 @@ class byte_reader {
     if (!v.empty()) std::memcpy(v.data(), data_ + position_, v.size() * sizeof(T));
     position_ += v.size() * sizeof(T);
     return v;
+  }
+  /// The same as get_string, as a view into the input (no copy): valid while the input is.
+  std::string_view get_view(std::size_t most, const char* field) {
+    const std::size_t count = take<char>(most, field);
+    const std::string_view s(data_ + position_, count);
+    position_ += count;
+    return s;
   }
   std::string get_string(std::size_t most, const char* field) {
     const std::size_t count = take<char>(most, field);

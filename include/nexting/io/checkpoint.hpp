@@ -29,6 +29,8 @@
 #include <iterator>
 #include <map>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "nexting/core/check.hpp"
 #include "nexting/io/binary.hpp"
@@ -85,22 +87,10 @@ class checkpoint {
 
   /// The whole file as bytes.
   std::string serialise() const {
-    byte_writer payload;
-    for (const auto& [name, bytes] : sections_) {
-      payload.put_string(name);
-      payload.put_string(bytes);
-    }
-    byte_writer out;
-    out.bytes().append(checkpoint_magic, sizeof checkpoint_magic);
-    out.put(header_.version);
-    out.put(header_.scalar_bytes);
-    out.put(header_.gvf_count);
-    out.put(header_.feature_dimension);
-    out.put(header_.layout_hash);
-    out.put<std::uint64_t>(payload.bytes().size());
-    out.put(fnv1a(payload.bytes().data(), payload.bytes().size(), fnv1a(out.bytes())));
-    out.bytes() += payload.bytes();
-    return std::move(out.bytes());
+    std::vector<std::string> framing;
+    std::string out;
+    for (const std::string_view& piece : pieces(framing)) out += piece;
+    return out;
   }
 
   /// Parses and checks a whole file's bytes; `source` names it in errors. With `expected`, the header
@@ -141,7 +131,10 @@ class checkpoint {
   }
 
   /// Saves atomically: the previous file at path survives any crash before the rename completes.
-  void save(const std::string& path) const { write_file_atomically(path, serialise()); }
+  void save(const std::string& path) const {
+    std::vector<std::string> framing;
+    write_file_atomically(path, pieces(framing));  // the sections are written from where they are, not copied
+  }
 
   /// Reads and checks a checkpoint file (see parse).
   static checkpoint load(const std::string& path, const checkpoint_header* expected = nullptr) {
@@ -158,6 +151,45 @@ class checkpoint {
   }
 
  private:
+  /// The file as pieces, in order: the header, then each section's framing (its name and size, kept in
+  /// `framing`) and its bytes, viewed where they are held.
+  std::vector<std::string_view> pieces(std::vector<std::string>& framing) const {
+    framing.clear();
+    framing.reserve(1 + sections_.size());
+    std::uint64_t payload_size = 0;
+    for (const auto& [name, bytes] : sections_) {
+      byte_writer frame;
+      frame.put_string(name);
+      frame.put<std::uint64_t>(bytes.size());
+      framing.push_back(std::move(frame.bytes()));
+      payload_size += framing.back().size() + bytes.size();
+    }
+    byte_writer header;
+    header.bytes().append(checkpoint_magic, sizeof checkpoint_magic);
+    header.put(header_.version);
+    header.put(header_.scalar_bytes);
+    header.put(header_.gvf_count);
+    header.put(header_.feature_dimension);
+    header.put(header_.layout_hash);
+    header.put(payload_size);
+    std::uint64_t checksum = fnv1a(header.bytes());
+    std::size_t k = 0;
+    for (const auto& [name, bytes] : sections_) {
+      checksum = fnv1a(framing[k].data(), framing[k].size(), checksum);
+      checksum = fnv1a(bytes.data(), bytes.size(), checksum);
+      ++k;
+    }
+    header.put(checksum);
+    framing.insert(framing.begin(), std::move(header.bytes()));
+    std::vector<std::string_view> out{framing[0]};
+    k = 1;
+    for (const auto& [name, bytes] : sections_) {
+      out.emplace_back(framing[k++]);
+      out.emplace_back(bytes);
+    }
+    return out;
+  }
+
   static const char* scalar_name(std::uint32_t bytes) {
     return bytes == 4 ? "float32" : bytes == 8 ? "float64" : bytes == 0 ? "no" : "unknown";
   }

@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "nexting/core/check.hpp"
 
@@ -39,7 +41,8 @@ inline std::string temporary_of(const std::string& path) { return path + ".tmp";
 /// Writes bytes to path.tmp, syncs it, renames it over path and syncs the folder, so that the rename is
 /// on disk too. Throws invalid_input naming the file, the step that failed and strerror; the temporary
 /// is removed then, and a previous file at path is left as it was.
-inline void write_file_atomically(const std::string& path, const std::string& bytes) {
+/// The same for a file given as pieces, written one after another (a large file need not be joined first).
+inline void write_file_atomically(const std::string& path, const std::vector<std::string_view>& pieces) {
   const std::string temporary = temporary_of(path);
   const auto fail = [&](const char* what) {
     const int error = errno;
@@ -48,7 +51,9 @@ inline void write_file_atomically(const std::string& path, const std::string& by
   };
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail("creating");
-  if (!write_all(fd, bytes.data(), bytes.size()) || ::fsync(fd) != 0) {
+  bool written = true;
+  for (const std::string_view& piece : pieces) written = written && write_all(fd, piece.data(), piece.size());
+  if (!written || ::fsync(fd) != 0) {
     const int error = errno;
     ::close(fd);
     errno = error;
@@ -63,6 +68,10 @@ inline void write_file_atomically(const std::string& path, const std::string& by
     ::fsync(folder_fd);
     ::close(folder_fd);
   }
+}
+
+inline void write_file_atomically(const std::string& path, const std::string& bytes) {
+  write_file_atomically(path, std::vector<std::string_view>{bytes});
 }
 
 }  // namespace nexting::io

@@ -32,6 +32,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -315,7 +316,18 @@ class learner_bank {
   /// Restoring it into a bank of the same configuration continues bit for bit as this bank would.
   /// (Threads are not saved.)
   std::string save_state() const {
-    io::byte_writer configuration, out;
+    io::byte_writer out;
+    save_state(out);
+    return std::move(out.bytes());
+  }
+  /// The same, appended to `out` (reserved up front: growing a string of gigabytes by doubling would
+  /// hold the old and the new buffer at once; capacity not yet written costs no memory).
+  void save_state(io::byte_writer& out) const {
+    std::size_t expected = static_cast<std::size_t>(core_.theta.size() + core_.d.size() + predictions_.size() +
+                                                    td_errors_.size() + core_.secondary.size()) * sizeof(Scalar);
+    for (const auto& g : core_.groups) expected += (g.z.size() + g.support.size()) * sizeof(double) + 4096;
+    out.bytes().reserve(out.bytes().size() + expected + expected / 2 + (1 << 20));
+    io::byte_writer configuration;
     write_configuration(configuration);
     out.put_string(configuration.bytes());
     out.put<std::uint64_t>(steps_);
@@ -336,13 +348,12 @@ class learner_bank {
     for (const auto& g : core_.groups) out.put(g.common);
     core_.active.save(out);
     state_.save(out, core_);
-    return std::move(out.bytes());
   }
 
   /// Restores a save_state() of a bank with the same features, GVFs, trace groups, learner and parameters.
   /// Throws invalid_input, leaving this bank unchanged, if the bytes are truncated, inconsistent or come
   /// from a bank of another configuration.
-  void restore_state(const std::string& bytes) {
+  void restore_state(std::string_view bytes) {
     io::byte_reader in(bytes, "learner_bank state");
     io::byte_writer mine;
     write_configuration(mine);

@@ -198,7 +198,7 @@ class pipeline {
   /// counts. restore_state continues bit for bit from it.
   std::string save_state() const {
     io::byte_writer out;
-    out.put_string(learner_.save_state());
+    out.put_nested([&](io::byte_writer& nested) { learner_.save_state(nested); });  // as put_string, not copied
     out.put<std::uint8_t>(started_);
     std::vector<feature_index> active(phi_.begin(), phi_.end());
     out.put_vector(active);
@@ -212,7 +212,7 @@ class pipeline {
   /// pipeline unchanged, if the bytes are truncated, inconsistent or from another configuration.
   void restore_state(const std::string& bytes) {
     io::byte_reader in(bytes, "pipeline state");
-    const std::string learner_state = in.get_string(bytes.size(), "the learner's state");
+    const std::string_view learner_state = in.get_view(bytes.size(), "the learner's state");  // not copied
     const bool started = in.get<std::uint8_t>("the started flag") != 0;
     const auto active = in.get_vector<feature_index>(coder_.dimension(), "phi");
     Eigen::VectorXd scaled(scaled_.size());
