@@ -22,8 +22,12 @@ all: build
 bootstrap:
 	@NEXTING_VENV=$(VENV) bash scripts/bootstrap.sh
 
+# The build tree also builds the Python module (build/python/site), which make test runs the Python suite
+# against: it links the same main-job objects as the program, so nothing is compiled twice. `make python`
+# installs the package as pip does; the wheel (make wheel) is built by pip from the sdist.
 configure:
-	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DNEXTING_PYTHON=$(PYTHON) $(CMAKE_ARGS)
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DNEXTING_PYTHON=$(PYTHON) \
+	  -DNEXTING_BUILD_PYTHON=ON -DPython_EXECUTABLE=$(PYTHON) $(CMAKE_ARGS)
 
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
@@ -44,10 +48,13 @@ python: bootstrap
 TEST_ENV = OMP_WAIT_POLICY=PASSIVE
 
 # The live view's browser test (python/tests/test_live_view.py) opens the page in Debian's chromium.
-test: bootstrap build python
+# pytest runs JOBS tests at a time (pytest-xdist), and names its slowest.
+PYTEST_ARGS = -q -n $(JOBS) --durations=8
+test: bootstrap build
 	@NEXTING_VENV=$(VENV) bash scripts/bootstrap.sh chromium
 	$(TEST_ENV) ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
-	$(TEST_ENV) PYTHONPATH=$(abspath $(PY_SITE)) NEXTING_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PYTHON) -m pytest -q python/tests
+	$(TEST_ENV) PYTHONPATH=$(abspath $(BUILD_DIR))/python/site NEXTING_BUILD_DIR=$(abspath $(BUILD_DIR)) \
+	  $(PYTHON) -m pytest $(PYTEST_ARGS) python/tests
 
 # A binary wheel for users without a compiler: an sdist, the wheel built from it in a folder of its own
 # (python -m build with neither --sdist nor --wheel does that, which proves the sdist builds), then
@@ -131,7 +138,7 @@ sanitize-python:
 	$(TEST_ENV) LD_PRELOAD="$$($(CXX_FOR_SANITIZE) -print-file-name=libasan.so) $$($(CXX_FOR_SANITIZE) -print-file-name=libubsan.so)" \
 	  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	  PYTHONPATH=$(abspath $(SANITIZE_DIR))/python/site NEXTING_BUILD_DIR=$(abspath $(SANITIZE_DIR)) \
-	  $(PYTHON) -m pytest -q -p no:cacheprovider python/tests $(SANITIZE_PYTEST_SKIP)
+	  $(PYTHON) -m pytest $(PYTEST_ARGS) -p no:cacheprovider python/tests $(SANITIZE_PYTEST_SKIP)
 
 sanitize-thread:
 	@NEXTING_VENV=$(VENV) bash scripts/bootstrap.sh clang libomp-14-dev
@@ -151,14 +158,7 @@ fuzz:
 	CXX=clang++ cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_FUZZ=ON -DNEXTING_OPENMP=OFF \
 	  -DNEXTING_BUILD_TESTS=OFF -DNEXTING_BUILD_EXAMPLES=OFF -DNEXTING_BUILD_APPS=OFF -DNEXTING_BUILD_BENCHMARKS=OFF -DNEXTING_INSTALL=OFF
 	cmake --build $(FUZZ_DIR) -j $(JOBS)
-	@for f in $(FUZZ_TARGETS); do \
-	  mkdir -p $(FUZZ_DIR)/corpus/$$f; \
-	  echo "fuzz_$$f: $(FUZZ_SECONDS) s"; \
-	  $(FUZZ_DIR)/tests/fuzz/fuzz_$$f -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 \
-	    -artifact_prefix=$(FUZZ_DIR)/ $(FUZZ_DIR)/corpus/$$f tests/fuzz/corpus/$$f 2> $(FUZZ_DIR)/fuzz_$$f.log \
-	    || { tail -40 $(FUZZ_DIR)/fuzz_$$f.log; exit 1; }; \
-	  grep -E 'stat::number_of_executed_units|stat::peak_rss_mb' $(FUZZ_DIR)/fuzz_$$f.log; \
-	done
+	bash scripts/run_fuzzers.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(JOBS) $(FUZZ_TARGETS)
 
 format:
 	@dirs=""; for d in include tests examples bench; do [ -d "$$d" ] && dirs="$$dirs $$d"; done; \

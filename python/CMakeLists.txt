@@ -9,25 +9,19 @@ if(NOT pybind11_FOUND)
   find_package(pybind11 2.12 CONFIG REQUIRED)
 endif()
 
-# python -m nexting runs the main job of apps/critterbot_nexting through the module (src/main_job.cpp), with
-# what that program needs: CLI11, nlohmann-json and cpp-httplib (Debian's libcli11-dev, nlohmann-json3-dev
-# and libcpp-httplib-dev, all header-only here), and the live view's page and Chart.js: read at run time
-# from where they are at build time, or from the installed package's copies (below).
-find_package(CLI11 2.1 CONFIG REQUIRED)
-find_package(nlohmann_json 3.10 CONFIG REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-set(NEXTING_CHART_JS "/usr/share/javascript/chart.js/chart.min.js" CACHE FILEPATH "Chart.js, as Debian's libjs-chart.js installs it")
+# python -m nexting runs the main job of apps/critterbot_nexting through the module (src/main_job.cpp): it
+# links the critterbot_nexting_job library, with what that needs (CLI11, nlohmann-json, cpp-httplib), and
+# the live view's page and Chart.js are read at run time from where they are at build time, or from the
+# installed package's copies (below).
+include("${PROJECT_SOURCE_DIR}/cmake/critterbot_nexting_job.cmake")
 set(NEXTING_CHART_JS_LICENSE "/usr/share/doc/libjs-chart.js/copyright" CACHE FILEPATH "Chart.js's copyright and licence (MIT)")
 set(main_job_dir "${PROJECT_SOURCE_DIR}/apps/critterbot_nexting")
 
+# The longest to compile first, so that the two cores stay busy to the end.
 pybind11_add_module(_nexting MODULE
-  src/module.cpp src/features.cpp src/learn.cpp src/learn_gradient.cpp src/horde.cpp src/pipeline.cpp src/pipeline_gradient.cpp src/critterbot.cpp src/live.cpp src/eval.cpp
-  src/main_job.cpp)
-target_link_libraries(_nexting PRIVATE nexting::critterbot CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
-target_include_directories(_nexting PRIVATE "${main_job_dir}")
-set_source_files_properties(src/main_job.cpp PROPERTIES COMPILE_DEFINITIONS
-                            "NEXTING_WEB_DIR=\"${main_job_dir}/web\";NEXTING_CHART_JS=\"${NEXTING_CHART_JS}\"")
+  src/pipeline.cpp src/learn.cpp src/pipeline_gradient.cpp src/learn_gradient.cpp src/eval.cpp src/horde.cpp
+  src/critterbot.cpp src/features.cpp src/live.cpp src/module.cpp src/main_job.cpp)
+target_link_libraries(_nexting PRIVATE critterbot_nexting_job)
 nexting_setup_target(_nexting)
 # pybind11 code is full of intentional shadowing and unused-parameter patterns in lambdas; keep -Wall.
 target_compile_options(_nexting PRIVATE -Wno-pedantic)

@@ -14,11 +14,11 @@ CONSTRAINTS=python/constraints.txt
 APT_PACKAGES=(cmake g++ make libeigen3-dev catch2 libbenchmark-dev python3 python3-venv libcli11-dev
               nlohmann-json3-dev libcpp-httplib-dev libjs-chart.js libopenmpi-dev openmpi-bin)
 # numpy and matplotlib: the evaluation and its plots; pybind11, scikit-build-core: building the Python
-# package (pip install .); pytest: its tests; pandas and xarray: the tests of its optional labelled
+# package (pip install .); pytest and pytest-xdist: its tests, two at a time; pandas and xarray: the tests of its optional labelled
 # results; tqdm: python -m nexting's progress bar; mpi4py: nexting.mpi (over the apt's Open MPI); mypy:
 # the type check of the examples and tests; build, auditwheel and patchelf: the binary wheel (make
 # wheel). Their versions: python/constraints.txt.
-PIP_PACKAGES=(numpy matplotlib pybind11 scikit-build-core pytest pandas xarray tqdm mpi4py mypy build
+PIP_PACKAGES=(numpy matplotlib pybind11 scikit-build-core pytest pytest-xdist pandas xarray tqdm mpi4py mypy build
               auditwheel patchelf)
 
 log() { echo "[bootstrap] $*" >&2; }

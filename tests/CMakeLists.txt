@@ -97,8 +97,10 @@ if(MPI_CXX_FOUND)
     add_test(NAME sharded_horde_bit_identical_${_ranks}_ranks
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${_ranks} --oversubscribe ${MPIEXEC_PREFLAGS}
                      $<TARGET_FILE:nexting_mpi_tests> ${MPIEXEC_POSTFLAGS})
+    # PROCESSORS: ctest gives the ranks the cores, and runs nothing beside them; an oversubscribed run
+    # that shared the cores with another test took 47 s instead of 5.
     set_tests_properties(sharded_horde_bit_identical_${_ranks}_ranks PROPERTIES
-      LABELS mpi TIMEOUT 600 ENVIRONMENT "${_mpi_test_environment}")
+      LABELS mpi TIMEOUT 600 PROCESSORS ${_ranks} ENVIRONMENT "${_mpi_test_environment}")
   endforeach()
   add_executable(nexting_mpi_lost_rank mpi/test_lost_rank.cpp)
   target_link_libraries(nexting_mpi_lost_rank PRIVATE nexting::critterbot MPI::MPI_CXX)
@@ -107,7 +109,7 @@ if(MPI_CXX_FOUND)
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe ${MPIEXEC_PREFLAGS}
                    $<TARGET_FILE:nexting_mpi_lost_rank> ${MPIEXEC_POSTFLAGS})
   set_tests_properties(sharded_horde_stops_when_a_rank_is_killed PROPERTIES
-    LABELS mpi TIMEOUT 120 ENVIRONMENT "${_mpi_test_environment}"
+    LABELS mpi TIMEOUT 120 PROCESSORS 2 ENVIRONMENT "${_mpi_test_environment}"
     PASS_REGULAR_EXPRESSION "rank 1 with PID [0-9]+ on node .* exited on signal 9"
     FAIL_REGULAR_EXPRESSION "the job went on without rank 1")
 endif()

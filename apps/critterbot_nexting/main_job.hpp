@@ -482,6 +482,12 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   return 128 + stopped_by;  // as a shell reports a program ended by the signal
 }
 
+// Each run<Scalar> is most of the program's code: it is compiled once, in run_float.cpp and run_double.cpp
+// (the critterbot_nexting_job library, cmake/critterbot_nexting_job.cmake), so that the two build side by
+// side and the program and the Python module share them.
+extern template int run<float>(const options&, const nexting::io::checkpoint*, run_identity, const main_hooks&);
+extern template int run<double>(const options&, const nexting::io::checkpoint*, run_identity, const main_hooks&);
+
 /// With --ranges-from LOG, the tile coder's input ranges measured from the log (a fresh run's).
 inline void measure_ranges_from(options& opt) {
   if (opt.ranges_from.empty()) return;

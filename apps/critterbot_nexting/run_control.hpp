@@ -60,7 +60,7 @@ class progress_bar {
 
 /// A new folder below `out` named by the date and time, with -2, -3, ... when runs start in the same
 /// second. The folder is made here (mkdir fails if it exists), so two runs never claim the same one.
-std::filesystem::path new_timestamped_folder(const std::filesystem::path& out) {
+inline std::filesystem::path new_timestamped_folder(const std::filesystem::path& out) {
   const std::time_t now = std::time(nullptr);
   char text[32];
   std::strftime(text, sizeof text, "%Y%m%d-%H%M%S", std::localtime(&now));
@@ -74,9 +74,9 @@ std::filesystem::path new_timestamped_folder(const std::filesystem::path& out) {
 // --- Ctrl-C and SIGTERM: the loop stops at a step boundary and the run folder is left whole -----------
 
 /// The signal that asked the run to stop (SIGINT or SIGTERM), 0 while none has; only the handler sets it.
-volatile std::sig_atomic_t stop_signal = 0;
+inline volatile std::sig_atomic_t stop_signal = 0;
 
-extern "C" void on_stop_signal(int signal) {
+extern "C" inline void on_stop_signal(int signal) {
   if (stop_signal != 0) {  // a second one: stop at once (signal and raise are async-signal-safe)
     std::signal(signal, SIG_DFL);
     std::raise(signal);
@@ -142,7 +142,7 @@ class silenced_output {
 
 /// Runs a program with these arguments, without a shell (a folder name may hold quotes or spaces); true
 /// when it exits with 0.
-bool run_program(std::vector<std::string> args) {
+inline bool run_program(std::vector<std::string> args) {
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -154,7 +154,7 @@ bool run_program(std::vector<std::string> args) {
   return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
-double peak_rss_mb() {
+inline double peak_rss_mb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux

@@ -742,6 +742,18 @@ class mpi_session {
   bool owned_ = false;
 };
 
+/// One sharded run in the Scalar type. Compiled once, in sharded_float.cpp and sharded_double.cpp, as
+/// run<Scalar> is (main_job.hpp).
+template <class Scalar>
+int run_sharded(MPI_Comm comm, const options& opt, const nexting::io::checkpoint* resume, const run_identity& identity,
+                const main_hooks& hooks) {
+  return sharded_job<Scalar>(comm, opt).run(resume, identity, hooks);
+}
+extern template int run_sharded<float>(MPI_Comm, const options&, const nexting::io::checkpoint*, const run_identity&,
+                                       const main_hooks&);
+extern template int run_sharded<double>(MPI_Comm, const options&, const nexting::io::checkpoint*, const run_identity&,
+                                        const main_hooks&);
+
 /// critterbot_nexting --gvfs N (or --resume of such a run), on the ranks of MPI_COMM_WORLD. Returns the
 /// exit status; every rank returns the same.
 inline int sharded_main_job(options opt, const main_hooks& hooks) {
@@ -764,8 +776,9 @@ inline int sharded_main_job(options opt, const main_hooks& hooks) {
         measure_ranges_from(opt);
       }
     });
-    if (opt.use_double) return sharded_job<double>(MPI_COMM_WORLD, opt).run(resume ? &*resume : nullptr, identity, hooks);
-    return sharded_job<float>(MPI_COMM_WORLD, opt).run(resume ? &*resume : nullptr, identity, hooks);
+    const nexting::io::checkpoint* from = resume ? &*resume : nullptr;
+    return opt.use_double ? run_sharded<double>(MPI_COMM_WORLD, opt, from, identity, hooks)
+                          : run_sharded<float>(MPI_COMM_WORLD, opt, from, identity, hooks);
   } catch (const agreed_error& e) {
     if (rank == 0) std::fprintf(stderr, "\ncritterbot_nexting: error: %s\n", e.what());
     return 1;
