@@ -117,13 +117,17 @@ SANITIZE_OPTIMISE ?= -O1 -g1 -DNDEBUG
 TSAN_DIR ?= build-tsan
 sanitize: bootstrap sanitize-address sanitize-thread
 
+# Ninja, which compiles a target's files while the libraries it links are still building (make waits):
+# the Python module's then build beside the main job's four-minute job.cpp. The 2-rank and lost-rank MPI
+# tests run under the sanitizers; the 1- and 3-rank ones, the same code, only in make test.
+SANITIZE_CTEST_SKIP = -LE 'install|full_optimum' -E 'sharded_horde_bit_identical_[13]_ranks'
 sanitize-address: bootstrap
-	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_SANITIZE=address,undefined \
+	cmake -G Ninja -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEXTING_SANITIZE=address,undefined \
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(SANITIZE_OPTIMISE)" \
 	  -DNEXTING_BUILD_BENCHMARKS=OFF -DNEXTING_BUILD_PYTHON=ON -DNEXTING_HEADER_CHECKS=OFF \
 	  -DPython_EXECUTABLE=$(PYTHON) -DNEXTING_PYTHON=$(PYTHON) $(CMAKE_ARGS)
 	cmake --build $(SANITIZE_DIR) -j $(JOBS)
-	$(TEST_ENV) ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j$(JOBS) -LE 'install|full_optimum'
+	$(TEST_ENV) ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j$(JOBS) $(SANITIZE_CTEST_SKIP)
 	$(MAKE) sanitize-python
 
 # Python's own allocations are not instrumented and the interpreter keeps some memory to its exit, so leak

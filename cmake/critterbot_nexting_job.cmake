@@ -1,8 +1,8 @@
-# The main job's run<float> and run<double> (apps/critterbot_nexting/run_*.cpp): most of the program's code,
-# compiled once as an OBJECT library that both the critterbot_nexting program and the Python module
-# (python -m nexting) link. Two translation units build on two cores at once; the one file they were
-# took four minutes under the sanitizers. Included by apps/critterbot_nexting and python/, whichever
-# comes first defines it.
+# The main job (apps/critterbot_nexting/job.cpp: main_job() with run<float> and run<double>), most of the
+# program's code, compiled once as an OBJECT library that both the critterbot_nexting program and the
+# Python module (python -m nexting) link: under the sanitizers it takes four minutes, which each of them
+# used to spend on its own copy. Included by apps/critterbot_nexting and python/; whichever comes first
+# defines it.
 include_guard(GLOBAL)
 
 find_package(CLI11 2.1 CONFIG REQUIRED)
@@ -13,7 +13,7 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 set(NEXTING_CHART_JS "/usr/share/javascript/chart.js/chart.min.js" CACHE FILEPATH "Chart.js, as Debian's libjs-chart.js installs it")
 
 set(_job_dir "${PROJECT_SOURCE_DIR}/apps/critterbot_nexting")
-add_library(critterbot_nexting_job OBJECT "${_job_dir}/run_float.cpp" "${_job_dir}/run_double.cpp")
+add_library(critterbot_nexting_job OBJECT "${_job_dir}/job.cpp")
 target_include_directories(critterbot_nexting_job PUBLIC "${_job_dir}")
 target_link_libraries(critterbot_nexting_job PUBLIC nexting::critterbot CLI11::CLI11 nlohmann_json::nlohmann_json
                                                     PkgConfig::HTTPLIB)

@@ -10,8 +10,9 @@ VENV=${NEXTING_VENV:-build/venv}
 CONSTRAINTS=python/constraints.txt
 
 # CLI11 and nlohmann-json: the main job's command line and JSON files; cpp-httplib and Chart.js: its
-# live view (--serve); Open MPI: the Horde sharded over processes (distributed/, its tests under mpirun).
-APT_PACKAGES=(cmake g++ make libeigen3-dev catch2 libbenchmark-dev python3 python3-venv libcli11-dev
+# live view (--serve); Open MPI: the Horde sharded over processes (distributed/, its tests under mpirun);
+# ninja: the sanitizer build (make sanitize).
+APT_PACKAGES=(cmake ninja-build g++ make libeigen3-dev catch2 libbenchmark-dev python3 python3-venv libcli11-dev
               nlohmann-json3-dev libcpp-httplib-dev libjs-chart.js libopenmpi-dev openmpi-bin)
 # numpy and matplotlib: the evaluation and its plots; pybind11, scikit-build-core: building the Python
 # package (pip install .); pytest and pytest-xdist: its tests, two at a time; pandas and xarray: the tests of its optional labelled

@@ -12,10 +12,9 @@ nexting_setup_target(critterbot_nexting)
 set(NEXTING_PYTHON "python3" CACHE STRING "The Python (with numpy and matplotlib) that draws the main job's figures")
 target_compile_definitions(critterbot_nexting PRIVATE NEXTING_FIGURES_SCRIPT="${PROJECT_SOURCE_DIR}/python/nexting/plot.py"
                                                       NEXTING_PYTHON="${NEXTING_PYTHON}")
-# Built with MPI, the program also runs the wide Horde sharded over mpirun's ranks (--gvfs, sharded_job.hpp),
-# its two scalar types compiled side by side as run<Scalar> is.
+# Built with MPI, the program also runs the wide Horde sharded over mpirun's ranks (--gvfs, sharded.cpp).
 if(MPI_CXX_FOUND)
-  target_sources(critterbot_nexting PRIVATE sharded_float.cpp sharded_double.cpp)
+  target_sources(critterbot_nexting PRIVATE sharded.cpp)
   target_link_libraries(critterbot_nexting PRIVATE MPI::MPI_CXX)
   target_compile_definitions(critterbot_nexting PRIVATE NEXTING_WITH_MPI=1)
 endif()

@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "main_hooks.hpp"  // web_files
 #include "run_report.hpp"
 
 namespace critterbot_nexting {
@@ -82,13 +83,6 @@ inline nlohmann::json to_json(const std::vector<view_record>& records) {
                    {"chosen_gvf", r.chosen_gvf}, {"chosen", r.chosen}});
   return out;
 }
-
-/// Where the page and Chart.js are read from: by default where they were at build time (the source
-/// tree's web/ and Debian's libjs-chart.js); an installed Python package names its own copies.
-struct web_files {
-  std::string page = NEXTING_WEB_DIR "/index.html";
-  std::string chart_js = NEXTING_CHART_JS;
-};
 
 /// The HTTP side: started with the run, stopped with it.
 class live_view {

@@ -1,12 +1,13 @@
-// critterbot_nexting, the program: main_job (main_job.hpp) with the figures drawn by nexting.plot,
-// run by its path with NEXTING_PYTHON (python/nexting/plot.py needs numpy and matplotlib only). Built
-// with MPI, it also runs the wide Horde sharded over the ranks of mpirun (--gvfs: sharded_job.hpp).
+// critterbot_nexting, the program: main_job (job.cpp) with the figures drawn by nexting.plot, run by its
+// path with NEXTING_PYTHON (python/nexting/plot.py needs numpy and matplotlib only). Built with MPI, it
+// also runs the wide Horde sharded over the ranks of mpirun (--gvfs: sharded.cpp).
+#include <algorithm>
 #include <cstdlib>
+#include <string>
+#include <vector>
 
-#include "main_job.hpp"
-#ifdef NEXTING_WITH_MPI
-#include "sharded_job.hpp"
-#endif
+#include "main_hooks.hpp"
+#include "run_control.hpp"  // run_program
 
 /// The ranks mpirun (Open MPI's, or MPICH's Hydra) started, and this process's rank among them.
 static int environment_number(const char* open_mpi, const char* hydra) {

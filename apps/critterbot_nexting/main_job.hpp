@@ -32,29 +32,13 @@
 #include "checkpointing.hpp"
 #include "cli.hpp"
 #include "live_view.hpp"
+#include "main_hooks.hpp"
 #include "off_policy.hpp"
 #include "run_control.hpp"
 #include "run_report.hpp"
 #include "sources.hpp"
 
 namespace critterbot_nexting {
-
-/// What the caller of main_job provides: how the figures of a run folder are drawn (nexting.plot), as
-/// draw_figures(folder, off_policy); true when they were. Empty: no figures.
-struct main_hooks {
-  std::function<bool(const std::string& folder, bool off_policy)> draw_figures;
-  /// Where set, the step loop reports its progress here (steps done, steps asked for; at most every
-  /// 100 ms and at the end) instead of drawing its own bar on stderr. Not called with --no-progress.
-  std::function<void(long done, long total)> progress;
-  /// The live view's page and Chart.js (default: where they were at build time).
-  web_files web;
-  /// The wide Horde's job (--gvfs, sharded over MPI ranks: sharded_job.hpp), where this program has MPI.
-  std::function<int(const options&)> sharded;
-  /// The ranks mpirun started this program as (1: not under mpirun). With more, the job is sharded.
-  int launched_ranks = 1;
-  /// Say nothing while parsing the command line (an MPI rank other than 0: rank 0 says it).
-  bool quiet = false;
-};
 
 /// The four row files a checkpoint covers, in the order of its section "files".
 inline const char* const row_file_names[4] = {"sensors.npy", "actions.npy", "predictions.npy", "power.npy"};
@@ -482,52 +466,12 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   return 128 + stopped_by;  // as a shell reports a program ended by the signal
 }
 
-// Each run<Scalar> is most of the program's code: it is compiled once, in run_float.cpp and run_double.cpp
-// (the critterbot_nexting_job library, cmake/critterbot_nexting_job.cmake), so that the two build side by
-// side and the program and the Python module share them.
-extern template int run<float>(const options&, const nexting::io::checkpoint*, run_identity, const main_hooks&);
-extern template int run<double>(const options&, const nexting::io::checkpoint*, run_identity, const main_hooks&);
-
 /// With --ranges-from LOG, the tile coder's input ranges measured from the log (a fresh run's).
 inline void measure_ranges_from(options& opt) {
   if (opt.ranges_from.empty()) return;
   const cb::measured_ranges measured = ranges_from_log(opt.ranges_from, opt.skip_malformed);
   opt.ranges = measured.ranges;
   opt.measured_range = measured.measured_from;
-}
-
-/// The program: parses argv (CLI11: --help, usage errors) and runs the job; returns the exit status.
-inline int main_job(int argc, char** argv, const main_hooks& hooks) {
-  options opt;
-  {
-    std::optional<silenced_output> silence;
-    if (hooks.quiet) silence.emplace();
-    if (const std::optional<int> exit_code = parse(argc, argv, opt)) return *exit_code;
-  }
-  try {
-    std::optional<nexting::io::checkpoint> resume;
-    if (!opt.resume.empty()) resume = read_run_checkpoint(opt.resume);
-    if (opt.gvfs > 0 || hooks.launched_ranks > 1 || (resume && resume->has(shards_section))) {
-      nexting::require(static_cast<bool>(hooks.sharded), opt.gvfs > 0 ? "--gvfs" : hooks.launched_ranks > 1 ? "mpirun" : "a sharded run",
-                       " runs the wide Horde sharded over MPI ranks, which this build of the main job lacks: run the "
-                       "critterbot_nexting program built with MPI (apt install libopenmpi-dev openmpi-bin, then "
-                       "configure again), or nexting.mpi from Python");
-      return hooks.sharded(opt);
-    }
-    nexting::require(!opt.threads_given, "--threads goes with a wide run (--gvfs); ", opt.resume,
-                     " holds a run of the paper's Horde");
-    if (resume) {
-      opt = resumed_options(opt, *resume);
-      const run_identity identity = read_run_identity(opt.resume);
-      require_same_run(identity, run_identity::decode(resume->section("identity")), opt.resume);
-      return opt.use_double ? run<double>(opt, &*resume, identity, hooks) : run<float>(opt, &*resume, identity, hooks);
-    }
-    measure_ranges_from(opt);
-    return opt.use_double ? run<double>(opt, nullptr, {}, hooks) : run<float>(opt, nullptr, {}, hooks);
-  } catch (const std::exception& e) {
-    if (!hooks.quiet) std::fprintf(stderr, "\ncritterbot_nexting: error: %s\n", e.what());
-    return 1;
-  }
 }
 
 }  // namespace critterbot_nexting

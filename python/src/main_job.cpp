@@ -1,4 +1,4 @@
-// python -m nexting: the C++ main job (apps/critterbot_nexting/main_job.hpp) through the bindings, the
+// python -m nexting: the C++ main job (apps/critterbot_nexting/job.cpp) through the bindings, the
 // same code as the critterbot_nexting program, with the figures drawn by a Python callback (nexting.plot)
 // instead of a subprocess. The GIL is released while the job runs; its Ctrl-C and SIGTERM handling is
 // the program's, and Python's handlers are put back when it returns.
@@ -7,7 +7,7 @@
 #include <string>
 
 #include "common.hpp"
-#include "main_job.hpp"
+#include "main_hooks.hpp"
 
 namespace nexting::python {
 
