@@ -141,6 +141,26 @@ struct run_summary {
   }
 };
 
+/// The fields of manifest.json that every run has, the paper's and the wide one (sharded_job.hpp): the
+/// build, the run and its source, its status, its steps and the features.
+inline void put_run_fields(nlohmann::ordered_json& j, const options& opt, const run_identity& identity,
+                           const std::string& source, const run_summary& summary, std::size_t scalar_bytes,
+                           const nexting::tile_coder& coder) {
+  j["compiler"] = __VERSION__;
+  j["run_id"] = identity.run_id;
+  j["source"] = source;
+  if (!identity.log.empty()) j["log_fnv1a"] = identity.log_fnv1a;
+  j["status"] = summary.interrupted_by.empty() ? "complete" : "interrupted";
+  if (!summary.interrupted_by.empty()) j["interrupted_by"] = summary.interrupted_by;
+  j["seed"] = opt.seed;
+  j["steps"] = summary.steps;
+  j["step_seconds"] = 0.1;
+  j["realtime"] = opt.realtime;
+  j["scalar"] = scalar_bytes == 4 ? "float32" : "float64";
+  j["n"] = coder.dimension();
+  j["active_features"] = coder.active_count();
+}
+
 /// Writes manifest.json atomically: it says the run is complete, so the job writes it last.
 template <class Scalar>
 void write_manifest(const std::filesystem::path& folder, const options& opt, const run_identity& identity,
@@ -154,19 +174,7 @@ void write_manifest(const std::filesystem::path& folder, const options& opt, con
   j["nexting_version"] = NEXTING_VERSION_STRING;
   j["eigen_version"] = std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
                        std::to_string(EIGEN_MINOR_VERSION);
-  j["compiler"] = __VERSION__;
-  j["run_id"] = identity.run_id;
-  j["source"] = source;
-  if (!identity.log.empty()) j["log_fnv1a"] = identity.log_fnv1a;
-  j["status"] = summary.interrupted_by.empty() ? "complete" : "interrupted";
-  if (!summary.interrupted_by.empty()) j["interrupted_by"] = summary.interrupted_by;
-  j["seed"] = opt.seed;
-  j["steps"] = summary.steps;
-  j["step_seconds"] = 0.1;
-  j["realtime"] = opt.realtime;
-  j["scalar"] = sizeof(Scalar) == 4 ? "float32" : "float64";
-  j["n"] = coder.dimension();
-  j["active_features"] = coder.active_count();
+  put_run_fields(j, opt, identity, source, summary, sizeof(Scalar), coder);
   j["gvf_count"] = bank.size();
   j["paper_gvf_count"] = cb::paper_gvf_count;
   j["power_gvf"] = cb::power_gvf;

@@ -570,8 +570,9 @@ class sharded_job {
     return c;
   }
 
-  run_summary step_summary(double wall) const {
+  run_summary step_summary(double wall, int stopped_by) const {
     run_summary s;
+    if (stopped_by != 0) s.interrupted_by = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
     s.steps = static_cast<long>(step_us_.size());
     s.wall_seconds = wall;
     s.step_us = step_us_;
@@ -581,7 +582,7 @@ class sharded_job {
   }
 
   std::string summary_text(double wall, int stopped_by, const communication& c) const {
-    const run_summary s = step_summary(wall);
+    const run_summary s = step_summary(wall, stopped_by);
     std::ostringstream out;
     char line[320];
     out << "\nSummary (" << horde_->size() << " GVFs over " << ranks_ << " rank" << (ranks_ == 1 ? "" : "s") << ")\n";
@@ -625,24 +626,12 @@ class sharded_job {
 
   void write_manifest(double wall, int stopped_by, const communication& c) const {
     using json = nlohmann::ordered_json;
-    const run_summary s = step_summary(wall);
+    const run_summary s = step_summary(wall, stopped_by);
     const auto& coder = horde_->local().coder();
     json j;
     j["program"] = "critterbot_nexting";
     j["nexting_version"] = NEXTING_VERSION_STRING;
-    j["compiler"] = __VERSION__;
-    j["run_id"] = identity_.run_id;
-    j["source"] = input_->describe();
-    if (!identity_.log.empty()) j["log_fnv1a"] = identity_.log_fnv1a;
-    j["status"] = stopped_by == 0 ? "complete" : "interrupted";
-    if (stopped_by != 0) j["interrupted_by"] = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
-    j["seed"] = opt_.seed;
-    j["steps"] = s.steps;
-    j["step_seconds"] = 0.1;
-    j["realtime"] = opt_.realtime;
-    j["scalar"] = sizeof(Scalar) == 4 ? "float32" : "float64";
-    j["n"] = coder.dimension();
-    j["active_features"] = coder.active_count();
+    put_run_fields(j, opt_, identity_, input_->describe(), s, sizeof(Scalar), coder);
     j["horde"] = "wide";
     j["gvf_count"] = horde_->size();
     j["ranks"] = ranks_;
