@@ -79,7 +79,8 @@ struct job {
   std::unique_ptr<live_view> view;                           // with --serve
 };
 
-/// How many sampled times the off-policy Horde's truth is computed at.
+/// How many sampled times the off-policy Horde's truth is computed at, before the last 30 minutes and again
+/// within them.
 inline constexpr std::size_t off_policy_samples = 400;
 
 /// The source, its step count, and the pipeline with its checkpoint layout: what open_run starts from.

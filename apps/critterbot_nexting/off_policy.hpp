@@ -9,11 +9,13 @@
 // q = 0, 0.1 and 0.15 against the behaviour's p = 0.05, so that ρ stays at most q/p = 3 and the behaviour
 // takes their actions on almost every step. λ is 0.7: with these ρ a trace's variance stays bounded at
 // γ = 0.95 (E[ρ²](γλ)² < 1), which λ = 0.9 would not keep for larger q. The step size is half the
-// paper's, α = 0.05/457 (β = α/10): of the choices measured in docs/experiment.md it gave GTD(λ) the most
-// questions within its target.
+// paper's, α = 0.05/|φ| (β = α/10): of the choices measured in docs/experiment.md it gave GTD(λ) the most
+// questions within its target. The Horde has its own tile coder (off_policy_coder, below): the paper's,
+// plus tilings that the far, slowly varying IR readings need.
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -39,6 +41,11 @@ struct off_policy_design {
   static constexpr double lambda = 0.7;
   static constexpr std::size_t rollouts = 24;
   static constexpr std::size_t horizon = 135;  // 0.95^135 < 0.001
+  /// The target is judged over the last 30 minutes (18,000 steps, or the last quarter of a shorter run),
+  /// where the sampled times are denser: a truth that hardly varies (IRDistance3 at γ = 0.95) needs a few
+  /// hundred of them for its spread, and so the best constant's error, to be measured to a few percent.
+  static constexpr long window_steps = 18000;
+  static long window_start(long steps) { return std::max(steps - window_steps, steps * 3 / 4); }
   /// Light0-3 and IRDistance0-9.
   static std::vector<std::size_t> sensors() {
     std::vector<std::size_t> out;
@@ -54,8 +61,56 @@ using off_policy_question = nexting::gvf<nexting::scaled_sensor_cumulant, nextin
                                          nexting::target_policy<cb::exploring_rule>>;
 using off_policy_horde = nexting::horde<off_policy_question>;
 
-inline off_policy_horde make_off_policy_horde(double lambda) {
-  off_policy_horde h(cb::sensor_count, cb::paper_feature_count);
+/// The off-policy Horde's inputs: the 53 readings, then each IR distance as 1 / (reading + 5), which
+/// grows with the distance to the wall (the sensor reads about 17/(d + offset)): the far readings, 3-10
+/// of 255 counts, that the paper's tiles of 32 counts cannot tell apart, get tiles of their own.
+struct off_policy_inputs {
+  static constexpr std::size_t count = cb::sensor_count + 10;
+  static constexpr std::size_t inverse_ir = cb::sensor_count;  // the first of the ten
+  static Eigen::VectorXd from(const Eigen::VectorXd& raw) {
+    Eigen::VectorXd out(static_cast<Eigen::Index>(count));
+    out.head(static_cast<Eigen::Index>(cb::sensor_count)) = raw;
+    for (std::size_t k = 0; k < 10; ++k)
+      out[static_cast<Eigen::Index>(inverse_ir + k)] = 1.0 / (raw[static_cast<Eigen::Index>(cb::index::ir_distance + k)] + 5.0);
+    return out;
+  }
+};
+
+/// The paper's tile coder, plus: the inverse IR distances tiled as the paper tiles the readings (strips,
+/// and joints of neighbouring pairs), and joint tilings of the heading (MagX) with each IR distance and
+/// each light sensor. MagX and MagZ are scaled from the range that the pen's headings cover (449-793 and
+/// 379-493 of 1023 counts over a run). Measured against the paper's coder alone over six seeds
+/// (docs/experiment.md), GTD(λ)'s worst question gained 0.1-0.3x and its median 0.7-1.2x.
+inline nexting::tile_coder off_policy_coder(std::uint64_t seed) {
+  using nexting::tiling_spec;
+  auto ranges = cb::sensor_ranges();
+  const std::size_t mag_x = cb::index::mag;
+  ranges[mag_x] = {440, 800};
+  ranges[mag_x + 2] = {370, 500};
+  for (std::size_t k = 0; k < 10; ++k) ranges.push_back({0.0, 0.2});
+  auto layout = cb::paper_layout();
+  std::vector<std::size_t> inverse;
+  std::vector<std::array<std::size_t, 2>> next_pairs, skip_pairs, heading_ir, heading_light;
+  for (std::size_t k = 0; k < 10; ++k) {
+    inverse.push_back(off_policy_inputs::inverse_ir + k);
+    next_pairs.push_back({off_policy_inputs::inverse_ir + k, off_policy_inputs::inverse_ir + (k + 1) % 10});
+    skip_pairs.push_back({off_policy_inputs::inverse_ir + k, off_policy_inputs::inverse_ir + (k + 2) % 10});
+    heading_ir.push_back({mag_x, cb::index::ir_distance + k});
+  }
+  for (std::size_t k = 0; k < 4; ++k) heading_light.push_back({mag_x, cb::index::light + k});
+  layout.push_back(tiling_spec::strip(8, 8, inverse));
+  layout.push_back(tiling_spec::joint(4, 4, next_pairs));
+  layout.push_back(tiling_spec::joint(4, 4, skip_pairs));
+  layout.push_back(tiling_spec::joint(8, 4, heading_ir));
+  layout.push_back(tiling_spec::joint(8, 4, heading_light));
+  nexting::tile_coder_options options;
+  options.seed = seed;
+  options.bias = true;
+  return nexting::tile_coder(std::move(ranges), std::move(layout), options);
+}
+
+inline off_policy_horde make_off_policy_horde(double lambda, std::size_t feature_count) {
+  off_policy_horde h(off_policy_inputs::count, feature_count);
   const auto sensors = off_policy_design::sensors();
   for (std::size_t q = 0; q < 3; ++q)
     for (double gamma : off_policy_design::gammas)
@@ -83,22 +138,27 @@ class off_policy_experiment {
   using tdc_pipeline = nexting::pipeline<coder_type, off_policy_horde, nexting::learner_bank<Scalar, nexting::tdc>>;
   using td_pipeline = nexting::pipeline<coder_type, off_policy_horde, nexting::learner_bank<Scalar>>;
 
-  /// samples: how many sampled times, spread evenly over the run's `steps` steps.
+  /// The sampled times: `samples` spread evenly over the steps before the target's window, and as many
+  /// again over the window (at most one per 10 steps in each).
   off_policy_experiment(std::uint64_t seed, long steps, std::size_t samples)
-      : gtd_{"GTD(lambda)", gtd_pipeline(cb::make_tile_coder(seed), make_off_policy_horde(off_policy_design::lambda), gtd())},
-        tdc_{"TDC", tdc_pipeline(cb::make_tile_coder(seed), make_off_policy_horde(0.0), tdc())},
-        td_{"off-policy TD(lambda)", td_pipeline(cb::make_tile_coder(seed), make_off_policy_horde(off_policy_design::lambda),
+      : gtd_{"GTD(lambda)", gtd_pipeline(off_policy_coder(seed), make_off_policy_horde(off_policy_design::lambda, feature_count()), gtd())},
+        tdc_{"TDC", tdc_pipeline(off_policy_coder(seed), make_off_policy_horde(0.0, feature_count()), tdc())},
+        td_{"off-policy TD(lambda)", td_pipeline(off_policy_coder(seed), make_off_policy_horde(off_policy_design::lambda, feature_count()),
                                                  nexting::td_lambda{alpha()})},
         ranges_(cb::sensor_ranges()),
-        sensors_(off_policy_design::sensors()) {
-    const long count = std::max<long>(2, std::min<long>(static_cast<long>(samples), steps / 10));
-    for (long k = 1; k <= count; ++k) sample_times_.push_back(steps * k / (count + 1));
+        sensors_(off_policy_design::sensors()),
+        window_start_(off_policy_design::window_start(steps)) {
+    const long before = std::max<long>(1, std::min<long>(static_cast<long>(samples), window_start_ / 10));
+    const long within = std::max<long>(1, std::min<long>(static_cast<long>(samples), (steps - window_start_) / 10));
+    for (long k = 1; k <= before; ++k) sample_times_.push_back(window_start_ * k / (before + 1));
+    for (long k = 0; k < within; ++k) sample_times_.push_back(window_start_ + (steps - window_start_) * k / within);
   }
 
   void start(const Eigen::VectorXd& raw) {
-    gtd_.pipeline.start(raw);
-    tdc_.pipeline.start(raw);
-    td_.pipeline.start(raw);
+    const Eigen::VectorXd inputs = off_policy_inputs::from(raw);
+    gtd_.pipeline.start(inputs);
+    tdc_.pipeline.start(inputs);
+    td_.pipeline.start(inputs);
   }
 
   /// Before step t (the simulator at s_t): at a sampled time, the truth of every question and each
@@ -134,9 +194,10 @@ class off_policy_experiment {
 
   /// Step t with the behaviour's action a_t and μ(a_t|s_t), to the next raw readings.
   void step(long t, const Eigen::VectorXd& raw, const nexting::behaviour_action& taken) {
-    step_one(gtd_, t, raw, taken);
-    step_one(tdc_, t, raw, taken);
-    step_one(td_, t, raw, taken);
+    const Eigen::VectorXd inputs = off_policy_inputs::from(raw);
+    step_one(gtd_, t, inputs, taken);
+    step_one(tdc_, t, inputs, taken);
+    step_one(td_, t, inputs, taken);
     const auto& rhos = gtd_.pipeline.rhos();
     for (std::size_t g = 0; g < rho_positive_.size(); ++g) rho_positive_[g] += rhos[static_cast<Eigen::Index>(g)] > 0;
     ++steps_;
@@ -159,8 +220,10 @@ class off_policy_experiment {
     md << "## Off-policy Horde (--off-policy)\n\n"
        << "84 questions: Light0-3 and IRDistance0-9 (scaled to [0, 1]) at gamma 0.8 and 0.95, under three target "
           "policies of the behaviour's family (the wall-following rule with exploration q = 0, 0.1, 0.15; the "
-          "behaviour has p = 0.05), lambda = 0.7 (TDC: 0), alpha = 0.05 / 457, beta = alpha / 10. The truth: at "
-       << s << " sampled times, " << off_policy_design::rollouts << " roll-outs of each target policy from a copy "
+          "behaviour has p = 0.05), lambda = 0.7 (TDC: 0), alpha = 0.05 / "
+       << off_policy_coder(0).active_count() << " (the active features of its tile coder: the paper's and "
+       << off_policy_coder(0).active_count() - cb::paper_active_count << " more), beta = alpha / 10. The truth: at "
+       << s << " sampled times (half of them in the last 30 minutes), " << off_policy_design::rollouts << " roll-outs of each target policy from a copy "
        << "of the simulator's state, " << off_policy_design::horizon << " steps each. Normalised RMSE = RMSE x (1 - gamma), "
        << "over the sampled times from step " << window_start << " on (the last 30 minutes, or the last quarter of a "
        << "shorter run).\n\n";
@@ -203,7 +266,8 @@ class off_policy_experiment {
   const std::vector<long>& sample_times() const { return sample_times_; }
 
  private:
-  static double alpha() { return 0.05 / static_cast<double>(cb::paper_active_count); }
+  static std::size_t feature_count() { return off_policy_coder(0).dimension(); }
+  static double alpha() { return 0.05 / static_cast<double>(off_policy_coder(0).active_count()); }
   static nexting::gtd_lambda gtd() { return nexting::gtd_lambda(alpha(), alpha() / 10); }
   static nexting::tdc tdc() { return nexting::tdc(alpha(), alpha() / 10); }
 
@@ -224,10 +288,7 @@ class off_policy_experiment {
     }
   }
 
-  long window_start_step() const {
-    const long last = times_.empty() ? 0 : times_.back();
-    return std::max(last - 18000, last * 3 / 4);
-  }
+  long window_start_step() const { return window_start_; }
 
   /// For each question: (the learner's nRMSE, the best constant's) over the sampled times in the window.
   std::vector<std::pair<double, double>> normalised_errors(const std::vector<float>& predictions, long from) const {
@@ -264,6 +325,7 @@ class off_policy_experiment {
   off_policy_learner<td_pipeline> td_;
   std::vector<nexting::input_range> ranges_;
   std::vector<std::size_t> sensors_;
+  long window_start_;
   std::vector<long> sample_times_, times_;
   std::size_t next_sample_ = 0;
   std::vector<float> truth_, truth_se_;

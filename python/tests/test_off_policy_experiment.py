@@ -24,6 +24,9 @@ def test_off_policy_run_writes_the_truth_the_predictions_and_the_report(program:
         gamma = (0.8, 0.95)[(i // 14) % 2]
         assert truth[:, i].min() >= 0 and truth[:, i].max() <= 1 / (1 - gamma) + 1e-9
     summary = json.loads((folder / "summary.json").read_text())
+    # The target's window (the last quarter of a run this short) holds a sample every 10 steps, the
+    # steps before it one every 10 too: 225 before step 2250, 75 from it on.
+    assert summary["window_start_step"] == 2250 and np.sum(times >= 2250) == 75
     learners = summary["learners"]
     assert set(learners) == {"GTD(lambda)", "TDC", "off-policy TD(lambda)"}
     assert learners["GTD(lambda)"]["diverged_at"] == -1
