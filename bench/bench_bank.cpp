@@ -368,14 +368,15 @@ void bm_bound_gradient(benchmark::State& state) {
 template <class Scalar>
 class change_bound {
  public:
-  change_bound()
-      : theta_(Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(p(), static_cast<Eigen::Index>(cb::paper_feature_count))),
-        sum_(Eigen::VectorXd::Zero(p())), offset_(Eigen::VectorXd::Zero(p())), offset_now_(p()), sums_(p()) {}
+  explicit change_bound(std::size_t gvfs = cb::paper_gvf_count)
+      : rows_(static_cast<Eigen::Index>(gvfs)),
+        theta_(Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(rows_, static_cast<Eigen::Index>(cb::paper_feature_count))),
+        sum_(Eigen::VectorXd::Zero(rows_)), offset_(Eigen::VectorXd::Zero(rows_)), offset_now_(rows_), sums_(rows_) {}
   void step(const sparse_features& phi, const sparse_features& phi_next) {
     offset_ += sum_ * 1e-12;
     offset_now_ = offset_.template cast<Scalar>();
     // One read and one write of each changed column (the bank's visits are fused the same way).
-    const Eigen::Index rows = p();
+    const Eigen::Index rows = rows_;
     double* sum = sum_.data();
     const Scalar* c = offset_now_.data();
     for (auto j : phi)
@@ -401,7 +402,7 @@ class change_bound {
   }
 
  private:
-  static Eigen::Index p() { return static_cast<Eigen::Index>(cb::paper_gvf_count); }
+  Eigen::Index rows_;
   Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> theta_;
   Eigen::VectorXd sum_, offset_;
   Eigen::Matrix<Scalar, Eigen::Dynamic, 1> offset_now_, sums_;
@@ -428,16 +429,17 @@ void bm_change_bound_rate(benchmark::State& state) {
   run_change_bound<Scalar>(state, stream_with_change_rate(457, static_cast<double>(state.range(0)) / 100.0, 257));
 }
 
-/// The change-following step against its lower bound at the paper's size, alternating step by step on the
-/// simulator's stream: the ratio of their per-step medians (the target: within 1.5x).
+/// The change-following step against its lower bound, alternating step by step on the simulator's stream,
+/// one thread each: the ratio of their per-step medians (the target: within 1.5x). At the paper's
+/// size (P = 2160), and at P = 100,000, where the columns are most of a step.
 template <class Scalar>
 void bm_following_vs_bound(benchmark::State& state) {
   const auto& stream = paper_stream();
-  const std::size_t p = cb::paper_gvf_count;
+  const auto p = static_cast<std::size_t>(state.range(0));
   nexting::learner_bank<Scalar> bank(cb::paper_feature_count, paper_groups(), round_robin(p), cb::paper_td_lambda());
-  change_bound<Scalar> bound;
+  change_bound<Scalar> bound(p);
   const auto ring = cumulant_ring<Scalar>(p);
-  for (std::size_t t = 0; t + 1 < 200; ++t) {
+  for (std::size_t t = 0; t + 1 < (p > 50000 ? 40u : 200u); ++t) {
     bank.step(stream[t], stream[t + 1], ring[t % ring.size()]);
     bound.step(stream[t], stream[t + 1]);
   }
@@ -677,8 +679,8 @@ BENCHMARK_TEMPLATE(bm_following_vs_full, float)->Name("following_vs_full/float")
 BENCHMARK_TEMPLATE(bm_following_change_rate, float)->Name("following_change_rate/float")
     ->Arg(0)->Arg(5)->Arg(15)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK_TEMPLATE(bm_change_bound, float)->Name("change_bound/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
-BENCHMARK_TEMPLATE(bm_following_vs_bound, float)->Name("following_vs_bound/float")->Unit(benchmark::kMicrosecond)
-    ->MinTime(2.0);
+BENCHMARK_TEMPLATE(bm_following_vs_bound, float)->Name("following_vs_bound/float")->Arg(2160)->Arg(100000)
+    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK_TEMPLATE(bm_change_bound_rate, float)->Name("change_bound_rate/float")
     ->Arg(0)->Arg(5)->Arg(15)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond)->MinTime(0.5);
 BENCHMARK(bm_tile_coder)->Name("tile_coder/critterbot")

@@ -143,13 +143,16 @@ def main():
                 if not ok:
                     failed.append("change-following where everything changes")
             print("  " + line.strip())
-    for b in find(rows, "following_vs_bound/"):
+    for name, b in rows.items():
+        if not name.startswith("following_vs_bound/"):
+            continue
+        gvfs = name.split("/")[2]
         ok = b["ratio"] <= 1.5
-        print(f"  [{'ok' if ok else 'MISSED'}] following / its lower bound at the paper's size (simulator stream, "
-              f"alternating steps): {b['following_p50_us']:.0f} / {b['bound_p50_us']:.0f} us = {b['ratio']:.2f} "
-              f"(target <= 1.5)")
+        print(f"  [{'ok' if ok else 'MISSED'}] following / its lower bound at {gvfs} GVFs, 1 thread (simulator "
+              f"stream, alternating steps): {b['following_p50_us']:.0f} / {b['bound_p50_us']:.0f} us = "
+              f"{b['ratio']:.2f} (target <= 1.5)")
         if not ok:
-            failed.append("change-following within 1.5x of its lower bound")
+            failed.append(f"change-following within 1.5x of its lower bound at {gvfs} GVFs")
         if "background_folds" in b:
             print(f"         per step: {b['visited_columns']:.0f} columns visited, {b['visit_folds']:.0f} folds in the "
                   f"visits and {b['background_folds']:.0f} in the background (each one group's slice of a column); "
