@@ -121,6 +121,9 @@ std::vector<std::size_t> round_robin(std::size_t p) {
   return group_of;
 }
 
+/// Steps that warm the traces up before a benchmark times any: fewer where a step is long.
+std::size_t warm_up_steps(std::size_t p) { return p > 50000 ? 40 : 200; }
+
 template <class Scalar>
 std::vector<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> cumulant_ring(std::size_t p) {
   std::mt19937_64 rng(3);
@@ -188,7 +191,7 @@ void run_bank(benchmark::State& state, const std::vector<sparse_features>& strea
   nexting::learner_bank<Scalar> bank(cb::paper_feature_count, paper_groups(), round_robin(p), params);
   bank.set_threads(threads);
   const auto ring = cumulant_ring<Scalar>(p);
-  const std::size_t warm = p > 50000 ? 40 : 200;  // warm the traces up (fewer steps where a step is long)
+  const std::size_t warm = warm_up_steps(p);
   for (std::size_t t = 0; t + 1 < std::min<std::size_t>(stream.size(), warm); ++t)
     bank.step(stream[t], stream[t + 1], ring[t % ring.size()]);
   step_timer timer;
@@ -217,7 +220,7 @@ void run_following_vs_full(benchmark::State& state, const std::vector<sparse_fea
   fast.set_threads(threads);
   slow.set_threads(threads);
   const auto ring = cumulant_ring<Scalar>(p);
-  const std::size_t warm = p > 50000 ? 40 : 200;
+  const std::size_t warm = warm_up_steps(p);
   for (std::size_t t = 0; t + 1 < std::min<std::size_t>(stream.size(), warm); ++t) {
     fast.step(stream[t], stream[t + 1], ring[t % ring.size()]);
     slow.step(stream[t], stream[t + 1], ring[t % ring.size()]);
@@ -439,7 +442,7 @@ void bm_following_vs_bound(benchmark::State& state) {
   nexting::learner_bank<Scalar> bank(cb::paper_feature_count, paper_groups(), round_robin(p), cb::paper_td_lambda());
   change_bound<Scalar> bound(p);
   const auto ring = cumulant_ring<Scalar>(p);
-  for (std::size_t t = 0; t + 1 < (p > 50000 ? 40u : 200u); ++t) {
+  for (std::size_t t = 0; t + 1 < warm_up_steps(p); ++t) {
     bank.step(stream[t], stream[t + 1], ring[t % ring.size()]);
     bound.step(stream[t], stream[t + 1]);
   }

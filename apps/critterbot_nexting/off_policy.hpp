@@ -63,16 +63,16 @@ using off_policy_horde = nexting::horde<off_policy_question>;
 
 /// The off-policy Horde's inputs: the 53 readings, then each IR distance as 1 / (reading + 5), which
 /// grows with the distance to the wall (the sensor reads about 17/(d + offset)): the far readings, 3-10
-/// of 255 counts, that the paper's tiles of 32 counts cannot tell apart, get tiles of their own.
+/// of 255 counts, that the paper's tiles of about 36 counts cannot tell apart, get tiles of their own.
 struct off_policy_inputs {
   static constexpr std::size_t count = cb::sensor_count + 10;
   static constexpr std::size_t inverse_ir = cb::sensor_count;  // the first of the ten
-  static Eigen::VectorXd from(const Eigen::VectorXd& raw) {
-    Eigen::VectorXd out(static_cast<Eigen::Index>(count));
+  /// out (count values) from the 53 raw readings.
+  static void fill(const Eigen::VectorXd& raw, Eigen::VectorXd& out) {
+    out.resize(static_cast<Eigen::Index>(count));
     out.head(static_cast<Eigen::Index>(cb::sensor_count)) = raw;
     for (std::size_t k = 0; k < 10; ++k)
       out[static_cast<Eigen::Index>(inverse_ir + k)] = 1.0 / (raw[static_cast<Eigen::Index>(cb::index::ir_distance + k)] + 5.0);
-    return out;
   }
 };
 
@@ -141,10 +141,14 @@ class off_policy_experiment {
   /// The sampled times: `samples` spread evenly over the steps before the target's window, and as many
   /// again over the window (at most one per 10 steps in each).
   off_policy_experiment(std::uint64_t seed, long steps, std::size_t samples)
-      : gtd_{"GTD(lambda)", gtd_pipeline(off_policy_coder(seed), make_off_policy_horde(off_policy_design::lambda, feature_count()), gtd())},
-        tdc_{"TDC", tdc_pipeline(off_policy_coder(seed), make_off_policy_horde(0.0, feature_count()), tdc())},
-        td_{"off-policy TD(lambda)", td_pipeline(off_policy_coder(seed), make_off_policy_horde(off_policy_design::lambda, feature_count()),
-                                                 nexting::td_lambda{alpha()})},
+      : off_policy_experiment(off_policy_coder(seed), steps, samples) {}
+
+ private:
+  off_policy_experiment(const coder_type& coder, long steps, std::size_t samples)
+      : gtd_{"GTD(lambda)", gtd_pipeline(coder, make_off_policy_horde(off_policy_design::lambda, coder.dimension()), gtd(coder))},
+        tdc_{"TDC", tdc_pipeline(coder, make_off_policy_horde(0.0, coder.dimension()), tdc(coder))},
+        td_{"off-policy TD(lambda)", td_pipeline(coder, make_off_policy_horde(off_policy_design::lambda, coder.dimension()),
+                                                 nexting::td_lambda{alpha(coder)})},
         ranges_(cb::sensor_ranges()),
         sensors_(off_policy_design::sensors()),
         window_start_(off_policy_design::window_start(steps)) {
@@ -154,11 +158,12 @@ class off_policy_experiment {
     for (long k = 0; k < within; ++k) sample_times_.push_back(window_start_ + (steps - window_start_) * k / within);
   }
 
+ public:
   void start(const Eigen::VectorXd& raw) {
-    const Eigen::VectorXd inputs = off_policy_inputs::from(raw);
-    gtd_.pipeline.start(inputs);
-    tdc_.pipeline.start(inputs);
-    td_.pipeline.start(inputs);
+    off_policy_inputs::fill(raw, inputs_);
+    gtd_.pipeline.start(inputs_);
+    tdc_.pipeline.start(inputs_);
+    td_.pipeline.start(inputs_);
   }
 
   /// Before step t (the simulator at s_t): at a sampled time, the truth of every question and each
@@ -194,10 +199,10 @@ class off_policy_experiment {
 
   /// Step t with the behaviour's action a_t and μ(a_t|s_t), to the next raw readings.
   void step(long t, const Eigen::VectorXd& raw, const nexting::behaviour_action& taken) {
-    const Eigen::VectorXd inputs = off_policy_inputs::from(raw);
-    step_one(gtd_, t, inputs, taken);
-    step_one(tdc_, t, inputs, taken);
-    step_one(td_, t, inputs, taken);
+    off_policy_inputs::fill(raw, inputs_);
+    step_one(gtd_, t, inputs_, taken);
+    step_one(tdc_, t, inputs_, taken);
+    step_one(td_, t, inputs_, taken);
     const auto& rhos = gtd_.pipeline.rhos();
     for (std::size_t g = 0; g < rho_positive_.size(); ++g) rho_positive_[g] += rhos[static_cast<Eigen::Index>(g)] > 0;
     ++steps_;
@@ -216,13 +221,14 @@ class off_policy_experiment {
     nexting::io::write_npy((folder / "td.npy").string(), td_.at_samples, {s, p});
     nlohmann::json summary;
     std::ostringstream md;
-    const long window_start = window_start_step();
+    const long window_start = window_start_;
+    const std::size_t active = gtd_.pipeline.coder().active_count();
     md << "## Off-policy Horde (--off-policy)\n\n"
        << "84 questions: Light0-3 and IRDistance0-9 (scaled to [0, 1]) at gamma 0.8 and 0.95, under three target "
           "policies of the behaviour's family (the wall-following rule with exploration q = 0, 0.1, 0.15; the "
           "behaviour has p = 0.05), lambda = 0.7 (TDC: 0), alpha = 0.05 / "
-       << off_policy_coder(0).active_count() << " (the active features of its tile coder: the paper's and "
-       << off_policy_coder(0).active_count() - cb::paper_active_count << " more), beta = alpha / 10. The truth: at "
+       << active << " (the active features of its tile coder: the paper's and " << active - cb::paper_active_count
+       << " more), beta = alpha / 10. The truth: at "
        << s << " sampled times (half of them in the last 30 minutes), " << off_policy_design::rollouts << " roll-outs of each target policy from a copy "
        << "of the simulator's state, " << off_policy_design::horizon << " steps each. Normalised RMSE = RMSE x (1 - gamma), "
        << "over the sampled times from step " << window_start << " on (the last 30 minutes, or the last quarter of a "
@@ -266,10 +272,9 @@ class off_policy_experiment {
   const std::vector<long>& sample_times() const { return sample_times_; }
 
  private:
-  static std::size_t feature_count() { return off_policy_coder(0).dimension(); }
-  static double alpha() { return 0.05 / static_cast<double>(off_policy_coder(0).active_count()); }
-  static nexting::gtd_lambda gtd() { return nexting::gtd_lambda(alpha(), alpha() / 10); }
-  static nexting::tdc tdc() { return nexting::tdc(alpha(), alpha() / 10); }
+  static double alpha(const coder_type& coder) { return 0.05 / static_cast<double>(coder.active_count()); }
+  static nexting::gtd_lambda gtd(const coder_type& coder) { return nexting::gtd_lambda(alpha(coder), alpha(coder) / 10); }
+  static nexting::tdc tdc(const coder_type& coder) { return nexting::tdc(alpha(coder), alpha(coder) / 10); }
 
   template <class Learner>
   void record(Learner& l) {
@@ -287,8 +292,6 @@ class off_policy_experiment {
       l.diverged_at = t;
     }
   }
-
-  long window_start_step() const { return window_start_; }
 
   /// For each question: (the learner's nRMSE, the best constant's) over the sampled times in the window.
   std::vector<std::pair<double, double>> normalised_errors(const std::vector<float>& predictions, long from) const {
@@ -326,6 +329,7 @@ class off_policy_experiment {
   std::vector<nexting::input_range> ranges_;
   std::vector<std::size_t> sensors_;
   long window_start_;
+  Eigen::VectorXd inputs_;  // this step's off_policy_inputs
   std::vector<long> sample_times_, times_;
   std::size_t next_sample_ = 0;
   std::vector<float> truth_, truth_se_;
