@@ -478,13 +478,14 @@ struct bank_core {
         group.common_change = group.increment - group.common;  // z(j) = Z at a feature of φ_{t−1}
         group.common = group.increment;
       } else {
-        if (group.increment != 0.0)
-          for (feature_index j : phi) add_to_trace(group, j, group.increment);
+        if (group.increment != 0.0) add_to_trace(group, phi, group.increment);
         group.common += group.increment;
         group.common_change = group.increment;
       }
-      group.sum_phi = sum_over(group, phi);
-      group.sum_next = sum_over(group, phi_next);
+    }
+    sums_over(phi, &group_state::sum_phi);
+    sums_over(phi_next, &group_state::sum_next);
+    for (group_state& group : groups) {
       group.z_phi = static_cast<Scalar>(group.alpha * group.sum_phi);
       group.z_next = static_cast<Scalar>(group.alpha * group.sum_next);
       group.trace_dot_phi = group.scale * group.sum_phi;
@@ -517,6 +518,36 @@ struct bank_core {
     const double before = group.z[j];
     group.z[j] += change;
     group.z_squares += group.z[j] * group.z[j] - before * before;
+  }
+  /// The same change at every feature of φ (the accumulating and dutch traces), with Σz² summed in a
+  /// local: through the member, each feature's update would wait for the previous one's store.
+  static void add_to_trace(group_state& group, const sparse_features& phi, double change) {
+    double squares = group.z_squares;
+    for (feature_index j : phi) {
+      if (!group.listed[j]) {
+        group.listed[j] = 1;
+        group.support.push_back(j);
+      }
+      const double before = group.z[j];
+      const double after = before + change;
+      group.z[j] = after;
+      squares += after * after - before * before;
+    }
+    group.z_squares = squares;
+  }
+
+  /// Σ_{j∈φ} z(j) of every group into its member `sum`, up to four groups in one pass over φ: each group's
+  /// sum is the same chain of additions in φ's order as sum_over's, but four chains run side by side.
+  void sums_over(const sparse_features& phi, double group_state::*sum) {
+    for (std::size_t g = 0; g < groups.size(); g += 4) {
+      const std::size_t count = std::min<std::size_t>(4, groups.size() - g);
+      const double* z[4];
+      double total[4] = {0.0, 0.0, 0.0, 0.0};
+      for (std::size_t k = 0; k < 4; ++k) z[k] = groups[g + std::min(k, count - 1)].z.data();
+      for (feature_index j : phi)
+        for (std::size_t k = 0; k < 4; ++k) total[k] += z[k][j];
+      for (std::size_t k = 0; k < count; ++k) groups[g + k].*sum = total[k];
+    }
   }
 
   /// Which old-epoch folds this step does: those of the features it reads anyway, in the order it reads

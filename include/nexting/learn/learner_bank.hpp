@@ -532,16 +532,19 @@ class learner_bank {
     Learner::finish(core_, state_, phi, phi_next);
     if (core_.active.enabled) core_.active.advance();
 
+    // Back to the user's order, checking on the way that every prediction, TD error and D is finite
+    // (one pass instead of three more).
+    bool finite = true;
     for (std::size_t k = 0; k < size(); ++k) {
-      const auto i = static_cast<Eigen::Index>(user_of_[k]);
-      predictions_[i] = core_.v_next[static_cast<Eigen::Index>(k)];
-      td_errors_[i] = core_.delta[static_cast<Eigen::Index>(k)];
+      const auto i = static_cast<Eigen::Index>(user_of_[k]), slot = static_cast<Eigen::Index>(k);
+      const Scalar prediction = core_.v_next[slot], td_error = core_.delta[slot];
+      predictions_[i] = prediction;
+      td_errors_[i] = td_error;
+      finite &= std::isfinite(prediction) & std::isfinite(td_error) & std::isfinite(core_.d[slot]);
     }
     for (auto& group : core_.groups) group.gamma_t = group.gamma_next;
     ++steps_;
-    if (params_.check_divergence &&
-        !(predictions_.allFinite() && td_errors_.allFinite() && core_.d.allFinite() && state_.all_finite()))
-      report_divergence();
+    if (params_.check_divergence && !(finite && state_.all_finite())) report_divergence();
   }
 
   /// Copies the learning state of `from`, a bank of the same configuration, into this bank's own buffers.
