@@ -139,8 +139,8 @@ TEST_CASE("a damaged checkpoint is refused with a clear error and changes nothin
     checkpoint_header h = expected;
     h.version = nexting::io::checkpoint_format_version + 1;
     refuses(checkpoint(h).serialise(), "format version " + std::to_string(h.version));
-    h.version = 2;  // before the fold windows were saved
-    refuses(checkpoint(h).serialise(), "format version 2; this build reads version 3");
+    h.version = 3;  // before a pipeline's state held its coder's and questions' configurations
+    refuses(checkpoint(h).serialise(), "format version 3; this build reads version 4");
     h = expected;
     h.scalar_bytes = 8;
     refuses(checkpoint(h).serialise(), "holds float64 weights, this run uses float32");

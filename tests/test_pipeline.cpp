@@ -191,6 +191,23 @@ TEST_CASE("a pipeline restored from its state goes on bit for bit; a bad state c
   test_pipeline d(other, make_questions(other.dimension()), params());
   CHECK_THROWS_AS(d.restore_state(state), invalid_input);  // another coder's φ and bank
   CHECK(c.save_state() == fresh);
+
+  // The same sizes, so the bank's own configuration agrees: the coder's seed, or one question, differs.
+  const tile_coder base = make_coder();
+  tile_coder reseeded(base.ranges(), base.layout(), tile_coder_options{8, true, 0});
+  test_pipeline e(reseeded, make_questions(reseeded.dimension()), params());
+  const std::string e_fresh = e.save_state();
+  CHECK_THROWS_WITH(e.restore_state(state), Catch::Contains("saved by a pipeline with another coder"));
+  CHECK(e.save_state() == e_fresh);
+  test_horde other_questions(width, base.dimension());
+  for (double gamma : {0.0, 0.9}) {
+    other_questions.add(sensor_q{{1}, {gamma}, 0.8});  // sensor 1 instead of 0
+    other_questions.add(scaled_q{{2}, {gamma}, 0.8});
+  }
+  other_questions.add(feature_q{{5}, {"column 3", {3}}, 0.5});
+  other_questions.add(sensor_q{{3}, {0.5}, 0.0});
+  test_pipeline f(make_coder(), other_questions, params());
+  CHECK_THROWS_WITH(f.restore_state(state), Catch::Contains("saved by a pipeline with other questions"));
 }
 
 TEST_CASE("a diverging step is taken, reported, and reset() starts over", "[pipeline][errors]") {
@@ -316,7 +333,11 @@ TEST_CASE("an off-policy pipeline weights each trace by rho of its target policy
   const std::string before = p.save_state();
   CHECK_THROWS_WITH(p.step(rows[1]), Catch::Contains("pass the action the behaviour took"));
   CHECK_THROWS_WITH(p.step(rows[1], behaviour_action{0, 0.0}), Catch::Contains("must be in (0, 1]"));
+  const auto rhos_before = p.rhos();
+  // a μ in (0, 1] so small that ρ = π/μ overflows
+  CHECK_THROWS_WITH(p.step(rows[1], behaviour_action{0, 5e-324}), Catch::Contains("too large for double"));
   CHECK(p.save_state() == before);
+  CHECK(p.rhos() == rhos_before);
   off_pipeline resumed(make_coder(), questions, gtd_lambda(0.05, 0.005));
   resumed.restore_state(middle);
   off_pipeline again(make_coder(), questions, gtd_lambda(0.05, 0.005));

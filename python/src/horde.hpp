@@ -193,10 +193,12 @@ class py_horde {
                  const py::object& record, bool td_errors) const {
     const std::size_t p = size();
     const batch b = check_batch(rows, phis);
-    if constexpr (sizeof(Scalar) < sizeof(double))  // a value finite in double may not be in float
+    if constexpr (sizeof(Scalar) < sizeof(double)) {  // a value finite in double may not be in float
       for (std::size_t k = 0; k < (b.steps + 1) * b.width; ++k)
         detail::require(std::isfinite(static_cast<Scalar>(b.rows.data()[k])), column_name(k % b.width), " is ",
                         b.rows.data()[k], " at row ", k / b.width, ", too large for a float32 bank");
+      check_rhos_fit<Scalar>(b.rows.data(), b.steps, "a float32 bank");
+    }
     run_record<Scalar> result(record, p, b.steps, td_errors);
     without_gil(bank.busy, [&] {
       std::lock_guard<std::mutex> lock(busy_);
@@ -280,6 +282,7 @@ class py_horde {
                     " rows but observations has ", b.rows.shape(0), "; they must agree (one phi per observation)");
     b.steps = b.phis.rows() - 1;
     check_rows(b.rows.data(), b.steps + 1, 1);
+    check_rhos_fit<double>(b.rows.data(), b.steps, "float64");
     sparse_features phi(horde_.feature_dimension());
     for (std::size_t t = 0; t <= b.steps; ++t) b.phis.row(t, phi);
     return b;
@@ -297,6 +300,22 @@ class py_horde {
   /// target policy's column already holds π of the action taken).
   behaviour_action taken_at(const batch& b, std::size_t t) const {
     return behaviour_action{0, b.rows.data()[t * b.width + behaviour_column()]};
+  }
+
+  /// Every ρ = π/μ of rows 0..steps-1 finite in Scalar: a μ in (0, 1] can still be small enough for π/μ to
+  /// overflow, and the steps must not find that out halfway through a batch.
+  template <class Scalar>
+  void check_rhos_fit(const double* rows, std::size_t steps, const char* learner) const {
+    if (policies_.empty()) return;
+    for (std::size_t t = 0; t < steps; ++t) {
+      const double mu = rows[t * width() + behaviour_column()];
+      for (std::size_t k = 0; k < policies_.size(); ++k) {
+        const double pi = rows[t * width() + policy_column() + k];
+        detail::require(std::isfinite(static_cast<Scalar>(pi / mu)), "rho = pi / mu of target policy '", policies_[k],
+                        "' is ", pi, " / ", mu, " at row ", t, ", too large for ", learner,
+                        " (the behaviour's probability is too small)");
+      }
+    }
   }
 
   /// Every value finite, every gamma value in [0, 1] (only from row first_gamma_row on: row 0's γ is never

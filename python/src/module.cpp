@@ -19,6 +19,9 @@ PYBIND11_MODULE(_nexting, m) {
     } catch (const nexting::divergence_error& e) {
       // A prediction stopped being finite (the bank's guard); Python's name for a numeric failure.
       PyErr_SetString(PyExc_FloatingPointError, e.what());
+    } catch (const std::bad_alloc& e) {
+      // nexting::memory_error says what would not fit (pybind11's own translation may drop the message).
+      PyErr_SetString(PyExc_MemoryError, e.what());
     } catch (const py::cast_error& e) {
       // A Python object of the wrong type for an argument (pybind11 would raise RuntimeError).
       PyErr_SetString(PyExc_TypeError, e.what());

@@ -20,6 +20,7 @@
 #include "nexting/core/check.hpp"
 #include "nexting/features/sparse_features.hpp"
 #include "nexting/features/tiling.hpp"
+#include "nexting/io/binary.hpp"
 
 namespace nexting {
 
@@ -59,6 +60,27 @@ class tile_coder {
   const std::vector<tiling_spec>& layout() const noexcept { return layout_; }
   const tile_coder_options& options() const noexcept { return options_; }
   bool hashed() const noexcept { return options_.hash_memory > 0; }
+  /// Everything that decides which φ an observation gets (ranges, layout, seed, hash and bias), for a
+  /// saved state to be compared with: the same bytes make the same features.
+  void write_configuration(io::byte_writer& out) const {
+    out.put<std::uint64_t>(ranges_.size());
+    for (const input_range& range : ranges_) {
+      out.put(range.lo);
+      out.put(range.hi);
+    }
+    out.put<std::uint64_t>(layout_.size());
+    for (const tiling_spec& spec : layout_) {
+      out.put<std::uint8_t>(spec.type == tiling_spec::kind::strip ? 0 : 1);
+      out.put<std::uint64_t>(spec.resolution);
+      out.put<std::uint64_t>(spec.tilings);
+      std::vector<std::uint64_t> inputs(spec.inputs.begin(), spec.inputs.end());
+      out.put_vector(inputs);
+    }
+    out.put(options_.seed);
+    out.put<std::uint8_t>(options_.bias);
+    out.put<std::uint64_t>(options_.hash_memory);
+  }
+
   /// How often each input was outside its declared range and clamped, since construction or reset.
   const std::vector<std::uint64_t>& clamp_counts() const noexcept { return clamped_; }
   void reset_clamp_counts() noexcept { std::fill(clamped_.begin(), clamped_.end(), 0); }

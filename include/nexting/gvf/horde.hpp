@@ -98,13 +98,25 @@ class horde {
 
   /// ρ_t = π(a_t|s_t)/μ(a_t|s_t) of every trace group, for the action the behaviour took at the observation
   /// `now` (s_t): 1 for the on-policy groups. Throws invalid_input, naming the policy, if μ is not in
-  /// (0, 1] or a target policy's probability is not in [0, 1]. rhos is resized when needed.
+  /// (0, 1], a target policy's probability is not in [0, 1], or ρ is too large for Scalar (a tiny μ). rhos is
+  /// resized when needed.
   template <class Scalar>
   void evaluate_rhos(const observation& now, const behaviour_action& taken, Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& rhos) const {
     taken.validate();
     rhos.setOnes(static_cast<Eigen::Index>(groups_.size()));
     if (!off_policy_) return;
     std::apply([&](const auto&... lists) { (rho_list(lists, now, taken, rhos), ...); }, questions_);
+  }
+
+  /// What a saved state of a pipeline over these questions must match: every question's kind, cumulant
+  /// (its sensor or feature, for the named cumulants; a callable is known only by its kind), γ, λ and
+  /// target policy, with its GVF index and trace group.
+  void write_configuration(io::byte_writer& out) const {
+    out.put<std::uint64_t>(sensor_count_);
+    out.put<std::uint64_t>(feature_dimension_);
+    out.put<std::uint64_t>(size());
+    std::uint64_t kind = 0;
+    std::apply([&](const auto&... lists) { (write_list(out, lists, kind++), ...); }, questions_);
   }
 
   /// r_{t+1} of every question and γ_{t+1} of every trace group, from the next observation. The
@@ -219,6 +231,33 @@ class horde {
       if (e.index >= first && e.index < last) adds[e.index - first] = [&out, q = e.question] { out.add(q); };
   }
 
+  template <class List>
+  static void write_list(io::byte_writer& out, const List& list, std::uint64_t kind) {
+    for (const auto& e : list) {
+      out.put(kind);
+      out.put<std::uint64_t>(e.index);
+      out.put<std::uint64_t>(e.group);
+      write_part(out, e.question.cumulant);
+      write_part(out, e.question.gamma);
+      out.put(e.question.lambda);
+      write_part(out, e.question.policy);
+    }
+  }
+  static void write_part(io::byte_writer& out, const sensor_cumulant& c) { out.put<std::uint64_t>(c.sensor); }
+  static void write_part(io::byte_writer& out, const scaled_sensor_cumulant& c) { out.put<std::uint64_t>(c.sensor); }
+  static void write_part(io::byte_writer& out, const feature_cumulant& c) { out.put<std::uint64_t>(c.feature); }
+  template <class Callable>
+  static void write_part(io::byte_writer&, const function_cumulant<Callable>&) {}
+  static void write_part(io::byte_writer& out, const constant_gamma& g) { out.put(g.value); }
+  template <class Function>
+  static void write_part(io::byte_writer& out, const state_gamma<Function>& g) { out.put_string(g.name); }
+  static void write_part(io::byte_writer&, const on_policy&) {}
+  template <class Function>
+  static void write_part(io::byte_writer& out, const target_policy<Function>& p) { out.put_string(p.name); }
+  /// Any other cumulant (a plain callable): its kind, the question list, says all that is known of it.
+  template <class Other>
+  static void write_part(io::byte_writer&, const Other&) {}
+
   template <class List, class Scalar>
   void rho_list(const List& list, const observation& now, const behaviour_action& taken,
                 Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& rhos) const {
@@ -229,7 +268,12 @@ class horde {
         const double pi = e.question.policy(now, taken.action);
         detail::require(std::isfinite(pi) && pi >= 0.0 && pi <= 1.0, "horde: target policy '", e.question.policy.name,
                         "' gave probability ", pi, " to action ", taken.action, "; it must be in [0, 1]");
-        rhos[static_cast<Eigen::Index>(e.group)] = static_cast<Scalar>(pi / taken.probability);
+        // μ may be tiny: ρ must still be a number the learner can hold
+        const auto rho = static_cast<Scalar>(pi / taken.probability);
+        detail::require(std::isfinite(rho), "horde: rho = pi / mu of target policy '", e.question.policy.name, "' is ",
+                        pi, " / ", taken.probability, ", too large for ", sizeof(Scalar) < sizeof(double) ? "float" : "double",
+                        " (the behaviour's probability is too small)");
+        rhos[static_cast<Eigen::Index>(e.group)] = rho;
       }
     }
   }

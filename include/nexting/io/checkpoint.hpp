@@ -38,7 +38,7 @@
 
 namespace nexting::io {
 
-inline constexpr std::uint32_t checkpoint_format_version = 3;
+inline constexpr std::uint32_t checkpoint_format_version = 4;
 inline constexpr char checkpoint_magic[8] = {'N', 'E', 'X', 'T', 'C', 'K', 'P', 'T'};
 inline constexpr std::size_t checkpoint_header_size = 8 + 4 + 4 + 8 * 5;
 

@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "nexting/core/check.hpp"
+#include "nexting/core/memory.hpp"
 #include "nexting/core/threads.hpp"
 #include "nexting/features/sparse_features.hpp"
 #include "nexting/io/binary.hpp"
@@ -92,8 +93,12 @@ class learner_bank {
 
     // Internal slots: the GVFs of group 0 first, then group 1, ..., each in user order.
     const std::size_t p = group_of.size();
-    detail::checked_bytes("learner_bank: the weights", sizeof(Scalar), {p, n_, Learner::two_weight_vectors ? 2u : 1u});
-    detail::checked_bytes("learner_bank: the traces", sizeof(double), {groups.size(), n_, 2});
+    const std::size_t weight_bytes = detail::checked_bytes("learner_bank: the weights", sizeof(Scalar),
+                                                           {p, n_, Learner::two_weight_vectors ? 2u : 1u});
+    // each group's trace, pending folds and their flags, 18 bytes a feature, are written at once too
+    const std::size_t trace_bytes = detail::checked_bytes("learner_bank: the traces", 18, {groups.size(), n_});
+    detail::require_memory("learner_bank: its weights and traces",
+                           weight_bytes > SIZE_MAX - trace_bytes ? SIZE_MAX : weight_bytes + trace_bytes);
     core_.n = n_;
     core_.renormalise_below = params_.renormalise_below;
     core_.trace_floor = params_.trace_floor;
@@ -381,6 +386,9 @@ class learner_bank {
         g.listed[j] = 1;
         g.z_squares += g.z[j] * g.z[j];
       }
+      for (std::size_t j = 0; j < n_; ++j)  // a trace is finite, and zero outside its support
+        detail::require(std::isfinite(g.z[j]) && (g.listed[j] || g.z[j] == 0.0), "learner_bank state: trace entry ", j,
+                        " is ", g.z[j], (g.listed[j] ? "" : " outside the trace's support"), " (a corrupted state?)");
       g.support.reserve(n_);
     }
     if constexpr (Learner::two_weight_vectors)
@@ -399,6 +407,16 @@ class learner_bank {
     copy.core_.active.restore(in, n_);
     copy.state_.restore(in, copy.core_);
     in.finish();
+    // A corrupted state can hold NaN or Inf where a step never leaves one: refused, as set_weights refuses them.
+    const auto finite = [](const auto& values, const char* what) {
+      detail::require(values.allFinite(), "learner_bank state: ", what, " are not all finite (a corrupted state?)");
+    };
+    finite(copy.core_.theta, "the weights");
+    finite(copy.core_.secondary, "the second weights");
+    finite(copy.core_.d, "the traces' accumulated TD errors (D)");
+    finite(copy.predictions_, "the predictions");
+    finite(copy.td_errors_, "the TD errors");
+
     if (!copy.core_.active.enabled) copy.core_.unpark_all();  // saved by a bank that follows changes
     take_state(copy);
   }

@@ -42,6 +42,14 @@
 namespace nexting {
 
 namespace detail {
+template <class T, class = void>
+struct has_write_configuration : std::false_type {};
+template <class T>
+struct has_write_configuration<T, std::void_t<decltype(std::declval<const T&>().write_configuration(
+                                      std::declval<io::byte_writer&>()))>> : std::true_type {};
+}  // namespace detail
+
+namespace detail {
 template <class Questions, class = void>
 struct has_off_policy : std::false_type {};
 template <class Questions>
@@ -106,7 +114,7 @@ class pipeline {
   void step(const Eigen::Ref<const Eigen::VectorXd>& x_next, const behaviour_action& taken) {
     require(started_, "pipeline: call start(x_0) with the first observation before step()");
     check_observation(x_next, "x_{t+1}");
-    questions_.evaluate_rhos(observation{x_, scaled_, phi_}, taken, rhos_);
+    questions_.evaluate_rhos(observation{x_, scaled_, phi_}, taken, rhos_next_);
     encode(x_next, phi_next_, scaled_next_);
     learn(x_next, true, true);
   }
@@ -119,7 +127,7 @@ class pipeline {
     require(started_, "pipeline: call start(x_0) with the first observation before step()");
     check_observation(x_next, "x_{t+1}");
     learner_.check_rhos(rhos);
-    rhos_ = rhos;
+    rhos_next_ = rhos;
     encode(x_next, phi_next_, scaled_next_);
     learn(x_next, true, true);
   }
@@ -150,7 +158,7 @@ class pipeline {
     require(started_, "pipeline: call start(x_0) with the first observation before step()");
     check_observation(x_next, "x_{t+1}");
     check_features(phi_next, "phi_{t+1}");
-    questions_.evaluate_rhos(observation{x_, scaled_, phi_}, taken, rhos_);
+    questions_.evaluate_rhos(observation{x_, scaled_, phi_}, taken, rhos_next_);
     phi_next_ = phi_next;
     scaled_next_ = x_next;
     learn(x_next, false, true);
@@ -198,6 +206,8 @@ class pipeline {
   /// counts. restore_state continues bit for bit from it.
   std::string save_state() const {
     io::byte_writer out;
+    out.put_string(coder_configuration());
+    out.put_string(questions_configuration());
     out.put_nested([&](io::byte_writer& nested) { learner_.save_state(nested); });  // as put_string, not copied
     out.put<std::uint8_t>(started_);
     std::vector<feature_index> active(phi_.begin(), phi_.end());
@@ -212,6 +222,13 @@ class pipeline {
   /// pipeline unchanged, if the bytes are truncated, inconsistent or from another configuration.
   void restore_state(const std::string& bytes) {
     io::byte_reader in(bytes, "pipeline state");
+    // The learner's state checks the learner's configuration; these, what decides φ and the cumulants.
+    require(in.get_string(bytes.size(), "the coder's configuration") == coder_configuration(),
+            "pipeline state: it was saved by a pipeline with another coder (its ranges, layout, seed or options "
+            "differ)");
+    require(in.get_string(bytes.size(), "the questions' configuration") == questions_configuration(),
+            "pipeline state: it was saved by a pipeline with other questions (their cumulants, gammas, lambdas or "
+            "target policies differ)");
     const std::string_view learner_state = in.get_view(bytes.size(), "the learner's state");  // not copied
     const bool started = in.get<std::uint8_t>("the started flag") != 0;
     const auto active = in.get_vector<feature_index>(coder_.dimension(), "phi");
@@ -234,6 +251,22 @@ class pipeline {
   }
 
  private:
+  /// The coder's and the questions' configurations as bytes, for restore_state to compare; a part that cannot
+  /// describe itself (no write_configuration) is known by its sizes only.
+  std::string coder_configuration() const {
+    io::byte_writer out;
+    out.put<std::uint64_t>(coder_.dimension());
+    out.put<std::uint64_t>(coder_.input_count());
+    if constexpr (detail::has_write_configuration<Coder>::value) coder_.write_configuration(out);
+    return std::move(out.bytes());
+  }
+  std::string questions_configuration() const {
+    io::byte_writer out;
+    out.put<std::uint64_t>(questions_.size());
+    if constexpr (detail::has_write_configuration<Questions>::value) questions_.write_configuration(out);
+    return std::move(out.bytes());
+  }
+
   /// φ, the scaled readings (NaN where the coder does not tile), the cumulants and γ, sized once.
   void size_buffers() {
     const auto width = static_cast<Eigen::Index>(questions_.sensor_count());
@@ -244,12 +277,15 @@ class pipeline {
     cumulants_.setZero(static_cast<Eigen::Index>(learner_.size()));
     next_gammas_.setZero(static_cast<Eigen::Index>(learner_.group_count()));
     rhos_.setOnes(static_cast<Eigen::Index>(learner_.group_count()));
+    rhos_next_ = rhos_;
   }
 
   /// The questions and the learner's step, from φ_t (phi_) to φ_{t+1} (phi_next_) and x_{t+1}, all checked;
-  /// encoded: the coder made φ_{t+1}, so its clamps count; with_rhos: off-policy, with rhos_.
+  /// encoded: the coder made φ_{t+1}, so its clamps count; with_rhos: off-policy, with rhos_next_ (which
+  /// becomes rhos_ only once the step's input is all checked).
   void learn(const Eigen::Ref<const Eigen::VectorXd>& x_next, bool encoded, bool with_rhos) {
     questions_.evaluate_fitted(observation{x_next, scaled_next_, phi_next_}, cumulants_, next_gammas_);
+    if (with_rhos) rhos_ = rhos_next_;
     if (encoded) coder_.count_last_clamps();
     if (with_rhos) x_next_ = x_next;  // the raw readings are only for the target policies
     struct advance {  // φ_{t+1} becomes φ_t even when the learner throws, since its step was taken
@@ -337,7 +373,7 @@ class pipeline {
   Learner learner_;
   sparse_features phi_, phi_next_;
   Eigen::VectorXd scaled_, scaled_next_, x_, x_next_;  // x: the raw readings, for the target policies
-  vector cumulants_, next_gammas_, rhos_;
+  vector cumulants_, next_gammas_, rhos_, rhos_next_;
   bool started_ = false;
 };
 
