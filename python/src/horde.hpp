@@ -58,6 +58,25 @@ struct question_info {
   std::string policy;             // the target policy's name; empty: on-policy
 };
 
+/// Throws ValueError unless every ρ = π/μ of `count` rows of `width` values is finite in Scalar: a μ in (0, 1]
+/// can still be small enough for π/μ to overflow, and a batch must not find that out halfway. A row holds
+/// the target policies' π from column first_policy on, then μ. `row` names a row in the message.
+template <class Scalar>
+void require_rhos_fit(const double* rows, std::size_t count, std::size_t width, std::size_t first_policy,
+                      const std::vector<std::string>& policies, const char* row) {
+  if (policies.empty()) return;
+  for (std::size_t t = 0; t < count; ++t) {
+    const double mu = rows[t * width + first_policy + policies.size()];
+    for (std::size_t k = 0; k < policies.size(); ++k) {
+      const double pi = rows[t * width + first_policy + k];
+      detail::require(std::isfinite(static_cast<Scalar>(pi / mu)), "rho = pi / mu of target policy '", policies[k],
+                      "' is ", pi, " / ", mu, " at ", row, " ", t, ", too large for ",
+                      sizeof(Scalar) < sizeof(double) ? "float32" : "float64",
+                      " (the behaviour's probability is too small)");
+    }
+  }
+}
+
 class py_horde {
  public:
   py_horde(std::size_t sensor_count, std::size_t feature_dimension, std::vector<std::string> signals,
@@ -167,6 +186,7 @@ class py_horde {
   /// ρ_t = π(a_t|s_t)/μ(a_t|s_t) of every trace group for rows 0..T-1 of a batch (1 on-policy): T x G.
   py::array_t<double> rhos_batch(const py::handle& rows, const py::handle& phis) const {
     const batch b = check_batch(rows, phis);
+    require_rhos_fit<double>(b.rows.data(), b.steps, b.width, policy_column(), policies_, "row");
     const std::size_t groups = without_gil(busy_, [&] { return horde_.trace_groups().size(); });
     py::array_t<double> out({static_cast<py::ssize_t>(b.steps), static_cast<py::ssize_t>(groups)});
     double* o = out.mutable_data();
@@ -193,12 +213,11 @@ class py_horde {
                  const py::object& record, bool td_errors) const {
     const std::size_t p = size();
     const batch b = check_batch(rows, phis);
-    if constexpr (sizeof(Scalar) < sizeof(double)) {  // a value finite in double may not be in float
+    if constexpr (sizeof(Scalar) < sizeof(double))  // a value finite in double may not be in float
       for (std::size_t k = 0; k < (b.steps + 1) * b.width; ++k)
         detail::require(std::isfinite(static_cast<Scalar>(b.rows.data()[k])), column_name(k % b.width), " is ",
                         b.rows.data()[k], " at row ", k / b.width, ", too large for a float32 bank");
-      check_rhos_fit<Scalar>(b.rows.data(), b.steps, "a float32 bank");
-    }
+    require_rhos_fit<Scalar>(b.rows.data(), b.steps, b.width, policy_column(), policies_, "row");
     run_record<Scalar> result(record, p, b.steps, td_errors);
     without_gil(bank.busy, [&] {
       std::lock_guard<std::mutex> lock(busy_);
@@ -282,7 +301,6 @@ class py_horde {
                     " rows but observations has ", b.rows.shape(0), "; they must agree (one phi per observation)");
     b.steps = b.phis.rows() - 1;
     check_rows(b.rows.data(), b.steps + 1, 1);
-    check_rhos_fit<double>(b.rows.data(), b.steps, "float64");
     sparse_features phi(horde_.feature_dimension());
     for (std::size_t t = 0; t <= b.steps; ++t) b.phis.row(t, phi);
     return b;
@@ -300,22 +318,6 @@ class py_horde {
   /// target policy's column already holds π of the action taken).
   behaviour_action taken_at(const batch& b, std::size_t t) const {
     return behaviour_action{0, b.rows.data()[t * b.width + behaviour_column()]};
-  }
-
-  /// Every ρ = π/μ of rows 0..steps-1 finite in Scalar: a μ in (0, 1] can still be small enough for π/μ to
-  /// overflow, and the steps must not find that out halfway through a batch.
-  template <class Scalar>
-  void check_rhos_fit(const double* rows, std::size_t steps, const char* learner) const {
-    if (policies_.empty()) return;
-    for (std::size_t t = 0; t < steps; ++t) {
-      const double mu = rows[t * width() + behaviour_column()];
-      for (std::size_t k = 0; k < policies_.size(); ++k) {
-        const double pi = rows[t * width() + policy_column() + k];
-        detail::require(std::isfinite(static_cast<Scalar>(pi / mu)), "rho = pi / mu of target policy '", policies_[k],
-                        "' is ", pi, " / ", mu, " at row ", t, ", too large for ", learner,
-                        " (the behaviour's probability is too small)");
-      }
-    }
   }
 
   /// Every value finite, every gamma value in [0, 1] (only from row first_gamma_row on: row 0's γ is never

@@ -51,18 +51,11 @@ struct py_pipeline {
         if (c >= first_policy && c < behaviour_column())
           detail::require(v >= 0.0 && v <= 1.0, "target policy '", policy_names[c - first_policy], "' is ", v,
                           " at step ", t, "; a probability must be in [0, 1]");
-        if (c == behaviour_column()) {
+        if (c == behaviour_column())
           detail::require(v > 0.0 && v <= 1.0, "the behaviour's probability is ", v, " at step ", t,
                           "; it must be in (0, 1] (the behaviour took that action)");
-          for (std::size_t k = 0; k < policy_count; ++k) {  // a tiny mu can make rho = pi / mu overflow
-            const double pi = a.data()[t * width + first_policy + k];
-            detail::require(std::isfinite(static_cast<Scalar>(pi / v)), "rho = pi / mu of target policy '",
-                            policy_names[k], "' is ", pi, " / ", v, " at step ", t, ", too large for ",
-                            sizeof(Scalar) < sizeof(double) ? "float32" : "float64",
-                            " (the behaviour's probability is too small)");
-          }
-        }
       }
+    if (steps && off_policy()) require_rhos_fit<Scalar>(a.data(), rows, width, first_policy, policy_names, "step");
     return a;
   }
 

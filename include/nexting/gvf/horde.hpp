@@ -246,8 +246,6 @@ class horde {
   static void write_part(io::byte_writer& out, const sensor_cumulant& c) { out.put<std::uint64_t>(c.sensor); }
   static void write_part(io::byte_writer& out, const scaled_sensor_cumulant& c) { out.put<std::uint64_t>(c.sensor); }
   static void write_part(io::byte_writer& out, const feature_cumulant& c) { out.put<std::uint64_t>(c.feature); }
-  template <class Callable>
-  static void write_part(io::byte_writer&, const function_cumulant<Callable>&) {}
   static void write_part(io::byte_writer& out, const constant_gamma& g) { out.put(g.value); }
   template <class Function>
   static void write_part(io::byte_writer& out, const state_gamma<Function>& g) { out.put_string(g.name); }

@@ -509,12 +509,16 @@ struct bank_core {
     }
   }
 
-  static void add_to_trace(group_state& group, feature_index j, double change) {
-    if (change == 0.0) return;
+  /// Puts feature j into the group's trace support, if it is not there yet.
+  static void add_to_support(group_state& group, feature_index j) {
     if (!group.listed[j]) {
       group.listed[j] = 1;
       group.support.push_back(j);
     }
+  }
+  static void add_to_trace(group_state& group, feature_index j, double change) {
+    if (change == 0.0) return;
+    add_to_support(group, j);
     const double before = group.z[j];
     group.z[j] += change;
     group.z_squares += group.z[j] * group.z[j] - before * before;
@@ -524,10 +528,7 @@ struct bank_core {
   static void add_to_trace(group_state& group, const sparse_features& phi, double change) {
     double squares = group.z_squares;
     for (feature_index j : phi) {
-      if (!group.listed[j]) {
-        group.listed[j] = 1;
-        group.support.push_back(j);
-      }
+      add_to_support(group, j);
       const double before = group.z[j];
       const double after = before + change;
       group.z[j] = after;

@@ -47,9 +47,7 @@ struct has_write_configuration : std::false_type {};
 template <class T>
 struct has_write_configuration<T, std::void_t<decltype(std::declval<const T&>().write_configuration(
                                       std::declval<io::byte_writer&>()))>> : std::true_type {};
-}  // namespace detail
 
-namespace detail {
 template <class Questions, class = void>
 struct has_off_policy : std::false_type {};
 template <class Questions>
