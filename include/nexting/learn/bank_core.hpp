@@ -98,8 +98,9 @@ struct bank_core {
     std::size_t cursor = 0;              // members[0, cursor) are done
     // Σ pending_z over the parked members: a parked column that stays is not visited, so its own fold
     // waits (for its leaving, or the window's close) and the sums over A take it from here in O(P);
-    // parked_pending_now is its value for the current step's sums.
-    double parked_pending = 0.0, parked_pending_now = 0.0;
+    // parked_pending_now is its value for the current step's sums, parked_pending_phi its value before the
+    // folds of the parked features that leave (for the sum over φ_t, taken from S before they leave).
+    double parked_pending = 0.0, parked_pending_now = 0.0, parked_pending_phi = 0.0;
   };
 
   struct group_state {
@@ -152,7 +153,7 @@ struct bank_core {
   matrix theta, secondary;               // θ̃ and w̃, P×n (secondary is empty for one weight vector)
   vector d, keep, v, v_next, r, delta;   // internal order: D, α Δz D, φ_tᵀθ, φ_{t+1}ᵀθ, r, δ
   vector offset_now, offset_now_w;       // C (active_columns) in the scalar type, for the column writes
-  vector pending_now;                    // the parked columns' waiting folds (parked_pending)
+  vector pending_now, pending_phi;       // the parked columns' waiting folds (parked_pending, _at_phi)
   std::vector<fold> column_folds, background_folds, urgent;  // reused each step
   std::size_t full_pass_columns = 0;     // the columns the last full pass visited (φ_t ∪ φ_{t+1})
   active_columns active;                 // the parked columns of the change-following step
@@ -616,6 +617,8 @@ struct bank_core {
       a.stale.push_back(visit(j, 0, true));
       a.parked[j] = 0;
     }
+    for (group_state& group : groups)
+      for (fold_window& w : group.windows) w.parked_pending_phi = w.parked_pending;
     std::size_t position = 0;
     for (feature_index j : phi) {
       if (a.parked[j]) {
@@ -799,6 +802,29 @@ struct bank_core {
                                        w.h.segment(a - static_cast<Eigen::Index>(group.begin), m);
     }
     return slots(std::as_const(pending_now), lo, hi);
+  }
+  /// parked_pending into pending_now, and the same before the folds of φ_t's parked features that leave
+  /// (parked_pending_phi) into pending_phi, in one pass over each window's h: with S before they leave,
+  /// pending_phi gives their sum without reading them for it.
+  void parked_pending_now_and_at_phi(std::size_t lo, std::size_t hi) {
+    slots(pending_now, lo, hi).setZero();
+    slots(pending_phi, lo, hi).setZero();
+    for (const group_state& group : groups) {
+      const auto [a, m] = overlap(group, lo, hi);
+      if (m == 0) continue;
+      Scalar* now = pending_now.data() + a;
+      Scalar* phi = pending_phi.data() + a;
+      for (const fold_window& w : group.windows) {
+        if (w.parked_pending_now == 0.0 && w.parked_pending_phi == 0.0) continue;
+        const Scalar* h = w.h.data() + (a - static_cast<Eigen::Index>(group.begin));
+        const auto at_now = static_cast<Scalar>(group.alpha * w.parked_pending_now);
+        const auto at_phi = static_cast<Scalar>(group.alpha * w.parked_pending_phi);
+        for (Eigen::Index i = 0; i < m; ++i) {
+          now[i] += at_now * h[i];
+          phi[i] += at_phi * h[i];
+        }
+      }
+    }
   }
 
   /// C in the scalar type over [lo, hi), after each change of C: the column writes add or subtract it

@@ -138,7 +138,7 @@ class learner_bank {
     core_.background_folds.reserve(n_);
     core_.urgent.reserve(n_);
     for (vector* v : {&core_.d, &core_.keep, &core_.v, &core_.v_next, &core_.r, &core_.delta, &core_.offset_now,
-                      &core_.pending_now, &predictions_, &td_errors_})
+                      &core_.pending_now, &core_.pending_phi, &predictions_, &td_errors_})
       v->setZero(p);
     if constexpr (Learner::two_weight_vectors) core_.offset_now_w.setZero(p);
     core_.active.resize(p, n_, Learner::two_weight_vectors);

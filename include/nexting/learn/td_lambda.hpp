@@ -143,12 +143,15 @@ struct td_lambda {
     auto v = core.slots(core.v, lo, hi), v_next = core.slots(core.v_next, lo, hi);
     core.parked_offset(lo, hi) += core.slots(core.keep, lo, hi).template cast<double>();
     core.refresh_offset(lo, hi);
-    // φ_tᵀθ̃: the parked features that leave are materialised, those that stay come from S and C.
-    v.setZero();
-    for (const column_visit& visit : plan.parked_visits)  // those that leave (pass_column indexes v by slot)
-      core.template pass_column<true, 0, 0, false>(visit, lo, hi, false, !phi_folded, nullptr, core.v.data());
-    const auto waiting = core.parked_pending(lo, hi);
-    v += core.parked_total(plan.staying, lo, hi) + waiting;
+    // φ_tᵀθ̃ of the parked features, from S and C before those that leave are materialised (so that their
+    // visits need not sum them), with the folds that wait at them (those of the leaving ones included,
+    // unless sum_at_phi_following has done them).
+    core.parked_pending_now_and_at_phi(lo, hi);
+    const auto waiting = core.slots(std::as_const(core.pending_now), lo, hi);
+    v = core.parked_total(plan.staying + plan.parked_visits.size(), lo, hi);
+    v += phi_folded ? waiting : core.slots(std::as_const(core.pending_phi), lo, hi);
+    for (const column_visit& visit : plan.parked_visits)
+      core.template pass_column<true, 0, 0, false>(visit, lo, hi, false, !phi_folded, nullptr, nullptr);
     // φ_t's other features take their keep directly, as in the full pass; those that stay are parked.
     for (const column_visit& visit : plan.direct_visits) {
       if (!phi_folded) core.fold_visit(visit, lo, hi);
