@@ -403,7 +403,8 @@ struct bank_core {
       // A full ring's oldest window is folded first, without the ended epoch: its features then take that
       // epoch's z D in the new window, as every feature without a pending fold does.
       if (group.live == group.windows.size()) finish_oldest_window(g);
-      for (std::size_t k = 0; k < group.live; ++k) window(group, k).h += static_cast<Scalar>(window(group, k).g) * dg;
+      for (std::size_t k = 0; k < group.live; ++k)  // (after a cut, g = 0: the window no longer changes)
+        if (window(group, k).g != 0.0) window(group, k).h += static_cast<Scalar>(window(group, k).g) * dg;
       slot = (group.oldest + group.live) % group.windows.size();
       ++group.live;
       fold_window& w = group.windows[slot];
@@ -426,6 +427,19 @@ struct bank_core {
       }
     }
     for (std::size_t k = 0; k < group.live; ++k) window(group, k).g *= factor;
+    if (factor == 0.0) {  // a cut: every z becomes 0 and no window still scales (g = 0), so none is kept
+      for (feature_index j : group.support) {
+        if (ended && group.z[j] != 0.0 && !active.parked[j] && group.pending_z[j] == 0.0)
+          join_window(group, slot, j, group.z[j]);
+        group.z[j] = 0.0;
+        group.listed[j] = 0;
+      }
+      group.support.clear();
+      group.z_squares = 0.0;
+      group.scale = 1.0;
+      group.common = 0.0;
+      return;
+    }
     std::size_t kept = 0;
     double squares = 0.0;
     for (feature_index j : group.support) {
@@ -479,12 +493,14 @@ struct bank_core {
         group.common_change = group.increment - group.common;  // z(j) = Z at a feature of φ_{t−1}
         group.common = group.increment;
       } else {
-        if (group.increment != 0.0) add_to_trace(group, phi, group.increment);
+        if (group.increment != 0.0) group.sum_phi = add_to_trace(group, phi, group.increment);
         group.common += group.increment;
         group.common_change = group.increment;
       }
     }
-    sums_over(phi, &group_state::sum_phi);
+    if (kind == trace_kind::replacing) sums_over(phi, &group_state::sum_phi);
+    for (group_state& group : groups)  // the groups that added nothing at φ_t (the others summed it there)
+      if (kind != trace_kind::replacing && group.increment == 0.0) group.sum_phi = sum_over(group, phi);
     sums_over(phi_next, &group_state::sum_next);
     for (group_state& group : groups) {
       group.z_phi = static_cast<Scalar>(group.alpha * group.sum_phi);
@@ -525,17 +541,20 @@ struct bank_core {
     group.z_squares += group.z[j] * group.z[j] - before * before;
   }
   /// The same change at every feature of φ (the accumulating and dutch traces), with Σz² summed in a
-  /// local: through the member, each feature's update would wait for the previous one's store.
-  static void add_to_trace(group_state& group, const sparse_features& phi, double change) {
-    double squares = group.z_squares;
+  /// local: through the member, each feature's update would wait for the previous one's store. Returns
+  /// Σ_{j∈φ} z(j) afterwards, summed in φ's order as sum_over does.
+  static double add_to_trace(group_state& group, const sparse_features& phi, double change) {
+    double squares = group.z_squares, sum = 0.0;
     for (feature_index j : phi) {
       add_to_support(group, j);
       const double before = group.z[j];
       const double after = before + change;
       group.z[j] = after;
       squares += after * after - before * before;
+      sum += after;
     }
     group.z_squares = squares;
+    return sum;
   }
 
   /// Σ_{j∈φ} z(j) of every group into its member `sum`, up to four groups in one pass over φ: each group's
