@@ -550,16 +550,18 @@ class learner_bank {
     Learner::finish(core_, state_, phi, phi_next);
     if (core_.active.enabled) core_.active.advance();
 
-    // Back to the user's order, checking on the way that every prediction, TD error and D is finite
-    // (one pass instead of three more).
-    bool finite = true;
+    // Back to the user's order; then whether every prediction, TD error and D is finite, in a pass of its
+    // own without branches (a finite x has x − x = 0, an infinite or NaN one NaN): cheaper than three
+    // std::isfinite in the scattering loop.
     for (std::size_t k = 0; k < size(); ++k) {
       const auto i = static_cast<Eigen::Index>(user_of_[k]), slot = static_cast<Eigen::Index>(k);
-      const Scalar prediction = core_.v_next[slot], td_error = core_.delta[slot];
-      predictions_[i] = prediction;
-      td_errors_[i] = td_error;
-      finite &= std::isfinite(prediction) & std::isfinite(td_error) & std::isfinite(core_.d[slot]);
+      predictions_[i] = core_.v_next[slot];
+      td_errors_[i] = core_.delta[slot];
     }
+    int finite = 1;
+    const Scalar *prediction = core_.v_next.data(), *td_error = core_.delta.data(), *d = core_.d.data();
+    for (std::size_t k = 0; k < size(); ++k)
+      finite &= (prediction[k] - prediction[k]) + (td_error[k] - td_error[k]) + (d[k] - d[k]) == Scalar(0);
     for (auto& group : core_.groups) group.gamma_t = group.gamma_next;
     ++steps_;
     if (params_.check_divergence && !(finite && state_.all_finite())) report_divergence();
