@@ -636,8 +636,9 @@ struct bank_core {
       a.stale.push_back(visit(j, 0, true));
       a.parked[j] = 0;
     }
-    for (group_state& group : groups)
-      for (fold_window& w : group.windows) w.parked_pending_phi = w.parked_pending;
+    for (group_state& group : groups)  // (as parked_pending_now in schedule_folds: only live windows count)
+      for (std::size_t age = 0; age < group.windows.size(); ++age)
+        window(group, age).parked_pending_phi = age < group.live ? window(group, age).parked_pending : 0.0;
     std::size_t position = 0;
     for (feature_index j : phi) {
       if (a.parked[j]) {
