@@ -427,19 +427,8 @@ struct bank_core {
       }
     }
     for (std::size_t k = 0; k < group.live; ++k) window(group, k).g *= factor;
-    if (factor == 0.0) {  // a cut: every z becomes 0 and no window still scales (g = 0), so none is kept
-      for (feature_index j : group.support) {
-        if (ended && group.z[j] != 0.0 && !active.parked[j] && group.pending_z[j] == 0.0)
-          join_window(group, slot, j, group.z[j]);
-        group.z[j] = 0.0;
-        group.listed[j] = 0;
-      }
-      group.support.clear();
-      group.z_squares = 0.0;
-      group.scale = 1.0;
-      group.common = 0.0;
-      return;
-    }
+    // A cut (factor 0: every z becomes 0 and no window still scales) keeps no entry, without testing each.
+    const bool cut = factor == 0.0;
     std::size_t kept = 0;
     double squares = 0.0;
     for (feature_index j : group.support) {
@@ -447,8 +436,8 @@ struct bank_core {
         join_window(group, slot, j, group.z[j]);
       const double z = group.z[j] * factor;
       // A feature pending in a window that still scales keeps its z, which the window's h follows.
-      const bool held = group.pending_z[j] != 0.0 && group.windows[group.window_of[j]].g != 0.0;
-      if (std::abs(z) > trace_floor || held) {
+      if (!cut && (std::abs(z) > trace_floor ||
+                   (group.pending_z[j] != 0.0 && group.windows[group.window_of[j]].g != 0.0))) {
         group.z[j] = z;
         group.support[kept++] = j;
         squares += z * z;
@@ -498,9 +487,12 @@ struct bank_core {
         group.common_change = group.increment;
       }
     }
-    if (kind == trace_kind::replacing) sums_over(phi, &group_state::sum_phi);
-    for (group_state& group : groups)  // the groups that added nothing at φ_t (the others summed it there)
-      if (kind != trace_kind::replacing && group.increment == 0.0) group.sum_phi = sum_over(group, phi);
+    if (kind == trace_kind::replacing) {
+      sums_over(phi, &group_state::sum_phi);
+    } else {
+      for (group_state& group : groups)  // the groups that added nothing at φ_t (the others summed it there)
+        if (group.increment == 0.0) group.sum_phi = sum_over(group, phi);
+    }
     sums_over(phi_next, &group_state::sum_next);
     for (group_state& group : groups) {
       group.z_phi = static_cast<Scalar>(group.alpha * group.sum_phi);
@@ -582,9 +574,8 @@ struct bank_core {
     if (column_folds.capacity() < most_column_folds) column_folds.reserve(most_column_folds);  // once per size
     if (active.enabled) {
       plan_visits(phi, phi_next);
-      for (group_state& group : groups)  // before the background folds, which may close a window
-        for (std::size_t age = 0; age < group.windows.size(); ++age)
-          window(group, age).parked_pending_now = age < group.live ? window(group, age).parked_pending : 0.0;
+      // before the background folds, which may close a window
+      snapshot_parked_pending(&fold_window::parked_pending_now);
     } else {
       for (feature_index j : phi) take_folds(j, column_folds);
       full_pass_columns = phi.active_count();
@@ -612,6 +603,13 @@ struct bank_core {
 
   // ---- The change-following step (active_columns.hpp) ----
 
+  /// Each window's parked_pending into `into` (0 for a window that is not live), for this step's sums.
+  void snapshot_parked_pending(double fold_window::*into) {
+    for (group_state& group : groups)
+      for (std::size_t age = 0; age < group.windows.size(); ++age)
+        window(group, age).*into = age < group.live ? window(group, age).parked_pending : 0.0;
+  }
+
   /// The step's plan: the stale parked features, then φ_t's parked features that leave, φ_t's other
   /// features, and those of φ_{t+1} ∖ φ_t, each with its folds (taken in that order), and A after the
   /// step. A parked feature that stays is not visited: its fold waits (parked_pending).
@@ -636,9 +634,7 @@ struct bank_core {
       a.stale.push_back(visit(j, 0, true));
       a.parked[j] = 0;
     }
-    for (group_state& group : groups)  // (as parked_pending_now in schedule_folds: only live windows count)
-      for (std::size_t age = 0; age < group.windows.size(); ++age)
-        window(group, age).parked_pending_phi = age < group.live ? window(group, age).parked_pending : 0.0;
+    snapshot_parked_pending(&fold_window::parked_pending_phi);
     std::size_t position = 0;
     for (feature_index j : phi) {
       if (a.parked[j]) {
@@ -811,37 +807,33 @@ struct bank_core {
   /// The folds that wait at parked columns, α Σ_{j∈A} pending_z(j) h per group and window (β for w), over
   /// [lo, hi): what the sums over A add, computed once a step into pending_now.
   auto parked_pending(std::size_t lo, std::size_t hi, bool second_matrix = false) {
+    sum_parked_pending(lo, hi, second_matrix, false);
+    return slots(std::as_const(pending_now), lo, hi);
+  }
+  /// parked_pending into pending_now and, with `at_phi`, the same before the folds of φ_t's parked features
+  /// that leave (parked_pending_phi) into pending_phi, in one pass over each window's h: with S before they
+  /// leave, pending_phi gives their sum without reading them for it.
+  void sum_parked_pending(std::size_t lo, std::size_t hi, bool second_matrix, bool at_phi) {
     slots(pending_now, lo, hi).setZero();
+    if (at_phi) slots(pending_phi, lo, hi).setZero();
     for (const group_state& group : groups) {
       const auto [a, m] = overlap(group, lo, hi);
       if (m == 0) continue;
       const double step = second_matrix ? secondary_step : group.alpha;
-      for (const fold_window& w : group.windows)
-        if (w.parked_pending_now != 0.0)
-          pending_now.segment(a, m) += static_cast<Scalar>(step * w.parked_pending_now) *
-                                       w.h.segment(a - static_cast<Eigen::Index>(group.begin), m);
-    }
-    return slots(std::as_const(pending_now), lo, hi);
-  }
-  /// parked_pending into pending_now, and the same before the folds of φ_t's parked features that leave
-  /// (parked_pending_phi) into pending_phi, in one pass over each window's h: with S before they leave,
-  /// pending_phi gives their sum without reading them for it.
-  void parked_pending_now_and_at_phi(std::size_t lo, std::size_t hi) {
-    slots(pending_now, lo, hi).setZero();
-    slots(pending_phi, lo, hi).setZero();
-    for (const group_state& group : groups) {
-      const auto [a, m] = overlap(group, lo, hi);
-      if (m == 0) continue;
       Scalar* now = pending_now.data() + a;
       Scalar* phi = pending_phi.data() + a;
       for (const fold_window& w : group.windows) {
-        if (w.parked_pending_now == 0.0 && w.parked_pending_phi == 0.0) continue;
+        if (w.parked_pending_now == 0.0 && !(at_phi && w.parked_pending_phi != 0.0)) continue;
         const Scalar* h = w.h.data() + (a - static_cast<Eigen::Index>(group.begin));
-        const auto at_now = static_cast<Scalar>(group.alpha * w.parked_pending_now);
-        const auto at_phi = static_cast<Scalar>(group.alpha * w.parked_pending_phi);
+        const auto at_now = static_cast<Scalar>(step * w.parked_pending_now);
+        if (!at_phi) {
+          for (Eigen::Index i = 0; i < m; ++i) now[i] += at_now * h[i];
+          continue;
+        }
+        const auto before_leaving = static_cast<Scalar>(step * w.parked_pending_phi);
         for (Eigen::Index i = 0; i < m; ++i) {
           now[i] += at_now * h[i];
-          phi[i] += at_phi * h[i];
+          phi[i] += before_leaving * h[i];
         }
       }
     }

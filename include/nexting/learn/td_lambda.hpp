@@ -146,7 +146,7 @@ struct td_lambda {
     // φ_tᵀθ̃ of the parked features, from S and C before those that leave are materialised (so that their
     // visits need not sum them), with the folds that wait at them (those of the leaving ones included,
     // unless sum_at_phi_following has done them).
-    core.parked_pending_now_and_at_phi(lo, hi);
+    core.sum_parked_pending(lo, hi, false, !phi_folded);
     const auto waiting = core.slots(std::as_const(core.pending_now), lo, hi);
     v = core.parked_total(plan.staying + plan.parked_visits.size(), lo, hi);
     v += phi_folded ? waiting : core.slots(std::as_const(core.pending_phi), lo, hi);
