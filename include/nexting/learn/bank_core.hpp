@@ -745,18 +745,16 @@ struct bank_core {
     Scalar* column = (second ? secondary : theta).col(visit.j).data();
     double* sum = (second ? active.sum_w : active.sum).data();
     const Scalar* c = (second ? offset_now_w : offset_now).data();
-    std::uint32_t k = visit.fold_begin;  // the visit's folds, one per group at most, in group order
+    std::uint32_t k = visit.fold_begin;
     for (std::size_t g = 0; g < groups.size(); ++g) {
-      while (k < visit.fold_end && column_folds[k].group < g) ++k;
+      const fold* f = fold_in_group(visit, k, g, with_folds);
       const auto [a, m] = overlap(groups[g], lo, hi);
       if (m == 0) continue;
-      const fold* f = with_folds && k < visit.fold_end && column_folds[k].group == g ? &column_folds[k] : nullptr;
       const slice_pass<Before, After> pass{column + a, sum + a, c + a, nullptr, Scalar(0), before ? before + a : nullptr,
                                            into ? into + a : nullptr, after ? after + a : nullptr};
       if (f) {
-        const Scalar* h = groups[g].windows[f->window].h.data() + (a - static_cast<Eigen::Index>(groups[g].begin));
         auto folded = pass;
-        folded.h = h;
+        folded.h = fold_source(*f, a);
         folded.coefficient = second ? f->secondary_coefficient : f->coefficient;
         folded.template run<Leave, true, Join>(m);
       } else {
@@ -764,6 +762,70 @@ struct bank_core {
       }
     }
   }
+  /// The visit's fold in group g, or null (none, or not `with_folds`); k walks the visit's folds, which
+  /// are one per group at most, in group order, as g goes up.
+  const fold* fold_in_group(const column_visit& visit, std::uint32_t& k, std::size_t g, bool with_folds) const {
+    while (k < visit.fold_end && column_folds[k].group < g) ++k;
+    return with_folds && k < visit.fold_end && column_folds[k].group == g ? &column_folds[k] : nullptr;
+  }
+  /// The window's h that fold f adds, at slot a of its group's slice.
+  const Scalar* fold_source(const fold& f, Eigen::Index a) const {
+    const group_state& g = groups[f.group];
+    return g.windows[f.window].h.data() + (a - static_cast<Eigen::Index>(g.begin));
+  }
+
+  /// Two visits of θ̃ in one pass: a parked column that leaves A, as pass_column<true, 0, 0, false>, and a
+  /// column that joins it, as pass_column<false, 0, 0, true>. Each column sees the same operations as
+  /// there, but S takes the joining weight less the leaving one in one update where those take two: S is
+  /// in double, so its loads and stores are a third of a visit's traffic. (S then rounds once instead of
+  /// twice, so the result is not the same to the bit as the two visits.)
+  void pass_leaving_and_joining(const column_visit& leaving, bool leaving_folds, const column_visit& joining,
+                                std::size_t lo, std::size_t hi) {
+    Scalar* out = theta.col(leaving.j).data();
+    Scalar* in = theta.col(joining.j).data();
+    std::uint32_t k = leaving.fold_begin, q = joining.fold_begin;
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      const fold* f_out = fold_in_group(leaving, k, g, leaving_folds);
+      const fold* f_in = fold_in_group(joining, q, g, true);
+      const auto [a, m] = overlap(groups[g], lo, hi);
+      if (m == 0) continue;
+      pair_pass pass{out + a, in + a, active.sum.data() + a, offset_now.data() + a, nullptr, nullptr, Scalar(0),
+                     Scalar(0)};
+      if (f_out) pass.h_out = fold_source(*f_out, a), pass.coefficient_out = f_out->coefficient;
+      if (f_in) pass.h_in = fold_source(*f_in, a), pass.coefficient_in = f_in->coefficient;
+      if (f_out && f_in)
+        pass.template run<true, true>(m);
+      else if (f_out)
+        pass.template run<true, false>(m);
+      else if (f_in)
+        pass.template run<false, true>(m);
+      else
+        pass.template run<false, false>(m);
+    }
+  }
+  /// pass_leaving_and_joining over one group's slots: the pointers start at the slice.
+  struct pair_pass {
+    Scalar *out, *in;
+    double* sum;
+    const Scalar* c;
+    const Scalar *h_out, *h_in;
+    Scalar coefficient_out, coefficient_in;
+    template <bool FoldOut, bool FoldIn>
+    void run(Eigen::Index m) const {
+      for (Eigen::Index i = 0; i < m; ++i) {
+        Scalar x = out[i];
+        const auto leaving = static_cast<double>(x);
+        x -= c[i];
+        if constexpr (FoldOut) x += coefficient_out * h_out[i];
+        out[i] = x;
+        Scalar y = in[i];
+        if constexpr (FoldIn) y += coefficient_in * h_in[i];
+        y += c[i];
+        in[i] = y;
+        sum[i] += static_cast<double>(y) - leaving;
+      }
+    }
+  };
   /// pass_column over one group's slots: the pointers start at the slice.
   template <int Before, int After>
   struct slice_pass {

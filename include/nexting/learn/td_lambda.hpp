@@ -13,6 +13,7 @@
 // This header holds the learner's hyperparameters and its kernel: the P-wide part of a step on the
 // lazy state of bank_core.hpp, where θ = θ̃ + α z D and the trace's update is D += δ B.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -150,8 +151,18 @@ struct td_lambda {
     const auto waiting = core.slots(std::as_const(core.pending_now), lo, hi);
     v = core.parked_total(plan.staying + plan.parked_visits.size(), lo, hi);
     v += phi_folded ? waiting : core.slots(std::as_const(core.pending_phi), lo, hi);
-    for (const column_visit& visit : plan.parked_visits)
-      core.template pass_column<true, 0, 0, false>(visit, lo, hi, false, !phi_folded, nullptr, nullptr);
+    // The parked features that leave, each with one that enters and is parked where there is one (in one
+    // pass: pass_leaving_and_joining).
+    const std::size_t pairs = plan.entering.empty() || !plan.entering.front().moves
+                                  ? 0
+                                  : std::min(plan.parked_visits.size(), plan.entering.size());
+    for (std::size_t k = 0; k < plan.parked_visits.size(); ++k) {
+      if (k < pairs)
+        core.pass_leaving_and_joining(plan.parked_visits[k], !phi_folded, plan.entering[k], lo, hi);
+      else
+        core.template pass_column<true, 0, 0, false>(plan.parked_visits[k], lo, hi, false, !phi_folded, nullptr,
+                                                     nullptr);
+    }
     // φ_t's other features take their keep directly, as in the full pass; those that stay are parked.
     for (const column_visit& visit : plan.direct_visits) {
       if (!phi_folded) core.fold_visit(visit, lo, hi);
@@ -162,7 +173,8 @@ struct td_lambda {
     }
     // φ_{t+1}ᵀθ̃: the parked features come from S and C, the features that enter are read (or parked).
     v_next.setZero();
-    for (const column_visit& visit : plan.entering) {
+    for (std::size_t k = pairs; k < plan.entering.size(); ++k) {
+      const column_visit& visit = plan.entering[k];
       if (visit.moves)
         core.template pass_column<false, 0, 0, true>(visit, lo, hi, false, true, nullptr, nullptr);
       else
