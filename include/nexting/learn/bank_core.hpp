@@ -274,23 +274,29 @@ struct bank_core {
     while (next < column_folds.size() && column_folds[next].j == j) apply_fold(column_folds[next++], lo, hi);
   }
 
-  /// The fold of feature j's ended epochs in group g, marked done (and out of its window's parked sum).
-  fold take_fold(feature_index j, std::size_t g) {
+  /// Queues the fold of feature j's ended epochs in group g, marked done (and out of its window's parked
+  /// sum). The fold is written where it is queued: one built on the stack and copied there would be read
+  /// back whole just after its fields were stored one by one, which stalls the copy.
+  void take_fold(feature_index j, std::size_t g, std::vector<fold>& into) {
     group_state& group = groups[g];
     double& pending = group.pending_z[j];
     const std::uint8_t slot = group.window_of[j];
     const bool parked = active.parked[j] != 0;
     if (parked) group.windows[slot].parked_pending -= pending;
-    const fold f{j, static_cast<std::uint32_t>(g), slot, static_cast<Scalar>(group.alpha * pending),
-                 static_cast<Scalar>(secondary_step * pending), parked};
+    fold& f = into.emplace_back();
+    f.j = j;
+    f.group = static_cast<std::uint32_t>(g);
+    f.window = slot;
+    f.coefficient = static_cast<Scalar>(group.alpha * pending);
+    f.secondary_coefficient = static_cast<Scalar>(secondary_step * pending);
+    f.parked = parked;
     pending = 0.0;
-    return f;
   }
 
   /// Queues the fold of feature j's ended epochs in every group that has one, and marks it done.
   void take_folds(feature_index j, std::vector<fold>& into) {
     for (std::size_t g = 0; g < groups.size(); ++g)
-      if (groups[g].pending_z[j] != 0.0) into.push_back(take_fold(j, g));
+      if (groups[g].pending_z[j] != 0.0) take_fold(j, g, into);
   }
 
   /// The slot of group g's window that began `age` windows after the oldest (live where age < live).
@@ -313,7 +319,7 @@ struct bank_core {
       const feature_index j = w.members[w.cursor++];
       // already folded with an active feature, and perhaps pending again in a newer window
       if (group.pending_z[j] == 0.0 || group.window_of[j] != slot) continue;
-      into.push_back(take_fold(j, g));
+      take_fold(j, g, into);
       --budget;
     }
     if (w.cursor == w.members.size()) {
@@ -621,17 +627,21 @@ struct bank_core {
     a.entering.clear();
     a.next_members.clear();
     a.staying = 0;
-    const auto visit = [&](feature_index j, std::size_t position, bool moves) {
-      const auto begin = static_cast<std::uint32_t>(column_folds.size());
+    // Each visit is written where it is queued (see take_fold).
+    const auto visit = [&](std::vector<column_visit>& into, feature_index j, std::size_t position, bool moves) {
+      column_visit& v = into.emplace_back();
+      v.j = j;
+      v.fold_begin = static_cast<std::uint32_t>(column_folds.size());
       take_folds(j, column_folds);
-      return column_visit{j, begin, static_cast<std::uint32_t>(column_folds.size()),
-                          static_cast<std::uint32_t>(position), moves};
+      v.fold_end = static_cast<std::uint32_t>(column_folds.size());
+      v.position = static_cast<std::uint32_t>(position);
+      v.moves = moves;
     };
     for (feature_index j : a.members) {
       if (phi.contains(j)) continue;
       // Unparked first thing in the step, with its folds: a window follows z(j) only of features whose
       // z merely scales, and out of A this one's z is Z + its own part.
-      a.stale.push_back(visit(j, 0, true));
+      visit(a.stale, j, 0, true);
       a.parked[j] = 0;
     }
     snapshot_parked_pending(&fold_window::parked_pending_phi);
@@ -642,7 +652,7 @@ struct bank_core {
           ++a.staying;
           a.next_members.push_back(j);
         } else {
-          a.parked_visits.push_back(visit(j, position, true));
+          visit(a.parked_visits, j, position, true);
         }
       }
       ++position;
@@ -651,7 +661,7 @@ struct bank_core {
     for (feature_index j : phi) {
       if (!a.parked[j]) {
         const bool joins = phi_next.contains(j);
-        a.direct_visits.push_back(visit(j, position, joins));
+        visit(a.direct_visits, j, position, joins);
         if (joins) a.next_members.push_back(j);
       }
       ++position;
@@ -665,7 +675,7 @@ struct bank_core {
       park_entering = 2 * (phi.active_count() - a.shared) < phi.active_count();
     for (feature_index j : phi_next)
       if (!phi.contains(j)) {
-        a.entering.push_back(visit(j, 0, park_entering));
+        visit(a.entering, j, 0, park_entering);
         if (park_entering) a.next_members.push_back(j);
       }
     a.rebase = a.since_rebase + 1 >= a.rebase_every;
