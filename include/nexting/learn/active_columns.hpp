@@ -105,11 +105,15 @@ struct active_columns {
   }
   bool empty() const { return members.empty(); }
 
-  /// After the step's P-wide work: A becomes next_members.
+  /// After the step's P-wide work: A becomes next_members. Only the features that the plan moves change
+  /// their mark (the stale ones were unmarked when planned): A less the parked visits, with the visits
+  /// that join, is next_members.
   void advance() {
-    for (feature_index j : members) parked[j] = 0;
+    for (const column_visit& visit : parked_visits) parked[visit.j] = 0;
+    for (const auto* visits : {&direct_visits, &entering})
+      for (const column_visit& visit : *visits)
+        if (visit.moves) parked[visit.j] = 1;
     members.swap(next_members);
-    for (feature_index j : members) parked[j] = 1;
     since_rebase = rebase ? 0 : since_rebase + 1;
   }
 

@@ -645,27 +645,22 @@ struct bank_core {
       a.parked[j] = 0;
     }
     snapshot_parked_pending(&fold_window::parked_pending_phi);
+    // One pass over φ_t; A after the step lists the parked features that stay before the others that join.
     std::size_t position = 0;
     for (feature_index j : phi) {
-      if (a.parked[j]) {
-        if (phi_next.contains(j)) {  // untouched: its fold, if any, waits (parked_pending)
-          ++a.staying;
-          a.next_members.push_back(j);
-        } else {
-          visit(a.parked_visits, j, position, true);
-        }
-      }
-      ++position;
-    }
-    position = 0;
-    for (feature_index j : phi) {
+      const bool stays = phi_next.contains(j);
       if (!a.parked[j]) {
-        const bool joins = phi_next.contains(j);
-        visit(a.direct_visits, j, position, joins);
-        if (joins) a.next_members.push_back(j);
+        visit(a.direct_visits, j, position, stays);
+      } else if (stays) {  // untouched: its fold, if any, waits (parked_pending)
+        ++a.staying;
+        a.next_members.push_back(j);
+      } else {
+        visit(a.parked_visits, j, position, true);
       }
       ++position;
     }
+    for (const column_visit& v : a.direct_visits)
+      if (v.moves) a.next_members.push_back(v.j);
     a.shared = a.next_members.size();
     // An entering feature parked at once costs a write now and saves the full-pass write of the next step,
     // which pays off if it then stays: when fewer than half of φ_t's features leave. Where everything
