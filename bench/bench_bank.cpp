@@ -367,39 +367,59 @@ void bm_bound_gradient(benchmark::State& state) {
 }
 
 /// The least a change-following step must touch: the P weights of each feature that leaves (φ_t ∖ φ_{t+1})
-/// or enters (φ_{t+1} ∖ φ_t) read and written once, plus the O(P) vectors of S and C.
+/// or enters (φ_{t+1} ∖ φ_t) read and written once, plus the O(P) vectors of S and C. A leaving column and
+/// an entering one go through one loop, so that S (in double) takes their difference in one update, as
+/// the bank's visits do (bank_core::pass_leaving_and_joining): the bound stays the least a step can do.
 template <class Scalar>
 class change_bound {
  public:
   explicit change_bound(std::size_t gvfs = cb::paper_gvf_count)
       : rows_(static_cast<Eigen::Index>(gvfs)),
         theta_(Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(rows_, static_cast<Eigen::Index>(cb::paper_feature_count))),
-        sum_(Eigen::VectorXd::Zero(rows_)), offset_(Eigen::VectorXd::Zero(rows_)), offset_now_(rows_), sums_(rows_) {}
+        sum_(Eigen::VectorXd::Zero(rows_)), offset_(Eigen::VectorXd::Zero(rows_)), offset_now_(rows_), sums_(rows_) {
+    leaving_.reserve(cb::paper_feature_count);
+    entering_.reserve(cb::paper_feature_count);
+  }
   void step(const sparse_features& phi, const sparse_features& phi_next) {
     offset_ += sum_ * 1e-12;
     offset_now_ = offset_.template cast<Scalar>();
+    leaving_.clear();
+    entering_.clear();
+    for (auto j : phi)
+      if (!phi_next.contains(j)) leaving_.push_back(theta_.col(j).data());
+    for (auto j : phi_next)
+      if (!phi.contains(j)) entering_.push_back(theta_.col(j).data());
     // One read and one write of each changed column (the bank's visits are fused the same way).
     const Eigen::Index rows = rows_;
     double* sum = sum_.data();
     const Scalar* c = offset_now_.data();
-    for (auto j : phi)
-      if (!phi_next.contains(j)) {
-        Scalar* column = theta_.col(j).data();
-        for (Eigen::Index i = 0; i < rows; ++i) {
-          const Scalar x = column[i];
-          sum[i] -= static_cast<double>(x);
-          column[i] = x - c[i];
-        }
+    const std::size_t pairs = std::min(leaving_.size(), entering_.size());
+    for (std::size_t k = 0; k < pairs; ++k) {
+      Scalar* out = leaving_[k];
+      Scalar* in = entering_[k];
+      for (Eigen::Index i = 0; i < rows; ++i) {
+        const Scalar x = out[i], y = in[i] + c[i];
+        out[i] = x - c[i];
+        in[i] = y;
+        sum[i] += static_cast<double>(y) - static_cast<double>(x);
       }
-    for (auto j : phi_next)
-      if (!phi.contains(j)) {
-        Scalar* column = theta_.col(j).data();
-        for (Eigen::Index i = 0; i < rows; ++i) {
-          const Scalar x = column[i] + c[i];
-          column[i] = x;
-          sum[i] += static_cast<double>(x);
-        }
+    }
+    for (std::size_t k = pairs; k < leaving_.size(); ++k) {
+      Scalar* column = leaving_[k];
+      for (Eigen::Index i = 0; i < rows; ++i) {
+        const Scalar x = column[i];
+        sum[i] -= static_cast<double>(x);
+        column[i] = x - c[i];
       }
+    }
+    for (std::size_t k = pairs; k < entering_.size(); ++k) {
+      Scalar* column = entering_[k];
+      for (Eigen::Index i = 0; i < rows; ++i) {
+        const Scalar x = column[i] + c[i];
+        column[i] = x;
+        sum[i] += static_cast<double>(x);
+      }
+    }
     sums_ = (sum_ - 457.0 * offset_).template cast<Scalar>();
     benchmark::DoNotOptimize(sums_.data());
   }
@@ -409,6 +429,7 @@ class change_bound {
   Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> theta_;
   Eigen::VectorXd sum_, offset_;
   Eigen::Matrix<Scalar, Eigen::Dynamic, 1> offset_now_, sums_;
+  std::vector<Scalar*> leaving_, entering_;
 };
 
 template <class Scalar>
