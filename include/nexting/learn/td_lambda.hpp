@@ -171,7 +171,8 @@ struct td_lambda {
       v += column;
       if (visit.moves) core.park(visit.j, lo, hi);
     }
-    // φ_{t+1}ᵀθ̃: the parked features come from S and C, the features that enter are read (or parked).
+    // φ_{t+1}ᵀθ̃: the parked features come from S and C; the features that enter and were not parked with
+    // a leaving one above are read (or parked).
     v_next.setZero();
     for (std::size_t k = pairs; k < plan.entering.size(); ++k) {
       const column_visit& visit = plan.entering[k];
