@@ -779,7 +779,7 @@ struct bank_core {
     return g.windows[f.window].h.data() + (a - static_cast<Eigen::Index>(g.begin));
   }
 
-  /// Two visits of θ̃ in one pass: a parked column that leaves A, as pass_column<true, 0, 0, false>, and a
+  /// Two visits of θ̃ (a learner with one weight matrix) in one pass: a parked column that leaves A, as pass_column<true, 0, 0, false>, and a
   /// column that joins it, as pass_column<false, 0, 0, true>. Each column sees the same operations as
   /// there, but S takes the joining weight less the leaving one in one update where those take two: S is
   /// in double, so its loads and stores are a third of a visit's traffic. (S then rounds once instead of
@@ -796,8 +796,14 @@ struct bank_core {
       if (m == 0) continue;
       pair_pass pass{out + a, in + a, active.sum.data() + a, offset_now.data() + a, nullptr, nullptr, Scalar(0),
                      Scalar(0)};
-      if (f_out) pass.h_out = fold_source(*f_out, a), pass.coefficient_out = f_out->coefficient;
-      if (f_in) pass.h_in = fold_source(*f_in, a), pass.coefficient_in = f_in->coefficient;
+      if (f_out) {
+        pass.h_out = fold_source(*f_out, a);
+        pass.coefficient_out = f_out->coefficient;
+      }
+      if (f_in) {
+        pass.h_in = fold_source(*f_in, a);
+        pass.coefficient_in = f_in->coefficient;
+      }
       if (f_out && f_in)
         pass.template run<true, true>(m);
       else if (f_out)

@@ -152,7 +152,7 @@ struct td_lambda {
     v = core.parked_total(plan.staying + plan.parked_visits.size(), lo, hi);
     v += phi_folded ? waiting : core.slots(std::as_const(core.pending_phi), lo, hi);
     // The parked features that leave, each with one that enters and is parked where there is one (in one
-    // pass: pass_leaving_and_joining).
+    // pass: pass_leaving_and_joining). The plan parks either every entering feature or none.
     const std::size_t pairs = plan.entering.empty() || !plan.entering.front().moves
                                   ? 0
                                   : std::min(plan.parked_visits.size(), plan.entering.size());
