@@ -52,6 +52,8 @@ with tempfile.TemporaryDirectory() as out:
         for name in INDEX_PARAMETERS:
             text = re.sub(rf"\b{name}: typing\.Any = None", f"{name}: typing.SupportsIndex | None = None", text)
             text = re.sub(rf"\b{name}: typing\.Any", f"{name}: typing.SupportsIndex", text)
+        # restore_state takes any bytes-like object (the bindings' bytes_of)
+        text = re.sub(r"\bstate: typing\.Any", "state: bytes | bytearray | memoryview", text)
         text = text.replace("numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]", "numpy.typing.NDArray[typing.Any]")
         text = text.replace("numpy.typing.ArrayLike = None", "numpy.typing.ArrayLike | None = None")
         text = "\n".join(widen_integer_parameters(line) for line in text.split("\n"))

@@ -291,8 +291,8 @@ class LearnerBank(_abc.ABC):
     def save_state(self) -> bytes:
         """Everything a step depends on, as bytes."""
 
-    def restore_state(self, state: bytes) -> None:
-        """Restores a save_state() of a bank of the same configuration."""
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
+        """Restores a save_state() of a bank of the same configuration (any bytes-like object)."""
 
     def reset(self) -> None:
         """Zero weights and traces, as at construction."""

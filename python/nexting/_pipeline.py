@@ -138,11 +138,10 @@ class Pipeline:
         """Everything the next step depends on, as bytes."""
         return self._p.save_state()
 
-    def restore_state(self, state: bytes) -> None:
-        """Restores a ``save_state`` of a pipeline with the same coder, questions and parameters."""
-        if not isinstance(state, (bytes, bytearray)):
-            raise TypeError(f"Pipeline.restore_state: state must be bytes, got {type(state).__name__}")
-        self._p.restore_state(bytes(state))
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
+        """Restores a ``save_state`` of a pipeline with the same coder, questions and parameters (any
+        bytes-like object holding its bytes)."""
+        self._p.restore_state(state)
 
     predictions = property(lambda self: self._p.predictions, doc="v_{t+1} of every GVF after the last step.")
     td_errors = property(lambda self: self._p.td_errors, doc="delta_t of every GVF at the last step.")

@@ -318,13 +318,14 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
           "configuration): restore_state on a bank of the same configuration continues bit for bit.")
       .def(
           "restore_state",
-          [](bank_type& b, const py::bytes& state) {
-            std::string bytes = state;
+          [](bank_type& b, const py::object& state) {
+            const std::string bytes = bytes_of(state, "restore_state: state");
             without_gil(b.busy, [&] { b.bank.restore_state(bytes); });
           },
           py::arg("state"),
-          "Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, "
-          "inconsistent or from a bank of another configuration.")
+          "Restores a save_state() (bytes, bytearray, memoryview or another buffer of its bytes). Raises "
+          "ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of "
+          "another configuration, and TypeError for an object that is not bytes-like.")
       .def(py::pickle(
           // The configuration and save_state(): pickle and copy.deepcopy give a bank that continues bit for bit.
           [learner_name](bank_type& b) {

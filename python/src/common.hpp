@@ -52,15 +52,53 @@ inline void require_numeric(const py::array& a, const char* what) {
                          py::str(a.dtype()).cast<std::string>());
 }
 
+/// The index of the k-th value (C order) of an array of this shape: "k" for one dimension, "(i, j, ...)"
+/// for more.
+inline std::string position_in(const py::array& a, py::ssize_t k) {
+  if (a.ndim() <= 1) return std::to_string(k);
+  std::vector<py::ssize_t> index(static_cast<std::size_t>(a.ndim()));
+  for (py::ssize_t d = a.ndim() - 1; d >= 0; --d) {
+    index[static_cast<std::size_t>(d)] = k % a.shape(d);
+    k /= a.shape(d);
+  }
+  std::string out = "(";
+  for (std::size_t d = 0; d < index.size(); ++d) out += (d ? ", " : "") + std::to_string(index[d]);
+  return out + ")";
+}
+
+/// Raises ValueError for a finite value of a wider floating-point array that float32 cannot hold (numpy's
+/// cast would make it inf, and the error would then name inf instead of what was given).
+inline void require_float32_range(const py::array& a, const char* what) {
+  if (a.dtype().kind() != 'f' || a.itemsize() <= 4) return;
+  const auto wide = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!wide) return;  // the conversion below reports it
+  const double* v = wide.data();
+  for (py::ssize_t k = 0; k < wide.size(); ++k)
+    if (std::isfinite(v[k]) && !std::isfinite(static_cast<float>(v[k])))
+      detail::fail(what, ": ", v[k], " at index ", position_in(wide, k), " is too large for float32");
+}
+
 /// obj as a C-contiguous array of T: the same memory when it already is one, else one converted copy.
 template <class T>
 py::array_t<T, py::array::c_style> as_array(const py::handle& obj, const char* what) {
   py::array any = py::array::ensure(obj);
   if (!any) throw py::type_error(std::string(what) + " must be array-like");
   require_numeric(any, what);
+  if constexpr (std::is_same_v<T, float>) require_float32_range(any, what);
   auto out = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(any);
   if (!out) throw py::type_error(std::string(what) + " could not be converted to " + py::type_id<T>());
   return out;
+}
+
+/// A copy of the bytes of a bytes-like argument: bytes, bytearray, memoryview or any other object with the
+/// buffer protocol (a numpy uint8 array, say); anything else is a TypeError naming `what`. Copied under the
+/// GIL, so that what the caller's buffer does afterwards cannot matter.
+inline std::string bytes_of(const py::handle& obj, const char* what) {
+  if (py::isinstance<py::bytes>(obj)) return obj.cast<std::string>();
+  if (!PyObject_CheckBuffer(obj.ptr()))
+    throw py::type_error(std::string(what) + " must be bytes-like (bytes, bytearray or memoryview), got " +
+                         Py_TYPE(obj.ptr())->tp_name);
+  return py::reinterpret_steal<py::bytes>(PyBytes_FromObject(obj.ptr())).cast<std::string>();
 }
 
 /// a itself when no Python code can reach its memory (a conversion made for this call), else a copy: for

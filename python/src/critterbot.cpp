@@ -412,12 +412,13 @@ void bind_critterbot(py::module_& m) {
           "Everything needed to continue bit-identically (bytes).")
       .def(
           "restore_state",
-          [](py_simulator& s, const py::bytes& state) {
-            const std::string bytes = state;
+          [](py_simulator& s, const py::object& state) {
+            const std::string bytes = bytes_of(state, "restore_state: state");
             s.locked([&] { s.sim.restore_state(bytes); });
           },
           py::arg("state"),
-          "Restores a save_state(); raises ValueError, leaving the simulator unchanged, for a malformed state or "
+          "Restores a save_state() (any bytes-like object); raises ValueError, leaving the simulator unchanged, "
+          "for a malformed state or "
           "one saved with other options.")
       .def("__repr__", [](py_simulator& s) {
         return s.locked([&] {

@@ -143,8 +143,8 @@ void bind_pipeline_type(py::module_& m, const char* name) {
            }, py::arg("gvf"), "theta of one GVF, n values (a copy).")
       .def("save_state", [](const P& p) { return py::bytes(without_gil(p.busy, [&] { return p.p.save_state(); })); },
            "Everything the next step depends on, as bytes (for restore_state).")
-      .def("restore_state", [](P& p, const py::bytes& state) {
-             std::string bytes = state;
+      .def("restore_state", [](P& p, const py::object& state) {
+             const std::string bytes = bytes_of(state, "restore_state: state");
              without_gil(p.busy, [&] { p.p.restore_state(bytes); });
            }, py::arg("state"),
            "Restores a save_state() of a pipeline with the same coder, questions and parameters; on error "

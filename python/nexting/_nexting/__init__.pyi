@@ -172,9 +172,9 @@ class LearnerBankFloat32:
         """
         Zero weights and traces, as at construction.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
-        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        Restores a save_state() (bytes, bytearray, memoryview or another buffer of its bytes). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration, and TypeError for an object that is not bytes-like.
         """
     def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
@@ -352,9 +352,9 @@ class LearnerBankFloat64:
         """
         Zero weights and traces, as at construction.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
-        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        Restores a save_state() (bytes, bytearray, memoryview or another buffer of its bytes). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration, and TypeError for an object that is not bytes-like.
         """
     def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
@@ -532,9 +532,9 @@ class ReplacingTDBankFloat32:
         """
         Zero weights and traces, as at construction.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
-        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        Restores a save_state() (bytes, bytearray, memoryview or another buffer of its bytes). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration, and TypeError for an object that is not bytes-like.
         """
     def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
@@ -712,9 +712,9 @@ class ReplacingTDBankFloat64:
         """
         Zero weights and traces, as at construction.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
-        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        Restores a save_state() (bytes, bytearray, memoryview or another buffer of its bytes). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration, and TypeError for an object that is not bytes-like.
         """
     def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
@@ -892,9 +892,9 @@ class TrueOnlineTDBankFloat32:
         """
         Zero weights and traces, as at construction.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
-        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        Restores a save_state() (bytes, bytearray, memoryview or another buffer of its bytes). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration, and TypeError for an object that is not bytes-like.
         """
     def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
@@ -1072,9 +1072,9 @@ class TrueOnlineTDBankFloat64:
         """
         Zero weights and traces, as at construction.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
-        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        Restores a save_state() (bytes, bytearray, memoryview or another buffer of its bytes). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration, and TypeError for an object that is not bytes-like.
         """
     def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
@@ -1252,9 +1252,9 @@ class GTDBankFloat32:
         """
         Zero weights and traces, as at construction.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
-        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        Restores a save_state() (bytes, bytearray, memoryview or another buffer of its bytes). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration, and TypeError for an object that is not bytes-like.
         """
     def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
@@ -1441,9 +1441,9 @@ class GTDBankFloat64:
         """
         Zero weights and traces, as at construction.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
-        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        Restores a save_state() (bytes, bytearray, memoryview or another buffer of its bytes). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration, and TypeError for an object that is not bytes-like.
         """
     def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
@@ -1630,9 +1630,9 @@ class TDCBankFloat32:
         """
         Zero weights and traces, as at construction.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
-        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        Restores a save_state() (bytes, bytearray, memoryview or another buffer of its bytes). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration, and TypeError for an object that is not bytes-like.
         """
     def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
@@ -1819,9 +1819,9 @@ class TDCBankFloat64:
         """
         Zero weights and traces, as at construction.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
-        Restores a save_state(). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration.
+        Restores a save_state() (bytes, bytearray, memoryview or another buffer of its bytes). Raises ValueError, leaving the bank unchanged, for bytes that are truncated, inconsistent or from a bank of another configuration, and TypeError for an object that is not bytes-like.
         """
     def run(self, phis: numpy.typing.ArrayLike, cumulants: numpy.typing.ArrayLike, gammas: numpy.typing.ArrayLike | None = None, rhos: typing.Any = None, *, record: numpy.typing.ArrayLike | None = None) -> numpy.typing.NDArray[typing.Any]:
         """
@@ -2058,7 +2058,7 @@ class _PipelineTDFloat32:
         """
         Zero weights and traces and no current observation: start() comes next.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
         Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
         """
@@ -2142,7 +2142,7 @@ class _PipelineTDFloat64:
         """
         Zero weights and traces and no current observation: start() comes next.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
         Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
         """
@@ -2226,7 +2226,7 @@ class _PipelineReplacingTDFloat32:
         """
         Zero weights and traces and no current observation: start() comes next.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
         Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
         """
@@ -2310,7 +2310,7 @@ class _PipelineReplacingTDFloat64:
         """
         Zero weights and traces and no current observation: start() comes next.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
         Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
         """
@@ -2394,7 +2394,7 @@ class _PipelineTrueOnlineTDFloat32:
         """
         Zero weights and traces and no current observation: start() comes next.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
         Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
         """
@@ -2478,7 +2478,7 @@ class _PipelineTrueOnlineTDFloat64:
         """
         Zero weights and traces and no current observation: start() comes next.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
         Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
         """
@@ -2562,7 +2562,7 @@ class _PipelineGTDFloat32:
         """
         Zero weights and traces and no current observation: start() comes next.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
         Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
         """
@@ -2650,7 +2650,7 @@ class _PipelineGTDFloat64:
         """
         Zero weights and traces and no current observation: start() comes next.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
         Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
         """
@@ -2738,7 +2738,7 @@ class _PipelineTDCFloat32:
         """
         Zero weights and traces and no current observation: start() comes next.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
         Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
         """
@@ -2826,7 +2826,7 @@ class _PipelineTDCFloat64:
         """
         Zero weights and traces and no current observation: start() comes next.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
         Restores a save_state() of a pipeline with the same coder, questions and parameters; on error (ValueError) nothing changes.
         """

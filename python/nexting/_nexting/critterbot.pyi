@@ -56,9 +56,9 @@ class PenSimulator:
         """
         Restarts the random numbers from seed, keeping the state: a copy (restore_state of save_state) then continues from the same state with fresh noise.
         """
-    def restore_state(self, state: bytes) -> None:
+    def restore_state(self, state: bytes | bytearray | memoryview) -> None:
         """
-        Restores a save_state(); raises ValueError, leaving the simulator unchanged, for a malformed state or one saved with other options.
+        Restores a save_state() (any bytes-like object); raises ValueError, leaving the simulator unchanged, for a malformed state or one saved with other options.
         """
     def run(self, steps: typing.SupportsIndex, *, behaviour: bool = False) -> tuple:
         """
