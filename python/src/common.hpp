@@ -95,10 +95,14 @@ py::array_t<T, py::array::c_style> as_array(const py::handle& obj, const char* w
 /// GIL, so that what the caller's buffer does afterwards cannot matter.
 inline std::string bytes_of(const py::handle& obj, const char* what) {
   if (py::isinstance<py::bytes>(obj)) return obj.cast<std::string>();
-  if (!PyObject_CheckBuffer(obj.ptr()))
-    throw py::type_error(std::string(what) + " must be bytes-like (bytes, bytearray or memoryview), got " +
-                         Py_TYPE(obj.ptr())->tp_name);
-  return py::reinterpret_steal<py::bytes>(PyBytes_FromObject(obj.ptr())).cast<std::string>();
+  const std::string expected = std::string(what) + " must be bytes-like (bytes, bytearray or memoryview)";
+  if (!PyObject_CheckBuffer(obj.ptr())) throw py::type_error(expected + ", got " + Py_TYPE(obj.ptr())->tp_name);
+  PyObject* copy = PyBytes_FromObject(obj.ptr());
+  if (!copy) {  // a released memoryview, or a buffer that refuses to be exported (BufferError)
+    const py::error_already_set error;
+    throw py::type_error(expected + ": its buffer could not be read (" + error.what() + ")");
+  }
+  return py::reinterpret_steal<py::bytes>(copy).cast<std::string>();
 }
 
 /// a itself when no Python code can reach its memory (a conversion made for this call), else a copy: for

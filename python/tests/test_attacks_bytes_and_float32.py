@@ -152,3 +152,16 @@ def test_a_bytes_like_state_of_garbage_is_a_value_error(kind: str) -> None:
         with pytest.raises(ValueError):
             target.restore_state(given)
         assert target.save_state() == before
+
+
+@pytest.mark.parametrize("kind", list(OBJECTS))
+def test_a_released_memoryview_is_a_type_error_not_a_crash(kind: str) -> None:
+    # PyBytes_FromObject fails on it; the first version of bytes_of read the null it returned (SIGSEGV).
+    fresh, _ = OBJECTS[kind]
+    target = fresh()
+    before = target.save_state()
+    view = memoryview(before)
+    view.release()
+    with pytest.raises(TypeError, match="released memoryview"):
+        target.restore_state(view)
+    assert target.save_state() == before
