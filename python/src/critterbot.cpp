@@ -418,8 +418,7 @@ void bind_critterbot(py::module_& m) {
           },
           py::arg("state"),
           "Restores a save_state() (any bytes-like object); raises ValueError, leaving the simulator unchanged, "
-          "for a malformed state or "
-          "one saved with other options.")
+          "for a malformed state or one saved with other options.")
       .def("__repr__", [](py_simulator& s) {
         return s.locked([&] {
           std::ostringstream out;
