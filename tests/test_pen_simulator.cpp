@@ -400,6 +400,11 @@ TEST_CASE("pen_simulator: bad options throw invalid_input naming the option", "[
       {"forward_speed", [](pen_options& o) { o.forward_speed = 0; }},
       {"forward_speed", [](pen_options& o) { o.forward_speed = 1.0; }},  // needs commands beyond ±25
       {"cooling_time_constant", [](pen_options& o) { o.cooling_time_constant = 0; }},
+      // Positive but smaller than a step: the explicit updates overflowed to NaN readings (2026-12-24).
+      {"cooling_time_constant", [](pen_options& o) { o.cooling_time_constant = 1e-300; }},
+      {"light_ambient_time_constant", [](pen_options& o) { o.light_ambient_time_constant = 0.05; }},
+      {"wheel_radius", [](pen_options& o) { o.wheel_radius = 5e-324; }},
+      {"wheel_radius", [](pen_options& o) { o.wheel_radius = 0.0079; }},  // half a turn a step at full speed
       {"heating_gain", [](pen_options& o) { o.heating_gain = -1e-5; }},
       {"light_noise", [&](pen_options& o) { o.light_noise = nan; }},
       {"lamp_x", [](pen_options& o) { o.lamp_x = 3; }},
@@ -419,6 +424,14 @@ TEST_CASE("pen_simulator: bad options throw invalid_input naming the option", "[
   edge.random_action_probability = 1;
   edge.motion_noise = 0;
   CHECK_NOTHROW(pen_simulator(1, edge));
+  // At the edges of the rules above every reading stays finite.
+  pen_options fast;
+  fast.cooling_time_constant = fast.time_step;
+  fast.light_ambient_time_constant = fast.time_step;
+  fast.wheel_radius = 25 * fast.command_speed * fast.time_step / 3.14159 * 1.001;
+  fast.random_action_probability = 1;  // turning often
+  pen_simulator sim(4, fast);
+  for (int t = 0; t < 3000; ++t) REQUIRE(sim.step().allFinite());
 }
 
 TEST_CASE("pen_simulator: a step costs microseconds", "[pen_simulator][.perf]") {

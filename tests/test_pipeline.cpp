@@ -270,6 +270,39 @@ TEST_CASE("a pipeline over features computed elsewhere and a learner it adopts",
                     Catch::Contains("features"));
 }
 
+TEST_CASE("a pipeline that borrows its learner steps it where it is", "[pipeline]") {
+  // Learner = learner_bank<double>&: the same learning as a pipeline that owns its bank, and the caller's
+  // bank is never moved (its buffers keep their addresses, and nothing is left moved-from).
+  tile_coder coder = make_coder();
+  test_horde h(width, coder.dimension());
+  h.add(sensor_q{{0}, {0.9}, 0.8});
+  h.add(feature_q{{5}, {"column 3", {3}}, 0.5});
+  const auto rows = stream(200, 7);
+  auto owning = make_pipeline<double>(coder, h, params());
+  learner_bank<double> bank = h.make_bank<double>(params());
+  const double* predictions = bank.predictions().data();
+  const double* weights = bank.stored_weights().data();
+  {
+    pipeline<tile_coder, test_horde, learner_bank<double>&> borrowing(coder, h, bank);
+    owning.start(rows[0]);
+    borrowing.start(rows[0]);
+    for (std::size_t t = 1; t < rows.size(); ++t) {
+      owning.step(rows[t]);
+      borrowing.step(rows[t]);
+      CHECK(bank.steps() == t);  // stepped in place, not in a copy
+    }
+    CHECK(&borrowing.learner() == &bank);
+  }
+  CHECK(bank.predictions() == owning.predictions());
+  CHECK(bank.predictions().data() == predictions);
+  CHECK(bank.stored_weights().data() == weights);
+  // A bank that does not fit is refused, and is still whole.
+  learner_bank<double> other(coder.dimension(), 3, trace_group::constant(0.9, 0.8), params());
+  using borrowing_pipeline = pipeline<tile_coder, test_horde, learner_bank<double>&>;
+  CHECK_THROWS_WITH(borrowing_pipeline(coder, h, other), Catch::Contains("it has 3 GVFs, the questions 2"));
+  CHECK(other.size() == 3);
+}
+
 namespace {
 // Off-policy questions over the same stream: the behaviour picks one of three actions (μ = 1/2, 1/4, 1/4);
 // "first" always takes action 0, "by-reading" prefers action 1 when reading 0 is positive.

@@ -184,14 +184,15 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
       .def(
           "predict",
           [](bank_type& b, const py::handle& phi) -> py::object {
-            index_array active(phi, "phi");
+            // A private copy: every row is checked before any prediction is made, then read again without
+            // the GIL into one φ (a φ per row would take T × n bits).
+            index_array active(phi, "phi", true);
             const std::size_t rows = active.rows(), p = b.bank.size();
-            // Every row is checked before any prediction is made.
-            std::vector<sparse_features> features(rows, sparse_features(b.bank.feature_dimension()));
-            for (std::size_t r = 0; r < rows; ++r) active.row(r, features[r]);
+            sparse_features features(b.bank.feature_dimension());
+            for (std::size_t r = 0; r < rows; ++r) active.row(r, features);
             if (active.ndim() == 1) {
               vector out(static_cast<Eigen::Index>(p));
-              without_gil(b.busy, [&] { b.bank.predict(features[0], out); });
+              without_gil(b.busy, [&] { b.bank.predict(features, out); });
               return array_of(out);
             }
             py::array_t<Scalar> out({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(p)});
@@ -199,7 +200,8 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
             without_gil(b.busy, [&] {
               vector v(static_cast<Eigen::Index>(p));
               for (std::size_t r = 0; r < rows; ++r) {
-                b.bank.predict(features[r], v);
+                active.row(r, features);
+                b.bank.predict(features, v);
                 std::copy(v.data(), v.data() + p, data + r * p);
               }
             });

@@ -66,6 +66,15 @@ inline std::string position_in(const py::array& a, py::ssize_t k) {
   return out + ")";
 }
 
+/// MemoryError: a C-contiguous copy of a (for `what`) could not be made. pybind11's ensure() returns null
+/// and clears numpy's error then; for a numeric array the only cause is its size (a broadcast view of 2^40
+/// rows, say), which must not be read as if it were there.
+[[noreturn]] inline void fail_to_copy(const char* what, const py::array& a) {
+  PyErr_Format(PyExc_MemoryError, "%s: a contiguous copy of its %zd values does not fit in memory", what,
+               static_cast<Py_ssize_t>(a.size()));
+  throw py::error_already_set();
+}
+
 /// Raises ValueError for a finite value of a wider floating-point array that float32 cannot hold (numpy's
 /// cast would make it inf, and the error would then name inf instead of what was given).
 inline void require_float32_range(const py::array& a, const char* what) {
@@ -86,7 +95,7 @@ py::array_t<T, py::array::c_style> as_array(const py::handle& obj, const char* w
   require_numeric(any, what);
   if constexpr (std::is_same_v<T, float>) require_float32_range(any, what);
   auto out = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(any);
-  if (!out) throw py::type_error(std::string(what) + " could not be converted to " + py::type_id<T>());
+  if (!out) fail_to_copy(what, any);  // every numeric dtype converts to T: it was the copy that failed
   return out;
 }
 
@@ -154,6 +163,16 @@ void require_finite(const T* data, std::size_t rows, std::size_t cols, const cha
         detail::fail(what, " is not finite at row ", r, ", column ", c, " (", data[r * cols + c], ")");
 }
 
+/// a as a C-contiguous array of its own dtype in the machine's byte order: a '>u2' array is byte-swapped
+/// into a copy, never read as if it were native (where its index 1 would be 256).
+inline py::array native_c_style(const py::array& a, const char* what) {
+  py::array c = py::array::ensure(a, py::array::c_style);
+  if (!c) fail_to_copy(what, a);
+  if (!c.dtype().attr("isnative").cast<bool>())  // astype raises MemoryError itself
+    c = py::array::ensure(c.attr("astype")(c.dtype().attr("newbyteorder")("=")), py::array::c_style);
+  return c;
+}
+
 /// Calls f(T{}) with the C++ type of an integer array's dtype (int8 ... uint64).
 template <class F>
 void with_integer_type(const py::array& a, F&& f) {
@@ -182,7 +201,7 @@ class index_array {
     if (any.ndim() != 1 && any.ndim() != 2)
       throw py::value_error(std::string(what) + " must have 1 dimension (the active indices of one phi) or 2 (one "
                             "phi per row), got " + std::to_string(any.ndim()));
-    array_ = py::array::ensure(any, py::array::c_style);
+    array_ = native_c_style(any, what);
     if (private_copy) array_ = python::private_copy(obj, array_);
     with_integer_type(array_, [&](auto type) { reader_ = &index_array::read<decltype(type)>; });
   }
@@ -257,7 +276,7 @@ inline std::vector<std::size_t> indices_from(const py::handle& obj, const std::s
       throw py::value_error(what + " must be a 1-D list of indices, got " + std::to_string(a.ndim()) + " dimensions");
     const char kind = a.dtype().kind();
     if (kind == 'i' || kind == 'u') {
-      const py::array c = py::array::ensure(a, py::array::c_style);
+      const py::array c = native_c_style(a, what.c_str());
       with_integer_type(c, [&](auto type) {
         const auto* values = static_cast<const decltype(type)*>(c.data());
         for (py::ssize_t k = 0; k < c.shape(0); ++k) check(values[k], static_cast<std::size_t>(k));

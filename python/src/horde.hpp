@@ -222,21 +222,18 @@ class py_horde {
     without_gil(bank.busy, [&] {
       std::lock_guard<std::mutex> lock(busy_);
       require_unchanged(p, horde_.trace_groups().size());
-      using lent_pipeline = pipeline<features_given, runtime_horde, learner_bank<Scalar, Learner>>;
+      // The pipeline borrows the bank (a reference learner): moving it out for the batch would leave the
+      // Python object's accessors that read it without the lock (its size, its views) a moved-from bank.
+      using lent_pipeline = pipeline<features_given, runtime_horde, learner_bank<Scalar, Learner>&>;
       std::optional<lent_pipeline> lent;
       try {
-        lent.emplace(features_given(horde_.feature_dimension()), horde_, std::move(bank.bank));
-      } catch (const invalid_input& e) {  // the bank was not moved
+        lent.emplace(features_given(horde_.feature_dimension()), horde_, bank.bank);
+      } catch (const invalid_input& e) {
         const std::string what = e.what(), library = "pipeline: the learner does not fit the questions: ";
         detail::fail("Horde.run: the bank does not fit this horde: ",
                      what.rfind(library, 0) == 0 ? what.substr(library.size()) : what,
                      "; make the bank with this horde's make_bank");
       }
-      struct give_back {  // whatever happens, the bank goes home (its buffers, and the numpy views on them, with it)
-        std::optional<lent_pipeline>& lent;
-        learner_bank<Scalar, Learner>& home;
-        ~give_back() { home = std::move(*lent).take_learner(); }
-      } returned{lent, bank.bank};
       b.phis.row(0, bank.phi);
       lent->start(b.row(0), bank.phi);
       const bool off_policy = horde_.off_policy();

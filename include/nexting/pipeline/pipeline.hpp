@@ -17,7 +17,9 @@
 // questions and the learner then run their unchecked paths, and only what can go wrong per step (a
 // cumulant or γ-function's value) is checked again. The coder tiles the first coder.input_count()
 // readings; the questions see all of them, so a row may carry signals that are predicted but not tiled.
-// The learner is made by the pipeline from the questions' traces, or adopted once checked to fit them.
+// The learner is made by the pipeline from the questions' traces, or adopted once checked to fit them;
+// with Learner a reference (learner_bank<float>&), the pipeline steps a learner it borrows and never
+// moves (Python's Horde.run lends a bank this way, so that the bank stays inside its Python object).
 // For features computed elsewhere, start(x, φ) and step(x, φ) skip the coder (features_given, below, is
 // the coder of a pipeline that has none).
 
@@ -56,23 +58,26 @@ struct has_off_policy<Questions, std::void_t<decltype(std::declval<const Questio
 
 template <class Coder, class Questions, class Learner>
 class pipeline {
+  using learner_value = std::remove_reference_t<Learner>;  // the learner's type, owned or borrowed
+
  public:
   using coder_type = Coder;
   using questions_type = Questions;
-  using learner_type = Learner;
-  using scalar_type = typename Learner::scalar_type;
-  using vector = typename Learner::vector;
+  using learner_type = learner_value;
+  using scalar_type = typename learner_value::scalar_type;
+  using vector = typename learner_value::vector;
 
   /// Checks that the parts fit (the questions' features are the coder's, and the questions see at least
   /// the coder's inputs), then makes the learner for the questions with these parameters.
-  pipeline(Coder coder, Questions questions, typename Learner::parameters params)
+  pipeline(Coder coder, Questions questions, typename learner_value::parameters params)
       : coder_(std::move(coder)), questions_(std::move(questions)), learner_(make_learner(coder_, questions_, params)) {
     size_buffers();
   }
 
   /// Adopts a learner made elsewhere (a caller's bank, with its learned state) once it is checked to fit
   /// the questions (their features, GVFs and trace groups); if it does not, invalid_input names the first
-  /// difference and the learner is not moved. take_learner() gives it back.
+  /// difference and the learner is not moved. take_learner() gives it back. With Learner a reference, the
+  /// pipeline borrows the caller's learner instead, which must outlive it.
   pipeline(Coder coder, Questions questions, Learner&& learner)
       : coder_(std::move(coder)), questions_(std::move(questions)), learner_(checked(coder_, questions_, learner)) {
     size_buffers();
@@ -195,9 +200,9 @@ class pipeline {
 
   const Coder& coder() const noexcept { return coder_; }
   const Questions& questions() const noexcept { return questions_; }
-  const Learner& learner() const noexcept { return learner_; }
+  const learner_value& learner() const noexcept { return learner_; }
   /// For what the pipeline does not wrap (threads, stored weights). reset() the pipeline, not the learner.
-  Learner& learner() noexcept { return learner_; }
+  learner_value& learner() noexcept { return learner_; }
 
   /// Everything the next step depends on, as bytes: the learner's state, the current observation's φ and
   /// scaled readings (and, off-policy, its raw readings, for the target policies), and the coder's clamp
@@ -308,14 +313,14 @@ class pipeline {
     require(questions.size() > 0, "pipeline: the questions are empty; add some before making the pipeline");
   }
 
-  static Learner&& checked(const Coder& coder, const Questions& questions, Learner& learner) {
+  static Learner&& checked(const Coder& coder, const Questions& questions, learner_value& learner) {
     require_fit(coder, questions);
     require_learner_fits(questions, learner);
-    return std::move(learner);
+    return std::forward<Learner>(learner);  // moved when owned, the same reference when borrowed
   }
 
   /// Names the first thing in which an adopted learner differs from the one the questions would make.
-  static void require_learner_fits(const Questions& questions, const Learner& learner) {
+  static void require_learner_fits(const Questions& questions, const learner_value& learner) {
     const auto differs = [](const char* what, auto in_learner, auto in_questions) {
       require(in_learner == in_questions, "pipeline: the learner does not fit the questions: it has ", in_learner, " ",
               what, ", the questions ", in_questions, "");
@@ -349,9 +354,10 @@ class pipeline {
             ", expected ", coder_.dimension());
   }
 
-  static Learner make_learner(const Coder& coder, const Questions& questions, typename Learner::parameters params) {
+  static learner_value make_learner(const Coder& coder, const Questions& questions,
+                                    typename learner_value::parameters params) {
     require_fit(coder, questions);
-    return Learner(coder.dimension(), questions.trace_groups(), questions.group_of(), params);
+    return learner_value(coder.dimension(), questions.trace_groups(), questions.group_of(), params);
   }
 
   void check_observation(const Eigen::Ref<const Eigen::VectorXd>& x, const char* name) const {
