@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 
 import nexting as nx
+from conftest import UNDER_ASAN, limit_memory
 
 
 def test_a_bank_read_by_another_thread_during_horde_run_is_always_whole() -> None:
@@ -120,6 +121,8 @@ CANNOT_COPY: list[tuple[str, Callable[[], object]]] = [
 ]
 
 
+# AddressSanitizer reports an impossible allocation and stops the process instead of returning null.
+@pytest.mark.skipif(UNDER_ASAN, reason="ASan aborts on an allocation of terabytes")
 @pytest.mark.parametrize("name,call", CANNOT_COPY, ids=[c[0] for c in CANNOT_COPY])
 def test_an_array_that_cannot_be_copied_is_a_memory_error_not_a_crash(name: str, call: Callable[[], object]) -> None:
     with pytest.raises(MemoryError):
@@ -127,16 +130,16 @@ def test_an_array_that_cannot_be_copied_is_a_memory_error_not_a_crash(name: str,
 
 
 def test_predict_on_a_batch_takes_memory_for_one_phi_not_one_per_row() -> None:
-    # In a child with 3 GiB of address space: one φ per row would need 25 GB here.
+    # In a child with 3 GiB of address space (none under ASan): one φ per row would need 25 GB here.
     script = textwrap.dedent("""
-        import resource, numpy as np, nexting as nx
-        resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30))
+        import numpy as np, nexting as nx
         bank = nx.LearnerBank(10**7, [nx.TraceGroup(0.9, 0.9)], [0], alpha=0.1)
         out = bank.predict(np.arange(20000).reshape(20000, 1))
         assert out.shape == (20000, 1) and not out.any()
         print("ok")
     """)
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300,
+                          preexec_fn=lambda: limit_memory(3))
     assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr[-2000:]
 
 
