@@ -19,7 +19,7 @@
 // readings; the questions see all of them, so a row may carry signals that are predicted but not tiled.
 // The learner is made by the pipeline from the questions' traces, or adopted once checked to fit them;
 // with Learner a reference (learner_bank<float>&), the pipeline steps a learner it borrows and never
-// moves (Python's Horde.run lends a bank this way, so that the bank stays inside its Python object).
+// moves, so that the learner stays where its owner keeps it.
 // For features computed elsewhere, start(x, φ) and step(x, φ) skip the coder (features_given, below, is
 // the coder of a pipeline that has none).
 

@@ -471,12 +471,13 @@ class pen_simulator {
             "time_step (", o.time_step, "), got ", o.cooling_time_constant);
     require(o.light_ambient_time_constant >= o.time_step, "pen_simulator: option light_ambient_time_constant "
             "must be >= time_step (", o.time_step, "), got ", o.light_ambient_time_constant);
-    // The fastest turn, every wheel at command 25, must stay under half a turn a step (the heading is
-    // integrated at the step's mid-point); a tiny wheel_radius made it infinite, and the readings NaN.
-    const double fastest_turn = 25.0 * o.command_speed * o.time_step / o.wheel_radius;
-    require(fastest_turn < pi, "pen_simulator: option wheel_radius must be > 25 * command_speed * time_step / pi (",
-            25.0 * o.command_speed * o.time_step / pi, " m), so that the robot turns less than half a turn a "
-            "step, got ", o.wheel_radius);
+    // The fastest turn, every wheel at command 25, 25 * command_speed / wheel_radius rad/s, must stay under
+    // half a turn a step (the heading is integrated at the step's mid-point); a tiny wheel_radius made it
+    // infinite, and the readings NaN.
+    const double smallest_wheel_radius = 25.0 * o.command_speed * o.time_step / pi;
+    require(o.wheel_radius > smallest_wheel_radius, "pen_simulator: option wheel_radius must be > 25 * "
+            "command_speed * time_step / pi (", smallest_wheel_radius, " m), so that the robot turns less than "
+            "half a turn a step, got ", o.wheel_radius);
     // Each action's commands must fit the robot's [-25, 25] (checked by building the table).
     check_command("forward_speed", wheel_commands(o, o.forward_speed, 0, 0));
     check_command("slide_speed", wheel_commands(o, 0, o.slide_speed, 0));
