@@ -105,6 +105,9 @@ struct bank_core {
 
   struct group_state {
     trace_group spec;
+    // A constant γ = 0 under a learner whose change-following step updates such a group eagerly
+    // (td_lambda::eager_cut_groups): e_t = ρ_t φ_t, kept as it is (B = 1), with no epochs and D = 0.
+    bool eager = false;
     std::size_t begin = 0, size = 0;  // the group's internal slots
     double alpha = 0.0;               // the step size of the group's first weight vector
     double scale = 1.0;               // B_t
@@ -466,6 +469,10 @@ struct bank_core {
       group.previous_trace_dot_phi = group.trace_dot_phi;
       group.previous_trace_norm2 = group.trace_norm2;
       group.common_fold = 0.0;
+      if (group.eager) {
+        set_cut_trace(group, phi);
+        continue;
+      }
       const double decay = group.gamma_t * group.spec.lambda * group.rho;  // e_{t−1} → ρ_t γ_t λ e_{t−1}
       // Of the dutch trace: the step's coefficient of φ_t, ρ(1 − α ρ γλ e_{t−1}ᵀφ_t).
       group.coefficient =
@@ -506,6 +513,28 @@ struct bank_core {
       group.trace_dot_phi = group.scale * group.sum_phi;
       group.trace_norm2 = group.scale * group.scale * group.z_squares;
     }
+  }
+
+  /// An eager group's trace, e_t = ρ_t φ_t (γ_t = 0 cuts e_{t−1}), stored as it is: z = e, B = 1. Its update
+  /// needs no lazy part (td_lambda::step_range_following), so only trace() and the sums see z.
+  static void set_cut_trace(group_state& group, const sparse_features& phi) {
+    for (feature_index j : group.support) {
+      group.z[j] = 0.0;
+      group.listed[j] = 0;
+    }
+    group.support.clear();
+    const double rho = group.rho;
+    group.scale = 1.0;
+    group.coefficient = group.increment = rho;
+    group.common = group.common_change = 0.0;
+    if (rho != 0.0)
+      for (feature_index j : phi) {
+        group.z[j] = rho;
+        group.listed[j] = 1;
+        group.support.push_back(j);
+      }
+    group.z_squares = rho * rho * static_cast<double>(group.support.size());
+    group.sum_phi = rho * static_cast<double>(phi.active_count());
   }
 
   /// The α-bound (Dabney & Barto 2012): α_t = min(α_{t−1}, 1/|e_tᵀ(γ_{t+1}φ_{t+1} − φ_t)|) per group, after

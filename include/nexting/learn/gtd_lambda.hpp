@@ -29,6 +29,7 @@ namespace nexting {
 /// GTD(λ): td_lambda's hyperparameters (alpha is α, the step size of θ) and beta, that of w.
 struct gtd_lambda : td_lambda {
   static constexpr bool changes_kernel = true;
+  static constexpr bool eager_cut_groups = false;  // its update has terms beyond α ρ δ φ_t
   static constexpr entering_policy park_entering = entering_policy::always;
   static constexpr bool two_weight_vectors = true;
 

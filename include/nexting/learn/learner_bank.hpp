@@ -145,6 +145,9 @@ class learner_bank {
     core_.active.enabled = Learner::changes_kernel && params_.follow_changes;
     core_.active.rebase_every = params_.rebase_every;
     core_.active.park_entering = Learner::park_entering;
+    for (auto& group : core_.groups)  // (the α-bound needs the lazy trace's sums)
+      group.eager = Learner::eager_cut_groups && core_.active.enabled && !params_.alpha_bound &&
+                    group.spec.constant_gamma == 0.0;
     state_.resize(p, n_);
     reset();
   }
@@ -418,6 +421,13 @@ class learner_bank {
     finite(copy.td_errors_, "the TD errors");
 
     if (!copy.core_.active.enabled) copy.core_.unpark_all();  // saved by a bank that follows changes
+    // Saved by a bank that kept a γ = 0 group's trace lazily (one without the change-following step, say):
+    // its lazy part is folded in, as synchronise() does, before this bank updates the group eagerly.
+    for (const auto& g : copy.core_.groups)
+      if (g.eager && (g.live > 0 || (copy.core_.segment(copy.core_.d, g).array() != Scalar(0)).any())) {
+        copy.synchronise();
+        break;
+      }
     take_state(copy);
   }
 

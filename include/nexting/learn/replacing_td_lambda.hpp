@@ -17,6 +17,7 @@ namespace nexting {
 /// TD(λ) with replacing traces; the same hyperparameters as td_lambda.
 struct replacing_td_lambda : td_lambda {
   static constexpr bool changes_kernel = true;
+  static constexpr bool eager_cut_groups = false;  // its update has terms beyond α ρ δ φ_t
   static constexpr entering_policy park_entering = entering_policy::never;
   static constexpr trace_kind trace = trace_kind::replacing;
 

@@ -33,6 +33,9 @@ struct td_lambda {
   /// Whether this learner's kernel has the change-following step (active_columns.hpp).
   static constexpr bool changes_kernel = true;
   static constexpr entering_policy park_entering = entering_policy::when_most_stay;
+  /// Whether the change-following step updates a constant-γ = 0 trace group eagerly (step_range_following):
+  /// a learner that derives from this one and has other terms in its update says false.
+  static constexpr bool eager_cut_groups = true;
   template <class Scalar>
   using state = no_learner_state;
 
@@ -127,6 +130,7 @@ struct td_lambda {
   static void step_range_following(bank_core<Scalar>& core, std::size_t lo, std::size_t hi) {
     core.begin_following_step(lo, hi);
     core.set_keep(lo, hi);
+    update_eager_groups(core, lo, hi);
     const auto keep = core.slots(core.keep, lo, hi);
     following_pass(core, lo, hi, false, [&](const column_visit&, auto& column) { column -= keep; });
     update_from_sums(core, lo, hi);
@@ -186,6 +190,28 @@ struct td_lambda {
     if (plan.rebase) core.rebase_parked(lo, hi);
   }
 
+  /// A trace group with constant γ = 0 (an eager group) has e_t = ρ_t φ_t and δ_t = r_{t+1} − φ_tᵀθ_t: δ needs
+  /// no column of φ_{t+1}, so it is known before the columns are visited, from S and C (no fold waits at
+  /// an eager group's columns) and the columns of φ_t that are not parked. Its update θ += α ρ δ φ_t is then
+  /// the keep of every column of φ_t, −α ρ δ: C takes it for the parked ones, and the visits of those
+  /// that leave, materialised with the new C, take it with their write. So the group needs no lazy trace,
+  /// no epoch and no fold, and φ_{t+1}ᵀθ_{t+1} comes out of the pass as it is.
+  template <class Scalar>
+  static void update_eager_groups(bank_core<Scalar>& core, std::size_t lo, std::size_t hi) {
+    const active_columns& plan = core.active;
+    const auto parked = static_cast<double>(plan.staying + plan.parked_visits.size());
+    for (const auto& group : core.groups) {
+      if (!group.eager) continue;
+      const auto [a, m] = core.overlap(group, lo, hi);
+      if (m == 0) continue;
+      auto delta = core.delta.segment(a, m);
+      delta = core.r.segment(a, m) -
+              (plan.sum.segment(a, m) - parked * plan.offset.segment(a, m)).template cast<Scalar>();
+      for (const column_visit& visit : plan.direct_visits) delta -= core.theta.col(visit.j).segment(a, m);
+      core.keep.segment(a, m) = static_cast<Scalar>(-group.alpha * group.rho) * delta;
+    }
+  }
+
   /// Sums φ_{t+1}ᵀθ̃ over the features of φ_{t+1} not in φ_t (folding them first), then does the
   /// background folds.
   template <class Scalar>
@@ -210,6 +236,10 @@ struct td_lambda {
       if (m == 0) continue;
       auto d = core.d.segment(a, m), delta = core.delta.segment(a, m), gv = core.v.segment(a, m),
            gv_next = core.v_next.segment(a, m);
+      if (group.eager) {  // δ was known before the pass (update_eager_groups), and v_next is after the update
+        gv = core.r.segment(a, m) - delta;
+        continue;
+      }
       gv += group.z_phi * d;
       gv_next += group.z_next * d;
       delta = core.r.segment(a, m) + static_cast<Scalar>(group.gamma_next) * gv_next - gv;

@@ -23,6 +23,7 @@ namespace nexting {
 /// True-online TD(λ) with dutch traces; the same hyperparameters as td_lambda.
 struct true_online_td_lambda : td_lambda {
   static constexpr bool changes_kernel = true;
+  static constexpr bool eager_cut_groups = false;  // its update has terms beyond α ρ δ φ_t
   static constexpr entering_policy park_entering = entering_policy::when_most_stay;
   static constexpr trace_kind trace = trace_kind::dutch;
 
