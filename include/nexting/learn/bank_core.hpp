@@ -780,9 +780,11 @@ struct bank_core {
     double* sum = (second ? active.sum_w : active.sum).data();
     const Scalar* c = (second ? offset_now_w : offset_now).data();
     std::uint32_t k = visit.fold_begin;
-    for (std::size_t g = 0; g < groups.size(); ++g) {
+    for (std::size_t g = 0, last = 1; g < groups.size(); g = last, last = g + 1) {
       const fold* f = fold_in_group(visit, k, g, with_folds);
-      const auto [a, m] = overlap(groups[g], lo, hi);
+      if (!f)  // the groups up to the next fold go through one loop
+        while (last < groups.size() && !has_fold(visit, k, last, with_folds)) ++last;
+      const auto [a, m] = overlap(g, last, lo, hi);
       if (m == 0) continue;
       const slice_pass<Before, After> pass{column + a, sum + a, c + a, nullptr, Scalar(0), before ? before + a : nullptr,
                                            into ? into + a : nullptr, after ? after + a : nullptr};
@@ -802,6 +804,17 @@ struct bank_core {
     while (k < visit.fold_end && column_folds[k].group < g) ++k;
     return with_folds && k < visit.fold_end && column_folds[k].group == g ? &column_folds[k] : nullptr;
   }
+  /// Whether the visit has a fold in group g, with k at its first fold of a group ≥ g (after fold_in_group
+  /// of an earlier group).
+  bool has_fold(const column_visit& visit, std::uint32_t k, std::size_t g, bool with_folds) const {
+    return with_folds && k < visit.fold_end && column_folds[k].group == g;
+  }
+  /// The part of groups [g, last)'s slices inside [lo, hi) (contiguous: a group's slots follow the last's).
+  std::pair<Eigen::Index, Eigen::Index> overlap(std::size_t g, std::size_t last, std::size_t lo, std::size_t hi) const {
+    const std::size_t a = std::max(lo, groups[g].begin),
+                      b = std::min(hi, groups[last - 1].begin + groups[last - 1].size);
+    return {static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b > a ? b - a : 0)};
+  }
   /// The window's h that fold f adds, at slot a of its group's slice.
   const Scalar* fold_source(const fold& f, Eigen::Index a) const {
     const group_state& g = groups[f.group];
@@ -818,10 +831,13 @@ struct bank_core {
     Scalar* out = theta.col(leaving.j).data();
     Scalar* in = theta.col(joining.j).data();
     std::uint32_t k = leaving.fold_begin, q = joining.fold_begin;
-    for (std::size_t g = 0; g < groups.size(); ++g) {
+    for (std::size_t g = 0, last = 1; g < groups.size(); g = last, last = g + 1) {
       const fold* f_out = fold_in_group(leaving, k, g, leaving_folds);
       const fold* f_in = fold_in_group(joining, q, g, true);
-      const auto [a, m] = overlap(groups[g], lo, hi);
+      if (!f_out && !f_in)  // the groups up to the next fold of either column go through one loop
+        while (last < groups.size() && !has_fold(leaving, k, last, leaving_folds) && !has_fold(joining, q, last, true))
+          ++last;
+      const auto [a, m] = overlap(g, last, lo, hi);
       if (m == 0) continue;
       pair_pass pass{out + a, in + a, active.sum.data() + a, offset_now.data() + a, nullptr, nullptr, Scalar(0),
                      Scalar(0)};
