@@ -542,6 +542,12 @@ class learner_bank {
     check_features(phi_next, "phi_{t+1}");
     detail::require(static_cast<std::size_t>(cumulants.size()) == size(), "learner_bank: got ", cumulants.size(),
                     " cumulants, expected one per GVF (", size(), ")");
+    // First whether all are finite, without a branch per value (x − x is 0 for a finite x, NaN otherwise),
+    // then, only if not, which one is not.
+    int finite = 1;
+    const Scalar* values = cumulants.data();
+    for (Eigen::Index i = 0; i < cumulants.size(); ++i) finite &= values[i] - values[i] == Scalar(0);
+    if (finite) return;
     for (Eigen::Index i = 0; i < cumulants.size(); ++i)
       detail::require(std::isfinite(cumulants[i]), "learner_bank: the cumulant of GVF ", i, " is not finite (",
                       cumulants[i], ")");
