@@ -932,33 +932,56 @@ struct bank_core {
   /// that leave (parked_pending_phi) into pending_phi, in one pass over each window's h: with S before they
   /// leave, pending_phi gives their sum without reading them for it.
   void sum_parked_pending(std::size_t lo, std::size_t hi, bool second_matrix, bool at_phi) {
-    slots(pending_now, lo, hi).setZero();
-    if (at_phi) slots(pending_phi, lo, hi).setZero();
     for (const group_state& group : groups) {
       const auto [a, m] = overlap(group, lo, hi);
       if (m == 0) continue;
       const double step = second_matrix ? secondary_step : group.alpha;
       Scalar* now = pending_now.data() + a;
       Scalar* phi = pending_phi.data() + a;
+      bool first = true;  // the first window's terms are assigned, not added to zeros
       for (const fold_window& w : group.windows) {
         if (w.parked_pending_now == 0.0 && !(at_phi && w.parked_pending_phi != 0.0)) continue;
         const Scalar* h = w.h.data() + (a - static_cast<Eigen::Index>(group.begin));
         const auto at_now = static_cast<Scalar>(step * w.parked_pending_now);
-        if (!at_phi) {
-          for (Eigen::Index i = 0; i < m; ++i) now[i] += at_now * h[i];
-          continue;
-        }
         const auto before_leaving = static_cast<Scalar>(step * w.parked_pending_phi);
-        for (Eigen::Index i = 0; i < m; ++i) {
-          now[i] += at_now * h[i];
-          phi[i] += before_leaving * h[i];
+        if (!at_phi) {
+          if (first)
+            for (Eigen::Index i = 0; i < m; ++i) now[i] = at_now * h[i];
+          else
+            for (Eigen::Index i = 0; i < m; ++i) now[i] += at_now * h[i];
+        } else if (first) {
+          for (Eigen::Index i = 0; i < m; ++i) {
+            now[i] = at_now * h[i];
+            phi[i] = before_leaving * h[i];
+          }
+        } else {
+          for (Eigen::Index i = 0; i < m; ++i) {
+            now[i] += at_now * h[i];
+            phi[i] += before_leaving * h[i];
+          }
         }
+        first = false;
+      }
+      if (first) {
+        std::fill(now, now + m, Scalar(0));
+        if (at_phi) std::fill(phi, phi + m, Scalar(0));
       }
     }
   }
 
   /// C in the scalar type over [lo, hi), after each change of C: the column writes add or subtract it
   /// without a conversion per weight. A column then holds θ̃ + fl(C) rounded once, as it would hold θ̃ + C.
+  /// C += keep, and its copy in the scalar type, in one pass (where the step changes C by its keep).
+  void add_keep_to_offset(std::size_t lo, std::size_t hi) {
+    double* c = active.offset.data();
+    Scalar* c_now = offset_now.data();
+    const Scalar* k = keep.data();
+    for (std::size_t i = lo; i < hi; ++i) {
+      c[i] += static_cast<double>(k[i]);
+      c_now[i] = static_cast<Scalar>(c[i]);
+    }
+    if (has_secondary()) slots(offset_now_w, lo, hi) = parked_offset_w(lo, hi).template cast<Scalar>();
+  }
   void refresh_offset(std::size_t lo, std::size_t hi) {
     slots(offset_now, lo, hi) = parked_offset(lo, hi).template cast<Scalar>();
     if (has_secondary()) slots(offset_now_w, lo, hi) = parked_offset_w(lo, hi).template cast<Scalar>();

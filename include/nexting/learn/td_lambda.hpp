@@ -146,15 +146,14 @@ struct td_lambda {
                              DirectKeep&& direct_keep) {
     const active_columns& plan = core.active;
     auto v = core.slots(core.v, lo, hi), v_next = core.slots(core.v_next, lo, hi);
-    core.parked_offset(lo, hi) += core.slots(core.keep, lo, hi).template cast<double>();
-    core.refresh_offset(lo, hi);
+    core.add_keep_to_offset(lo, hi);
     // φ_tᵀθ̃ of the parked features, from S and C before those that leave are materialised (so that their
     // visits need not sum them), with the folds that wait at them (those of the leaving ones included,
     // unless sum_at_phi_following has done them).
     core.sum_parked_pending(lo, hi, false, !phi_folded);
     const auto waiting = core.slots(std::as_const(core.pending_now), lo, hi);
-    v = core.parked_total(plan.staying + plan.parked_visits.size(), lo, hi);
-    v += phi_folded ? waiting : core.slots(std::as_const(core.pending_phi), lo, hi);
+    v = core.parked_total(plan.staying + plan.parked_visits.size(), lo, hi) +
+        (phi_folded ? waiting : core.slots(std::as_const(core.pending_phi), lo, hi));
     // The parked features that leave, each with one that enters and is parked where there is one (in one
     // pass: pass_leaving_and_joining). The plan parks either every entering feature or none.
     const std::size_t pairs = plan.entering.empty() || !plan.entering.front().moves
@@ -177,7 +176,9 @@ struct td_lambda {
     }
     // φ_{t+1}ᵀθ̃: the parked features come from S and C; the features that enter and were not parked with
     // a leaving one above are read (or parked).
-    v_next.setZero();
+    // (The plan parks either every entering feature or none: only those not parked are read into v_next.)
+    const bool read_entering = pairs < plan.entering.size() && !plan.entering[pairs].moves;
+    if (read_entering) v_next.setZero();
     for (std::size_t k = pairs; k < plan.entering.size(); ++k) {
       const column_visit& visit = plan.entering[k];
       if (visit.moves)
@@ -185,7 +186,10 @@ struct td_lambda {
       else
         core.template pass_column<false, 0, 0, false>(visit, lo, hi, false, true, nullptr, core.v_next.data());
     }
-    v_next += core.parked_total(plan.next_members.size(), lo, hi) + waiting;
+    if (read_entering)
+      v_next += core.parked_total(plan.next_members.size(), lo, hi) + waiting;
+    else
+      v_next = core.parked_total(plan.next_members.size(), lo, hi) + waiting;
     for (const auto& f : core.background_folds) core.apply_fold(f, lo, hi);
     if (plan.rebase) core.rebase_parked(lo, hi);
   }
