@@ -244,12 +244,20 @@ struct td_lambda {
         gv = core.r.segment(a, m) - delta;
         continue;
       }
-      gv += group.z_phi * d;
-      gv_next += group.z_next * d;
-      delta = core.r.segment(a, m) + static_cast<Scalar>(group.gamma_next) * gv_next - gv;
-      d += static_cast<Scalar>(group.scale) * delta;
-      // v_{t+1} after the update: φ_{t+1}ᵀθ_{t+1} = φ_{t+1}ᵀθ_t + α δ B Σ_{j∈φ_{t+1}} z(j).
-      gv_next += (static_cast<Scalar>(group.scale) * group.z_next) * delta;
+      // In one loop over the slice, each GVF in this order: the lazy parts of v and v_next, δ (equation 3),
+      // D += B δ, and v_{t+1} after the update, φ_{t+1}ᵀθ_{t+1} = φ_{t+1}ᵀθ_t + α δ B Σ_{j∈φ_{t+1}} z(j).
+      const Scalar z_phi = group.z_phi, z_next = group.z_next, gamma = static_cast<Scalar>(group.gamma_next),
+                   scale = static_cast<Scalar>(group.scale), after = scale * z_next;
+      const Scalar* r = core.r.data() + a;
+      Scalar *dp = d.data(), *deltap = delta.data(), *vp = gv.data(), *vnp = gv_next.data();
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const Scalar di = dp[i], vi = vp[i] + z_phi * di, vni = vnp[i] + z_next * di;
+        const Scalar error = r[i] + gamma * vni - vi;
+        vp[i] = vi;
+        deltap[i] = error;
+        dp[i] = di + scale * error;
+        vnp[i] = vni + after * error;
+      }
     }
   }
 
