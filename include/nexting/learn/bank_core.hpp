@@ -441,7 +441,11 @@ struct bank_core {
     std::size_t kept = 0;
     double squares = 0.0;
     for (feature_index j : group.support) {
-      if (ended && group.z[j] != 0.0 && !active.parked[j] && group.pending_z[j] == 0.0)
+      // z(j) is e(j) at the ended epoch's start, where B was 1: a feature whose z is below the trace floor
+      // changed each weight by at most α |δ| trace_floor a step over the epoch, so its fold is dropped
+      // with it (it would otherwise join a window at every epoch, and be folded, until z underflows).
+      if (ended && group.z[j] != 0.0 && !active.parked[j] && group.pending_z[j] == 0.0 &&
+          std::abs(group.z[j]) > trace_floor)
         join_window(group, slot, j, group.z[j]);
       const double z = group.z[j] * factor;
       // A feature pending in a window that still scales keeps its z, which the window's h follows.
