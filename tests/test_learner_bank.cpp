@@ -214,6 +214,77 @@ TEMPLATE_TEST_CASE("the change-following step learns what the full pass learns",
   }
 }
 
+TEMPLATE_TEST_CASE("a constant gamma = 0 group is updated eagerly by the change-following TD(lambda) step",
+                   "[learner_bank]", float, double) {
+  // With γ = 0 the trace is φ_t and δ = r − φ_tᵀθ: the step keeps no lazy trace for the group (no epoch,
+  // no fold), learns what the full pass learns, and keeps e_t itself as the group's trace.
+  smooth_stream stream(5);
+  td_lambda following, full;
+  following.alpha = full.alpha = 0.1 / 17.0;
+  full.follow_changes = false;
+  const std::vector<trace_group> cut = {trace_group::constant(0.0, 0.9)};
+  const std::vector<std::size_t> group_of(5, 0);
+  learner_bank<TestType> a(stream.dimension(), cut, group_of, following), b(stream.dimension(), cut, group_of, full);
+  using vector = typename learner_bank<TestType>::vector;
+  vector r(5);
+  sparse_features phi(stream.dimension());
+  for (int t = 0; t < 1500; ++t) {
+    if (t % 97 == 96) stream.advance();  // now and then φ_t is not the last φ_{t+1}
+    phi = stream.features();
+    stream.advance();
+    for (Eigen::Index i = 0; i < r.size(); ++i) r[i] = static_cast<TestType>(stream.sensors()[i % 4]);
+    a.step(phi, stream.features(), r);
+    b.step(phi, stream.features(), r);
+    REQUIRE(a.last_step_work().visit_folds == 0);
+    REQUIRE(a.last_step_work().background_folds == 0);
+    REQUIRE(a.trace_scale(0) == 1.0);
+    REQUIRE(a.trace_support(0) == phi.active_count());
+    for (auto j : phi) REQUIRE(a.trace(0)[j] == 1.0);
+    for (Eigen::Index i = 0; i < r.size(); ++i)
+      REQUIRE(a.predictions()[i] == Approx(b.predictions()[i]).epsilon(tolerance<TestType>::relative).margin(1e-6));
+  }
+  CHECK(b.last_step_work().visit_folds > 0);  // the full pass keeps the group's trace lazily: it folds
+  for (std::size_t i = 0; i < group_of.size(); ++i)
+    CHECK((a.weights(i) - b.weights(i)).cwiseAbs().maxCoeff() <= 1e-5);
+}
+
+TEMPLATE_TEST_CASE("a state whose gamma = 0 group is lazy is folded in when a change-following bank restores it",
+                   "[learner_bank]", float, double) {
+  // The full pass keeps every group's trace lazily; a change-following TD(λ) bank of the same configuration
+  // updates a γ = 0 group eagerly, so it folds that group's lazy part in on restore and learns on the same.
+  smooth_stream stream(6);
+  td_lambda following, full;
+  following.alpha = full.alpha = 0.1 / 17.0;
+  full.follow_changes = false;
+  const std::vector<std::size_t> group_of = {0, 1, 2, 3, 0, 2};
+  learner_bank<TestType> lazy(stream.dimension(), mixed_groups, group_of, full),
+      eager(stream.dimension(), mixed_groups, group_of, following);
+  using vector = typename learner_bank<TestType>::vector;
+  vector r(static_cast<Eigen::Index>(group_of.size())), gammas(static_cast<Eigen::Index>(mixed_groups.size()));
+  sparse_features phi(stream.dimension());
+  const auto step = [&](learner_bank<TestType>& bank, bool advance) {
+    phi = stream.features();
+    if (advance) stream.advance();
+    for (std::size_t g = 0; g < mixed_groups.size(); ++g)
+      gammas[static_cast<Eigen::Index>(g)] = static_cast<TestType>(next_gamma(g, stream.sensors()));
+    for (Eigen::Index i = 0; i < r.size(); ++i) r[i] = static_cast<TestType>(stream.sensors()[i % 4]);
+    bank.step(phi, stream.features(), r, gammas);
+  };
+  for (int t = 0; t < 300; ++t) step(lazy, true);
+  const vector before = lazy.predict(stream.features());
+  eager.restore_state(lazy.save_state());
+  CHECK(eager.predict(stream.features()).isApprox(before, static_cast<TestType>(1e-5)));
+  for (int t = 0; t < 500; ++t) {
+    const auto at = stream;
+    step(lazy, true);
+    stream = at;
+    step(eager, true);
+    for (Eigen::Index i = 0; i < r.size(); ++i)
+      REQUIRE(eager.predictions()[i] ==
+              Approx(lazy.predictions()[i]).epsilon(tolerance<TestType>::relative).margin(tolerance<TestType>::relative));
+  }
+}
+
 TEST_CASE("the change-following step visits the columns that change, the full pass every active one",
           "[learner_bank]") {
   // φ of 40 features out of 400; every step the first k of them are replaced by features not active before.
