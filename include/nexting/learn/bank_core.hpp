@@ -105,8 +105,8 @@ struct bank_core {
 
   struct group_state {
     trace_group spec;
-    // A constant γ = 0 under a learner whose change-following step updates such a group eagerly
-    // (td_lambda::eager_cut_groups): e_t = ρ_t φ_t, kept as it is (B = 1), with no epochs and D = 0.
+    // A constant γ = 0 under a change-following step that updates such a group eagerly
+    // (td_lambda::update_eager_groups): e_t = ρ_t φ_t, kept as it is (B = 1), with no epochs and D = 0.
     bool eager = false;
     std::size_t begin = 0, size = 0;  // the group's internal slots
     double alpha = 0.0;               // the step size of the group's first weight vector

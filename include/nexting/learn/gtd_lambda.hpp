@@ -29,7 +29,6 @@ namespace nexting {
 /// GTD(λ): td_lambda's hyperparameters (alpha is α, the step size of θ) and beta, that of w.
 struct gtd_lambda : td_lambda {
   static constexpr bool changes_kernel = true;
-  static constexpr bool eager_cut_groups = false;  // its update has terms beyond α ρ δ φ_t
   static constexpr entering_policy park_entering = entering_policy::always;
   static constexpr bool two_weight_vectors = true;
 
@@ -191,6 +190,7 @@ struct gtd_lambda : td_lambda {
     else
       core.sum_at_phi_following(true, lo, hi, s.u);
     set_changes(core, s, lo, hi);
+    update_eager_groups(core, s, lo, hi);
     const auto keep = core.slots(core.keep, lo, hi), keep_w = core.slots(s.keep_w, lo, hi),
                correction = core.slots(s.correction_theta, lo, hi);
     auto v = core.slots(core.v, lo, hi), v_next = core.slots(core.v_next, lo, hi), u_next = core.slots(s.u_next, lo, hi);
@@ -238,6 +238,19 @@ struct gtd_lambda : td_lambda {
     update_from_sums(core, s, phi_next.active_count(), lo, hi);
   }
 
+  /// A γ = 0 group updated eagerly (td_lambda::update_eager_groups): e_t = ρ_t φ_t and θ's correction is 0,
+  /// so θ += α ρ δ φ_t and w += β (ρ δ − wᵀφ_t) φ_t, both the same at every feature of φ_t: θ's keep is
+  /// −α ρ δ and w's β wᵀφ_t − β ρ δ.
+  template <class Scalar>
+  static void update_eager_groups(bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
+    td_lambda::update_eager_groups(core, lo, hi);
+    for (const auto& group : core.groups) {
+      const auto [a, m] = core.overlap(group, lo, hi);
+      if (group.eager && m)
+        s.keep_w.segment(a, m) -= static_cast<Scalar>(core.secondary_step * group.rho) * core.delta.segment(a, m);
+    }
+  }
+
   /// From the sums in core.v, core.v_next (before θ's correction) and s.u_next (stored part, after the
   /// writes): δ, the trace's term, and the values carried to the next step.
   template <class Scalar>
@@ -249,6 +262,12 @@ struct gtd_lambda : td_lambda {
       if (m == 0) continue;
       auto d = core.d.segment(a, m), delta = core.delta.segment(a, m), gv = core.v.segment(a, m),
            gv_next = core.v_next.segment(a, m);
+      if (group.eager) {  // δ was known before the pass, and v_next and u_next are after the update
+        gv = core.r.segment(a, m) - delta;
+        s.u_previous.segment(a, m) = s.u.segment(a, m);
+        s.delta_previous.segment(a, m) = delta;
+        continue;
+      }
       gv += group.z_phi * d;
       gv_next += group.z_next * d;
       delta = core.r.segment(a, m) + static_cast<Scalar>(group.gamma_next) * gv_next - gv;

@@ -17,7 +17,6 @@ namespace nexting {
 /// TD(λ) with replacing traces; the same hyperparameters as td_lambda.
 struct replacing_td_lambda : td_lambda {
   static constexpr bool changes_kernel = true;
-  static constexpr bool eager_cut_groups = false;  // its update has terms beyond α ρ δ φ_t
   static constexpr entering_policy park_entering = entering_policy::never;
   static constexpr trace_kind trace = trace_kind::replacing;
 
@@ -59,18 +58,23 @@ struct replacing_td_lambda : td_lambda {
   static void step_range_following(bank_core<Scalar>& core, std::size_t lo, std::size_t hi) {
     core.begin_following_step(lo, hi);
     core.set_keep(lo, hi);
+    update_eager_groups(core, lo, hi);  // with γ = 0, e_t = ρ_t φ_t here too
     following_pass(core, lo, hi, false,
                    [&](const column_visit& visit, auto&) { keep_own(core, visit.j, visit.position, lo, hi); });
     update_from_sums(core, lo, hi);
   }
 
   /// θ stays the same while z(j) changes by its own Δz(j): θ̃(j) −= α Δz(j) D in each group, for the
-  /// feature at `position` in φ_t.
+  /// feature at `position` in φ_t (in an eager group, θ̃(j) −= keep: its update, update_eager_groups).
   template <class Scalar>
   static void keep_own(bank_core<Scalar>& core, feature_index j, std::size_t position, std::size_t lo,
                        std::size_t hi) {
     for (const auto& group : core.groups) {
       const auto [a, m] = core.overlap(group, lo, hi);
+      if (group.eager) {
+        if (m) core.theta.col(j).segment(a, m) -= core.keep.segment(a, m);
+        continue;
+      }
       const double change = group.changes[position];
       if (m && change != 0.0)
         core.theta.col(j).segment(a, m) -= static_cast<Scalar>(group.alpha * change) * core.d.segment(a, m);

@@ -33,8 +33,8 @@ struct td_lambda {
   /// Whether this learner's kernel has the change-following step (active_columns.hpp).
   static constexpr bool changes_kernel = true;
   static constexpr entering_policy park_entering = entering_policy::when_most_stay;
-  /// Whether the change-following step updates a constant-γ = 0 trace group eagerly (step_range_following):
-  /// a learner that derives from this one and has other terms in its update says false.
+  /// Whether the change-following step updates a constant-γ = 0 trace group eagerly (update_eager_groups);
+  /// every learner here does, and one whose update has other terms there would say false.
   static constexpr bool eager_cut_groups = true;
   template <class Scalar>
   using state = no_learner_state;

@@ -23,7 +23,6 @@ namespace nexting {
 /// True-online TD(λ) with dutch traces; the same hyperparameters as td_lambda.
 struct true_online_td_lambda : td_lambda {
   static constexpr bool changes_kernel = true;
-  static constexpr bool eager_cut_groups = false;  // its update has terms beyond α ρ δ φ_t
   static constexpr entering_policy park_entering = entering_policy::when_most_stay;
   static constexpr trace_kind trace = trace_kind::dutch;
 
@@ -118,7 +117,11 @@ struct true_online_td_lambda : td_lambda {
   static void set_correction(bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
     for (const auto& group : core.groups) {
       const auto [a, m] = core.overlap(group, lo, hi);
-      if (m) s.correction.segment(a, m) = static_cast<Scalar>(group.alpha * group.rho) * (s.v_carried - s.v_old).segment(a, m);
+      if (m == 0) continue;
+      if (group.eager)  // e_t = ρ_t φ_t: α κ e_t − α ρ (v_t − v_old) φ_t is α ρ δ φ_t
+        s.correction.segment(a, m).setZero();
+      else
+        s.correction.segment(a, m) = static_cast<Scalar>(group.alpha * group.rho) * (s.v_carried - s.v_old).segment(a, m);
     }
   }
 
@@ -132,6 +135,7 @@ struct true_online_td_lambda : td_lambda {
     if (!s.continues) core.sum_at_phi_following(false, lo, hi, s.v_carried);
     set_correction(core, s, lo, hi);
     core.set_keep(lo, hi);
+    update_eager_groups(core, lo, hi);  // with γ = 0, e_t = ρ_t φ_t, and the correction cancels: θ += α ρ δ φ_t
     auto keep = core.slots(core.keep, lo, hi);
     const auto correction = core.slots(s.correction, lo, hi);
     keep += correction;
@@ -152,6 +156,13 @@ struct true_online_td_lambda : td_lambda {
       if (m == 0) continue;
       auto d = core.d.segment(a, m), delta = core.delta.segment(a, m), gv = core.v.segment(a, m),
            gv_next = core.v_next.segment(a, m), v_old = s.v_old.segment(a, m), c = s.correction.segment(a, m);
+      if (group.eager) {  // δ was known before the pass, and v_next is after the update (td_lambda's)
+        gv = core.r.segment(a, m) - delta;
+        s.kappa.segment(a, m) = delta;
+        v_old = gv_next;
+        s.v_carried.segment(a, m) = gv_next;
+        continue;
+      }
       gv += group.z_phi * d;
       gv_next += group.z_next * d;
       delta = core.r.segment(a, m) + static_cast<Scalar>(group.gamma_next) * gv_next - gv;
