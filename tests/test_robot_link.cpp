@@ -131,7 +131,11 @@ TEST_CASE("a silent robot is a timeout, and one that goes away and comes back is
       std::this_thread::sleep_for(400ms);  // silent for longer than the receive timeout
       tcp::socket_handle again = accept_one(listener);
       send(again, disco::encode_state(state_number(2)));
-    }  // the robot goes away: connection and listener closed
+      // The robot goes away: its listener first, then the connection. Closed the other way round, the link's
+      // reconnection could land in the listener's backlog just before it closed, which the link would then
+      // count as a second connection closed by the robot (it did on a loaded machine).
+      listener.close();
+    }
     std::this_thread::sleep_for(300ms);
     tcp::socket_handle listener = tcp::listen_on("127.0.0.1", port);  // and comes back
     tcp::socket_handle c = accept_one(listener);
