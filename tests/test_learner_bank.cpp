@@ -173,11 +173,17 @@ TEMPLATE_TEST_CASE("the change-following step equals the textbook TD(lambda) wit
   }
 }
 
+/// TD(λ) with step size alpha, with the change-following step or the full pass.
+static td_lambda with_alpha(double alpha, bool follow_changes) {
+  td_lambda params;
+  params.alpha = alpha;
+  params.follow_changes = follow_changes;
+  return params;
+}
+
 TEMPLATE_TEST_CASE("the change-following step learns what the full pass learns", "[learner_bank]", float, double) {
   smooth_stream stream(9);
-  td_lambda following, full;
-  following.alpha = full.alpha = 0.1 / 17.0;
-  full.follow_changes = false;
+  const td_lambda following = with_alpha(0.1 / 17.0, true), full = with_alpha(0.1 / 17.0, false);
   const std::vector<std::size_t> group_of = {0, 1, 2, 3, 4, 5, 6, 2, 3};
   learner_bank<TestType> a(stream.dimension(), mixed_groups, group_of, following),
       b(stream.dimension(), mixed_groups, group_of, full);
@@ -219,9 +225,7 @@ TEMPLATE_TEST_CASE("a constant gamma = 0 group is updated eagerly by the change-
   // With γ = 0 the trace is φ_t and δ = r − φ_tᵀθ: the step keeps no lazy trace for the group (no epoch,
   // no fold), learns what the full pass learns, and keeps e_t itself as the group's trace.
   smooth_stream stream(5);
-  td_lambda following, full;
-  following.alpha = full.alpha = 0.1 / 17.0;
-  full.follow_changes = false;
+  const td_lambda following = with_alpha(0.1 / 17.0, true), full = with_alpha(0.1 / 17.0, false);
   const std::vector<trace_group> cut = {trace_group::constant(0.0, 0.9)};
   const std::vector<std::size_t> group_of(5, 0);
   learner_bank<TestType> a(stream.dimension(), cut, group_of, following), b(stream.dimension(), cut, group_of, full);
@@ -253,9 +257,7 @@ TEMPLATE_TEST_CASE("a state whose gamma = 0 group is lazy is folded in when a ch
   // The full pass keeps every group's trace lazily; a change-following TD(λ) bank of the same configuration
   // updates a γ = 0 group eagerly, so it folds that group's lazy part in on restore and learns on the same.
   smooth_stream stream(6);
-  td_lambda following, full;
-  following.alpha = full.alpha = 0.1 / 17.0;
-  full.follow_changes = false;
+  const td_lambda following = with_alpha(0.1 / 17.0, true), full = with_alpha(0.1 / 17.0, false);
   const std::vector<std::size_t> group_of = {0, 1, 2, 3, 0, 2};
   learner_bank<TestType> lazy(stream.dimension(), mixed_groups, group_of, full),
       eager(stream.dimension(), mixed_groups, group_of, following);
@@ -293,9 +295,8 @@ TEST_CASE("the change-following step visits the columns that change, the full pa
   for (std::size_t k = 0; k < active; ++k) current[k] = static_cast<nexting::feature_index>(k);
   nexting::feature_index next_new = active;
   const auto features = [&] { return sparse_features(n, current.begin(), current.end()); };
-  td_lambda following, full;
-  following.alpha = full.alpha = 0.1 / static_cast<double>(active);
-  full.follow_changes = false;
+  const td_lambda following = with_alpha(0.1 / static_cast<double>(active), true),
+                  full = with_alpha(0.1 / static_cast<double>(active), false);
   learner_bank<float> a(n, 6, trace_group::constant(0.9, 0.9), following), b(n, 6, trace_group::constant(0.9, 0.9), full);
   const Eigen::VectorXf r = Eigen::VectorXf::Constant(6, 0.5f);
   a.step(features(), features(), r);  // from then on, the features of φ are parked

@@ -973,9 +973,8 @@ struct bank_core {
     }
   }
 
-  /// C in the scalar type over [lo, hi), after each change of C: the column writes add or subtract it
-  /// without a conversion per weight. A column then holds θ̃ + fl(C) rounded once, as it would hold θ̃ + C.
-  /// C += keep, and its copy in the scalar type, in one pass (where the step changes C by its keep).
+  /// C += keep, and its copy in the scalar type, in one pass (refresh_offset's, for a learner with one
+  /// weight matrix, where the step changes C by its keep).
   void add_keep_to_offset(std::size_t lo, std::size_t hi) {
     double* c = active.offset.data();
     Scalar* c_now = offset_now.data();
@@ -984,8 +983,9 @@ struct bank_core {
       c[i] += static_cast<double>(k[i]);
       c_now[i] = static_cast<Scalar>(c[i]);
     }
-    if (has_secondary()) slots(offset_now_w, lo, hi) = parked_offset_w(lo, hi).template cast<Scalar>();
   }
+  /// C in the scalar type over [lo, hi), after each change of C: the column writes add or subtract it
+  /// without a conversion per weight. A column then holds θ̃ + fl(C) rounded once, as it would hold θ̃ + C.
   void refresh_offset(std::size_t lo, std::size_t hi) {
     slots(offset_now, lo, hi) = parked_offset(lo, hi).template cast<Scalar>();
     if (has_secondary()) slots(offset_now_w, lo, hi) = parked_offset_w(lo, hi).template cast<Scalar>();
