@@ -85,7 +85,7 @@ class byte_reader {
     const auto count = get<std::uint64_t>(field);
     nexting::detail::require(count == expected, what_, ": ", field, " has ", count, " values, expected ", expected);
     need(count * sizeof(T), field);
-    std::memcpy(out, data_ + position_, count * sizeof(T));
+    if (count != 0) std::memcpy(out, data_ + position_, count * sizeof(T));  // an empty array may have no storage
     position_ += count * sizeof(T);
   }
   /// A count (at most `most`), then the values.
