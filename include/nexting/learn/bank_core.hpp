@@ -886,7 +886,43 @@ struct bank_core {
       }
     }
   };
-  /// pass_column over one group's slots: the pointers start at the slice.
+  /// A column's own change in one group, θ̃(j) −= coefficient × source over the group's slots (source is
+  /// a P-vector); a zero coefficient is none.
+  struct own_change {
+    Scalar coefficient;
+    const Scalar* source;
+  };
+  /// A visit of a column of φ_t that is not parked, fused into one read and one write of it: in this
+  /// order, its folds (if `with_folds`); in each group g, the change own(g) (an own_change); `into` +=
+  /// the column; and into A if the visit moves. These are the operations of fold_visit, the keep, the
+  /// sum and park, one after another, in the same order, so the result is the same to the bit. θ̃ only:
+  /// the learners that call it have one weight matrix.
+  template <class Own>
+  void pass_direct(const column_visit& visit, std::size_t lo, std::size_t hi, bool with_folds, Own&& own,
+                   Scalar* into) {
+    Scalar* column = theta.col(visit.j).data();
+    std::uint32_t k = visit.fold_begin;
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      const fold* f = fold_in_group(visit, k, g, with_folds);
+      const auto [a, m] = overlap(g, g + 1, lo, hi);
+      if (m == 0) continue;
+      const own_change change = own(g);
+      slice_pass<0, 0> pass{column + a, active.sum.data() + a, offset_now.data() + a, nullptr, Scalar(0), nullptr,
+                            into + a, nullptr};
+      pass.own = change.source ? change.source + a : nullptr;
+      pass.own_coefficient = change.coefficient;
+      if (f) {
+        pass.h = fold_source(*f, a);
+        pass.coefficient = f->coefficient;
+      }
+      const bool with_own = change.coefficient != Scalar(0);
+      if (f)
+        with_own ? pass.template run_direct<true, true>(m, visit.moves) : pass.template run_direct<true, false>(m, visit.moves);
+      else
+        with_own ? pass.template run_direct<false, true>(m, visit.moves) : pass.template run_direct<false, false>(m, visit.moves);
+    }
+  }
+  /// pass_column (and pass_direct) over one group's slots: the pointers start at the slice.
   template <int Before, int After>
   struct slice_pass {
     Scalar* column;
@@ -896,15 +932,21 @@ struct bank_core {
     const Scalar* before;
     Scalar* into;
     const Scalar* after;
-    template <bool Leave, bool Fold, bool Join>
+    const Scalar* own = nullptr;  // pass_direct's own change: x −= own_coefficient × own
+    Scalar own_coefficient = Scalar(0);
+    template <bool Leave, bool Fold, bool Join, bool Own = false>
     void run(Eigen::Index m) const {
       if (into)
-        for (Eigen::Index i = 0; i < m; ++i) into[i] += weight<Leave, Fold, Join>(i);
+        for (Eigen::Index i = 0; i < m; ++i) into[i] += weight<Leave, Fold, Join, Own>(i);
       else
-        for (Eigen::Index i = 0; i < m; ++i) weight<Leave, Fold, Join>(i);
+        for (Eigen::Index i = 0; i < m; ++i) weight<Leave, Fold, Join, Own>(i);
+    }
+    template <bool Fold, bool Own>
+    void run_direct(Eigen::Index m, bool join) const {
+      join ? run<false, Fold, true, Own>(m) : run<false, Fold, false, Own>(m);
     }
     /// Weight i; returns it as `into` adds it.
-    template <bool Leave, bool Fold, bool Join>
+    template <bool Leave, bool Fold, bool Join, bool Own = false>
     Scalar weight(Eigen::Index i) const {
       Scalar x = column[i];
       if constexpr (Leave) {
@@ -912,6 +954,7 @@ struct bank_core {
         x -= c[i];
       }
       if constexpr (Fold) x += coefficient * h[i];
+      if constexpr (Own) x -= own_coefficient * own[i];
       if constexpr (Before > 0) x += before[i];
       if constexpr (Before < 0) x -= before[i];
       const Scalar seen = x;

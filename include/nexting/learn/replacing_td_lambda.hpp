@@ -60,7 +60,7 @@ struct replacing_td_lambda : td_lambda {
     core.set_keep(lo, hi);
     update_eager_groups(core, lo, hi);  // with γ = 0, e_t = ρ_t φ_t here too
     following_pass(core, lo, hi, false,
-                   [&](const column_visit& visit, auto&) { keep_own(core, visit.j, visit.position, lo, hi); });
+                   [&](const column_visit& visit, std::size_t g) { return own_keep(core, visit.position, g); });
     update_from_sums(core, lo, hi);
   }
 
@@ -69,16 +69,21 @@ struct replacing_td_lambda : td_lambda {
   template <class Scalar>
   static void keep_own(bank_core<Scalar>& core, feature_index j, std::size_t position, std::size_t lo,
                        std::size_t hi) {
-    for (const auto& group : core.groups) {
-      const auto [a, m] = core.overlap(group, lo, hi);
-      if (group.eager) {
-        if (m) core.theta.col(j).segment(a, m) -= core.keep.segment(a, m);
-        continue;
-      }
-      const double change = group.changes[position];
-      if (m && change != 0.0)
-        core.theta.col(j).segment(a, m) -= static_cast<Scalar>(group.alpha * change) * core.d.segment(a, m);
+    for (std::size_t g = 0; g < core.groups.size(); ++g) {
+      const auto [a, m] = core.overlap(core.groups[g], lo, hi);
+      const auto own = own_keep(core, position, g);
+      if (m && own.coefficient != Scalar(0))
+        core.theta.col(j).segment(a, m) -= own.coefficient * Eigen::Map<const typename bank_core<Scalar>::vector>(own.source + a, m);
     }
+  }
+  /// That change in group g, as a bank_core::own_change: α Δz(j) times D, or 1 times the eager group's keep.
+  template <class Scalar>
+  static typename bank_core<Scalar>::own_change own_keep(const bank_core<Scalar>& core, std::size_t position,
+                                                         std::size_t g) {
+    const auto& group = core.groups[g];
+    if (group.eager) return {Scalar(1), core.keep.data()};
+    const double change = group.changes[position];
+    return {change != 0.0 ? static_cast<Scalar>(group.alpha * change) : Scalar(0), core.d.data()};
   }
 };
 

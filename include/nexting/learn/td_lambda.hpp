@@ -131,14 +131,20 @@ struct td_lambda {
     core.begin_following_step(lo, hi);
     core.set_keep(lo, hi);
     update_eager_groups(core, lo, hi);
-    const auto keep = core.slots(core.keep, lo, hi);
-    following_pass(core, lo, hi, false, [&](const column_visit&, auto& column) { column -= keep; });
+    following_pass(core, lo, hi, false, [&](const column_visit&, std::size_t) { return common_keep(core); });
     update_from_sums(core, lo, hi);
   }
 
+  /// The keep of every feature of φ_t, core.keep, as a column's change in a direct visit.
+  template <class Scalar>
+  static typename bank_core<Scalar>::own_change common_keep(const bank_core<Scalar>& core) {
+    return {Scalar(1), core.keep.data()};
+  }
+
   /// The P-wide pass of a change-following step over [lo, hi), after begin_following_step, with core.keep
-  /// what every feature of φ_t that was parked loses: C += keep. direct_keep(visit, column) makes the
-  /// change of a column of φ_t that was not (the same keep, but for the replacing trace). It sums the stored
+  /// what every feature of φ_t that was parked loses: C += keep. direct_keep(visit, g) gives the change
+  /// in group g of a column of φ_t that was not, a bank_core::own_change (the same keep, but for the
+  /// replacing trace). It sums the stored
   /// φ_tᵀθ̃ after the keep into core.v, and φ_{t+1}ᵀθ̃ into core.v_next; phi_folded says that
   /// sum_at_phi_following has already done the folds of φ_t's visits.
   template <class Scalar, class DirectKeep>
@@ -167,13 +173,8 @@ struct td_lambda {
                                                      nullptr);
     }
     // φ_t's other features take their keep directly, as in the full pass; those that stay are parked.
-    for (const column_visit& visit : plan.direct_visits) {
-      if (!phi_folded) core.fold_visit(visit, lo, hi);
-      auto column = core.column(visit.j, lo, hi);
-      direct_keep(visit, column);
-      v += column;
-      if (visit.moves) core.park(visit.j, lo, hi);
-    }
+    for (const column_visit& visit : plan.direct_visits)
+      core.pass_direct(visit, lo, hi, !phi_folded, [&](std::size_t g) { return direct_keep(visit, g); }, core.v.data());
     // φ_{t+1}ᵀθ̃: the parked features come from S and C; the features that enter and were not parked with
     // a leaving one above are read (or parked).
     // (The plan parks either every entering feature or none: only those not parked are read into v_next.)

@@ -139,7 +139,7 @@ struct true_online_td_lambda : td_lambda {
     auto keep = core.slots(core.keep, lo, hi);
     const auto correction = core.slots(s.correction, lo, hi);
     keep += correction;
-    following_pass(core, lo, hi, !s.continues, [&](const column_visit&, auto& column) { column -= keep; });
+    following_pass(core, lo, hi, !s.continues, [&](const column_visit&, std::size_t) { return common_keep(core); });
     const std::size_t phi_count = plan.parked_visits.size() + plan.staying + plan.direct_visits.size();
     core.slots(core.v, lo, hi) += static_cast<Scalar>(phi_count) * correction;
     core.slots(core.v_next, lo, hi) += static_cast<Scalar>(plan.shared) * correction;
