@@ -825,15 +825,20 @@ struct bank_core {
     return g.windows[f.window].h.data() + (a - static_cast<Eigen::Index>(g.begin));
   }
 
-  /// Two visits of θ̃ (a learner with one weight matrix) in one pass: a parked column that leaves A, as pass_column<true, 0, 0, false>, and a
-  /// column that joins it, as pass_column<false, 0, 0, true>. Each column sees the same operations as
-  /// there, but S takes the joining weight less the leaving one in one update where those take two: S is
-  /// in double, so its loads and stores are a third of a visit's traffic. (S then rounds once instead of
-  /// twice, so the result is not the same to the bit as the two visits.)
+  /// Two visits in one pass, of θ̃ (or, `second`, of w̃): a parked column that leaves A, as
+  /// pass_column<true, 0, 0, false>, and a column that joins it, as pass_column<false, 0, 0, true>. Each
+  /// column sees the same operations as there, but S takes the joining weight less the leaving one in one
+  /// update where those take two: S is in double, so its loads and stores are a third of a visit's
+  /// traffic. (S then rounds once instead of twice, so the result is not the same to the bit as the two
+  /// visits.) `offset` replaces C's copy where given: GTD(λ) passes C less θ's correction, so that the
+  /// leaving column takes the correction back and the joining one loses it.
   void pass_leaving_and_joining(const column_visit& leaving, bool leaving_folds, const column_visit& joining,
-                                std::size_t lo, std::size_t hi) {
-    Scalar* out = theta.col(leaving.j).data();
-    Scalar* in = theta.col(joining.j).data();
+                                std::size_t lo, std::size_t hi, bool second = false, const Scalar* offset = nullptr) {
+    matrix& weights = second ? secondary : theta;
+    Scalar* out = weights.col(leaving.j).data();
+    Scalar* in = weights.col(joining.j).data();
+    double* sum = (second ? active.sum_w : active.sum).data();
+    const Scalar* c = offset ? offset : (second ? offset_now_w : offset_now).data();
     std::uint32_t k = leaving.fold_begin, q = joining.fold_begin;
     for (std::size_t g = 0, last = 1; g < groups.size(); g = last, last = g + 1) {
       const fold* f_out = fold_in_group(leaving, k, g, leaving_folds);
@@ -843,15 +848,14 @@ struct bank_core {
           ++last;
       const auto [a, m] = overlap(g, last, lo, hi);
       if (m == 0) continue;
-      pair_pass pass{out + a, in + a, active.sum.data() + a, offset_now.data() + a, nullptr, nullptr, Scalar(0),
-                     Scalar(0)};
+      pair_pass pass{out + a, in + a, sum + a, c + a, nullptr, nullptr, Scalar(0), Scalar(0)};
       if (f_out) {
         pass.h_out = fold_source(*f_out, a);
-        pass.coefficient_out = f_out->coefficient;
+        pass.coefficient_out = second ? f_out->secondary_coefficient : f_out->coefficient;
       }
       if (f_in) {
         pass.h_in = fold_source(*f_in, a);
-        pass.coefficient_in = f_in->coefficient;
+        pass.coefficient_in = second ? f_in->secondary_coefficient : f_in->coefficient;
       }
       if (f_out && f_in)
         pass.template run<true, true>(m);

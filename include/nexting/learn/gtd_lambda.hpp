@@ -48,11 +48,11 @@ struct gtd_lambda : td_lambda {
   template <class Scalar>
   struct state {
     using vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
-    vector q, u_previous, delta_previous, u_next, u, keep_w, correction_theta;
+    vector q, u_previous, delta_previous, u_next, u, keep_w, correction_theta, offset_less_correction;
     carried_features carried;
     bool continues = false;  // this step's φ_t is the last step's φ_{t+1}
     void resize(std::size_t p, std::size_t n) {
-      for (vector* v : {&q, &u_previous, &delta_previous, &u_next, &u, &keep_w, &correction_theta})
+      for (vector* v : {&q, &u_previous, &delta_previous, &u_next, &u, &keep_w, &correction_theta, &offset_less_correction})
         v->setZero(static_cast<Eigen::Index>(p));
       carried.active.reserve(n);
     }
@@ -198,14 +198,32 @@ struct gtd_lambda : td_lambda {
     core.parked_offset_w(lo, hi) += keep_w.template cast<double>();
     core.refresh_offset(lo, hi);
     const bool phi_folded = !s.continues;
-    v.setZero();
-    for (const column_visit& visit : plan.parked_visits) {  // those that leave, and get the correction back
-      core.template pass_column<true, 1, 0, false>(visit, lo, hi, false, !phi_folded, s.correction_theta.data(),
-                                                   core.v.data());
-      core.template pass_column<true, 0, 0, false>(visit, lo, hi, true, !phi_folded, nullptr, nullptr);
+    // φ_tᵀθ̃ of the parked features before the correction, from S and C before those that leave are
+    // materialised (so that their visits need not sum them), with the folds that wait at them (those of the
+    // leaving ones included, unless sum_at_phi_following has done them).
+    core.sum_parked_pending(lo, hi, false, !phi_folded);
+    const auto waiting = core.slots(std::as_const(core.pending_now), lo, hi);
+    const std::size_t parked_phi = plan.staying + plan.parked_visits.size();
+    v = core.parked_total(parked_phi, lo, hi) + static_cast<Scalar>(parked_phi) * correction +
+        (phi_folded ? waiting : core.slots(std::as_const(core.pending_phi), lo, hi));
+    // The parked features that leave get the correction back, each in one pass with one that enters and is
+    // parked where there is one (pass_leaving_and_joining, in θ̃ and in w̃). The plan parks every entering
+    // feature or none.
+    const std::size_t pairs = plan.entering.empty() || !plan.entering.front().moves
+                                  ? 0
+                                  : std::min(plan.parked_visits.size(), plan.entering.size());
+    if (pairs) core.slots(s.offset_less_correction, lo, hi) = core.scalar_offset(lo, hi) - correction;
+    for (std::size_t k = 0; k < plan.parked_visits.size(); ++k) {
+      const column_visit& visit = plan.parked_visits[k];
+      if (k < pairs) {
+        core.pass_leaving_and_joining(visit, !phi_folded, plan.entering[k], lo, hi, false, s.offset_less_correction.data());
+        core.pass_leaving_and_joining(visit, !phi_folded, plan.entering[k], lo, hi, true);
+      } else {
+        core.template pass_column<true, 1, 0, false>(visit, lo, hi, false, !phi_folded, s.correction_theta.data(),
+                                                     nullptr);
+        core.template pass_column<true, 0, 0, false>(visit, lo, hi, true, !phi_folded, nullptr, nullptr);
+      }
     }
-    const auto waiting = core.parked_pending(lo, hi);
-    v += core.parked_total(plan.staying, lo, hi) + static_cast<Scalar>(plan.staying) * correction + waiting;
     for (const column_visit& visit : plan.direct_visits) {
       if (!phi_folded) core.fold_visit(visit, lo, hi);
       auto column = core.column(visit.j, lo, hi);
@@ -219,7 +237,8 @@ struct gtd_lambda : td_lambda {
     }
     v_next.setZero();
     u_next.setZero();
-    for (const column_visit& visit : plan.entering) {
+    for (std::size_t k = pairs; k < plan.entering.size(); ++k) {
+      const column_visit& visit = plan.entering[k];
       if (visit.moves) {
         core.template pass_column<false, 0, -1, true>(visit, lo, hi, false, true, nullptr, nullptr,
                                                       s.correction_theta.data());
