@@ -919,11 +919,11 @@ struct bank_core {
         pass.h = fold_source(*f, a);
         pass.coefficient = f->coefficient;
       }
-      const bool with_own = change.coefficient != Scalar(0);
+      const bool with_own = change.coefficient != Scalar(0), join = visit.moves;
       if (f)
-        with_own ? pass.template run_direct<true, true>(m, visit.moves) : pass.template run_direct<true, false>(m, visit.moves);
+        with_own ? pass.template run_direct<true, true>(m, join) : pass.template run_direct<true, false>(m, join);
       else
-        with_own ? pass.template run_direct<false, true>(m, visit.moves) : pass.template run_direct<false, false>(m, visit.moves);
+        with_own ? pass.template run_direct<false, true>(m, join) : pass.template run_direct<false, false>(m, join);
     }
   }
   /// pass_column (and pass_direct) over one group's slots: the pointers start at the slice.

@@ -144,9 +144,8 @@ struct td_lambda {
   /// The P-wide pass of a change-following step over [lo, hi), after begin_following_step, with core.keep
   /// what every feature of φ_t that was parked loses: C += keep. direct_keep(visit, g) gives the change
   /// in group g of a column of φ_t that was not, a bank_core::own_change (the same keep, but for the
-  /// replacing trace). It sums the stored
-  /// φ_tᵀθ̃ after the keep into core.v, and φ_{t+1}ᵀθ̃ into core.v_next; phi_folded says that
-  /// sum_at_phi_following has already done the folds of φ_t's visits.
+  /// replacing trace). It sums the stored φ_tᵀθ̃ after the keep into core.v, and φ_{t+1}ᵀθ̃ into
+  /// core.v_next; phi_folded says that sum_at_phi_following has already done the folds of φ_t's visits.
   template <class Scalar, class DirectKeep>
   static void following_pass(bank_core<Scalar>& core, std::size_t lo, std::size_t hi, bool phi_folded,
                              DirectKeep&& direct_keep) {
