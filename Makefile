@@ -78,13 +78,19 @@ demo: bootstrap configure
 
 # The benchmarks (Release build), as JSON in $(BUILD_DIR)/bench/, then the figures, ratios and plot.
 BENCH_REPETITIONS ?= 5
-bench: bootstrap build
-	$(BUILD_DIR)/bench/bench_memory --benchmark_out_format=json --benchmark_out=$(BUILD_DIR)/bench/bench_memory.json
+# Every part runs whatever an earlier one reported (report.py exits non-zero on a missed target); the
+# target fails at the end, naming each part that failed.
+bench: bootstrap build python
+	@failed=""; \
+	$(BUILD_DIR)/bench/bench_memory --benchmark_out_format=json --benchmark_out=$(BUILD_DIR)/bench/bench_memory.json \
+	  || failed="$$failed bench_memory"; \
 	$(BUILD_DIR)/bench/bench_bank --benchmark_repetitions=$(BENCH_REPETITIONS) --benchmark_report_aggregates_only=true \
-	  --benchmark_out_format=json --benchmark_out=$(BUILD_DIR)/bench/bench_bank.json $(BENCH_ARGS)
+	  --benchmark_out_format=json --benchmark_out=$(BUILD_DIR)/bench/bench_bank.json $(BENCH_ARGS) \
+	  || failed="$$failed bench_bank"; \
 	$(PYTHON) bench/report.py $(BUILD_DIR)/bench/bench_bank.json $(BUILD_DIR)/bench/bench_memory.json \
-	  --plot $(BUILD_DIR)/bench/scaling.png
-	$(MAKE) bench-python
+	  --plot $(BUILD_DIR)/bench/scaling.png || failed="$$failed report.py(missed-targets)"; \
+	$(BENCH_PYTHON) || failed="$$failed bench-python"; \
+	if [ -n "$$failed" ]; then echo "make bench: failed or missed:$$failed" >&2; exit 1; fi
 
 # The soak run of docs/reliability.md: SOAK_STEPS steps (about 11 minutes for 1,000,000 here).
 SOAK_STEPS ?= 1000000
@@ -102,8 +108,9 @@ drift: bootstrap build
 	done; exit $$status
 
 # What driving the bank from Python costs, against the C++ bank in the same run.
+BENCH_PYTHON = PYTHONPATH=$(abspath $(PY_SITE)) $(PYTHON) bench/python_bench.py --cpp $(BUILD_DIR)/bench/bench_bank
 bench-python: build python
-	PYTHONPATH=$(abspath $(PY_SITE)) $(PYTHON) bench/python_bench.py --cpp $(BUILD_DIR)/bench/bench_bank
+	$(BENCH_PYTHON)
 
 # The C++ tests (unit, examples, end to end) and the Python suite under AddressSanitizer and
 # UndefinedBehaviorSanitizer (g++, in build-asan: the extension module is built there too, and python3 runs

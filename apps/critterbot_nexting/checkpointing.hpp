@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <nlohmann/json.hpp>
@@ -23,6 +24,7 @@
 
 #include "cli.hpp"
 #include "files.hpp"
+#include "run_folder_lock.hpp"
 #include "nexting/critterbot/adapter.hpp"
 #include "nexting/features/tile_coder.hpp"
 #include "nexting/io/binary.hpp"
@@ -124,7 +126,24 @@ inline std::string encode_options(const options& opt) {
   return std::move(out.bytes());
 }
 
-/// opt with the checkpointed run's seed, source, precision and (unless given) step count.
+/// An absolute, normal form of a path given on the command line, so that a run does not depend on the
+/// directory it was started in (a resume from elsewhere finds the same log).
+inline std::string absolute_path(const std::string& path) {
+  return path.empty() ? path : std::filesystem::absolute(path).lexically_normal().string();
+}
+
+/// Refuses an option given with --resume that contradicts the run: a resumed run keeps what it learns
+/// from and how (docs/experiment.md lists which options may change on resume).
+inline void require_kept(const options& given, const char* name, bool differs, const std::string& run_has) {
+  nexting::require(!given.was_given(name) || !differs, "--resume: ", name, " contradicts the run in ", given.resume,
+                   ", which has ", run_has, ": a resumed run keeps it (leave ", name,
+                   " out, or start a new run); nothing was changed");
+}
+
+/// opt with the checkpointed run's seed, source, precision, input handling and (unless given) step
+/// count; throws naming an option given that contradicts them. The options that may change on resume
+/// (--steps, --checkpoint-every, --serve, --realtime, --no-progress, --no-analyze, and --threads of a wide
+/// run) are taken as given.
 inline options resumed_options(const options& given, const nexting::io::checkpoint& c) {
   nexting::io::byte_reader in(c.section("options"), "checkpoint section 'options'");
   options o = given;
@@ -133,13 +152,10 @@ inline options resumed_options(const options& given, const nexting::io::checkpoi
   o.log = in.get_string(4096, "the log path");
   o.skip_malformed = in.get<std::uint8_t>("skip_malformed") != 0;
   const auto steps = in.get<std::int64_t>("the steps");
-  const bool realtime = in.get<std::uint8_t>("realtime") != 0;
+  in.get<std::uint8_t>("realtime");  // pacing changes nothing that is learned: --realtime may change
   o.hold_missing = in.get<std::uint8_t>("the missing-value policy") != 0;
   o.hold_long_gaps = in.get<std::uint8_t>("the long-gap policy") != 0;
   o.ranges_from = in.get_string(4096, "the ranges' log");
-  nexting::require(given.ranges_from.empty() || given.ranges_from == o.ranges_from,
-                   "--ranges-from: a resumed run keeps the ranges it started with (from ",
-                   o.ranges_from.empty() ? std::string("the sensor limits") : o.ranges_from, ")");
   const auto count = in.get<std::uint64_t>("the range count");
   nexting::require(count == 0 || count == nexting::critterbot::sensor_count,
                    "checkpoint section 'options' has ", count, " input ranges");
@@ -151,8 +167,24 @@ inline options resumed_options(const options& given, const nexting::io::checkpoi
     o.measured_range.push_back(in.get<std::uint8_t>("a range's origin") != 0);
   }
   in.finish();
+
+  const auto named = [](const std::string& path, const char* none) { return path.empty() ? std::string(none) : path; };
+  require_kept(given, "--seed", given.seed != o.seed, "seed " + std::to_string(o.seed));
+  require_kept(given, "--double", !o.use_double, "float32 weights");
+  require_kept(given, "--log", absolute_path(given.log) != o.log, "source " + named(o.log, "the pen simulator"));
+  require_kept(given, "--skip-malformed", !o.skip_malformed, "--skip-malformed off");
+  require_kept(given, "--missing", given.hold_missing != o.hold_missing,
+               std::string("--missing ") + (o.hold_missing ? "hold" : "error"));
+  require_kept(given, "--long-gaps", given.hold_long_gaps != o.hold_long_gaps,
+               std::string("--long-gaps ") + (o.hold_long_gaps ? "hold" : "error"));
+  require_kept(given, "--ranges-from", absolute_path(given.ranges_from) != o.ranges_from,
+               "its ranges from " + named(o.ranges_from, "the sensor limits"));
+  for (const char* folder : {"--out", "--name"})
+    require_kept(given, folder, true, "its folder " + given.resume + " (named by --resume)");
+  for (const char* live : {"--robot-clock", "--give-up-after"})
+    require_kept(given, live, true, "no --connect (a live run cannot be resumed)");
   if (!given.steps_given) o.steps = static_cast<long>(steps);
-  o.realtime = given.realtime || realtime;
+  o.realtime = given.realtime;
   return o;
 }
 
@@ -217,8 +249,8 @@ inline std::string file_fnv1a(const std::string& path) {
   return text;
 }
 
-/// A new run's identity, with a random id.
-inline run_identity new_run_identity(const options& opt) {
+/// A new run's identity, with a random id; log_fnv1a is the hash of the log's bytes as the run read them.
+inline run_identity new_run_identity(const options& opt, const std::string& log_fnv1a) {
   run_identity id;
   std::random_device random;  // /dev/urandom on Linux
   char text[9];
@@ -229,7 +261,7 @@ inline run_identity new_run_identity(const options& opt) {
   id.seed = opt.seed;
   id.use_double = opt.use_double;
   id.log = opt.log;
-  if (!opt.log.empty()) id.log_fnv1a = file_fnv1a(opt.log);
+  id.log_fnv1a = log_fnv1a;
   return id;
 }
 
@@ -271,11 +303,24 @@ inline void require_same_run(const run_identity& folder, const run_identity& che
   nexting::require(differs.empty(), "--resume: ", (run / checkpoint_file_name).string(),
                            " does not belong to the run in ", run.string(), " (", identity_file_name, "): ", differs);
   if (!folder.log.empty()) {
+    std::error_code error;
+    nexting::require(std::filesystem::is_regular_file(folder.log, error), "--resume: the run's log ", folder.log,
+                     " (", identity_file_name, ") ", std::filesystem::exists(folder.log, error) ?
+                     "is not a regular file: a pipe or device cannot be read again from where the run stopped" :
+                     "is missing: it was moved or deleted since the run started", "; nothing was changed");
     const std::string now = file_fnv1a(folder.log);
     nexting::require(now == folder.log_fnv1a, "--resume: the log ", folder.log,
                              " has changed since the run started (FNV-1a ", folder.log_fnv1a, " then, ", now,
                              " now); resuming would splice two different logs");
   }
+}
+
+/// The lock of a run folder to resume, taken before its checkpoint is read (run_folder_lock.hpp).
+inline std::optional<run_folder_lock> lock_run_folder(const std::string& folder) {
+  nexting::require(std::filesystem::is_directory(folder), "--resume: ", folder, " is not a run folder (no such folder)");
+  std::optional<run_folder_lock> lock;
+  lock.emplace(folder);
+  return lock;
 }
 
 /// Reads a run folder's checkpoint, to learn its options before anything is built.

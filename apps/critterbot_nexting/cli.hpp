@@ -2,6 +2,8 @@
 // Command-line options of critterbot_nexting, parsed by CLI11.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <optional>
@@ -52,6 +54,9 @@ struct options {
   // The tile coder's input ranges: empty for the sensor limits, else measured (main) or from the checkpoint.
   std::vector<nexting::input_range> ranges;
   std::vector<bool> measured_range;  // per sensor, when ranges is set: measured, or the sensor's limits kept
+  std::vector<std::string> given;    // the options given on the command line, by name ("--seed")
+
+  bool was_given(const std::string& name) const { return std::find(given.begin(), given.end(), name) != given.end(); }
 };
 
 /// The options of argv, parsed by CLI11 (--steps 50 and --steps=50 alike). Returns the exit code for
@@ -72,6 +77,18 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
       },
       "NAME");
   std::string missing = "error", long_gaps = "error";
+  // A range check passes NaN (every comparison with it is false), so each floating-point option is
+  // checked for a finite value first.
+  const auto finite = CLI::Validator(
+      [](const std::string& text) -> std::string {
+        try {
+          if (std::isfinite(std::stod(text))) return "";
+        } catch (const std::exception&) {
+          return "needs a number, got '" + text + "'";
+        }
+        return "needs a finite number, got '" + text + "'";
+      },
+      "FINITE");
 
   const auto* steps = app.add_option("--steps", o.steps, "steps of 100 ms to run (default: the paper's 120000, 3 h 20 min)")
                           ->check(count);
@@ -125,6 +142,7 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
   app.add_option("--give-up-after", o.give_up_after,
                  "with --connect, end the run after this many seconds without a state drop (the link reconnects "
                  "with back-off until then)")
+      ->check(finite)
       ->check(CLI::Range(0.1, 86400.0))
       ->capture_default_str();
   app.add_option("--resume", o.resume,
@@ -157,6 +175,8 @@ inline std::optional<int> parse(int argc, char** argv, options& o) {
                          "Run with --help for the options.\n");
     return 2;
   }
+  for (const CLI::Option* option : app.get_options())
+    if (option->count() > 0) o.given.push_back(option->get_name());
   o.threads_given = threads->count() > 0;
   if (o.gvfs == 0) {
     for (const CLI::Option* needs_gvfs : {record_every, no_weights, threads})

@@ -15,7 +15,14 @@ int main_job(int argc, char** argv, const main_hooks& hooks) {
   }
   try {
     std::optional<nexting::io::checkpoint> resume;
-    if (!opt.resume.empty()) resume = read_run_checkpoint(opt.resume);
+    std::optional<run_folder_lock> lock;  // a resumed run's folder is this process's until it returns
+    if (!opt.resume.empty()) {
+      lock = lock_run_folder(opt.resume);
+      resume = read_run_checkpoint(opt.resume);
+    } else {
+      opt.log = absolute_path(opt.log);  // a resume from another directory finds the same files
+      opt.ranges_from = absolute_path(opt.ranges_from);
+    }
     if (opt.gvfs > 0 || hooks.launched_ranks > 1 || (resume && resume->has(shards_section))) {
       nexting::require(static_cast<bool>(hooks.sharded), opt.gvfs > 0 ? "--gvfs" : hooks.launched_ranks > 1 ? "mpirun" : "a sharded run",
                        " runs the wide Horde sharded over MPI ranks, which this build of the main job lacks: run the "
@@ -35,7 +42,7 @@ int main_job(int argc, char** argv, const main_hooks& hooks) {
     return opt.use_double ? run<double>(opt, nullptr, {}, hooks) : run<float>(opt, nullptr, {}, hooks);
   } catch (const std::exception& e) {
     if (!hooks.quiet) std::fprintf(stderr, "\ncritterbot_nexting: error: %s\n", e.what());
-    return 1;
+    return stop_signal != 0 ? 128 + stop_signal : 1;  // a signal that ended a blocking open or read
   }
 }
 }  // namespace critterbot_nexting

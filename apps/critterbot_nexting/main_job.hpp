@@ -35,6 +35,7 @@
 #include "main_hooks.hpp"
 #include "off_policy.hpp"
 #include "run_control.hpp"
+#include "run_folder_lock.hpp"
 #include "run_report.hpp"
 #include "sources.hpp"
 
@@ -66,6 +67,8 @@ struct job {
   std::vector<float> row;  // the recorded predictions of one step
   // Filled in as the run opens and goes:
   std::filesystem::path folder;
+  std::optional<run_folder_lock> lock;  // a fresh run's hold on its folder (a resumed run's: main_job's)
+  long checkpointed_at = -1;            // the steps done at the last checkpoint saved, -1 before one
   nexting::io::npy_row_writer<double> sensor_file, action_file, power_file;
   nexting::io::npy_row_writer<float> prediction_file;
   Eigen::VectorXd raw = Eigen::VectorXd(cb::sensor_count);
@@ -78,6 +81,9 @@ struct job {
   std::unique_ptr<off_policy_experiment<Scalar>> off_policy;  // with --off-policy (on the simulator)
   std::unique_ptr<live_view> view;                           // with --serve
 };
+
+/// The exit status of a live run whose robot stayed out of reach for --give-up-after.
+inline constexpr int robot_lost_exit_code = 3;
 
 /// How many sampled times the off-policy Horde's truth is computed at, before the last 30 minutes and again
 /// within them.
@@ -98,8 +104,14 @@ std::unique_ptr<job<Scalar>> make_job(const options& opt, bool resume, run_ident
   } else if (opt.log.empty()) {
     input = std::make_unique<simulator_source>(opt.seed);
   } else
-    input = std::make_unique<log_source>(opt.log, opt.skip_malformed, opt.hold_long_gaps);
-  if (!resume) identity = new_run_identity(opt);  // after the log is read: its errors name it first
+    input = std::make_unique<log_source>(opt.log, opt.skip_malformed, opt.hold_long_gaps, [] { return stop_signal != 0; });
+  const std::string log_fnv1a = opt.log.empty() ? "" : static_cast<const log_source&>(*input).content_fnv1a();
+  if (!resume) identity = new_run_identity(opt, log_fnv1a);  // after the log is read: its errors name it first
+  nexting::require(!resume || log_fnv1a == identity.log_fnv1a, "--resume: the log ", opt.log,
+                   " changed while it was read (FNV-1a ", identity.log_fnv1a, " when the run started, ", log_fnv1a,
+                   " now); nothing was changed");
+  nexting::require(opt.checkpoint_every == 0 || input->resumable(), "--checkpoint-every: ", input->describe(),
+                   ": a run that cannot be resumed has no use for checkpoints");
   long steps = opt.steps;
   if (input->remaining() >= 0) {
     if (!opt.steps_given || input->remaining() < steps) steps = input->remaining();
@@ -151,16 +163,49 @@ inline void check_row_files(const std::filesystem::path& folder, const nexting::
   in.finish();
 }
 
-/// A run's folder, ready for its row files: a fresh one below --out (never one that holds a run), with
-/// its identity written; or, resumed, --resume's, its row files checked against the checkpoint's `files`,
-/// and the temporaries and the manifest of its last run removed.
+/// The steps a run folder's manifest says its run did, or -1 when it has no manifest. Throws when the
+/// manifest cannot be read (it is written atomically, so it is whole or absent).
+inline long manifest_steps(const std::filesystem::path& folder) {
+  const std::filesystem::path path = folder / "manifest.json";
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return -1;
+  try {
+    return nlohmann::json::parse(in).at("steps").get<long>();
+  } catch (const nlohmann::json::exception& e) {
+    nexting::fail("--resume: ", path.string(), " cannot be read (", e.what(), "); nothing was changed");
+  }
+}
+
+/// A resume never cuts a run back: throws when the folder's manifest says that its run went on past the
+/// checkpoint (a checkpoint older than the run's end, as a run without one at its end left).
+inline void require_latest_checkpoint(const std::filesystem::path& folder, std::uint64_t steps_done) {
+  const long done = manifest_steps(folder);
+  nexting::require(done <= static_cast<long>(steps_done), "--resume: ", (folder / "manifest.json").string(),
+                   " says the run did ", done, " steps, but ", (folder / checkpoint_file_name).string(), " holds step ",
+                   steps_done, ": resuming from it would cut the run back and lose steps ", steps_done + 1, "-", done,
+                   "; nothing was changed");
+}
+
+/// Throws unless the folder (which may not exist yet) holds no run: a fresh run never mixes its files with
+/// an earlier run's.
+inline void require_fresh_folder(const std::filesystem::path& folder) {
+  for (const char* held : {identity_file_name, "manifest.json", checkpoint_file_name})
+    nexting::require(!std::filesystem::exists(folder / held), folder.string(), " already holds a run (", held,
+                     "): continue it with --resume ", folder.string(), ", or choose another --name");
+}
+
+/// A run's folder, ready for its row files: a fresh one below --out (never one that holds a run), locked
+/// into `lock` and with its identity written; or, resumed, --resume's (locked by the caller), its row files
+/// checked against the checkpoint's `files`, and the temporaries and the manifest of its last run removed.
 inline std::filesystem::path prepare_run_folder(const options& opt, const run_identity& identity,
                                                 const nexting::io::checkpoint* resume,
-                                                const std::vector<covered_file>& files) {
+                                                const std::vector<covered_file>& files,
+                                                std::optional<run_folder_lock>& lock) {
   const std::filesystem::path folder =
       resume ? std::filesystem::path(opt.resume)
              : opt.name.empty() ? new_timestamped_folder(opt.out) : std::filesystem::path(opt.out) / opt.name;
   if (resume) {
+    require_latest_checkpoint(folder, run_state::decode(resume->section("run")).steps_done);
     check_row_files(folder, *resume, files);
     remove_temporaries(folder);  // left by a kill during a save
     // The run is not complete again until it ends: an old manifest would not match the files meanwhile.
@@ -169,11 +214,11 @@ inline std::filesystem::path prepare_run_folder(const options& opt, const run_id
     nexting::require(!error, "cannot remove ", (folder / "manifest.json").string(), " (", error.message(), ")");
     return folder;
   }
-  // A fresh run never mixes its files with an earlier run's.
-  for (const char* held : {identity_file_name, "manifest.json", checkpoint_file_name})
-    nexting::require(!std::filesystem::exists(folder / held), folder.string(), " already holds a run (", held,
-                     "): continue it with --resume ", folder.string(), ", or choose another --name");
+  // A fresh run never mixes its files with an earlier run's; under the lock, so that two runs started
+  // together with one --name cannot both find the folder free.
   std::filesystem::create_directories(folder);
+  lock.emplace(folder);
+  require_fresh_folder(folder);
   write_file_atomically(folder / identity_file_name, identity.json());
   return folder;
 }
@@ -187,7 +232,8 @@ void open_folder(job<Scalar>& j, const nexting::io::checkpoint* resume, std::uin
                                 {{row_file_names[0], cb::sensor_count, steps_done + 1, false},
                                  {row_file_names[1], 3, steps_done, false},
                                  {row_file_names[2], j.recorded.size(), steps_done + 1, true},
-                                 {row_file_names[3], 2, steps_done, false}});
+                                 {row_file_names[3], 2, steps_done, false}},
+                                j.lock);
   const auto open = [&](auto element, const char* name, std::size_t width, std::size_t rows_done) {
     using writer = nexting::io::npy_row_writer<decltype(element)>;
     const std::string path = (j.folder / name).string();
@@ -199,9 +245,11 @@ void open_folder(job<Scalar>& j, const nexting::io::checkpoint* resume, std::uin
   j.power_file = open(double{}, "power.npy", 2, steps_done);
 }
 
-/// A fresh run, or one resumed from its checkpoint, ready for its next step.
+/// A fresh run, or one resumed from its checkpoint, ready for its next step; nothing (and nothing changed)
+/// when a resumed run had finished all its steps and written its manifest.
 template <class Scalar>
 std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::checkpoint* resume, run_identity identity) {
+  if (!resume && !opt.name.empty()) require_fresh_folder(std::filesystem::path(opt.out) / opt.name);  // before the source
   std::unique_ptr<job<Scalar>> j = make_job<Scalar>(opt, resume != nullptr, std::move(identity));
   run_state state;
   if (resume) {
@@ -209,9 +257,20 @@ std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::che
     state = run_state::decode(resume->section("run"));
     // steps_done == steps: killed after its last checkpoint; the loop is skipped and the files are finished.
     nexting::require(static_cast<long>(state.steps_done) <= j->steps, "--resume: the run has done ", state.steps_done,
-                     " steps already, more than --steps ", j->steps);
+                     " steps already, more than --steps ", j->steps, ": a resume never shortens a run; nothing was changed");
+    if (static_cast<long>(state.steps_done) == j->steps && manifest_steps(opt.resume) == j->steps) {
+      std::printf("critterbot_nexting: %s is complete at %ld steps; nothing to do, nothing was changed (give --steps N "
+                  "to go on)\n", opt.resume.c_str(), j->steps);
+      return nullptr;
+    }
+  } else {
+    // The first observation before the folder is made: a robot that is not reached leaves no folder.
+    const bool first = j->input->next(j->raw, j->action);  // before report(), which says what it met
+    nexting::require(first, j->input->describe(), ": no first observation (the robot was not reached, or the run was "
+                     "stopped); no run folder was made\n", j->input->report());
   }
   open_folder(*j, resume, state.steps_done);
+  j->checkpointed_at = resume ? static_cast<long>(state.steps_done) : -1;
   const auto& coder = j->pipeline.coder();
   std::printf("critterbot_nexting %s: %s, %ld steps (%s of robot time)%s\n", NEXTING_VERSION_STRING,
               j->input->describe().c_str(), j->steps, format_duration(j->steps * 0.1).c_str(),
@@ -240,9 +299,6 @@ std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::che
       std::printf("  (no evaluation: it needs the whole run in one process; a resumed run is not evaluated)\n");
     return j;
   }
-  const bool first = j->input->next(j->raw, j->action);  // before report(), which says what it met
-  nexting::require(first, j->input->describe(), ": no first observation (the robot was not reached, or the run was "
-                   "stopped)\n", j->input->report());
   j->missing.apply(j->raw, 0);
   j->pipeline.start(j->raw);
   widen_seen(j->seen_lo, j->seen_hi, j->raw);
@@ -297,6 +353,7 @@ void save_checkpoint(job<Scalar>& j, long steps_done) {
   c.set("source", j.input->save_state());
   c.set("run", state.encode());
   c.save((j.folder / checkpoint_file_name).string());
+  j.checkpointed_at = steps_done;
 }
 
 /// Step t's record for the live view: the recorded predictions, the scaled readings, the step time and the
@@ -411,6 +468,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
     view->start();
   }
   std::unique_ptr<job<Scalar>> j = open_run<Scalar>(opt, resume, std::move(identity));
+  if (!j) return 0;  // a finished run, resumed: nothing to do
   if (view) {
     j->view = std::move(view);
     std::printf("  live view: http://%s:%d/\n", opt.serve_host.c_str(), opt.serve_port);
@@ -421,7 +479,12 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   signals.restore();
   const int stopped_by = stop_signal;  // a signal from here on ends the program at once
   const long reached = static_cast<long>(j->step_us.size());
-  if (stopped_by != 0 && j->input->resumable()) save_checkpoint(*j, reached);  // so that --resume can go on from here
+  // A run that ends leaves a checkpoint of its end wherever --resume can go on from it: when a signal
+  // stopped it, and whenever the folder has a checkpoint already (one of an earlier step would cut the
+  // run back to it on resume).
+  const bool checkpointed = resume != nullptr || opt.checkpoint_every > 0;
+  if (j->input->resumable() && (stopped_by != 0 || checkpointed) && j->checkpointed_at != reached)
+    save_checkpoint(*j, reached);
   finish_files(*j);
 
   run_summary summary;
@@ -439,6 +502,8 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   summary.held = j->missing.held_counts();
   summary.light = j->light.evaluate();
   if (stopped_by != 0) summary.interrupted_by = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
+  summary.robot_lost = stopped_by == 0 && j->input->lost();
+  summary.resumable = j->input->resumable();
   std::string text = format_summary(summary, j->folder) + j->input->report();
   std::string off_policy_section;
   if (j->off_policy && stopped_by == 0) {  // before the evaluation, whose figures script draws it too
@@ -459,11 +524,17 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   write_manifest(j->folder, j->opt, j->identity, j->input->describe(), j->pipeline.coder(), j->pipeline.learner(),
                  j->targets, j->recorded, summary);  // last
   std::fputs(text.c_str(), stdout);
+  if (summary.robot_lost) {
+    std::fprintf(stderr, "\ncritterbot_nexting: the robot was lost after %ld of %ld steps (no data for "
+                 "--give-up-after); the run folder is whole and its manifest says 'robot_lost'\n", reached, j->steps);
+    return robot_lost_exit_code;
+  }
   if (stopped_by == 0) return 0;
-  std::fprintf(stderr,
-               "\ncritterbot_nexting: stopped by %s after %ld of %ld steps; the run folder is whole and its manifest "
-               "says 'interrupted'.\nTo go on: critterbot_nexting --resume %s\n",
-               summary.interrupted_by.c_str(), reached, j->steps, j->folder.string().c_str());
+  std::fprintf(stderr, "\ncritterbot_nexting: stopped by %s after %ld of %ld steps; the run folder is whole and its "
+               "manifest says 'interrupted'.\n%s%s\n", summary.interrupted_by.c_str(), reached, j->steps,
+               summary.resumable ? "To go on: critterbot_nexting --resume " : "It cannot be resumed: ",
+               summary.resumable ? j->folder.string().c_str() : "its source cannot go back to where it stopped (a live "
+               "robot, or a log read from a pipe)");
   return 128 + stopped_by;  // as a shell reports a program ended by the signal
 }
 

@@ -85,7 +85,9 @@ extern "C" inline void on_stop_signal(int signal) {
   stop_signal = signal;
 }
 
-/// While the loop runs, SIGINT and SIGTERM only set stop_signal (a signal ignored at start stays ignored).
+/// While the run goes, SIGINT and SIGTERM only set stop_signal (a signal ignored at start stays ignored).
+/// Without SA_RESTART: a blocking call (the open of a FIFO that waits for its writer, a read) returns
+/// EINTR, so that the code around it sees the stop instead of waiting on.
 class stop_signals {
  public:
   stop_signals() {
@@ -93,7 +95,7 @@ class stop_signals {
     struct sigaction action {};
     action.sa_handler = on_stop_signal;
     sigemptyset(&action.sa_mask);
-    action.sa_flags = SA_RESTART;
+    action.sa_flags = 0;
     for (int k = 0; k < 2; ++k) {
       sigaction(signals_[k], nullptr, &previous_[k]);
       if (previous_[k].sa_handler != SIG_IGN) sigaction(signals_[k], &action, nullptr);

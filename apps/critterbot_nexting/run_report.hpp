@@ -125,6 +125,11 @@ struct run_summary {
   std::vector<std::uint64_t> held;  // readings that were NaN or infinite and held (--missing hold)
   std::vector<prediction_error> light;
   std::string interrupted_by;  // "SIGINT" or "SIGTERM" when a signal stopped the run before its last step
+  bool robot_lost = false;     // a live run whose robot stayed out of reach for --give-up-after
+  bool resumable = true;       // whether --resume can go on from where the run ended (a live robot cannot)
+
+  /// The manifest's "status": what ended the run.
+  std::string status() const { return robot_lost ? "robot_lost" : interrupted_by.empty() ? "complete" : "interrupted"; }
 
   /// The q-quantile of the step times (nearest rank).
   double step_quantile(double q) const {
@@ -150,7 +155,8 @@ inline void put_run_fields(nlohmann::ordered_json& j, const options& opt, const 
   j["run_id"] = identity.run_id;
   j["source"] = source;
   if (!identity.log.empty()) j["log_fnv1a"] = identity.log_fnv1a;
-  j["status"] = summary.interrupted_by.empty() ? "complete" : "interrupted";
+  j["status"] = summary.status();
+  j["resumable"] = summary.resumable;
   if (!summary.interrupted_by.empty()) j["interrupted_by"] = summary.interrupted_by;
   j["seed"] = opt.seed;
   j["steps"] = summary.steps;
@@ -278,7 +284,10 @@ inline std::string format_summary(const run_summary& s, const std::filesystem::p
       out << line;
     }
   }
-  if (!s.interrupted_by.empty()) out << "  interrupted    by " << s.interrupted_by << ": resume with --resume\n";
+  if (!s.interrupted_by.empty())
+    out << "  interrupted    by " << s.interrupted_by
+        << (s.resumable ? ": resume with --resume\n" : " (its source cannot go back: it cannot be resumed)\n");
+  if (s.robot_lost) out << "  robot lost     out of reach for --give-up-after: the run ended early\n";
   out << "  run folder     " << folder.string() << "\n";
   return out.str();
 }

@@ -12,8 +12,10 @@ int sharded_main_job(const options& given, const main_hooks& hooks) {
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   try {
     std::optional<nexting::io::checkpoint> resume;
+    std::optional<run_folder_lock> lock;  // rank 0's hold on a resumed run's folder
     run_identity identity;
     on_all_ranks(MPI_COMM_WORLD, [&] {
+      if (rank == 0 && !opt.resume.empty()) lock = lock_run_folder(opt.resume);
       nexting::require(opt.gvfs > 0 || !opt.resume.empty(), "under mpirun critterbot_nexting learns a wide Horde: give "
                        "--gvfs N (the paper's 2161 GVFs fit one process)");
       if (!opt.resume.empty()) {
@@ -22,6 +24,8 @@ int sharded_main_job(const options& given, const main_hooks& hooks) {
         identity = read_run_identity(opt.resume);
         require_same_run(identity, run_identity::decode(resume->section("identity")), opt.resume);
       } else {
+        opt.log = absolute_path(opt.log);
+        opt.ranges_from = absolute_path(opt.ranges_from);
         measure_ranges_from(opt);
       }
     });

@@ -137,16 +137,24 @@ class sharded_job {
   int run(const nexting::io::checkpoint* resume, run_identity identity, const main_hooks& hooks) {
     stop_signals signals;
     open(resume, std::move(identity));
+    if (finished_) return 0;  // a finished run, resumed: nothing to do, nothing changed
     const double wall = learn(hooks);
     signals.restore();
     const int stopped_by = stop_signal_of_all();
-    if (stopped_by != 0 && resumable_) save_checkpoint();  // so that --resume can go on from here
+    // A run that ends leaves a checkpoint of its end wherever --resume can go on from it (main_job.hpp's run).
+    const bool checkpointed = resume != nullptr || opt_.checkpoint_every > 0;
+    if (resumable_ && (stopped_by != 0 || checkpointed) && checkpointed_at_ != static_cast<long>(step_us_.size()))
+      save_checkpoint();
     finish(wall, stopped_by);
     if (stopped_by == 0) return 0;
-    if (rank_ == 0)
+    if (rank_ == 0 && resumable_)
       std::fprintf(stderr, "\ncritterbot_nexting: stopped by %s after %zu of %ld steps; the run folder is whole and its "
                            "manifest says 'interrupted'.\nTo go on: mpirun -np %d critterbot_nexting --resume %s\n",
                    stopped_by == SIGINT ? "SIGINT" : "SIGTERM", step_us_.size(), steps_, ranks_, folder_.string().c_str());
+    else if (rank_ == 0)
+      std::fprintf(stderr, "\ncritterbot_nexting: stopped by %s after %zu of %ld steps; the run folder is whole and its "
+                           "manifest says 'interrupted'. It cannot be resumed: its log was read from a pipe\n",
+                   stopped_by == SIGINT ? "SIGINT" : "SIGTERM", step_us_.size(), steps_);
     return 128 + stopped_by;
   }
 
@@ -179,10 +187,22 @@ class sharded_job {
     on_all_ranks(comm_, [&] {  // rank 0: the source, the run folder and its files
       if (rank_ != 0) return;
       open_source();
-      identity_ = resume ? std::move(identity) : new_run_identity(opt_);
+      nexting::require(static_cast<long>(steps_done) <= steps_, "--resume: the run has done ", steps_done,
+                       " steps already, more than --steps ", steps_, ": a resume never shortens a run; nothing was changed");
+      if (resume && static_cast<long>(steps_done) == steps_ && manifest_steps(opt_.resume) == steps_) {
+        std::printf("critterbot_nexting: %s is complete at %ld steps; nothing to do, nothing was changed (give "
+                    "--steps N to go on)\n", opt_.resume.c_str(), steps_);
+        finished_ = true;
+        return;
+      }
+      const std::string log_fnv1a = opt_.log.empty() ? "" : static_cast<const log_source&>(*input_).content_fnv1a();
+      identity_ = resume ? std::move(identity) : new_run_identity(opt_, log_fnv1a);
+      nexting::require(!resume || log_fnv1a == identity_.log_fnv1a, "--resume: the log ", opt_.log,
+                       " changed while it was read; nothing was changed");
       open_folder(resume, steps_done);
     });
     share_from_rank0();
+    if (finished_) return;
     if (resume) {
       restore(*resume, steps_done);
       return;
@@ -219,8 +239,11 @@ class sharded_job {
     if (opt_.log.empty())
       input_ = std::make_unique<simulator_source>(opt_.seed);
     else
-      input_ = std::make_unique<log_source>(opt_.log, opt_.skip_malformed, opt_.hold_long_gaps);
+      input_ = std::make_unique<log_source>(opt_.log, opt_.skip_malformed, opt_.hold_long_gaps,
+                                            [] { return stop_signal != 0; });
     resumable_ = input_->resumable();
+    nexting::require(opt_.checkpoint_every == 0 || resumable_, "--checkpoint-every: ", input_->describe(),
+                     ": a run that cannot be resumed has no use for checkpoints");
     steps_ = opt_.steps;
     if (input_->remaining() >= 0) {
       if (!opt_.steps_given || input_->remaining() < steps_) steps_ = input_->remaining();
@@ -235,7 +258,8 @@ class sharded_job {
     folder_ = prepare_run_folder(opt_, identity_, resume,
                                  {{row_file_names[0], widths[0], rows[0], false},
                                   {row_file_names[1], widths[1], rows[1], false},
-                                  {row_file_names[2], widths[2], rows[2], true}});
+                                  {row_file_names[2], widths[2], rows[2], true}},
+                                 lock_);
     const auto open = [&](auto element, std::size_t k) {
       using writer = nexting::io::npy_row_writer<decltype(element)>;
       const std::string path = (folder_ / row_file_names[k]).string();
@@ -251,9 +275,10 @@ class sharded_job {
     long steps = steps_;
     nd::check_mpi(MPI_Bcast(&steps, 1, MPI_LONG, 0, comm_), "MPI_Bcast (steps)");
     steps_ = steps;
-    int resumable = resumable_;
-    nd::check_mpi(MPI_Bcast(&resumable, 1, MPI_INT, 0, comm_), "MPI_Bcast (resumable)");
-    resumable_ = resumable != 0;
+    int flags[2] = {resumable_, finished_};
+    nd::check_mpi(MPI_Bcast(flags, 2, MPI_INT, 0, comm_), "MPI_Bcast (resumable, finished)");
+    resumable_ = flags[0] != 0;
+    finished_ = flags[1] != 0;
     std::string folder = folder_.string();
     nd::broadcast_text(comm_, 0, folder);
     folder_ = folder;
@@ -277,8 +302,6 @@ class sharded_job {
       const run_state state = run_state::decode(resume.section("run"));
       nexting::require(state.steps_done == steps_done, "checkpoint.ckpt is inconsistent: its sections 'run' and '",
                        shards_section, "' name different steps");
-      nexting::require(static_cast<long>(steps_done) <= steps_, "--resume: the run has done ", steps_done,
-                       " steps already, more than --steps ", steps_);
       input_->restore_state(resume.section("source"));
       missing_.restore(Eigen::Map<const Eigen::VectorXd>(state.last_reading.data(),
                                                          static_cast<Eigen::Index>(state.last_reading.size())),
@@ -292,6 +315,7 @@ class sharded_job {
     long done = static_cast<long>(steps_done);
     nd::check_mpi(MPI_Bcast(&done, 1, MPI_LONG, 0, comm_), "MPI_Bcast (steps done)");
     if (rank_ != 0) step_us_.resize(static_cast<std::size_t>(done));  // the loop counts from here on every rank
+    checkpointed_at_ = done;
   }
 
   void announce(const std::uint64_t* resumed_after) {
@@ -480,6 +504,7 @@ class sharded_job {
       c.save((folder_ / checkpoint_file_name).string());
     });
     on_all_ranks(comm_, [&] { remove_other_shard_files(done); });
+    checkpointed_at_ = static_cast<long>(done);
   }
 
   // --- Finishing ----------------------------------------------------------------------------------------
@@ -573,6 +598,7 @@ class sharded_job {
   run_summary step_summary(double wall, int stopped_by) const {
     run_summary s;
     if (stopped_by != 0) s.interrupted_by = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
+    s.resumable = resumable_;
     s.steps = static_cast<long>(step_us_.size());
     s.wall_seconds = wall;
     s.step_us = step_us_;
@@ -619,7 +645,8 @@ class sharded_job {
     }
     out << " (resident)\n";
     if (stopped_by != 0)
-      out << "  interrupted    by " << (stopped_by == SIGINT ? "SIGINT" : "SIGTERM") << ": resume with --resume\n";
+      out << "  interrupted    by " << (stopped_by == SIGINT ? "SIGINT" : "SIGTERM")
+          << (resumable_ ? ": resume with --resume\n" : " (its log was read from a pipe: it cannot be resumed)\n");
     out << "  run folder     " << folder_.string() << "\n";
     return out.str();
   }
@@ -699,6 +726,9 @@ class sharded_job {
   // Rank 0's:
   std::unique_ptr<source> input_;
   std::filesystem::path folder_;
+  std::optional<run_folder_lock> lock_;  // rank 0's hold on a fresh run's folder (a resumed run's: sharded.cpp's)
+  long checkpointed_at_ = -1;            // the steps done at the last checkpoint, -1 before one
+  bool finished_ = false;                // resumed, and complete already: nothing to do
   nexting::io::npy_row_writer<double> sensor_file_, action_file_;
   nexting::io::npy_row_writer<float> prediction_file_;
   cb::missing_values missing_{opt_.hold_missing ? cb::missing_policy::hold : cb::missing_policy::error};

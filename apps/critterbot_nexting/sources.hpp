@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdio>
+#include <filesystem>
+#include <functional>
 #include <nexting/critterbot/adapter.hpp>
 #include <nexting/critterbot/crtrlog.hpp>
 #include <nexting/critterbot/live_stream.hpp>
@@ -12,6 +14,8 @@
 #include <nexting/critterbot/pen_simulator.hpp>
 #include <nexting/core/check.hpp>
 #include <nexting/gvf/policy.hpp>
+#include <nexting/io/binary.hpp>
+#include <nexting/io/files.hpp>
 #include <random>
 #include <sstream>
 #include <string>
@@ -33,6 +37,9 @@ class source {
   virtual std::string report() const { return ""; }
   /// Whether save_state can say where the source is (a live robot cannot).
   virtual bool resumable() const { return true; }
+  /// Whether the source ended because it was lost (a live robot that stayed out of reach), not because
+  /// it had no more data or the run was stopped.
+  virtual bool lost() const { return false; }
   /// Where the source is, for a checkpoint, and going back there.
   virtual std::string save_state() const = 0;
   virtual void restore_state(const std::string& state) = 0;
@@ -78,10 +85,22 @@ class simulator_source : public source {
 /// hold_long_gaps is held cut to 1 s.
 class log_source : public source {
  public:
-  log_source(const std::string& path, bool skip_malformed, bool hold_long_gaps) : path_(path) {
+  /// The log is read once, from one open (a pipe or FIFO too), and hashed as read; stop_requested ends a
+  /// read that a signal interrupts (a FIFO that waits for its writer).
+  log_source(const std::string& path, bool skip_malformed, bool hold_long_gaps,
+             const std::function<bool()>& stop_requested = [] { return false; })
+      : path_(path) {
     cb::crtrlog_options options;
     options.skip_malformed = skip_malformed;
-    const cb::crtrlog log = cb::read_crtrlog(path, options);
+    std::error_code error;
+    regular_file_ = std::filesystem::is_regular_file(path, error);
+    const std::string bytes = nexting::io::read_file_once(path, stop_requested);
+    char hash[17];
+    std::snprintf(hash, sizeof hash, "%016llx",
+                  static_cast<unsigned long long>(nexting::io::fnv1a(bytes.data(), bytes.size())));
+    content_fnv1a_ = hash;
+    std::istringstream text(bytes);
+    const cb::crtrlog log = cb::parse_crtrlog(text, path, options);
     skipped_lines_ = log.skipped_lines;
     for (const std::string& reason : log.skip_reasons) std::fprintf(stderr, "skipped: %s\n", reason.c_str());
     cb::resample_options resampling;
@@ -108,8 +127,13 @@ class log_source : public source {
       s << ", " << resampled_.long_gaps << " long gap" << (resampled_.long_gaps == 1 ? "" : "s") << " cut to 1000 ms ("
         << static_cast<long long>(resampled_.cut_ms) << " ms left out)";
     s << ")";
+    if (!regular_file_) s << ", not a regular file: read once, so the run cannot be resumed";
     return s.str();
   }
+  /// A pipe or FIFO cannot be read again from where a checkpoint was: only a regular file can be resumed.
+  bool resumable() const override { return regular_file_; }
+  /// FNV-1a of the log's bytes as they were read, 16 hex digits (the run's identity keeps it).
+  const std::string& content_fnv1a() const { return content_fnv1a_; }
   std::string save_state() const override { return std::to_string(next_); }
   void restore_state(const std::string& state) override {
     const long long next = std::stoll(state);
@@ -121,7 +145,8 @@ class log_source : public source {
   Eigen::Index skipped() const { return skipped_; }
 
  private:
-  std::string path_;
+  std::string path_, content_fnv1a_;
+  bool regular_file_ = true;
   cb::resampled_log resampled_;
   Eigen::Index next_ = 0, skipped_ = 0;
   std::size_t skipped_lines_ = 0;
@@ -139,11 +164,20 @@ class live_source : public source {
   live_source(cb::link_options options, cb::robot_clock clock, bool drive = false, std::uint64_t seed = 1)
       : stream_(std::move(options), clock), drive_(drive), rng_(seed) {}
 
+  /// The action is the one taken to reach the observation: under drive, the command sent after the one
+  /// before (the robot reports its motors' commands in the readings, which may differ); otherwise, or
+  /// where none could be sent, the robot's own, from the drop's motor commands.
   bool next(Eigen::VectorXd& raw, Eigen::Vector3d& action) override {
     if (!stream_.next(sample_)) return false;
     raw = sample_.sensors;
     action = raw.segment<3>(cb::index::last_action);
-    if (drive_) send_behaviour_action(raw);
+    if (sent_) {
+      action = *sent_;
+    } else if (drive_ && started_) {
+      ++not_sent_;
+    }
+    started_ = true;
+    if (drive_) sent_ = send_behaviour_action(raw);
     return true;
   }
   long remaining() const override { return -1; }
@@ -164,18 +198,31 @@ class live_source : public source {
       << " empty 100 ms bins held, " << resampler.restarts() << " new grids, " << stream_.missing_readings()
       << " -1 readings taken as missing, " << stream_.incomplete_samples()
       << " samples skipped before every sensor had a reading";
+    if (drive_)
+      s << "; " << not_sent_ << " steps whose command could not be sent (their actions are the robot's own)";
+    if (c.stalls > 0) {
+      s << "; this process stalled " << c.stalls << " time(s) (stopped or busy, not reading), "
+        << static_cast<long long>(c.seconds_stalled * 1000) << " ms in all";
+      if (stream_.clock() == cb::robot_clock::arrival)  // the drops that queued meanwhile came at once
+        s << ": binned on their arrival, about " << static_cast<long long>(c.seconds_stalled * 10)
+          << " steps of the robot's data were lost";
+    }
+    if (stream_.link().gave_up()) s << "; gave up: nothing from the robot for " << stream_.link().options().give_up_after.count() << " ms";
     if (!c.last_fault.empty()) s << "; last fault: " << c.last_fault;
     s << "\n";
     return s.str();
   }
   bool resumable() const override { return false; }
+  /// The stream ended because the link gave up on the robot, not on a stop signal.
+  bool lost() const override { return stream_.link().gave_up(); }
   std::string save_state() const override {
     throw nexting::invalid_input("a live robot cannot be checkpointed: it cannot go back to where the checkpoint was");
   }
   void restore_state(const std::string&) override { save_state(); }
 
  private:
-  void send_behaviour_action(const Eigen::VectorXd& raw) {
+  /// The command sent, or nothing where it could not be.
+  std::optional<Eigen::Vector3d> send_behaviour_action(const Eigen::VectorXd& raw) {
     const cb::pen_options pen;
     const cb::exploring_rule behaviour{pen.random_action_probability, pen};
     const double u = std::uniform_real_distribution<double>(0.0, 1.0)(rng_);
@@ -183,12 +230,16 @@ class live_source : public source {
     cb::disco::critter_control control;
     const auto commands = cb::pen_simulator::action_commands(a, pen);
     for (std::size_t m = 0; m < 3; ++m) control.command[m] = static_cast<std::int32_t>(commands[m]);
-    stream_.link().send(control);  // not connected: the robot follows its own behaviour meanwhile
+    // Not connected: the robot follows its own behaviour meanwhile.
+    if (!stream_.link().send(control)) return std::nullopt;
+    return Eigen::Vector3d(control.command[0], control.command[1], control.command[2]);
   }
 
   cb::live_stream stream_;
   cb::live_stream::sample sample_;
-  bool drive_;
+  bool drive_, started_ = false;
+  std::optional<Eigen::Vector3d> sent_;  // the command sent after the last observation
+  std::uint64_t not_sent_ = 0;
   std::mt19937_64 rng_;
 };
 
@@ -199,7 +250,8 @@ inline cb::measured_ranges ranges_from_log(const std::string& path, bool skip_ma
   options.skip_malformed = skip_malformed;
   cb::resample_options resampling;
   resampling.long_gaps = cb::long_gap_policy::hold;
-  const cb::resampled_log log = cb::resample_10hz(cb::to_sensors(cb::read_crtrlog(path, options)), resampling);
+  std::istringstream text(nexting::io::read_file_once(path, [] { return false; }));  // a FIFO too
+  const cb::resampled_log log = cb::resample_10hz(cb::to_sensors(cb::parse_crtrlog(text, path, options)), resampling);
   nexting::require(log.values.rows() > 0, path, ": no sample to measure the ranges from");
   return cb::measure_ranges(log.values);
 }

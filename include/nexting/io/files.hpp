@@ -74,4 +74,38 @@ inline void write_file_atomically(const std::string& path, const std::string& by
   write_file_atomically(path, std::vector<std::string_view>{bytes});
 }
 
+/// A file's whole content, read once from one open: a pipe or FIFO (which cannot be read again) works as a
+/// regular file does. A signal that interrupts the blocking open or a read (a FIFO waits for its writer)
+/// ends the read when stop_requested() says so: it throws invalid_input naming the file. Throws naming the
+/// file and strerror when it cannot be opened or read, and for a folder.
+template <class StopRequested>
+std::string read_file_once(const std::string& path, StopRequested stop_requested) {
+  const auto stopped = [&] {
+    if (stop_requested()) nexting::detail::fail(path, ": the run was stopped by a signal while it waited for the file");
+  };
+  int fd = -1;
+  while ((fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC)) < 0 && errno == EINTR) stopped();
+  if (fd < 0) nexting::detail::fail("cannot open '", path, "' (", std::strerror(errno), ")");
+  std::string bytes;
+  char chunk[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, chunk, sizeof chunk);
+    if (n > 0) {
+      bytes.append(chunk, static_cast<std::size_t>(n));
+      continue;
+    }
+    if (n == 0) break;
+    const int error = errno;
+    if (error == EINTR) {
+      if (stop_requested()) ::close(fd);
+      stopped();
+      continue;
+    }
+    ::close(fd);
+    nexting::detail::fail(path, ": read error (", std::strerror(error), ")");
+  }
+  ::close(fd);
+  return bytes;
+}
+
 }  // namespace nexting::io
