@@ -178,6 +178,8 @@ TEST_CASE("a robot that is never there makes the link give up after give_up_afte
   CHECK_FALSE(link.next_state(s, at));
   CHECK(cb::robot_link::clock::now() - start < 2s);
   CHECK(link.counters().failed_connects >= 2);
+  CHECK(link.gave_up());
+  CHECK(link.counters().seconds_without_data >= 0.25);  // all of it, though no data ever came
 
   std::atomic<bool> stop{false};
   o.give_up_after = 60s;
@@ -189,8 +191,50 @@ TEST_CASE("a robot that is never there makes the link give up after give_up_afte
   });
   CHECK_FALSE(stopped.next_state(s, at));
   asker.join();
+  CHECK_FALSE(stopped.gave_up());  // stopped, not lost
   CHECK_THROWS_WITH(cb::robot_link([] { cb::link_options bad; bad.port = 0; return bad; }()),
                     Catch::Contains("port 0"));
+}
+
+TEST_CASE("a stalled caller reads the drops that came meanwhile before giving up, and the stall is counted; "
+          "a link that gives up counts its time without data", "[live]") {
+  std::atomic<bool> done{false};
+  scripted_robot robot([&done](scripted_robot& r) {
+    tcp::socket_handle c = accept_one(r.listener);
+    send(c, disco::encode_state(state_number(1)));
+    std::this_thread::sleep_for(100ms);
+    send(c, disco::encode_state(state_number(2)));  // while the caller is stalled
+    send(c, disco::encode_state(state_number(3)));
+    while (!done) std::this_thread::sleep_for(10ms);  // then silent, connected (and its listener open)
+  });
+  cb::link_options o = fast_link(robot.port);
+  o.give_up_after = 800ms;
+  cb::robot_link link(o);
+  disco::critter_state s;
+  cb::robot_link::clock::time_point at;
+  REQUIRE(link.next_state(s, at));
+  CHECK(s == state_number(1));
+  std::this_thread::sleep_for(1200ms);  // stalled, as by SIGSTOP, for longer than give_up_after
+  REQUIRE(link.next_state(s, at));
+  CHECK(s == state_number(2));
+  REQUIRE(link.next_state(s, at));
+  CHECK(s == state_number(3));
+  CHECK(link.counters().stalls == 1);
+  CHECK(link.counters().seconds_stalled >= 1.1);
+  CHECK(link.counters().seconds_without_data == 0);
+  // Then the robot is silent: timed out after 300 ms, reconnected, silent again, given up after 800 ms.
+  const auto quiet = cb::robot_link::clock::now();
+  CHECK_FALSE(link.next_state(s, at));
+  const double waited = std::chrono::duration<double>(cb::robot_link::clock::now() - quiet).count();
+  done = true;
+  robot.join();
+  CHECK(link.gave_up());
+  CHECK(waited >= 0.75);
+  CHECK(link.counters().timeouts >= 1);
+  // From the first timeout (300 ms after state 3) to giving up: counted though no data came back.
+  CHECK(link.counters().seconds_without_data >= 0.4);
+  CHECK(link.counters().seconds_without_data <= waited);
+  CHECK(link.counters().stalls == 1);
 }
 
 TEST_CASE("a link sends CritterControlDrops that the robot decodes", "[live]") {

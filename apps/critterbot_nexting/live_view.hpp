@@ -161,6 +161,12 @@ class live_view {
         return !stopping_.load();
       });
     });
+    // cpp-httplib's default sets SO_REUSEPORT, with which a second run could bind the same port and take
+    // half the requests: SO_REUSEADDR alone refuses a port that any process listens on.
+    server_.set_socket_options([](socket_t sock) {
+      const int yes = 1;
+      ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    });
     if (!server_.bind_to_port(host_.c_str(), port_))
       throw std::runtime_error("--serve: cannot listen on " + host_ + ":" + std::to_string(port_));
     thread_ = std::thread([this] { server_.listen_after_bind(); });

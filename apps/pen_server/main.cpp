@@ -8,8 +8,8 @@
 // begins when the first client connects, so that the client sees the stream of the in-process simulator
 // with the same seed, from its first observation on; --speed runs it faster than the robot, for tests.
 //
-// A client that sends bytes that cannot be a Disco frame, or stops reading for a second, is disconnected
-// and counted; the robot goes on. SIGINT or SIGTERM stops the server with a summary.
+// A client that sends bytes that cannot be a Disco frame, or stops reading (takes no bytes for a second
+// once its receive buffer is full), is disconnected and counted; the robot goes on. SIGINT or SIGTERM stops the server with a summary.
 
 #include <poll.h>
 
@@ -38,7 +38,23 @@ extern "C" void on_stop(int signal) { stop_signal = signal; }
 struct client {
   tcp::socket_handle socket;
   disco::frame_reader reader;
+  std::uint64_t sent = 0, taken = 0;  // bytes sent, and acknowledged by the client
+  clock_type::time_point took_at = clock_type::now();  // when it last took bytes, or had none waiting
 };
+
+/// A client that has taken none of the bytes waiting for it for a second has stopped reading (its
+/// receive buffer is full): it is disconnected, so that its backlog does not grow without bound in the
+/// kernel's send buffer (which grows to megabytes) while it is stopped.
+bool stopped_reading(client& c, clock_type::time_point now) {
+  const std::size_t waiting = tcp::unacknowledged_bytes(c.socket);
+  const std::uint64_t taken = c.sent - std::min<std::uint64_t>(waiting, c.sent);
+  if (waiting == 0 || taken > c.taken) {
+    c.taken = taken;
+    c.took_at = now;
+    return false;
+  }
+  return now - c.took_at > std::chrono::seconds(1);
+}
 
 struct counters {
   std::uint64_t clients = 0, dropped_clients = 0, controls = 0, bad_controls = 0, other_drops = 0, states_sent = 0;
@@ -157,7 +173,10 @@ int main(int argc, char** argv) {
       const std::string drop = disco::encode_state(state);
       for (std::size_t k = 0; k < clients.size();) {
         try {
+          if (stopped_reading(clients[k], clock_type::now()))
+            throw std::runtime_error("it took no bytes for a second (it stopped reading)");
           tcp::send_all(clients[k].socket, drop, clock_type::now() + std::chrono::seconds(1));
+          clients[k].sent += drop.size();
           ++n.states_sent;
           ++k;
         } catch (const std::exception& e) {

@@ -8,7 +8,10 @@
 //   - bytes that cannot be a Disco frame (the stream lost its framing) drop the connection, counted, and
 //     the link reconnects.
 // next_state gives up, returning false, only after give_up_after without a state drop (refused, silent
-// or garbled alike).
+// or garbled alike). That clock counts only the time the link itself spent on the robot: time in which
+// this process was stopped (SIGSTOP) or busy elsewhere is not the robot's silence, so the bytes that
+// came meanwhile are read before it can give up. Such a stall, over 100 ms between two state drops, is
+// counted: binned on their arrival, the drops that queued during it arrive at once.
 
 #include <algorithm>
 #include <chrono>
@@ -45,7 +48,9 @@ struct link_counters {
   std::uint64_t bad_size_drops = 0;    ///< state or control drops of the wrong size, skipped
   std::uint64_t other_drops = 0;       ///< drops of another name, skipped
   std::uint64_t controls_sent = 0;
-  double seconds_without_data = 0.0;   ///< between losing a connection and the next state drop
+  double seconds_without_data = 0.0;   ///< between losing a connection and the next state drop, or the end
+  std::uint64_t stalls = 0;            ///< times this process did not read for over 100 ms (stopped or busy)
+  double seconds_stalled = 0.0;        ///< their time in all
   std::string last_fault;              ///< what the last fault was, in words
 };
 
@@ -61,17 +66,22 @@ class robot_link {
                     "robot link: the timeouts and back-off must be > 0, with backoff_most >= backoff_first");
   }
 
+  /// Over this long without reading between two state drops, the process stalled.
+  static constexpr std::chrono::milliseconds stall_threshold{100};
+
   /// The next state drop (and when it arrived), reconnecting as needed; false once give_up_after has
-  /// passed without one.
+  /// passed without one (gave_up() then says so), or when stop_requested.
   bool next_state(disco::critter_state& out, clock::time_point& received_at) {
-    if (!progress_) progress_ = clock::now();
-    const auto give_up = [&] {
-      return clock::now() - *progress_ >= options_.give_up_after ||
-             (options_.stop_requested && options_.stop_requested());
-    };
+    const auto entered = clock::now();
+    if (!state_at_) state_at_ = entered;  // the give-up clock starts with the first call
+    if (returned_at_) away_ += entered - *returned_at_;  // the caller's time: not the robot's silence
+    const auto stop = [&] { return options_.stop_requested && options_.stop_requested(); };
+    const auto give_up = [&] { return clock::now() - *state_at_ - away_ >= options_.give_up_after; };
     for (;;) {
-      if (give_up()) return false;
-      if (!socket_.open() && !connect_with_backoff(give_up)) return false;
+      if (stop()) return end(false);
+      if (give_up()) return end(true);
+      if (!socket_.open() && !connect_with_backoff([&] { return give_up() || stop(); }))
+        return end(!stop());
       disco::frame f;
       try {
         if (reader_.next(f)) {
@@ -88,8 +98,13 @@ class robot_link {
               counters_.seconds_without_data += std::chrono::duration<double>(received_at - *lost_at_).count();
               lost_at_.reset();
             }
+            if (counters_.states > 0 && away_ > stall_threshold) {
+              ++counters_.stalls;
+              counters_.seconds_stalled += std::chrono::duration<double>(away_).count();
+            }
             last_data_ = received_at;
-            progress_ = received_at;
+            state_at_ = returned_at_ = received_at;
+            away_ = clock::duration::zero();
             ++counters_.states;
             return true;
           }
@@ -103,8 +118,10 @@ class robot_link {
       }
       try {
         buffer_.clear();
-        const auto deadline = std::min(last_data_ + options_.receive_timeout, clock::now() + std::chrono::milliseconds(100));
+        const auto before = clock::now();
+        const auto deadline = std::min(last_data_ + options_.receive_timeout, before + std::chrono::milliseconds(100));
         const std::size_t n = tcp::receive_some(socket_, buffer_, 65536, deadline);
+        overran(before, std::max(deadline - before, clock::duration::zero()));
         if (n > 0) {
           reader_.feed(buffer_.data(), n);
         } else if (clock::now() >= last_data_ + options_.receive_timeout) {
@@ -135,6 +152,8 @@ class robot_link {
   /// A new connection was made since the last call (the robot's time may have started again).
   bool reconnected() { return std::exchange(reconnected_, false); }
   bool connected() const { return socket_.open(); }
+  /// The last next_state returned false because give_up_after passed (the robot was lost), not on a stop.
+  bool gave_up() const { return gave_up_; }
   const link_counters& counters() const { return counters_; }
   const link_options& options() const { return options_; }
 
@@ -143,6 +162,7 @@ class robot_link {
   bool connect_with_backoff(GiveUp&& give_up) {
     auto wait = options_.backoff_first;
     for (;;) {
+      const auto before = clock::now();
       try {
         socket_ = tcp::connect_to(options_.host, options_.port, options_.connect_timeout);
         reader_.clear();
@@ -154,11 +174,34 @@ class robot_link {
         ++counters_.failed_connects;
         counters_.last_fault = e.what();
       }
-      for (auto slept = std::chrono::milliseconds(0); slept < wait && !give_up(); slept += std::chrono::milliseconds(50))
+      overran(before, options_.connect_timeout);
+      for (auto slept = std::chrono::milliseconds(0); slept < wait && !give_up(); slept += std::chrono::milliseconds(50)) {
+        const auto asleep = clock::now();
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        overran(asleep, std::chrono::milliseconds(50));
+      }
       if (give_up()) return false;
       wait = std::min(options_.backoff_most, wait * 2);
     }
+  }
+
+  /// A wait that took longer than asked: the process was stopped or not scheduled meanwhile.
+  void overran(clock::time_point began, clock::duration asked) {
+    const auto took = clock::now() - began;
+    if (took > asked) away_ += took - asked;
+  }
+
+  /// Ends a next_state without a drop: the time since the data stopped is without data, up to now.
+  bool end(bool gave_up) {
+    gave_up_ = gave_up;
+    const auto now = clock::now();
+    if (lost_at_ || gave_up) {
+      const auto from = lost_at_ ? *lost_at_ : *state_at_;
+      counters_.seconds_without_data += std::chrono::duration<double>(now - from).count();
+      lost_at_ = now;  // a later call counts on from here
+    }
+    returned_at_ = now;
+    return false;
   }
 
   void drop(const std::string& why) {
@@ -173,9 +216,11 @@ class robot_link {
   disco::frame_reader reader_;
   std::string buffer_;
   link_counters counters_;
-  bool reconnected_ = false;
+  bool reconnected_ = false, gave_up_ = false;
   clock::time_point last_data_{};
-  std::optional<clock::time_point> lost_at_, progress_;  // when the data stopped; the last state drop
+  std::optional<clock::time_point> lost_at_;  // when the data stopped
+  std::optional<clock::time_point> state_at_, returned_at_;  // the last state drop (or first call); the last return
+  clock::duration away_{};  // since state_at_, the time the link was not waiting on the robot
 };
 
 }  // namespace nexting::critterbot

@@ -9,6 +9,7 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -159,6 +160,16 @@ inline void send_all(const socket_handle& s, const std::string& bytes, clock::ti
     }
     detail::fail("tcp: send", "failed", errno);
   }
+}
+
+/// The bytes sent on s that the peer has not acknowledged yet (Linux's SIOCOUTQ), or 0 where that cannot
+/// be asked. A peer that takes nothing while this is above 0 has a full receive buffer: it stopped reading.
+inline std::size_t unacknowledged_bytes(const socket_handle& s) {
+  int queued = 0;
+#ifdef TIOCOUTQ
+  if (::ioctl(s.fd(), TIOCOUTQ, &queued) != 0) queued = 0;
+#endif
+  return static_cast<std::size_t>(std::max(queued, 0));
 }
 
 /// Whatever bytes arrive before the deadline (at most `capacity`), appended to `out`: the count, 0 on
