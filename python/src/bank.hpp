@@ -97,6 +97,20 @@ class run_record {
     return predictions_;
   }
 
+  /// What result() holds of the first `rows` steps (a batch that a signal stopped).
+  py::object result(std::size_t rows) const {
+    const py::slice first(0, static_cast<py::ssize_t>(rows), 1);
+    const py::object predictions = predictions_[first];
+    if (td_errors_)
+      return py::module_::import("nexting._run_result").attr("RunResult")(predictions, errors_[first]);
+    return predictions;
+  }
+
+  /// Raises the exception of a signal that stopped the batch after `applied` steps (see signal_check).
+  void raise_if_stopped(signal_check& signals, std::size_t applied) const {
+    if (signals.stopped()) signals.raise_stopped(applied, result(applied));
+  }
+
  private:
   bool td_errors_;
   std::vector<std::size_t> recorded_;
@@ -107,16 +121,20 @@ class run_record {
 
 /// The step loop of a batch: for t = 0 ... steps - 1, φ_t and φ_{t+1} from rows t and t + 1 of phis (the
 /// buffers swap, so each row is read once), then step(t) takes the bank's step and `record` keeps it.
-/// Call without the GIL, with the bank's lock held, after every row has been checked.
+/// Call without the GIL, with the bank's lock held, after every row has been checked. Returns the steps
+/// taken: fewer than `steps` when a signal stopped the batch.
 template <class Scalar, class Learner, class Step>
-void run_steps(py_bank<Scalar, Learner>& b, const index_array& phis, std::size_t steps, run_record<Scalar>& record, Step&& step) {
+std::size_t run_steps(py_bank<Scalar, Learner>& b, const index_array& phis, std::size_t steps,
+                      run_record<Scalar>& record, signal_check& signals, Step&& step) {
   phis.row(0, b.phi_next);
   for (std::size_t t = 0; t < steps; ++t) {
+    if (signals.stop()) return t;
     std::swap(b.phi, b.phi_next);
     phis.row(t + 1, b.phi_next);
     step(t);
     record.store(t, b.bank);
   }
+  return steps;
 }
 
 }  // namespace nexting::python

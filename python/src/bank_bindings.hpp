@@ -35,9 +35,13 @@ std::unique_ptr<py_bank<Scalar, Learner>> unpickle_bank(const py::tuple& t, cons
   const auto group_of = t[4].cast<std::vector<std::size_t>>();
   for (std::size_t g : group_of)
     detail::require(g < groups.size(), name, ": a pickled GVF names trace group ", g, " of ", groups.size());
-  auto b = std::make_unique<bank_type>(typename bank_type::bank_type(
-      t[2].cast<std::size_t>(), std::move(groups), group_of, learner_parameters<Learner>(o, name, learner_name)));
-  b->bank.restore_state(t[14].cast<std::string>());  // checks the state against the configuration
+  const auto n = t[2].cast<std::size_t>();
+  const auto params = learner_parameters<Learner>(o, name, learner_name);
+  const auto state = t[14].cast<std::string>();
+  // The configuration against the state before the bank is made: a forged n must not allocate first.
+  bank_type::bank_type::check_state_fits(state, n, groups, group_of, params);
+  auto b = std::make_unique<bank_type>(typename bank_type::bank_type(n, std::move(groups), group_of, params));
+  b->bank.restore_state(state);  // checks the rest of the state
   b->bank.set_threads(t[13].cast<std::size_t>());
   return b;
 }
@@ -74,7 +78,8 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
     if (has_rhos)
       rho = as_private_array<Scalar>(rhos, "rhos", {static_cast<long>(steps), static_cast<long>(groups)});
     run_record<Scalar> result(record, p, steps, td_errors);
-    without_gil(b.busy, [&] {
+    signal_check signals;
+    const std::size_t applied = without_gil(b.busy, [&] {
       // Everything is checked before the first step, so a batch runs whole or not at all.
       for (std::size_t t = 0; t <= steps; ++t) rows.row(t, b.phi);
       for (std::size_t t = 0; t < steps; ++t)
@@ -84,7 +89,7 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
       if (has_gammas) b.check_gamma_table(g.data(), steps);
       if (has_rhos) b.check_rho_table(rho.data(), steps);
       const vector constant = has_rhos && !has_gammas ? b.constant_gammas() : vector();
-      run_steps(b, rows, steps, result, [&](std::size_t t) {
+      return run_steps(b, rows, steps, result, signals, [&](std::size_t t) {
         const Eigen::Map<const vector> rv(r.data() + t * p, static_cast<Eigen::Index>(p));
         const auto G = static_cast<Eigen::Index>(groups);
         if (has_rhos)
@@ -98,6 +103,7 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
           b.bank.step(b.phi, b.phi_next, rv);
       });
     });
+    result.raise_if_stopped(signals, applied);
     return result.result();
   };
 

@@ -9,6 +9,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -75,16 +76,26 @@ inline std::string position_in(const py::array& a, py::ssize_t k) {
   throw py::error_already_set();
 }
 
-/// Raises ValueError for a finite value of a wider floating-point array that float32 cannot hold (numpy's
-/// cast would make it inf, and the error would then name inf instead of what was given).
-inline void require_float32_range(const py::array& a, const char* what) {
-  if (a.dtype().kind() != 'f' || a.itemsize() <= 4) return;
-  const auto wide = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-  if (!wide) return;  // the conversion below reports it
-  const double* v = wide.data();
+/// Raises ValueError for a finite value of a wider floating-point array that T cannot hold (numpy's cast
+/// would make it inf, and the error would then name inf instead of what was given). A long double array
+/// is read as long double: read as double first, its 1e400 would already be inf and pass.
+template <class T, class Wide>
+void require_range_as(const py::array& a, const char* what) {
+  const auto wide = py::array_t<Wide, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!wide) return;  // the conversion to T reports it
+  const Wide* v = wide.data();
   for (py::ssize_t k = 0; k < wide.size(); ++k)
-    if (std::isfinite(v[k]) && !std::isfinite(static_cast<float>(v[k])))
-      detail::fail(what, ": ", v[k], " at index ", position_in(wide, k), " is too large for float32");
+    if (std::isfinite(v[k]) && !std::isfinite(static_cast<T>(v[k])))
+      detail::fail(what, ": ", v[k], " at index ", position_in(wide, k), " is too large for ",
+                   sizeof(T) == 4 ? "float32" : "float64");
+}
+template <class T>
+void require_range(const py::array& a, const char* what) {
+  if (a.dtype().kind() != 'f' || a.itemsize() <= static_cast<py::ssize_t>(sizeof(T))) return;
+  if (a.itemsize() > static_cast<py::ssize_t>(sizeof(double)))
+    require_range_as<T, long double>(a, what);
+  else
+    require_range_as<T, double>(a, what);
 }
 
 /// obj as a C-contiguous array of T: the same memory when it already is one, else one converted copy.
@@ -93,7 +104,7 @@ py::array_t<T, py::array::c_style> as_array(const py::handle& obj, const char* w
   py::array any = py::array::ensure(obj);
   if (!any) throw py::type_error(std::string(what) + " must be array-like");
   require_numeric(any, what);
-  if constexpr (std::is_same_v<T, float>) require_float32_range(any, what);
+  if constexpr (std::is_floating_point_v<T>) require_range<T>(any, what);
   auto out = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(any);
   if (!out) fail_to_copy(what, any);  // every numeric dtype converts to T: it was the copy that failed
   return out;
@@ -340,6 +351,46 @@ auto without_gil(std::mutex& mutex, F&& f) {
   std::lock_guard<std::mutex> lock(mutex);
   return f();
 }
+
+/// Lets a signal (Ctrl-C) stop a batch that runs without the GIL, at a step boundary: stop(), called
+/// between steps, takes the GIL at most every 50 ms and runs Python's signal handlers. When one raises
+/// (KeyboardInterrupt), the batch stops there; after it, with the GIL, raise_stopped() raises that
+/// exception with `steps_applied` and `partial_result` set on it. Python runs handlers in the main thread
+/// only, so a batch in another thread never takes the GIL for them. Make it with the GIL held.
+class signal_check {
+ public:
+  signal_check() {
+    const py::module_ threading = py::module_::import("threading");
+    main_ = threading.attr("current_thread")().is(threading.attr("main_thread")());
+  }
+
+  /// True when a signal handler raised: take no more steps. Call without the GIL.
+  bool stop() {
+    if (!main_) return false;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_ < std::chrono::milliseconds(50)) return false;
+    last_ = now;
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() == 0) return false;
+    error_.emplace();  // takes the handler's exception
+    return true;
+  }
+  bool stopped() const { return error_.has_value(); }
+  /// With the GIL, after a batch that stop() stopped: its exception, carrying what the batch did.
+  [[noreturn]] void raise_stopped(std::size_t applied, const py::object& partial) {
+    const py::object value = error_->value();
+    // an exception that takes no attributes is raised as it is
+    if (PyObject_SetAttrString(value.ptr(), "steps_applied", py::int_(applied).ptr()) != 0 ||
+        PyObject_SetAttrString(value.ptr(), "partial_result", partial.ptr()) != 0)
+      PyErr_Clear();
+    throw *error_;
+  }
+
+ private:
+  bool main_ = false;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+  std::optional<py::error_already_set> error_;
+};
 
 }  // namespace nexting::python
 

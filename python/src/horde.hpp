@@ -219,7 +219,8 @@ class py_horde {
                         b.rows.data()[k], " at row ", k / b.width, ", too large for a float32 bank");
     require_rhos_fit<Scalar>(b.rows.data(), b.steps, b.width, policy_column(), policies_, "row");
     run_record<Scalar> result(record, p, b.steps, td_errors);
-    without_gil(bank.busy, [&] {
+    signal_check signals;
+    const std::size_t applied = without_gil(bank.busy, [&] {
       std::lock_guard<std::mutex> lock(busy_);
       require_unchanged(p, horde_.trace_groups().size());
       // The pipeline borrows the bank (a reference learner): moving it out for the batch would leave the
@@ -238,6 +239,7 @@ class py_horde {
       lent->start(b.row(0), bank.phi);
       const bool off_policy = horde_.off_policy();
       for (std::size_t t = 0; t < b.steps; ++t) {
+        if (signals.stop()) return t;
         b.phis.row(t + 1, bank.phi);
         if (off_policy)
           lent->step(b.row(t + 1), bank.phi, taken_at(b, t));
@@ -245,7 +247,9 @@ class py_horde {
           lent->step(b.row(t + 1), bank.phi);
         result.store(t, lent->learner());
       }
+      return b.steps;
     });
+    result.raise_if_stopped(signals, applied);
     return result.result();
   }
 

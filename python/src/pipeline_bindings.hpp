@@ -94,14 +94,18 @@ struct py_pipeline {
     const auto steps = static_cast<std::size_t>(a.shape(0));
     const std::size_t gvfs = without_gil(busy, [&] { return p.learner().size(); });  // fixed when made
     run_record<Scalar> result(record, gvfs, steps, td_errors);
-    without_gil(busy, [&] {
+    signal_check signals;
+    const std::size_t applied = without_gil(busy, [&] {
       require(p.started(), "Pipeline.run: call start(x_0) with the first observation first");
       vector rhos;
       for (std::size_t t = 0; t < steps; ++t) {
+        if (signals.stop()) return t;
         step_to(a.data() + t * width, rhos);
         result.store(t, p.learner());
       }
+      return steps;
     });
+    result.raise_if_stopped(signals, applied);
     return result.result();
   }
 };

@@ -31,7 +31,9 @@ template <class Part>
 void put(std::ostringstream& out, const Part& part) {
   if constexpr (std::is_floating_point_v<Part>) {
     char text[64];
-    const auto result = std::to_chars(text, text + sizeof text, static_cast<double>(part));
+    // a long double keeps its own type: as a double, 1e400 would print as inf
+    using shortest = std::conditional_t<std::is_same_v<Part, long double>, long double, double>;
+    const auto result = std::to_chars(text, text + sizeof text, static_cast<shortest>(part));
     out.write(text, result.ptr - text);
   } else if constexpr (std::is_same_v<Part, signed char> || std::is_same_v<Part, unsigned char>) {
     out << static_cast<int>(part);

@@ -474,9 +474,9 @@ class offline_accumulator {
   template <class Work>
   void parallel_for(std::size_t count, Work&& work) const {
 #ifdef _OPENMP
-    if (threads_ > 1 && count > 1) {
+    if (const std::size_t usable = detail::usable_threads(threads_); usable > 1 && count > 1) {
       const auto end = static_cast<std::ptrdiff_t>(count);
-#pragma omp parallel for schedule(dynamic) num_threads(static_cast <int>(threads_))
+#pragma omp parallel for schedule(dynamic) num_threads(static_cast <int>(usable))
       for (std::ptrdiff_t k = 0; k < end; ++k) work(static_cast<std::size_t>(k));
       return;
     }

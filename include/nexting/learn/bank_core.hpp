@@ -226,8 +226,8 @@ struct bank_core {
       for (std::size_t a = lo; a < hi; a += block_slots) work(a, std::min(hi, a + block_slots));
     };
 #ifdef _OPENMP
-    if (threads > 1) {
-#pragma omp parallel num_threads(static_cast<int>(threads))
+    if (const std::size_t usable = detail::usable_threads(threads); usable > 1) {
+#pragma omp parallel num_threads(static_cast<int>(usable))
       {
         const auto k = static_cast<std::size_t>(omp_get_thread_num());
         const auto count = static_cast<std::size_t>(omp_get_num_threads());

@@ -29,6 +29,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -80,6 +81,7 @@ class learner_bank {
                Learner params)
       : n_(feature_dimension), params_(params) {
     params_.validate();
+    require_step_sizes_fit(params_);
     if (params_.renormalise_below == 0.0) params_.renormalise_below = default_renormalise_below<Scalar>();
     detail::require(n_ > 0 && n_ <= sparse_features::max_dimension, "learner_bank: feature dimension must be in [1, ",
                     sparse_features::max_dimension, "], got ", n_);
@@ -431,6 +433,31 @@ class learner_bank {
     take_state(copy);
   }
 
+  /// Checks, before a bank of this configuration is made, what restore_state(state) checks first: that the
+  /// state was saved by a bank of this configuration, and that it is long enough to hold the weights and
+  /// traces such a bank allocates. Throws invalid_input otherwise. For a configuration and a state that
+  /// come together from outside (an unpickled bank): a forged one of 2^27 features and a few kilobytes of
+  /// state is refused before it allocates gigabytes.
+  static void check_state_fits(std::string_view state, std::size_t feature_dimension,
+                               const std::vector<trace_group>& groups, const std::vector<std::size_t>& group_of,
+                               Learner params) {
+    params.validate();
+    if (params.renormalise_below == 0.0) params.renormalise_below = default_renormalise_below<Scalar>();
+    io::byte_writer mine;
+    write_configuration(mine, feature_dimension, groups, group_of, params);
+    io::byte_reader in(state, "learner_bank state");
+    const std::string_view theirs = in.get_view(state.size(), "the configuration");
+    detail::require(theirs == mine.bytes(), "learner_bank state: it was saved by a bank with other features, GVFs, "
+                                           "trace groups, learner or parameters");
+    // the weights (one Scalar a GVF and feature, two with w) and each group's trace (a double a feature)
+    const long double weights = static_cast<long double>(group_of.size()) * feature_dimension * sizeof(Scalar) *
+                                (Learner::two_weight_vectors ? 2 : 1);
+    const long double traces = static_cast<long double>(groups.size()) * feature_dimension * sizeof(double);
+    detail::require(static_cast<long double>(in.remaining()) >= weights + traces, "learner_bank state: ",
+                    in.remaining(), " bytes after the configuration cannot hold the weights and traces of ",
+                    group_of.size(), " GVFs over ", feature_dimension, " features (a truncated or forged state?)");
+  }
+
   /// Threads for the P-wide work of each step. More than 1 needs a build with OpenMP (-fopenmp).
   void set_threads(std::size_t threads) {
     detail::require_threads(threads, "learner_bank");
@@ -627,19 +654,35 @@ class learner_bank {
     state_ = from.state_;
   }
 
+  /// α (and β) as Scalar: 1e39 is finite as a double but inf as a float, and the first step would diverge.
+  static void require_step_sizes_fit(const Learner& params) {
+    const char* type = sizeof(Scalar) == 4 ? "float32" : "float64";
+    constexpr auto largest = static_cast<double>(std::numeric_limits<Scalar>::max());
+    detail::require(params.alpha <= largest, "learner_bank: alpha ", params.alpha, " is too large for a ", type, " bank");
+    if constexpr (Learner::two_weight_vectors)
+      detail::require(params.beta <= largest, "learner_bank: beta ", params.beta, " is too large for a ", type, " bank");
+  }
+
   /// The configuration a state belongs to: n, the GVFs' groups, the groups and the learner's parameters.
   void write_configuration(io::byte_writer& out) const {
+    std::vector<trace_group> groups;
+    for (const auto& g : core_.groups) groups.push_back(g.spec);
+    write_configuration(out, n_, groups, group_of_, params_);
+  }
+  /// The same for a bank not made yet (params as the bank keeps them: renormalise_below never 0).
+  static void write_configuration(io::byte_writer& out, std::size_t n, const std::vector<trace_group>& groups,
+                                  const std::vector<std::size_t>& gvf_groups, const Learner& params) {
     out.put<std::uint64_t>(sizeof(Scalar));
-    out.put<std::uint64_t>(n_);
-    out.put<std::uint64_t>(group_count());
-    for (const auto& g : core_.groups) {
-      out.put(g.spec.lambda);
-      out.put<std::uint8_t>(g.spec.constant_gamma.has_value());
-      out.put(g.spec.constant_gamma.value_or(0.0));
+    out.put<std::uint64_t>(n);
+    out.put<std::uint64_t>(groups.size());
+    for (const auto& g : groups) {
+      out.put(g.lambda);
+      out.put<std::uint8_t>(g.constant_gamma.has_value());
+      out.put(g.constant_gamma.value_or(0.0));
     }
-    std::vector<std::uint64_t> group_of(group_of_.begin(), group_of_.end());
+    std::vector<std::uint64_t> group_of(gvf_groups.begin(), gvf_groups.end());
     out.put_vector(group_of);
-    params_.write_configuration(out);
+    params.write_configuration(out);
   }
 
   /// Names the first non-finite GVF: its prediction, TD error or D (the lazy trace's accumulated δ B).
