@@ -276,7 +276,9 @@ class LearnerBank(_abc.ABC):
 
     def run(self, phis: _ArrayLike, cumulants: _ArrayLike, gammas: _ArrayLike | None = None,
             rhos: _ArrayLike | None = None, *, record: _ArrayLike | None = None) -> _NDArray[_Any]:
-        """T steps over T + 1 rows of phi, in C++: the predictions after each."""
+        """T steps over T + 1 rows of phi, in C++: the predictions after each. Ctrl-C stops it at a step
+        boundary within about 100 ms; the KeyboardInterrupt's steps_applied and partial_result say how far
+        it got and what those steps returned."""
 
     def run_with_td_errors(self, phis: _ArrayLike, cumulants: _ArrayLike, gammas: _ArrayLike | None = None,
                            rhos: _ArrayLike | None = None, *, record: _ArrayLike | None = None) -> RunResult:

@@ -55,11 +55,13 @@ def bank(n, threads, gvfs=512):
 """
 
 
-def run_bounded(script: str, timeout: float = 120, **kwargs: Any) -> subprocess.CompletedProcess[str]:
-    """Runs a Python script in a session of its own; at the timeout every process of the session (forked
-    children, pool workers) is killed, and the test fails."""
-    process = subprocess.Popen([sys.executable, "-c", PROBLEM + textwrap.dedent(script)], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, start_new_session=True, **kwargs)
+def run_bounded(script: str, timeout: float = 120, args: tuple[str, ...] = ()) -> subprocess.CompletedProcess[str]:
+    """Runs a Python script (PROBLEM, then `script`; or the file `script` names, with args) in a session of
+    its own; at the timeout every process of the session (forked children, pool workers) is killed, and
+    the test fails."""
+    command = [sys.executable, *((script,) if args else ("-c", PROBLEM + textwrap.dedent(script))), *args]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
     try:
         out, err = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -93,14 +95,8 @@ if __name__ == "__main__":
 def test_a_multiprocessing_pool_after_threads_works(method: str, tmp_path: Any) -> None:
     script = tmp_path / "pool.py"  # spawn imports the main module again: a file, not -c
     script.write_text(PROBLEM + FORK_AFTER_THREADS)
-    process = subprocess.Popen([sys.executable, str(script), method], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True, start_new_session=True)
-    try:
-        out, err = process.communicate(timeout=120)
-    except subprocess.TimeoutExpired:
-        os.killpg(process.pid, signal.SIGKILL)
-        pytest.fail(f"the pool of start method {method!r} hung after the parent ran threads")
-    assert process.returncode == 0 and out.strip() == "ok", err
+    done = run_bounded(str(script), timeout=60, args=(method,))
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stdout + done.stderr
 
 
 @threaded
@@ -116,7 +112,7 @@ def test_a_bare_fork_after_threads_runs_the_child_on_one_thread() -> None:
             two, three = bank(n, 2), bank(n, 3)
             ok = all(np.array_equal(c.run(phis, cumulants), alone) for c in (two, three)) and two.threads == 2
             os._exit(0 if ok else 3)
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 30
         while time.monotonic() < deadline:
             finished, status = os.waitpid(pid, os.WNOHANG)
             if finished:
@@ -267,7 +263,7 @@ def pickled_state(bank: Any) -> list[Any]:
     return list(bank.__getstate__())
 
 
-def unpickle(bank_class: type, state: list[Any]) -> Any:
+def unpickle(bank_class: Any, state: list[Any]) -> Any:
     made = bank_class.__new__(bank_class)
     made.__setstate__(tuple(state))
     return made
@@ -316,7 +312,7 @@ def test_a_pickle_still_round_trips() -> None:
         unpickle(type(bank), truncated)
 
 
-longdouble_is_wider = pytest.mark.skipif(np.finfo(np.longdouble).max <= np.finfo(np.float64).max,
+longdouble_is_wider = pytest.mark.skipif(bool(np.finfo(np.longdouble).max <= np.finfo(np.float64).max),
                                          reason="long double is double on this platform")
 
 
