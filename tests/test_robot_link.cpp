@@ -205,7 +205,8 @@ TEST_CASE("a stalled caller reads the drops that came meanwhile before giving up
     std::this_thread::sleep_for(100ms);
     send(c, disco::encode_state(state_number(2)));  // while the caller is stalled
     send(c, disco::encode_state(state_number(3)));
-    while (!done) std::this_thread::sleep_for(10ms);  // then silent, connected (and its listener open)
+    // Then silent, connected (and its listener open), until the test is done (at most 10 s, if it failed).
+    for (int k = 0; k < 1000 && !done; ++k) std::this_thread::sleep_for(10ms);
   });
   cb::link_options o = fast_link(robot.port);
   o.give_up_after = 800ms;
