@@ -37,6 +37,14 @@ def client(program: str, out: pathlib.Path, name: str, *args: str) -> subprocess
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
+def wait_for_first_observation(run: subprocess.Popen[str], folder: pathlib.Path) -> None:
+    """Until the run has its first observation: the job makes its folder only then."""
+    deadline = time.monotonic() + 30 * SLOW
+    while not (folder / "sensors.npy").exists():
+        assert run.poll() is None and time.monotonic() < deadline, "the run had no first observation"
+        time.sleep(0.05)
+
+
 def finish(p: subprocess.Popen[str], timeout: float) -> tuple[str, str]:
     try:
         return p.communicate(timeout=timeout * SLOW)
@@ -54,7 +62,8 @@ def test_a_lost_robot_counts_its_time_without_data_and_says_the_link_gave_up(pro
     run = client(program, tmp_path, "lost", "--connect", f"127.0.0.1:{port}", "--robot-clock", "drop",
                  "--steps", "100000", "--give-up-after", "1.5")
     try:
-        time.sleep(1.0)
+        wait_for_first_observation(run, tmp_path / "lost")
+        time.sleep(0.5)
         server.kill()  # and it never comes back
         server.communicate(timeout=10)
         out, err = finish(run, 60)
@@ -74,7 +83,8 @@ def test_a_client_stopped_for_longer_than_give_up_after_reads_its_backlog_and_re
     run = client(program, tmp_path, "stalled", "--connect", f"127.0.0.1:{port}", "--steps", "50",
                  "--give-up-after", "1.5")
     try:
-        time.sleep(1.5)
+        wait_for_first_observation(run, tmp_path / "stalled")
+        time.sleep(0.5)
         run.send_signal(signal.SIGSTOP)
         time.sleep(3.0)
         run.send_signal(signal.SIGCONT)
@@ -134,7 +144,7 @@ def state_drop(k: int) -> bytes:
 
 class ReportingRobot(threading.Thread):
     """One connection: streams state_drop(0), state_drop(1), ... (every 2 ms, 5 times the robot's rate),
-    and keeps the wheel commands of the control drops it receives, in order."""
+    and keeps the wheel commands of the control drops it receives, in order, until the client closes."""
 
     def __init__(self) -> None:
         super().__init__(daemon=True)
@@ -153,7 +163,9 @@ class ReportingRobot(threading.Thread):
                 received = b""
                 k = 0
                 deadline = time.monotonic() + 60 * SLOW
-                while not self.done.is_set() and time.monotonic() < deadline:
+                while time.monotonic() < deadline:  # until the client closes
+                    if self.done.is_set():  # the client has ended: what it sent is read within 2 s
+                        deadline = min(deadline, time.monotonic() + 2)
                     conn.sendall(state_drop(k))
                     k += 1
                     if not select.select([conn], [], [], 0.002)[0]:
