@@ -129,7 +129,10 @@ inline std::string encode_options(const options& opt) {
 /// An absolute, normal form of a path given on the command line, so that a run does not depend on the
 /// directory it was started in (a resume from elsewhere finds the same log).
 inline std::string absolute_path(const std::string& path) {
-  return path.empty() ? path : std::filesystem::absolute(path).lexically_normal().string();
+  if (path.empty()) return path;
+  std::filesystem::path p = std::filesystem::absolute(path).lexically_normal();
+  if (!p.has_filename() && p != p.root_path()) p = p.parent_path();  // "DIR/" is DIR
+  return p.string();
 }
 
 /// Refuses an option given with --resume that contradicts the run: a resumed run keeps what it learns
@@ -179,8 +182,12 @@ inline options resumed_options(const options& given, const nexting::io::checkpoi
                std::string("--long-gaps ") + (o.hold_long_gaps ? "hold" : "error"));
   require_kept(given, "--ranges-from", absolute_path(given.ranges_from) != o.ranges_from,
                "its ranges from " + named(o.ranges_from, "the sensor limits"));
-  for (const char* folder : {"--out", "--name"})
-    require_kept(given, folder, true, "its folder " + given.resume + " (named by --resume)");
+  // --out and --name may only name the folder that --resume names.
+  const std::filesystem::path folder = absolute_path(given.resume);
+  require_kept(given, "--out", absolute_path(given.out) != folder.parent_path().string(),
+               "its folder " + folder.string() + " (named by --resume)");
+  require_kept(given, "--name", given.name != folder.filename().string(),
+               "its folder " + folder.string() + " (named by --resume)");
   for (const char* live : {"--robot-clock", "--give-up-after"})
     require_kept(given, live, true, "no --connect (a live run cannot be resumed)");
   if (!given.steps_given) o.steps = static_cast<long>(steps);

@@ -24,6 +24,7 @@ int main_job(int argc, char** argv, const main_hooks& hooks) {
       opt.ranges_from = absolute_path(opt.ranges_from);
     }
     if (opt.gvfs > 0 || hooks.launched_ranks > 1 || (resume && resume->has(shards_section))) {
+      lock.reset();  // the sharded job takes the folder's lock on its rank 0
       nexting::require(static_cast<bool>(hooks.sharded), opt.gvfs > 0 ? "--gvfs" : hooks.launched_ranks > 1 ? "mpirun" : "a sharded run",
                        " runs the wide Horde sharded over MPI ranks, which this build of the main job lacks: run the "
                        "critterbot_nexting program built with MPI (apt install libopenmpi-dev openmpi-bin, then "

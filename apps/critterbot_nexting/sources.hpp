@@ -94,13 +94,12 @@ class log_source : public source {
     options.skip_malformed = skip_malformed;
     std::error_code error;
     regular_file_ = std::filesystem::is_regular_file(path, error);
-    const std::string bytes = nexting::io::read_file_once(path, stop_requested);
+    nexting::io::read_once_buffer bytes(path, stop_requested);
+    std::istream text(&bytes);
+    const cb::crtrlog log = cb::parse_crtrlog(text, path, options);  // read to its end: the hash is the file's
     char hash[17];
-    std::snprintf(hash, sizeof hash, "%016llx",
-                  static_cast<unsigned long long>(nexting::io::fnv1a(bytes.data(), bytes.size())));
+    std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(bytes.fnv1a()));
     content_fnv1a_ = hash;
-    std::istringstream text(bytes);
-    const cb::crtrlog log = cb::parse_crtrlog(text, path, options);
     skipped_lines_ = log.skipped_lines;
     for (const std::string& reason : log.skip_reasons) std::fprintf(stderr, "skipped: %s\n", reason.c_str());
     cb::resample_options resampling;
@@ -250,7 +249,8 @@ inline cb::measured_ranges ranges_from_log(const std::string& path, bool skip_ma
   options.skip_malformed = skip_malformed;
   cb::resample_options resampling;
   resampling.long_gaps = cb::long_gap_policy::hold;
-  std::istringstream text(nexting::io::read_file_once(path, [] { return false; }));  // a FIFO too
+  nexting::io::read_once_buffer bytes(path, {});  // a FIFO too
+  std::istream text(&bytes);
   const cb::resampled_log log = cb::resample_10hz(cb::to_sensors(cb::parse_crtrlog(text, path, options)), resampling);
   nexting::require(log.values.rows() > 0, path, ": no sample to measure the ranges from");
   return cb::measure_ranges(log.values);

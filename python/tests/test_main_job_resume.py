@@ -209,7 +209,7 @@ def test_ranges_measured_from_a_log_are_used_recorded_and_kept_by_a_resumed_run(
     assert main_job(program, tmp_path, "--name", "part", "--steps", "200", "--ranges-from", log,
                     "--checkpoint-every", "100").returncode == 0
     other = main_job(program, tmp_path, "--resume", str(tmp_path / "part"), "--steps", "400", "--ranges-from", "x.crtrlog")
-    assert other.returncode == 1 and "a resumed run keeps the ranges it started with" in other.stderr
+    assert other.returncode == 1 and "--resume: --ranges-from contradicts the run" in other.stderr
     resumed = main_job(program, tmp_path, "--resume", str(tmp_path / "part"), "--steps", "400")
     assert resumed.returncode == 0, resumed.stderr
     for name in FILES:

@@ -74,9 +74,13 @@ def test_an_interrupted_resume_of_a_run_checkpoints_its_end(program: str, tmp_pa
     run = tmp_path / "L"
     assert main_job(program, "--steps", "100", "--checkpoint-every", "100", "--out", str(tmp_path),
                     "--name", "L").returncode == 0
-    child = subprocess.Popen([program, "--no-analyze", "--no-progress", "--resume", str(run), "--steps", "100000000",
-                              "--realtime"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(1.5 * SLOW)  # 10 steps a second
+    sensors = run / "sensors.npy"
+    size = sensors.stat().st_size
+    child = subprocess.Popen([program, "--no-analyze", "--no-progress", "--resume", str(run), "--steps", "100000000"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60 * SLOW
+    while sensors.stat().st_size <= size + (1 << 16) and time.time() < deadline:  # a write buffer of rows later
+        time.sleep(0.01)
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=60 * SLOW)
     assert child.returncode == 128 + signal.SIGINT, err
@@ -128,6 +132,7 @@ def test_a_resume_is_refused_while_another_process_holds_the_folder(program: str
 
 @pytest.mark.parametrize("option", [["--double"], ["--seed", "7"], ["--missing", "hold"], ["--skip-malformed"],
                                     ["--long-gaps", "hold"], ["--out", "elsewhere"], ["--name", "other"],
+                                    ["--out", "OUT", "--name", "other"],
                                     ["--give-up-after", "5"], ["--robot-clock", "drop"], ["--log", "LOG"]])
 def test_resume_refuses_an_option_that_contradicts_the_run(program: str, tmp_path: pathlib.Path,
                                                            critterbot_log: pathlib.Path, option: list[str]) -> None:
@@ -135,10 +140,11 @@ def test_resume_refuses_an_option_that_contradicts_the_run(program: str, tmp_pat
     assert main_job(program, "--steps", "100", "--checkpoint-every", "50", "--out", str(tmp_path),
                     "--name", "L").returncode == 0
     before = folder_bytes(run)
-    args = [str(critterbot_log) if a == "LOG" else a for a in option]
+    args = [str(critterbot_log) if a == "LOG" else str(tmp_path) if a == "OUT" else a for a in option]
     result = main_job(program, "--resume", str(run), "--steps", "200", *args)
     assert result.returncode == 1, result.stderr
-    assert f"--resume: {option[0]} contradicts the run" in result.stderr, result.stderr
+    refused = option[2] if len(option) == 4 else option[0]  # --out names the right folder, --name another
+    assert f"--resume: {refused} contradicts the run" in result.stderr, result.stderr
     assert folder_bytes(run) == before
 
 
@@ -146,8 +152,8 @@ def test_resume_takes_the_options_that_may_change_and_those_that_agree(program: 
     run = tmp_path / "L"
     assert main_job(program, "--steps", "100", "--checkpoint-every", "50", "--seed", "3", "--out", str(tmp_path),
                     "--name", "L").returncode == 0
-    result = main_job(program, "--resume", str(run), "--steps", "200", "--seed", "3", "--missing", "error",
-                      "--checkpoint-every", "70")
+    result = main_job(program, "--resume", str(run) + "/", "--steps", "200", "--seed", "3", "--missing", "error",
+                      "--checkpoint-every", "70", "--out", str(tmp_path), "--name", "L")
     assert result.returncode == 0, result.stderr
     assert manifest(run)["steps"] == 200 and manifest(run)["seed"] == 3
 

@@ -9,12 +9,16 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdint>
 #include <cstring>
+#include <functional>
+#include <streambuf>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "nexting/core/check.hpp"
+#include "nexting/io/binary.hpp"
 
 namespace nexting::io {
 
@@ -74,38 +78,51 @@ inline void write_file_atomically(const std::string& path, const std::string& by
   write_file_atomically(path, std::vector<std::string_view>{bytes});
 }
 
-/// A file's whole content, read once from one open: a pipe or FIFO (which cannot be read again) works as a
-/// regular file does. A signal that interrupts the blocking open or a read (a FIFO waits for its writer)
-/// ends the read when stop_requested() says so: it throws invalid_input naming the file. Throws naming the
-/// file and strerror when it cannot be opened or read, and for a folder.
-template <class StopRequested>
-std::string read_file_once(const std::string& path, StopRequested stop_requested) {
-  const auto stopped = [&] {
-    if (stop_requested()) nexting::detail::fail(path, ": the run was stopped by a signal while it waited for the file");
-  };
-  int fd = -1;
-  while ((fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC)) < 0 && errno == EINTR) stopped();
-  if (fd < 0) nexting::detail::fail("cannot open '", path, "' (", std::strerror(errno), ")");
-  std::string bytes;
-  char chunk[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(fd, chunk, sizeof chunk);
-    if (n > 0) {
-      bytes.append(chunk, static_cast<std::size_t>(n));
-      continue;
-    }
-    if (n == 0) break;
-    const int error = errno;
-    if (error == EINTR) {
-      if (stop_requested()) ::close(fd);
-      stopped();
-      continue;
-    }
-    ::close(fd);
-    nexting::detail::fail(path, ": read error (", std::strerror(error), ")");
+/// A file read once, from one open, as a stream buffer (so a pipe or FIFO, which cannot be read again,
+/// works as a regular file does), with the FNV-1a of the bytes read so far: read to its end, that is the
+/// file's hash, with no second read. A signal that interrupts the blocking open or a read (a FIFO waits for
+/// its writer) ends it when stop_requested() says so: invalid_input naming the file. Errors name the file
+/// and strerror (a folder is a read error).
+class read_once_buffer : public std::streambuf {
+ public:
+  read_once_buffer(const std::string& path, std::function<bool()> stop_requested)
+      : path_(path), stop_requested_(std::move(stop_requested)) {
+    while ((fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC)) < 0 && errno == EINTR) stop_if_asked();
+    if (fd_ < 0) nexting::detail::fail("cannot open '", path, "' (", std::strerror(errno), ")");
   }
-  ::close(fd);
-  return bytes;
-}
+  read_once_buffer(const read_once_buffer&) = delete;
+  read_once_buffer& operator=(const read_once_buffer&) = delete;
+  ~read_once_buffer() override { ::close(fd_); }
+
+  /// FNV-1a of every byte read so far (all of them, once the stream has reached its end).
+  std::uint64_t fnv1a() const { return hash_; }
+
+ protected:
+  int_type underflow() override {
+    if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+    for (;;) {
+      const ssize_t n = ::read(fd_, chunk_, sizeof chunk_);
+      if (n > 0) {
+        hash_ = nexting::io::fnv1a(chunk_, static_cast<std::size_t>(n), hash_);
+        setg(chunk_, chunk_, chunk_ + n);
+        return traits_type::to_int_type(*gptr());
+      }
+      if (n == 0) return traits_type::eof();
+      if (errno != EINTR) nexting::detail::fail(path_, ": read error (", std::strerror(errno), ")");
+      stop_if_asked();
+    }
+  }
+
+ private:
+  void stop_if_asked() const {
+    if (stop_requested_ && stop_requested_())
+      nexting::detail::fail(path_, ": the run was stopped by a signal while it waited for the file");
+  }
+  std::string path_;
+  std::function<bool()> stop_requested_;
+  int fd_ = -1;
+  std::uint64_t hash_ = nexting::io::fnv1a(nullptr, 0);
+  char chunk_[1 << 16];
+};
 
 }  // namespace nexting::io
