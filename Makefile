@@ -139,11 +139,11 @@ sanitize-address: bootstrap
 
 # Python's own allocations are not instrumented and the interpreter keeps some memory to its exit, so leak
 # checking is off; every other report (use after free, overflow, undefined behaviour) fails the run.
-# The three files that only drive the main job as a subprocess (resume, signals, --off-policy, python -m
+# The files that only drive the main job as a subprocess (resume, the run's life cycle, signals, --off-policy, python -m
 # nexting's evaluated run) are left out here: they spent most of the suite's time under ASan, and the
 # program's checkpoint, signal, evaluation and off-policy paths run under ASan in the C++ tests above (the
 # kill tests, critterbot_nexting_*).
-SANITIZE_PYTEST_SKIP = --ignore=python/tests/test_main_job_resume.py --ignore=python/tests/test_off_policy_experiment.py \
+SANITIZE_PYTEST_SKIP = --ignore=python/tests/test_main_job_resume.py --ignore=python/tests/test_run_life_cycle.py --ignore=python/tests/test_off_policy_experiment.py \
   --ignore=python/tests/test_python_main_job.py
 sanitize-python:
 	$(TEST_ENV) LD_PRELOAD="$$($(CXX_FOR_SANITIZE) -print-file-name=libasan.so) $$($(CXX_FOR_SANITIZE) -print-file-name=libubsan.so)" \
