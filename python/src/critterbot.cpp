@@ -369,9 +369,11 @@ void bind_critterbot(py::module_& m) {
             double* a = actions.mutable_data();
             std::int64_t* k = taken.mutable_data();
             double* m = mu.mutable_data();
-            without_gil(s.busy, [&] {
+            signal_check signals;
+            const std::size_t applied = without_gil(s.busy, [&] {
               std::array<double, cb::pen_simulator::action_count> before{};
               for (std::size_t t = 0; t < steps; ++t) {
+                if (signals.stop()) return t;
                 if (behaviour)
                   for (std::size_t b = 0; b < before.size(); ++b)
                     before[b] = s.sim.behaviour_probability(static_cast<cb::pen_action>(b));
@@ -384,9 +386,17 @@ void bind_critterbot(py::module_& m) {
                   m[t] = before[static_cast<std::size_t>(k[t])];
                 }
               }
+              return static_cast<std::size_t>(steps);
             });
-            if (behaviour) return py::tuple(py::make_tuple(sensors, actions, taken, mu));
-            return py::tuple(py::make_tuple(sensors, actions));
+            const py::tuple out = behaviour ? py::tuple(py::make_tuple(sensors, actions, taken, mu))
+                                            : py::tuple(py::make_tuple(sensors, actions));
+            if (signals.stopped()) {  // the simulator is at step `applied`: what run returns of those steps
+              const py::slice first(0, static_cast<py::ssize_t>(applied), 1);
+              py::list partial;
+              for (const py::handle a : out) partial.append(a[first]);
+              signals.raise_stopped(applied, py::tuple(partial));
+            }
+            return out;
           },
           py::arg("steps"), py::kw_only(), py::arg("behaviour") = false,
           "`steps` steps in C++ without the GIL: (sensors, actions), steps x 53 raw readings after each step and "

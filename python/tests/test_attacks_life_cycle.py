@@ -250,6 +250,31 @@ def test_ctrl_c_stops_a_long_pipeline_run_and_horde_run() -> None:
         assert steps == applied, (name, out[name])
 
 
+def test_ctrl_c_stops_a_long_pen_simulator_run() -> None:
+    done = run_bounded("""
+        import signal, threading
+        sim = nx.critterbot.PenSimulator(4)
+        sent = {}
+        def send():
+            sent["at"] = time.perf_counter()
+            os.kill(os.getpid(), signal.SIGINT)
+        threading.Timer(0.3, send).start()
+        try:
+            sim.run(1_000_000, behaviour=True)  # 2.5 s here
+            out = "the batch ran to its end"
+        except KeyboardInterrupt as e:
+            out = [time.perf_counter() - sent["at"], e.steps_applied, sim.steps, [len(a) for a in e.partial_result]]
+        # The simulator stopped at a step boundary: a fresh one that runs those steps is in the same state.
+        same = nx.critterbot.PenSimulator(4)
+        same.run(out[1])
+        print([out, same.save_state() == sim.save_state()])
+    """, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    (latency, applied, steps, rows), same_state = eval(done.stdout.splitlines()[-1])
+    assert latency < 0.3 and 0 < applied < 1_000_000 and steps == applied and rows == [applied] * 4, done.stdout
+    assert same_state
+
+
 def test_run_without_a_signal_returns_its_whole_result() -> None:
     bank = nx.LearnerBank(N, GROUPS, GROUP_OF, alpha=0.05)
     result = bank.run_with_td_errors(PHIS, CUMULANTS)
