@@ -14,6 +14,8 @@
 #include <poll.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdlib>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -116,6 +118,9 @@ int main(int argc, char** argv) {
   app.add_option("--speed", speed,
                  "run this many times faster than the robot (for tests): a drop every 10 ms / SPEED, its Time slot "
                  "still 10 ms after the last")
+      ->check(CLI::Validator(  // NaN passes a range check (every comparison with it is false)
+          [](const std::string& text) { return std::isfinite(std::strtod(text.c_str(), nullptr)) ? "" : "needs a finite number, got '" + text + "'"; },
+          "FINITE"))
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
   app.add_flag("--quiet", quiet, "no message per client");

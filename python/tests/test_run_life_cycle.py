@@ -329,3 +329,10 @@ def test_a_plain_resume_never_cuts_a_finished_wide_run_back(program: str, tmp_pa
     shorter = job("--resume", str(run), "--steps", "200")
     assert shorter.returncode == 1 and "more than --steps 200" in shorter.stderr, shorter.stderr
     assert folder_bytes(run) == before
+
+
+def test_pen_server_refuses_a_nan_speed(server_program: str) -> None:
+    for value in ("nan", "inf"):
+        result = subprocess.run([server_program, "--port", "0", "--speed", value], capture_output=True, text=True,
+                                timeout=20)
+        assert result.returncode != 0 and "--speed" in result.stderr and "finite" in result.stderr, result.stderr
