@@ -143,8 +143,17 @@ inline void require_kept(const options& given, const char* name, bool differs, c
                    " out, or start a new run); nothing was changed");
 }
 
-/// opt with the checkpointed run's seed, source, precision, input handling and (unless given) step
-/// count; throws naming an option given that contradicts them. The options that may change on resume
+/// The checkpoint's section that keeps the run's --checkpoint-every, which a resume without one goes on
+/// with (a section of its own: checkpoints made before it have none, and resume as they did).
+inline const char* checkpoint_every_section = "checkpoint every";
+inline std::string encode_checkpoint_every(const options& opt) {
+  nexting::io::byte_writer out;
+  out.put<std::int64_t>(opt.checkpoint_every);
+  return std::move(out.bytes());
+}
+
+/// opt with the checkpointed run's seed, source, precision, input handling, --checkpoint-every and
+/// (unless given) step count; throws naming an option given that contradicts them. The options that may change on resume
 /// (--steps, --checkpoint-every, --serve, --realtime, --no-progress, --no-analyze, and --threads of a wide
 /// run) are taken as given.
 inline options resumed_options(const options& given, const nexting::io::checkpoint& c) {
@@ -192,6 +201,13 @@ inline options resumed_options(const options& given, const nexting::io::checkpoi
     require_kept(given, live, true, "no --connect (a live run cannot be resumed)");
   if (!given.steps_given) o.steps = static_cast<long>(steps);
   o.realtime = given.realtime;
+  if (!given.was_given("--checkpoint-every") && c.has(checkpoint_every_section)) {
+    nexting::io::byte_reader every(c.section(checkpoint_every_section), "checkpoint section 'checkpoint every'");
+    const auto n = every.get<std::int64_t>("the steps between checkpoints");
+    every.finish();
+    nexting::require(n >= 0 && n <= 1000000000, "checkpoint section 'checkpoint every' holds ", n);
+    o.checkpoint_every = static_cast<long>(n);
+  }
   return o;
 }
 
@@ -333,8 +349,17 @@ inline std::optional<run_folder_lock> lock_run_folder(const std::string& folder)
 /// Reads a run folder's checkpoint, to learn its options before anything is built.
 inline nexting::io::checkpoint read_run_checkpoint(const std::string& folder) {
   const std::filesystem::path path = std::filesystem::path(folder) / checkpoint_file_name;
-  nexting::require(std::filesystem::exists(path), "--resume: ", path.string(),
-                           " does not exist (run with --checkpoint-every N to make one)");
+  if (!std::filesystem::exists(path)) {
+    std::ifstream manifest(std::filesystem::path(folder) / "manifest.json");
+    bool resumable = true;
+    try {
+      if (manifest) resumable = nlohmann::json::parse(manifest).value("resumable", true);
+    } catch (const nlohmann::json::exception&) {
+    }
+    nexting::require(resumable, "--resume: the run in ", folder, " cannot be resumed: its source cannot go back to "
+                     "where it stopped (a live robot, or a log read from a pipe; manifest.json says \"resumable\": false)");
+    nexting::fail("--resume: ", path.string(), " does not exist (run with --checkpoint-every N to make one)");
+  }
   // A device or a FIFO (/dev/zero) would be read without end.
   nexting::require(std::filesystem::is_regular_file(path), "--resume: ", path.string(),
                            " is not a regular file");

@@ -18,7 +18,7 @@ inline void write_file_atomically(const std::filesystem::path& path, const std::
 /// job's own names). Throws naming one that cannot be removed.
 inline void remove_temporaries(const std::filesystem::path& folder) {
   for (const char* name : {"checkpoint.ckpt", "manifest.json", "summary.txt", "report.md", "run.json",
-                           "analysis/summary.json", "analysis/light0_8s_curve_names.json"}) {
+                           "analysis/summary.json", "analysis/light0_8s_curve_names.json", "run.lock"}) {
     const std::filesystem::path temporary = nexting::io::temporary_of((folder / name).string());
     std::error_code error;
     std::filesystem::remove(temporary, error);

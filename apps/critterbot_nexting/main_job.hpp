@@ -12,13 +12,16 @@
 #pragma once
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <fstream>
+#include <initializer_list>
 #include <memory>
 #include <optional>
 #include <nexting/critterbot/adapter.hpp>
@@ -89,6 +92,15 @@ inline constexpr int robot_lost_exit_code = 3;
 /// within them.
 inline constexpr std::size_t off_policy_samples = 400;
 
+/// Checkpoints need a log that can be read again: throws, before the log is read, for a pipe or a FIFO.
+inline void require_rereadable_log(const options& opt) {
+  std::error_code error;
+  nexting::require(opt.checkpoint_every == 0 || opt.log.empty() || !std::filesystem::exists(opt.log, error) ||
+                       std::filesystem::is_regular_file(opt.log, error),
+                   "--checkpoint-every: the log ", opt.log, " is not a regular file (a pipe or FIFO is read once), so "
+                   "the run cannot be resumed and has no use for checkpoints; nothing was read");
+}
+
 /// The source, its step count, and the pipeline with its checkpoint layout: what open_run starts from.
 template <class Scalar>
 std::unique_ptr<job<Scalar>> make_job(const options& opt, bool resume, run_identity identity) {
@@ -103,8 +115,10 @@ std::unique_ptr<job<Scalar>> make_job(const options& opt, bool resume, run_ident
                                           opt.drive, opt.seed);
   } else if (opt.log.empty()) {
     input = std::make_unique<simulator_source>(opt.seed);
-  } else
+  } else {
+    require_rereadable_log(opt);  // before a pipe is read, and so used up
     input = std::make_unique<log_source>(opt.log, opt.skip_malformed, opt.hold_long_gaps, [] { return stop_signal != 0; });
+  }
   const std::string log_fnv1a = opt.log.empty() ? "" : static_cast<const log_source&>(*input).content_fnv1a();
   if (!resume) identity = new_run_identity(opt, log_fnv1a);  // after the log is read: its errors name it first
   nexting::require(!resume || log_fnv1a == identity.log_fnv1a, "--resume: the log ", opt.log,
@@ -167,13 +181,38 @@ inline void check_row_files(const std::filesystem::path& folder, const nexting::
 /// manifest cannot be read (it is written atomically, so it is whole or absent).
 inline long manifest_steps(const std::filesystem::path& folder) {
   const std::filesystem::path path = folder / "manifest.json";
+  std::error_code error;
+  const auto status = std::filesystem::symlink_status(path, error);
+  if (status.type() == std::filesystem::file_type::not_found) return -1;
+  const auto refuse = [&](const std::string& why) {
+    nexting::fail("--resume: ", path.string(), " ", why, ": the run's end cannot be checked against its checkpoint; "
+                  "nothing was changed");
+  };
+  if (!std::filesystem::is_regular_file(status)) refuse("is not a regular file");  // a FIFO would block
   std::ifstream in(path, std::ios::binary);
-  if (!in) return -1;
+  if (!in) refuse(std::string("cannot be opened (") + std::strerror(errno) + ")");
   try {
-    return nlohmann::json::parse(in).at("steps").get<long>();
+    const nlohmann::json steps = nlohmann::json::parse(in).at("steps");
+    if (!steps.is_number_unsigned() || steps.get<std::uint64_t>() > 1'000'000'000'000ULL)
+      refuse("has no valid step count (" + steps.dump() + ")");
+    return static_cast<long>(steps.get<std::uint64_t>());
   } catch (const nlohmann::json::exception& e) {
-    nexting::fail("--resume: ", path.string(), " cannot be read (", e.what(), "); nothing was changed");
+    refuse(std::string("cannot be read (") + e.what() + ")");
   }
+  return -1;
+}
+
+/// Whether a resumed run is finished already, and says so: all its steps done, the manifest written for
+/// them, and the files that follow the loop there (else the resume writes them again from the checkpoint).
+/// can_go_on: whether more --steps could be given (not when the log has ended).
+inline bool finished_already(const std::filesystem::path& folder, long steps_done, long steps,
+                             std::initializer_list<const char*> files_after_the_loop, bool can_go_on) {
+  if (steps_done != steps || manifest_steps(folder) != steps) return false;
+  for (const char* name : files_after_the_loop)
+    if (!std::filesystem::exists(folder / name)) return false;
+  std::printf("critterbot_nexting: %s is complete at %ld steps; nothing to do, nothing was changed%s\n",
+              folder.string().c_str(), steps, can_go_on ? " (give --steps N to go on)" : " (its log has no more steps)");
+  return true;
 }
 
 /// A resume never cuts a run back: throws when the folder's manifest says that its run went on past the
@@ -189,9 +228,11 @@ inline void require_latest_checkpoint(const std::filesystem::path& folder, std::
 /// Throws unless the folder (which may not exist yet) holds no run: a fresh run never mixes its files with
 /// an earlier run's.
 inline void require_fresh_folder(const std::filesystem::path& folder) {
+  const bool resumable = std::filesystem::exists(folder / checkpoint_file_name);
   for (const char* held : {identity_file_name, "manifest.json", checkpoint_file_name})
-    nexting::require(!std::filesystem::exists(folder / held), folder.string(), " already holds a run (", held,
-                     "): continue it with --resume ", folder.string(), ", or choose another --name");
+    nexting::require(!std::filesystem::exists(folder / held), folder.string(), " already holds a run (", held, "): ",
+                     resumable ? "continue it with --resume " + folder.string() + ", or " : std::string(),
+                     "choose another --name");
 }
 
 /// A run's folder, ready for its row files: a fresh one below --out (never one that holds a run), locked
@@ -208,6 +249,7 @@ inline std::filesystem::path prepare_run_folder(const options& opt, const run_id
     require_latest_checkpoint(folder, run_state::decode(resume->section("run")).steps_done);
     check_row_files(folder, *resume, files);
     remove_temporaries(folder);  // left by a kill during a save
+    run_folder_lock::record_holder(folder);
     // The run is not complete again until it ends: an old manifest would not match the files meanwhile.
     std::error_code error;
     std::filesystem::remove(folder / "manifest.json", error);
@@ -219,6 +261,7 @@ inline std::filesystem::path prepare_run_folder(const options& opt, const run_id
   std::filesystem::create_directories(folder);
   lock.emplace(folder);
   require_fresh_folder(folder);
+  run_folder_lock::record_holder(folder);
   write_file_atomically(folder / identity_file_name, identity.json());
   return folder;
 }
@@ -249,20 +292,24 @@ void open_folder(job<Scalar>& j, const nexting::io::checkpoint* resume, std::uin
 /// when a resumed run had finished all its steps and written its manifest.
 template <class Scalar>
 std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::checkpoint* resume, run_identity identity) {
-  if (!resume && !opt.name.empty()) require_fresh_folder(std::filesystem::path(opt.out) / opt.name);  // before the source
+  if (!resume && !opt.name.empty()) {  // before the source: a robot is not reached for a folder that is taken
+    const std::filesystem::path folder = std::filesystem::path(opt.out) / opt.name;
+    if (std::filesystem::is_directory(folder)) const run_folder_lock probe(folder);  // in use: says by whom
+    require_fresh_folder(folder);
+  }
   std::unique_ptr<job<Scalar>> j = make_job<Scalar>(opt, resume != nullptr, std::move(identity));
   run_state state;
   if (resume) {
     resume->require_header(j->layout);
     state = run_state::decode(resume->section("run"));
+    j->pipeline.restore_state(resume->section("pipeline"));  // before the folder is touched: a bad state changes nothing
+    j->input->restore_state(resume->section("source"));
     // steps_done == steps: killed after its last checkpoint; the loop is skipped and the files are finished.
     nexting::require(static_cast<long>(state.steps_done) <= j->steps, "--resume: the run has done ", state.steps_done,
                      " steps already, more than --steps ", j->steps, ": a resume never shortens a run; nothing was changed");
-    if (static_cast<long>(state.steps_done) == j->steps && manifest_steps(opt.resume) == j->steps) {
-      std::printf("critterbot_nexting: %s is complete at %ld steps; nothing to do, nothing was changed (give --steps N "
-                  "to go on)\n", opt.resume.c_str(), j->steps);
+    if (finished_already(opt.resume, static_cast<long>(state.steps_done), j->steps,
+                         {"weights.npy", "step_times_us.npy", "summary.txt"}, j->input->remaining() < 0))
       return nullptr;
-    }
   } else {
     // The first observation before the folder is made: a robot that is not reached leaves no folder.
     const bool first = j->input->next(j->raw, j->action);  // before report(), which says what it met
@@ -281,8 +328,6 @@ std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::che
   j->step_us.reserve(static_cast<std::size_t>(std::min(j->steps, max_reserved_steps)));
 
   if (resume) {
-    j->pipeline.restore_state(resume->section("pipeline"));
-    j->input->restore_state(resume->section("source"));
     j->missing.restore(Eigen::Map<const Eigen::VectorXd>(state.last_reading.data(),
                                                          static_cast<Eigen::Index>(state.last_reading.size())),
                        state.held);
@@ -352,6 +397,7 @@ void save_checkpoint(job<Scalar>& j, long steps_done) {
   c.set("pipeline", j.pipeline.save_state());
   c.set("source", j.input->save_state());
   c.set("run", state.encode());
+  c.set(checkpoint_every_section, encode_checkpoint_every(j.opt));
   c.save((j.folder / checkpoint_file_name).string());
   j.checkpointed_at = steps_done;
 }
@@ -476,58 +522,74 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   }
   const double wall = learn(*j, hooks);
   if (j->view) j->view->stop();
-  signals.restore();
-  const int stopped_by = stop_signal;  // a signal from here on ends the program at once
+  const int stopped_by = stop_signal;  // a signal that stopped the loop before its last step
   const long reached = static_cast<long>(j->step_us.size());
-  // A run that ends leaves a checkpoint of its end wherever --resume can go on from it: when a signal
-  // stopped it, and whenever the folder has a checkpoint already (one of an earlier step would cut the
-  // run back to it on resume).
-  const bool checkpointed = resume != nullptr || opt.checkpoint_every > 0;
-  if (j->input->resumable() && (stopped_by != 0 || checkpointed) && j->checkpointed_at != reached)
-    save_checkpoint(*j, reached);
-  finish_files(*j);
-
   run_summary summary;
-  summary.steps = reached;
-  summary.wall_seconds = wall;
-  summary.step_us = j->step_us;
-  summary.peak_rss_mb = peak_rss_mb();
-  summary.realtime = j->opt.realtime;
-  summary.overruns = j->overruns;
-  summary.clamped = j->pipeline.coder().clamp_counts();
-  summary.ranges = j->pipeline.coder().ranges();
-  summary.measured_range = j->opt.measured_range.empty() ? std::vector<bool>(cb::sensor_count, false) : j->opt.measured_range;
-  summary.seen_lo = j->seen_lo;
-  summary.seen_hi = j->seen_hi;
-  summary.held = j->missing.held_counts();
-  summary.light = j->light.evaluate();
-  if (stopped_by != 0) summary.interrupted_by = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
-  summary.robot_lost = stopped_by == 0 && j->input->lost();
-  summary.resumable = j->input->resumable();
-  std::string text = format_summary(summary, j->folder) + j->input->report();
-  std::string off_policy_section;
-  if (j->off_policy && stopped_by == 0) {  // before the evaluation, whose figures script draws it too
-    if (j->opt.progress) std::fprintf(stderr, "the off-policy Horde against its Monte Carlo truth...\n");
-    off_policy_section = j->off_policy->write(j->folder / "off_policy");
-    std::string own = off_policy_section;  // the same section, its figures named from off_policy/
-    for (std::size_t at; (at = own.find("](off_policy/")) != std::string::npos;) own.erase(at + 2, 11);
-    write_file_atomically(j->folder / "off_policy" / "report.md", own);
-    if (hooks.draw_figures && !hooks.draw_figures(j->folder.string(), true))
-      std::fprintf(stderr, "critterbot_nexting: the off-policy figures were not made\n");
+  std::string text;
+  {
+    // Until the run folder is whole, a signal waits: one that comes now ends the program after it (a run
+    // stopped by Ctrl-C, then Ctrl-C again, keeps its checkpoint and its manifest).
+    const deferred_signals saving;
+    // A run that ends leaves a checkpoint of its end wherever --resume can go on from it: when a signal
+    // stopped it, and whenever the folder has a checkpoint already (one of an earlier step would cut the
+    // run back to it on resume).
+    const bool checkpointed = resume != nullptr || opt.checkpoint_every > 0;
+    if (j->input->resumable() && (stopped_by != 0 || checkpointed) && j->checkpointed_at != reached)
+      save_checkpoint(*j, reached);
+    finish_files(*j);
+    summary.steps = reached;
+    summary.wall_seconds = wall;
+    summary.step_us = j->step_us;
+    summary.peak_rss_mb = peak_rss_mb();
+    summary.realtime = j->opt.realtime;
+    summary.overruns = j->overruns;
+    summary.clamped = j->pipeline.coder().clamp_counts();
+    summary.ranges = j->pipeline.coder().ranges();
+    summary.measured_range = j->opt.measured_range.empty() ? std::vector<bool>(cb::sensor_count, false) : j->opt.measured_range;
+    summary.seen_lo = j->seen_lo;
+    summary.seen_hi = j->seen_hi;
+    summary.held = j->missing.held_counts();
+    summary.light = j->light.evaluate();
+    if (stopped_by != 0) summary.interrupted_by = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
+    summary.robot_lost = stopped_by == 0 && j->input->lost();
+    summary.resumable = j->input->resumable();
+    text = format_summary(summary, j->folder) + j->input->report();
+    // The manifest says that the run's own files are whole; the evaluation only adds files made from them.
+    write_file_atomically(j->folder / "summary.txt", text);
+    write_manifest(j->folder, j->opt, j->identity, j->input->describe(), j->pipeline.coder(), j->pipeline.learner(),
+                   j->targets, j->recorded, summary);
   }
-  if (j->analysis && stopped_by == 0) text = evaluate(*j, text, hooks);  // the evaluation needs the whole run
-  if (!off_policy_section.empty() && std::filesystem::exists(j->folder / "report.md")) {
-    std::ofstream report((j->folder / "report.md").string(), std::ios::app);
-    report << "\n" << off_policy_section;
+  const int late = stopped_by == 0 ? stop_signal : 0;  // a signal after the last step: no evaluation then
+  signals.restore();  // the evaluation may be long: from here on a signal ends the program at once
+  if (stopped_by == 0 && late == 0 && (j->off_policy || j->analysis)) {
+    std::string off_policy_section;
+    if (j->off_policy) {  // before the evaluation, whose figures script draws it too
+      if (j->opt.progress) std::fprintf(stderr, "the off-policy Horde against its Monte Carlo truth...\n");
+      off_policy_section = j->off_policy->write(j->folder / "off_policy");
+      std::string own = off_policy_section;  // the same section, its figures named from off_policy/
+      for (std::size_t at; (at = own.find("](off_policy/")) != std::string::npos;) own.erase(at + 2, 11);
+      write_file_atomically(j->folder / "off_policy" / "report.md", own);
+      if (hooks.draw_figures && !hooks.draw_figures(j->folder.string(), true))
+        std::fprintf(stderr, "critterbot_nexting: the off-policy figures were not made\n");
+    }
+    if (j->analysis) text = evaluate(*j, text, hooks);  // the evaluation needs the whole run
+    if (!off_policy_section.empty() && std::filesystem::exists(j->folder / "report.md")) {
+      std::ofstream report((j->folder / "report.md").string(), std::ios::app);
+      report << "\n" << off_policy_section;
+    }
+    write_file_atomically(j->folder / "summary.txt", text);
   }
-  write_file_atomically(j->folder / "summary.txt", text);
-  write_manifest(j->folder, j->opt, j->identity, j->input->describe(), j->pipeline.coder(), j->pipeline.learner(),
-                 j->targets, j->recorded, summary);  // last
   std::fputs(text.c_str(), stdout);
   if (summary.robot_lost) {
     std::fprintf(stderr, "\ncritterbot_nexting: the robot was lost after %ld of %ld steps (no data for "
                  "--give-up-after); the run folder is whole and its manifest says 'robot_lost'\n", reached, j->steps);
     return robot_lost_exit_code;
+  }
+  if (late != 0) {
+    std::fprintf(stderr, "\ncritterbot_nexting: stopped by %s after the last step: the run is complete and its folder "
+                 "whole%s\n", late == SIGINT ? "SIGINT" : "SIGTERM",
+                 j->analysis || j->off_policy ? ", but it was not evaluated" : "");
+    return 128 + late;
   }
   if (stopped_by == 0) return 0;
   std::fprintf(stderr, "\ncritterbot_nexting: stopped by %s after %ld of %ld steps; the run folder is whole and its "

@@ -3,6 +3,7 @@
 // on Ctrl-C or SIGTERM, running the figure script, and the peak memory.
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -83,7 +84,31 @@ extern "C" inline void on_stop_signal(int signal) {
     return;
   }
   stop_signal = signal;
+  // Said at once (write is async-signal-safe), so that nobody presses again while the folder is saved.
+  static const char said[] = "\ncritterbot_nexting: stopping at the next step boundary and saving the run folder; "
+                             "a second signal ends the program (once the folder is saved, if that has begun)\n";
+  const ssize_t ignored = ::write(STDERR_FILENO, said, sizeof said - 1);
+  (void)ignored;
 }
+
+/// While it lives, SIGINT and SIGTERM wait (blocked, and delivered when it ends): around a checkpoint's
+/// and the manifest's writes, so that a second signal cannot end the program in the middle of one.
+class deferred_signals {
+ public:
+  deferred_signals() {
+    sigset_t stop;
+    sigemptyset(&stop);
+    sigaddset(&stop, SIGINT);
+    sigaddset(&stop, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stop, &previous_);
+  }
+  ~deferred_signals() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
+  deferred_signals(const deferred_signals&) = delete;
+  deferred_signals& operator=(const deferred_signals&) = delete;
+
+ private:
+  sigset_t previous_{};
+};
 
 /// While the run goes, SIGINT and SIGTERM only set stop_signal (a signal ignored at start stays ignored).
 /// Without SA_RESTART: a blocking call (the open of a FIFO that waits for its writer, a read) returns

@@ -1,8 +1,9 @@
 #pragma once
-// One process at a time owns a run folder: it holds an flock(2) on RUN/run.lock for as long as it may
+// One process at a time owns a run folder: it holds an flock(2) on the folder itself for as long as it may
 // write there. The kernel releases the lock when the process ends, however it ends (SIGKILL included), so
-// a stale lock file never blocks a later run; the file stays, since unlinking a lock file races with the
-// next process that opens it.
+// a stale lock never blocks a later run, and since the lock is on the folder, no file can be deleted or
+// replaced to take it away. RUN/run.lock only tells a refused process who holds the folder: the holder
+// writes its PID there, atomically (a rename, so a symlink put there is replaced, never followed).
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -11,7 +12,9 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <nexting/core/check.hpp>
+#include <nexting/io/files.hpp>
 #include <string>
 
 namespace critterbot_nexting {
@@ -21,24 +24,17 @@ inline const char* lock_file_name = "run.lock";
 class run_folder_lock {
  public:
   /// Takes the folder's lock, or throws naming the folder and the process that holds it. The folder must
-  /// exist. Nothing else in it is touched.
+  /// exist. Nothing in it is written (record_holder does that, once the folder is known to be the run's).
   explicit run_folder_lock(const std::filesystem::path& folder) {
-    const std::string path = (folder / lock_file_name).string();
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    nexting::require(fd_ >= 0, "cannot open the lock file ", path, " (", std::strerror(errno), ")");
+    fd_ = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    nexting::require(fd_ >= 0, "cannot open the run folder ", folder.string(), " (", std::strerror(errno), ")");
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       const int error = errno;
-      const std::string holder = read_holder();
       ::close(fd_);
       fd_ = -1;
       nexting::require(error != EWOULDBLOCK, folder.string(), " is in use by another run (process ",
-                       holder.empty() ? std::string("unknown") : holder, ", which holds ", path,
-                       "): one process at a time writes a run folder; nothing was changed");
-      nexting::fail("cannot lock ", path, " (", std::strerror(error), ")");
-    }
-    const std::string pid = std::to_string(::getpid()) + "\n";  // for the message of a process refused
-    if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
-      // The lock holds without the PID; only a refused process's message loses it.
+                       holder(folder), "): one process at a time writes a run folder; nothing was changed");
+      nexting::fail("cannot lock the run folder ", folder.string(), " (", std::strerror(error), ")");
     }
   }
   run_folder_lock(run_folder_lock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
@@ -56,13 +52,24 @@ class run_folder_lock {
     if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the flock
   }
 
+  /// Writes this process's PID to FOLDER/run.lock, for the message of a process refused; by the holder of
+  /// the folder's lock, once the folder is known to be the run's.
+  static void record_holder(const std::filesystem::path& folder) {
+    nexting::io::write_file_atomically((folder / lock_file_name).string(), std::to_string(::getpid()) + "\n");
+  }
+
  private:
-  std::string read_holder() const {
-    char text[32] = {};
-    const ssize_t got = ::pread(fd_, text, sizeof text - 1, 0);
-    std::string pid(text, got > 0 ? static_cast<std::size_t>(got) : 0);
-    while (!pid.empty() && (pid.back() == '\n' || pid.back() == '\0')) pid.pop_back();
-    return pid;
+  /// The PID that RUN/run.lock names, or "unknown" (a holder that has not written it yet).
+  static std::string holder(const std::filesystem::path& folder) {
+    std::error_code error;
+    const std::filesystem::path path = folder / lock_file_name;
+    std::string pid;
+    if (std::filesystem::is_regular_file(std::filesystem::symlink_status(path, error))) {
+      std::ifstream in(path);
+      std::getline(in, pid);
+    }
+    const bool digits = !pid.empty() && pid.size() < 12 && pid.find_first_not_of("0123456789") == std::string::npos;
+    return digits ? pid + ", as " + path.string() + " says" : std::string("unknown");
   }
   int fd_ = -1;
 };

@@ -34,7 +34,7 @@ int sharded_main_job(const options& given, const main_hooks& hooks) {
                           : sharded_job<float>(MPI_COMM_WORLD, opt).run(from, identity, hooks);
   } catch (const agreed_error& e) {
     if (rank == 0) std::fprintf(stderr, "\ncritterbot_nexting: error: %s\n", e.what());
-    return 1;
+    return stop_signal != 0 ? 128 + stop_signal : 1;  // a signal that ended a blocking open or read
   } catch (const std::exception& e) {  // a rank's own: the others may wait for it in a collective
     std::fprintf(stderr, "\ncritterbot_nexting: rank %d of %d: error: %s\n", rank, ranks, e.what());
     std::fflush(stderr);

@@ -139,13 +139,16 @@ class sharded_job {
     open(resume, std::move(identity));
     if (finished_) return 0;  // a finished run, resumed: nothing to do, nothing changed
     const double wall = learn(hooks);
-    signals.restore();
     const int stopped_by = stop_signal_of_all();
-    // A run that ends leaves a checkpoint of its end wherever --resume can go on from it (main_job.hpp's run).
-    const bool checkpointed = resume != nullptr || opt_.checkpoint_every > 0;
-    if (resumable_ && (stopped_by != 0 || checkpointed) && checkpointed_at_ != static_cast<long>(step_us_.size()))
-      save_checkpoint();
-    finish(wall, stopped_by);
+    {
+      const deferred_signals saving;  // until the run folder is whole, a signal waits (main_job.hpp's run)
+      // A run that ends leaves a checkpoint of its end wherever --resume can go on from it.
+      const bool checkpointed = resume != nullptr || opt_.checkpoint_every > 0;
+      if (resumable_ && (stopped_by != 0 || checkpointed) && checkpointed_at_ != static_cast<long>(step_us_.size()))
+        save_checkpoint();
+      finish(wall, stopped_by);
+    }
+    signals.restore();
     if (stopped_by == 0) return 0;
     if (rank_ == 0 && resumable_)
       std::fprintf(stderr, "\ncritterbot_nexting: stopped by %s after %zu of %ld steps; the run folder is whole and its "
@@ -182,16 +185,24 @@ class sharded_job {
       };
       horde_.emplace(comm_, whole, make);
       layout_text_ = experiment_identity(opt_, coder, {}, whole.size()) + " wide";
-      if (resume) steps_done = shards_record::decode(resume->section(shards_section)).steps_done;
+      if (resume) {  // each rank's shard is read and checked before rank 0 touches the run folder
+        steps_done = shards_record::decode(resume->section(shards_section)).steps_done;
+        const std::string path = (std::filesystem::path(opt_.resume) / shard_file_name(rank_, steps_done)).string();
+        nexting::require(std::filesystem::exists(path), "--resume: ", path, " is missing: checkpoint.ckpt names rank ",
+                         rank_, "'s shard after ", steps_done, " steps; nothing was changed");
+        shard_.emplace(nexting::io::checkpoint::load(path));
+        shard_->require_header(shard_layout());
+        nexting::require(shard_->section("run id") == identity.run_id, "--resume: ", path, " belongs to another run");
+      }
     });
     on_all_ranks(comm_, [&] {  // rank 0: the source, the run folder and its files
       if (rank_ != 0) return;
       open_source();
       nexting::require(static_cast<long>(steps_done) <= steps_, "--resume: the run has done ", steps_done,
                        " steps already, more than --steps ", steps_, ": a resume never shortens a run; nothing was changed");
-      if (resume && static_cast<long>(steps_done) == steps_ && manifest_steps(opt_.resume) == steps_) {
-        std::printf("critterbot_nexting: %s is complete at %ld steps; nothing to do, nothing was changed (give "
-                    "--steps N to go on)\n", opt_.resume.c_str(), steps_);
+      if (resume && finished_already(opt_.resume, static_cast<long>(steps_done), steps_,
+                                     {opt_.weights ? "weights.npy" : "step_times_us.npy", "step_times_us.npy",
+                                      "summary.txt"}, input_->remaining() < 0)) {
         finished_ = true;
         return;
       }
@@ -238,9 +249,11 @@ class sharded_job {
   void open_source() {
     if (opt_.log.empty())
       input_ = std::make_unique<simulator_source>(opt_.seed);
-    else
+    else {
+      require_rereadable_log(opt_);
       input_ = std::make_unique<log_source>(opt_.log, opt_.skip_malformed, opt_.hold_long_gaps,
                                             [] { return stop_signal != 0; });
+    }
     resumable_ = input_->resumable();
     nexting::require(opt_.checkpoint_every == 0 || resumable_, "--checkpoint-every: ", input_->describe(),
                      ": a run that cannot be resumed has no use for checkpoints");
@@ -288,13 +301,8 @@ class sharded_job {
   /// Every rank's shard, and rank 0's run state, from the checkpoint of steps_done steps.
   void restore(const nexting::io::checkpoint& resume, std::uint64_t steps_done) {
     on_all_ranks(comm_, [&] {
-      const std::string path = (folder_ / shard_file_name(rank_, steps_done)).string();
-      nexting::require(std::filesystem::exists(path), "--resume: ", path, " is missing: checkpoint.ckpt names rank ",
-                       rank_, "'s shard after ", steps_done, " steps");
-      const nexting::io::checkpoint shard = nexting::io::checkpoint::load(path);
-      shard.require_header(shard_layout());
-      nexting::require(shard.section("run id") == identity_.run_id, "--resume: ", path, " belongs to another run");
-      horde_->local().restore_state(shard.section("pipeline"));
+      horde_->local().restore_state(shard_->section("pipeline"));
+      shard_.reset();
       remove_other_shard_files(steps_done);  // left by a kill during a save
     });
     on_all_ranks(comm_, [&] {
@@ -501,6 +509,7 @@ class sharded_job {
       c.set(shards_section, s.encode());
       c.set("source", input_->save_state());
       c.set("run", state.encode());
+      c.set(checkpoint_every_section, encode_checkpoint_every(opt_));
       c.save((folder_ / checkpoint_file_name).string());
     });
     on_all_ranks(comm_, [&] { remove_other_shard_files(done); });
@@ -729,6 +738,7 @@ class sharded_job {
   std::optional<run_folder_lock> lock_;  // rank 0's hold on a fresh run's folder (a resumed run's: sharded.cpp's)
   long checkpointed_at_ = -1;            // the steps done at the last checkpoint, -1 before one
   bool finished_ = false;                // resumed, and complete already: nothing to do
+  std::optional<nexting::io::checkpoint> shard_;  // a resumed rank's shard, checked before the folder is touched
   nexting::io::npy_row_writer<double> sensor_file_, action_file_;
   nexting::io::npy_row_writer<float> prediction_file_;
   cb::missing_values missing_{opt_.hold_missing ? cb::missing_policy::hold : cb::missing_policy::error};

@@ -94,7 +94,7 @@ class log_source : public source {
     options.skip_malformed = skip_malformed;
     std::error_code error;
     regular_file_ = std::filesystem::is_regular_file(path, error);
-    nexting::io::read_once_buffer bytes(path, stop_requested);
+    nexting::io::read_once_buffer bytes(path, stop_requested, "crtrlog file");
     std::istream text(&bytes);
     const cb::crtrlog log = cb::parse_crtrlog(text, path, options);  // read to its end: the hash is the file's
     char hash[17];
@@ -249,7 +249,7 @@ inline cb::measured_ranges ranges_from_log(const std::string& path, bool skip_ma
   options.skip_malformed = skip_malformed;
   cb::resample_options resampling;
   resampling.long_gaps = cb::long_gap_policy::hold;
-  nexting::io::read_once_buffer bytes(path, {});  // a FIFO too
+  nexting::io::read_once_buffer bytes(path, {}, "crtrlog file");  // a FIFO too
   std::istream text(&bytes);
   const cb::resampled_log log = cb::resample_10hz(cb::to_sensors(cb::parse_crtrlog(text, path, options)), resampling);
   nexting::require(log.values.rows() > 0, path, ": no sample to measure the ranges from");

@@ -336,3 +336,170 @@ def test_pen_server_refuses_a_nan_speed(server_program: str) -> None:
         result = subprocess.run([server_program, "--port", "0", "--speed", value], capture_output=True, text=True,
                                 timeout=20)
         assert result.returncode != 0 and "--speed" in result.stderr and "finite" in result.stderr, result.stderr
+
+
+# --- The outside attack on the above (issue 33's second round, from a helper): each a reproduction ---------
+
+
+def start_holder(program: str, run: pathlib.Path, *args: str) -> subprocess.Popen[str]:
+    """A --resume of run that goes on for a long time, once it has taken the folder (its manifest is gone)."""
+    holder = subprocess.Popen([program, "--no-analyze", "--no-progress", "--resume", str(run), "--steps", "100000000",
+                               "--realtime", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 30 * SLOW
+    while (run / "manifest.json").exists() and time.time() < deadline:
+        time.sleep(0.02)
+    time.sleep(0.3)
+    return holder
+
+
+def short_run(program: str, tmp_path: pathlib.Path, name: str, *args: str) -> pathlib.Path:
+    result = main_job(program, "--steps", "100", "--checkpoint-every", "50", "--out", str(tmp_path), "--name", name,
+                      *args)
+    assert result.returncode == 0, result.stderr
+    return tmp_path / name
+
+
+def test_the_lock_holds_when_run_lock_is_deleted_or_a_symlink(program: str, tmp_path: pathlib.Path) -> None:
+    run = short_run(program, tmp_path, "L")
+    holder = start_holder(program, run)
+    try:
+        (run / "run.lock").unlink()  # the lock is on the folder itself, not on this file
+        second = main_job(program, "--resume", str(run), "--steps", "3000")
+        assert second.returncode == 1 and "is in use by another run" in second.stderr, second.stderr
+        fresh = main_job(program, "--steps", "100", "--out", str(tmp_path), "--name", "L")
+        assert fresh.returncode == 1 and "is in use by another run" in fresh.stderr, fresh.stderr
+    finally:
+        holder.kill()
+        holder.communicate(timeout=30)
+    other = short_run(program, tmp_path, "S")
+    sensors = np.load(other / "sensors.npy")
+    (other / "run.lock").unlink()
+    (other / "run.lock").symlink_to("sensors.npy")  # a symlink put there is replaced, never written through
+    result = main_job(program, "--resume", str(other), "--steps", "150")
+    assert result.returncode == 0, result.stderr
+    np.testing.assert_array_equal(np.load(other / "sensors.npy")[:101], sensors)
+    assert not (other / "run.lock").is_symlink() and np.load(other / "sensors.npy").shape[0] == 151
+
+
+def test_a_resume_of_a_folder_that_holds_no_run_writes_nothing(program: str, tmp_path: pathlib.Path) -> None:
+    folder = tmp_path / "notarun"
+    folder.mkdir()
+    (folder / "run.lock").write_text("mine\n")
+    result = main_job(program, "--resume", str(folder))
+    assert result.returncode == 1 and "does not exist" in result.stderr, result.stderr
+    assert (folder / "run.lock").read_text() == "mine\n" and sorted(p.name for p in folder.iterdir()) == ["run.lock"]
+
+
+def test_a_signal_after_the_last_step_leaves_a_whole_run(program: str, tmp_path: pathlib.Path) -> None:
+    run = tmp_path / "L"
+    child = subprocess.Popen([program, "--no-analyze", "--no-progress", "--steps", "3000", "--out", str(tmp_path),
+                              "--name", "L"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60 * SLOW
+    while not (run / "weights.npy").exists() and time.time() < deadline and child.poll() is None:
+        time.sleep(0.001)
+    child.send_signal(signal.SIGINT)  # while the files after the loop are written
+    _, err = child.communicate(timeout=60 * SLOW)
+    assert child.returncode in (0, 128 + signal.SIGINT, -signal.SIGINT), err
+    assert manifest(run)["status"] == "complete" and manifest(run)["steps"] == 3000
+    assert np.load(run / "weights.npy").shape[0] == 2161
+
+
+def test_ctrl_c_twice_keeps_the_checkpoint_and_the_manifest(program: str, tmp_path: pathlib.Path) -> None:
+    run = tmp_path / "L"
+    child = subprocess.Popen([program, "--no-analyze", "--no-progress", "--steps", "100000000", "--out",
+                              str(tmp_path), "--name", "L"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60 * SLOW
+    while not (run / "sensors.npy").exists() and time.time() < deadline:
+        time.sleep(0.01)
+    time.sleep(0.5)
+    child.send_signal(signal.SIGINT)
+    time.sleep(0.1)  # while the stop's checkpoint is saved
+    child.send_signal(signal.SIGINT)
+    _, err = child.communicate(timeout=60 * SLOW)
+    assert "stopping at the next step boundary" in err
+    done = int(manifest(run)["steps"])  # type: ignore[call-overload]
+    assert manifest(run)["status"] == "interrupted" and (run / "checkpoint.ckpt").exists()
+    result = main_job(program, "--resume", str(run), "--steps", str(done + 10))
+    assert result.returncode == 0, result.stderr
+
+
+@pytest.mark.parametrize("content", ['{"steps": -5}', '{"steps": 1e20}', '{"steps": 18446744073709551615}',
+                                     "FIFO", "UNREADABLE"])
+def test_a_manifest_that_cannot_be_checked_refuses_the_resume(program: str, tmp_path: pathlib.Path,
+                                                              content: str) -> None:
+    run = short_run(program, tmp_path, "L")
+    path = run / "manifest.json"
+    path.unlink()
+    if content == "FIFO":
+        os.mkfifo(path)
+    elif content == "UNREADABLE":
+        if os.geteuid() == 0:
+            path.write_text('{"steps": 100}')  # root reads it anyway: a directory cannot be read as a file
+            path.unlink()
+            path.mkdir()
+        else:
+            path.write_text('{"steps": 100}')
+            path.chmod(0)
+    else:
+        path.write_text(content)
+    result = main_job(program, "--resume", str(run), "--steps", "200", timeout=30)
+    assert result.returncode == 1 and "manifest.json" in result.stderr, result.stderr
+    assert "nothing was changed" in result.stderr
+
+
+def test_a_complete_run_missing_its_end_files_is_finished_again(program: str, tmp_path: pathlib.Path) -> None:
+    run = short_run(program, tmp_path, "L")
+    weights = (run / "weights.npy").read_bytes()
+    (run / "weights.npy").unlink()
+    (run / "summary.txt").unlink()
+    result = main_job(program, "--resume", str(run))
+    assert result.returncode == 0 and "nothing to do" not in result.stdout, result.stdout
+    assert (run / "weights.npy").read_bytes() == weights and (run / "summary.txt").exists()
+
+
+def test_a_resume_keeps_the_runs_checkpoint_interval(program: str, tmp_path: pathlib.Path) -> None:
+    run = short_run(program, tmp_path, "L")
+    sensors = run / "sensors.npy"
+    size = sensors.stat().st_size
+    child = subprocess.Popen([program, "--no-analyze", "--no-progress", "--resume", str(run), "--steps", "100000000"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 60 * SLOW
+    while sensors.stat().st_size <= size + 4 * (1 << 16) and time.time() < deadline:
+        time.sleep(0.01)
+    child.kill()
+    child.wait()
+    result = main_job(program, "--resume", str(run), "--steps", "100000", timeout=300)
+    assert result.returncode == 0, result.stderr
+    done = int(result.stdout.split("resumed from")[1].split("after")[1].split()[0])
+    assert done > 100 and done % 50 == 0, result.stdout  # a checkpoint of the killed resume, every 50 steps
+
+
+def test_a_wide_resume_with_a_missing_shard_changes_nothing(program: str, tmp_path: pathlib.Path) -> None:
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    first = subprocess.run([program, "--no-progress", "--gvfs", "300", "--steps", "100", "--checkpoint-every", "50",
+                            "--out", str(tmp_path), "--name", "W"], capture_output=True, text=True, timeout=120, env=env)
+    if first.returncode != 0 and "lacks" in first.stderr:
+        pytest.skip("this build of the main job has no MPI (the wide Horde's job)")
+    assert first.returncode == 0, first.stderr
+    run = tmp_path / "W"
+    (run / "checkpoint-rank0-step100.ckpt").unlink()
+    before = folder_bytes(run)
+    result = subprocess.run([program, "--no-progress", "--resume", str(run), "--steps", "200"], capture_output=True,
+                            text=True, timeout=120, env=env)
+    assert result.returncode == 1 and "is missing" in result.stderr, result.stderr
+    assert folder_bytes(run) == before
+
+
+def test_a_wide_run_waiting_on_a_fifo_ends_at_the_first_sigterm(program: str, tmp_path: pathlib.Path) -> None:
+    fifo = tmp_path / "f"
+    os.mkfifo(fifo)
+    child = subprocess.Popen([program, "--no-progress", "--gvfs", "300", "--log", str(fifo), "--out", str(tmp_path),
+                              "--name", "W"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             env=dict(os.environ, OMP_NUM_THREADS="1"))
+    time.sleep(1.0)
+    child.send_signal(signal.SIGTERM)
+    _, err = child.communicate(timeout=20 * SLOW)
+    if "lacks" in err:
+        pytest.skip("this build of the main job has no MPI (the wide Horde's job)")
+    assert child.returncode == 128 + signal.SIGTERM, err
+    assert not (tmp_path / "W").exists()

@@ -85,10 +85,11 @@ inline void write_file_atomically(const std::string& path, const std::string& by
 /// and strerror (a folder is a read error).
 class read_once_buffer : public std::streambuf {
  public:
-  read_once_buffer(const std::string& path, std::function<bool()> stop_requested)
+  /// kind names the file in the error of an open that fails ("cannot open crtrlog file 'PATH' (...)").
+  read_once_buffer(const std::string& path, std::function<bool()> stop_requested, const char* kind = "file")
       : path_(path), stop_requested_(std::move(stop_requested)) {
     while ((fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC)) < 0 && errno == EINTR) stop_if_asked();
-    if (fd_ < 0) nexting::detail::fail("cannot open '", path, "' (", std::strerror(errno), ")");
+    if (fd_ < 0) nexting::detail::fail("cannot open ", kind, " '", path, "' (", std::strerror(errno), ")");
   }
   read_once_buffer(const read_once_buffer&) = delete;
   read_once_buffer& operator=(const read_once_buffer&) = delete;
