@@ -215,7 +215,11 @@ def test_a_piped_log_with_checkpoints_is_refused_at_the_start(program: str, tmp_
         cat = subprocess.Popen(["cat"], stdin=log, stdout=subprocess.PIPE)
         result = main_job(program, "--log", "/dev/stdin", "--checkpoint-every", "100", "--out", str(tmp_path),
                           "--name", "L", stdin=cat.stdout)
+        cat.kill()  # the pipe was not read: the refusal comes before the log is read
         cat.wait(timeout=30)
+        assert cat.stdout is not None
+        cat.stdout.close()
+    assert "nothing was read" in result.stderr, result.stderr
     assert result.returncode == 1, result.stderr
     assert "--checkpoint-every" in result.stderr and "cannot be resumed" in result.stderr, result.stderr
     assert not (tmp_path / "L").exists()
@@ -468,10 +472,10 @@ def test_a_resume_keeps_the_runs_checkpoint_interval(program: str, tmp_path: pat
         time.sleep(0.01)
     child.kill()
     child.wait()
-    result = main_job(program, "--resume", str(run), "--steps", "100000", timeout=300)
-    assert result.returncode == 0, result.stderr
-    done = int(result.stdout.split("resumed from")[1].split("after")[1].split()[0])
-    assert done > 100 and done % 50 == 0, result.stdout  # a checkpoint of the killed resume, every 50 steps
+    result = main_job(program, "--resume", str(run), "--steps", "1")  # refused, saying the steps done
+    assert result.returncode == 1, result.stderr
+    done = int(result.stderr.split("the run has done ")[1].split()[0])
+    assert done > 100 and done % 50 == 0, result.stderr  # a checkpoint of the killed resume, every 50 steps
 
 
 def test_a_wide_resume_with_a_missing_shard_changes_nothing(program: str, tmp_path: pathlib.Path) -> None:
