@@ -17,7 +17,7 @@ int main_job(int argc, char** argv, const main_hooks& hooks) {
     std::optional<nexting::io::checkpoint> resume;
     std::optional<run_folder_lock> lock;  // a resumed run's folder is this process's until it returns
     if (!opt.resume.empty()) {
-      lock = lock_run_folder(opt.resume);
+      if (hooks.launched_ranks == 1) lock = lock_run_folder(opt.resume);  // under mpirun: the sharded job's rank 0
       resume = read_run_checkpoint(opt.resume);
     } else {
       opt.log = absolute_path(opt.log);  // a resume from another directory finds the same files

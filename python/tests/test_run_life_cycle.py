@@ -11,6 +11,7 @@ import signal
 import socket
 import subprocess
 import time
+from typing import IO
 
 import numpy as np
 import pytest
@@ -22,7 +23,7 @@ ROWS = ["sensors.npy", "actions.npy", "predictions.npy", "power.npy"]
 
 
 def main_job(program: str, *args: str, cwd: pathlib.Path | None = None, timeout: float = 120,
-             stdin: object = None) -> subprocess.CompletedProcess[str]:
+             stdin: IO[bytes] | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run([program, "--no-analyze", "--no-progress", *args], capture_output=True, text=True,
                           timeout=timeout * SLOW, cwd=cwd, stdin=stdin)
 
