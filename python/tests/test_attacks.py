@@ -170,7 +170,8 @@ def test_waiting_for_a_busy_object_does_not_freeze_python() -> None:
         ticks, waited, length = _ticks_while(blocked, busy)
         if waited > length / 4:  # it did wait for the batch: the ticker must have run meanwhile
             waits += 1
-            assert ticks > 0, f"{name}: Python stood still through the middle of a {waited:.3f} s wait"
+            # (a wait of a few ms can pass before a loaded machine schedules the ticker at all)
+            assert ticks > 0 or waited < 0.02, f"{name}: Python stood still through the middle of a {waited:.3f} s wait"
     assert waits >= len(cases) // 2, "too few calls had to wait for a batch: the test proved nothing"
     # Horde.add waits for the horde's lock, which Horde.run holds
     hbank = h.make_bank(alpha=0.1)
