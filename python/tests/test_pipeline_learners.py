@@ -160,3 +160,45 @@ def test_fold_epochs_reaches_the_bank_and_does_not_change_learning() -> None:
         assert bank.fold_epochs == epochs
     np.testing.assert_allclose(out[0], out[1], rtol=0, atol=1e-11)
     np.testing.assert_allclose(out[0], out[2], rtol=0, atol=1e-11)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+@pytest.mark.parametrize("learner", ["gtd", "tdc"])
+def test_a_gradient_pipeline_run_on_the_pen_equals_stepping_one_at_a_time(learner: str,
+                                                                          dtype: type[np.floating[Any]]) -> None:
+    # The two-weight-vector learners' Pipeline.run is compiled in its own file (pipeline_gradient.cpp): a
+    # build whose object of it was made from other headers than the rest (a signal_check of another layout)
+    # crashed here, in the batch over the Critterbot coder, while the same steps one at a time learned.
+    cb = nx.critterbot
+    coder = cb.tile_coder(1)
+    lambda_ = 0.0 if learner == "tdc" else 0.9
+    h = nx.Horde(cb.sensor_count, coder.dimension)
+    for gamma in (0.0, 0.9):
+        for sensor in range(0, cb.sensor_count, 4):
+            h.add_sensor(sensor, gamma=gamma, lambda_=lambda_, scaled=True)
+        h.add_feature(7, gamma=gamma, lambda_=lambda_)
+    sim = cb.PenSimulator(1)
+    sensors = np.vstack([sim.sensors, sim.run(300)[0]])
+    alpha = 0.1 / coder.active_count
+    record = [len(h) - 1, 0, 3, 0]
+
+    def make() -> nx.Pipeline:
+        p = nx.Pipeline(coder, h, alpha=alpha, learner=learner, beta=0.01 * alpha, dtype=dtype)
+        p.start(sensors[0])
+        return p
+
+    batch = make()
+    predictions, errors = batch.run_with_td_errors(sensors[1:], record=record)
+    assert predictions.shape == errors.shape == (300, len(record)) and predictions.dtype == dtype
+    again = make()
+    np.testing.assert_array_equal(again.run(sensors[1:151], record=record), predictions[:150])
+    np.testing.assert_array_equal(again.run(sensors[151:], record=record), predictions[150:])
+    streamed = make()
+    for t in range(300):
+        streamed.step(sensors[t + 1])
+        np.testing.assert_array_equal(streamed.predictions[record], predictions[t])
+        np.testing.assert_array_equal(streamed.td_errors[record], errors[t])
+    assert np.abs(predictions).max() > 0 and batch.steps == streamed.steps == again.steps == 300
+    for i in range(len(h)):
+        np.testing.assert_array_equal(batch.weights(i), streamed.weights(i))
+        np.testing.assert_array_equal(batch.secondary_weights(i), streamed.secondary_weights(i))
