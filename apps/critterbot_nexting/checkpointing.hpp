@@ -199,7 +199,10 @@ inline options resumed_options(const options& given, const nexting::io::checkpoi
                "its folder " + folder.string() + " (named by --resume)");
   for (const char* live : {"--robot-clock", "--give-up-after"})
     require_kept(given, live, true, "no --connect (a live run cannot be resumed)");
-  if (!given.steps_given) o.steps = static_cast<long>(steps);
+  if (!given.steps_given) {
+    o.steps = static_cast<long>(steps);
+    o.steps_given = true;  // the run's own count, which a log's end does not replace (its remaining rows only cut it)
+  }
   o.realtime = given.realtime;
   if (!given.was_given("--checkpoint-every") && c.has(checkpoint_every_section)) {
     nexting::io::byte_reader every(c.section(checkpoint_every_section), "checkpoint section 'checkpoint every'");
@@ -356,8 +359,9 @@ inline nexting::io::checkpoint read_run_checkpoint(const std::string& folder) {
       if (manifest) resumable = nlohmann::json::parse(manifest).value("resumable", true);
     } catch (const nlohmann::json::exception&) {
     }
-    nexting::require(resumable, "--resume: the run in ", folder, " cannot be resumed: its source cannot go back to "
-                     "where it stopped (a live robot, or a log read from a pipe; manifest.json says \"resumable\": false)");
+    nexting::require(resumable, "--resume: the run in ", folder, " cannot be resumed: manifest.json says "
+                     "\"resumable\": false (a live robot or a log read from a pipe cannot go back, an off-policy run "
+                     "is not checkpointed, and a run without --checkpoint-every that ran to its end has no checkpoint)");
     nexting::fail("--resume: ", path.string(), " does not exist (run with --checkpoint-every N to make one)");
   }
   // A device or a FIFO (/dev/zero) would be read without end.

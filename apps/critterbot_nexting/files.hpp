@@ -21,6 +21,7 @@ inline void remove_temporaries(const std::filesystem::path& folder) {
                            "analysis/summary.json", "analysis/light0_8s_curve_names.json", "run.lock"}) {
     const std::filesystem::path temporary = nexting::io::temporary_of((folder / name).string());
     std::error_code error;
+    if (!std::filesystem::exists(std::filesystem::symlink_status(temporary, error))) continue;  // a read-only folder too
     std::filesystem::remove(temporary, error);
     nexting::require(!error, "cannot remove the stale ", temporary.string(), " (", error.message(), ")");
   }

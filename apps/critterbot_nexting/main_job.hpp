@@ -72,6 +72,7 @@ struct job {
   std::filesystem::path folder;
   std::optional<run_folder_lock> lock;  // a fresh run's hold on its folder (a resumed run's: main_job's)
   long checkpointed_at = -1;            // the steps done at the last checkpoint saved, -1 before one
+  folder_identity folder_id;            // the folder's device and inode, checked before each save by path
   nexting::io::npy_row_writer<double> sensor_file, action_file, power_file;
   nexting::io::npy_row_writer<float> prediction_file;
   Eigen::VectorXd raw = Eigen::VectorXd(cb::sensor_count);
@@ -225,6 +226,16 @@ inline void require_latest_checkpoint(const std::filesystem::path& folder, std::
                    "; nothing was changed");
 }
 
+/// A resumed run, its row files open: it is not complete again until it ends (an old manifest would not
+/// match the files meanwhile), so its manifest goes, and its PID goes into run.lock. After every check and
+/// every open that can fail, so that a resume that fails leaves the run as it was.
+inline void take_over_resumed_folder(const std::filesystem::path& folder) {
+  std::error_code error;
+  std::filesystem::remove(folder / "manifest.json", error);
+  nexting::require(!error, "cannot remove ", (folder / "manifest.json").string(), " (", error.message(), ")");
+  run_folder_lock::record_holder(folder);
+}
+
 /// Throws unless the folder (which may not exist yet) holds no run: a fresh run never mixes its files with
 /// an earlier run's.
 inline void require_fresh_folder(const std::filesystem::path& folder) {
@@ -249,12 +260,7 @@ inline std::filesystem::path prepare_run_folder(const options& opt, const run_id
     require_latest_checkpoint(folder, run_state::decode(resume->section("run")).steps_done);
     check_row_files(folder, *resume, files);
     remove_temporaries(folder);  // left by a kill during a save
-    run_folder_lock::record_holder(folder);
-    // The run is not complete again until it ends: an old manifest would not match the files meanwhile.
-    std::error_code error;
-    std::filesystem::remove(folder / "manifest.json", error);
-    nexting::require(!error, "cannot remove ", (folder / "manifest.json").string(), " (", error.message(), ")");
-    return folder;
+    return folder;  // its manifest is removed once the row files are open (remove_manifest)
   }
   // A fresh run never mixes its files with an earlier run's; under the lock, so that two runs started
   // together with one --name cannot both find the folder free.
@@ -266,17 +272,21 @@ inline std::filesystem::path prepare_run_folder(const options& opt, const run_id
   return folder;
 }
 
+/// The row files a checkpoint after steps_done steps covers, with their rows then.
+template <class Scalar>
+std::vector<covered_file> covered_files(const job<Scalar>& j, std::uint64_t steps_done) {
+  return {{row_file_names[0], cb::sensor_count, steps_done + 1, false},
+          {row_file_names[1], 3, steps_done, false},
+          {row_file_names[2], j.recorded.size(), steps_done + 1, true},
+          {row_file_names[3], 2, steps_done, false}};
+}
+
 /// The run folder, made or checked, with its row files open: fresh, or a resumed run's cut back to the
 /// rows of its checkpoint.
 template <class Scalar>
 void open_folder(job<Scalar>& j, const nexting::io::checkpoint* resume, std::uint64_t steps_done) {
   const options& opt = j.opt;
-  j.folder = prepare_run_folder(opt, j.identity, resume,
-                                {{row_file_names[0], cb::sensor_count, steps_done + 1, false},
-                                 {row_file_names[1], 3, steps_done, false},
-                                 {row_file_names[2], j.recorded.size(), steps_done + 1, true},
-                                 {row_file_names[3], 2, steps_done, false}},
-                                j.lock);
+  j.folder = prepare_run_folder(opt, j.identity, resume, covered_files(j, steps_done), j.lock);
   const auto open = [&](auto element, const char* name, std::size_t width, std::size_t rows_done) {
     using writer = nexting::io::npy_row_writer<decltype(element)>;
     const std::string path = (j.folder / name).string();
@@ -286,6 +296,8 @@ void open_folder(job<Scalar>& j, const nexting::io::checkpoint* resume, std::uin
   j.action_file = open(double{}, "actions.npy", 3, steps_done);
   j.prediction_file = open(float{}, "predictions.npy", j.recorded.size(), steps_done + 1);
   j.power_file = open(double{}, "power.npy", 2, steps_done);
+  if (resume) take_over_resumed_folder(j.folder);
+  j.folder_id = folder_identity::of(j.folder);
 }
 
 /// A fresh run, or one resumed from its checkpoint, ready for its next step; nothing (and nothing changed)
@@ -307,8 +319,10 @@ std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::che
     // steps_done == steps: killed after its last checkpoint; the loop is skipped and the files are finished.
     nexting::require(static_cast<long>(state.steps_done) <= j->steps, "--resume: the run has done ", state.steps_done,
                      " steps already, more than --steps ", j->steps, ": a resume never shortens a run; nothing was changed");
+    if (static_cast<long>(state.steps_done) == j->steps)  // a run found complete must be whole too
+      check_row_files(opt.resume, *resume, covered_files(*j, state.steps_done));
     if (finished_already(opt.resume, static_cast<long>(state.steps_done), j->steps,
-                         {"weights.npy", "step_times_us.npy", "summary.txt"}, j->input->remaining() < 0))
+                         {"weights.npy", "step_times_us.npy", "summary.txt"}, j->input->remaining() != 0))
       return nullptr;
   } else {
     // The first observation before the folder is made: a robot that is not reached leaves no folder.
@@ -368,6 +382,7 @@ std::unique_ptr<job<Scalar>> open_run(const options& opt, const nexting::io::che
 /// Everything the loop needs to go on from after `steps_done` steps, in the run folder's checkpoint.
 template <class Scalar>
 void save_checkpoint(job<Scalar>& j, long steps_done) {
+  j.folder_id.require_at(j.folder);
   for (auto* file : {&j.sensor_file, &j.action_file, &j.power_file}) file->flush();
   j.prediction_file.flush();  // the files hold every row the checkpoint names before it is renamed in
   run_state state;
@@ -491,7 +506,9 @@ template <class Scalar>
 std::string evaluate(const job<Scalar>& j, const std::string& summary_text, const main_hooks& hooks) {
   std::filesystem::create_directories(j.folder / "analysis");
   j.analysis->write(j.folder / "analysis");
-  if (j.opt.progress) std::fprintf(stderr, "evaluating: returns, the offline optimum (equation 5), learning curves...\n");
+  if (j.opt.progress)
+    std::fprintf(stderr, "evaluating: returns, the offline optimum (equation 5), learning curves... (the run folder is "
+                 "whole: Ctrl-C now ends the evaluation and leaves the run complete, not evaluated)\n");
   const evaluation results = evaluate_run(j.folder / "analysis", *j.analysis, j.pipeline.coder(),
                                           j.pipeline.questions(), j.pipeline.learner());
   write_evaluation_json(j.folder / "analysis" / "summary.json", results);
@@ -522,8 +539,8 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   }
   const double wall = learn(*j, hooks);
   if (j->view) j->view->stop();
-  const int stopped_by = stop_signal;  // a signal that stopped the loop before its last step
   const long reached = static_cast<long>(j->step_us.size());
+  const int stopped_by = reached < j->steps ? stop_signal : 0;  // a signal that stopped the loop before its last step
   run_summary summary;
   std::string text;
   {
@@ -534,8 +551,8 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
     // stopped it, and whenever the folder has a checkpoint already (one of an earlier step would cut the
     // run back to it on resume).
     const bool checkpointed = resume != nullptr || opt.checkpoint_every > 0;
-    if (j->input->resumable() && (stopped_by != 0 || checkpointed) && j->checkpointed_at != reached)
-      save_checkpoint(*j, reached);
+    const bool can_resume = j->input->resumable() && !j->off_policy;  // the off-policy Horde is not checkpointed
+    if (can_resume && (stopped_by != 0 || checkpointed) && j->checkpointed_at != reached) save_checkpoint(*j, reached);
     finish_files(*j);
     summary.steps = reached;
     summary.wall_seconds = wall;
@@ -552,14 +569,15 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
     summary.light = j->light.evaluate();
     if (stopped_by != 0) summary.interrupted_by = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
     summary.robot_lost = stopped_by == 0 && j->input->lost();
-    summary.resumable = j->input->resumable();
+    summary.resumable = can_resume && j->checkpointed_at == reached;  // a checkpoint of the run's end is there
     text = format_summary(summary, j->folder) + j->input->report();
     // The manifest says that the run's own files are whole; the evaluation only adds files made from them.
+    j->folder_id.require_at(j->folder);
     write_file_atomically(j->folder / "summary.txt", text);
     write_manifest(j->folder, j->opt, j->identity, j->input->describe(), j->pipeline.coder(), j->pipeline.learner(),
                    j->targets, j->recorded, summary);
   }
-  const int late = stopped_by == 0 ? stop_signal : 0;  // a signal after the last step: no evaluation then
+  const int late = stopped_by == 0 && !summary.robot_lost ? stop_signal : 0;  // after the last step: no evaluation
   signals.restore();  // the evaluation may be long: from here on a signal ends the program at once
   if (stopped_by == 0 && late == 0 && (j->off_policy || j->analysis)) {
     std::string off_policy_section;
@@ -572,7 +590,7 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
       if (hooks.draw_figures && !hooks.draw_figures(j->folder.string(), true))
         std::fprintf(stderr, "critterbot_nexting: the off-policy figures were not made\n");
     }
-    if (j->analysis) text = evaluate(*j, text, hooks);  // the evaluation needs the whole run
+    if (j->analysis) text = evaluate(*j, text, hooks);  // the evaluation needs the whole run (a signal ends it)
     if (!off_policy_section.empty() && std::filesystem::exists(j->folder / "report.md")) {
       std::ofstream report((j->folder / "report.md").string(), std::ios::app);
       report << "\n" << off_policy_section;
@@ -595,8 +613,8 @@ int run(const options& opt, const nexting::io::checkpoint* resume, run_identity 
   std::fprintf(stderr, "\ncritterbot_nexting: stopped by %s after %ld of %ld steps; the run folder is whole and its "
                "manifest says 'interrupted'.\n%s%s\n", summary.interrupted_by.c_str(), reached, j->steps,
                summary.resumable ? "To go on: critterbot_nexting --resume " : "It cannot be resumed: ",
-               summary.resumable ? j->folder.string().c_str() : "its source cannot go back to where it stopped (a live "
-               "robot, or a log read from a pipe)");
+               summary.resumable ? j->folder.string().c_str() : j->off_policy ? "the off-policy Horde is not checkpointed"
+               : "its source cannot go back to where it stopped (a live robot, or a log read from a pipe)");
   return 128 + stopped_by;  // as a shell reports a program ended by the signal
 }
 

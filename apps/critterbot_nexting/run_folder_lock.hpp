@@ -7,6 +7,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -20,6 +21,27 @@
 namespace critterbot_nexting {
 
 inline const char* lock_file_name = "run.lock";
+
+/// A folder's device and inode: the job writes its files by path, so before each save it checks that the
+/// path still names the folder it opened (a folder moved or replaced while its run held it would get the
+/// run's last files spliced into another run's).
+struct folder_identity {
+  dev_t device = 0;
+  ino_t inode = 0;
+
+  static folder_identity of(const std::filesystem::path& folder) {
+    struct stat s {};
+    nexting::require(::stat(folder.c_str(), &s) == 0, "cannot stat the run folder ", folder.string(), " (",
+                     std::strerror(errno), ")");
+    return {s.st_dev, s.st_ino};
+  }
+  void require_at(const std::filesystem::path& folder) const {
+    struct stat s {};
+    nexting::require(::stat(folder.c_str(), &s) == 0 && s.st_dev == device && s.st_ino == inode, "the run folder ",
+                     folder.string(), " was moved or replaced while this run held it: nothing more is written there "
+                     "(the run's row files went on in the folder that was moved)");
+  }
+};
 
 class run_folder_lock {
  public:

@@ -139,7 +139,9 @@ class sharded_job {
     open(resume, std::move(identity));
     if (finished_) return 0;  // a finished run, resumed: nothing to do, nothing changed
     const double wall = learn(hooks);
-    const int stopped_by = stop_signal_of_all();
+    const int stopped_all = stop_signal_of_all();
+    const bool all_steps = static_cast<long>(step_us_.size()) == steps_;
+    const int stopped_by = all_steps ? 0 : stopped_all;  // a signal in the last step is one after it
     {
       const deferred_signals saving;  // until the run folder is whole, a signal waits (main_job.hpp's run)
       // A run that ends leaves a checkpoint of its end wherever --resume can go on from it.
@@ -148,7 +150,14 @@ class sharded_job {
         save_checkpoint();
       finish(wall, stopped_by);
     }
+    const int late = all_steps ? std::max(stopped_all, stop_signal_of_all()) : 0;  // after the last step
     signals.restore();
+    if (late != 0) {
+      if (rank_ == 0)
+        std::fprintf(stderr, "\ncritterbot_nexting: stopped by %s after the last step: the run is complete and its "
+                     "folder whole\n", late == SIGINT ? "SIGINT" : "SIGTERM");
+      return 128 + late;
+    }
     if (stopped_by == 0) return 0;
     if (rank_ == 0 && resumable_)
       std::fprintf(stderr, "\ncritterbot_nexting: stopped by %s after %zu of %ld steps; the run folder is whole and its "
@@ -202,7 +211,7 @@ class sharded_job {
                        " steps already, more than --steps ", steps_, ": a resume never shortens a run; nothing was changed");
       if (resume && finished_already(opt_.resume, static_cast<long>(steps_done), steps_,
                                      {opt_.weights ? "weights.npy" : "step_times_us.npy", "step_times_us.npy",
-                                      "summary.txt"}, input_->remaining() < 0)) {
+                                      "summary.txt"}, input_->remaining() < 0 || steps_ < input_->remaining())) {
         finished_ = true;
         return;
       }
@@ -281,6 +290,8 @@ class sharded_job {
     sensor_file_ = open(double{}, 0);
     action_file_ = open(double{}, 1);
     prediction_file_ = open(float{}, 2);
+    if (resume) take_over_resumed_folder(folder_);
+    folder_id_ = folder_identity::of(folder_);
   }
 
   /// What only rank 0 knew (the steps, the folder, the run id) to every rank.
@@ -501,6 +512,7 @@ class sharded_job {
       file(row_file_names[0], sensor_file_.rows(), sensor_file_.content_hash());
       file(row_file_names[1], action_file_.rows(), action_file_.content_hash());
       file(row_file_names[2], prediction_file_.rows(), prediction_file_.content_hash());
+      folder_id_.require_at(folder_);
       nexting::io::checkpoint c({nexting::io::checkpoint_format_version, sizeof(Scalar), horde_->size(),
                                  horde_->local().coder().dimension(), nexting::io::fnv1a(layout_text_)});
       c.set("identity", identity_.encode());
@@ -533,6 +545,7 @@ class sharded_job {
       if (rank_ != 0) return;
       nexting::io::write_npy((folder_ / "step_times_us.npy").string(), step_us_, {step_us_.size()});
       const std::string text = summary_text(wall, stopped_by, c);
+      folder_id_.require_at(folder_);
       write_file_atomically(folder_ / "summary.txt", text);
       write_manifest(wall, stopped_by, c);
       std::fputs(text.c_str(), stdout);
@@ -607,7 +620,7 @@ class sharded_job {
   run_summary step_summary(double wall, int stopped_by) const {
     run_summary s;
     if (stopped_by != 0) s.interrupted_by = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
-    s.resumable = resumable_;
+    s.resumable = resumable_ && checkpointed_at_ == static_cast<long>(step_us_.size());  // a checkpoint of its end
     s.steps = static_cast<long>(step_us_.size());
     s.wall_seconds = wall;
     s.step_us = step_us_;
@@ -736,6 +749,7 @@ class sharded_job {
   std::unique_ptr<source> input_;
   std::filesystem::path folder_;
   std::optional<run_folder_lock> lock_;  // rank 0's hold on a fresh run's folder (a resumed run's: sharded.cpp's)
+  folder_identity folder_id_;            // rank 0's: checked before each save by path
   long checkpointed_at_ = -1;            // the steps done at the last checkpoint, -1 before one
   bool finished_ = false;                // resumed, and complete already: nothing to do
   std::optional<nexting::io::checkpoint> shard_;  // a resumed rank's shard, checked before the folder is touched

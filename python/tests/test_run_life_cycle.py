@@ -188,7 +188,8 @@ def test_a_fifo_log_is_read_once(program: str, tmp_path: pathlib.Path, critterbo
         writer.wait()
     assert fifo_run.returncode == 0, fifo_run.stderr
     assert "read once, so the run cannot be resumed" in fifo_run.stdout
-    file_run = main_job(program, "--log", str(critterbot_log), "--out", str(tmp_path), "--name", "file")
+    file_run = main_job(program, "--log", str(critterbot_log), "--out", str(tmp_path), "--name", "file",
+                        "--checkpoint-every", "1000")  # a checkpoint of its end: resumable
     assert file_run.returncode == 0, file_run.stderr
     for name in ROWS:
         assert (tmp_path / "fifo" / name).read_bytes() == (tmp_path / "file" / name).read_bytes(), name
@@ -508,3 +509,72 @@ def test_a_wide_run_waiting_on_a_fifo_ends_at_the_first_sigterm(program: str, tm
         pytest.skip("this build of the main job has no MPI (the wide Horde's job)")
     assert child.returncode == 128 + signal.SIGTERM, err
     assert not (tmp_path / "W").exists()
+
+
+# --- The second outside attack (issue 33, from a helper): each a reproduction ------------------------------
+
+
+def test_a_resumed_log_run_keeps_its_own_step_count(program: str, tmp_path: pathlib.Path,
+                                                     critterbot_log: pathlib.Path) -> None:
+    run = short_run(program, tmp_path, "L", "--log", str(critterbot_log))
+    result = main_job(program, "--resume", str(run))  # not to the log's end (498 steps)
+    assert result.returncode == 0 and "complete at 100 steps; nothing to do" in result.stdout, result.stdout
+    assert "(give --steps N to go on)" in result.stdout and manifest(run)["steps"] == 100
+
+
+def test_resumable_says_whether_a_checkpoint_of_the_end_is_there(program: str, tmp_path: pathlib.Path) -> None:
+    plain = main_job(program, "--steps", "50", "--out", str(tmp_path), "--name", "plain")
+    assert plain.returncode == 0, plain.stderr
+    assert manifest(tmp_path / "plain")["resumable"] is False
+    assert manifest(short_run(program, tmp_path, "L"))["resumable"] is True
+    refused = main_job(program, "--resume", str(tmp_path / "plain"), "--steps", "60")
+    assert refused.returncode == 1 and '"resumable": false' in refused.stderr, refused.stderr
+
+
+def test_an_interrupted_off_policy_run_says_it_cannot_be_resumed(program: str, tmp_path: pathlib.Path) -> None:
+    child = subprocess.Popen([program, "--no-analyze", "--no-progress", "--off-policy", "--steps", "100000", "--out",
+                              str(tmp_path), "--name", "L"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60 * SLOW
+    while not (tmp_path / "L" / "sensors.npy").exists() and time.time() < deadline:
+        time.sleep(0.02)
+    time.sleep(0.5)
+    child.send_signal(signal.SIGTERM)
+    _, err = child.communicate(timeout=120 * SLOW)
+    assert child.returncode == 128 + signal.SIGTERM, err
+    assert "It cannot be resumed: the off-policy Horde is not checkpointed" in err and "--resume" not in err, err
+    assert manifest(tmp_path / "L")["resumable"] is False and not (tmp_path / "L" / "checkpoint.ckpt").exists()
+
+
+def test_a_complete_run_with_damaged_rows_is_not_called_complete(program: str, tmp_path: pathlib.Path) -> None:
+    run = short_run(program, tmp_path, "L")
+    with open(run / "sensors.npy", "r+b") as f:
+        f.truncate(30000)
+    result = main_job(program, "--resume", str(run))
+    assert result.returncode == 1 and "nothing to do" not in result.stdout, result.stdout
+    assert "sensors.npy" in result.stderr, result.stderr
+
+
+def test_a_run_whose_folder_is_moved_stops_instead_of_splicing(program: str, tmp_path: pathlib.Path) -> None:
+    run = short_run(program, tmp_path, "L")
+    holder = start_holder(program, run, "--checkpoint-every", "5")
+    run.rename(tmp_path / "moved")
+    other = main_job(program, "--steps", "30", "--out", str(tmp_path), "--name", "L")  # a new run takes the name
+    assert other.returncode == 0, other.stderr
+    _, err = holder.communicate(timeout=60 * SLOW)
+    assert holder.returncode == 1 and "was moved or replaced while this run held it" in err, err
+    assert manifest(run)["steps"] == 30 and np.load(run / "sensors.npy").shape[0] == 31  # the new run, whole
+    assert json.loads((run / "run.json").read_text())["run_id"] == manifest(run)["run_id"]
+
+
+def test_a_resume_that_cannot_open_a_row_file_keeps_the_manifest(program: str, tmp_path: pathlib.Path) -> None:
+    run = short_run(program, tmp_path, "L")
+    if shutil.which("chattr") is None or subprocess.run(["chattr", "+i", str(run / "power.npy")],
+                                                       capture_output=True).returncode != 0:
+        pytest.skip("chattr +i is not available here")
+    try:
+        before = folder_bytes(run)
+        result = main_job(program, "--resume", str(run), "--steps", "200")
+        assert result.returncode == 1 and "power.npy" in result.stderr, result.stderr
+        assert folder_bytes(run) == before  # the manifest included
+    finally:
+        subprocess.run(["chattr", "-i", str(run / "power.npy")], capture_output=True)
