@@ -221,25 +221,31 @@ def test_ctrl_c_stops_a_long_pipeline_run_and_horde_run() -> None:
             horde.add_sensor(gvf % 2, gamma=0.9, lambda_=0.8)
         x = np.sin(np.arange(400_001)[:, None] * np.array([[0.01, 0.013]])) * 2
         out = {}
+        phis = coder.encode_batch(x)
         for name in ("pipeline", "horde"):
-            if name == "pipeline":
-                p = nx.Pipeline(coder, horde, alpha=0.01)
-                p.start(x[0])
-                call, steps = (lambda: p.run(x[1:], record=[0])), (lambda: p.steps)
-            else:
-                b = horde.make_bank(np.float32, alpha=0.01)
-                phis = coder.encode_batch(x)
-                call, steps = (lambda: horde.run(b, x, phis, record=[0])), (lambda: b.steps)
-            sent = {}
-            def send():
-                sent["at"] = time.perf_counter()
-                os.kill(os.getpid(), signal.SIGINT)
-            threading.Timer(0.5, send).start()
-            try:
-                call()
-                out[name] = "the batch ran to its end"
-            except KeyboardInterrupt as e:
-                out[name] = [time.perf_counter() - sent["at"], e.steps_applied, steps(), len(e.partial_result)]
+            # A signal that lands before the batch is in C++ (the Python around it is slow under ASan) is a
+            # plain KeyboardInterrupt: then the same batch again, with the signal later.
+            for delay in (0.5, 2.0, 6.0):
+                if name == "pipeline":
+                    p = nx.Pipeline(coder, horde, alpha=0.01)
+                    p.start(x[0])
+                    call, steps = (lambda: p.run(x[1:], record=[0])), (lambda: p.steps)
+                else:
+                    b = horde.make_bank(np.float32, alpha=0.01)
+                    call, steps = (lambda: horde.run(b, x, phis, record=[0])), (lambda: b.steps)
+                sent = {}
+                def send():
+                    sent["at"] = time.perf_counter()
+                    os.kill(os.getpid(), signal.SIGINT)
+                threading.Timer(delay, send).start()
+                try:
+                    call()
+                    out[name] = "the batch ran to its end"
+                except KeyboardInterrupt as e:
+                    if not hasattr(e, "steps_applied"):
+                        continue
+                    out[name] = [time.perf_counter() - sent["at"], e.steps_applied, steps(), len(e.partial_result)]
+                break
         print(out)
     """, timeout=300)
     assert done.returncode == 0, done.stdout + done.stderr
