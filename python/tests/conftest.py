@@ -1,5 +1,7 @@
 import os
 import pathlib
+import socket
+import subprocess
 
 import numpy as np
 import pytest
@@ -66,3 +68,30 @@ def gap_log(critterbot_log: pathlib.Path, tmp_path: pathlib.Path) -> pathlib.Pat
     log = tmp_path / "gap.crtrlog"
     log.write_text("\n".join(lines) + "\n")
     return log
+
+
+# --- The live link's tests (test_live*.py, test_run_life_cycle.py): pen_server on a free port of 127.0.0.1 ---
+
+
+@pytest.fixture
+def server_program(build_dir: pathlib.Path) -> str:
+    path = build_dir / "apps" / "pen_server" / "pen_server"
+    if not path.exists():
+        pytest.skip(f"pen_server is not built at {path}")
+    return str(path)
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port: int = s.getsockname()[1]
+        return port
+
+
+def start_server(server_program: str, port: int, *args: str) -> subprocess.Popen[str]:
+    p = subprocess.Popen([server_program, "--port", str(port), "--quiet", *args], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    assert p.stdout is not None and p.stderr is not None  # both are pipes
+    line = p.stdout.readline()  # "listening on ..." once the socket is bound
+    assert "listening on 127.0.0.1:" in line, (line, p.stderr.read() if p.poll() is not None else "")
+    return p

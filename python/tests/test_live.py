@@ -6,40 +6,15 @@ no robot is there. Every process is bounded by a timeout and stopped by the test
 import pathlib
 import re
 import signal
-import socket
 import subprocess
 import time
 
 import numpy as np
 import pytest
 
-from conftest import UNDER_ASAN
+from conftest import UNDER_ASAN, free_port, start_server
 
 SLOW = 4 if UNDER_ASAN else 1
-
-
-@pytest.fixture
-def server_program(build_dir: pathlib.Path) -> str:
-    path = build_dir / "apps" / "pen_server" / "pen_server"
-    if not path.exists():
-        pytest.skip(f"pen_server is not built at {path}")
-    return str(path)
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port: int = s.getsockname()[1]
-        return port
-
-
-def start_server(server_program: str, port: int, *args: str) -> subprocess.Popen[str]:
-    p = subprocess.Popen([server_program, "--port", str(port), "--quiet", *args], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True)
-    assert p.stdout is not None and p.stderr is not None  # both are pipes
-    line = p.stdout.readline()  # "listening on ..." once the socket is bound
-    assert "listening on 127.0.0.1:" in line, (line, p.stderr.read() if p.poll() is not None else "")
-    return p
 
 
 def stop(p: subprocess.Popen[str]) -> tuple[str, str]:

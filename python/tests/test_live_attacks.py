@@ -18,18 +18,10 @@ import urllib.request
 import numpy as np
 import pytest
 
-from conftest import UNDER_ASAN
-from test_live import free_port, main_job, start_server, stop
+from conftest import UNDER_ASAN, free_port, start_server
+from test_live import main_job, stop
 
 SLOW = 4 if UNDER_ASAN else 1
-
-
-@pytest.fixture
-def server_program(build_dir: pathlib.Path) -> str:
-    path = build_dir / "apps" / "pen_server" / "pen_server"
-    if not path.exists():
-        pytest.skip(f"pen_server is not built at {path}")
-    return str(path)
 
 
 def client(program: str, out: pathlib.Path, name: str, *args: str) -> subprocess.Popen[str]:

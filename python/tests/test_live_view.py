@@ -17,14 +17,7 @@ import urllib.request
 import numpy as np
 import pytest
 
-from conftest import UNDER_ASAN
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port: int = s.getsockname()[1]
-        return port
+from conftest import UNDER_ASAN, free_port
 
 
 def wait_for(url: str, seconds: float) -> bytes:

@@ -8,7 +8,6 @@ import os
 import pathlib
 import shutil
 import signal
-import socket
 import subprocess
 import time
 from typing import IO
@@ -16,7 +15,7 @@ from typing import IO
 import numpy as np
 import pytest
 
-from conftest import UNDER_ASAN
+from conftest import UNDER_ASAN, free_port, start_server
 
 SLOW = 4 if UNDER_ASAN else 1
 ROWS = ["sensors.npy", "actions.npy", "predictions.npy", "power.npy"]
@@ -234,30 +233,6 @@ def test_a_nan_option_is_refused(program: str, tmp_path: pathlib.Path) -> None:
 
 
 # --- The end of a live run ----------------------------------------------------------------------------
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port: int = s.getsockname()[1]
-        return port
-
-
-@pytest.fixture
-def server_program(build_dir: pathlib.Path) -> str:
-    path = build_dir / "apps" / "pen_server" / "pen_server"
-    if not path.exists():
-        pytest.skip(f"pen_server is not built at {path}")
-    return str(path)
-
-
-def start_server(server_program: str, port: int) -> subprocess.Popen[str]:
-    p = subprocess.Popen([server_program, "--port", str(port), "--quiet"], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True)
-    assert p.stdout is not None
-    line = p.stdout.readline()
-    assert "listening on 127.0.0.1:" in line, line
-    return p
 
 
 def test_a_failed_live_start_leaves_no_folder(program: str, tmp_path: pathlib.Path) -> None:
