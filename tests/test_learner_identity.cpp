@@ -48,6 +48,7 @@ Learner parameters(bool follow) {
   params.alpha = alpha;
   if constexpr (Learner::two_weight_vectors) params.beta = alpha / 10;
   params.follow_changes = follow;
+  if constexpr (std::is_same_v<Learner, emphatic_td_lambda>) params.alpha /= 200;  // M_t reaches about 500 here
   return params;
 }
 
@@ -118,6 +119,10 @@ const std::map<std::string, hashes> recorded = {
     {"tdc double following", {0xd46aaa0b4b870704u, 0x2c60bd23b6a6c40bu}},
     {"tdc float full", {0x8482ceff12347124u, 0x2e05c325d7ba072bu}},
     {"tdc double full", {0x214c7cadeb7212edu, 0x80c9c3075a2a6b83u}},
+    {"etd float following", {0x88f1173b7dc23e83u, 0xbafe5a248027bd6eu}},
+    {"etd double following", {0x9d846fed8e063e6bu, 0x4ea57be9494fded0u}},
+    {"etd float full", {0xe84ecaf8bc64f7a8u, 0x738d0b53cb82fbc1u}},
+    {"etd double full", {0xe9193ae20ea33818u, 0xb2ac6f0803845786u}},
 };
 
 std::string hex(std::uint64_t x) {

@@ -13,11 +13,13 @@
 #include <type_traits>
 #include <vector>
 
+#include "nexting/learn/emphatic_td_lambda.hpp"
 #include "nexting/learn/gtd_lambda.hpp"
 #include "nexting/learn/learner_bank.hpp"
 #include "nexting/learn/replacing_td_lambda.hpp"
 #include "nexting/learn/tdc.hpp"
 #include "nexting/learn/true_online_td_lambda.hpp"
+#include "reference_emphatic_td_lambda.hpp"
 #include "reference_gtd_lambda.hpp"
 #include "reference_replacing_td_lambda.hpp"
 #include "reference_tdc.hpp"
@@ -240,6 +242,22 @@ TEMPLATE_TEST_CASE("GTD(lambda) equals its textbook reference with e'w carried i
 TEMPLATE_TEST_CASE("TDC equals its textbook reference", "[learners][reference]", float, double) {
   prove<TestType>(tdc(alpha, alpha / 10), tdc_groups, [](std::size_t n, const std::vector<double>& lambdas) {
     return nexting::testing::reference_tdc(n, lambdas.size(), alpha, alpha / 10);
+  });
+}
+
+// Off-policy, the emphasis M_t grows to about (1 − λ) i / (1 − γ): 500 in the group with γ = 0.999 and
+// λ = 0.5, where the paper's α would take steps of α M |φ| ≈ 50 and diverge. ETD(λ) takes its α scaled down
+// by that, as its users do (Sutton, Mahmood & White 2016, section 7).
+constexpr double emphatic_alpha = alpha / 200.0;
+
+TEMPLATE_TEST_CASE("emphatic TD(lambda) equals its textbook reference", "[learners][reference]", float, double) {
+  prove<TestType>(emphatic_td_lambda(emphatic_alpha), mixed_groups, [](std::size_t n, std::vector<double> lambdas) {
+    return nexting::testing::reference_emphatic_td_lambda(n, std::move(lambdas), emphatic_alpha);
+  });
+  emphatic_td_lambda interested(emphatic_alpha);
+  interested.interest = 0.5;
+  prove<TestType>(interested, mixed_groups, [](std::size_t n, std::vector<double> lambdas) {
+    return nexting::testing::reference_emphatic_td_lambda(n, std::move(lambdas), emphatic_alpha, 0.5);
   });
 }
 

@@ -51,14 +51,14 @@ namespace nexting {
 
 /// How a trace takes in the active features φ_t, after decaying by ρ_t γ_t λ.
 enum class trace_kind {
-  accumulating,  ///< e = ρ(γλe + φ)
+  accumulating,  ///< e = ρ(γλe + Mφ), with M = 1 but in emphatic TD(λ)
   replacing,     ///< e(j) = ρ at the active features, ρ γλ e(j) elsewhere
   dutch,         ///< e = ρ(γλe + (1 − α ρ γλ eᵀφ) φ), true-online TD(λ)'s trace
 };
 
 /// A learner with no state beyond the bank's own.
 struct no_learner_state {
-  void resize(std::size_t, std::size_t) {}
+  void resize(std::size_t, std::size_t, std::size_t) {}
   void reset() {}
   template <class Core>
   void save(io::byte_writer&, const Core&) const {}
@@ -114,6 +114,7 @@ struct bank_core {
     double gamma_t = 0.0;             // γ_t: the γ_{t+1} of the previous step
     double gamma_next = 0.0;          // γ_{t+1} of the current step
     double rho = 1.0;                 // ρ_t of the current step
+    double emphasis = 1.0;            // M_t, the weight of φ_t in an accumulating trace (emphatic TD; else 1)
     std::vector<double> z;            // the scaled trace, e = B z (dense, n)
     std::vector<std::uint8_t> listed;    // whether j is in `support`
     std::vector<feature_index> support;  // a superset of the j with z(j) ≠ 0
@@ -478,10 +479,12 @@ struct bank_core {
         continue;
       }
       const double decay = group.gamma_t * group.spec.lambda * group.rho;  // e_{t−1} → ρ_t γ_t λ e_{t−1}
-      // Of the dutch trace: the step's coefficient of φ_t, ρ(1 − α ρ γλ e_{t−1}ᵀφ_t).
+      // The step's coefficient of φ_t: ρ M of the accumulating trace, ρ of the replacing trace, and of the
+      // dutch trace ρ(1 − α ρ γλ e_{t−1}ᵀφ_t).
       group.coefficient =
-          kind == trace_kind::dutch ? group.rho * (1.0 - group.alpha * decay * group.scale * sum_over(group, phi))
-                                    : group.rho;
+          kind == trace_kind::dutch       ? group.rho * (1.0 - group.alpha * decay * group.scale * sum_over(group, phi))
+          : kind == trace_kind::replacing ? group.rho
+                                          : group.rho * group.emphasis;
       const double scale = group.scale * group.gamma_t * group.spec.lambda * group.rho;
       // Off-policy, ρ > 1 can make B grow; B stays at most 1, so that D keeps its precision.
       if (scale < renormalise_below || scale > 1.0)

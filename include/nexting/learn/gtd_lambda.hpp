@@ -51,7 +51,7 @@ struct gtd_lambda : td_lambda {
     vector q, u_previous, delta_previous, u_next, u, keep_w, correction_theta, offset_less_correction;
     carried_features carried;
     bool continues = false;  // this step's φ_t is the last step's φ_{t+1}
-    void resize(std::size_t p, std::size_t n) {
+    void resize(std::size_t p, std::size_t n, std::size_t) {
       for (vector* v : {&q, &u_previous, &delta_previous, &u_next, &u, &keep_w, &correction_theta, &offset_less_correction})
         v->setZero(static_cast<Eigen::Index>(p));
       carried.active.reserve(n);

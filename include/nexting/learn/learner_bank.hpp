@@ -150,7 +150,7 @@ class learner_bank {
     for (auto& group : core_.groups)  // (the α-bound needs the lazy trace's sums)
       group.eager = Learner::eager_cut_groups && core_.active.enabled && !params_.alpha_bound &&
                     group.spec.constant_gamma == 0.0;
-    state_.resize(p, n_);
+    state_.resize(p, n_, core_.groups.size());
     reset();
   }
 
@@ -584,6 +584,7 @@ class learner_bank {
                       const Eigen::Ref<const vector>& cumulants) {
     for (std::size_t k = 0; k < size(); ++k)
       core_.r[static_cast<Eigen::Index>(k)] = cumulants[static_cast<Eigen::Index>(user_of_[k])];
+    params_.before_traces(core_, state_);
     core_.update_traces(Learner::trace, phi, phi_next);  // scalars and n-sized arrays only
     if (params_.alpha_bound) core_.bound_step_sizes();
     core_.schedule_folds(phi, phi_next);

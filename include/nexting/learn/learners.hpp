@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "nexting/core/check.hpp"
+#include "nexting/learn/emphatic_td_lambda.hpp"
 #include "nexting/learn/gtd_lambda.hpp"
 #include "nexting/learn/replacing_td_lambda.hpp"
 #include "nexting/learn/td_lambda.hpp"
@@ -35,10 +36,19 @@ inline constexpr auto learners = std::make_tuple(
     learner_entry<replacing_td_lambda>{"replacing_td", "ReplacingTD", "TD(lambda) with replacing traces"},
     learner_entry<true_online_td_lambda>{"true_online_td", "TrueOnlineTD", "true-online TD(lambda) with dutch traces"},
     learner_entry<gtd_lambda>{"gtd", "GTD", "GTD(lambda)"},
-    learner_entry<tdc>{"tdc", "TDC", "TDC (GTD(lambda) with lambda = 0)"});
+    learner_entry<tdc>{"tdc", "TDC", "TDC (GTD(lambda) with lambda = 0)"},
+    learner_entry<emphatic_td_lambda>{"etd", "EmphaticTD", "emphatic TD(lambda)"});
 
 /// The list's learner types, for Catch2's TEMPLATE_LIST_TEST_CASE and other type lists.
-using learner_types = std::tuple<td_lambda, replacing_td_lambda, true_online_td_lambda, gtd_lambda, tdc>;
+namespace detail {
+template <class Entries>
+struct types_of_entries;
+template <class... Learners>
+struct types_of_entries<std::tuple<learner_entry<Learners>...>> {
+  using type = std::tuple<Learners...>;
+};
+}  // namespace detail
+using learner_types = typename detail::types_of_entries<std::decay_t<decltype(learners)>>::type;
 
 /// Calls visit(entry) for every learner of the list, in order.
 template <class Visit>

@@ -89,8 +89,10 @@ struct td_lambda {
     if (alpha_bound) out.put_string("alpha_bound");
   }
 
-  /// Before and after the P-wide work of a step, on the calling thread (for learners that carry values
-  /// from step to step; TD(λ) carries none).
+  /// Before the traces take in φ_t, and before and after the P-wide work of a step, on the calling thread
+  /// (for learners that carry values from step to step; TD(λ) carries none).
+  template <class Scalar, class State>
+  static void before_traces(bank_core<Scalar>&, State&) {}
   template <class Scalar, class State>
   static void prepare(bank_core<Scalar>&, State&, const sparse_features&, const sparse_features&) {}
   template <class Scalar, class State>

@@ -33,7 +33,7 @@ struct true_online_td_lambda : td_lambda {
     vector v_old, v_carried, correction, kappa;
     carried_features carried;
     bool continues = false;  // this step's φ_t is the last step's φ_{t+1}
-    void resize(std::size_t p, std::size_t n) {
+    void resize(std::size_t p, std::size_t n, std::size_t) {
       for (vector* v : {&v_old, &v_carried, &correction, &kappa}) v->setZero(static_cast<Eigen::Index>(p));
       carried.active.reserve(n);
     }
