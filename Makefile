@@ -98,11 +98,12 @@ soak: bootstrap build
 	$(BUILD_DIR)/bench/soak --steps $(SOAK_STEPS) --json $(BUILD_DIR)/bench/soak.json
 
 # The change-following step's rounding over DRIFT_STEPS steps against a double bank, for every learner
-# (docs/performance.md); every learner runs, and the target fails if any one misses.
+# of the list (drift --list; DRIFT_LEARNERS="td gtd" for some); every learner runs, and the target fails
+# if any one misses.
 DRIFT_STEPS ?= 1000000
-DRIFT_LEARNERS ?= td replacing_td true_online_td gtd tdc
+DRIFT_LEARNERS ?=
 drift: bootstrap build
-	@status=0; for learner in $(DRIFT_LEARNERS); do \
+	@status=0; for learner in $(or $(DRIFT_LEARNERS),$$($(BUILD_DIR)/bench/drift --list)); do \
 	  $(BUILD_DIR)/bench/drift --learner $$learner --steps $(DRIFT_STEPS) --block 20000 \
 	    --csv $(BUILD_DIR)/bench/drift_$$learner.csv || status=1; \
 	done; exit $$status

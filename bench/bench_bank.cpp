@@ -668,34 +668,24 @@ BENCHMARK_TEMPLATE(bm_textbook, float)->Name("textbook/float")->Unit(benchmark::
 BENCHMARK_TEMPLATE(bm_textbook, double)->Name("textbook/double")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 // Everything else in the step loop.
 BENCHMARK_TEMPLATE(bm_bound_gradient, float)->Name("bound_gradient/float")->Unit(benchmark::kMicrosecond)->MinTime(1.0);
-// Every other learner beside TD(λ), float, one thread, with the change-following step and with the full
-// pass; each iteration is two steps. Then each learner's change-following step against its full pass.
-BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::replacing_td_lambda, true)->Name("learner_vs_td/replacing_td_lambda")
-    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::true_online_td_lambda, true)->Name("learner_vs_td/true_online_td_lambda")
-    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::gtd_lambda, true)->Name("learner_vs_td/gtd_lambda")
-    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::tdc, true)->Name("learner_vs_td/tdc")
-    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::replacing_td_lambda, false)
-    ->Name("learner_vs_td_full_pass/replacing_td_lambda")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::true_online_td_lambda, false)
-    ->Name("learner_vs_td_full_pass/true_online_td_lambda")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::gtd_lambda, false)->Name("learner_vs_td_full_pass/gtd_lambda")
-    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_vs_td, float, nexting::tdc, false)->Name("learner_vs_td_full_pass/tdc")
-    ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_following_vs_full, float, nexting::td_lambda)
-    ->Name("learner_following_vs_full/td_lambda")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_following_vs_full, float, nexting::replacing_td_lambda)
-    ->Name("learner_following_vs_full/replacing_td_lambda")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_following_vs_full, float, nexting::true_online_td_lambda)
-    ->Name("learner_following_vs_full/true_online_td_lambda")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_following_vs_full, float, nexting::gtd_lambda)
-    ->Name("learner_following_vs_full/gtd_lambda")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK_TEMPLATE(bm_learner_following_vs_full, float, nexting::tdc)
-    ->Name("learner_following_vs_full/tdc")->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+// Every other learner of the list (nexting/learn/learners.hpp) beside TD(λ), float, one thread, with the
+// change-following step and with the full pass; each iteration is two steps. Then each learner's
+// change-following step against its full pass.
+const bool learner_benchmarks_registered = [] {
+  nexting::for_each_learner([](const auto& entry) {
+    using Learner = typename std::decay_t<decltype(entry)>::type;
+    const std::string name(entry.name);
+    if constexpr (!std::is_same_v<Learner, nexting::td_lambda>) {
+      benchmark::RegisterBenchmark(("learner_vs_td/" + name).c_str(), bm_learner_vs_td<float, Learner, true>)
+          ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+      benchmark::RegisterBenchmark(("learner_vs_td_full_pass/" + name).c_str(), bm_learner_vs_td<float, Learner, false>)
+          ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+    }
+    benchmark::RegisterBenchmark(("learner_following_vs_full/" + name).c_str(), bm_learner_following_vs_full<float, Learner>)
+        ->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+  });
+  return true;
+}();
 // The change-following step against the full pass (float), on the simulator's stream and at set change
 // rates; each iteration is two steps. Then its lower bound, on the same streams.
 BENCHMARK_TEMPLATE(bm_following_vs_full, float)->Name("following_vs_full/float")->Args({2160, 1})->Args({100000, 2})

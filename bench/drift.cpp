@@ -121,14 +121,9 @@ int run(const options& o) {
 
 int main(int argc, char** argv) {
   options o;
-  const std::map<std::string, int (*)(const options&)> learners = {
-      {"td", run<nexting::td_lambda>},
-      {"replacing_td", run<nexting::replacing_td_lambda>},
-      {"true_online_td", run<nexting::true_online_td_lambda>},
-      {"gtd", run<nexting::gtd_lambda>},
-      {"tdc", run<nexting::tdc>}};
-  std::vector<std::string> names;
-  for (const auto& [name, _] : learners) names.push_back(name);
+  std::vector<std::string> names;  // the learner list's (nexting/learn/learners.hpp)
+  nexting::for_each_learner([&](const auto& entry) { names.emplace_back(entry.name); });
+  bool list = false;
   CLI::App app{"drift: the change-following step's rounding over a long run, against a double bank"};
   const auto positive = CLI::Range(1L, std::numeric_limits<long>::max());
   app.add_option("--learner", o.learner, "the learner of the three banks")->capture_default_str()
@@ -138,6 +133,13 @@ int main(int argc, char** argv) {
   app.add_option("--rebase-every", o.rebase_every, "the change-following step's rebase_every")
       ->capture_default_str()->check(positive);
   app.add_option("--csv", o.csv, "write the per-block errors here");
+  app.add_flag("--list", list, "print the learners' names, one a line, and exit");
   CLI11_PARSE(app, argc, argv);
-  return learners.at(o.learner)(o);
+  if (list) {
+    for (const std::string& name : names) std::printf("%s\n", name.c_str());
+    return 0;
+  }
+  return nexting::with_learner(o.learner, [&](const auto& entry) {
+    return run<typename std::decay_t<decltype(entry)>::type>(o);
+  });
 }

@@ -19,7 +19,7 @@ set(main_job_dir "${PROJECT_SOURCE_DIR}/apps/critterbot_nexting")
 
 # The longest to compile first, so that the two cores stay busy to the end.
 pybind11_add_module(_nexting MODULE
-  src/pipeline.cpp src/learn.cpp src/pipeline_gradient.cpp src/learn_gradient.cpp src/eval.cpp src/horde.cpp
+  src/pipeline.cpp src/learn.cpp src/pipeline_more.cpp src/learn_more.cpp src/eval.cpp src/horde.cpp
   src/critterbot.cpp src/features.cpp src/live.cpp src/module.cpp src/main_job.cpp)
 target_link_libraries(_nexting PRIVATE critterbot_nexting_job)
 nexting_setup_target(_nexting)
@@ -46,8 +46,15 @@ else()
   file(GLOB package_files CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/nexting/*.py" "${CMAKE_CURRENT_SOURCE_DIR}/nexting/*.pyi"
        "${CMAKE_CURRENT_SOURCE_DIR}/nexting/py.typed")
   file(GLOB module_stubs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/nexting/_nexting/*.pyi")
-  add_custom_command(TARGET _nexting POST_BUILD
-                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${package_files} "${site}"
+  # Copied whenever one of them changes, not only when the module is linked again: a change of a .py file
+  # alone reaches the tests.
+  set(site_stamp "${CMAKE_CURRENT_BINARY_DIR}/site.stamp")
+  add_custom_command(OUTPUT "${site_stamp}"
                      COMMAND ${CMAKE_COMMAND} -E make_directory "${site}/_nexting"
-                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${module_stubs} "${site}/_nexting")
+                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${package_files} "${site}"
+                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${module_stubs} "${site}/_nexting"
+                     COMMAND ${CMAKE_COMMAND} -E touch "${site_stamp}"
+                     DEPENDS ${package_files} ${module_stubs}
+                     COMMENT "Copying the Python package beside the module")
+  add_custom_target(nexting_python_package ALL DEPENDS "${site_stamp}")
 endif()

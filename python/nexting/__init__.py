@@ -81,14 +81,19 @@ __all__ = [
 ]
 
 
-#: The learners a LearnerBank can use, by name: (float32 class, float64 class).
-LEARNERS = {
-    "td": (LearnerBankFloat32, LearnerBankFloat64),
-    "replacing_td": (ReplacingTDBankFloat32, ReplacingTDBankFloat64),
-    "true_online_td": (TrueOnlineTDBankFloat32, TrueOnlineTDBankFloat64),
-    "gtd": (GTDBankFloat32, GTDBankFloat64),
-    "tdc": (TDCBankFloat32, TDCBankFloat64),
+#: The learners a LearnerBank can use, by name: (float32 class, float64 class). They come from C++'s one
+#: list (nexting/learn/learners.hpp), in its order, so that a learner added there is here too.
+LEARNERS: dict[str, tuple[type, type]] = {
+    name: (getattr(_nexting, f"{bank_class}Float32"), getattr(_nexting, f"{bank_class}Float64"))
+    for name, bank_class, _pipeline_class, _description, _takes_beta in _nexting._learners()
 }
+# Every learner's bank classes are names of the package (those imported by name above are typed; one
+# added to the list since is here too).
+for _classes in LEARNERS.values():
+    for _class in _classes:
+        globals().setdefault(_class.__name__, _class)
+        if _class.__name__ not in __all__:
+            __all__.append(_class.__name__)
 
 
 class LearnerBank(_abc.ABC):
@@ -97,7 +102,8 @@ class LearnerBank(_abc.ABC):
     ``groups`` is a list of :class:`TraceGroup` (one eligibility trace each); GVF i uses
     ``groups[group_of[i]]``. ``alpha`` is the step size (the paper uses 0.1 / active features).
     ``learner`` is one of :data:`LEARNERS`: ``"td"`` (TD(lambda), the paper's), ``"replacing_td"``,
-    ``"true_online_td"``, ``"gtd"`` (GTD(lambda)) or ``"tdc"`` (every group with lambda = 0); the
+    ``"true_online_td"``, ``"gtd"`` (GTD(lambda)), ``"tdc"`` (every group with lambda = 0) or ``"etd"``
+    (emphatic TD(lambda), with interest 1); docs/learners.md has the table. The
     gradient-TD learners also need ``beta``, the step size of their second weight vector.
     ``alpha_bound`` adapts each trace group's step size (Dabney & Barto 2012; "td" and "replacing_td").
     Off-policy, ``step`` and ``run`` take ``rhos``: rho_t of every trace group's target policy.

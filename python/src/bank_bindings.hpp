@@ -456,4 +456,13 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
 }
 
 
+/// The float32 and float64 banks of one entry of the learner list, as <bank_class>Float32 and Float64.
+template <class Entry>
+void bind_banks_of(py::module_& m, const Entry& entry) {
+  using learner = typename Entry::type;
+  const std::string stem(entry.bank_class), name(entry.name), description(entry.description);
+  bind_bank<float, learner>(m, (stem + "Float32").c_str(), name.c_str(), description.c_str());
+  bind_bank<double, learner>(m, (stem + "Float64").c_str(), name.c_str(), description.c_str());
+}
+
 }  // namespace nexting::python

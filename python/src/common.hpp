@@ -36,10 +36,10 @@ struct count {
 
 void bind_features(py::module_& m);
 void bind_learn(py::module_& m);
-void bind_gradient_banks(py::module_& m);
+void bind_more_banks(py::module_& m);
 void bind_horde(py::module_& m);
 void bind_pipeline(py::module_& m);
-void bind_gradient_pipelines(py::module_& m);
+void bind_more_pipelines(py::module_& m);
 void bind_critterbot(py::module_& m);
 void bind_live(py::module_& m);
 void bind_eval(py::module_& m);

@@ -4,10 +4,7 @@
 #include <utility>
 
 #include "nexting/distributed/shards.hpp"
-#include "nexting/learn/gtd_lambda.hpp"
-#include "nexting/learn/replacing_td_lambda.hpp"
-#include "nexting/learn/tdc.hpp"
-#include "nexting/learn/true_online_td_lambda.hpp"
+#include "nexting/learn/learners.hpp"
 
 namespace nexting::python {
 
@@ -24,6 +21,13 @@ py::object run_with(const py_horde& h, const py::object& bank, const py::handle&
     throw py::type_error("Horde.run: bank must be a LearnerBank (of any learner), got " +
                          py::str(py::type::of(bank).attr("__name__")).cast<std::string>());
   }
+}
+
+/// run_with over the float32 and float64 banks of every learner of the list.
+template <class... Learners>
+py::object run_with_any(std::tuple<Learners...>*, const py_horde& h, const py::object& bank, const py::handle& rows,
+                        const py::handle& phis, const py::object& record, bool td_errors) {
+  return run_with<py_bank<float, Learners>..., py_bank<double, Learners>...>(h, bank, rows, phis, record, td_errors);
 }
 
 }  // namespace
@@ -58,11 +62,7 @@ void bind_horde(py::module_& m) {
           "_run",
           [](const py_horde& h, const py::object& bank, const py::handle& rows, const py::handle& phis,
              const py::object& record, bool td_errors) {
-            return run_with<py_bank<float>, py_bank<double>, py_bank<float, replacing_td_lambda>,
-                            py_bank<double, replacing_td_lambda>, py_bank<float, true_online_td_lambda>,
-                            py_bank<double, true_online_td_lambda>, py_bank<float, gtd_lambda>,
-                            py_bank<double, gtd_lambda>, py_bank<float, tdc>, py_bank<double, tdc>>(
-                h, bank, rows, phis, record, td_errors);
+            return run_with_any(static_cast<learner_types*>(nullptr), h, bank, rows, phis, record, td_errors);
           },
           py::arg("bank"), py::arg("rows"), py::arg("phis"), py::arg("record"), py::arg("td_errors"))
       .def("_rhos_batch", &py_horde::rhos_batch, py::arg("rows"), py::arg("phis"))

@@ -1,10 +1,9 @@
-// Trace groups, and the TD(λ) learner banks (accumulating, replacing and dutch traces) in float32 and
-// float64; the gradient-TD banks are in learn_gradient.cpp.
+// Trace groups, the list of learners, and half of the learner banks in float32 and float64 (the other half
+// is in learn_more.cpp, so that the bindings compile in parallel).
 #include <sstream>
 
 #include "bank_bindings.hpp"
-#include "nexting/learn/replacing_td_lambda.hpp"
-#include "nexting/learn/true_online_td_lambda.hpp"
+#include "nexting/learn/learners.hpp"
 
 namespace nexting::python {
 
@@ -48,15 +47,22 @@ void bind_learn(py::module_& m) {
                         return g;
                       }));
 
-  bind_bank<float, td_lambda>(m, "LearnerBankFloat32", "td", "linear TD(lambda) with accumulating traces");
-  bind_bank<double, td_lambda>(m, "LearnerBankFloat64", "td", "linear TD(lambda) with accumulating traces");
-  bind_bank<float, replacing_td_lambda>(m, "ReplacingTDBankFloat32", "replacing_td", "TD(lambda) with replacing traces");
-  bind_bank<double, replacing_td_lambda>(m, "ReplacingTDBankFloat64", "replacing_td", "TD(lambda) with replacing traces");
-  bind_bank<float, true_online_td_lambda>(m, "TrueOnlineTDBankFloat32", "true_online_td",
-                                          "true-online TD(lambda) with dutch traces");
-  bind_bank<double, true_online_td_lambda>(m, "TrueOnlineTDBankFloat64", "true_online_td",
-                                           "true-online TD(lambda) with dutch traces");
-  bind_gradient_banks(m);
+  m.def(
+      "_learners",
+      [] {
+        py::list out;
+        for_each_learner([&](const auto& entry) {
+          using learner = typename std::decay_t<decltype(entry)>::type;
+          out.append(py::make_tuple(std::string(entry.name), std::string(entry.bank_class),
+                                    std::string(entry.pipeline_class), std::string(entry.description),
+                                    learner::two_weight_vectors));
+        });
+        return out;
+      },
+      "The learners, from C++'s one list (nexting/learn/learners.hpp): (name, bank class stem, pipeline class "
+      "stem, description, whether it takes beta) each.");
+  for_each_learner_in_part<0, 2>([&](const auto& entry) { bind_banks_of(m, entry); });
+  bind_more_banks(m);
 }
 
 }  // namespace nexting::python

@@ -178,10 +178,12 @@ std::unique_ptr<py_pipeline<Scalar, Learner>> make_pipeline(py_tile_coder& coder
       horde.policy_column(), horde.policies().size(), horde.gamma_functions(), horde.policies(), std::move(policy_of_group), {}});
 }
 
-/// Binds Learner's float32 and float64 pipelines as `_Pipeline<Suffix>Float32/64` and their factory
-/// `_make_pipeline_<learner_name>(coder, horde, dtype, options...)`.
-template <class Learner>
-void bind_pipelines_of(py::module_& m, const std::string& suffix, const std::string& learner_name) {
+/// Binds the float32 and float64 pipelines of one entry of the learner list as
+/// `_Pipeline<pipeline_class>Float32/64` and their factory `_make_pipeline_<name>(coder, horde, dtype, options...)`.
+template <class Entry>
+void bind_pipelines_of(py::module_& m, const Entry& entry) {
+  using Learner = typename Entry::type;
+  const std::string suffix(entry.pipeline_class), learner_name(entry.name);
   bind_pipeline_type<float, Learner>(m, ("_Pipeline" + suffix + "Float32").c_str());
   bind_pipeline_type<double, Learner>(m, ("_Pipeline" + suffix + "Float64").c_str());
   m.def(

@@ -145,3 +145,28 @@ class NumpyTDC(NumpyGTD):
                                                       - (gamma_next * w_phi)[:, None] * x_next[None, :])
         self.w += self.beta * (rho * delta - w_phi)[:, None] * x[None, :]
         return self.theta @ x_next, delta
+
+
+class NumpyEmphaticTD(NumpyOffPolicyTD):
+    """Emphatic TD(lambda) (Sutton, Mahmood & White 2016) with interest i = 1:
+    F_t = rho_{t-1} gamma_t F_{t-1} + i,  M_t = lambda i + (1 - lambda) F_t,
+    e = rho (gamma lambda e + M phi),  theta += alpha delta e."""
+
+    def __init__(self, n: int, lambdas: ArrayLike, alpha: float, interest: float = 1.0) -> None:
+        super().__init__(n, lambdas, alpha)
+        p = self.lambdas.shape[0]
+        self.interest = interest
+        self.followon: Array = np.zeros(p)
+        self.rho_previous: Array = np.zeros(p)
+
+    def step(self, phi: ArrayLike, phi_next: ArrayLike, r: Array, gamma_next: Array,
+             rho: Array) -> tuple[Array, Array]:
+        x, x_next = _dense(self.n, phi, float), _dense(self.n, phi_next, float)
+        self.followon = self.rho_previous * self.gamma_t * self.followon + self.interest
+        emphasis = self.lambdas * self.interest + (1 - self.lambdas) * self.followon
+        self.trace = rho[:, None] * ((self.gamma_t * self.lambdas)[:, None] * self.trace + emphasis[:, None] * x[None, :])
+        delta = r + gamma_next * (self.theta @ x_next) - self.theta @ x
+        self.theta += (self.alpha * delta)[:, None] * self.trace
+        self.gamma_t = np.asarray(gamma_next, float)
+        self.rho_previous = np.asarray(rho, float)
+        return self.theta @ x_next, delta

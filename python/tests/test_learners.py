@@ -1,6 +1,7 @@
 """Every learner of nx.LearnerBank against its own numpy textbook (reference.py), off-policy with rho per
 trace group (sometimes 0, sometimes above 1), through step and run; and their errors."""
 
+import pathlib
 from typing import Any, Callable
 
 import numpy as np
@@ -8,7 +9,7 @@ import pytest
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
 import nexting as nx
-from reference import NumpyGTD, NumpyOffPolicyTD, NumpyReplacingTD, NumpyTDC, NumpyTrueOnlineTD
+from reference import NumpyEmphaticTD, NumpyGTD, NumpyOffPolicyTD, NumpyReplacingTD, NumpyTDC, NumpyTrueOnlineTD
 from streams import GROUPS, problem
 
 TOLERANCE: dict[type[np.floating[Any]], float] = {np.float32: 1e-4, np.float64: 1e-9}
@@ -36,7 +37,18 @@ LEARNERS: dict[str, tuple[list[nx.TraceGroup], Reference, dict[str, bool]]] = {
     "true_online_td": (GROUPS, lambda n, lambdas, alpha: NumpyTrueOnlineTD(n, lambdas, alpha), {}),
     "gtd": (GROUPS, lambda n, lambdas, alpha: NumpyGTD(n, lambdas, alpha, alpha / 10), {"beta": True}),
     "tdc": (TDC_GROUPS, lambda n, lambdas, alpha: NumpyTDC(n, lambdas, alpha, alpha / 10), {"beta": True}),
+    "etd": (GROUPS, lambda n, lambdas, alpha: NumpyEmphaticTD(n, lambdas, alpha), {}),
 }
+
+
+def test_every_learner_of_the_list_has_its_numpy_textbook() -> None:
+    assert list(LEARNERS) == list(nx.LEARNERS)
+
+
+def test_the_docs_learner_table_names_every_learner_of_the_list(repo: pathlib.Path) -> None:
+    rows = [line for line in (repo / "docs" / "learners.md").read_text().splitlines() if line.startswith("| ")]
+    for name, *_ in nx._nexting._learners():
+        assert any(f'`"{name}"`' in row for row in rows), f"docs/learners.md's table has no row for {name!r}"
 
 
 def make(learner: str, n: int, group_of: list[int], alpha: float, dtype: DTypeLike,

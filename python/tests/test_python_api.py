@@ -32,7 +32,9 @@ def learned_bank(learner: str, dtype: type[np.floating[Any]], steps: int = 300,
         kwargs["beta"] = 0.002
     if learner == "tdc":
         groups = [nx.TraceGroup(g.gamma, 0.0) for g in GROUPS]
-    bank = nx.LearnerBank(n, groups, group_of, alpha=0.02, learner=learner, dtype=dtype, **kwargs)
+    # ETD(lambda)'s emphasis reaches about 10 at gamma 0.99 and lambda 0.9: its alpha is smaller by that.
+    alpha = 0.002 if learner == "etd" else 0.02
+    bank = nx.LearnerBank(n, groups, group_of, alpha=alpha, learner=learner, dtype=dtype, **kwargs)
     rhos = np.ones((len(cumulants), len(groups)), dtype=dtype)
     off_policy = learner in ("gtd", "tdc")
     for t in range(steps):

@@ -21,23 +21,25 @@
 
 namespace nexting {
 
-/// A learner's entry in the list: the name that users choose it by, the stem of its Python classes
-/// (<stem>BankFloat32, <stem>Float64 pipelines...) and what it is, in words.
+/// A learner's entry in the list: the name that users choose it by, the names of its Python classes
+/// (<bank_class>Float32 and Float64, and the pipelines' _Pipeline<pipeline_class>Float32 and Float64),
+/// and what it is, in words.
 template <class Learner>
 struct learner_entry {
   using type = Learner;
-  std::string_view name, class_stem, description;
+  std::string_view name, bank_class, pipeline_class, description;
 };
 
 /// Every learner, in the order that the docs and the Python API list them. Each entry's type is the
 /// learner's parameter struct; a bank of it is learner_bank<Scalar, Learner>.
 inline constexpr auto learners = std::make_tuple(
-    learner_entry<td_lambda>{"td", "TD", "linear TD(lambda) with accumulating traces"},
-    learner_entry<replacing_td_lambda>{"replacing_td", "ReplacingTD", "TD(lambda) with replacing traces"},
-    learner_entry<true_online_td_lambda>{"true_online_td", "TrueOnlineTD", "true-online TD(lambda) with dutch traces"},
-    learner_entry<gtd_lambda>{"gtd", "GTD", "GTD(lambda)"},
-    learner_entry<tdc>{"tdc", "TDC", "TDC (GTD(lambda) with lambda = 0)"},
-    learner_entry<emphatic_td_lambda>{"etd", "EmphaticTD", "emphatic TD(lambda)"});
+    learner_entry<td_lambda>{"td", "LearnerBank", "TD", "linear TD(lambda) with accumulating traces"},
+    learner_entry<replacing_td_lambda>{"replacing_td", "ReplacingTDBank", "ReplacingTD", "TD(lambda) with replacing traces"},
+    learner_entry<true_online_td_lambda>{"true_online_td", "TrueOnlineTDBank", "TrueOnlineTD",
+                                         "true-online TD(lambda) with dutch traces"},
+    learner_entry<gtd_lambda>{"gtd", "GTDBank", "GTD", "GTD(lambda)"},
+    learner_entry<tdc>{"tdc", "TDCBank", "TDC", "TDC (GTD(lambda) with lambda = 0)"},
+    learner_entry<emphatic_td_lambda>{"etd", "EmphaticTDBank", "EmphaticTD", "emphatic TD(lambda)"});
 
 /// The list's learner types, for Catch2's TEMPLATE_LIST_TEST_CASE and other type lists.
 namespace detail {
@@ -54,6 +56,20 @@ using learner_types = typename detail::types_of_entries<std::decay_t<decltype(le
 template <class Visit>
 void for_each_learner(Visit&& visit) {
   std::apply([&](const auto&... entry) { (visit(entry), ...); }, learners);
+}
+
+/// Calls visit(entry) for the learners whose place k in the list has k % Parts == Part, and instantiates
+/// it for those alone: for work split over translation units that compile in parallel (the bindings).
+template <std::size_t Part, std::size_t Parts, class Visit, std::size_t... K>
+void for_each_learner_in_part(Visit&& visit, std::index_sequence<K...>) {
+  const auto in_part = [&](auto k) {
+    if constexpr (decltype(k)::value % Parts == Part) visit(std::get<decltype(k)::value>(learners));
+  };
+  (in_part(std::integral_constant<std::size_t, K>{}), ...);
+}
+template <std::size_t Part, std::size_t Parts, class Visit>
+void for_each_learner_in_part(Visit&& visit) {
+  for_each_learner_in_part<Part, Parts>(visit, std::make_index_sequence<std::tuple_size_v<std::decay_t<decltype(learners)>>>{});
 }
 
 /// The list's names, joined by ", " (for errors that say what may be chosen).
