@@ -1,7 +1,8 @@
 #pragma once
 // The main job's off-policy Horde (--off-policy): the pen's light and IR-distance sensors predicted at
 // γ = 0.8 and 0.95 under three target policies other than the behaviour, learned from the behaviour's
-// one stream by GTD(λ), TDC and off-policy TD(λ) with ρ-weighted traces, and compared with the truth:
+// one stream by GTD(λ), TDC, off-policy TD(λ) with ρ-weighted traces and emphatic TD(λ), and compared with
+// the truth:
 // at a few hundred sampled times the simulator's state is copied and each target policy rolled out
 // (critterbot/pen_policies.hpp), which gives each question's true value with its standard error.
 //
@@ -137,6 +138,8 @@ class off_policy_experiment {
   using gtd_pipeline = nexting::pipeline<coder_type, off_policy_horde, nexting::learner_bank<Scalar, nexting::gtd_lambda>>;
   using tdc_pipeline = nexting::pipeline<coder_type, off_policy_horde, nexting::learner_bank<Scalar, nexting::tdc>>;
   using td_pipeline = nexting::pipeline<coder_type, off_policy_horde, nexting::learner_bank<Scalar>>;
+  using etd_pipeline =
+      nexting::pipeline<coder_type, off_policy_horde, nexting::learner_bank<Scalar, nexting::emphatic_td_lambda>>;
 
   /// The sampled times: `samples` spread evenly over the steps before the target's window, and as many
   /// again over the window (at most one per 10 steps in each).
@@ -149,6 +152,8 @@ class off_policy_experiment {
         tdc_{"TDC", tdc_pipeline(coder, make_off_policy_horde(0.0, coder.dimension()), tdc(coder))},
         td_{"off-policy TD(lambda)", td_pipeline(coder, make_off_policy_horde(off_policy_design::lambda, coder.dimension()),
                                                  nexting::td_lambda{alpha(coder)})},
+        etd_{"ETD(lambda)", etd_pipeline(coder, make_off_policy_horde(off_policy_design::lambda, coder.dimension()),
+                                         etd(coder))},
         ranges_(cb::sensor_ranges()),
         sensors_(off_policy_design::sensors()),
         window_start_(off_policy_design::window_start(steps)) {
@@ -164,6 +169,7 @@ class off_policy_experiment {
     gtd_.pipeline.start(inputs_);
     tdc_.pipeline.start(inputs_);
     td_.pipeline.start(inputs_);
+    etd_.pipeline.start(inputs_);
   }
 
   /// Before step t (the simulator at s_t): at a sampled time, the truth of every question and each
@@ -195,6 +201,7 @@ class off_policy_experiment {
     record(gtd_);
     record(tdc_);
     record(td_);
+    record(etd_);
   }
 
   /// Step t with the behaviour's action a_t and μ(a_t|s_t), to the next raw readings.
@@ -203,6 +210,7 @@ class off_policy_experiment {
     step_one(gtd_, t, inputs_, taken);
     step_one(tdc_, t, inputs_, taken);
     step_one(td_, t, inputs_, taken);
+    step_one(etd_, t, inputs_, taken);
     const auto& rhos = gtd_.pipeline.rhos();
     for (std::size_t g = 0; g < rho_positive_.size(); ++g) rho_positive_[g] += rhos[static_cast<Eigen::Index>(g)] > 0;
     ++steps_;
@@ -219,6 +227,7 @@ class off_policy_experiment {
     nexting::io::write_npy((folder / "gtd.npy").string(), gtd_.at_samples, {s, p});
     nexting::io::write_npy((folder / "tdc.npy").string(), tdc_.at_samples, {s, p});
     nexting::io::write_npy((folder / "td.npy").string(), td_.at_samples, {s, p});
+    nexting::io::write_npy((folder / "etd.npy").string(), etd_.at_samples, {s, p});
     nlohmann::json summary;
     std::ostringstream md;
     const long window_start = window_start_;
@@ -261,6 +270,7 @@ class off_policy_experiment {
     row(gtd_.name, gtd_.at_samples, gtd_.diverged_at);
     row(tdc_.name, tdc_.at_samples, tdc_.diverged_at);
     row(td_.name, td_.at_samples, td_.diverged_at);
+    row(etd_.name, etd_.at_samples, etd_.diverged_at);
     md << "\n![Off-policy learning curves against the Monte Carlo truth](off_policy/off_policy_learning_curves.png)\n\n"
        << "![An off-policy prediction beside its Monte Carlo truth](off_policy/off_policy_light.png)\n\n";
     summary["sampled_times"] = s;
@@ -275,6 +285,11 @@ class off_policy_experiment {
   static double alpha(const coder_type& coder) { return 0.05 / static_cast<double>(coder.active_count()); }
   static nexting::gtd_lambda gtd(const coder_type& coder) { return nexting::gtd_lambda(alpha(coder), alpha(coder) / 10); }
   static nexting::tdc tdc(const coder_type& coder) { return nexting::tdc(alpha(coder), alpha(coder) / 10); }
+  /// ETD(λ)'s updates are weighted by the emphasis M_t, about (1 − λ)/(1 − γ) = 6 at γ = 0.95: its α is the
+  /// others' over that, so that its steps are the same size.
+  static nexting::emphatic_td_lambda etd(const coder_type& coder) {
+    return nexting::emphatic_td_lambda(alpha(coder) * (1.0 - 0.95) / (1.0 - off_policy_design::lambda));
+  }
 
   template <class Learner>
   void record(Learner& l) {
@@ -326,6 +341,7 @@ class off_policy_experiment {
   off_policy_learner<gtd_pipeline> gtd_;
   off_policy_learner<tdc_pipeline> tdc_;
   off_policy_learner<td_pipeline> td_;
+  off_policy_learner<etd_pipeline> etd_;
   std::vector<nexting::input_range> ranges_;
   std::vector<std::size_t> sensors_;
   long window_start_;

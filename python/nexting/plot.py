@@ -208,7 +208,7 @@ def run_figures(folder: str) -> str:
 # The off-policy Horde's layout (apps/critterbot_nexting/off_policy.hpp): GVF i is policy i // 28,
 # gamma (i // 14) % 2, sensor i % 14 (Light0-3, then IRDistance0-9).
 _OFF_GAMMAS = [0.8, 0.95]
-_OFF_LEARNERS = [("gtd", "GTD(λ)"), ("tdc", "TDC"), ("td", "off-policy TD(λ)")]
+_OFF_LEARNERS = [("gtd", "GTD(λ)"), ("tdc", "TDC"), ("td", "off-policy TD(λ)"), ("etd", "ETD(λ)")]
 
 
 def off_policy_figures(folder: str) -> str:
@@ -249,7 +249,7 @@ def off_policy_figures(folder: str) -> str:
     ax = fig.subplots()
     ax.errorbar(times[last], truth[last, i], yerr=2 * se[last, i], fmt="k.", ms=4, lw=0.8,
                 label="Monte Carlo truth (± 2 standard errors)")
-    for (name, label), marker in zip(_OFF_LEARNERS, ["o", "s", "^"]):  # samples, not a series: no lines
+    for (name, label), marker in zip(_OFF_LEARNERS, ["o", "s", "^", "v"]):  # samples, not a series: no lines
         ax.plot(times[last], predictions[name][last, i], marker, ms=4, mfc="none", label=label)
     ax.set_xlabel("time (minutes)")
     ax.set_ylabel("value of Light0, gamma 0.95")

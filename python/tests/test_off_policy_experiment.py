@@ -1,4 +1,4 @@
-"""The main job's off-policy Horde (--off-policy): three learners of 84 off-policy questions, checked
+"""The main job's off-policy Horde (--off-policy): four learners of 84 off-policy questions, checked
 against the simulator's Monte Carlo truth at sampled times; and its usage errors."""
 
 import json
@@ -28,9 +28,10 @@ def test_off_policy_run_writes_the_truth_the_predictions_and_the_report(program:
     # steps before it one every 10 too: 225 before step 2250, 75 from it on.
     assert summary["window_start_step"] == 2250 and np.sum(times >= 2250) == 75
     learners = summary["learners"]
-    assert set(learners) == {"GTD(lambda)", "TDC", "off-policy TD(lambda)"}
-    assert learners["GTD(lambda)"]["diverged_at"] == -1
-    for name, file in (("GTD(lambda)", "gtd.npy"), ("TDC", "tdc.npy"), ("off-policy TD(lambda)", "td.npy")):
+    assert set(learners) == {"GTD(lambda)", "TDC", "off-policy TD(lambda)", "ETD(lambda)"}
+    assert learners["GTD(lambda)"]["diverged_at"] == -1 and learners["ETD(lambda)"]["diverged_at"] == -1
+    for name, file in (("GTD(lambda)", "gtd.npy"), ("TDC", "tdc.npy"), ("off-policy TD(lambda)", "td.npy"),
+                       ("ETD(lambda)", "etd.npy")):
         v = np.load(folder / file)
         assert v.shape == truth.shape
         if learners[name]["diverged_at"] == -1:
@@ -40,7 +41,7 @@ def test_off_policy_run_writes_the_truth_the_predictions_and_the_report(program:
     # The behaviour takes the target policies' actions on most steps.
     assert all(0.9 < share <= 1.0 for share in summary["rho_positive_share"].values())
     report = (folder / "report.md").read_text()
-    assert "## Off-policy Horde" in report and "| GTD(lambda) | no |" in report
+    assert "## Off-policy Horde" in report and "| GTD(lambda) | no |" in report and "| ETD(lambda) | no |" in report
     if (folder / "off_policy_learning_curves.png").exists():  # figures need matplotlib
         assert (folder / "off_policy_light.png").stat().st_size > 10_000
 
