@@ -175,20 +175,20 @@ void time_in_turns(std::size_t turn, step_timer& a_timer, A&& a, step_timer& b_t
 
 /// The step before issue 14, the baseline of its targets: the full pass, with every feature's fold of
 /// an ended epoch done before the next epoch ends (fold_epochs = 1).
-template <class Learner>
-Learner as_full_pass(Learner params) {
-  params.follow_changes = false;
-  params.fold_epochs = 1;
-  return params;
+nexting::bank_options full_pass_options() {
+  nexting::bank_options options;
+  options.follow_changes = false;
+  options.fold_epochs = 1;
+  return options;
 }
 
 template <class Scalar>
 void run_bank(benchmark::State& state, const std::vector<sparse_features>& stream, std::size_t p, std::size_t threads,
               bool divergence_guard = true, bool follow_changes = true) {
-  nexting::td_lambda params = cb::paper_td_lambda();
-  params.check_divergence = divergence_guard;
-  if (!follow_changes) params = as_full_pass(params);
-  nexting::learner_bank<Scalar> bank(cb::paper_feature_count, paper_groups(), round_robin(p), params);
+  nexting::bank_options options = follow_changes ? nexting::bank_options{} : full_pass_options();
+  options.check_divergence = divergence_guard;
+  nexting::learner_bank<Scalar> bank(cb::paper_feature_count, paper_groups(), round_robin(p), cb::paper_td_lambda(),
+                                     options);
   bank.set_threads(threads);
   const auto ring = cumulant_ring<Scalar>(p);
   const std::size_t warm = warm_up_steps(p);
@@ -214,9 +214,8 @@ void run_bank(benchmark::State& state, const std::vector<sparse_features>& strea
 template <class Scalar>
 void run_following_vs_full(benchmark::State& state, const std::vector<sparse_features>& stream, std::size_t p,
                            std::size_t threads, double target) {
-  nexting::td_lambda following = cb::paper_td_lambda(), full = as_full_pass(following);
-  nexting::learner_bank<Scalar> fast(cb::paper_feature_count, paper_groups(), round_robin(p), following),
-      slow(cb::paper_feature_count, paper_groups(), round_robin(p), full);
+  nexting::learner_bank<Scalar> fast(cb::paper_feature_count, paper_groups(), round_robin(p), cb::paper_td_lambda()),
+      slow(cb::paper_feature_count, paper_groups(), round_robin(p), cb::paper_td_lambda(), full_pass_options());
   fast.set_threads(threads);
   slow.set_threads(threads);
   const auto ring = cumulant_ring<Scalar>(p);
@@ -537,14 +536,10 @@ void bm_learner_vs_td(benchmark::State& state) {
   auto groups = paper_groups();
   if constexpr (std::is_same_v<Learner, nexting::tdc>)
     for (auto& g : groups) g.lambda = 0.0;
-  nexting::td_lambda td_params = cb::paper_td_lambda();
-  Learner params = paper_parameters<Learner>();
-  if (!follow_changes) {
-    td_params = as_full_pass(td_params);
-    params = as_full_pass(params);
-  }
-  nexting::learner_bank<Scalar> td(cb::paper_feature_count, paper_groups(), round_robin(p), td_params);
-  nexting::learner_bank<Scalar, Learner> other(cb::paper_feature_count, groups, round_robin(p), params);
+  const nexting::bank_options options = follow_changes ? nexting::bank_options{} : full_pass_options();
+  nexting::learner_bank<Scalar> td(cb::paper_feature_count, paper_groups(), round_robin(p), cb::paper_td_lambda(), options);
+  nexting::learner_bank<Scalar, Learner> other(cb::paper_feature_count, groups, round_robin(p),
+                                               paper_parameters<Learner>(), options);
   const auto [p50, td_p50] = alternate_on_paper_stream<Scalar>(state, other, td);
   state.counters["learner_p50_us"] = p50;
   state.counters["td_p50_us"] = td_p50;
@@ -562,9 +557,8 @@ void bm_learner_following_vs_full(benchmark::State& state) {
   auto groups = paper_groups();
   if constexpr (std::is_same_v<Learner, nexting::tdc>)
     for (auto& g : groups) g.lambda = 0.0;
-  Learner following = paper_parameters<Learner>(), full = as_full_pass(following);
-  nexting::learner_bank<Scalar, Learner> a(cb::paper_feature_count, groups, round_robin(p), following),
-      b(cb::paper_feature_count, groups, round_robin(p), full);
+  nexting::learner_bank<Scalar, Learner> a(cb::paper_feature_count, groups, round_robin(p), paper_parameters<Learner>()),
+      b(cb::paper_feature_count, groups, round_robin(p), paper_parameters<Learner>(), full_pass_options());
   const auto [following_p50, full_p50] = alternate_on_paper_stream<Scalar>(state, a, b);
   state.counters["following_p50_us"] = following_p50;
   state.counters["full_p50_us"] = full_p50;

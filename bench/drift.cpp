@@ -43,13 +43,13 @@ int run(const options& o) {
   Learner following;
   following.alpha = cb::paper_td_lambda().alpha;
   if constexpr (Learner::two_weight_vectors) following.beta = following.alpha / 10;
-  following.rebase_every = static_cast<std::uint64_t>(o.rebase_every);
-  Learner full = following;
-  full.follow_changes = false;  // the step before issue 14
+  nexting::bank_options following_options, full;
+  following_options.rebase_every = static_cast<std::uint64_t>(o.rebase_every);
+  full.follow_changes = false;  // the full pass, each ended epoch folded before the next ends
   full.fold_epochs = 1;
-  nexting::learner_bank<float, Learner> fast(cb::paper_feature_count, groups, group_of, following),
-      slow(cb::paper_feature_count, groups, group_of, full);
-  nexting::learner_bank<double, Learner> reference(cb::paper_feature_count, groups, group_of, full);
+  nexting::learner_bank<float, Learner> fast(cb::paper_feature_count, groups, group_of, following, following_options),
+      slow(cb::paper_feature_count, groups, group_of, following, full);
+  nexting::learner_bank<double, Learner> reference(cb::paper_feature_count, groups, group_of, following, full);
   const long steps = o.steps, block = o.block;
   std::printf("learner %s, %ld steps, rebase every %ld\n", o.learner.c_str(), steps, o.rebase_every);
   cb::pen_simulator sim(1);

@@ -10,6 +10,7 @@
 #include "error_tracker.hpp"
 #include "smooth_stream.hpp"
 
+using nexting::bank_options;
 using nexting::learner_bank;
 using nexting::sparse_features;
 using nexting::td_lambda;
@@ -60,7 +61,7 @@ struct comparison {
 };
 
 template <class Scalar>
-comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint64_t seed, std::size_t threads = 1,
+comparison compare_with_reference(std::size_t steps, const bank_options& options, std::uint64_t seed, std::size_t threads = 1,
                                   std::size_t copies = 1, std::size_t synchronise_every = 0, std::size_t jump_every = 0) {
   smooth_stream stream(seed);
   const std::size_t groups = mixed_groups.size(), p = 3 * groups * copies;
@@ -70,7 +71,8 @@ comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint
     group_of[i] = i % groups;  // interleaved, so the bank's internal regrouping is exercised
     lambdas[i] = mixed_groups[group_of[i]].lambda;
   }
-  learner_bank<Scalar> bank(stream.dimension(), mixed_groups, group_of, params);
+  const td_lambda params{0.1 / 17.0};  // 0.1 / active features, as in the paper
+  learner_bank<Scalar> bank(stream.dimension(), mixed_groups, group_of, params, options);
   bank.set_threads(threads);
   reference_td_lambda reference(stream.dimension(), lambdas, params.alpha);
 
@@ -137,10 +139,8 @@ comparison compare_with_reference(std::size_t steps, td_lambda params, std::uint
 
 TEMPLATE_TEST_CASE("learner_bank equals the textbook TD(lambda) over 6000 steps", "[learner_bank][reference]", float,
                    double) {
-  td_lambda params;
-  params.alpha = 0.1 / 17.0;  // 0.1 / active features, as in the paper
   const std::uint64_t seed = GENERATE(1u, 2u);
-  const comparison c = compare_with_reference<TestType>(6000, params, seed);
+  const comparison c = compare_with_reference<TestType>(6000, bank_options{}, seed);
   INFO("seed " << seed << ": predictions " << c.predictions << ", TD errors " << c.td_errors << ", weights "
                << c.weights);
   CHECK(c.predictions <= tolerance<TestType>::relative);
@@ -151,8 +151,7 @@ TEMPLATE_TEST_CASE("learner_bank equals the textbook TD(lambda) over 6000 steps"
 
 TEMPLATE_TEST_CASE("the change-following step equals the textbook TD(lambda) with rebases and jumps",
                    "[learner_bank][reference]", float, double) {
-  td_lambda params;
-  params.alpha = 0.1 / 17.0;
+  bank_options options;
   struct variant {
     std::uint64_t rebase_every;
     std::size_t jump_every, synchronise_every;
@@ -161,8 +160,8 @@ TEMPLATE_TEST_CASE("the change-following step equals the textbook TD(lambda) wit
   // synchronise() (which takes every column out of the parked set) every 97 steps.
   for (const variant v : {variant{1, 0, 0}, variant{7, 0, 0}, variant{1000, 0, 0}, variant{7, 11, 0},
                           variant{1000, 11, 97}}) {
-    params.rebase_every = v.rebase_every;
-    const comparison c = compare_with_reference<TestType>(3000, params, 5, 1, 1, v.synchronise_every, v.jump_every);
+    options.rebase_every = v.rebase_every;
+    const comparison c = compare_with_reference<TestType>(3000, options, 5, 1, 1, v.synchronise_every, v.jump_every);
     INFO("rebase every " << v.rebase_every << ", jump every " << v.jump_every << ", synchronise every "
                          << v.synchronise_every << ": predictions " << c.predictions << ", TD errors " << c.td_errors
                          << ", weights " << c.weights << ", at most " << c.parked << " parked features");
@@ -173,20 +172,19 @@ TEMPLATE_TEST_CASE("the change-following step equals the textbook TD(lambda) wit
   }
 }
 
-/// TD(λ) with step size alpha, with the change-following step or the full pass.
-static td_lambda with_alpha(double alpha, bool follow_changes) {
-  td_lambda params;
-  params.alpha = alpha;
-  params.follow_changes = follow_changes;
-  return params;
+/// The bank's options with the change-following step or the full pass.
+static bank_options following(bool follow_changes) {
+  bank_options options;
+  options.follow_changes = follow_changes;
+  return options;
 }
 
 TEMPLATE_TEST_CASE("the change-following step learns what the full pass learns", "[learner_bank]", float, double) {
   smooth_stream stream(9);
-  const td_lambda following = with_alpha(0.1 / 17.0, true), full = with_alpha(0.1 / 17.0, false);
+  const td_lambda params{0.1 / 17.0};
   const std::vector<std::size_t> group_of = {0, 1, 2, 3, 4, 5, 6, 2, 3};
-  learner_bank<TestType> a(stream.dimension(), mixed_groups, group_of, following),
-      b(stream.dimension(), mixed_groups, group_of, full);
+  learner_bank<TestType> a(stream.dimension(), mixed_groups, group_of, params, following(true)),
+      b(stream.dimension(), mixed_groups, group_of, params, following(false));
   using vector = typename learner_bank<TestType>::vector;
   vector r(static_cast<Eigen::Index>(group_of.size())), gammas(static_cast<Eigen::Index>(mixed_groups.size()));
   sparse_features phi(stream.dimension());
@@ -225,10 +223,11 @@ TEMPLATE_TEST_CASE("a constant gamma = 0 group is updated eagerly by the change-
   // With γ = 0 the trace is φ_t and δ = r − φ_tᵀθ: the step keeps no lazy trace for the group (no epoch,
   // no fold), learns what the full pass learns, and keeps e_t itself as the group's trace.
   smooth_stream stream(5);
-  const td_lambda following = with_alpha(0.1 / 17.0, true), full = with_alpha(0.1 / 17.0, false);
+  const td_lambda params{0.1 / 17.0};
   const std::vector<trace_group> cut = {trace_group::constant(0.0, 0.9)};
   const std::vector<std::size_t> group_of(5, 0);
-  learner_bank<TestType> a(stream.dimension(), cut, group_of, following), b(stream.dimension(), cut, group_of, full);
+  learner_bank<TestType> a(stream.dimension(), cut, group_of, params, following(true)),
+      b(stream.dimension(), cut, group_of, params, following(false));
   using vector = typename learner_bank<TestType>::vector;
   vector r(5);
   sparse_features phi(stream.dimension());
@@ -257,10 +256,10 @@ TEMPLATE_TEST_CASE("a state whose gamma = 0 group is lazy is folded in when a ch
   // The full pass keeps every group's trace lazily; a change-following TD(λ) bank of the same configuration
   // updates a γ = 0 group eagerly, so it folds that group's lazy part in on restore and learns on the same.
   smooth_stream stream(6);
-  const td_lambda following = with_alpha(0.1 / 17.0, true), full = with_alpha(0.1 / 17.0, false);
+  const td_lambda params{0.1 / 17.0};
   const std::vector<std::size_t> group_of = {0, 1, 2, 3, 0, 2};
-  learner_bank<TestType> lazy(stream.dimension(), mixed_groups, group_of, full),
-      eager(stream.dimension(), mixed_groups, group_of, following);
+  learner_bank<TestType> lazy(stream.dimension(), mixed_groups, group_of, params, following(false)),
+      eager(stream.dimension(), mixed_groups, group_of, params, following(true));
   using vector = typename learner_bank<TestType>::vector;
   vector r(static_cast<Eigen::Index>(group_of.size())), gammas(static_cast<Eigen::Index>(mixed_groups.size()));
   sparse_features phi(stream.dimension());
@@ -295,9 +294,9 @@ TEST_CASE("the change-following step visits the columns that change, the full pa
   for (std::size_t k = 0; k < active; ++k) current[k] = static_cast<nexting::feature_index>(k);
   nexting::feature_index next_new = active;
   const auto features = [&] { return sparse_features(n, current.begin(), current.end()); };
-  const td_lambda following = with_alpha(0.1 / static_cast<double>(active), true),
-                  full = with_alpha(0.1 / static_cast<double>(active), false);
-  learner_bank<float> a(n, 6, trace_group::constant(0.9, 0.9), following), b(n, 6, trace_group::constant(0.9, 0.9), full);
+  const td_lambda params{0.1 / static_cast<double>(active)};
+  learner_bank<float> a(n, 6, trace_group::constant(0.9, 0.9), params, following(true)),
+      b(n, 6, trace_group::constant(0.9, 0.9), params, following(false));
   const Eigen::VectorXf r = Eigen::VectorXf::Constant(6, 0.5f);
   a.step(features(), features(), r);  // from then on, the features of φ are parked
   b.step(features(), features(), r);
@@ -321,13 +320,13 @@ TEST_CASE("the change-following step visits the columns that change, the full pa
 TEMPLATE_TEST_CASE("the results do not depend on the block size or the threads", "[learner_bank][threads]", float,
                    double) {
   smooth_stream stream(4);
-  td_lambda params;
-  params.alpha = 0.1 / 17.0;
-  params.rebase_every = 50;
+  const td_lambda params{0.1 / 17.0};
+  bank_options options;
+  options.rebase_every = 50;
   std::vector<std::size_t> group_of(200);
   for (std::size_t i = 0; i < group_of.size(); ++i) group_of[i] = (i * 5) % mixed_groups.size();
-  learner_bank<TestType> whole(stream.dimension(), mixed_groups, group_of, params),
-      blocked(stream.dimension(), mixed_groups, group_of, params);
+  learner_bank<TestType> whole(stream.dimension(), mixed_groups, group_of, params, options),
+      blocked(stream.dimension(), mixed_groups, group_of, params, options);
   blocked.set_block_slots(16);  // 13 blocks, cutting every trace group
   if (learner_bank<TestType>::max_threads() > 1) blocked.set_threads(3);
   using vector = typename learner_bank<TestType>::vector;
@@ -350,14 +349,13 @@ TEMPLATE_TEST_CASE("the results do not depend on the block size or the threads",
 
 TEMPLATE_TEST_CASE("learner_bank stays exact for any renormalisation threshold", "[learner_bank][reference]", float,
                    double) {
-  td_lambda params;
-  params.alpha = 0.1 / 17.0;
+  bank_options options;
   // Rounding grows about as 1/renormalise_below; these are the thresholds each precision supports.
   const std::vector<double> thresholds =
       std::is_same_v<TestType, float> ? std::vector<double>{0.5, 0.05, 0.01} : std::vector<double>{0.5, 1e-4, 1e-6};
   for (double threshold : thresholds) {
-    params.renormalise_below = threshold;
-    const comparison c = compare_with_reference<TestType>(2000, params, 7);
+    options.renormalise_below = threshold;
+    const comparison c = compare_with_reference<TestType>(2000, options, 7);
     INFO("renormalise_below " << threshold << ": predictions " << c.predictions << ", weights " << c.weights);
     CHECK(c.predictions <= tolerance<TestType>::relative);
     CHECK(c.weights <= tolerance<TestType>::relative);
@@ -370,10 +368,8 @@ TEMPLATE_TEST_CASE("the threaded learner_bank equals the textbook TD(lambda)", "
     WARN("this build has no OpenMP: only one thread to test");
     return;
   }
-  td_lambda params;
-  params.alpha = 0.1 / 17.0;
   for (std::size_t threads : {2u, 3u}) {  // 168 GVFs: uneven ranges that cut trace groups
-    const comparison c = compare_with_reference<TestType>(5000, params, 3, threads, 8);
+    const comparison c = compare_with_reference<TestType>(5000, bank_options{}, 3, threads, 8);
     INFO(threads << " threads: predictions " << c.predictions << ", weights " << c.weights);
     CHECK(c.predictions <= tolerance<TestType>::relative);
     CHECK(c.weights <= tolerance<TestType>::relative);
@@ -382,11 +378,9 @@ TEMPLATE_TEST_CASE("the threaded learner_bank equals the textbook TD(lambda)", "
 
 TEMPLATE_TEST_CASE("learner_bank::synchronise makes the stored state the true weights and traces",
                    "[learner_bank][reference]", float, double) {
-  td_lambda params;
-  params.alpha = 0.1 / 17.0;
   // Synchronising every 7 steps (and checking the stored matrix and traces each time) changes nothing
   // beyond rounding: the learning still equals the textbook TD(λ).
-  const comparison c = compare_with_reference<TestType>(1500, params, 11, 1, 1, 7);
+  const comparison c = compare_with_reference<TestType>(1500, bank_options{}, 11, 1, 1, 7);
   INFO("predictions " << c.predictions << ", weights " << c.weights << ", traces " << c.synchronised_traces);
   CHECK(c.predictions <= tolerance<TestType>::relative);
   CHECK(c.weights <= tolerance<TestType>::relative);
@@ -565,8 +559,9 @@ TEMPLATE_TEST_CASE("the divergence guard reports the first GVF that stops being 
   }
   CHECK(thrown);
 
-  params.check_divergence = false;  // without the guard the same run goes on silently with inf or NaN
-  learner_bank<TestType> unguarded(n, 2, trace_group::constant(0.9, 0.0), params);
+  bank_options unguarded_options;
+  unguarded_options.check_divergence = false;  // without the guard the same run goes on silently with inf or NaN
+  learner_bank<TestType> unguarded(n, 2, trace_group::constant(0.9, 0.0), params, unguarded_options);
   CHECK_NOTHROW(run(unguarded, 2000));
   CHECK_FALSE(std::isfinite(unguarded.predictions()[1]));
 }

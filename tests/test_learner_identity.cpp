@@ -42,12 +42,11 @@ const double behaviour[4] = {0.4, 0.3, 0.2, 0.1};
 const double targets[3][4] = {{0.5, 0.3, 0.1, 0.1}, {0.45, 0.35, 0.2, 0.0}, {0.25, 0.25, 0.25, 0.25}};
 
 template <class Learner>
-Learner parameters(bool follow) {
+Learner parameters() {
   constexpr double alpha = 0.1 / 17.0;
   Learner params;
   params.alpha = alpha;
   if constexpr (Learner::two_weight_vectors) params.beta = alpha / 10;
-  params.follow_changes = follow;
   if constexpr (std::is_same_v<Learner, emphatic_td_lambda>) params.alpha /= 200;  // M_t reaches about 500 here
   return params;
 }
@@ -65,7 +64,9 @@ hashes run(bool follow, std::size_t steps) {
   const std::size_t group_count = groups.size(), p = 6 * group_count;
   std::vector<std::size_t> group_of(p);
   for (std::size_t i = 0; i < p; ++i) group_of[i] = i % group_count;
-  learner_bank<Scalar, Learner> bank(stream.dimension(), groups, group_of, parameters<Learner>(follow));
+  bank_options options;
+  options.follow_changes = follow;
+  learner_bank<Scalar, Learner> bank(stream.dimension(), groups, group_of, parameters<Learner>(), options);
   using vector = typename learner_bank<Scalar, Learner>::vector;
   vector r(p), gammas(group_count), rhos(group_count);
   sparse_features phi(stream.dimension());

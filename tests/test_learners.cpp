@@ -101,8 +101,9 @@ struct comparison {
 // Runs a bank and its reference side by side. make_reference(n, lambdas) builds the reference for the
 // P GVFs; GVF i uses group i % groups, interleaved so that the bank's regrouping is exercised.
 template <class Scalar, class Learner, class MakeReference>
-comparison compare(const Learner& params, const std::vector<trace_group>& groups, MakeReference make_reference,
-                   std::size_t steps, std::uint64_t seed, std::size_t threads = 1, std::size_t copies = 1) {
+comparison compare(const Learner& params, const bank_options& options, const std::vector<trace_group>& groups,
+                   MakeReference make_reference, std::size_t steps, std::uint64_t seed, std::size_t threads = 1,
+                   std::size_t copies = 1) {
   smooth_stream stream(seed);
   std::mt19937_64 rng(seed + 100);
   std::discrete_distribution<int> act(std::begin(behaviour), std::end(behaviour));
@@ -113,7 +114,7 @@ comparison compare(const Learner& params, const std::vector<trace_group>& groups
     group_of[i] = i % group_count;
     lambdas[i] = groups[group_of[i]].lambda;
   }
-  learner_bank<Scalar, Learner> bank(stream.dimension(), groups, group_of, params);
+  learner_bank<Scalar, Learner> bank(stream.dimension(), groups, group_of, params, options);
   bank.set_threads(threads);
   auto reference = make_reference(stream.dimension(), lambdas);
 
@@ -180,21 +181,22 @@ void check(const comparison& c, bool follows_changes) {
 // learner has it (rebasing every 1000 steps, and every 7), and with the full pass.
 template <class Scalar, class Learner, class MakeReference>
 void prove(const Learner& params, const std::vector<trace_group>& groups, MakeReference make_reference) {
-  const bool follows = Learner::changes_kernel && params.follow_changes;
+  const bank_options following;
+  const bool follows = Learner::changes_kernel;
   for (std::uint64_t seed : {1u, 2u}) {
     INFO("seed " << seed << ", 1 thread");
-    check<Scalar>(compare<Scalar>(params, groups, make_reference, 6000, seed), follows);
+    check<Scalar>(compare<Scalar>(params, following, groups, make_reference, 6000, seed), follows);
   }
   if (follows) {
-    Learner often = params, full = params;
+    bank_options often, full;
     often.rebase_every = 7;
     full.follow_changes = false;
     {
       INFO("rebasing every 7 steps");
-      check<Scalar>(compare<Scalar>(often, groups, make_reference, 3000, 4), true);
+      check<Scalar>(compare<Scalar>(params, often, groups, make_reference, 3000, 4), true);
     }
     INFO("the full pass");
-    check<Scalar>(compare<Scalar>(full, groups, make_reference, 6000, 1), false);
+    check<Scalar>(compare<Scalar>(params, full, groups, make_reference, 6000, 1), false);
   }
   if (learner_bank<Scalar, Learner>::max_threads() == 1) {
     WARN("this build has no OpenMP: only one thread to test");
@@ -202,7 +204,7 @@ void prove(const Learner& params, const std::vector<trace_group>& groups, MakeRe
   }
   for (std::size_t threads : {2u, 3u}) {
     INFO(threads << " threads, " << 12 * groups.size() << " GVFs");
-    check<Scalar>(compare<Scalar>(params, groups, make_reference, 6000, 3, threads, 4), follows);
+    check<Scalar>(compare<Scalar>(params, following, groups, make_reference, 6000, 3, threads, 4), follows);
   }
 }
 

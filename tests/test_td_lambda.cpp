@@ -11,9 +11,25 @@ TEST_CASE("td_lambda validates its hyperparameters", "[td_lambda][errors]") {
   CHECK_THROWS_WITH(td_lambda{0.0}.validate(), Catch::Contains("alpha must be finite and > 0, got 0"));
   CHECK_THROWS_WITH(td_lambda{-1.0}.validate(), Catch::Contains("alpha"));
   CHECK_THROWS_WITH(td_lambda{std::numeric_limits<double>::quiet_NaN()}.validate(), Catch::Contains("alpha"));
-  CHECK_THROWS_WITH((td_lambda{0.1, 1.0}.validate()), Catch::Contains("renormalise_below must be in (0, 1)"));
-  CHECK_THROWS_WITH((td_lambda{0.1, -0.5}.validate()), Catch::Contains("renormalise_below"));
-  CHECK_THROWS_WITH((td_lambda{0.1, 0.0, -1.0}.validate()), Catch::Contains("trace_floor must be in [0, 1)"));
+}
+
+TEST_CASE("bank_options validates the bank's own settings, naming the caller", "[td_lambda][errors]") {
+  const auto with = [](auto set) {
+    bank_options options;
+    set(options);
+    return options;
+  };
+  CHECK_NOTHROW(bank_options{}.validate("bank"));
+  CHECK_THROWS_WITH(with([](bank_options& o) { o.renormalise_below = 1.0; }).validate("bank"),
+                    Catch::Contains("bank: renormalise_below must be in (0, 1)"));
+  CHECK_THROWS_WITH(with([](bank_options& o) { o.renormalise_below = -0.5; }).validate("bank"),
+                    Catch::Contains("renormalise_below"));
+  CHECK_THROWS_WITH(with([](bank_options& o) { o.trace_floor = -1.0; }).validate("bank"),
+                    Catch::Contains("trace_floor must be in [0, 1)"));
+  CHECK_THROWS_WITH(with([](bank_options& o) { o.fold_epochs = 0; }).validate("bank"),
+                    Catch::Contains("fold_epochs must be in [1, 64]"));
+  CHECK_THROWS_WITH(with([](bank_options& o) { o.rebase_every = 0; }).validate("bank"),
+                    Catch::Contains("rebase_every must be at least 1"));
 }
 
 TEST_CASE("the default renormalisation threshold depends on the precision", "[td_lambda]") {

@@ -187,7 +187,7 @@ void write_manifest(const std::filesystem::path& folder, const options& opt, con
   j["parameters"] = {{"alpha", bank.params().alpha},
                      {"lambda", cb::paper_lambda},
                      {"gammas", cb::paper_gammas},
-                     {"renormalise_below", bank.params().renormalise_below},
+                     {"renormalise_below", bank.options().renormalise_below},
                      {"theta0", 0},
                      {"power_gamma", "0.1 when a light sensor is saturated (normalised >= " +
                                          nlohmann::json(cb::light_saturation_gamma::saturated).dump() + "), else 0.95"}};

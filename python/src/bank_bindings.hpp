@@ -39,8 +39,9 @@ std::unique_ptr<py_bank<Scalar, Learner>> unpickle_bank(const py::tuple& t, cons
   const auto params = learner_parameters<Learner>(o, name, learner_name);
   const auto state = t[14].cast<std::string>();
   // The configuration against the state before the bank is made: a forged n must not allocate first.
-  bank_type::bank_type::check_state_fits(state, n, groups, group_of, params);
-  auto b = std::make_unique<bank_type>(typename bank_type::bank_type(n, std::move(groups), group_of, params));
+  const bank_options options = bank_options_of(o);
+  bank_type::bank_type::check_state_fits(state, n, groups, group_of, params, options);
+  auto b = std::make_unique<bank_type>(typename bank_type::bank_type(n, std::move(groups), group_of, params, options));
   b->bank.restore_state(state);  // checks the rest of the state
   b->bank.set_threads(t[13].cast<std::size_t>());
   return b;
@@ -118,10 +119,11 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
                                   double trace_floor, bool follow_changes, count rebase_every, count fold_epochs) {
              const std::vector<std::size_t> group_indices =
                  indices_from(group_of, "LearnerBank: group_of", groups.size(), "trace groups");
-             const Learner params = learner_parameters<Learner>(
-                 {alpha, beta, alpha_bound, renormalise_below, trace_floor, follow_changes, rebase_every, fold_epochs},
-                 "LearnerBank", learner_name);
-             return std::make_unique<bank_type>(typename bank_type::bank_type(n, std::move(groups), group_indices, params));
+             const learner_options o{alpha,        beta,           alpha_bound,  renormalise_below,
+                                     trace_floor,  follow_changes, rebase_every, fold_epochs};
+             const Learner params = learner_parameters<Learner>(o, "LearnerBank", learner_name);
+             return std::make_unique<bank_type>(
+                 typename bank_type::bank_type(n, std::move(groups), group_indices, params, bank_options_of(o)));
            }),
            py::arg("feature_dimension"), py::arg("groups"), py::arg("group_of"), py::kw_only(), py::arg("alpha"),
            py::arg("beta") = py::none(), py::arg("alpha_bound") = false, py::arg("renormalise_below") = 0.0,
@@ -339,7 +341,7 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
           [learner_name](bank_type& b) {
             std::string state;
             without_gil(b.busy, [&] { state = b.bank.save_state(); });
-            const learner_options o = options_of(b.bank.params());
+            const learner_options o = options_of(b.bank.params(), b.bank.options());
             std::vector<trace_group> groups;
             std::vector<std::size_t> group_of;
             for (std::size_t g = 0; g < b.bank.group_count(); ++g) groups.push_back(b.bank.group(g));
@@ -403,16 +405,16 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
             return out;
           },
           "The step size of each trace group now (a new array): alpha, or less under the alpha-bound.")
-      .def_property_readonly("renormalise_below", [](const bank_type& b) { return b.bank.params().renormalise_below; },
+      .def_property_readonly("renormalise_below", [](const bank_type& b) { return b.bank.options().renormalise_below; },
                              "The trace scale below which a trace is folded back into the weights (see the C++ "
-                             "td_lambda).")
-      .def_property_readonly("trace_floor", [](const bank_type& b) { return b.bank.params().trace_floor; },
+                             "bank_options).")
+      .def_property_readonly("trace_floor", [](const bank_type& b) { return b.bank.options().trace_floor; },
                              "Trace entries below this magnitude are dropped when a trace is renormalised.")
-      .def_property_readonly("follow_changes", [](const bank_type& b) { return b.bank.params().follow_changes; },
+      .def_property_readonly("follow_changes", [](const bank_type& b) { return b.bank.options().follow_changes; },
                              "Whether a step touches only the weight columns of the features that change.")
-      .def_property_readonly("rebase_every", [](const bank_type& b) { return b.bank.params().rebase_every; },
+      .def_property_readonly("rebase_every", [](const bank_type& b) { return b.bank.options().rebase_every; },
                              "Steps between the change-following step's rebases.")
-      .def_property_readonly("fold_epochs", [](const bank_type& b) { return b.bank.params().fold_epochs; },
+      .def_property_readonly("fold_epochs", [](const bank_type& b) { return b.bank.options().fold_epochs; },
                              "How many ended trace epochs a feature's fold may wait for (the change-following step).")
       .def_property_readonly(
           "parked_features",

@@ -161,7 +161,8 @@ void bind_pipeline_type(py::module_& m, const char* name) {
 
 /// A pipeline over a copy of the coder and of the horde's questions, learning by Learner.
 template <class Scalar, class Learner>
-std::unique_ptr<py_pipeline<Scalar, Learner>> make_pipeline(py_tile_coder& coder, const py_horde& horde, const Learner& params) {
+std::unique_ptr<py_pipeline<Scalar, Learner>> make_pipeline(py_tile_coder& coder, const py_horde& horde, const Learner& params,
+                                                            const bank_options& options) {
   tile_coder c = without_gil(coder.busy, [&] { return coder.coder; });
   runtime_horde q = horde.questions_copy();
   std::vector<long> policy_of_group;
@@ -174,7 +175,7 @@ std::unique_ptr<py_pipeline<Scalar, Learner>> make_pipeline(py_tile_coder& coder
   }
   py::gil_scoped_release release;  // the bank is allocated here: P x n weights
   return std::unique_ptr<py_pipeline<Scalar, Learner>>(new py_pipeline<Scalar, Learner>{
-      typename py_pipeline<Scalar, Learner>::type(std::move(c), std::move(q), params), horde.width(), horde.gamma_column(),
+      typename py_pipeline<Scalar, Learner>::type(std::move(c), std::move(q), params, options), horde.width(), horde.gamma_column(),
       horde.policy_column(), horde.policies().size(), horde.gamma_functions(), horde.policies(), std::move(policy_of_group), {}});
 }
 
@@ -195,11 +196,11 @@ void bind_pipelines_of(py::module_& m, const Entry& entry) {
         const bool single = d.kind() == 'f' && d.itemsize() == 4, twice = d.kind() == 'f' && d.itemsize() == 8;
         if (!single && !twice)
           throw py::type_error("Pipeline: dtype must be float32 or float64, got " + py::str(d).cast<std::string>());
-        const Learner params = learner_parameters<Learner>(
-            {alpha, beta, alpha_bound, renormalise_below, trace_floor, follow_changes, rebase_every, fold_epochs},
-            "Pipeline", learner_name);
-        if (single) return py::cast(make_pipeline<float>(coder, horde, params));
-        return py::cast(make_pipeline<double>(coder, horde, params));
+        const learner_options o{alpha,       beta,           alpha_bound,  renormalise_below,
+                                trace_floor, follow_changes, rebase_every, fold_epochs};
+        const Learner params = learner_parameters<Learner>(o, "Pipeline", learner_name);
+        if (single) return py::cast(make_pipeline<float>(coder, horde, params, bank_options_of(o)));
+        return py::cast(make_pipeline<double>(coder, horde, params, bank_options_of(o)));
       },
       py::arg("coder"), py::arg("horde"), py::arg("dtype"), py::kw_only(), py::arg("alpha"), py::arg("beta"),
       py::arg("alpha_bound"), py::arg("renormalise_below"), py::arg("trace_floor"), py::arg("follow_changes"),

@@ -59,9 +59,9 @@ struct emphatic_td_lambda : td_lambda {
                     interest);
     detail::require(!alpha_bound, "emphatic_td_lambda: the alpha-bound is for td_lambda and replacing_td_lambda");
   }
-  void write_configuration(io::byte_writer& out) const {
+  void write_configuration(io::byte_writer& out, const bank_options& bank) const {
     out.put_string("emphatic_td_lambda");
-    td_lambda::write_configuration(out);
+    td_lambda::write_configuration(out, bank);
     out.put(interest);
   }
 

@@ -92,9 +92,9 @@ struct gtd_lambda : td_lambda {
   };
 
   void validate() const { validate_as("gtd_lambda"); }
-  void write_configuration(io::byte_writer& out) const {
+  void write_configuration(io::byte_writer& out, const bank_options& bank) const {
     out.put_string("gtd_lambda");
-    td_lambda::write_configuration(out);
+    td_lambda::write_configuration(out, bank);
     out.put(beta);
   }
 

@@ -6,15 +6,17 @@
 //
 // What the bank does for every learner: it checks the input, keeps the GVFs in the user's order at its
 // edges and grouped by trace inside (bank_core.hpp), keeps the lazy traces and their folds, splits the
-// P-wide work over threads, and saves and restores the state. What a learner defines:
-//   - its hyperparameters, as the fields of its type (alpha, renormalise_below, trace_floor,
-//     check_divergence, and any of its own), with validate() and write_configuration();
+// P-wide work over threads, and saves and restores the state, as its bank_options say
+// (bank_options.hpp: renormalisation, trace floor, change-following, fold epochs, rebases and the
+// divergence check). What a learner defines:
+//   - its hyperparameters, as the fields of its type (alpha, and any of its own), with validate() and
+//     write_configuration();
 //   - `trace`, the trace_kind that says how the trace takes in φ_t;
 //   - `two_weight_vectors`, whether each GVF also has a second weight vector w (then secondary_step());
 //   - `state<Scalar>`, the per-GVF values it carries from step to step (no_learner_state if none);
 //   - `step_range(core, state, φ_t, φ_{t+1}, lo, hi)`, the P-wide part of a step for slots [lo, hi): it
 //     leaves δ in core.delta and φ_{t+1}ᵀθ_{t+1} in core.v_next; and `prepare` and `finish`, run before
-//     and after it on the calling thread.
+//     and after it on the calling thread, and `before_traces`, before the traces take in φ_t.
 //
 // Off-policy, each step also takes ρ_t = π(a_t|s_t)/μ(a_t|s_t) of every trace group: the GVFs of a group
 // share a target policy π, as they share γ and λ. ρ_t = 0 cuts the group's trace, which starts a new
@@ -43,6 +45,7 @@
 #include "nexting/features/sparse_features.hpp"
 #include "nexting/io/binary.hpp"
 #include "nexting/learn/bank_core.hpp"
+#include "nexting/learn/bank_options.hpp"
 #include "nexting/learn/td_lambda.hpp"
 #include "nexting/learn/trace_group.hpp"
 
@@ -77,12 +80,12 @@ class learner_bank {
   using parameters = Learner;
 
   /// P = group_of.size() GVFs over n = feature_dimension features; GVF i uses trace groups[group_of[i]].
+  /// params are the learner's hyperparameters, options how the bank keeps its state and steps.
   learner_bank(std::size_t feature_dimension, std::vector<trace_group> groups, const std::vector<std::size_t>& group_of,
-               Learner params)
-      : n_(feature_dimension), params_(params) {
+               Learner params, bank_options options = {})
+      : n_(feature_dimension), params_(params), options_(resolved(options)) {
     params_.validate();
     require_step_sizes_fit(params_);
-    if (params_.renormalise_below == 0.0) params_.renormalise_below = default_renormalise_below<Scalar>();
     detail::require(n_ > 0 && n_ <= sparse_features::max_dimension, "learner_bank: feature dimension must be in [1, ",
                     sparse_features::max_dimension, "], got ", n_);
     detail::require(!group_of.empty(), "learner_bank: there must be at least one GVF");
@@ -102,8 +105,8 @@ class learner_bank {
     detail::require_memory("learner_bank: its weights and traces",
                            weight_bytes > SIZE_MAX - trace_bytes ? SIZE_MAX : weight_bytes + trace_bytes);
     core_.n = n_;
-    core_.renormalise_below = params_.renormalise_below;
-    core_.trace_floor = params_.trace_floor;
+    core_.renormalise_below = options_.renormalise_below;
+    core_.trace_floor = options_.trace_floor;
     slot_of_.resize(p);
     user_of_.reserve(p);
     for (std::size_t g = 0; g < groups.size(); ++g) {
@@ -123,7 +126,7 @@ class learner_bank {
       state.window_of.assign(n_, 0);
       state.support.reserve(n_);  // so that a step never grows them
       state.changes.reserve(n_);
-      state.windows.resize(params_.fold_epochs);
+      state.windows.resize(options_.fold_epochs);
       for (auto& w : state.windows) {
         w.h.setZero(static_cast<Eigen::Index>(state.size));
         w.members.reserve(n_);
@@ -144,8 +147,8 @@ class learner_bank {
       v->setZero(p);
     if constexpr (Learner::two_weight_vectors) core_.offset_now_w.setZero(p);
     core_.active.resize(p, n_, Learner::two_weight_vectors);
-    core_.active.enabled = Learner::changes_kernel && params_.follow_changes;
-    core_.active.rebase_every = params_.rebase_every;
+    core_.active.enabled = Learner::changes_kernel && options_.follow_changes;
+    core_.active.rebase_every = options_.rebase_every;
     core_.active.park_entering = Learner::park_entering;
     for (auto& group : core_.groups)  // (the α-bound needs the lazy trace's sums)
       group.eager = Learner::eager_cut_groups && core_.active.enabled && !params_.alpha_bound &&
@@ -155,8 +158,9 @@ class learner_bank {
   }
 
   /// All P GVFs share one trace group.
-  learner_bank(std::size_t feature_dimension, std::size_t gvf_count, trace_group group, Learner params)
-      : learner_bank(feature_dimension, {group}, std::vector<std::size_t>(gvf_count, 0), params) {}
+  learner_bank(std::size_t feature_dimension, std::size_t gvf_count, trace_group group, Learner params,
+               bank_options options = {})
+      : learner_bank(feature_dimension, {group}, std::vector<std::size_t>(gvf_count, 0), params, options) {}
 
   /// Zero weights and traces, as at construction.
   void reset() {
@@ -440,11 +444,11 @@ class learner_bank {
   /// state is refused before it allocates gigabytes.
   static void check_state_fits(std::string_view state, std::size_t feature_dimension,
                                const std::vector<trace_group>& groups, const std::vector<std::size_t>& group_of,
-                               Learner params) {
+                               const Learner& params, bank_options options = {}) {
     params.validate();
-    if (params.renormalise_below == 0.0) params.renormalise_below = default_renormalise_below<Scalar>();
+    options = resolved(options);
     io::byte_writer mine;
-    write_configuration(mine, feature_dimension, groups, group_of, params);
+    write_configuration(mine, feature_dimension, groups, group_of, params, options);
     io::byte_reader in(state, "learner_bank state");
     const std::string_view theirs = in.get_view(state.size(), "the configuration");
     detail::require(theirs == mine.bytes(), "learner_bank state: it was saved by a bank with other features, GVFs, "
@@ -485,6 +489,8 @@ class learner_bank {
   /// The trace group of GVF i.
   std::size_t group_of(std::size_t i) const { return group_of_[checked_gvf(i)]; }
   const Learner& params() const noexcept { return params_; }
+  /// The bank's options, with renormalise_below resolved (never 0).
+  const bank_options& options() const noexcept { return options_; }
   /// The step size α of trace group g's GVFs now: params().alpha, or less under the α-bound.
   double step_size(std::size_t g) const { return core_.groups[checked_group(g)].alpha; }
   /// Steps since construction or reset.
@@ -608,7 +614,7 @@ class learner_bank {
       finite &= (prediction[k] - prediction[k]) + (td_error[k] - td_error[k]) + (d[k] - d[k]) == Scalar(0);
     for (auto& group : core_.groups) group.gamma_t = group.gamma_next;
     ++steps_;
-    if (params_.check_divergence && !(finite && state_.all_finite())) report_divergence();
+    if (options_.check_divergence && !(finite && state_.all_finite())) report_divergence();
   }
 
   /// Copies the learning state of `from`, a bank of the same configuration, into this bank's own buffers.
@@ -655,6 +661,13 @@ class learner_bank {
     state_ = from.state_;
   }
 
+  /// The options, checked, with renormalise_below's default for Scalar where it is 0.
+  static bank_options resolved(bank_options options) {
+    options.validate("learner_bank");
+    if (options.renormalise_below == 0.0) options.renormalise_below = default_renormalise_below<Scalar>();
+    return options;
+  }
+
   /// α (and β) as Scalar: 1e39 is finite as a double but inf as a float, and the first step would diverge.
   static void require_step_sizes_fit(const Learner& params) {
     const char* type = sizeof(Scalar) == 4 ? "float32" : "float64";
@@ -668,11 +681,12 @@ class learner_bank {
   void write_configuration(io::byte_writer& out) const {
     std::vector<trace_group> groups;
     for (const auto& g : core_.groups) groups.push_back(g.spec);
-    write_configuration(out, n_, groups, group_of_, params_);
+    write_configuration(out, n_, groups, group_of_, params_, options_);
   }
   /// The same for a bank not made yet (params as the bank keeps them: renormalise_below never 0).
   static void write_configuration(io::byte_writer& out, std::size_t n, const std::vector<trace_group>& groups,
-                                  const std::vector<std::size_t>& gvf_groups, const Learner& params) {
+                                  const std::vector<std::size_t>& gvf_groups, const Learner& params,
+                                  const bank_options& options) {
     out.put<std::uint64_t>(sizeof(Scalar));
     out.put<std::uint64_t>(n);
     out.put<std::uint64_t>(groups.size());
@@ -683,7 +697,7 @@ class learner_bank {
     }
     std::vector<std::uint64_t> group_of(gvf_groups.begin(), gvf_groups.end());
     out.put_vector(group_of);
-    params.write_configuration(out);
+    params.write_configuration(out, options);
   }
 
   /// Names the first non-finite GVF: its prediction, TD error or D (the lazy trace's accumulated δ B).
@@ -704,6 +718,7 @@ class learner_bank {
 
   std::size_t n_;
   Learner params_;
+  bank_options options_;
   core core_;
   learner_state state_;
   std::vector<std::size_t> group_of_;  // user GVF → trace group

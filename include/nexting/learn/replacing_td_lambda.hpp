@@ -24,9 +24,9 @@ struct replacing_td_lambda : td_lambda {
   explicit replacing_td_lambda(double step_size) { alpha = step_size; }
 
   void validate() const { validate_as("replacing_td_lambda"); }
-  void write_configuration(io::byte_writer& out) const {
+  void write_configuration(io::byte_writer& out, const bank_options& bank) const {
     out.put_string("replacing_td_lambda");
-    td_lambda::write_configuration(out);
+    td_lambda::write_configuration(out, bank);
   }
 
   template <class Scalar, class State>

@@ -21,9 +21,9 @@ struct tdc : gtd_lambda {
   tdc(double step_size, double secondary_step_size) : gtd_lambda(step_size, secondary_step_size) {}
 
   void validate() const { validate_as("tdc"); }
-  void write_configuration(io::byte_writer& out) const {
+  void write_configuration(io::byte_writer& out, const bank_options& bank) const {
     out.put_string("tdc");
-    gtd_lambda::write_configuration(out);
+    gtd_lambda::write_configuration(out, bank);
   }
   void check_groups(const std::vector<trace_group>& groups) const {
     for (std::size_t g = 0; g < groups.size(); ++g)

@@ -65,9 +65,9 @@ struct true_online_td_lambda : td_lambda {
     detail::require(!alpha_bound, "true_online_td_lambda: the alpha-bound is for the accumulating and replacing "
                     "traces (the dutch trace has alpha inside it)");
   }
-  void write_configuration(io::byte_writer& out) const {
+  void write_configuration(io::byte_writer& out, const bank_options& bank) const {
     out.put_string("true_online_td_lambda");
-    td_lambda::write_configuration(out);
+    td_lambda::write_configuration(out, bank);
   }
 
   template <class Scalar>

@@ -68,9 +68,11 @@ class pipeline {
   using vector = typename learner_value::vector;
 
   /// Checks that the parts fit (the questions' features are the coder's, and the questions see at least
-  /// the coder's inputs), then makes the learner for the questions with these parameters.
-  pipeline(Coder coder, Questions questions, typename learner_value::parameters params)
-      : coder_(std::move(coder)), questions_(std::move(questions)), learner_(make_learner(coder_, questions_, params)) {
+  /// the coder's inputs), then makes the learner for the questions with these parameters and bank options.
+  pipeline(Coder coder, Questions questions, typename learner_value::parameters params, bank_options options = {})
+      : coder_(std::move(coder)),
+        questions_(std::move(questions)),
+        learner_(make_learner(coder_, questions_, params, options)) {
     size_buffers();
   }
 
@@ -355,9 +357,9 @@ class pipeline {
   }
 
   static learner_value make_learner(const Coder& coder, const Questions& questions,
-                                    typename learner_value::parameters params) {
+                                    typename learner_value::parameters params, const bank_options& options) {
     require_fit(coder, questions);
-    return learner_value(coder.dimension(), questions.trace_groups(), questions.group_of(), params);
+    return learner_value(coder.dimension(), questions.trace_groups(), questions.group_of(), params, options);
   }
 
   void check_observation(const Eigen::Ref<const Eigen::VectorXd>& x, const char* name) const {
