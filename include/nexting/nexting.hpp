@@ -14,7 +14,6 @@
 #include "nexting/gvf/observation.hpp"
 #include "nexting/gvf/policy.hpp"
 #include "nexting/gvf/question.hpp"
-#include "nexting/learn/bank_core.hpp"
 #include "nexting/learn/learner_bank.hpp"
 #include "nexting/learn/learners.hpp"
 #include "nexting/learn/trace_group.hpp"

@@ -56,6 +56,9 @@ enum class trace_kind {
   dutch,         ///< e = ρ(γλe + (1 − α ρ γλ eᵀφ) φ), true-online TD(λ)'s trace
 };
 
+// The engine's state is private to the learner bank and its learners: nothing outside nexting/learn/ names it.
+namespace detail {
+
 /// A learner with no state beyond the bank's own.
 struct no_learner_state {
   void resize(std::size_t, std::size_t, std::size_t) {}
@@ -1154,4 +1157,5 @@ struct bank_core {
   }
 };
 
+}  // namespace detail
 }  // namespace nexting

@@ -67,7 +67,7 @@ struct emphatic_td_lambda : td_lambda {
 
   /// F_t and M_t of every group, before its trace takes in φ_t (γ_t is the group's γ_{t+1} of the last step).
   template <class Scalar>
-  void before_traces(bank_core<Scalar>& core, state<Scalar>& s) const {
+  void before_traces(detail::bank_core<Scalar>& core, state<Scalar>& s) const {
     for (std::size_t g = 0; g < core.groups.size(); ++g) {
       auto& group = core.groups[g];
       const double followon = group.gamma_t * s.carried_followon[g] + interest;  // F_t

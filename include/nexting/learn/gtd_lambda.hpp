@@ -49,7 +49,7 @@ struct gtd_lambda : td_lambda {
   struct state {
     using vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
     vector q, u_previous, delta_previous, u_next, u, keep_w, correction_theta, offset_less_correction;
-    carried_features carried;
+    detail::carried_features carried;
     bool continues = false;  // this step's φ_t is the last step's φ_{t+1}
     void resize(std::size_t p, std::size_t n, std::size_t) {
       for (vector* v : {&q, &u_previous, &delta_previous, &u_next, &u, &keep_w, &correction_theta, &offset_less_correction})
@@ -99,16 +99,16 @@ struct gtd_lambda : td_lambda {
   }
 
   template <class Scalar>
-  static void prepare(bank_core<Scalar>&, state<Scalar>& s, const sparse_features& phi, const sparse_features&) {
+  static void prepare(detail::bank_core<Scalar>&, state<Scalar>& s, const sparse_features& phi, const sparse_features&) {
     s.continues = s.carried.continues(phi);
   }
   template <class Scalar>
-  static void finish(bank_core<Scalar>&, state<Scalar>& s, const sparse_features&, const sparse_features& phi_next) {
+  static void finish(detail::bank_core<Scalar>&, state<Scalar>& s, const sparse_features&, const sparse_features& phi_next) {
     s.carried.remember(phi_next);
   }
 
   template <class Scalar>
-  static void step_range(bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi,
+  static void step_range(detail::bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi,
                          const sparse_features& phi_next, std::size_t lo, std::size_t hi) {
     const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
     if (count <= 0) return;
@@ -158,7 +158,7 @@ struct gtd_lambda : td_lambda {
   /// from it θ's correction α γ_{t+1}(1 − λ) q_t at φ_{t+1}; θ's keep α Δz D, and w's keep β Δz D plus its
   /// correction β u_t, at φ_t.
   template <class Scalar>
-  static void set_changes(bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
+  static void set_changes(detail::bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
     core.set_keep(lo, hi);
     const auto beta = static_cast<Scalar>(core.secondary_step);
     for (const auto& group : core.groups) {
@@ -181,7 +181,7 @@ struct gtd_lambda : td_lambda {
   /// parked takes its keeps, and the correction if it stays; one that enters takes the correction and is
   /// parked. The sums φ_tᵀθ̃ and φ_{t+1}ᵀθ̃ are those before the correction, w_{t+1}ᵀφ_{t+1} after the writes.
   template <class Scalar>
-  static void step_range_following(bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi_next,
+  static void step_range_following(detail::bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi_next,
                                    std::size_t lo, std::size_t hi) {
     const active_columns& plan = core.active;
     core.begin_following_step(lo, hi);
@@ -261,7 +261,7 @@ struct gtd_lambda : td_lambda {
   /// so θ += α ρ δ φ_t and w += β (ρ δ − wᵀφ_t) φ_t, both the same at every feature of φ_t: θ's keep is
   /// −α ρ δ and w's β wᵀφ_t − β ρ δ.
   template <class Scalar>
-  static void update_eager_groups(bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
+  static void update_eager_groups(detail::bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
     td_lambda::update_eager_groups(core, lo, hi);
     for (const auto& group : core.groups) {
       const auto [a, m] = core.overlap(group, lo, hi);
@@ -273,7 +273,7 @@ struct gtd_lambda : td_lambda {
   /// From the sums in core.v, core.v_next (before θ's correction) and s.u_next (stored part, after the
   /// writes): δ, the trace's term, and the values carried to the next step.
   template <class Scalar>
-  static void update_from_sums(bank_core<Scalar>& core, state<Scalar>& s, std::size_t phi_next_count, std::size_t lo,
+  static void update_from_sums(detail::bank_core<Scalar>& core, state<Scalar>& s, std::size_t phi_next_count, std::size_t lo,
                                std::size_t hi) {
     const auto next_count = static_cast<Scalar>(phi_next_count);
     for (const auto& group : core.groups) {

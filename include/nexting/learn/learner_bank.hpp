@@ -13,7 +13,7 @@
 //     write_configuration();
 //   - `trace`, the trace_kind that says how the trace takes in φ_t;
 //   - `two_weight_vectors`, whether each GVF also has a second weight vector w (then secondary_step());
-//   - `state<Scalar>`, the per-GVF values it carries from step to step (no_learner_state if none);
+//   - `state<Scalar>`, the per-GVF values it carries from step to step (detail::no_learner_state if none);
 //   - `step_range(core, state, φ_t, φ_{t+1}, lo, hi)`, the P-wide part of a step for slots [lo, hi): it
 //     leaves δ in core.delta and φ_{t+1}ᵀθ_{t+1} in core.v_next; and `prepare` and `finish`, run before
 //     and after it on the calling thread, and `before_traces`, before the traces take in φ_t.
@@ -520,7 +520,7 @@ class learner_bank {
   std::size_t trace_support(std::size_t g) const { return core_.groups[checked_group(g)].support.size(); }
 
  private:
-  using core = bank_core<Scalar>;
+  using core = detail::bank_core<Scalar>;
   using learner_state = typename Learner::template state<Scalar>;
 
   /// A learner may refuse some trace groups (TDC has no λ); by default it takes any. (The int/long

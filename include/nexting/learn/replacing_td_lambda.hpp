@@ -30,7 +30,7 @@ struct replacing_td_lambda : td_lambda {
   }
 
   template <class Scalar, class State>
-  static void step_range(bank_core<Scalar>& core, State&, const sparse_features& phi, const sparse_features& phi_next,
+  static void step_range(detail::bank_core<Scalar>& core, State&, const sparse_features& phi, const sparse_features& phi_next,
                          std::size_t lo, std::size_t hi) {
     const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
     if (count <= 0) return;
@@ -55,7 +55,7 @@ struct replacing_td_lambda : td_lambda {
   /// group's Z and its Δz(j) the same for all of them: C takes it. The other features of φ_t keep their own
   /// Δz(j) (so an entering feature is never parked at once).
   template <class Scalar>
-  static void step_range_following(bank_core<Scalar>& core, std::size_t lo, std::size_t hi) {
+  static void step_range_following(detail::bank_core<Scalar>& core, std::size_t lo, std::size_t hi) {
     core.begin_following_step(lo, hi);
     core.set_keep(lo, hi);
     update_eager_groups(core, lo, hi);  // with γ = 0, e_t = ρ_t φ_t here too
@@ -67,18 +67,18 @@ struct replacing_td_lambda : td_lambda {
   /// θ stays the same while z(j) changes by its own Δz(j): θ̃(j) −= α Δz(j) D in each group, for the
   /// feature at `position` in φ_t (in an eager group, θ̃(j) −= keep: its update, update_eager_groups).
   template <class Scalar>
-  static void keep_own(bank_core<Scalar>& core, feature_index j, std::size_t position, std::size_t lo,
+  static void keep_own(detail::bank_core<Scalar>& core, feature_index j, std::size_t position, std::size_t lo,
                        std::size_t hi) {
     for (std::size_t g = 0; g < core.groups.size(); ++g) {
       const auto [a, m] = core.overlap(core.groups[g], lo, hi);
       const auto own = own_keep(core, position, g);
       if (m && own.coefficient != Scalar(0))
-        core.theta.col(j).segment(a, m) -= own.coefficient * Eigen::Map<const typename bank_core<Scalar>::vector>(own.source + a, m);
+        core.theta.col(j).segment(a, m) -= own.coefficient * Eigen::Map<const typename detail::bank_core<Scalar>::vector>(own.source + a, m);
     }
   }
   /// That change in group g, as a bank_core::own_change: α Δz(j) times D, or 1 times the eager group's keep.
   template <class Scalar>
-  static typename bank_core<Scalar>::own_change own_keep(const bank_core<Scalar>& core, std::size_t position,
+  static typename detail::bank_core<Scalar>::own_change own_keep(const detail::bank_core<Scalar>& core, std::size_t position,
                                                          std::size_t g) {
     const auto& group = core.groups[g];
     if (group.eager) return {Scalar(1), core.keep.data()};

@@ -31,7 +31,7 @@ struct true_online_td_lambda : td_lambda {
   struct state {
     using vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
     vector v_old, v_carried, correction, kappa;
-    carried_features carried;
+    detail::carried_features carried;
     bool continues = false;  // this step's φ_t is the last step's φ_{t+1}
     void resize(std::size_t p, std::size_t n, std::size_t) {
       for (vector* v : {&v_old, &v_carried, &correction, &kappa}) v->setZero(static_cast<Eigen::Index>(p));
@@ -71,16 +71,16 @@ struct true_online_td_lambda : td_lambda {
   }
 
   template <class Scalar>
-  static void prepare(bank_core<Scalar>&, state<Scalar>& s, const sparse_features& phi, const sparse_features&) {
+  static void prepare(detail::bank_core<Scalar>&, state<Scalar>& s, const sparse_features& phi, const sparse_features&) {
     s.continues = s.carried.continues(phi);
   }
   template <class Scalar>
-  static void finish(bank_core<Scalar>&, state<Scalar>& s, const sparse_features&, const sparse_features& phi_next) {
+  static void finish(detail::bank_core<Scalar>&, state<Scalar>& s, const sparse_features&, const sparse_features& phi_next) {
     s.carried.remember(phi_next);
   }
 
   template <class Scalar>
-  static void step_range(bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi,
+  static void step_range(detail::bank_core<Scalar>& core, state<Scalar>& s, const sparse_features& phi,
                          const sparse_features& phi_next, std::size_t lo, std::size_t hi) {
     const auto first = static_cast<Eigen::Index>(lo), count = static_cast<Eigen::Index>(hi - lo);
     if (count <= 0) return;
@@ -114,7 +114,7 @@ struct true_online_td_lambda : td_lambda {
  private:
   /// The correction α ρ (v_t − v_old), known before the pass.
   template <class Scalar>
-  static void set_correction(bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
+  static void set_correction(detail::bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
     for (const auto& group : core.groups) {
       const auto [a, m] = core.overlap(group, lo, hi);
       if (m == 0) continue;
@@ -129,7 +129,7 @@ struct true_online_td_lambda : td_lambda {
   /// of φ_t, so C takes it with the keep. The pass then sums φ_tᵀθ̃ and φ_{t+1}ᵀθ̃ after the correction,
   /// which the sums add back (|φ_t| times, and at the |φ_t ∩ φ_{t+1}| shared features).
   template <class Scalar>
-  static void step_range_following(bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
+  static void step_range_following(detail::bank_core<Scalar>& core, state<Scalar>& s, std::size_t lo, std::size_t hi) {
     const active_columns& plan = core.active;
     core.begin_following_step(lo, hi);
     if (!s.continues) core.sum_at_phi_following(false, lo, hi, s.v_carried);
@@ -149,7 +149,7 @@ struct true_online_td_lambda : td_lambda {
   /// From the stored sums before the correction, in core.v and core.v_next: δ, θ's trace term, and the
   /// values carried to the next step.
   template <class Scalar>
-  static void update_from_sums(bank_core<Scalar>& core, state<Scalar>& s, std::size_t shared, std::size_t lo,
+  static void update_from_sums(detail::bank_core<Scalar>& core, state<Scalar>& s, std::size_t shared, std::size_t lo,
                                std::size_t hi) {
     for (const auto& group : core.groups) {
       const auto [a, m] = core.overlap(group, lo, hi);
