@@ -32,7 +32,17 @@ nexting_setup_target(nexting_thread_tests)
 target_compile_definitions(nexting_thread_tests PRIVATE NEXTING_CRITTERBOT_DATA_DIR="${NEXTING_CRITTERBOT_DATA_DIR}"
                                                         NEXTING_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
-# --- Header self-containment and layering -------------------------------------------------------------------
+# --- Layering: the include graph against tests/layering/layers.txt, the one table of the layers ----------
+# layering_of_the_tree checks the repository; layering_check_catches_violations runs the same check on a
+# small tree with planted upward includes and expects it to fail, naming each.
+add_test(NAME layering_of_the_tree
+         COMMAND "${CMAKE_COMMAND}" "-DROOT=${PROJECT_SOURCE_DIR}" -DMIN_INCLUDES=150
+                 -P "${CMAKE_CURRENT_SOURCE_DIR}/layering/check_includes.cmake")
+add_test(NAME layering_check_catches_violations
+         COMMAND "${CMAKE_COMMAND}" -P "${CMAKE_CURRENT_SOURCE_DIR}/layering/run_fixture.cmake")
+set_tests_properties(layering_of_the_tree layering_check_catches_violations PROPERTIES LABELS layering TIMEOUT 60)
+
+# --- Header self-containment -------------------------------------------------------------------------------
 # One generated translation unit per public header, each including the header twice (checks the include
 # guard / #pragma once). The core's headers are compiled with the core target alone, so that one of them
 # reaching up into the Critterbot layer fails to build; the robot's headers with nexting::critterbot. They
