@@ -178,7 +178,7 @@ class off_policy_experiment {
         for (std::size_t k = 0; k < sensors_.size(); ++k) {
           std::uint64_t ignored = 0;
           out[static_cast<Eigen::Index>(g * sensors_.size() + k)] =
-              nexting::detail::to_unit_interval(raw[static_cast<Eigen::Index>(sensors_[k])], ranges_[sensors_[k]], ignored);
+              nexting::to_unit_interval(raw[static_cast<Eigen::Index>(sensors_[k])], ranges_[sensors_[k]], ignored);
         }
     };
     std::vector<double> gammas;

@@ -162,7 +162,7 @@ void bind_critterbot(py::module_& m) {
         for (std::size_t t = 0; t < rows; ++t)
           for (std::size_t i = 0; i < cb::sensor_count; ++i)
             out.mutable_data()[t * cb::sensor_count + i] =
-                detail::to_unit_interval(a.data()[t * cb::sensor_count + i], ranges[i], clamps);
+                to_unit_interval(a.data()[t * cb::sensor_count + i], ranges[i], clamps);
         return out;
       },
       py::arg("raw"),

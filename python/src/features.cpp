@@ -135,7 +135,7 @@ void bind_features(py::module_& m) {
             py::array_t<double> out(a.request().shape);
             std::uint64_t uncounted = 0;  // a view: the coder's counts are not touched
             for (std::size_t k = 0; k < rows * d; ++k)
-              out.mutable_data()[k] = detail::to_unit_interval(a.data()[k], c.coder.ranges()[k % d], uncounted);
+              out.mutable_data()[k] = to_unit_interval(a.data()[k], c.coder.ranges()[k % d], uncounted);
             return out;
           },
           py::arg("x"),

@@ -114,7 +114,7 @@ class tile_coder {
     for (std::size_t i = 0; i < ranges_.size(); ++i) {
       clamped_last_[i] = 0;
       unit_[static_cast<Eigen::Index>(i)] =
-          detail::to_unit_interval(x[static_cast<Eigen::Index>(i)], ranges_[i], clamped_last_[i]);
+          to_unit_interval(x[static_cast<Eigen::Index>(i)], ranges_[i], clamped_last_[i]);
     }
     out.reset(dimension_);
     const auto emit = [&](std::size_t index) { this->emit(index, out); };

@@ -30,15 +30,14 @@ struct input_range {
   double hi = 1.0;
 };
 
-namespace detail {
-/// x mapped linearly from range to [0, 1], clamped there; a clamp is counted in `clamped`.
+/// x mapped linearly from range to [0, 1], clamped there; a clamp is counted in `clamped`. The tile
+/// coder's normalisation, for a caller that scales readings as the coder does (a cumulant's truth).
 inline double to_unit_interval(double x, const input_range& range, std::uint64_t& clamped) noexcept {
   const double u = (x - range.lo) / (range.hi - range.lo);
   if (u >= 0.0 && u <= 1.0) return u;
   ++clamped;
   return u < 0.0 ? 0.0 : 1.0;
 }
-}  // namespace detail
 
 /// Options of the tile coder.
 struct tile_coder_options {
