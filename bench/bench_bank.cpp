@@ -608,7 +608,8 @@ void bm_pipeline_vs_hand_wired(benchmark::State& state) {
   cb::nexting_pipeline<Scalar> pipeline = cb::make_paper_pipeline<Scalar>(1);
   nexting::tile_coder coder = cb::make_tile_coder(1);
   const cb::nexting_horde questions = cb::make_paper_horde(cb::choose_feature_targets(coder.dimension(), 1));
-  nexting::learner_bank<Scalar> bank = questions.template make_bank<Scalar>(cb::paper_td_lambda());
+  nexting::learner_bank<Scalar> bank(questions.feature_dimension(), questions.trace_groups(), questions.group_of(),
+                                     cb::paper_td_lambda());
   sparse_features phi, phi_next;
   typename nexting::learner_bank<Scalar>::vector r, gammas;
   pipeline.start(rows[0]);

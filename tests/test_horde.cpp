@@ -1,5 +1,6 @@
 #include "nexting/gvf/horde.hpp"
 #include "nexting/learn/gtd_lambda.hpp"
+#include "nexting/learn/learner_bank.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -115,7 +116,7 @@ TEST_CASE("a horde's bank learns its questions exactly as the textbook TD(lambda
   }
   h.add(power_gvf(0.9));
   const double alpha = 0.1 / static_cast<double>(stream.active_count());
-  learner_bank<double> bank = h.make_bank<double>(td_lambda{alpha});
+  learner_bank<double> bank(h.feature_dimension(), h.trace_groups(), h.group_of(), td_lambda{alpha});
   REQUIRE(bank.size() == h.size());
   REQUIRE(bank.group_count() == 5);
 
@@ -197,7 +198,8 @@ TEST_CASE("questions with target policies get traces of their own and rho from t
   on.evaluate_rhos(now, behaviour_action{2, 0.1}, rhos);
   CHECK(rhos.size() == 1);
   CHECK(rhos[0] == 1.0f);
-  const auto bank = h.make_bank<float>(gtd_lambda(0.1, 0.01));
+  const learner_bank<float, gtd_lambda> bank(h.feature_dimension(), h.trace_groups(), h.group_of(),
+                                             gtd_lambda(0.1, 0.01));
   CHECK(bank.size() == 4);
   CHECK(bank.group_count() == 3);
 }

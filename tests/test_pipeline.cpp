@@ -51,6 +51,13 @@ test_horde make_questions(std::size_t n) {
 
 td_lambda params() { return td_lambda{0.05}; }
 
+/// A bank for the questions made apart from a pipeline, as by a caller that lends or adopts its own.
+template <class Scalar = double, class Questions, class Learner>
+learner_bank<Scalar, Learner> bank_for(const Questions& questions, Learner params) {
+  return learner_bank<Scalar, Learner>(questions.feature_dimension(), questions.trace_groups(), questions.group_of(),
+                                       params);
+}
+
 /// Rows of a drifting stream; readings sometimes leave [-2, 2] (clamped), the γ column stays in [0, 1].
 std::vector<Eigen::VectorXd> stream(std::size_t rows, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
@@ -80,7 +87,7 @@ TEST_CASE("the pipeline is the hand-wired loop: coder, questions, bank, bit for 
 
   tile_coder coder = make_coder();
   const test_horde questions = make_questions(coder.dimension());
-  learner_bank<double> bank = questions.make_bank<double>(params());
+  learner_bank<double> bank = bank_for(questions, params());
   sparse_features phi, phi_next;
   Eigen::VectorXd r, gammas, scaled = Eigen::VectorXd::Constant(width, std::nan(""));
 
@@ -244,7 +251,7 @@ TEST_CASE("a pipeline over features computed elsewhere and a learner it adopts",
   const auto rows = stream(200, 7);
   auto encoding = make_pipeline<double>(coder, h, params());
   pipeline<features_given, test_horde, learner_bank<double>> given(features_given(coder.dimension()), h,
-                                                                    h.make_bank<double>(params()));
+                                                                    bank_for(h, params()));
   tile_coder features = make_coder();
   encoding.start(rows[0]);
   given.start(rows[0], features.encode(rows[0].head(tiled)));
@@ -265,7 +272,7 @@ TEST_CASE("a pipeline over features computed elsewhere and a learner it adopts",
   test_horde other(width, coder.dimension());
   other.add(sensor_q{{0}, {0.5}, 0.8});
   other.add(feature_q{{5}, {"column 3", {3}}, 0.5});
-  CHECK_THROWS_WITH(test_pipeline(coder, h, other.make_bank<double>(params())), Catch::Contains("its trace group 0"));
+  CHECK_THROWS_WITH(test_pipeline(coder, h, bank_for(other, params())), Catch::Contains("its trace group 0"));
   CHECK_THROWS_WITH(test_pipeline(coder, h, learner_bank<double>(coder.dimension() + 1, {trace_group::constant(0.9, 0.8), trace_group::state_dependent(0.5)}, {0, 1}, params())),
                     Catch::Contains("features"));
 }
@@ -279,7 +286,7 @@ TEST_CASE("a pipeline that borrows its learner steps it where it is", "[pipeline
   h.add(feature_q{{5}, {"column 3", {3}}, 0.5});
   const auto rows = stream(200, 7);
   auto owning = make_pipeline<double>(coder, h, params());
-  learner_bank<double> bank = h.make_bank<double>(params());
+  learner_bank<double> bank = bank_for(h, params());
   const double* predictions = bank.predictions().data();
   const double* weights = bank.stored_weights().data();
   {
@@ -331,7 +338,7 @@ TEST_CASE("an off-policy pipeline weights each trace by rho of its target policy
   tile_coder coder = make_coder();
   const off_horde questions = make_off_policy_questions(coder.dimension());
   off_pipeline p(coder, questions, gtd_lambda(0.05, 0.005));
-  learner_bank<double, gtd_lambda> bank = questions.make_bank<double>(gtd_lambda(0.05, 0.005));
+  learner_bank<double, gtd_lambda> bank = bank_for(questions, gtd_lambda(0.05, 0.005));
   CHECK(p.off_policy());
   const auto rows = stream(400, 3);
   std::mt19937_64 rng(5);

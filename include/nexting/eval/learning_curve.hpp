@@ -72,7 +72,7 @@
 #include <vector>
 
 #include "nexting/core/check.hpp"
-#include "nexting/learn/td_lambda.hpp"
+#include "nexting/learn/trace_group.hpp"
 
 namespace nexting::eval {
 

@@ -9,8 +9,8 @@
 // Each step it computes every cumulant r_{t+1} and the γ_{t+1} of every shared trace from the next
 // observation, without virtual calls: questions of one type are kept together and looped over
 // directly; off-policy, also ρ_t of every trace from the action the behaviour took. It groups the
-// questions by trace (same γ or γ-function name, same λ, same target policy) and builds the learner
-// bank that learns them all.
+// questions by trace (same γ or γ-function name, same λ, same target policy): the trace groups and
+// group_of that a learner bank for them is made from (the pipeline makes it).
 
 #include <Eigen/Core>
 #include <cmath>
@@ -26,8 +26,8 @@
 #include "nexting/gvf/observation.hpp"
 #include "nexting/gvf/policy.hpp"
 #include "nexting/gvf/question.hpp"
-#include "nexting/learn/learner_bank.hpp"
-#include "nexting/learn/td_lambda.hpp"
+#include "nexting/io/binary.hpp"
+#include "nexting/learn/trace_group.hpp"
 
 namespace nexting {
 
@@ -164,14 +164,6 @@ class horde {
     std::apply([&](const auto&... lists) { (collect(lists, first, last, out, adds), ...); }, questions_);
     for (const auto& add : adds) add();  // in GVF order, so that the indices and groups follow it
     return out;
-  }
-
-  /// A learner bank for these questions over n = feature_dimension() features, learning by any learner
-  /// (TD(λ) by default).
-  template <class Scalar, class Learner = td_lambda>
-  learner_bank<Scalar, Learner> make_bank(Learner params) const {
-    detail::require(size() > 0, "horde: add questions before making a bank");
-    return learner_bank<Scalar, Learner>(feature_dimension_, groups_, group_of_, params);
   }
 
  private:
