@@ -1,20 +1,40 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
-# --- Unit tests: one binary from tests/test_*.cpp + the custom main --------------------------------------
+# --- Unit tests: the library's (nexting_tests) and the robot's (nexting_robot_tests) -------------------
+# A test file that includes nexting/critterbot/ is the robot's; the others test the library and build
+# against the core target alone (nexting::nexting), as a user of the library without the robot would.
 file(GLOB NEXTING_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
-add_executable(nexting_tests main.cpp ${NEXTING_TEST_SOURCES})
-target_include_directories(nexting_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")  # reference_td_lambda.hpp
-target_link_libraries(nexting_tests PRIVATE nexting::critterbot Catch2::Catch2)
-nexting_setup_target(nexting_tests)
+set(NEXTING_LIBRARY_TEST_SOURCES "")
+set(NEXTING_ROBOT_TEST_SOURCES "")
+foreach(_source IN LISTS NEXTING_TEST_SOURCES)
+  file(STRINGS "${_source}" _robot_includes REGEX "#[ \t]*include[ \t]*[<\"]nexting/critterbot/")
+  if(_robot_includes)
+    list(APPEND NEXTING_ROBOT_TEST_SOURCES "${_source}")
+  else()
+    list(APPEND NEXTING_LIBRARY_TEST_SOURCES "${_source}")
+  endif()
+endforeach()
 # The real Critterbot logs live beside the repository in ../shared (see shared/data/critterbot/README.md).
 set(NEXTING_CRITTERBOT_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data/critterbot" CACHE PATH
     "Folder holding the shared Critterbot .crtrlog files used by the tests")
-target_compile_definitions(nexting_tests PRIVATE NEXTING_CRITTERBOT_DATA_DIR="${NEXTING_CRITTERBOT_DATA_DIR}"
-                                                NEXTING_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
-catch_discover_tests(nexting_tests
-  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
-  PROPERTIES LABELS unit)
+# The custom Catch2 main, compiled once for every test binary.
+add_library(nexting_test_main OBJECT main.cpp)
+target_link_libraries(nexting_test_main PUBLIC Catch2::Catch2 PRIVATE nexting::nexting)
+nexting_setup_target(nexting_test_main)
+function(nexting_unit_tests target library)
+  add_executable(${target} ${ARGN})
+  target_include_directories(${target} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")  # reference_td_lambda.hpp
+  target_link_libraries(${target} PRIVATE nexting_test_main ${library} Catch2::Catch2)
+  nexting_setup_target(${target})
+  target_compile_definitions(${target} PRIVATE NEXTING_CRITTERBOT_DATA_DIR="${NEXTING_CRITTERBOT_DATA_DIR}"
+                                               NEXTING_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  catch_discover_tests(${target}
+    WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
+    PROPERTIES LABELS unit)
+endfunction()
+nexting_unit_tests(nexting_tests nexting::nexting ${NEXTING_LIBRARY_TEST_SOURCES})
+nexting_unit_tests(nexting_robot_tests nexting::critterbot ${NEXTING_ROBOT_TEST_SOURCES})
 
 # The threaded tests alone (the files that hold a [threads] test), built on demand for make
 # sanitize-thread, so that the ThreadSanitizer build compiles two files instead of the whole suite.
@@ -25,9 +45,9 @@ foreach(_source IN LISTS NEXTING_TEST_SOURCES)
     list(APPEND _threaded_sources "${_source}")
   endif()
 endforeach()
-add_executable(nexting_thread_tests EXCLUDE_FROM_ALL main.cpp ${_threaded_sources})
+add_executable(nexting_thread_tests EXCLUDE_FROM_ALL ${_threaded_sources})
 target_include_directories(nexting_thread_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(nexting_thread_tests PRIVATE nexting::critterbot Catch2::Catch2)
+target_link_libraries(nexting_thread_tests PRIVATE nexting_test_main nexting::critterbot Catch2::Catch2)
 nexting_setup_target(nexting_thread_tests)
 target_compile_definitions(nexting_thread_tests PRIVATE NEXTING_CRITTERBOT_DATA_DIR="${NEXTING_CRITTERBOT_DATA_DIR}"
                                                         NEXTING_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
