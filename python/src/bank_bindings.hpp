@@ -350,11 +350,11 @@ void bind_bank(py::module_& m, const char* name, const char* learner, const char
                                   o.beta, o.alpha_bound, o.renormalise_below, o.trace_floor, o.follow_changes,
                                   o.rebase_every.value, o.fold_epochs.value, b.bank.threads(), py::bytes(state));
           },
-          [learner_name, name](const py::tuple& t) {
+          [learner_name, class_name = std::string(name)](const py::tuple& t) {
             try {
-              return unpickle_bank<Scalar, Learner>(t, learner_name, name);
+              return unpickle_bank<Scalar, Learner>(t, learner_name, class_name.c_str());
             } catch (const py::cast_error&) {
-              throw py::type_error(std::string(name) + ": a pickled state whose items have the wrong types");
+              throw py::type_error(class_name + ": a pickled state whose items have the wrong types");
             }
           }))
       .def("reset", [](bank_type& b) { without_gil(b.busy, [&] { b.bank.reset(); }); },
