@@ -22,24 +22,12 @@
 #include "nexting/io/binary.hpp"
 #include "nexting/learn/learner_bank.hpp"
 #include "nexting/learn/learners.hpp"
+#include "off_policy_problem.hpp"
 #include "smooth_stream.hpp"
 
 using namespace nexting;
 
 namespace {
-
-const std::vector<trace_group> mixed_groups = {
-    trace_group::constant(0.0, 0.9),  trace_group::constant(0.5, 0.0),   trace_group::constant(0.9, 0.9),
-    trace_group::constant(0.99, 0.9), trace_group::constant(0.999, 0.5), trace_group::state_dependent(0.9),
-    trace_group::state_dependent(0.9)};
-const std::vector<trace_group> lambda_zero_groups = {trace_group::constant(0.0, 0.0), trace_group::constant(0.5, 0.0),
-                                                     trace_group::constant(0.9, 0.0), trace_group::constant(0.99, 0.0),
-                                                     trace_group::state_dependent(0.0)};
-
-// μ = (0.4, 0.3, 0.2, 0.1); group 0 is on-policy, the others follow one of three targets, one of which never
-// takes action 3 (ρ = 0 there).
-const double behaviour[4] = {0.4, 0.3, 0.2, 0.1};
-const double targets[3][4] = {{0.5, 0.3, 0.1, 0.1}, {0.45, 0.35, 0.2, 0.0}, {0.25, 0.25, 0.25, 0.25}};
 
 template <class Learner>
 Learner parameters() {
@@ -57,10 +45,10 @@ struct hashes {
 
 template <class Scalar, class Learner>
 hashes run(bool follow, std::size_t steps) {
-  const std::vector<trace_group>& groups = std::is_same_v<Learner, tdc> ? lambda_zero_groups : mixed_groups;
+  const std::vector<trace_group>& groups = std::is_same_v<Learner, tdc> ? testing::tdc_groups : testing::mixed_groups;
   testing::smooth_stream stream(11);
   std::mt19937_64 rng(111);
-  std::discrete_distribution<int> act(std::begin(behaviour), std::end(behaviour));
+  std::discrete_distribution<int> act(std::begin(testing::behaviour), std::end(testing::behaviour));
   const std::size_t group_count = groups.size(), p = 6 * group_count;
   std::vector<std::size_t> group_of(p);
   for (std::size_t i = 0; i < p; ++i) group_of[i] = i % group_count;
@@ -78,11 +66,8 @@ hashes run(bool follow, std::size_t steps) {
     stream.advance();
     const auto& next = stream.sensors();
     for (std::size_t g = 0; g < group_count; ++g) {
-      const trace_group& group = groups[g];
-      gammas[g] = static_cast<Scalar>(group.constant_gamma ? *group.constant_gamma
-                                      : g % 2 == 1         ? (next[0] > 0.8 ? 0.1 : 0.95)
-                                                           : (next[1] < 0.25 ? 0.0 : 0.9));
-      rhos[g] = static_cast<Scalar>(g == 0 ? 1.0 : targets[g % 3][action] / behaviour[action]);
+      gammas[g] = static_cast<Scalar>(testing::next_gamma(groups[g], g, next));
+      rhos[g] = static_cast<Scalar>(testing::rho(g, action));
     }
     for (std::size_t i = 0; i < p; ++i) {
       const std::size_t kind = i / group_count % 3;
